@@ -1,0 +1,483 @@
+//! The game's physics (SPEC §1.2–§1.5): state, reset, one step, observation.
+//!
+//! ## Description
+//! One or more rackets slide along the floor of a box; one or more balls fly in it, bounce off
+//! the side walls and the ceiling, and must be hit back by a racket when they reach the floor.
+//!
+//! ## Action space
+//! `Discrete(3^m)` for `m` rackets: racket `i`'s move is digit `(a / 3^i) mod 3` of the joint
+//! action `a`, with 0 = left, 1 = stay, 2 = right.
+//!
+//! ## Observation space
+//! `[x_1, y_1, vx_1, vy_1, …, x_k, y_k, vx_k, vy_k, c_1, …, c_m]`, length `4k + m`:
+//!
+//! | entry | min | max |
+//! |---|---|---|
+//! | `x_b`, `c_i` | 0 | `width` |
+//! | `y_b` | 0 | `height` |
+//! | `vx_b` | `−max|vx_range|` | `max|vx_range|` |
+//! | `vy_b` | `−max vy_range` | `max vy_range` |
+//!
+//! Networks see it min-max scaled to [0, 1] with these bounds ([`Game::observe_scaled`]).
+//!
+//! ## Rewards
+//! +100 for each hit; a miss gives `−min_i |c_i − x| · 100 / width`; rackets colliding give −100.
+//!
+//! ## Starting state
+//! Each ball `x ~ U_int{r … W−r}`, `y ~ U_int{r … ⌊H/2⌋}`, `vx ~ U_int vx_range`,
+//! `vy = −U_int vy_range`, drawn in that order, ball by ball, from a `Pcg64Mcg` seeded with
+//! `seed_from_u64(seed)`; rackets evenly spaced, `c_i = W·(i+1)/(m+1)`.
+//!
+//! ## Episode end
+//! Terminated by a miss or a racket collision; truncated (not terminated) once `hits ≥ hit_cap`
+//! or `steps ≥ max_steps`.
+//!
+//! All arithmetic is `f64`, in exactly the order SPEC §1.4 writes it, so an independent
+//! implementation in double precision agrees bit for bit on every config, integer or not.
+
+use crate::config::{EnvConfig, MAX_BALLS, MAX_RACKETS};
+use rand::{RngExt, SeedableRng};
+use rand_pcg::Pcg64Mcg;
+use serde::{Deserialize, Serialize};
+
+/// Most joint actions a game can have: `3^MAX_RACKETS`.
+pub const MAX_ACTIONS: usize = 81;
+
+/// One ball: centre in px, velocity in px per frame.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Ball {
+    /// Centre x, px.
+    pub x: f64,
+    /// Centre y, px (grows down).
+    pub y: f64,
+    /// x-velocity, px per frame.
+    pub vx: f64,
+    /// y-velocity, px per frame (negative = moving up).
+    pub vy: f64,
+}
+
+/// The whole state of one game: a fixed-size `Copy` value, so search can copy it cheaply
+/// (no heap). Only the first `cfg.balls` balls and `cfg.rackets` rackets are live; the rest
+/// stay zero.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct State {
+    /// Balls; entries at index ≥ `cfg.balls` are unused.
+    pub balls: [Ball; MAX_BALLS],
+    /// Racket centres, px; entries at index ≥ `cfg.rackets` are unused.
+    pub rackets: [f64; MAX_RACKETS],
+    /// Hits so far (all balls together).
+    pub hits: u64,
+    /// Frames so far.
+    pub steps: u64,
+}
+
+impl Default for State {
+    fn default() -> Self {
+        State {
+            balls: [Ball::default(); MAX_BALLS],
+            rackets: [0.0; MAX_RACKETS],
+            hits: 0,
+            steps: 0,
+        }
+    }
+}
+
+/// What one step returned.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Step {
+    /// Reward of this step (sum over balls).
+    pub reward: f64,
+    /// The episode ended in a loss (a miss or a racket collision): the next state has value 0.
+    pub terminated: bool,
+    /// The episode was cut short by `hit_cap` or `max_steps`: not a loss.
+    pub truncated: bool,
+}
+
+impl Step {
+    /// Terminated or truncated.
+    #[inline]
+    pub fn done(&self) -> bool {
+        self.terminated || self.truncated
+    }
+}
+
+/// A validated config with the constants every step needs precomputed. Stepping is a method
+/// of the game on a caller-owned [`State`], so one game serves any number of states.
+#[derive(Clone, Debug)]
+pub struct Game {
+    cfg: EnvConfig,
+    n_balls: usize,
+    n_rackets: usize,
+    n_actions: usize,
+    /// Ball radius, px.
+    r: f64,
+    /// `W − r`, px: the right wall for ball centres.
+    right: f64,
+    /// `H − r`, px: the floor for ball centres.
+    floor: f64,
+    /// `w/2 + r`, px: how far from a racket's centre a ball is still hit.
+    reach: f64,
+    /// `w/2`, px: lowest racket centre.
+    c_min: f64,
+    /// `W − w/2`, px: highest racket centre.
+    c_max: f64,
+    /// `racket_speed·(d_i − 1)` of each racket for each joint action, px.
+    moves: [[f64; MAX_RACKETS]; MAX_ACTIONS],
+    /// Lower observation bounds (§1.5).
+    obs_lo: Vec<f32>,
+    /// `1 / (hi − lo)` of each observation entry.
+    obs_inv_span: Vec<f32>,
+}
+
+impl Game {
+    /// Builds a game from a config, validating it first.
+    pub fn new(cfg: EnvConfig) -> Result<Self, crate::ConfigError> {
+        cfg.validate()?;
+        let n_rackets = cfg.rackets;
+        let n_actions = 3usize.pow(n_rackets as u32);
+        let mut moves = [[0.0; MAX_RACKETS]; MAX_ACTIONS];
+        for (a, mv) in moves.iter_mut().enumerate().take(n_actions) {
+            for (i, m) in mv.iter_mut().enumerate().take(n_rackets) {
+                let d = (a / 3usize.pow(i as u32)) % 3;
+                *m = cfg.racket_speed * (d as f64 - 1.0);
+            }
+        }
+        let (mut obs_lo, mut obs_hi) = (Vec::new(), Vec::new());
+        let (vx, vy) = (cfg.max_abs_vx(), cfg.max_abs_vy());
+        for _ in 0..cfg.balls {
+            obs_lo.extend([0.0, 0.0, -vx, -vy]);
+            obs_hi.extend([cfg.width, cfg.height, vx, vy]);
+        }
+        for _ in 0..n_rackets {
+            obs_lo.push(0.0);
+            obs_hi.push(cfg.width);
+        }
+        let obs_inv_span = obs_lo
+            .iter()
+            .zip(&obs_hi)
+            .map(|(lo, hi)| if hi > lo { (1.0 / (hi - lo)) as f32 } else { 0.0 })
+            .collect();
+        Ok(Game {
+            n_balls: cfg.balls,
+            n_rackets,
+            n_actions,
+            r: cfg.ball_radius,
+            right: cfg.width - cfg.ball_radius,
+            floor: cfg.height - cfg.ball_radius,
+            reach: cfg.racket_width / 2.0 + cfg.ball_radius,
+            c_min: cfg.racket_width / 2.0,
+            c_max: cfg.width - cfg.racket_width / 2.0,
+            moves,
+            obs_lo: obs_lo.into_iter().map(|v| v as f32).collect(),
+            obs_inv_span,
+            cfg,
+        })
+    }
+
+    /// The config this game was built from.
+    pub fn config(&self) -> &EnvConfig {
+        &self.cfg
+    }
+    /// Number of balls.
+    pub fn n_balls(&self) -> usize {
+        self.n_balls
+    }
+    /// Number of rackets.
+    pub fn n_rackets(&self) -> usize {
+        self.n_rackets
+    }
+    /// Number of joint actions, `3^rackets`.
+    pub fn n_actions(&self) -> usize {
+        self.n_actions
+    }
+    /// Length of the observation vector, `4·balls + rackets`.
+    pub fn obs_len(&self) -> usize {
+        4 * self.n_balls + self.n_rackets
+    }
+    /// `w/2 + r`, px: a ball whose centre is this close to a racket's centre is hit.
+    pub fn reach(&self) -> f64 {
+        self.reach
+    }
+    /// The range of racket centres, `[w/2, W − w/2]` in px.
+    pub fn racket_bounds(&self) -> (f64, f64) {
+        (self.c_min, self.c_max)
+    }
+    /// The joint action in which racket `i` makes move `moves[i]` (0 left, 1 stay, 2 right).
+    pub fn joint_action(&self, moves: &[usize]) -> usize {
+        moves.iter().rev().fold(0, |a, &d| a * 3 + d)
+    }
+    /// The joint action where every racket stays.
+    pub fn stay_action(&self) -> usize {
+        (self.n_actions - 1) / 2
+    }
+
+    /// The initial state of episode `seed` (see the module doc for the exact draw).
+    pub fn reset(&self, seed: u64) -> State {
+        let mut rng = Pcg64Mcg::seed_from_u64(seed);
+        let c = &self.cfg;
+        let mut s = State::default();
+        let (x_lo, x_hi) = (c.ball_radius.ceil() as i64, self.right.floor() as i64);
+        let (y_lo, y_hi) = (c.ball_radius.ceil() as i64, (c.height / 2.0).floor() as i64);
+        for b in s.balls.iter_mut().take(self.n_balls) {
+            b.x = rng.random_range(x_lo..=x_hi) as f64;
+            b.y = rng.random_range(y_lo..=y_hi) as f64;
+            b.vx = rng.random_range(c.vx_range[0]..=c.vx_range[1]) as f64;
+            b.vy = -(rng.random_range(c.vy_range[0]..=c.vy_range[1]) as f64);
+        }
+        for (i, r) in s.rackets.iter_mut().enumerate().take(self.n_rackets) {
+            *r = c.initial_racket(i);
+        }
+        s
+    }
+
+    /// Moves one ball one frame through the side walls and the ceiling (SPEC §1.4.3), ignoring
+    /// the floor. Returns whether the ball now touches the floor (§1.4.4 fires).
+    #[inline(always)]
+    pub fn fly(&self, b: &mut Ball) -> bool {
+        b.x += b.vx;
+        if b.x < self.r {
+            b.x = 2.0 * self.r - b.x;
+            b.vx = -b.vx;
+        } else if b.x > self.right {
+            b.x = 2.0 * self.right - b.x;
+            b.vx = -b.vx;
+        }
+        b.y += b.vy;
+        if b.y < self.r {
+            b.y = 2.0 * self.r - b.y;
+            b.vy = -b.vy;
+        }
+        b.vy > 0.0 && b.y >= self.floor
+    }
+
+    /// One frame (SPEC §1.4) with joint action `a` (`a < n_actions`, checked in debug builds).
+    #[inline]
+    pub fn step(&self, s: &mut State, a: usize) -> Step {
+        debug_assert!(a < self.n_actions, "action {a} out of range");
+        let m = self.n_rackets;
+        let mv = &self.moves[a];
+        for (c, d) in s.rackets[..m].iter_mut().zip(&mv[..m]) {
+            *c = (*c + d).clamp(self.c_min, self.c_max);
+        }
+        if m > 1 && self.rackets_collide(s) {
+            s.steps += 1;
+            return Step {
+                reward: -100.0,
+                terminated: true,
+                truncated: false,
+            };
+        }
+        let mut reward = 0.0;
+        let mut terminated = false;
+        for b in s.balls[..self.n_balls].iter_mut() {
+            if self.fly(b) {
+                let mut nearest = f64::INFINITY;
+                for &c in &s.rackets[..m] {
+                    nearest = nearest.min((b.x - c).abs());
+                }
+                if nearest <= self.reach {
+                    b.y = 2.0 * self.floor - b.y;
+                    b.vy = -b.vy;
+                    reward += 100.0;
+                    s.hits += 1;
+                } else {
+                    reward += -nearest * 100.0 / self.cfg.width;
+                    terminated = true;
+                }
+            }
+        }
+        s.steps += 1;
+        let truncated =
+            !terminated && (s.hits >= self.cfg.hit_cap || s.steps >= self.cfg.max_steps);
+        Step {
+            reward,
+            terminated,
+            truncated,
+        }
+    }
+
+    /// Whether two rackets overlap, `|c_i − c_j| < w` (SPEC §1.4.2).
+    #[inline]
+    pub fn rackets_collide(&self, s: &State) -> bool {
+        let m = self.n_rackets;
+        let w = self.cfg.racket_width;
+        (0..m).any(|i| (i + 1..m).any(|j| (s.rackets[i] - s.rackets[j]).abs() < w))
+    }
+
+    /// The raw observation (SPEC §1.5) into `out` (length [`Game::obs_len`]).
+    #[inline]
+    pub fn observe(&self, s: &State, out: &mut [f32]) {
+        let k = self.n_balls;
+        for (o, b) in out.chunks_exact_mut(4).zip(&s.balls[..k]) {
+            o.copy_from_slice(&[b.x as f32, b.y as f32, b.vx as f32, b.vy as f32]);
+        }
+        for (o, &c) in out[4 * k..].iter_mut().zip(&s.rackets[..self.n_rackets]) {
+            *o = c as f32;
+        }
+    }
+
+    /// The observation min-max scaled to [0, 1] with the bounds of SPEC §1.5, into `out`.
+    #[inline]
+    pub fn observe_scaled(&self, s: &State, out: &mut [f32]) {
+        self.observe(s, out);
+        for ((o, lo), inv) in out.iter_mut().zip(&self.obs_lo).zip(&self.obs_inv_span) {
+            *o = (*o - lo) * inv;
+        }
+    }
+
+    /// Lower and upper observation bounds (SPEC §1.5), for checkpoints.
+    pub fn obs_bounds(&self) -> (Vec<f32>, Vec<f32>) {
+        let hi = self
+            .obs_lo
+            .iter()
+            .zip(&self.obs_inv_span)
+            .map(|(lo, inv)| if *inv > 0.0 { lo + 1.0 / inv } else { *lo })
+            .collect();
+        (self.obs_lo.clone(), hi)
+    }
+}
+
+/// A game with its current state: the Gymnasium-shaped interface (`reset`, then `step`).
+#[derive(Clone, Debug)]
+pub struct Env {
+    /// The game being played.
+    pub game: Game,
+    /// The current state.
+    pub state: State,
+}
+
+impl Env {
+    /// A new env, in the state of episode seed 0 until [`Env::reset`] is called.
+    pub fn new(cfg: EnvConfig) -> Result<Self, crate::ConfigError> {
+        let game = Game::new(cfg)?;
+        let state = game.reset(0);
+        Ok(Env { game, state })
+    }
+    /// Starts episode `seed`; seeding happens here and only here.
+    pub fn reset(&mut self, seed: u64) -> &State {
+        self.state = self.game.reset(seed);
+        &self.state
+    }
+    /// One frame with joint action `a`.
+    #[inline]
+    pub fn step(&mut self, a: usize) -> Step {
+        self.game.step(&mut self.state, a)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn small() -> Game {
+        Game::new(EnvConfig::small()).unwrap()
+    }
+
+    fn one_ball(x: f64, y: f64, vx: f64, vy: f64, c: f64) -> State {
+        let mut s = State::default();
+        s.balls[0] = Ball { x, y, vx, vy };
+        s.rackets[0] = c;
+        s
+    }
+
+    #[test]
+    fn wall_and_ceiling_reflections() {
+        let g = small();
+        let mut s = one_ball(7.0, 8.0, -4.0, -5.0, 190.0);
+        g.step(&mut s, 1);
+        // x: 7 − 4 = 3 < 5 → 10 − 3 = 7; y: 8 − 5 = 3 < 5 → 7.
+        assert_eq!(s.balls[0], Ball { x: 7.0, y: 7.0, vx: 4.0, vy: 5.0 });
+        let mut s = one_ball(373.0, 50.0, 4.0, 1.0, 190.0);
+        g.step(&mut s, 1);
+        // 377 > 375 → 750 − 377 = 373.
+        assert_eq!((s.balls[0].x, s.balls[0].vx), (373.0, -4.0));
+    }
+
+    #[test]
+    fn hit_miss_and_truncation() {
+        let g = small();
+        // A ball landing on the racket: y 172 + 5 = 177 ≥ 175 → 350 − 177 = 173.
+        let mut s = one_ball(200.0, 172.0, 0.0, 5.0, 190.0);
+        let st = g.step(&mut s, 1);
+        assert_eq!(st, Step { reward: 100.0, terminated: false, truncated: false });
+        assert_eq!((s.balls[0].y, s.balls[0].vy, s.hits), (173.0, -5.0, 1));
+        // A miss 100 px right of the racket: reward −100·100/380.
+        let mut s = one_ball(300.0, 172.0, 0.0, 5.0, 190.0);
+        let st = g.step(&mut s, 2);
+        assert!(st.terminated && !st.truncated);
+        assert_eq!(st.reward, -(100.0f64) * 100.0 / 380.0);
+        // The 15th hit truncates.
+        let mut s = one_ball(200.0, 172.0, 0.0, 5.0, 190.0);
+        s.hits = 14;
+        let st = g.step(&mut s, 1);
+        assert!(st.truncated && !st.terminated);
+    }
+
+    #[test]
+    fn reach_is_inclusive() {
+        let g = small();
+        // |x − c| = 30 = w/2 + r: still a hit.
+        let mut s = one_ball(220.0, 172.0, 0.0, 5.0, 190.0);
+        assert_eq!(g.step(&mut s, 1).reward, 100.0);
+        let mut s = one_ball(221.0, 172.0, 0.0, 5.0, 190.0);
+        assert!(g.step(&mut s, 1).terminated);
+    }
+
+    #[test]
+    fn racket_collision_terminates_and_freezes_balls() {
+        let g = Game::new(EnvConfig::double()).unwrap();
+        let mut s = g.reset(3);
+        s.rackets[0] = 200.0;
+        s.rackets[1] = 255.0;
+        let before = s.balls[0];
+        // Racket 0 right (digit 2), racket 1 stays (digit 1): a = 2 + 3·1 = 5 → 210 vs 255.
+        let st = g.step(&mut s, g.joint_action(&[2, 1]));
+        assert_eq!(st, Step { reward: -100.0, terminated: true, truncated: false });
+        assert_eq!(s.balls[0], before);
+        assert_eq!(s.rackets[0], 210.0);
+    }
+
+    #[test]
+    fn joint_action_digits() {
+        let g = Game::new(EnvConfig::double()).unwrap();
+        assert_eq!(g.n_actions(), 9);
+        assert_eq!(g.joint_action(&[0, 2]), 6);
+        assert_eq!(g.stay_action(), 4);
+        let mut s = g.reset(0);
+        let (c0, c1) = (s.rackets[0], s.rackets[1]);
+        g.step(&mut s, 6);
+        assert_eq!((s.rackets[0], s.rackets[1]), (c0 - 10.0, c1 + 10.0));
+    }
+
+    #[test]
+    fn reset_follows_spec_ranges() {
+        let g = small();
+        for seed in 0..500 {
+            let s = g.reset(seed);
+            let b = s.balls[0];
+            assert!((5.0..=375.0).contains(&b.x) && (5.0..=90.0).contains(&b.y));
+            assert!((-5.0..=5.0).contains(&b.vx) && (-5.0..=-1.0).contains(&b.vy));
+            assert_eq!(b.x.fract(), 0.0);
+            assert_eq!(s.rackets[0], 190.0);
+        }
+        assert_ne!(g.reset(1), g.reset(2));
+        assert_eq!(g.reset(7), g.reset(7));
+    }
+
+    #[test]
+    fn observation_layout_and_scaling() {
+        let g = Game::new(EnvConfig::double_2ball()).unwrap();
+        let s = g.reset(5);
+        let mut raw = vec![0.0; g.obs_len()];
+        let mut scaled = vec![0.0; g.obs_len()];
+        g.observe(&s, &mut raw);
+        g.observe_scaled(&s, &mut scaled);
+        assert_eq!(raw.len(), 10);
+        assert_eq!(raw[4], s.balls[1].x as f32);
+        assert_eq!(raw[9], 320.0);
+        assert_eq!(scaled[9], 320.0 / 480.0);
+        // vx in [−5, 5] → (vx + 5)/10.
+        assert!((scaled[2] - (raw[2] + 5.0) / 10.0).abs() < 1e-6);
+        assert!(scaled.iter().all(|v| (0.0..=1.0).contains(v)));
+    }
+}

@@ -1,0 +1,31 @@
+//! The pongsearch game (SPEC §1): a family of Pong games with one or more rackets at the
+//! bottom of a box and one or more balls, exact to the bit, cheap to copy and fast to step.
+//!
+//! - [`EnvConfig`]: the parameters, presets, TOML/JSON loading and validation (§1.1).
+//! - [`Game`] and [`State`]: reset, one step, observation (§1.2–§1.5); [`Env`] bundles them.
+//! - [`VecEnv`]: N games in struct-of-arrays layout with auto-reset, for throughput.
+//! - [`oracle`]: exact landing points, savability and the oracle player (§1.6).
+//!
+//! ```
+//! use pong_env::{EnvConfig, Env};
+//! let mut env = Env::new(EnvConfig::small()).unwrap();
+//! env.reset(42);
+//! let mut hits = 0;
+//! loop {
+//!     let a = pong_env::oracle::oracle_action(&env.game, &env.state);
+//!     let step = env.step(a);
+//!     hits += (step.reward > 0.0) as u32;
+//!     if step.terminated || step.truncated { break; }
+//! }
+//! assert_eq!(hits, 15); // the oracle never misses on `small`
+//! ```
+#![deny(missing_docs)]
+
+mod config;
+mod game;
+pub mod oracle;
+mod vec_env;
+
+pub use config::{ConfigError, EnvConfig, MAX_BALLS, MAX_RACKETS, PRESETS};
+pub use game::{Ball, Env, Game, State, Step, MAX_ACTIONS};
+pub use vec_env::VecEnv;

@@ -1,0 +1,205 @@
+//! Exact reference facts (SPEC §1.6): where a ball next lands, whether a racket can still save
+//! it, and the oracle player built on them.
+//!
+//! A ball's path does not depend on the rackets until it reaches the floor, so the number of
+//! steps `T` to its next floor contact and its `x_T` there are exact ([`landing`]). In `T`
+//! steps a racket can reach any point of `I_T = [max(w/2, c − speed·T), min(W − w/2, c +
+//! speed·T)]` to within `speed/2`, and both ends exactly; so when `w/2 + r ≥ speed/2` (every
+//! preset) the ball is savable iff `dist(x_T, I_T) ≤ w/2 + r` ([`savable`]).
+
+use crate::game::{Ball, Game, State};
+use crate::MAX_RACKETS;
+
+/// When and where a ball next touches the floor.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Landing {
+    /// Steps until the floor contact: the contact happens in the `steps`-th step from now.
+    pub steps: u64,
+    /// The ball's centre x in that step, px.
+    pub x: f64,
+}
+
+/// The ball's next floor contact, or `None` if it never comes down (`vy = 0`).
+pub fn landing(game: &Game, ball: &Ball) -> Option<Landing> {
+    if ball.vy == 0.0 {
+        return None;
+    }
+    let height = game.config().height;
+    // Up to the ceiling and back down: at most 2H/|vy| + a few frames.
+    let cap = (2.0 * height / ball.vy.abs()).ceil() as u64 + 3;
+    let mut b = *ball;
+    for t in 1..=cap {
+        if game.fly(&mut b) {
+            return Some(Landing { steps: t, x: b.x });
+        }
+    }
+    None
+}
+
+/// The racket centres reachable in `t` steps from `c`: `I_t` of SPEC §1.6, px.
+pub fn reachable(game: &Game, c: f64, t: u64) -> (f64, f64) {
+    let (c_min, c_max) = game.racket_bounds();
+    let travel = game.config().racket_speed * t as f64;
+    ((c - travel).max(c_min), (c + travel).min(c_max))
+}
+
+/// Whether a racket at `c` can still reach the ball landing at `l` (SPEC §1.6).
+pub fn savable_by(game: &Game, c: f64, l: &Landing) -> bool {
+    let (lo, hi) = reachable(game, c, l.steps);
+    let dist = if l.x < lo {
+        lo - l.x
+    } else if l.x > hi {
+        l.x - hi
+    } else {
+        0.0
+    };
+    dist <= game.reach()
+}
+
+/// Whether [`savable`] is exact for this game: `w/2 + r ≥ speed/2` (SPEC §1.6).
+pub fn labels_are_exact(game: &Game) -> bool {
+    game.reach() >= game.config().racket_speed / 2.0
+}
+
+/// Exact savability for single-racket games: `Some(true)` iff every ball's next floor contact
+/// can still be met by the racket. Balls are judged one at a time, so with several balls this
+/// is exact only for the first contact; `None` for several rackets (see SPEC §3.3).
+pub fn savable(game: &Game, s: &State) -> Option<bool> {
+    if game.n_rackets() != 1 {
+        return None;
+    }
+    let all = s.balls[..game.n_balls()].iter().all(|b| match landing(game, b) {
+        Some(l) => savable_by(game, s.rackets[0], &l),
+        None => true,
+    });
+    Some(all)
+}
+
+/// The oracle player (SPEC §1.6): each racket moves toward the exact intercept of the ball it
+/// serves.
+///
+/// With one racket and one ball it moves toward `x_T` until it is within `speed/2`, so it saves
+/// every ball that can be saved. With several balls or rackets (our extension):
+/// - the floor is split into `m` equal zones, racket `i` owning `[i·W/m, (i+1)·W/m]`, and a
+///   racket's target is clamped so that it stays inside its zone (`[i·W/m + w/2, (i+1)·W/m −
+///   w/2]`); zones are at least `w` wide, so clamped rackets never collide, yet together they
+///   still cover the whole floor;
+/// - each racket serves the ball that lands first in its zone among those it can still save
+///   (the first one if it can save none); with no ball landing in its zone it waits under the
+///   first ball to land anywhere, clamped to its zone;
+/// - a move that would make two rackets overlap is replaced by staying.
+pub fn oracle_action(game: &Game, s: &State) -> usize {
+    let m = game.n_rackets();
+    let cfg = game.config();
+    let (w, width, speed) = (cfg.racket_width, cfg.width, cfg.racket_speed);
+    let zone = width / m as f64;
+    let mut landings = [None; crate::MAX_BALLS];
+    for (l, b) in landings.iter_mut().zip(&s.balls[..game.n_balls()]) {
+        *l = landing(game, b);
+    }
+    let landings = &landings[..game.n_balls()];
+    let first_anywhere = landings.iter().flatten().min_by_key(|l| l.steps);
+
+    let mut moves = [1usize; MAX_RACKETS];
+    for (i, mv) in moves.iter_mut().enumerate().take(m) {
+        let c = s.rackets[i];
+        let in_zone = |l: &&Landing| {
+            m == 1 || (((l.x / zone).floor().max(0.0) as usize).min(m - 1) == i)
+        };
+        let mut mine: Vec<&Landing> = landings.iter().flatten().filter(in_zone).collect();
+        mine.sort_by_key(|l| l.steps);
+        let target = mine
+            .iter()
+            .find(|l| savable_by(game, c, l))
+            .or(mine.first())
+            .copied()
+            .or(first_anywhere)
+            .map(|l| l.x);
+        let Some(mut target) = target else { continue };
+        if m > 1 {
+            target = target.clamp(i as f64 * zone + w / 2.0, (i + 1) as f64 * zone - w / 2.0);
+        }
+        let d = target - c;
+        *mv = if d > speed / 2.0 {
+            2
+        } else if d < -speed / 2.0 {
+            0
+        } else {
+            1
+        };
+    }
+    if m > 1 {
+        avoid_collisions(game, s, &mut moves[..m]);
+    }
+    game.joint_action(&moves[..m])
+}
+
+/// Replaces moves by "stay" until no two rackets would overlap after the step.
+fn avoid_collisions(game: &Game, s: &State, moves: &mut [usize]) {
+    let m = moves.len();
+    let cfg = game.config();
+    let (c_min, c_max) = game.racket_bounds();
+    for _ in 0..m {
+        let next: Vec<f64> = (0..m)
+            .map(|i| (s.rackets[i] + cfg.racket_speed * (moves[i] as f64 - 1.0)).clamp(c_min, c_max))
+            .collect();
+        let mut clash = false;
+        for i in 0..m {
+            for j in i + 1..m {
+                if (next[i] - next[j]).abs() < cfg.racket_width {
+                    moves[i] = 1;
+                    moves[j] = 1;
+                    clash = true;
+                }
+            }
+        }
+        if !clash {
+            return;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::EnvConfig;
+
+    fn one_ball(x: f64, y: f64, vx: f64, vy: f64, c: f64) -> State {
+        let mut s = State::default();
+        s.balls[0] = Ball { x, y, vx, vy };
+        s.rackets[0] = c;
+        s
+    }
+
+    #[test]
+    fn landing_counts_the_contact_step() {
+        let g = Game::new(EnvConfig::small()).unwrap();
+        // y = 172, vy = 5: the first step reaches 177 ≥ 175.
+        let l = landing(&g, &one_ball(100.0, 172.0, 3.0, 5.0, 190.0).balls[0]).unwrap();
+        assert_eq!(l, Landing { steps: 1, x: 103.0 });
+        // Going up from y = 20 at 5 px: 15, 10, 5, then 0 → reflect to 10 (step 4), ... the
+        // ball climbs to y = 10 and falls 165 px more: steps 4 + 33 = 37 reaching y = 175.
+        let l = landing(&g, &one_ball(100.0, 20.0, 0.0, -5.0, 190.0).balls[0]).unwrap();
+        assert_eq!(l.steps, 37);
+    }
+
+    #[test]
+    fn one_frame_from_a_miss_is_unsavable() {
+        let g = Game::new(EnvConfig::small()).unwrap();
+        // The racket reaches 200 next step: a ball at 231 is 31 > 30 away.
+        assert_eq!(savable(&g, &one_ball(231.0, 172.0, 0.0, 5.0, 190.0)), Some(false));
+        assert_eq!(savable(&g, &one_ball(230.0, 172.0, 0.0, 5.0, 190.0)), Some(true));
+        // Clamped at the right wall: the racket stops at 355 and still covers x ≤ 385.
+        assert_eq!(savable(&g, &one_ball(370.0, 172.0, 0.0, 5.0, 355.0)), Some(true));
+        // A ball far from a fast racket: 40 steps × 10 px cover the floor.
+        assert_eq!(savable(&g, &one_ball(10.0, 20.0, 0.0, 4.0, 355.0)), Some(true));
+    }
+
+    #[test]
+    fn oracle_moves_toward_the_intercept() {
+        let g = Game::new(EnvConfig::small()).unwrap();
+        assert_eq!(oracle_action(&g, &one_ball(300.0, 100.0, 0.0, 5.0, 190.0)), 2);
+        assert_eq!(oracle_action(&g, &one_ball(50.0, 100.0, 0.0, 5.0, 190.0)), 0);
+        assert_eq!(oracle_action(&g, &one_ball(194.0, 100.0, 0.0, 5.0, 190.0)), 1);
+    }
+}

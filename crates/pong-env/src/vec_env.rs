@@ -1,0 +1,380 @@
+//! `VecEnv`: N games stepped together, laid out as a struct of arrays for throughput.
+//!
+//! Every field of every ball and racket is one contiguous array over the envs (`x[b·n + e]`),
+//! so one step is a handful of loops over `e` that the compiler vectorises. On x86-64 the same
+//! loops are also compiled for AVX2 and picked at run time when the CPU has it; the default
+//! build stays portable. The physics is exactly [`Game::step`]'s (same `f64` operations in the
+//! same order), which a test checks state by state.
+//!
+//! ## Seeding and auto-reset
+//! Env `e`'s `j`-th episode uses seed `S + e + j·n`, so the episodes a vector env plays are the
+//! episodes `S, S+1, S+2, …` of a scalar env. Auto-reset follows Gymnasium's "next step" mode:
+//! the step after an env's episode ended resets it (its action is ignored, its reward is 0 and
+//! both flags are false), so the final state of every episode is observable.
+
+use crate::game::{Game, State, Step};
+use crate::{EnvConfig, MAX_RACKETS};
+
+/// N games in struct-of-arrays layout. See the module doc for seeding and auto-reset.
+#[derive(Clone, Debug)]
+pub struct VecEnv {
+    game: Game,
+    n: usize,
+    seed: u64,
+    /// Ball centre x, `[ball · n + env]`, px.
+    x: Vec<f64>,
+    /// Ball centre y, `[ball · n + env]`, px.
+    y: Vec<f64>,
+    /// Ball x-velocity, `[ball · n + env]`, px per frame.
+    vx: Vec<f64>,
+    /// Ball y-velocity, `[ball · n + env]`, px per frame.
+    vy: Vec<f64>,
+    /// Racket centres, `[racket · n + env]`, px.
+    c: Vec<f64>,
+    /// Racket displacement of each joint action, `[racket · 81 + action]`, px.
+    moves: Vec<f64>,
+    /// Hits so far in each env's episode, `[env]`.
+    hits: Vec<u64>,
+    /// Frames so far in each env's episode, `[env]`.
+    steps: Vec<u64>,
+    /// Episodes started by each env, `[env]` (the current one included).
+    episodes: Vec<u64>,
+    /// Last step's reward, `[env]`.
+    reward: Vec<f64>,
+    /// Last step's terminated flag (0 or 1), `[env]`.
+    terminated: Vec<u8>,
+    /// Last step's truncated flag (0 or 1), `[env]`.
+    truncated: Vec<u8>,
+    /// Scratch: whether the env's rackets collided this step (0 or 1), `[env]`.
+    collided: Vec<u8>,
+    /// Scratch: whether the env's episode ended on the previous step (0 or 1), `[env]`.
+    pending: Vec<u8>,
+}
+
+impl VecEnv {
+    /// `n` envs of one config; env `e` starts with episode seed `seed + e`.
+    pub fn new(cfg: EnvConfig, n: usize, seed: u64) -> Result<Self, crate::ConfigError> {
+        let game = Game::new(cfg)?;
+        let (k, m) = (game.n_balls(), game.n_rackets());
+        let mut moves = vec![0.0; MAX_RACKETS * crate::game::MAX_ACTIONS];
+        let mut digits = [1usize; MAX_RACKETS];
+        for a in 0..game.n_actions() {
+            let mut rest = a;
+            for d in digits.iter_mut().take(m) {
+                *d = rest % 3;
+                rest /= 3;
+            }
+            for (i, d) in digits.iter().enumerate().take(m) {
+                moves[i * crate::game::MAX_ACTIONS + a] =
+                    game.config().racket_speed * (*d as f64 - 1.0);
+            }
+        }
+        let mut v = VecEnv {
+            n,
+            seed,
+            x: vec![0.0; k * n],
+            y: vec![0.0; k * n],
+            vx: vec![0.0; k * n],
+            vy: vec![0.0; k * n],
+            c: vec![0.0; m * n],
+            moves,
+            hits: vec![0; n],
+            steps: vec![0; n],
+            episodes: vec![0; n],
+            reward: vec![0.0; n],
+            terminated: vec![0; n],
+            truncated: vec![0; n],
+            collided: vec![0; n],
+            pending: vec![0; n],
+            game,
+        };
+        for e in 0..n {
+            v.reset_env(e);
+        }
+        Ok(v)
+    }
+
+    /// Number of envs.
+    pub fn len(&self) -> usize {
+        self.n
+    }
+    /// Whether there are no envs.
+    pub fn is_empty(&self) -> bool {
+        self.n == 0
+    }
+    /// The game every env plays.
+    pub fn game(&self) -> &Game {
+        &self.game
+    }
+    /// Last step's rewards, one per env.
+    pub fn rewards(&self) -> &[f64] {
+        &self.reward
+    }
+    /// Last step's terminated flags (0 or 1), one per env.
+    pub fn terminated(&self) -> &[u8] {
+        &self.terminated
+    }
+    /// Last step's truncated flags (0 or 1), one per env.
+    pub fn truncated(&self) -> &[u8] {
+        &self.truncated
+    }
+
+    /// The seed of env `e`'s current episode.
+    pub fn episode_seed(&self, e: usize) -> u64 {
+        self.seed + e as u64 + (self.episodes[e] - 1) * self.n as u64
+    }
+
+    fn reset_env(&mut self, e: usize) {
+        let seed = self.seed + e as u64 + self.episodes[e] * self.n as u64;
+        self.episodes[e] += 1;
+        let s = self.game.reset(seed);
+        self.set_state(e, &s);
+    }
+
+    /// Overwrites env `e` with state `s` (its episode seed is unchanged).
+    pub fn set_state(&mut self, e: usize, s: &State) {
+        let n = self.n;
+        for (b, ball) in s.balls[..self.game.n_balls()].iter().enumerate() {
+            self.x[b * n + e] = ball.x;
+            self.y[b * n + e] = ball.y;
+            self.vx[b * n + e] = ball.vx;
+            self.vy[b * n + e] = ball.vy;
+        }
+        for i in 0..self.game.n_rackets() {
+            self.c[i * n + e] = s.rackets[i];
+        }
+        self.hits[e] = s.hits;
+        self.steps[e] = s.steps;
+    }
+
+    /// Env `e`'s current state as a scalar [`State`].
+    pub fn state(&self, e: usize) -> State {
+        let n = self.n;
+        let mut s = State::default();
+        for (b, ball) in s.balls[..self.game.n_balls()].iter_mut().enumerate() {
+            ball.x = self.x[b * n + e];
+            ball.y = self.y[b * n + e];
+            ball.vx = self.vx[b * n + e];
+            ball.vy = self.vy[b * n + e];
+        }
+        for i in 0..self.game.n_rackets() {
+            s.rackets[i] = self.c[i * n + e];
+        }
+        s.hits = self.hits[e];
+        s.steps = self.steps[e];
+        s
+    }
+
+    /// Last step's result of env `e`.
+    pub fn last_step(&self, e: usize) -> Step {
+        Step {
+            reward: self.reward[e],
+            terminated: self.terminated[e] != 0,
+            truncated: self.truncated[e] != 0,
+        }
+    }
+
+    /// Writes every env's raw observation (SPEC §1.5) into `out`, `[env · obs_len + j]`.
+    pub fn observe(&self, out: &mut [f32]) {
+        let len = self.game.obs_len();
+        let mut s_buf = [0.0f32; 4 * crate::MAX_BALLS + MAX_RACKETS];
+        for (e, o) in out.chunks_exact_mut(len).enumerate().take(self.n) {
+            self.game.observe(&self.state(e), &mut s_buf[..len]);
+            o.copy_from_slice(&s_buf[..len]);
+        }
+    }
+
+    /// Steps every env with its joint action, `actions[e] < n_actions` (one per env). Envs
+    /// whose episode ended on the previous step are reset instead (see the module doc).
+    ///
+    /// # Panics
+    /// If `actions.len() != len()` or an action is out of range.
+    pub fn step(&mut self, actions: &[u32]) {
+        assert_eq!(actions.len(), self.n, "one action per env");
+        let n_actions = self.game.n_actions() as u32;
+        assert!(actions.iter().all(|&a| a < n_actions), "action out of range");
+        // Envs whose episode ended last step, to reset after the (discarded) physics.
+        let mut any_pending = 0u8;
+        for ((p, t), u) in self.pending.iter_mut().zip(&self.terminated).zip(&self.truncated) {
+            *p = t | u;
+            any_pending |= *p;
+        }
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU supports AVX2, checked just above.
+                unsafe { self.physics_avx2(actions) };
+            } else {
+                self.physics(actions);
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        self.physics(actions);
+        for e in 0..self.n {
+            if any_pending == 0 || self.pending[e] == 0 {
+                continue;
+            }
+            self.reset_env(e);
+            self.reward[e] = 0.0;
+            self.terminated[e] = 0;
+            self.truncated[e] = 0;
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn physics_avx2(&mut self, actions: &[u32]) {
+        self.physics(actions);
+    }
+
+    /// SPEC §1.4 over all envs, one loop per phase so each vectorises.
+    #[inline(always)]
+    fn physics(&mut self, actions: &[u32]) {
+        let n = self.n;
+        let (k, m) = (self.game.n_balls(), self.game.n_rackets());
+        let cfg = self.game.config();
+        let (c_min, c_max) = self.game.racket_bounds();
+        let reach = self.game.reach();
+        let r = cfg.ball_radius;
+        let right = cfg.width - r;
+        let floor = cfg.height - r;
+        let width = cfg.width;
+        let w = cfg.racket_width;
+        let (hit_cap, max_steps) = (cfg.hit_cap, cfg.max_steps);
+
+        // 1. Rackets.
+        for i in 0..m {
+            let mv = &self.moves[i * crate::game::MAX_ACTIONS..][..crate::game::MAX_ACTIONS];
+            let c = &mut self.c[i * n..][..n];
+            for (c, &a) in c.iter_mut().zip(actions) {
+                *c = (*c + mv[a as usize]).max(c_min).min(c_max);
+            }
+        }
+        // 2. Collisions.
+        let collided = &mut self.collided[..n];
+        collided.fill(0);
+        for i in 0..m {
+            for j in i + 1..m {
+                let (ci, cj) = (&self.c[i * n..][..n], &self.c[j * n..][..n]);
+                for ((f, a), b) in collided.iter_mut().zip(ci).zip(cj) {
+                    *f |= ((a - b).abs() < w) as u8;
+                }
+            }
+        }
+        let reward = &mut self.reward[..n];
+        let term = &mut self.terminated[..n];
+        for ((rw, t), &f) in reward.iter_mut().zip(term.iter_mut()).zip(collided.iter()) {
+            *rw = if f != 0 { -100.0 } else { 0.0 };
+            *t = f;
+        }
+        // 3 and 4. Balls and floor.
+        let hits = &mut self.hits[..n];
+        for b in 0..k {
+            let xs = &mut self.x[b * n..][..n];
+            let ys = &mut self.y[b * n..][..n];
+            let vxs = &mut self.vx[b * n..][..n];
+            let vys = &mut self.vy[b * n..][..n];
+            for e in 0..n {
+                let frozen = collided[e] != 0;
+                let (x0, vx0, y0, vy0) = (xs[e], vxs[e], ys[e], vys[e]);
+                let x = x0 + vx0;
+                let lo = x < r;
+                let hi = x > right;
+                let x = if lo {
+                    2.0 * r - x
+                } else if hi {
+                    2.0 * right - x
+                } else {
+                    x
+                };
+                let vx = if lo | hi { -vx0 } else { vx0 };
+                let y = y0 + vy0;
+                let top = y < r;
+                let y = if top { 2.0 * r - y } else { y };
+                let vy = if top { -vy0 } else { vy0 };
+                let on_floor = vy > 0.0 && y >= floor;
+                let mut nearest = f64::INFINITY;
+                for i in 0..m {
+                    nearest = nearest.min((x - self.c[i * n + e]).abs());
+                }
+                let hit = on_floor & (nearest <= reach) & !frozen;
+                let miss = on_floor & (nearest > reach) & !frozen;
+                let y = if hit { 2.0 * floor - y } else { y };
+                let vy = if hit { -vy } else { vy };
+                xs[e] = if frozen { x0 } else { x };
+                vxs[e] = if frozen { vx0 } else { vx };
+                ys[e] = if frozen { y0 } else { y };
+                vys[e] = if frozen { vy0 } else { vy };
+                let gain = if hit {
+                    100.0
+                } else if miss {
+                    -nearest * 100.0 / width
+                } else {
+                    0.0
+                };
+                reward[e] += gain;
+                hits[e] += hit as u64;
+                term[e] |= miss as u8;
+            }
+        }
+        // 5. Counters and truncation.
+        let steps = &mut self.steps[..n];
+        let trunc = &mut self.truncated[..n];
+        for e in 0..n {
+            steps[e] += 1;
+            let cut = (hits[e] >= hit_cap) | (steps[e] >= max_steps);
+            trunc[e] = (term[e] == 0 && cut) as u8;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    /// The vector env agrees with the scalar game state by state, including auto-reset.
+    #[test]
+    fn agrees_with_scalar_game() {
+        for cfg in [
+            EnvConfig::small(),
+            EnvConfig::double(),
+            EnvConfig::double_2ball(),
+            EnvConfig {
+                racket_speed: 3.0,
+                hit_cap: 3,
+                ..EnvConfig::small()
+            },
+        ] {
+            let n = 37;
+            let mut v = VecEnv::new(cfg.clone(), n, 100).unwrap();
+            let game = Game::new(cfg).unwrap();
+            let mut states: Vec<State> = (0..n).map(|e| game.reset(100 + e as u64)).collect();
+            let mut seeds: Vec<u64> = (0..n as u64).map(|e| 100 + e).collect();
+            let mut done = vec![false; n];
+            let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(9);
+            let mut episodes_ended = 0;
+            for _ in 0..3000 {
+                let actions: Vec<u32> = (0..n)
+                    .map(|_| rng.next_u32() % game.n_actions() as u32)
+                    .collect();
+                v.step(&actions);
+                for e in 0..n {
+                    let expect = if done[e] {
+                        seeds[e] += n as u64;
+                        states[e] = game.reset(seeds[e]);
+                        Step::default()
+                    } else {
+                        game.step(&mut states[e], actions[e] as usize)
+                    };
+                    done[e] = expect.done();
+                    episodes_ended += done[e] as usize;
+                    assert_eq!(v.last_step(e), expect, "env {e}");
+                    assert_eq!(v.state(e), states[e], "env {e}");
+                    assert_eq!(v.episode_seed(e), seeds[e]);
+                }
+            }
+            assert!(episodes_ended > n, "the test must cover auto-resets");
+        }
+    }
+}
