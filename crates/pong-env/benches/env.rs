@@ -1,1 +1,50 @@
-fn main() {}
+//! `cargo bench -p pong-env`: env frames per second on `small` with random actions, for one
+//! env through the public step API and for the vector env (SPEC §7).
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use pong_env::{EnvConfig, Game, VecEnv};
+use rand::{Rng, SeedableRng};
+use std::hint::black_box;
+
+const FRAMES: u64 = 100_000;
+
+fn single(c: &mut Criterion) {
+    let game = Game::new(EnvConfig::small()).unwrap();
+    let mut g = c.benchmark_group("env");
+    g.throughput(Throughput::Elements(FRAMES));
+    g.bench_function("step_small_random", |b| {
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(1);
+        let mut s = game.reset(0);
+        let mut episode = 0;
+        b.iter(|| {
+            for _ in 0..FRAMES {
+                let a = ((rng.next_u32() as u64 * 3) >> 32) as usize;
+                if game.step(&mut s, a).done() {
+                    episode += 1;
+                    s = game.reset(episode);
+                }
+            }
+            black_box(&s);
+        })
+    });
+    for n in [64usize, 1024] {
+        let mut v = VecEnv::new(EnvConfig::small(), n, 0).unwrap();
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(2);
+        let actions: Vec<Vec<u32>> = (0..64)
+            .map(|_| (0..n).map(|_| rng.next_u32() % 3).collect())
+            .collect();
+        let steps = FRAMES / n as u64 + 1;
+        g.throughput(Throughput::Elements(steps * n as u64));
+        g.bench_function(format!("vec_step_small_random_{n}"), |b| {
+            b.iter(|| {
+                for t in 0..steps as usize {
+                    v.step(&actions[t % actions.len()]);
+                }
+                black_box(v.rewards());
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, single);
+criterion_main!(benches);

@@ -45,8 +45,12 @@ pub struct VecEnv {
     terminated: Vec<u8>,
     /// Last step's truncated flag (0 or 1), `[env]`.
     truncated: Vec<u8>,
-    /// Scratch: whether the env's rackets collided this step (0 or 1), `[env]`.
-    collided: Vec<u8>,
+    /// Scratch: distance from each env's ball to its nearest racket, `[env]`, px.
+    nearest: Vec<f64>,
+    /// Scratch: the envs whose rackets collided this step (capacity `n`).
+    frozen: Vec<usize>,
+    /// Scratch: their states before the balls moved (capacity `n`).
+    saved: Vec<State>,
     /// Scratch: whether the env's episode ended on the previous step (0 or 1), `[env]`.
     pending: Vec<u8>,
 }
@@ -84,7 +88,9 @@ impl VecEnv {
             reward: vec![0.0; n],
             terminated: vec![0; n],
             truncated: vec![0; n],
-            collided: vec![0; n],
+            nearest: vec![0.0; n],
+            frozen: Vec::with_capacity(n * MAX_RACKETS * MAX_RACKETS),
+            saved: Vec::with_capacity(n),
             pending: vec![0; n],
             game,
         };
@@ -227,7 +233,7 @@ impl VecEnv {
         self.physics(actions);
     }
 
-    /// SPEC §1.4 over all envs, one loop per phase so each vectorises.
+    /// SPEC §1.4 over all envs, one simple loop per phase so that each vectorises.
     #[inline(always)]
     fn physics(&mut self, actions: &[u32]) {
         let n = self.n;
@@ -238,92 +244,119 @@ impl VecEnv {
         let r = cfg.ball_radius;
         let right = cfg.width - r;
         let floor = cfg.height - r;
-        let width = cfg.width;
-        let w = cfg.racket_width;
+        let (width, w, speed) = (cfg.width, cfg.racket_width, cfg.racket_speed);
         let (hit_cap, max_steps) = (cfg.hit_cap, cfg.max_steps);
 
         // 1. Rackets.
-        for i in 0..m {
-            let mv = &self.moves[i * crate::game::MAX_ACTIONS..][..crate::game::MAX_ACTIONS];
-            let c = &mut self.c[i * n..][..n];
-            for (c, &a) in c.iter_mut().zip(actions) {
-                *c = (*c + mv[a as usize]).max(c_min).min(c_max);
+        if m == 1 {
+            // One racket: the move is `speed·(a − 1)`, the same product the table holds.
+            for (c, &a) in self.c[..n].iter_mut().zip(actions) {
+                *c = (*c + speed * (a as f64 - 1.0)).max(c_min).min(c_max);
+            }
+        } else {
+            for i in 0..m {
+                let mv = &self.moves[i * crate::game::MAX_ACTIONS..][..crate::game::MAX_ACTIONS];
+                for (c, &a) in self.c[i * n..][..n].iter_mut().zip(actions) {
+                    *c = (*c + mv[a as usize]).max(c_min).min(c_max);
+                }
             }
         }
-        // 2. Collisions.
-        let collided = &mut self.collided[..n];
-        collided.fill(0);
+        // 2. Collisions: remember the colliding envs so their balls can be put back.
+        self.frozen.clear();
         for i in 0..m {
             for j in i + 1..m {
-                let (ci, cj) = (&self.c[i * n..][..n], &self.c[j * n..][..n]);
-                for ((f, a), b) in collided.iter_mut().zip(ci).zip(cj) {
-                    *f |= ((a - b).abs() < w) as u8;
+                for e in 0..n {
+                    if (self.c[i * n + e] - self.c[j * n + e]).abs() < w {
+                        self.frozen.push(e);
+                    }
                 }
             }
         }
-        let reward = &mut self.reward[..n];
-        let term = &mut self.terminated[..n];
-        for ((rw, t), &f) in reward.iter_mut().zip(term.iter_mut()).zip(collided.iter()) {
-            *rw = if f != 0 { -100.0 } else { 0.0 };
-            *t = f;
+        if !self.frozen.is_empty() {
+            self.frozen.sort_unstable();
+            self.frozen.dedup();
+            self.saved.clear();
+            for &e in &self.frozen {
+                let s = self.state(e);
+                self.saved.push(s);
+            }
         }
+        self.reward[..n].fill(0.0);
+        self.terminated[..n].fill(0);
         // 3 and 4. Balls and floor.
-        let hits = &mut self.hits[..n];
+        let near = &mut self.nearest[..n];
         for b in 0..k {
             let xs = &mut self.x[b * n..][..n];
-            let ys = &mut self.y[b * n..][..n];
             let vxs = &mut self.vx[b * n..][..n];
-            let vys = &mut self.vy[b * n..][..n];
-            for e in 0..n {
-                let frozen = collided[e] != 0;
-                let (x0, vx0, y0, vy0) = (xs[e], vxs[e], ys[e], vys[e]);
-                let x = x0 + vx0;
-                let lo = x < r;
-                let hi = x > right;
-                let x = if lo {
-                    2.0 * r - x
+            for (x, vx) in xs.iter_mut().zip(vxs.iter_mut()) {
+                let nx = *x + *vx;
+                let (lo, hi) = (nx < r, nx > right);
+                *x = if lo {
+                    2.0 * r - nx
                 } else if hi {
-                    2.0 * right - x
+                    2.0 * right - nx
                 } else {
-                    x
+                    nx
                 };
-                let vx = if lo | hi { -vx0 } else { vx0 };
-                let y = y0 + vy0;
-                let top = y < r;
-                let y = if top { 2.0 * r - y } else { y };
-                let vy = if top { -vy0 } else { vy0 };
-                let on_floor = vy > 0.0 && y >= floor;
-                let mut nearest = f64::INFINITY;
-                for i in 0..m {
-                    nearest = nearest.min((x - self.c[i * n + e]).abs());
+                *vx = if lo | hi { -*vx } else { *vx };
+            }
+            let ys = &mut self.y[b * n..][..n];
+            let vys = &mut self.vy[b * n..][..n];
+            for (y, vy) in ys.iter_mut().zip(vys.iter_mut()) {
+                let ny = *y + *vy;
+                let top = ny < r;
+                *y = if top { 2.0 * r - ny } else { ny };
+                *vy = if top { -*vy } else { *vy };
+            }
+            for (d, (x, c)) in near.iter_mut().zip(xs.iter().zip(&self.c[..n])) {
+                *d = (x - c).abs();
+            }
+            for i in 1..m {
+                for (d, (x, c)) in near.iter_mut().zip(xs.iter().zip(&self.c[i * n..][..n])) {
+                    let di = (x - c).abs();
+                    *d = if di < *d { di } else { *d };
                 }
-                let hit = on_floor & (nearest <= reach) & !frozen;
-                let miss = on_floor & (nearest > reach) & !frozen;
-                let y = if hit { 2.0 * floor - y } else { y };
-                let vy = if hit { -vy } else { vy };
-                xs[e] = if frozen { x0 } else { x };
-                vxs[e] = if frozen { vx0 } else { vx };
-                ys[e] = if frozen { y0 } else { y };
-                vys[e] = if frozen { vy0 } else { vy };
+            }
+            let out = self
+                .reward
+                .iter_mut()
+                .zip(self.terminated.iter_mut())
+                .zip(self.hits.iter_mut());
+            for ((((rw, t), h), (y, vy)), d) in out
+                .zip(ys.iter_mut().zip(vys.iter_mut()))
+                .zip(near.iter())
+            {
+                let on_floor = (*vy > 0.0) & (*y >= floor);
+                let hit = on_floor & (*d <= reach);
+                let miss = on_floor & (*d > reach);
+                *y = if hit { 2.0 * floor - *y } else { *y };
+                *vy = if hit { -*vy } else { *vy };
                 let gain = if hit {
                     100.0
                 } else if miss {
-                    -nearest * 100.0 / width
+                    -*d * 100.0 / width
                 } else {
                     0.0
                 };
-                reward[e] += gain;
-                hits[e] += hit as u64;
-                term[e] |= miss as u8;
+                *rw += gain;
+                *h += hit as u64;
+                *t |= miss as u8;
             }
         }
+        // Colliding envs: nothing but the rackets moved, the reward is −100.
+        // (`saved` was taken after the rackets moved, so it is exactly the state to restore.)
+        for idx in 0..self.frozen.len() {
+            let (e, back) = (self.frozen[idx], self.saved[idx]);
+            self.set_state(e, &back);
+            self.reward[e] = -100.0;
+            self.terminated[e] = 1;
+        }
         // 5. Counters and truncation.
-        let steps = &mut self.steps[..n];
-        let trunc = &mut self.truncated[..n];
-        for e in 0..n {
-            steps[e] += 1;
-            let cut = (hits[e] >= hit_cap) | (steps[e] >= max_steps);
-            trunc[e] = (term[e] == 0 && cut) as u8;
+        let counters = self.steps[..n].iter_mut().zip(&self.hits[..n]);
+        for ((st, h), (tr, te)) in counters.zip(self.truncated[..n].iter_mut().zip(&self.terminated[..n])) {
+            *st += 1;
+            let cut = (*h >= hit_cap) | (*st >= max_steps);
+            *tr = ((*te == 0) & cut) as u8;
         }
     }
 }
