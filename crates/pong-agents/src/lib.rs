@@ -1,1 +1,14 @@
-//! agents
+//! pongsearch agents: the players of the game and the machinery that evaluates them.
+//!
+//! - [`agent`]: the [`Agent`] trait and the built-in players (`random`, `oracle`).
+//! - [`spec`]: the AGENT strings of SPEC §6 (`NAME[:key=value,…]`), parsed and validated.
+//! - [`eval`]: many episodes in parallel, episode *i* seeded `S + i`, independent of threads.
+#![deny(missing_docs)]
+
+pub mod agent;
+pub mod eval;
+pub mod spec;
+
+pub use agent::{Agent, OracleAgent, RandomAgent};
+pub use eval::{evaluate, EpisodeResult, EvalReport};
+pub use spec::{AgentSpec, SpecError};

@@ -1,1 +1,31 @@
-fn main() {}
+//! `pongsearch`: the command-line surface of SPEC §6. Glue only: argument parsing, validation
+//! into typed values, and output; the work is done by `pong-env` and `pong-agents`.
+
+mod bench;
+mod cli;
+mod eval;
+mod simulate;
+
+use clap::Parser;
+use std::process::ExitCode;
+
+fn main() -> ExitCode {
+    let args = cli::Cli::parse();
+    let result = match args.command {
+        cli::Command::Simulate => simulate::run(),
+        cli::Command::Eval(a) => eval::run(a),
+        cli::Command::Bench(a) => bench::run(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            let code = if e.downcast_ref::<cli::BadInput>().is_some() {
+                2
+            } else {
+                1
+            };
+            eprintln!("pongsearch: {e:#}");
+            ExitCode::from(code)
+        }
+    }
+}

@@ -242,12 +242,16 @@ impl EnvConfig {
 
     /// Largest |vx| a ball can start with, px per frame.
     pub fn max_abs_vx(&self) -> f64 {
-        self.vx_range[0].unsigned_abs().max(self.vx_range[1].unsigned_abs()) as f64
+        self.vx_range[0]
+            .unsigned_abs()
+            .max(self.vx_range[1].unsigned_abs()) as f64
     }
 
     /// Largest |vy| a ball can start with, px per frame.
     pub fn max_abs_vy(&self) -> f64 {
-        self.vy_range[0].unsigned_abs().max(self.vy_range[1].unsigned_abs()) as f64
+        self.vy_range[0]
+            .unsigned_abs()
+            .max(self.vy_range[1].unsigned_abs()) as f64
     }
 
     /// Checks every rule of SPEC §1.1; the error names the field at fault.
@@ -357,7 +361,10 @@ impl EnvConfig {
         }
         let inner_w = self.width - 2.0 * r;
         let inner_h = self.height - 2.0 * r;
-        for (field, bound) in [("vx_range", self.max_abs_vx()), ("vy_range", self.max_abs_vy())] {
+        for (field, bound) in [
+            ("vx_range", self.max_abs_vx()),
+            ("vy_range", self.max_abs_vy()),
+        ] {
             if bound >= inner_w || bound >= inner_h {
                 return Err(invalid(
                     field,
@@ -440,7 +447,10 @@ mod tests {
             (r#"{"preset":"small","rackets":0}"#, "rackets"),
             (r#"{"preset":"small","balls":0}"#, "balls"),
             (r#"{"preset":"small","rackets":9}"#, "rackets"),
-            (r#"{"preset":"small","rackets":4,"racket_width":100}"#, "racket_width"),
+            (
+                r#"{"preset":"small","rackets":4,"racket_width":100}"#,
+                "racket_width",
+            ),
             (r#"{"preset":"double","racket_width":170}"#, "racket_width"),
             (r#"{"preset":"small","vx_range":[3,-3]}"#, "vx_range"),
             (r#"{"preset":"small","vy_range":[5,1]}"#, "vy_range"),
@@ -470,7 +480,9 @@ mod tests {
             let msg = EnvConfig::from_toml_str(doc).unwrap_err().to_string();
             assert!(msg.contains(field) && msg.contains("finite"), "{msg}");
         }
-        let msg = EnvConfig::from_toml_str("width = = 3").unwrap_err().to_string();
+        let msg = EnvConfig::from_toml_str("width = = 3")
+            .unwrap_err()
+            .to_string();
         assert!(!msg.contains('\n'), "{msg}");
     }
 }

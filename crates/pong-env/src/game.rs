@@ -155,7 +155,13 @@ impl Game {
         let obs_inv_span = obs_lo
             .iter()
             .zip(&obs_hi)
-            .map(|(lo, hi)| if hi > lo { (1.0 / (hi - lo)) as f32 } else { 0.0 })
+            .map(|(lo, hi)| {
+                if hi > lo {
+                    (1.0 / (hi - lo)) as f32
+                } else {
+                    0.0
+                }
+            })
             .collect();
         Ok(Game {
             n_balls: cfg.balls,
@@ -386,7 +392,15 @@ mod tests {
         let mut s = one_ball(7.0, 8.0, -4.0, -5.0, 190.0);
         g.step(&mut s, 1);
         // x: 7 − 4 = 3 < 5 → 10 − 3 = 7; y: 8 − 5 = 3 < 5 → 7.
-        assert_eq!(s.balls[0], Ball { x: 7.0, y: 7.0, vx: 4.0, vy: 5.0 });
+        assert_eq!(
+            s.balls[0],
+            Ball {
+                x: 7.0,
+                y: 7.0,
+                vx: 4.0,
+                vy: 5.0
+            }
+        );
         let mut s = one_ball(373.0, 50.0, 4.0, 1.0, 190.0);
         g.step(&mut s, 1);
         // 377 > 375 → 750 − 377 = 373.
@@ -399,7 +413,14 @@ mod tests {
         // A ball landing on the racket: y 172 + 5 = 177 ≥ 175 → 350 − 177 = 173.
         let mut s = one_ball(200.0, 172.0, 0.0, 5.0, 190.0);
         let st = g.step(&mut s, 1);
-        assert_eq!(st, Step { reward: 100.0, terminated: false, truncated: false });
+        assert_eq!(
+            st,
+            Step {
+                reward: 100.0,
+                terminated: false,
+                truncated: false
+            }
+        );
         assert_eq!((s.balls[0].y, s.balls[0].vy, s.hits), (173.0, -5.0, 1));
         // A miss 100 px right of the racket: reward −100·100/380.
         let mut s = one_ball(300.0, 172.0, 0.0, 5.0, 190.0);
@@ -432,7 +453,14 @@ mod tests {
         let before = s.balls[0];
         // Racket 0 right (digit 2), racket 1 stays (digit 1): a = 2 + 3·1 = 5 → 210 vs 255.
         let st = g.step(&mut s, g.joint_action(&[2, 1]));
-        assert_eq!(st, Step { reward: -100.0, terminated: true, truncated: false });
+        assert_eq!(
+            st,
+            Step {
+                reward: -100.0,
+                terminated: true,
+                truncated: false
+            }
+        );
         assert_eq!(s.balls[0], before);
         assert_eq!(s.rackets[0], 210.0);
     }

@@ -20,7 +20,32 @@ pub struct Landing {
 }
 
 /// The ball's next floor contact, or `None` if it never comes down (`vy = 0`).
+///
+/// In closed form when the game and the ball are integral (every preset: then the unfolded
+/// path is exact integer arithmetic and equals frame-by-frame flight, which a test checks);
+/// otherwise frame by frame with [`Game::fly`], so that it agrees with [`Game::step`] to the bit.
 pub fn landing(game: &Game, ball: &Ball) -> Option<Landing> {
+    let cfg = game.config();
+    let integral = [
+        cfg.width,
+        cfg.height,
+        cfg.ball_radius,
+        ball.x,
+        ball.y,
+        ball.vx,
+        ball.vy,
+    ]
+    .iter()
+    .all(|v| v.fract() == 0.0);
+    if integral {
+        landing_closed_form(game, ball)
+    } else {
+        landing_by_flight(game, ball)
+    }
+}
+
+/// [`landing`] by flying the ball frame by frame.
+pub fn landing_by_flight(game: &Game, ball: &Ball) -> Option<Landing> {
     if ball.vy == 0.0 {
         return None;
     }
@@ -34,6 +59,27 @@ pub fn landing(game: &Game, ball: &Ball) -> Option<Landing> {
         }
     }
     None
+}
+
+/// [`landing`] in closed form: mirror reflections unfold the path into a straight line.
+fn landing_closed_form(game: &Game, ball: &Ball) -> Option<Landing> {
+    let cfg = game.config();
+    let r = cfg.ball_radius;
+    let floor = cfg.height - r;
+    // Falling: y₀ + vy·t ≥ floor. Rising: after the ceiling the ball is at 2r − y₀ + |vy|·t.
+    let t = if ball.vy > 0.0 {
+        ((floor - ball.y) / ball.vy).ceil()
+    } else if ball.vy < 0.0 {
+        ((floor - 2.0 * r + ball.y) / -ball.vy).ceil()
+    } else {
+        return None;
+    };
+    let t = t.max(1.0);
+    // x: fold the unfolded offset u = x₀ − r + vx·t into [0, L], L = W − 2r, period 2L.
+    let span = cfg.width - 2.0 * r;
+    let u = (ball.x - r + ball.vx * t).rem_euclid(2.0 * span);
+    let x = r + if u <= span { u } else { 2.0 * span - u };
+    Some(Landing { steps: t as u64, x })
 }
 
 /// The racket centres reachable in `t` steps from `c`: `I_t` of SPEC §1.6, px.
@@ -68,10 +114,12 @@ pub fn savable(game: &Game, s: &State) -> Option<bool> {
     if game.n_rackets() != 1 {
         return None;
     }
-    let all = s.balls[..game.n_balls()].iter().all(|b| match landing(game, b) {
-        Some(l) => savable_by(game, s.rackets[0], &l),
-        None => true,
-    });
+    let all = s.balls[..game.n_balls()]
+        .iter()
+        .all(|b| match landing(game, b) {
+            Some(l) => savable_by(game, s.rackets[0], &l),
+            None => true,
+        });
     Some(all)
 }
 
@@ -103,9 +151,8 @@ pub fn oracle_action(game: &Game, s: &State) -> usize {
     let mut moves = [1usize; MAX_RACKETS];
     for (i, mv) in moves.iter_mut().enumerate().take(m) {
         let c = s.rackets[i];
-        let in_zone = |l: &&Landing| {
-            m == 1 || (((l.x / zone).floor().max(0.0) as usize).min(m - 1) == i)
-        };
+        let in_zone =
+            |l: &&Landing| m == 1 || (((l.x / zone).floor().max(0.0) as usize).min(m - 1) == i);
         let mut mine: Vec<&Landing> = landings.iter().flatten().filter(in_zone).collect();
         mine.sort_by_key(|l| l.steps);
         let target = mine
@@ -141,7 +188,9 @@ fn avoid_collisions(game: &Game, s: &State, moves: &mut [usize]) {
     let (c_min, c_max) = game.racket_bounds();
     for _ in 0..m {
         let next: Vec<f64> = (0..m)
-            .map(|i| (s.rackets[i] + cfg.racket_speed * (moves[i] as f64 - 1.0)).clamp(c_min, c_max))
+            .map(|i| {
+                (s.rackets[i] + cfg.racket_speed * (moves[i] as f64 - 1.0)).clamp(c_min, c_max)
+            })
             .collect();
         let mut clash = false;
         for i in 0..m {
@@ -184,22 +233,69 @@ mod tests {
     }
 
     #[test]
+    fn closed_form_landing_equals_flight() {
+        for cfg in [EnvConfig::small(), EnvConfig::large()] {
+            let g = Game::new(cfg).unwrap();
+            let (w, h) = (g.config().width as i64, g.config().height as i64);
+            let mut n = 0;
+            for x in (5..=w - 5).step_by(7) {
+                for y in (5..=h - 5).step_by(11) {
+                    for vx in -5..=5 {
+                        for vy in [-5, -3, -1, 1, 2, 5] {
+                            let b = Ball {
+                                x: x as f64,
+                                y: y as f64,
+                                vx: vx as f64,
+                                vy: vy as f64,
+                            };
+                            assert_eq!(landing(&g, &b), landing_by_flight(&g, &b), "{b:?}");
+                            n += 1;
+                        }
+                    }
+                }
+            }
+            assert!(n > 10_000);
+        }
+    }
+
+    #[test]
     fn one_frame_from_a_miss_is_unsavable() {
         let g = Game::new(EnvConfig::small()).unwrap();
         // The racket reaches 200 next step: a ball at 231 is 31 > 30 away.
-        assert_eq!(savable(&g, &one_ball(231.0, 172.0, 0.0, 5.0, 190.0)), Some(false));
-        assert_eq!(savable(&g, &one_ball(230.0, 172.0, 0.0, 5.0, 190.0)), Some(true));
+        assert_eq!(
+            savable(&g, &one_ball(231.0, 172.0, 0.0, 5.0, 190.0)),
+            Some(false)
+        );
+        assert_eq!(
+            savable(&g, &one_ball(230.0, 172.0, 0.0, 5.0, 190.0)),
+            Some(true)
+        );
         // Clamped at the right wall: the racket stops at 355 and still covers x ≤ 385.
-        assert_eq!(savable(&g, &one_ball(370.0, 172.0, 0.0, 5.0, 355.0)), Some(true));
+        assert_eq!(
+            savable(&g, &one_ball(370.0, 172.0, 0.0, 5.0, 355.0)),
+            Some(true)
+        );
         // A ball far from a fast racket: 40 steps × 10 px cover the floor.
-        assert_eq!(savable(&g, &one_ball(10.0, 20.0, 0.0, 4.0, 355.0)), Some(true));
+        assert_eq!(
+            savable(&g, &one_ball(10.0, 20.0, 0.0, 4.0, 355.0)),
+            Some(true)
+        );
     }
 
     #[test]
     fn oracle_moves_toward_the_intercept() {
         let g = Game::new(EnvConfig::small()).unwrap();
-        assert_eq!(oracle_action(&g, &one_ball(300.0, 100.0, 0.0, 5.0, 190.0)), 2);
-        assert_eq!(oracle_action(&g, &one_ball(50.0, 100.0, 0.0, 5.0, 190.0)), 0);
-        assert_eq!(oracle_action(&g, &one_ball(194.0, 100.0, 0.0, 5.0, 190.0)), 1);
+        assert_eq!(
+            oracle_action(&g, &one_ball(300.0, 100.0, 0.0, 5.0, 190.0)),
+            2
+        );
+        assert_eq!(
+            oracle_action(&g, &one_ball(50.0, 100.0, 0.0, 5.0, 190.0)),
+            0
+        );
+        assert_eq!(
+            oracle_action(&g, &one_ball(194.0, 100.0, 0.0, 5.0, 190.0)),
+            1
+        );
     }
 }

@@ -198,10 +198,18 @@ impl VecEnv {
     pub fn step(&mut self, actions: &[u32]) {
         assert_eq!(actions.len(), self.n, "one action per env");
         let n_actions = self.game.n_actions() as u32;
-        assert!(actions.iter().all(|&a| a < n_actions), "action out of range");
+        assert!(
+            actions.iter().all(|&a| a < n_actions),
+            "action out of range"
+        );
         // Envs whose episode ended last step, to reset after the (discarded) physics.
         let mut any_pending = 0u8;
-        for ((p, t), u) in self.pending.iter_mut().zip(&self.terminated).zip(&self.truncated) {
+        for ((p, t), u) in self
+            .pending
+            .iter_mut()
+            .zip(&self.terminated)
+            .zip(&self.truncated)
+        {
             *p = t | u;
             any_pending |= *p;
         }
@@ -322,9 +330,8 @@ impl VecEnv {
                 .iter_mut()
                 .zip(self.terminated.iter_mut())
                 .zip(self.hits.iter_mut());
-            for ((((rw, t), h), (y, vy)), d) in out
-                .zip(ys.iter_mut().zip(vys.iter_mut()))
-                .zip(near.iter())
+            for ((((rw, t), h), (y, vy)), d) in
+                out.zip(ys.iter_mut().zip(vys.iter_mut())).zip(near.iter())
             {
                 let on_floor = (*vy > 0.0) & (*y >= floor);
                 let hit = on_floor & (*d <= reach);
@@ -353,7 +360,9 @@ impl VecEnv {
         }
         // 5. Counters and truncation.
         let counters = self.steps[..n].iter_mut().zip(&self.hits[..n]);
-        for ((st, h), (tr, te)) in counters.zip(self.truncated[..n].iter_mut().zip(&self.terminated[..n])) {
+        for ((st, h), (tr, te)) in
+            counters.zip(self.truncated[..n].iter_mut().zip(&self.terminated[..n]))
+        {
             *st += 1;
             let cut = (*h >= hit_cap) | (*st >= max_steps);
             *tr = ((*te == 0) & cut) as u8;

@@ -1,0 +1,188 @@
+//! Evaluation: many episodes of one agent, in parallel over all cores.
+//!
+//! Episode *i* of a run with seed *S* uses seed `S + i` for the env and for the agent's own
+//! randomness ([`crate::agent::agent_seed`]), and every episode starts from a freshly reset
+//! agent, so the results are the same at any number of threads.
+
+use crate::Agent;
+use pong_env::Game;
+use rayon::prelude::*;
+use std::time::Instant;
+
+/// What one episode gave.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EpisodeResult {
+    /// The episode's seed, `S + i`.
+    pub seed: u64,
+    /// Hits (all balls together).
+    pub hits: u64,
+    /// Frames played.
+    pub steps: u64,
+    /// Sum of rewards.
+    pub reward: f64,
+    /// Ended by a miss or a collision.
+    pub terminated: bool,
+    /// Ended by `hit_cap` or `max_steps`.
+    pub truncated: bool,
+    /// Frames the agent's search simulated.
+    pub sim_frames: u64,
+    /// Wall-clock seconds the episode took on its thread (acting and stepping).
+    pub wall_s: f64,
+}
+
+/// Summary of an evaluation (SPEC §6 `eval --json`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct EvalReport {
+    /// Every episode, in seed order.
+    pub episodes: Vec<EpisodeResult>,
+    /// Mean hits per episode.
+    pub mean_hits: f64,
+    /// Standard deviation of hits per episode (population, ddof = 0).
+    pub std_hits: f64,
+    /// Mean frames per episode.
+    pub mean_steps: f64,
+    /// Decisions per second per core: all decisions over the summed episode wall times.
+    pub decisions_per_s: f64,
+    /// Simulated frames per decision (0 for agents that do not search).
+    pub sim_frames_per_decision: f64,
+}
+
+impl EvalReport {
+    /// Summarises episode results (in seed order).
+    pub fn from_episodes(episodes: Vec<EpisodeResult>) -> Self {
+        let n = episodes.len().max(1) as f64;
+        let mean_hits = episodes.iter().map(|e| e.hits as f64).sum::<f64>() / n;
+        let var = episodes
+            .iter()
+            .map(|e| (e.hits as f64 - mean_hits).powi(2))
+            .sum::<f64>()
+            / n;
+        let decisions: u64 = episodes.iter().map(|e| e.steps).sum();
+        let wall: f64 = episodes.iter().map(|e| e.wall_s).sum();
+        let sim: u64 = episodes.iter().map(|e| e.sim_frames).sum();
+        EvalReport {
+            mean_hits,
+            std_hits: var.sqrt(),
+            mean_steps: decisions as f64 / n,
+            decisions_per_s: if wall > 0.0 {
+                decisions as f64 / wall
+            } else {
+                0.0
+            },
+            sim_frames_per_decision: sim as f64 / decisions.max(1) as f64,
+            episodes,
+        }
+    }
+
+    /// Standard error of the mean hits.
+    pub fn stderr_hits(&self) -> f64 {
+        self.std_hits / (self.episodes.len().max(1) as f64).sqrt()
+    }
+}
+
+/// Plays one episode with seed `seed`.
+pub fn play_episode(game: &Game, agent: &mut dyn Agent, seed: u64) -> EpisodeResult {
+    let start = Instant::now();
+    let mut s = game.reset(seed);
+    agent.reset(game, seed);
+    let mut reward = 0.0;
+    loop {
+        let a = agent.act(game, &s);
+        let st = game.step(&mut s, a);
+        reward += st.reward;
+        if st.done() {
+            return EpisodeResult {
+                seed,
+                hits: s.hits,
+                steps: s.steps,
+                reward,
+                terminated: st.terminated,
+                truncated: st.truncated,
+                sim_frames: agent.sim_frames(),
+                wall_s: start.elapsed().as_secs_f64(),
+            };
+        }
+    }
+}
+
+/// Plays episodes `seed, seed + 1, …, seed + episodes − 1` in parallel (rayon), one agent per
+/// worker made by `make_agent`; `progress` is called once per finished episode.
+pub fn evaluate<F>(
+    game: &Game,
+    make_agent: F,
+    episodes: u64,
+    seed: u64,
+    progress: &(dyn Fn() + Sync),
+) -> EvalReport
+where
+    F: Fn() -> Box<dyn Agent> + Sync,
+{
+    let results: Vec<EpisodeResult> = (0..episodes)
+        .into_par_iter()
+        .map_init(&make_agent, |agent, i| {
+            let r = play_episode(game, agent.as_mut(), seed + i);
+            progress();
+            r
+        })
+        .collect();
+    EvalReport::from_episodes(results)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{OracleAgent, RandomAgent};
+    use pong_env::EnvConfig;
+
+    fn run(cfg: EnvConfig, agent: fn() -> Box<dyn Agent>, n: u64, threads: usize) -> EvalReport {
+        let game = Game::new(cfg).unwrap();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| evaluate(&game, agent, n, 1000, &|| {}))
+    }
+
+    fn random() -> Box<dyn Agent> {
+        Box::new(RandomAgent::default())
+    }
+    fn oracle() -> Box<dyn Agent> {
+        Box::new(OracleAgent)
+    }
+
+    fn without_time(r: &EvalReport) -> Vec<EpisodeResult> {
+        r.episodes
+            .iter()
+            .map(|e| EpisodeResult {
+                wall_s: 0.0,
+                ..e.clone()
+            })
+            .collect()
+    }
+
+    #[test]
+    fn same_results_at_any_thread_count() {
+        let one = run(EnvConfig::small(), random, 200, 1);
+        let two = run(EnvConfig::small(), random, 200, 2);
+        let four = run(EnvConfig::small(), random, 200, 4);
+        assert_eq!(without_time(&one), without_time(&two));
+        assert_eq!(without_time(&one), without_time(&four));
+        assert_eq!(one.episodes[7].seed, 1007);
+    }
+
+    #[test]
+    fn oracle_never_misses_on_the_presets() {
+        for cfg in [EnvConfig::small(), EnvConfig::large(), EnvConfig::double()] {
+            let r = run(cfg.clone(), oracle, 1000, 2);
+            assert_eq!(r.mean_hits, 15.0, "{cfg:?}");
+            assert!(r.episodes.iter().all(|e| e.truncated && !e.terminated));
+        }
+    }
+
+    #[test]
+    fn random_is_weak() {
+        let r = run(EnvConfig::small(), random, 500, 2);
+        assert!(r.mean_hits < 3.0, "random got {}", r.mean_hits);
+        assert!(r.std_hits > 0.0);
+    }
+}

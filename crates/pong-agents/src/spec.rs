@@ -1,0 +1,156 @@
+//! AGENT strings (SPEC §6): `NAME[:key=value,…]`, parsed into an [`AgentSpec`] and validated
+//! before anything is built.
+
+use std::collections::BTreeMap;
+use std::fmt;
+
+/// Every agent name of SPEC §6.
+pub const AGENT_NAMES: [&str; 8] = [
+    "random",
+    "oracle",
+    "greedy",
+    "dqn",
+    "rollout",
+    "rollout-dvn",
+    "mcts",
+    "mcts-dvn",
+];
+
+/// Every key of SPEC §6.
+pub const AGENT_KEYS: [&str; 8] = [
+    "horizon", "budget", "cost", "c", "gamma", "reuse", "prune", "ties",
+];
+
+/// A parsed AGENT string.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AgentSpec {
+    /// The agent's name, one of [`AGENT_NAMES`].
+    pub name: String,
+    /// Its `key=value` options, each key one of [`AGENT_KEYS`].
+    pub options: BTreeMap<String, String>,
+}
+
+/// Why an AGENT string was rejected.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum SpecError {
+    /// Not a name of SPEC §6.
+    #[error("unknown agent `{0}` (expected one of: random, oracle, greedy, dqn, rollout, rollout-dvn, mcts, mcts-dvn)")]
+    UnknownAgent(String),
+    /// Not a key of SPEC §6, or malformed.
+    #[error("agent `{agent}`: {reason}")]
+    BadOption {
+        /// The agent's name.
+        agent: String,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A SPEC agent this build does not provide yet.
+    #[error("agent `{0}` is not available in this version of pongsearch yet")]
+    NotAvailable(String),
+}
+
+impl AgentSpec {
+    /// Parses `NAME[:key=value,…]`.
+    pub fn parse(text: &str) -> Result<Self, SpecError> {
+        let (name, rest) = match text.split_once(':') {
+            Some((n, r)) => (n.trim(), Some(r)),
+            None => (text.trim(), None),
+        };
+        if !AGENT_NAMES.contains(&name) {
+            return Err(SpecError::UnknownAgent(name.to_string()));
+        }
+        let mut options = BTreeMap::new();
+        for item in rest.into_iter().flat_map(|r| r.split(',')) {
+            let bad = |reason: String| SpecError::BadOption {
+                agent: name.to_string(),
+                reason,
+            };
+            let (k, v) = item
+                .split_once('=')
+                .ok_or_else(|| bad(format!("option `{item}` is not key=value")))?;
+            let (k, v) = (k.trim(), v.trim());
+            if !AGENT_KEYS.contains(&k) {
+                return Err(bad(format!(
+                    "unknown option `{k}` (expected one of: {})",
+                    AGENT_KEYS.join(", ")
+                )));
+            }
+            if options.insert(k.to_string(), v.to_string()).is_some() {
+                return Err(bad(format!("option `{k}` given twice")));
+            }
+        }
+        Ok(AgentSpec {
+            name: name.to_string(),
+            options,
+        })
+    }
+}
+
+impl fmt::Display for AgentSpec {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.name)?;
+        for (i, (k, v)) in self.options.iter().enumerate() {
+            write!(f, "{}{k}={v}", if i == 0 { ':' } else { ',' })?;
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_names_and_options() {
+        let s = AgentSpec::parse("rollout:horizon=20,budget=10ms").unwrap();
+        assert_eq!(s.name, "rollout");
+        assert_eq!(s.options["horizon"], "20");
+        assert_eq!(s.to_string(), "rollout:budget=10ms,horizon=20");
+        assert_eq!(AgentSpec::parse("oracle").unwrap().options.len(), 0);
+    }
+
+    #[test]
+    fn rejects_bad_strings() {
+        assert!(matches!(
+            AgentSpec::parse("alphazero"),
+            Err(SpecError::UnknownAgent(_))
+        ));
+        for bad in [
+            "rollout:depth=3",
+            "rollout:horizon",
+            "rollout:horizon=1,horizon=2",
+        ] {
+            assert!(
+                matches!(AgentSpec::parse(bad), Err(SpecError::BadOption { .. })),
+                "{bad}"
+            );
+        }
+    }
+}
+
+/// Makes fresh agents of one spec (one per worker thread).
+pub type AgentFactory = Box<dyn Fn() -> Box<dyn crate::Agent> + Sync>;
+
+impl AgentSpec {
+    /// A factory for this agent, after checking that every option applies to it.
+    pub fn factory(&self) -> Result<AgentFactory, SpecError> {
+        let no_options = |spec: &AgentSpec| match spec.options.keys().next() {
+            Some(k) => Err(SpecError::BadOption {
+                agent: spec.name.clone(),
+                reason: format!("takes no options, got `{k}`"),
+            }),
+            None => Ok(()),
+        };
+        match self.name.as_str() {
+            "random" => {
+                no_options(self)?;
+                Ok(Box::new(|| Box::new(crate::RandomAgent::default())))
+            }
+            "oracle" => {
+                no_options(self)?;
+                Ok(Box::new(|| Box::new(crate::OracleAgent)))
+            }
+            other => Err(SpecError::NotAvailable(other.to_string())),
+        }
+    }
+}

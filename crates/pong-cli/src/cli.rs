@@ -1,0 +1,100 @@
+//! Arguments, shared output helpers, and the error type that maps to exit code 2.
+
+use clap::{Args, Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::fmt;
+use std::io::IsTerminal;
+
+/// Fast, reproducible learning + search on a family of Pong games.
+#[derive(Parser, Debug)]
+#[command(name = "pongsearch", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Step the game from a given state: one JSON object on stdin, one JSON line per step out.
+    Simulate,
+    /// Evaluate an agent over many episodes (episode i uses seed S + i).
+    Eval(EvalArgs),
+    /// Measure env, vector-env and rollout speed on one core.
+    Bench(BenchArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct EvalArgs {
+    /// AGENT: NAME[:key=value,…], NAME one of random, oracle, greedy, dqn, rollout,
+    /// rollout-dvn, mcts, mcts-dvn.
+    #[arg(long, default_value = "oracle")]
+    pub agent: String,
+    /// Env: a preset (small, large, double, double-2ball) or a .toml/.json config file.
+    #[arg(long, default_value = "small")]
+    pub env: String,
+    /// Value-network checkpoint (greedy, dqn, rollout-dvn, mcts-dvn).
+    #[arg(long)]
+    pub model: Option<String>,
+    /// Fail-state network checkpoint (prune=true).
+    #[arg(long)]
+    pub fnet: Option<String>,
+    /// Number of episodes.
+    #[arg(long, default_value_t = 100)]
+    pub episodes: u64,
+    /// Seed S: episode i uses seed S + i.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Override the env's hit cap.
+    #[arg(long)]
+    pub hit_cap: Option<u64>,
+    /// Make the last line of stdout one JSON object.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct BenchArgs {
+    /// Seconds to spend on each measurement.
+    #[arg(long, default_value_t = 1.0)]
+    pub seconds: f64,
+    /// Make the last line of stdout one JSON object.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Bad input from the user (a config, a file, an argument value): exit code 2.
+#[derive(Debug)]
+pub struct BadInput(pub String);
+
+impl fmt::Display for BadInput {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for BadInput {}
+
+/// Wraps any displayable error as [`BadInput`].
+pub fn bad(e: impl fmt::Display) -> anyhow::Error {
+    anyhow::Error::new(BadInput(e.to_string()))
+}
+
+/// A progress bar on stderr when it is a terminal, hidden in `--json` mode and in CI.
+pub fn progress(len: u64, quiet: bool, what: &str) -> ProgressBar {
+    let visible = !quiet && std::io::stderr().is_terminal() && std::env::var_os("CI").is_none();
+    if !visible {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::new(len);
+    let style = ProgressStyle::with_template("{msg:>10} [{bar:40}] {pos}/{len} {elapsed}<{eta}")
+        .unwrap_or_else(|_| ProgressStyle::default_bar())
+        .progress_chars("=> ");
+    bar.set_style(style);
+    bar.set_message(what.to_string());
+    bar
+}
+
+/// Loads `--env`: a preset name or a config file; errors are bad input.
+pub fn load_env(arg: &str) -> anyhow::Result<pong_env::EnvConfig> {
+    pong_env::EnvConfig::from_arg(arg).map_err(|e| bad(format!("--env {arg}: {e}")))
+}
