@@ -96,6 +96,33 @@ impl fmt::Display for AgentSpec {
     }
 }
 
+/// Makes fresh agents of one spec (one per worker thread).
+pub type AgentFactory = Box<dyn Fn() -> Box<dyn crate::Agent> + Sync>;
+
+impl AgentSpec {
+    /// A factory for this agent, after checking that every option applies to it.
+    pub fn factory(&self) -> Result<AgentFactory, SpecError> {
+        let no_options = |spec: &AgentSpec| match spec.options.keys().next() {
+            Some(k) => Err(SpecError::BadOption {
+                agent: spec.name.clone(),
+                reason: format!("takes no options, got `{k}`"),
+            }),
+            None => Ok(()),
+        };
+        match self.name.as_str() {
+            "random" => {
+                no_options(self)?;
+                Ok(Box::new(|| Box::new(crate::RandomAgent::default())))
+            }
+            "oracle" => {
+                no_options(self)?;
+                Ok(Box::new(|| Box::new(crate::OracleAgent)))
+            }
+            other => Err(SpecError::NotAvailable(other.to_string())),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -124,33 +151,6 @@ mod tests {
                 matches!(AgentSpec::parse(bad), Err(SpecError::BadOption { .. })),
                 "{bad}"
             );
-        }
-    }
-}
-
-/// Makes fresh agents of one spec (one per worker thread).
-pub type AgentFactory = Box<dyn Fn() -> Box<dyn crate::Agent> + Sync>;
-
-impl AgentSpec {
-    /// A factory for this agent, after checking that every option applies to it.
-    pub fn factory(&self) -> Result<AgentFactory, SpecError> {
-        let no_options = |spec: &AgentSpec| match spec.options.keys().next() {
-            Some(k) => Err(SpecError::BadOption {
-                agent: spec.name.clone(),
-                reason: format!("takes no options, got `{k}`"),
-            }),
-            None => Ok(()),
-        };
-        match self.name.as_str() {
-            "random" => {
-                no_options(self)?;
-                Ok(Box::new(|| Box::new(crate::RandomAgent::default())))
-            }
-            "oracle" => {
-                no_options(self)?;
-                Ok(Box::new(|| Box::new(crate::OracleAgent)))
-            }
-            other => Err(SpecError::NotAvailable(other.to_string())),
         }
     }
 }

@@ -26,9 +26,9 @@ pub enum Command {
 #[derive(Args, Debug)]
 pub struct EvalArgs {
     /// AGENT: NAME[:key=value,…], NAME one of random, oracle, greedy, dqn, rollout,
-    /// rollout-dvn, mcts, mcts-dvn.
-    #[arg(long, default_value = "oracle")]
-    pub agent: String,
+    /// rollout-dvn, mcts, mcts-dvn. Repeat to compare several agents on the same episodes.
+    #[arg(long, default_value = "oracle", num_args = 1)]
+    pub agent: Vec<String>,
     /// Env: a preset (small, large, double, double-2ball) or a .toml/.json config file.
     #[arg(long, default_value = "small")]
     pub env: String,

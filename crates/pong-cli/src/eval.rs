@@ -17,7 +17,11 @@ struct EvalJson {
 }
 
 pub fn run(args: EvalArgs) -> anyhow::Result<()> {
-    let spec = AgentSpec::parse(&args.agent).map_err(|e| bad(format!("--agent: {e}")))?;
+    let specs = args
+        .agent
+        .iter()
+        .map(|a| AgentSpec::parse(a).map_err(|e| bad(format!("--agent: {e}"))))
+        .collect::<anyhow::Result<Vec<_>>>()?;
     let mut cfg = load_env(&args.env)?;
     if let Some(k) = args.hit_cap {
         cfg.hit_cap = k;
@@ -29,47 +33,60 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
     if args.seed.checked_add(args.episodes).is_none() {
         return Err(bad("--seed + --episodes overflows a 64-bit seed"));
     }
-    let factory = spec.factory().map_err(|e| bad(format!("--agent: {e}")))?;
-    let bar = progress(args.episodes, args.json, "eval");
-    let report = evaluate(&game, factory, args.episodes, args.seed, &|| bar.inc(1));
-    bar.finish_and_clear();
+    let factories = specs
+        .iter()
+        .map(|s| s.factory().map_err(|e| bad(format!("--agent: {e}"))))
+        .collect::<anyhow::Result<Vec<_>>>()?;
 
     let cfg = game.config();
-    println!("agent        {spec}");
     println!(
-        "env          {} ({}×{} px, {} racket(s), {} ball(s), hit cap {})",
-        args.env, cfg.width, cfg.height, cfg.rackets, cfg.balls, cfg.hit_cap
-    );
-    println!(
-        "episodes     {} (seeds {}…{})",
+        "env {} ({}×{} px, {} racket(s), {} ball(s), hit cap {}), {} episodes (seeds {}…{})",
+        args.env,
+        cfg.width,
+        cfg.height,
+        cfg.rackets,
+        cfg.balls,
+        cfg.hit_cap,
         args.episodes,
         args.seed,
         args.seed + args.episodes - 1
     );
     println!(
-        "mean hits    {:.3} ± {:.3} (std {:.3}, min {}, max {})",
-        report.mean_hits,
-        report.stderr_hits(),
-        report.std_hits,
-        report.episodes.iter().map(|e| e.hits).min().unwrap_or(0),
-        report.episodes.iter().map(|e| e.hits).max().unwrap_or(0),
+        "{:<28} {:>16} {:>7} {:>5} {:>5} {:>10} {:>14} {:>11}",
+        "agent", "mean hits ± se", "std", "min", "max", "mean steps", "decisions/s", "sim frames"
     );
-    println!("mean steps   {:.1}", report.mean_steps);
-    println!("decisions/s  {:.0} per core", report.decisions_per_s);
-    println!(
-        "sim frames   {:.1} per decision",
-        report.sim_frames_per_decision
-    );
-    if args.json {
-        let j = EvalJson {
+    let mut summaries = Vec::new();
+    for (spec, factory) in specs.iter().zip(factories) {
+        let bar = progress(args.episodes, args.json, &spec.name);
+        let report = evaluate(&game, factory, args.episodes, args.seed, &|| bar.inc(1));
+        bar.finish_and_clear();
+        let hits = report.episodes.iter().map(|e| e.hits);
+        println!(
+            "{:<28} {:>16} {:>7.3} {:>5} {:>5} {:>10.1} {:>14.0} {:>11.1}",
+            spec.to_string(),
+            format!("{:.3} ± {:.3}", report.mean_hits, report.stderr_hits()),
+            report.std_hits,
+            hits.clone().min().unwrap_or(0),
+            hits.max().unwrap_or(0),
+            report.mean_steps,
+            report.decisions_per_s,
+            report.sim_frames_per_decision,
+        );
+        summaries.push(EvalJson {
             mean_hits: report.mean_hits,
             std_hits: report.std_hits,
             episodes: args.episodes,
             mean_steps: report.mean_steps,
             decisions_per_s: report.decisions_per_s,
             sim_frames_per_decision: report.sim_frames_per_decision,
-        };
-        println!("{}", serde_json::to_string(&j)?);
+        });
+    }
+    println!("(decisions/s per core; sim frames per decision; se = standard error of the mean)");
+    if args.json {
+        // One object per agent, the last agent's on the last line.
+        for j in &summaries {
+            println!("{}", serde_json::to_string(j)?);
+        }
     }
     Ok(())
 }

@@ -1,0 +1,160 @@
+//! Smoke tests of every subcommand, and the bad-input contract: exit code 2, one line on
+//! stderr, nothing on stdout, never a panic.
+
+mod common;
+
+use common::{pongsearch, TempDir};
+use serde_json::Value;
+
+fn last_json(stdout: &str) -> Value {
+    serde_json::from_str(stdout.lines().last().expect("output")).expect("last line is JSON")
+}
+
+fn assert_bad_input(args: &[&str], stdin: &str, needle: &str) {
+    let out = pongsearch(args, stdin);
+    assert_eq!(out.code, 2, "{args:?}: stderr {}", out.stderr);
+    assert!(out.stdout.is_empty(), "{args:?}: stdout {}", out.stdout);
+    assert_eq!(
+        out.stderr.trim_end().lines().count(),
+        1,
+        "{args:?}: {}",
+        out.stderr
+    );
+    assert!(
+        out.stderr.contains(needle),
+        "{args:?}: `{}` lacks `{needle}`",
+        out.stderr
+    );
+    assert!(!out.stderr.contains("panicked"), "{}", out.stderr);
+}
+
+#[test]
+fn eval_json_summary() {
+    let out = pongsearch(
+        &[
+            "eval",
+            "--agent",
+            "oracle",
+            "--env",
+            "small",
+            "--episodes",
+            "20",
+            "--seed",
+            "3",
+            "--json",
+        ],
+        "",
+    );
+    assert_eq!(out.code, 0, "{}", out.stderr);
+    let j = last_json(&out.stdout);
+    assert_eq!(j["mean_hits"], 15.0);
+    assert_eq!(j["std_hits"], 0.0);
+    assert_eq!(j["episodes"], 20);
+    for key in ["mean_steps", "decisions_per_s", "sim_frames_per_decision"] {
+        assert!(j[key].is_number(), "{key}");
+    }
+}
+
+#[test]
+fn eval_hit_cap_override_and_random_agent() {
+    let out = pongsearch(
+        &[
+            "eval",
+            "--agent",
+            "oracle",
+            "--episodes",
+            "5",
+            "--hit-cap",
+            "40",
+            "--json",
+        ],
+        "",
+    );
+    assert_eq!(last_json(&out.stdout)["mean_hits"], 40.0);
+    let out = pongsearch(
+        &["eval", "--agent", "random", "--episodes", "50", "--json"],
+        "",
+    );
+    assert!(last_json(&out.stdout)["mean_hits"].as_f64().unwrap() < 3.0);
+}
+
+#[test]
+fn eval_reads_config_files() {
+    let dir = TempDir::new("eval-config");
+    let toml = dir.path("slow.toml");
+    std::fs::write(&toml, "preset = \"small\"\nracket_speed = 6\n").unwrap();
+    let out = pongsearch(&["eval", "--env", &toml, "--episodes", "10", "--json"], "");
+    assert_eq!(out.code, 0, "{}", out.stderr);
+    let json = dir.path("big.json");
+    std::fs::write(
+        &json,
+        serde_json::to_string(&pong_env::EnvConfig::large()).unwrap(),
+    )
+    .unwrap();
+    let out = pongsearch(&["eval", "--env", &json, "--episodes", "3", "--json"], "");
+    assert_eq!(last_json(&out.stdout)["mean_hits"], 15.0);
+
+    let bad = dir.path("bad.toml");
+    std::fs::write(&bad, "preset = \"small\"\nracket_width = 400\n").unwrap();
+    assert_bad_input(&["eval", "--env", &bad], "", "racket_width");
+    std::fs::write(&bad, "preset = \"small\"\nspeed = 4\n").unwrap();
+    assert_bad_input(&["eval", "--env", &bad], "", "speed");
+    assert_bad_input(
+        &["eval", "--env", &dir.path("missing.toml")],
+        "",
+        "missing.toml",
+    );
+}
+
+#[test]
+fn eval_bad_input() {
+    assert_bad_input(&["eval", "--env", "tiny"], "", "tiny");
+    assert_bad_input(&["eval", "--agent", "alphazero"], "", "alphazero");
+    assert_bad_input(&["eval", "--agent", "oracle:horizon=3"], "", "horizon");
+    assert_bad_input(&["eval", "--episodes", "0"], "", "episodes");
+    assert_bad_input(&["eval", "--hit-cap", "0"], "", "hit_cap");
+    assert_bad_input(&["eval", "--episodes", "x"], "", "episodes");
+}
+
+#[test]
+fn simulate_bad_input() {
+    assert_bad_input(&["simulate"], "{\"config\": ", "malformed");
+    assert_bad_input(
+        &["simulate"],
+        r#"{"config": "tiny", "seed": 0, "actions": []}"#,
+        "tiny",
+    );
+    assert_bad_input(
+        &["simulate"],
+        r#"{"config": {"preset": "small", "height": 0}, "seed": 0, "actions": []}"#,
+        "height",
+    );
+    assert_bad_input(
+        &["simulate"],
+        r#"{"config": "double", "seed": 0, "actions": [9]}"#,
+        "actions[0]",
+    );
+    assert_bad_input(&["simulate"], "", "malformed");
+}
+
+#[test]
+fn simulate_from_a_seed_and_a_state() {
+    let out = pongsearch(
+        &["simulate"],
+        r#"{"config": {"preset": "small"}, "seed": 4, "actions": [0, 1, 2]}"#,
+    );
+    assert_eq!(out.code, 0, "{}", out.stderr);
+    assert_eq!(out.stdout.lines().count(), 3);
+    let first = last_json(out.stdout.lines().next().unwrap());
+    assert_eq!(first["state"]["rackets"][0], 180.0);
+    assert_eq!(first["state"]["steps"], 1);
+}
+
+#[test]
+fn bench_json() {
+    let out = pongsearch(&["bench", "--seconds", "0.05", "--json"], "");
+    assert_eq!(out.code, 0, "{}", out.stderr);
+    let j = last_json(&out.stdout);
+    assert!(j["env_steps_per_s"].as_f64().unwrap() > 0.0);
+    assert!(j["vec_env_steps_per_s"].as_f64().unwrap() > 0.0);
+}

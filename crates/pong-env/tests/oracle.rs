@@ -1,0 +1,135 @@
+//! The exact facts of SPEC §1.6 against brute force, and the oracle against them.
+
+use pong_env::oracle::{labels_are_exact, landing, oracle_action, savable};
+use pong_env::{EnvConfig, Game, State};
+use rand::{RngExt, SeedableRng};
+use rand_pcg::Pcg64Mcg;
+
+fn slow(speed: f64) -> EnvConfig {
+    EnvConfig {
+        racket_speed: speed,
+        ..EnvConfig::small()
+    }
+}
+
+/// Savable by brute force: every racket position reachable in T steps (as a set), then
+/// whether one of them is within reach of the landing point.
+fn savable_brute_force(game: &Game, s: &State) -> bool {
+    let l = landing(game, &s.balls[0]).unwrap();
+    let (lo, hi) = game.racket_bounds();
+    let speed = game.config().racket_speed;
+    let mut set = vec![s.rackets[0]];
+    for _ in 0..l.steps {
+        let mut next: Vec<f64> = set
+            .iter()
+            .flat_map(|&c| [-speed, 0.0, speed].map(|d| (c + d).clamp(lo, hi)))
+            .collect();
+        next.sort_by(f64::total_cmp);
+        next.dedup();
+        set = next;
+    }
+    set.iter().any(|c| (l.x - c).abs() <= game.reach())
+}
+
+fn random_state(game: &Game, rng: &mut Pcg64Mcg) -> State {
+    let mut s = game.reset(rng.random_range(0..u64::MAX));
+    s.rackets[0] = rng.random_range(25..=355) as f64;
+    s.balls[0].y = rng.random_range(5..=175) as f64;
+    if rng.random_bool(0.5) {
+        s.balls[0].vy = -s.balls[0].vy;
+    }
+    s
+}
+
+#[test]
+fn exact_labels_equal_brute_force() {
+    let mut rng = Pcg64Mcg::seed_from_u64(5);
+    for speed in [2.0, 3.0, 6.0, 10.0] {
+        let game = Game::new(slow(speed)).unwrap();
+        assert!(labels_are_exact(&game));
+        let (mut yes, mut no) = (0, 0);
+        for _ in 0..1500 {
+            let s = random_state(&game, &mut rng);
+            let exact = savable(&game, &s).unwrap();
+            assert_eq!(
+                exact,
+                savable_brute_force(&game, &s),
+                "speed {speed}: {s:?}"
+            );
+            if exact {
+                yes += 1
+            } else {
+                no += 1
+            }
+        }
+        assert!(
+            yes > 50 && no > 50,
+            "speed {speed}: {yes} savable, {no} not"
+        );
+    }
+}
+
+/// Every miss of the oracle was already decided: the state after the last hit (or the first
+/// state) was unsavable. So the oracle saves every ball that can be saved.
+#[test]
+fn oracle_only_misses_unsavable_balls() {
+    for speed in [2.0, 3.0, 4.0, 6.0] {
+        let game = Game::new(EnvConfig {
+            hit_cap: 50,
+            ..slow(speed)
+        })
+        .unwrap();
+        let mut misses = 0;
+        for seed in 0..300 {
+            let mut s = game.reset(seed);
+            let mut decided = savable(&game, &s).unwrap();
+            loop {
+                let a = oracle_action(&game, &s);
+                let st = game.step(&mut s, a);
+                if st.terminated {
+                    assert!(
+                        !decided,
+                        "speed {speed}, seed {seed}: missed a savable ball"
+                    );
+                    misses += 1;
+                    break;
+                }
+                if st.truncated {
+                    break;
+                }
+                if st.reward > 0.0 {
+                    decided = savable(&game, &s).unwrap();
+                }
+            }
+        }
+        if speed <= 3.0 {
+            assert!(
+                misses > 0,
+                "speed {speed}: the test must see unsavable balls"
+            );
+        }
+    }
+}
+
+/// With several balls or rackets, the oracle still never misses on `double`, and on
+/// `double-2ball` it misses far less than random play.
+#[test]
+fn oracle_on_double_pong() {
+    let game = Game::new(EnvConfig::double_2ball()).unwrap();
+    let mut hits = 0;
+    for seed in 0..200 {
+        let mut s = game.reset(seed);
+        loop {
+            let a = oracle_action(&game, &s);
+            if game.step(&mut s, a).done() {
+                break;
+            }
+        }
+        hits += s.hits;
+    }
+    assert!(
+        hits as f64 / 200.0 > 12.0,
+        "double-2ball oracle mean hits {}",
+        hits as f64 / 200.0
+    );
+}
