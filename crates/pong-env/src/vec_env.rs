@@ -331,23 +331,26 @@ impl VecEnv {
                 .zip(self.terminated.iter_mut())
                 .zip(self.hits.iter_mut());
             for ((((rw, t), h), (y, vy)), d) in
-                out.zip(ys.iter_mut().zip(vys.iter_mut())).zip(near.iter())
+                out.zip(ys.iter_mut().zip(vys.iter_mut())).zip(near.iter_mut())
             {
                 let on_floor = (*vy > 0.0) & (*y >= floor);
                 let hit = on_floor & (*d <= reach);
                 let miss = on_floor & (*d > reach);
                 *y = if hit { 2.0 * floor - *y } else { *y };
                 *vy = if hit { -*vy } else { *vy };
-                let gain = if hit {
-                    100.0
-                } else if miss {
-                    -*d * 100.0 / width
-                } else {
-                    0.0
-                };
-                *rw += gain;
+                *rw += if hit { 100.0 } else { 0.0 };
                 *h += hit as u64;
                 *t |= miss as u8;
+                // Marks this ball's misses for the pass below.
+                *d = if miss { *d } else { -1.0 };
+            }
+            // Misses are rare: their division runs in a scalar pass rather than in every lane.
+            // (At most one ball per env lands per step and rewards are added ball by ball in
+            // index order, as in `Game::step`.)
+            for (rw, d) in self.reward[..n].iter_mut().zip(near.iter()) {
+                if *d >= 0.0 {
+                    *rw += -*d * 100.0 / width;
+                }
             }
         }
         // Colliding envs: nothing but the rackets moved, the reward is −100.
