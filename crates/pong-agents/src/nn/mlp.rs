@@ -1,0 +1,470 @@
+//! A small multilayer perceptron: dense layers, ReLU on every hidden layer, a linear or sigmoid
+//! output (SPEC §2).
+//!
+//! Maths, for layer `l` with input `a_{l−1}` (width `n_in`) and output width `n_out`:
+//! `z_l = a_{l−1}·W_l + b_l`, `a_l = relu(z_l)` for hidden layers, `a_L = σ(z_L)` or `z_L` at
+//! the output. Shapes: a batch of `B` inputs is `[B, n_in]` row-major; so are activations.
+//!
+//! Storage: all parameters of the net live in one flat `Vec<f32>` (Adam and target-network
+//! sync are then single loops), layer by layer, weights then bias. A layer's weights are kept
+//! in whichever orientation makes its inner loop contiguous: wide layers (`n_out ≥ 8`) as
+//! `[n_in, n_out]`, so that `z += a_i · W[i, :]` is an axpy over outputs; narrow ones (the
+//! value head) as `[n_out, n_in]`, so that `z_j = W[j, :]·a` is a dot product. Checkpoints
+//! always use PyTorch's `[n_out, n_in]` ([`Mlp::weight_out_in`]).
+//!
+//! Nothing here allocates after construction: forward passes and training steps write into a
+//! caller-owned [`Workspace`].
+
+use rand::{RngExt, SeedableRng};
+use rand_pcg::Pcg64Mcg;
+use serde::{Deserialize, Serialize};
+
+/// Activation of the output layer (hidden layers are always ReLU).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Output {
+    /// `a = z` (value networks, Q-networks).
+    Linear,
+    /// `a = 1 / (1 + e^{−z})` (the fail-state network).
+    Sigmoid,
+}
+
+/// The shape of a net.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct MlpShape {
+    /// Input width.
+    pub input: usize,
+    /// Hidden widths, first to last (thesis: `[64]`).
+    pub hidden: Vec<usize>,
+    /// Output width (1 for V and F, `3^m` for DQN).
+    pub output: usize,
+    /// Output activation.
+    pub out: Output,
+}
+
+impl MlpShape {
+    /// Widths of every layer's activations, input first.
+    pub fn widths(&self) -> Vec<usize> {
+        let mut w = vec![self.input];
+        w.extend(&self.hidden);
+        w.push(self.output);
+        w
+    }
+}
+
+/// Below this output width a layer stores its weights `[n_out, n_in]` (dot products).
+const NARROW: usize = 8;
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Layer {
+    n_in: usize,
+    n_out: usize,
+    /// Offset of the weights in `params`.
+    w: usize,
+    /// Offset of the bias in `params`.
+    b: usize,
+    /// Weights stored `[n_out, n_in]` (else `[n_in, n_out]`).
+    narrow: bool,
+}
+
+/// A multilayer perceptron; see the module doc for the maths and the storage.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Mlp {
+    shape: MlpShape,
+    layers: Vec<Layer>,
+    params: Vec<f32>,
+}
+
+/// Scratch buffers for forward passes and training steps of one net, for batches of up to
+/// `capacity` inputs. Reused across calls; nothing is allocated per call.
+#[derive(Clone, Debug)]
+pub struct Workspace {
+    capacity: usize,
+    /// Activations of every layer, input excluded: `acts[l]` is `[capacity, width_l]`.
+    acts: Vec<Vec<f32>>,
+    /// Gradient w.r.t. the current layer's `z`, `[capacity, max width]`.
+    dz: Vec<f32>,
+    /// Gradient w.r.t. the previous layer's activations, `[capacity, max width]`.
+    da: Vec<f32>,
+    /// Gradient of the loss w.r.t. every parameter, laid out as [`Mlp::params`].
+    pub grads: Vec<f32>,
+}
+
+/// `Σ a_i b_i` with eight independent partial sums, so that the loop vectorises (a single
+/// running sum is a serial chain of dependent adds).
+#[inline(always)]
+pub fn dot(a: &[f32], b: &[f32]) -> f32 {
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let mut acc = [0.0f32; 8];
+    let mut ca = a.chunks_exact(8);
+    let mut cb = b.chunks_exact(8);
+    for (x, y) in (&mut ca).zip(&mut cb) {
+        for k in 0..8 {
+            acc[k] += x[k] * y[k];
+        }
+    }
+    let mut tail = 0.0;
+    for (x, y) in ca.remainder().iter().zip(cb.remainder()) {
+        tail += x * y;
+    }
+    ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7])) + tail
+}
+
+/// `y += alpha · x`.
+#[inline(always)]
+fn axpy(alpha: f32, x: &[f32], y: &mut [f32]) {
+    for (yi, xi) in y.iter_mut().zip(x) {
+        *yi += alpha * xi;
+    }
+}
+
+#[inline(always)]
+fn sigmoid(z: f32) -> f32 {
+    1.0 / (1.0 + (-z).exp())
+}
+
+impl Mlp {
+    /// A net with He-uniform hidden layers (`U(±√(6/n_in))`), a Glorot-uniform output layer
+    /// (`U(±√(6/(n_in + n_out)))`) and zero biases, drawn from `Pcg64Mcg::seed_from_u64(seed)`.
+    pub fn new(shape: MlpShape, seed: u64) -> Self {
+        let mut rng = Pcg64Mcg::seed_from_u64(seed);
+        let widths = shape.widths();
+        let mut layers = Vec::new();
+        let mut params = Vec::new();
+        for (l, pair) in widths.windows(2).enumerate() {
+            let (n_in, n_out) = (pair[0], pair[1]);
+            let last = l + 2 == widths.len();
+            let bound = if last {
+                (6.0 / (n_in + n_out) as f32).sqrt()
+            } else {
+                (6.0 / n_in as f32).sqrt()
+            };
+            let w = params.len();
+            params.extend((0..n_in * n_out).map(|_| rng.random_range(-bound..bound)));
+            let b = params.len();
+            params.extend(std::iter::repeat_n(0.0, n_out));
+            layers.push(Layer {
+                n_in,
+                n_out,
+                w,
+                b,
+                narrow: n_out < NARROW,
+            });
+        }
+        Mlp {
+            shape,
+            layers,
+            params,
+        }
+    }
+
+    /// The net's shape.
+    pub fn shape(&self) -> &MlpShape {
+        &self.shape
+    }
+    /// Every parameter, layer by layer (weights in storage orientation, then bias).
+    pub fn params(&self) -> &[f32] {
+        &self.params
+    }
+    /// Mutable parameters (for the optimiser and target-network sync).
+    pub fn params_mut(&mut self) -> &mut [f32] {
+        &mut self.params
+    }
+    /// Number of layers (hidden + output).
+    pub fn n_layers(&self) -> usize {
+        self.layers.len()
+    }
+
+    /// Layer `l`'s weights as `[n_out, n_in]` row-major (PyTorch's `nn.Linear.weight`).
+    pub fn weight_out_in(&self, l: usize) -> Vec<f32> {
+        let ly = self.layers[l];
+        let w = &self.params[ly.w..ly.w + ly.n_in * ly.n_out];
+        if ly.narrow {
+            return w.to_vec();
+        }
+        let mut out = vec![0.0; w.len()];
+        for i in 0..ly.n_in {
+            for j in 0..ly.n_out {
+                out[j * ly.n_in + i] = w[i * ly.n_out + j];
+            }
+        }
+        out
+    }
+
+    /// Layer `l`'s bias, `[n_out]`.
+    pub fn bias(&self, l: usize) -> &[f32] {
+        let ly = self.layers[l];
+        &self.params[ly.b..ly.b + ly.n_out]
+    }
+
+    /// `(n_out, n_in)` of layer `l`.
+    pub fn layer_dims(&self, l: usize) -> (usize, usize) {
+        (self.layers[l].n_out, self.layers[l].n_in)
+    }
+
+    /// Sets layer `l` from `[n_out, n_in]` weights and a bias (checkpoint loading).
+    pub fn set_layer(&mut self, l: usize, weight_out_in: &[f32], bias: &[f32]) {
+        let ly = self.layers[l];
+        assert_eq!(weight_out_in.len(), ly.n_in * ly.n_out);
+        assert_eq!(bias.len(), ly.n_out);
+        for j in 0..ly.n_out {
+            for i in 0..ly.n_in {
+                let k = if ly.narrow {
+                    j * ly.n_in + i
+                } else {
+                    i * ly.n_out + j
+                };
+                self.params[ly.w + k] = weight_out_in[j * ly.n_in + i];
+            }
+        }
+        self.params[ly.b..ly.b + ly.n_out].copy_from_slice(bias);
+    }
+
+    /// A workspace for batches of up to `capacity` inputs.
+    pub fn workspace(&self, capacity: usize) -> Workspace {
+        let capacity = capacity.max(1);
+        let max_w = *self.shape.widths().iter().max().unwrap_or(&1);
+        Workspace {
+            capacity,
+            acts: self
+                .layers
+                .iter()
+                .map(|l| vec![0.0; capacity * l.n_out])
+                .collect(),
+            dz: vec![0.0; capacity * max_w],
+            da: vec![0.0; capacity * max_w],
+            grads: vec![0.0; self.params.len()],
+        }
+    }
+
+    /// One layer for one input row: `z = a·W + b`, then the layer's activation, into `out`.
+    #[inline(always)]
+    fn layer_row(&self, ly: &Layer, last: bool, a: &[f32], out: &mut [f32]) {
+        let w = &self.params[ly.w..ly.w + ly.n_in * ly.n_out];
+        let bias = &self.params[ly.b..ly.b + ly.n_out];
+        let out = &mut out[..ly.n_out];
+        if ly.narrow {
+            for (j, o) in out.iter_mut().enumerate() {
+                *o = bias[j] + dot(&w[j * ly.n_in..(j + 1) * ly.n_in], a);
+            }
+        } else {
+            out.copy_from_slice(bias);
+            for (i, &ai) in a[..ly.n_in].iter().enumerate() {
+                axpy(ai, &w[i * ly.n_out..(i + 1) * ly.n_out], out);
+            }
+        }
+        if !last {
+            for o in out.iter_mut() {
+                *o = o.max(0.0);
+            }
+        } else if self.shape.out == Output::Sigmoid {
+            for o in out.iter_mut() {
+                *o = sigmoid(*o);
+            }
+        }
+    }
+
+    /// Forward pass of a batch: `x` is `[n, input]`, `out` gets `[n, output]`. Keeps every
+    /// layer's activations in `ws` for [`Mlp::backward`].
+    pub fn forward_batch(&self, x: &[f32], n: usize, ws: &mut Workspace, out: &mut [f32]) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2 (checked just above).
+            return unsafe { self.forward_batch_avx2(x, n, ws, out) };
+        }
+        self.forward_batch_impl(x, n, ws, out)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn forward_batch_avx2(&self, x: &[f32], n: usize, ws: &mut Workspace, out: &mut [f32]) {
+        self.forward_batch_impl(x, n, ws, out)
+    }
+
+    #[inline(always)]
+    fn forward_batch_impl(&self, x: &[f32], n: usize, ws: &mut Workspace, out: &mut [f32]) {
+        assert!(n <= ws.capacity, "batch {n} exceeds workspace capacity {}", ws.capacity);
+        let n_in = self.shape.input;
+        assert!(x.len() >= n * n_in && out.len() >= n * self.shape.output);
+        let last = self.layers.len() - 1;
+        for (l, ly) in self.layers.iter().enumerate() {
+            let (prev, rest) = ws.acts.split_at_mut(l);
+            let dst = &mut rest[0];
+            for b in 0..n {
+                let a = if l == 0 {
+                    &x[b * n_in..(b + 1) * n_in]
+                } else {
+                    &prev[l - 1][b * ly.n_in..(b + 1) * ly.n_in]
+                };
+                self.layer_row(ly, l == last, a, &mut dst[b * ly.n_out..(b + 1) * ly.n_out]);
+            }
+        }
+        let k = self.shape.output;
+        out[..n * k].copy_from_slice(&ws.acts[last][..n * k]);
+    }
+
+    /// Forward pass of one input into `out` (`[output]`); allocates nothing.
+    pub fn forward(&self, x: &[f32], ws: &mut Workspace, out: &mut [f32]) {
+        self.forward_batch(x, 1, ws, out);
+    }
+
+    /// Forward pass of one input of a single-output net.
+    #[inline]
+    pub fn value(&self, x: &[f32], ws: &mut Workspace) -> f32 {
+        let mut out = [0.0f32];
+        self.forward_batch(x, 1, ws, &mut out);
+        out[0]
+    }
+
+    /// Backward pass after [`Mlp::forward_batch`] on the same `x` and `n`: `dz_out` is
+    /// `∂loss/∂z_L`, `[n, output]` (the pre-activation of the output layer, see
+    /// [`crate::nn::loss`]). Writes `∂loss/∂θ` into `ws.grads` (overwriting it).
+    pub fn backward(&self, x: &[f32], n: usize, dz_out: &[f32], ws: &mut Workspace) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2 (checked just above).
+            return unsafe { self.backward_avx2(x, n, dz_out, ws) };
+        }
+        self.backward_impl(x, n, dz_out, ws)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn backward_avx2(&self, x: &[f32], n: usize, dz_out: &[f32], ws: &mut Workspace) {
+        self.backward_impl(x, n, dz_out, ws)
+    }
+
+    #[inline(always)]
+    fn backward_impl(&self, x: &[f32], n: usize, dz_out: &[f32], ws: &mut Workspace) {
+        let n_in0 = self.shape.input;
+        let k = self.shape.output;
+        ws.grads.fill(0.0);
+        ws.dz[..n * k].copy_from_slice(&dz_out[..n * k]);
+        for l in (0..self.layers.len()).rev() {
+            let ly = self.layers[l];
+            let (n_in, n_out) = (ly.n_in, ly.n_out);
+            let w = &self.params[ly.w..ly.w + n_in * n_out];
+            let (gw, gb) = ws.grads[ly.w..ly.b + n_out].split_at_mut(n_in * n_out);
+            let need_da = l > 0;
+            for b in 0..n {
+                let a_prev = if l == 0 {
+                    &x[b * n_in0..(b + 1) * n_in0]
+                } else {
+                    &ws.acts[l - 1][b * n_in..(b + 1) * n_in]
+                };
+                let dz = &ws.dz[b * n_out..(b + 1) * n_out];
+                axpy(1.0, dz, gb);
+                let da = &mut ws.da[b * n_in..(b + 1) * n_in];
+                if ly.narrow {
+                    if need_da {
+                        da.fill(0.0);
+                    }
+                    for (j, &dzj) in dz.iter().enumerate() {
+                        let wj = &w[j * n_in..(j + 1) * n_in];
+                        axpy(dzj, a_prev, &mut gw[j * n_in..(j + 1) * n_in]);
+                        if need_da {
+                            axpy(dzj, wj, da);
+                        }
+                    }
+                } else {
+                    for (i, &ai) in a_prev.iter().enumerate() {
+                        axpy(ai, dz, &mut gw[i * n_out..(i + 1) * n_out]);
+                        if need_da {
+                            da[i] = dot(&w[i * n_out..(i + 1) * n_out], dz);
+                        }
+                    }
+                }
+            }
+            if need_da {
+                // Through the ReLU of layer l − 1: dz = da ⊙ [a > 0], without a branch.
+                let acts = &ws.acts[l - 1][..n * n_in];
+                for ((dz, da), a) in ws.dz[..n * n_in].iter_mut().zip(&ws.da[..n * n_in]).zip(acts) {
+                    *dz = da * ((*a > 0.0) as u8 as f32);
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn shape(input: usize, hidden: &[usize], output: usize, out: Output) -> MlpShape {
+        MlpShape {
+            input,
+            hidden: hidden.to_vec(),
+            output,
+            out,
+        }
+    }
+
+    /// An independent f64 forward pass from the PyTorch-layout weights.
+    fn forward_f64(net: &Mlp, x: &[f32]) -> Vec<f64> {
+        let mut a: Vec<f64> = x.iter().map(|&v| v as f64).collect();
+        for l in 0..net.n_layers() {
+            let (n_out, n_in) = net.layer_dims(l);
+            let w = net.weight_out_in(l);
+            let b = net.bias(l);
+            let mut z: Vec<f64> = (0..n_out)
+                .map(|j| b[j] as f64 + (0..n_in).map(|i| w[j * n_in + i] as f64 * a[i]).sum::<f64>())
+                .collect();
+            if l + 1 < net.n_layers() {
+                z.iter_mut().for_each(|v| *v = v.max(0.0));
+            } else if net.shape().out == Output::Sigmoid {
+                z.iter_mut().for_each(|v| *v = 1.0 / (1.0 + (-*v).exp()));
+            }
+            a = z;
+        }
+        a
+    }
+
+    #[test]
+    fn forward_matches_an_f64_reference() {
+        for s in [
+            shape(5, &[64], 1, Output::Linear),
+            shape(10, &[32, 16], 9, Output::Linear),
+            shape(5, &[64], 1, Output::Sigmoid),
+            shape(3, &[], 2, Output::Linear),
+        ] {
+            let net = Mlp::new(s.clone(), 3);
+            let mut ws = net.workspace(7);
+            let mut rng = Pcg64Mcg::seed_from_u64(1);
+            let x: Vec<f32> = (0..7 * s.input).map(|_| rng.random_range(0.0..1.0)).collect();
+            let mut out = vec![0.0; 7 * s.output];
+            net.forward_batch(&x, 7, &mut ws, &mut out);
+            for b in 0..7 {
+                let want = forward_f64(&net, &x[b * s.input..(b + 1) * s.input]);
+                for (j, w) in want.iter().enumerate() {
+                    let got = out[b * s.output + j] as f64;
+                    assert!((got - w).abs() < 1e-5 * (1.0 + w.abs()), "{s:?}: {got} vs {w}");
+                }
+                let mut one = vec![0.0; s.output];
+                net.forward(&x[b * s.input..(b + 1) * s.input], &mut ws, &mut one);
+                assert_eq!(&one[..], &out[b * s.output..(b + 1) * s.output]);
+            }
+        }
+    }
+
+    #[test]
+    fn checkpoint_layout_round_trips() {
+        let net = Mlp::new(shape(5, &[64], 3, Output::Linear), 9);
+        let mut other = Mlp::new(shape(5, &[64], 3, Output::Linear), 10);
+        for l in 0..net.n_layers() {
+            other.set_layer(l, &net.weight_out_in(l), net.bias(l));
+        }
+        assert_eq!(net, other);
+    }
+
+    #[test]
+    fn init_is_seeded_and_bounded() {
+        let s = shape(5, &[64], 1, Output::Linear);
+        assert_eq!(Mlp::new(s.clone(), 1), Mlp::new(s.clone(), 1));
+        assert_ne!(Mlp::new(s.clone(), 1), Mlp::new(s.clone(), 2));
+        let net = Mlp::new(s, 1);
+        let bound = (6.0f32 / 5.0).sqrt();
+        assert!(net.weight_out_in(0).iter().all(|w| w.abs() <= bound));
+        assert!(net.bias(0).iter().all(|&b| b == 0.0));
+    }
+}
