@@ -20,7 +20,12 @@ fn forward_f64(net: &Mlp, x: &[f32]) -> Vec<f64> {
         let (n_out, n_in) = net.layer_dims(l);
         let (w, b) = (net.weight_out_in(l), net.bias(l));
         let mut z: Vec<f64> = (0..n_out)
-            .map(|j| b[j] as f64 + (0..n_in).map(|i| w[j * n_in + i] as f64 * a[i]).sum::<f64>())
+            .map(|j| {
+                b[j] as f64
+                    + (0..n_in)
+                        .map(|i| w[j * n_in + i] as f64 * a[i])
+                        .sum::<f64>()
+            })
             .collect();
         if l + 1 < net.n_layers() {
             z.iter_mut().for_each(|v| *v = v.max(0.0));
@@ -58,7 +63,9 @@ fn check(shape: MlpShape, kind: Loss, seed: u64) {
     for p in net.params_mut() {
         *p += rng.random_range(-0.1..0.1);
     }
-    let x: Vec<f32> = (0..n * shape.input).map(|_| rng.random_range(0.0..1.0)).collect();
+    let x: Vec<f32> = (0..n * shape.input)
+        .map(|_| rng.random_range(0.0..1.0))
+        .collect();
     let t: Vec<f32> = (0..n)
         .map(|_| match kind {
             Loss::Bce => rng.random_range(0..2) as f32,
@@ -77,7 +84,10 @@ fn check(shape: MlpShape, kind: Loss, seed: u64) {
         Loss::Bce => loss::bce(&y, &t, &mut dz),
     };
     let l64 = loss_f64(&net, &x, n, &t, &acts, kind);
-    assert!((l32 as f64 - l64).abs() < 1e-4 * (1.0 + l64.abs()), "loss {l32} vs {l64}");
+    assert!(
+        (l32 as f64 - l64).abs() < 1e-4 * (1.0 + l64.abs()),
+        "loss {l32} vs {l64}"
+    );
     net.backward(&x, n, &dz, &mut ws);
     let analytic = ws.grads.clone();
 
@@ -97,7 +107,10 @@ fn check(shape: MlpShape, kind: Loss, seed: u64) {
         let a = analytic[k] as f64;
         let err = (a - numeric).abs() / (a.abs().max(numeric.abs()) + 1e-4);
         worst = worst.max(err);
-        assert!(err < 1e-3, "{shape:?} {kind:?}: param {k}: analytic {a} vs numeric {numeric}");
+        assert!(
+            err < 1e-3,
+            "{shape:?} {kind:?}: param {k}: analytic {a} vs numeric {numeric}"
+        );
     }
     assert!(worst < 1e-3);
 }

@@ -1,8 +1,9 @@
 //! `pongsearch bench` (SPEC §7): speed of the hot paths, on one core (the calling thread).
 
 use crate::cli::BenchArgs;
+use pong_agents::nn::{loss, Adam, AdamConfig, Mlp, MlpShape, Output};
 use pong_env::{EnvConfig, Game, VecEnv};
-use rand::{Rng, SeedableRng};
+use rand::{Rng, RngExt, SeedableRng};
 use serde::Serialize;
 use std::hint::black_box;
 use std::time::{Duration, Instant};
@@ -12,6 +13,9 @@ use std::time::{Duration, Instant};
 struct BenchJson {
     env_steps_per_s: f64,
     vec_env_steps_per_s: f64,
+    mlp_forward_ns: f64,
+    mlp_batch_forward_ns_per_state: f64,
+    train_step_us: f64,
 }
 
 /// Runs `chunk` (which does `work` units) repeatedly for about `secs`; units per second.
@@ -62,6 +66,71 @@ pub fn vec_env_steps_per_s(secs: f64) -> f64 {
     })
 }
 
+fn value_net() -> Mlp {
+    Mlp::new(
+        MlpShape {
+            input: 5,
+            hidden: vec![64],
+            output: 1,
+            out: Output::Linear,
+        },
+        0,
+    )
+}
+
+fn random_inputs(n: usize) -> Vec<f32> {
+    let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(3);
+    (0..n).map(|_| rng.random_range(0.0..1.0)).collect()
+}
+
+/// Nanoseconds per single-state forward of the thesis's 5→64→1 value net.
+pub fn mlp_forward_ns(secs: f64) -> f64 {
+    let net = value_net();
+    let mut ws = net.workspace(1);
+    let x = random_inputs(5 * 64);
+    const CHUNK: u64 = 1 << 14;
+    let per_s = rate(secs, CHUNK, || {
+        let mut acc = 0.0;
+        for i in 0..CHUNK as usize {
+            acc += net.value(&x[(i % 64) * 5..(i % 64) * 5 + 5], &mut ws);
+        }
+        black_box(acc);
+    });
+    1e9 / per_s
+}
+
+/// Nanoseconds per state of a batch-500 forward.
+pub fn mlp_batch_forward_ns_per_state(secs: f64) -> f64 {
+    const B: usize = 500;
+    let net = value_net();
+    let mut ws = net.workspace(B);
+    let x = random_inputs(5 * B);
+    let mut out = vec![0.0; B];
+    let per_s = rate(secs, B as u64, || {
+        net.forward_batch(&x, B, &mut ws, &mut out);
+        black_box(&out);
+    });
+    1e9 / per_s
+}
+
+/// Microseconds per DVN training step: batch-500 forward, MSE, backward and Adam.
+pub fn train_step_us(secs: f64) -> f64 {
+    const B: usize = 500;
+    let mut net = value_net();
+    let mut ws = net.workspace(B);
+    let mut adam = Adam::new(AdamConfig::default(), net.params().len());
+    let x = random_inputs(5 * B);
+    let t = random_inputs(B);
+    let (mut y, mut dz) = (vec![0.0; B], vec![0.0; B]);
+    let per_s = rate(secs, 1, || {
+        net.forward_batch(&x, B, &mut ws, &mut y);
+        loss::mse(&y, &t, &mut dz);
+        net.backward(&x, B, &dz, &mut ws);
+        adam.step(net.params_mut(), &ws.grads);
+    });
+    1e6 / per_s
+}
+
 pub fn run(args: BenchArgs) -> anyhow::Result<()> {
     if !(args.seconds > 0.0 && args.seconds.is_finite()) {
         return Err(crate::cli::bad("--seconds must be a positive number"));
@@ -69,13 +138,29 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
     let j = BenchJson {
         env_steps_per_s: env_steps_per_s(args.seconds),
         vec_env_steps_per_s: vec_env_steps_per_s(args.seconds),
+        mlp_forward_ns: mlp_forward_ns(args.seconds),
+        mlp_batch_forward_ns_per_state: mlp_batch_forward_ns_per_state(args.seconds),
+        train_step_us: train_step_us(args.seconds),
     };
-    println!("one core, small preset, random actions");
-    println!("env steps/s          {:>8.1} M", j.env_steps_per_s / 1e6);
-    println!(
-        "vec env steps/s      {:>8.1} M  (1024 envs)",
-        j.vec_env_steps_per_s / 1e6
-    );
+    println!("one core; env figures on the small preset with random actions");
+    let rows = [
+        ("env steps/s (one env)", j.env_steps_per_s / 1e6, "M"),
+        (
+            "env steps/s (vector env, 1024)",
+            j.vec_env_steps_per_s / 1e6,
+            "M",
+        ),
+        ("MLP 5→64→1 forward, one state", j.mlp_forward_ns, "ns"),
+        (
+            "MLP batch-500 forward, per state",
+            j.mlp_batch_forward_ns_per_state,
+            "ns",
+        ),
+        ("DVN train step (batch 500)", j.train_step_us, "µs"),
+    ];
+    for (what, v, unit) in rows {
+        println!("{what:<36} {v:>9.1} {unit}");
+    }
     if args.json {
         println!("{}", serde_json::to_string(&j)?);
     }

@@ -330,8 +330,9 @@ impl VecEnv {
                 .iter_mut()
                 .zip(self.terminated.iter_mut())
                 .zip(self.hits.iter_mut());
-            for ((((rw, t), h), (y, vy)), d) in
-                out.zip(ys.iter_mut().zip(vys.iter_mut())).zip(near.iter_mut())
+            for ((((rw, t), h), (y, vy)), d) in out
+                .zip(ys.iter_mut().zip(vys.iter_mut()))
+                .zip(near.iter_mut())
             {
                 let on_floor = (*vy > 0.0) & (*y >= floor);
                 let hit = on_floor & (*d <= reach);

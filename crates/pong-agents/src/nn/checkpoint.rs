@@ -92,7 +92,12 @@ impl Checkpoint {
                 .iter()
                 .flat_map(|v| v.to_le_bytes())
                 .collect();
-            let b: Vec<u8> = self.net.bias(l).iter().flat_map(|v| v.to_le_bytes()).collect();
+            let b: Vec<u8> = self
+                .net
+                .bias(l)
+                .iter()
+                .flat_map(|v| v.to_le_bytes())
+                .collect();
             data.push((format!("layers.{l}.weight"), vec![n_out, n_in], w));
             data.push((format!("layers.{l}.bias"), vec![n_out], b));
         }
@@ -189,7 +194,15 @@ impl Checkpoint {
         if net.params().iter().any(|v| !v.is_finite()) {
             return Err("weights contain NaN or infinity".into());
         }
-        let known = ["format", "kind", "shape", "env", "obs_lo", "obs_hi", "hyperparameters"];
+        let known = [
+            "format",
+            "kind",
+            "shape",
+            "env",
+            "obs_lo",
+            "obs_hi",
+            "hyperparameters",
+        ];
         let extra = meta
             .iter()
             .filter(|(k, _)| !known.contains(&k.as_str()))
@@ -287,7 +300,9 @@ mod tests {
         assert!(Checkpoint::from_bytes(&bytes[..bytes.len() - 8]).is_err());
         assert!(Checkpoint::from_bytes(b"not a checkpoint").is_err());
         let other = safetensors::serialize(Vec::<(String, TensorView<'_>)>::new(), None).unwrap();
-        assert!(Checkpoint::from_bytes(&other).unwrap_err().contains("metadata"));
+        assert!(Checkpoint::from_bytes(&other)
+            .unwrap_err()
+            .contains("metadata"));
     }
 
     #[test]
@@ -295,9 +310,16 @@ mod tests {
         let c = checkpoint();
         let double = Game::new(EnvConfig::double()).unwrap();
         let small = Game::new(EnvConfig::small()).unwrap();
-        let e = c.check_fits("m.safetensors", &double, "dvn", 1).unwrap_err().to_string();
+        let e = c
+            .check_fits("m.safetensors", &double, "dvn", 1)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("5 inputs") && e.contains("has 6"), "{e}");
-        assert!(c.check_fits("m", &small, "fnet", 1).unwrap_err().to_string().contains("fnet"));
+        assert!(c
+            .check_fits("m", &small, "fnet", 1)
+            .unwrap_err()
+            .to_string()
+            .contains("fnet"));
         c.check_fits("m", &small, "dvn", 1).unwrap();
     }
 }

@@ -284,7 +284,11 @@ impl Mlp {
 
     #[inline(always)]
     fn forward_batch_impl(&self, x: &[f32], n: usize, ws: &mut Workspace, out: &mut [f32]) {
-        assert!(n <= ws.capacity, "batch {n} exceeds workspace capacity {}", ws.capacity);
+        assert!(
+            n <= ws.capacity,
+            "batch {n} exceeds workspace capacity {}",
+            ws.capacity
+        );
         let n_in = self.shape.input;
         assert!(x.len() >= n * n_in && out.len() >= n * self.shape.output);
         let last = self.layers.len() - 1;
@@ -379,7 +383,11 @@ impl Mlp {
             if need_da {
                 // Through the ReLU of layer l − 1: dz = da ⊙ [a > 0], without a branch.
                 let acts = &ws.acts[l - 1][..n * n_in];
-                for ((dz, da), a) in ws.dz[..n * n_in].iter_mut().zip(&ws.da[..n * n_in]).zip(acts) {
+                for ((dz, da), a) in ws.dz[..n * n_in]
+                    .iter_mut()
+                    .zip(&ws.da[..n * n_in])
+                    .zip(acts)
+                {
                     *dz = da * ((*a > 0.0) as u8 as f32);
                 }
             }
@@ -408,7 +416,12 @@ mod tests {
             let w = net.weight_out_in(l);
             let b = net.bias(l);
             let mut z: Vec<f64> = (0..n_out)
-                .map(|j| b[j] as f64 + (0..n_in).map(|i| w[j * n_in + i] as f64 * a[i]).sum::<f64>())
+                .map(|j| {
+                    b[j] as f64
+                        + (0..n_in)
+                            .map(|i| w[j * n_in + i] as f64 * a[i])
+                            .sum::<f64>()
+                })
                 .collect();
             if l + 1 < net.n_layers() {
                 z.iter_mut().for_each(|v| *v = v.max(0.0));
@@ -431,14 +444,19 @@ mod tests {
             let net = Mlp::new(s.clone(), 3);
             let mut ws = net.workspace(7);
             let mut rng = Pcg64Mcg::seed_from_u64(1);
-            let x: Vec<f32> = (0..7 * s.input).map(|_| rng.random_range(0.0..1.0)).collect();
+            let x: Vec<f32> = (0..7 * s.input)
+                .map(|_| rng.random_range(0.0..1.0))
+                .collect();
             let mut out = vec![0.0; 7 * s.output];
             net.forward_batch(&x, 7, &mut ws, &mut out);
             for b in 0..7 {
                 let want = forward_f64(&net, &x[b * s.input..(b + 1) * s.input]);
                 for (j, w) in want.iter().enumerate() {
                     let got = out[b * s.output + j] as f64;
-                    assert!((got - w).abs() < 1e-5 * (1.0 + w.abs()), "{s:?}: {got} vs {w}");
+                    assert!(
+                        (got - w).abs() < 1e-5 * (1.0 + w.abs()),
+                        "{s:?}: {got} vs {w}"
+                    );
                 }
                 let mut one = vec![0.0; s.output];
                 net.forward(&x[b * s.input..(b + 1) * s.input], &mut ws, &mut one);
