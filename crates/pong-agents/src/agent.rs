@@ -59,3 +59,78 @@ impl Agent for OracleAgent {
         oracle::oracle_action(game, state)
     }
 }
+
+/// The greedy one-step DVN player (thesis algorithm 7): `argmax_a r(s,a) + γ·V(T(s,a))`.
+#[derive(Clone, Debug)]
+pub struct GreedyAgent {
+    v: crate::learn::ValueNet,
+    gamma: f32,
+    ties: crate::learn::value::Ties,
+    rng: Pcg64Mcg,
+    sim: u64,
+}
+
+impl GreedyAgent {
+    /// A greedy player on value net `v`.
+    pub fn new(v: crate::learn::ValueNet, gamma: f32, ties: crate::learn::value::Ties) -> Self {
+        GreedyAgent {
+            v,
+            gamma,
+            ties,
+            rng: Pcg64Mcg::seed_from_u64(0),
+            sim: 0,
+        }
+    }
+}
+
+impl Agent for GreedyAgent {
+    fn reset(&mut self, _game: &Game, seed: u64) {
+        self.rng = Pcg64Mcg::seed_from_u64(agent_seed(seed));
+        self.sim = 0;
+    }
+    fn act(&mut self, game: &Game, state: &State) -> usize {
+        self.sim += game.n_actions() as u64;
+        crate::learn::value::greedy_action(
+            game,
+            state,
+            &mut self.v,
+            self.gamma,
+            self.ties,
+            &mut self.rng,
+        )
+    }
+    fn sim_frames(&self) -> u64 {
+        self.sim
+    }
+}
+
+/// The DQN player: `argmax_a Q(s, a)`.
+#[derive(Clone, Debug)]
+pub struct DqnAgent {
+    q: crate::learn::ValueNet,
+    ties: crate::learn::value::Ties,
+    rng: Pcg64Mcg,
+}
+
+impl DqnAgent {
+    /// A player on Q-net `q` (one output per joint action).
+    pub fn new(q: crate::learn::ValueNet, ties: crate::learn::value::Ties) -> Self {
+        DqnAgent {
+            q,
+            ties,
+            rng: Pcg64Mcg::seed_from_u64(0),
+        }
+    }
+}
+
+impl Agent for DqnAgent {
+    fn reset(&mut self, _game: &Game, seed: u64) {
+        self.rng = Pcg64Mcg::seed_from_u64(agent_seed(seed));
+    }
+    fn act(&mut self, game: &Game, state: &State) -> usize {
+        let mut q = [0.0f32; pong_env::MAX_ACTIONS];
+        let n = game.n_actions();
+        self.q.outputs(game, state, &mut q[..n]);
+        crate::learn::value::argmax(&q[..n], self.ties, &mut self.rng)
+    }
+}

@@ -19,8 +19,64 @@ pub enum Command {
     Simulate,
     /// Evaluate an agent over many episodes (episode i uses seed S + i).
     Eval(EvalArgs),
-    /// Measure env, vector-env and rollout speed on one core.
+    /// Measure env, vector-env, MLP and search speed on one core.
     Bench(BenchArgs),
+    /// Train a network: dvn (Deep Value Network), dqn (baseline) or fnet (fail-state network).
+    Train(TrainArgs),
+    /// Solve the thesis's 9-state node problem by Q-learning and V-learning (tables 2.3, 2.5).
+    Tabular(JsonArg),
+}
+
+#[derive(Args, Debug)]
+pub struct JsonArg {
+    /// Make the last line of stdout one JSON object.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Which network `train` trains.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum NetKind {
+    /// Deep Value Network (thesis algorithm 4).
+    Dvn,
+    /// Deep Q-Network (thesis algorithm 1).
+    Dqn,
+    /// Fail-state network (thesis algorithm 5).
+    Fnet,
+}
+
+#[derive(Args, Debug)]
+pub struct TrainArgs {
+    /// What to train.
+    #[arg(value_enum)]
+    pub kind: NetKind,
+    /// Env: a preset (small, large, double, double-2ball) or a .toml/.json config file.
+    #[arg(long, default_value = "small")]
+    pub env: String,
+    /// Training episodes (default: the preset's, thesis tables 3.2/3.3).
+    #[arg(long)]
+    pub episodes: Option<u64>,
+    /// Seed of the run (network init, exploration; training episode i uses env seed S + i).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Acting policy while training a DVN (default: greedy one-step), an AGENT string.
+    #[arg(long)]
+    pub search: Option<String>,
+    /// A trained DVN (fnet: the 20% greedy actions come from it).
+    #[arg(long)]
+    pub model: Option<String>,
+    /// Hyperparameters from a TOML file (fields of the run's config.toml), over the preset.
+    #[arg(long)]
+    pub config: Option<String>,
+    /// Use the model-based target max_a [r + γ V′(T(s,a))] instead of TD(0) (DVN).
+    #[arg(long)]
+    pub model_based: bool,
+    /// Output directory (default: runs/<kind>-<env>-s<seed>).
+    #[arg(long)]
+    pub out: Option<String>,
+    /// Make the last line of stdout one JSON object.
+    #[arg(long)]
+    pub json: bool,
 }
 
 #[derive(Args, Debug)]

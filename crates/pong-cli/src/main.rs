@@ -4,7 +4,9 @@
 mod bench;
 mod cli;
 mod eval;
+mod plot;
 mod simulate;
+mod train;
 
 use clap::Parser;
 use std::process::ExitCode;
@@ -31,6 +33,8 @@ fn main() -> ExitCode {
         cli::Command::Simulate => simulate::run(),
         cli::Command::Eval(a) => eval::run(a),
         cli::Command::Bench(a) => bench::run(a),
+        cli::Command::Train(a) => train::run(a),
+        cli::Command::Tabular(a) => train::tabular(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -166,7 +166,7 @@ impl Checkpoint {
         if obs_lo.len() != shape.input || obs_hi.len() != shape.input {
             return Err("observation bounds do not match the input width".into());
         }
-        if shape.input == 0 || shape.output == 0 || shape.hidden.iter().any(|&h| h == 0) {
+        if shape.input == 0 || shape.output == 0 || shape.hidden.contains(&0) {
             return Err("empty layer in shape".into());
         }
         let tensors = SafeTensors::deserialize(bytes).map_err(|e| e.to_string())?;

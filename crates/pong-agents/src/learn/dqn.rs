@@ -1,0 +1,165 @@
+//! DQN — thesis algorithm 1 (SPEC §3.2), the baseline: the same loop as the DVN with an
+//! action-value net `Q(s, ·)` (one output per joint action), ε-greedy on Q, and the target
+//! `t = r` if `s'` is terminal, else `r + γ·max_a' Q′(s', a')`, on the output of the action taken.
+
+use crate::learn::dvn::{TrainOutcome, EVAL_SEED_BASE};
+use crate::learn::replay::{Batch, ReplayBuffer};
+use crate::learn::value::{argmax, Ties, ValueNet};
+use crate::learn::{EpisodeMetrics, EvalPoint};
+use crate::nn::{loss, Adam, AdamConfig, Mlp, MlpShape, Output};
+use pong_env::{EnvConfig, Game, MAX_ACTIONS};
+use rand::{RngExt, SeedableRng};
+use rand_pcg::Pcg64Mcg;
+use std::time::Instant;
+
+/// DQN uses the DVN's hyperparameters (the thesis's tables); `model_based` does not apply.
+pub type DqnConfig = crate::learn::dvn::DvnConfig;
+
+/// Mean hits of the greedy policy `argmax Q` on the evaluation seeds, at `hit_cap`.
+pub fn q_eval(env: &EnvConfig, net: &Mlp, episodes: u64, hit_cap: u64) -> f64 {
+    let game = Game::new(EnvConfig {
+        hit_cap,
+        ..env.clone()
+    })
+    .expect("config was validated");
+    let (lo, hi) = game.obs_bounds();
+    let agent = crate::agent::DqnAgent::new(ValueNet::new(net.clone(), lo, hi, 1), Ties::Random);
+    crate::eval::evaluate(
+        &game,
+        || Box::new(agent.clone()),
+        episodes,
+        EVAL_SEED_BASE,
+        &|| {},
+    )
+    .mean_hits
+}
+
+/// Trains a DQN on `env` (its `hit_cap` replaced by `cfg.hit_cap`).
+pub fn train(
+    env: &EnvConfig,
+    cfg: &DqnConfig,
+    on_episode: &mut dyn FnMut(&EpisodeMetrics),
+) -> TrainOutcome {
+    let start = Instant::now();
+    let game = Game::new(EnvConfig {
+        hit_cap: cfg.hit_cap,
+        ..env.clone()
+    })
+    .expect("config was validated");
+    let (d, k) = (game.obs_len(), game.n_actions());
+    let shape = MlpShape {
+        input: d,
+        hidden: cfg.hidden.clone(),
+        output: k,
+        out: Output::Linear,
+    };
+    let (lo, hi) = game.obs_bounds();
+    let mut online = ValueNet::new(Mlp::new(shape, cfg.seed), lo, hi, 1);
+    let mut target = online.net.clone();
+    let mut ws = online.net.workspace(cfg.batch);
+    let mut target_ws = target.workspace(cfg.batch);
+    let mut adam = Adam::new(
+        AdamConfig {
+            lr: cfg.lr,
+            ..AdamConfig::default()
+        },
+        online.net.params().len(),
+    );
+    let mut replay = ReplayBuffer::new(cfg.replay, d, false);
+    let mut rng = Pcg64Mcg::seed_from_u64(crate::agent::agent_seed(cfg.seed));
+    let schedule = cfg.schedule();
+    let n = cfg.batch;
+    let mut batch = Batch::default();
+    let (mut y, mut qt, mut dz) = (
+        vec![0.0f32; n * k],
+        vec![0.0f32; n * k],
+        vec![0.0f32; n * k],
+    );
+    let mut t = vec![0.0f32; n];
+    let (mut obs, mut next_obs) = (vec![0.0f32; d], vec![0.0f32; d]);
+    let mut q = [0.0f32; MAX_ACTIONS];
+    let mut metrics = Vec::new();
+    let mut evals = Vec::new();
+    let (mut best, mut best_hits, mut best_episode) = (online.net.clone(), f64::NEG_INFINITY, 0);
+    let (mut frames, mut grad_steps) = (0u64, 0u64);
+
+    for ep in 0..cfg.episodes {
+        let eps = schedule.epsilon(ep, cfg.episodes);
+        let mut s = game.reset(cfg.seed.wrapping_add(ep));
+        let (mut loss_sum, mut loss_n) = (0.0f64, 0u64);
+        loop {
+            let a = if rng.random::<f64>() < eps {
+                rng.random_range(0..k)
+            } else {
+                online.outputs(&game, &s, &mut q[..k]);
+                argmax(&q[..k], Ties::Random, &mut rng)
+            };
+            online.scale(&game, &s, &mut obs);
+            let before = s;
+            let st = game.step(&mut s, a);
+            online.scale(&game, &s, &mut next_obs);
+            replay.push(&obs, a, st.reward as f32, &next_obs, st.terminated, &before);
+            frames += 1;
+            if replay.len() >= n {
+                replay.sample(n, &mut rng, &mut batch);
+                target.forward_batch(&batch.next_obs, n, &mut target_ws, &mut qt);
+                for b in 0..n {
+                    let max_q = qt[b * k..(b + 1) * k]
+                        .iter()
+                        .copied()
+                        .fold(f32::NEG_INFINITY, f32::max);
+                    t[b] = batch.reward[b] + cfg.gamma * (1.0 - batch.terminated[b]) * max_q;
+                }
+                online.net.forward_batch(&batch.obs, n, &mut ws, &mut y);
+                let l = loss::mse_selected(&y, k, &batch.action, &t, &mut dz);
+                online.net.backward(&batch.obs, n, &dz, &mut ws);
+                adam.step(online.net.params_mut(), &ws.grads);
+                grad_steps += 1;
+                loss_sum += l as f64;
+                loss_n += 1;
+                if grad_steps % cfg.target_sync == 0 {
+                    target.params_mut().copy_from_slice(online.net.params());
+                }
+            }
+            if st.done() {
+                break;
+            }
+        }
+        let m = EpisodeMetrics {
+            episode: ep,
+            hits: s.hits,
+            steps: s.steps,
+            epsilon: eps,
+            mean_loss: if loss_n > 0 {
+                loss_sum / loss_n as f64
+            } else {
+                0.0
+            },
+            wall_s: start.elapsed().as_secs_f64(),
+        };
+        on_episode(&m);
+        metrics.push(m);
+        if (cfg.eval_every > 0 && (ep + 1) % cfg.eval_every == 0) || ep + 1 == cfg.episodes {
+            let hits = q_eval(env, &online.net, cfg.eval_episodes, cfg.eval_hit_cap);
+            evals.push(EvalPoint {
+                episode: ep + 1,
+                mean_hits: hits,
+            });
+            if hits >= best_hits {
+                (best, best_hits, best_episode) = (online.net.clone(), hits, ep + 1);
+            }
+        }
+    }
+    TrainOutcome {
+        metrics,
+        evals,
+        last: online.net,
+        best,
+        best_episode,
+        best_hits,
+        frames,
+        grad_steps,
+        sim_frames: 0,
+        wall_s: start.elapsed().as_secs_f64(),
+    }
+}

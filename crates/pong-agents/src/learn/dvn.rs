@@ -1,0 +1,417 @@
+//! Deep Value Network training — thesis algorithm 4, exactly as SPEC §3.1.
+//!
+//! Each frame: the action of the acting policy (greedy one-step on V by default; any search
+//! policy can be plugged in), replaced with probability ε by a uniform random action; the
+//! transition `(s, a, r, s', terminated)` goes to the replay memory; once the memory holds a
+//! batch, one gradient step on `(t − V(s))²` with `t = r` if `s'` is terminal, else
+//! `r + γ·V′(s')` (bootstrapping through truncation); every C gradient steps `V′ ← V`.
+//! Episodes are capped at `hit_cap` hits; ε follows eq. 3.2 per episode.
+//!
+//! Beyond the thesis: `model_based` replaces the TD(0) target with
+//! `max_a [r(s,a) + γ·V′(T(s,a))]` (the game is known, so every action's successor can be
+//! evaluated), and the greedy policy is evaluated every `eval_every` episodes on fixed seeds so
+//! that the best weights are kept beside the last (the thesis's "catastrophic forgetting").
+
+use crate::learn::replay::{Batch, ReplayBuffer};
+use crate::learn::schedule::EpsilonSchedule;
+use crate::learn::value::{greedy_action, Ties, ValueNet};
+use crate::learn::{EpisodeMetrics, EvalPoint};
+use crate::nn::{loss, Adam, AdamConfig, Mlp, MlpShape, Output};
+use pong_env::{EnvConfig, Game, State};
+use rand::{RngExt, SeedableRng};
+use rand_pcg::Pcg64Mcg;
+use serde::{Deserialize, Serialize};
+use std::time::Instant;
+
+/// Seeds of the periodic greedy evaluation: `EVAL_SEED_BASE + j`, far from training seeds.
+pub const EVAL_SEED_BASE: u64 = 1 << 40;
+
+/// Every hyperparameter of a DVN run (thesis tables 3.2 and 3.3), one line each.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DvnConfig {
+    /// Training episodes E.
+    pub episodes: u64,
+    /// Adam learning rate.
+    pub lr: f32,
+    /// Minibatch size.
+    pub batch: usize,
+    /// Gradient steps between target-network syncs C.
+    pub target_sync: u64,
+    /// Discount γ.
+    pub gamma: f32,
+    /// Replay memory capacity, transitions.
+    pub replay: usize,
+    /// ε of the first episode.
+    pub eps_start: f64,
+    /// ε floor.
+    pub eps_end: f64,
+    /// Total ε decrease per E episodes (eq. 3.2: 1.5).
+    pub eps_decay: f64,
+    /// Training episodes end after this many hits.
+    pub hit_cap: u64,
+    /// Hidden layer widths.
+    pub hidden: Vec<usize>,
+    /// Use the model-based target `max_a [r + γ V′(T(s,a))]` instead of TD(0).
+    pub model_based: bool,
+    /// Episodes between greedy evaluations (0: only at the end).
+    pub eval_every: u64,
+    /// Episodes per greedy evaluation.
+    pub eval_episodes: u64,
+    /// Hit cap of the greedy evaluations (higher than `hit_cap`, to tell good policies apart).
+    pub eval_hit_cap: u64,
+    /// Seed of the run: network init, exploration, sampling; training episode i uses env seed
+    /// `seed + i`.
+    pub seed: u64,
+}
+
+impl Default for DvnConfig {
+    fn default() -> Self {
+        Self::small()
+    }
+}
+
+impl DvnConfig {
+    /// Thesis table 3.2 (`small`).
+    pub fn small() -> Self {
+        DvnConfig {
+            episodes: 400,
+            lr: 0.001,
+            batch: 500,
+            target_sync: 100,
+            gamma: 0.95,
+            replay: 100_000,
+            eps_start: 1.0,
+            eps_end: 0.05,
+            eps_decay: 1.5,
+            hit_cap: 15,
+            hidden: vec![64],
+            model_based: false,
+            eval_every: 10,
+            eval_episodes: 10,
+            eval_hit_cap: 100,
+            seed: 0,
+        }
+    }
+
+    /// Thesis table 3.3 (`large`): lr 1e-4, C = 8, ε₀ = 0.8, 500 episodes.
+    pub fn large() -> Self {
+        DvnConfig {
+            episodes: 500,
+            lr: 0.0001,
+            target_sync: 8,
+            eps_start: 0.8,
+            ..Self::small()
+        }
+    }
+
+    /// The preset for an env preset name (`large` for `large`, `small` otherwise).
+    pub fn for_env(name: &str) -> Self {
+        if name == "large" {
+            Self::large()
+        } else {
+            Self::small()
+        }
+    }
+
+    /// Checks every field before anything is built.
+    pub fn validate(&self) -> Result<(), String> {
+        let positive = [
+            ("episodes", self.episodes as f64),
+            ("lr", self.lr as f64),
+            ("batch", self.batch as f64),
+            ("target_sync", self.target_sync as f64),
+            ("replay", self.replay as f64),
+            ("hit_cap", self.hit_cap as f64),
+            ("eval_episodes", self.eval_episodes as f64),
+            ("eval_hit_cap", self.eval_hit_cap as f64),
+        ];
+        for (name, v) in positive {
+            if !(v > 0.0 && v.is_finite()) {
+                return Err(format!("{name} must be positive"));
+            }
+        }
+        if !(0.0..=1.0).contains(&self.gamma) {
+            return Err("gamma must be in [0, 1]".into());
+        }
+        if !(0.0..=1.0).contains(&self.eps_start) || !(0.0..=1.0).contains(&self.eps_end) {
+            return Err("eps_start and eps_end must be in [0, 1]".into());
+        }
+        if self.hidden.contains(&0) {
+            return Err("hidden widths must be positive".into());
+        }
+        Ok(())
+    }
+
+    /// The exploration schedule.
+    pub fn schedule(&self) -> EpsilonSchedule {
+        EpsilonSchedule {
+            start: self.eps_start,
+            end: self.eps_end,
+            decay: self.eps_decay,
+        }
+    }
+}
+
+/// The acting policy during training: the action in `s` given the current online net (ε
+/// exploration is applied on top by the trainer). Returns the action and the frames its search
+/// simulated.
+pub type Actor<'a> = dyn FnMut(&Game, &State, &mut ValueNet, &mut Pcg64Mcg) -> (usize, u64) + 'a;
+
+/// The greedy one-step actor (thesis algorithm 7).
+pub fn greedy_actor(
+    gamma: f32,
+) -> impl FnMut(&Game, &State, &mut ValueNet, &mut Pcg64Mcg) -> (usize, u64) {
+    move |game, s, v, rng| {
+        (
+            greedy_action(game, s, v, gamma, Ties::Random, rng),
+            game.n_actions() as u64,
+        )
+    }
+}
+
+/// What a training run produced.
+#[derive(Clone, Debug)]
+pub struct TrainOutcome {
+    /// One row per episode.
+    pub metrics: Vec<EpisodeMetrics>,
+    /// The periodic greedy evaluations.
+    pub evals: Vec<EvalPoint>,
+    /// Final weights.
+    pub last: Mlp,
+    /// Weights of the best greedy evaluation (ties: the later one).
+    pub best: Mlp,
+    /// Episodes trained when the best weights were taken.
+    pub best_episode: u64,
+    /// Mean hits of the best greedy evaluation.
+    pub best_hits: f64,
+    /// Frames played.
+    pub frames: u64,
+    /// Gradient steps taken.
+    pub grad_steps: u64,
+    /// Frames the acting policy simulated.
+    pub sim_frames: u64,
+    /// Wall-clock seconds.
+    pub wall_s: f64,
+}
+
+/// Mean hits of the greedy policy of `net` on the evaluation seeds, at `hit_cap`.
+pub fn greedy_eval(env: &EnvConfig, net: &Mlp, gamma: f32, episodes: u64, hit_cap: u64) -> f64 {
+    let cfg = EnvConfig {
+        hit_cap,
+        ..env.clone()
+    };
+    let game = Game::new(cfg).expect("config was validated");
+    let (lo, hi) = game.obs_bounds();
+    let agent =
+        crate::agent::GreedyAgent::new(ValueNet::new(net.clone(), lo, hi, 1), gamma, Ties::Random);
+    let report = crate::eval::evaluate(
+        &game,
+        || Box::new(agent.clone()),
+        episodes,
+        EVAL_SEED_BASE,
+        &|| {},
+    );
+    report.mean_hits
+}
+
+/// Trains a DVN on `env` (its `hit_cap` is replaced by `cfg.hit_cap`), acting with `actor`.
+/// `on_episode` sees every episode's metrics as it ends.
+pub fn train(
+    env: &EnvConfig,
+    cfg: &DvnConfig,
+    actor: &mut Actor<'_>,
+    on_episode: &mut dyn FnMut(&EpisodeMetrics),
+) -> TrainOutcome {
+    let start = Instant::now();
+    let game = Game::new(EnvConfig {
+        hit_cap: cfg.hit_cap,
+        ..env.clone()
+    })
+    .expect("config was validated");
+    let d = game.obs_len();
+    let n_actions = game.n_actions();
+    let shape = MlpShape {
+        input: d,
+        hidden: cfg.hidden.clone(),
+        output: 1,
+        out: Output::Linear,
+    };
+    let (lo, hi) = game.obs_bounds();
+    let mut online = ValueNet::new(Mlp::new(shape, cfg.seed), lo, hi, 1);
+    let mut target = online.net.clone();
+    let mut ws = online.net.workspace(cfg.batch);
+    let target_rows = if cfg.model_based {
+        cfg.batch * n_actions
+    } else {
+        cfg.batch
+    };
+    let mut target_ws = target.workspace(target_rows);
+    let mut adam = Adam::new(
+        AdamConfig {
+            lr: cfg.lr,
+            ..AdamConfig::default()
+        },
+        online.net.params().len(),
+    );
+    let mut replay = ReplayBuffer::new(cfg.replay, d, cfg.model_based);
+    let mut rng = Pcg64Mcg::seed_from_u64(crate::agent::agent_seed(cfg.seed));
+    let schedule = cfg.schedule();
+
+    let mut batch = Batch::default();
+    let mut y = vec![0.0f32; cfg.batch];
+    let mut t = vec![0.0f32; cfg.batch];
+    let mut dz = vec![0.0f32; cfg.batch];
+    let mut vt = vec![0.0f32; target_rows];
+    let mut succ_obs = vec![0.0f32; target_rows * d];
+    let mut succ_r = vec![0.0f32; target_rows];
+    let mut succ_alive = vec![0.0f32; target_rows];
+    let (mut obs, mut next_obs) = (vec![0.0f32; d], vec![0.0f32; d]);
+
+    let mut metrics = Vec::with_capacity(cfg.episodes as usize);
+    let mut evals = Vec::new();
+    let (mut best, mut best_hits, mut best_episode) = (online.net.clone(), f64::NEG_INFINITY, 0);
+    let (mut frames, mut grad_steps, mut sim_frames) = (0u64, 0u64, 0u64);
+
+    for ep in 0..cfg.episodes {
+        let eps = schedule.epsilon(ep, cfg.episodes);
+        let mut s = game.reset(cfg.seed.wrapping_add(ep));
+        let (mut loss_sum, mut loss_n) = (0.0f64, 0u64);
+        loop {
+            let a = if rng.random::<f64>() < eps {
+                rng.random_range(0..n_actions)
+            } else {
+                let (a, sim) = actor(&game, &s, &mut online, &mut rng);
+                sim_frames += sim;
+                a
+            };
+            online.scale(&game, &s, &mut obs);
+            let before = s;
+            let st = game.step(&mut s, a);
+            online.scale(&game, &s, &mut next_obs);
+            replay.push(&obs, a, st.reward as f32, &next_obs, st.terminated, &before);
+            frames += 1;
+
+            if replay.len() >= cfg.batch {
+                replay.sample(cfg.batch, &mut rng, &mut batch);
+                let n = cfg.batch;
+                if cfg.model_based {
+                    for b in 0..n {
+                        for a in 0..n_actions {
+                            let mut s2 = batch.states[b];
+                            let st2 = game.step(&mut s2, a);
+                            let k = b * n_actions + a;
+                            online.scale(&game, &s2, &mut succ_obs[k * d..(k + 1) * d]);
+                            succ_r[k] = st2.reward as f32;
+                            succ_alive[k] = (!st2.terminated) as u8 as f32;
+                        }
+                    }
+                    target.forward_batch(&succ_obs, n * n_actions, &mut target_ws, &mut vt);
+                    for b in 0..n {
+                        let mut best_t = f32::NEG_INFINITY;
+                        for a in 0..n_actions {
+                            let k = b * n_actions + a;
+                            best_t = best_t.max(succ_r[k] + cfg.gamma * succ_alive[k] * vt[k]);
+                        }
+                        t[b] = best_t;
+                    }
+                } else {
+                    target.forward_batch(&batch.next_obs, n, &mut target_ws, &mut vt);
+                    for b in 0..n {
+                        t[b] = batch.reward[b] + cfg.gamma * (1.0 - batch.terminated[b]) * vt[b];
+                    }
+                }
+                online.net.forward_batch(&batch.obs, n, &mut ws, &mut y);
+                let l = loss::mse(&y, &t, &mut dz);
+                online.net.backward(&batch.obs, n, &dz, &mut ws);
+                adam.step(online.net.params_mut(), &ws.grads);
+                grad_steps += 1;
+                loss_sum += l as f64;
+                loss_n += 1;
+                if grad_steps % cfg.target_sync == 0 {
+                    target.params_mut().copy_from_slice(online.net.params());
+                }
+            }
+            if st.done() {
+                break;
+            }
+        }
+        let m = EpisodeMetrics {
+            episode: ep,
+            hits: s.hits,
+            steps: s.steps,
+            epsilon: eps,
+            mean_loss: if loss_n > 0 {
+                loss_sum / loss_n as f64
+            } else {
+                0.0
+            },
+            wall_s: start.elapsed().as_secs_f64(),
+        };
+        on_episode(&m);
+        metrics.push(m);
+        let last_episode = ep + 1 == cfg.episodes;
+        if (cfg.eval_every > 0 && (ep + 1) % cfg.eval_every == 0) || last_episode {
+            let hits = greedy_eval(
+                env,
+                &online.net,
+                cfg.gamma,
+                cfg.eval_episodes,
+                cfg.eval_hit_cap,
+            );
+            evals.push(EvalPoint {
+                episode: ep + 1,
+                mean_hits: hits,
+            });
+            if hits >= best_hits {
+                best_hits = hits;
+                best = online.net.clone();
+                best_episode = ep + 1;
+            }
+        }
+    }
+    TrainOutcome {
+        metrics,
+        evals,
+        last: online.net,
+        best,
+        best_episode,
+        best_hits,
+        frames,
+        grad_steps,
+        sim_frames,
+        wall_s: start.elapsed().as_secs_f64(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn same_seed_same_run() {
+        let cfg = DvnConfig {
+            episodes: 6,
+            batch: 32,
+            eval_every: 3,
+            eval_episodes: 2,
+            eval_hit_cap: 5,
+            ..DvnConfig::small()
+        };
+        let run = || {
+            let mut actor = greedy_actor(cfg.gamma);
+            train(&EnvConfig::small(), &cfg, &mut actor, &mut |_| {})
+        };
+        let (a, b) = (run(), run());
+        let strip = |o: &TrainOutcome| {
+            o.metrics
+                .iter()
+                .map(|m| (m.hits, m.steps, m.epsilon, m.mean_loss))
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(strip(&a), strip(&b));
+        assert_eq!(a.last, b.last);
+        assert!(a.grad_steps > 0);
+        assert_eq!(a.evals.len(), 2);
+    }
+}

@@ -1,0 +1,150 @@
+//! A fixed-capacity ring buffer of transitions `(s, a, r, s', terminated)`, observations
+//! stored min-max scaled, struct-of-arrays so that a sampled batch is gathered row by row into
+//! contiguous buffers. Optionally keeps the full game state of `s` (for model-based targets).
+
+use pong_env::State;
+use rand::Rng;
+
+/// The replay memory D of thesis algorithms 1 and 4.
+#[derive(Clone, Debug)]
+pub struct ReplayBuffer {
+    capacity: usize,
+    obs_len: usize,
+    len: usize,
+    next: usize,
+    /// Scaled observations of `s`, `[capacity, obs_len]`.
+    obs: Vec<f32>,
+    /// Scaled observations of `s'`, `[capacity, obs_len]`.
+    next_obs: Vec<f32>,
+    /// Rewards, `[capacity]`.
+    reward: Vec<f32>,
+    /// Whether `s'` is terminal (value 0), `[capacity]`.
+    terminated: Vec<bool>,
+    /// Joint actions, `[capacity]`.
+    action: Vec<u32>,
+    /// Full states of `s`, `[capacity]` (only if requested).
+    states: Option<Vec<State>>,
+}
+
+/// A sampled minibatch, in buffers reused across samples.
+#[derive(Clone, Debug, Default)]
+pub struct Batch {
+    /// `[n, obs_len]`.
+    pub obs: Vec<f32>,
+    /// `[n, obs_len]`.
+    pub next_obs: Vec<f32>,
+    /// `[n]`.
+    pub reward: Vec<f32>,
+    /// `[n]`, 1.0 where `s'` is terminal.
+    pub terminated: Vec<f32>,
+    /// `[n]`.
+    pub action: Vec<usize>,
+    /// `[n]` full states of `s` (empty unless the buffer keeps states).
+    pub states: Vec<State>,
+}
+
+impl ReplayBuffer {
+    /// An empty buffer of `capacity` transitions of observation length `obs_len`.
+    pub fn new(capacity: usize, obs_len: usize, keep_states: bool) -> Self {
+        let capacity = capacity.max(1);
+        ReplayBuffer {
+            capacity,
+            obs_len,
+            len: 0,
+            next: 0,
+            obs: vec![0.0; capacity * obs_len],
+            next_obs: vec![0.0; capacity * obs_len],
+            reward: vec![0.0; capacity],
+            terminated: vec![false; capacity],
+            action: vec![0; capacity],
+            states: keep_states.then(|| vec![State::default(); capacity]),
+        }
+    }
+
+    /// Transitions stored.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+    /// Whether nothing is stored.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Stores one transition, overwriting the oldest when full.
+    pub fn push(
+        &mut self,
+        obs: &[f32],
+        action: usize,
+        reward: f32,
+        next_obs: &[f32],
+        terminated: bool,
+        state: &State,
+    ) {
+        let (i, d) = (self.next, self.obs_len);
+        self.obs[i * d..(i + 1) * d].copy_from_slice(&obs[..d]);
+        self.next_obs[i * d..(i + 1) * d].copy_from_slice(&next_obs[..d]);
+        self.reward[i] = reward;
+        self.terminated[i] = terminated;
+        self.action[i] = action as u32;
+        if let Some(s) = &mut self.states {
+            s[i] = *state;
+        }
+        self.next = (self.next + 1) % self.capacity;
+        self.len = (self.len + 1).min(self.capacity);
+    }
+
+    /// Samples `n` transitions uniformly with replacement into `out`.
+    pub fn sample(&self, n: usize, rng: &mut impl Rng, out: &mut Batch) {
+        let d = self.obs_len;
+        out.obs.resize(n * d, 0.0);
+        out.next_obs.resize(n * d, 0.0);
+        out.reward.resize(n, 0.0);
+        out.terminated.resize(n, 0.0);
+        out.action.resize(n, 0);
+        if self.states.is_some() {
+            out.states.resize(n, State::default());
+        }
+        for b in 0..n {
+            let i = ((rng.next_u64() as u128 * self.len as u128) >> 64) as usize;
+            out.obs[b * d..(b + 1) * d].copy_from_slice(&self.obs[i * d..(i + 1) * d]);
+            out.next_obs[b * d..(b + 1) * d].copy_from_slice(&self.next_obs[i * d..(i + 1) * d]);
+            out.reward[b] = self.reward[i];
+            out.terminated[b] = self.terminated[i] as u8 as f32;
+            out.action[b] = self.action[i] as usize;
+            if let Some(s) = &self.states {
+                out.states[b] = s[i];
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    #[test]
+    fn ring_overwrites_oldest_and_samples_stored_rows() {
+        let mut r = ReplayBuffer::new(3, 2, false);
+        let s = State::default();
+        for k in 0..5 {
+            let v = k as f32;
+            r.push(&[v, v], k, v, &[v + 0.5, v + 0.5], k == 4, &s);
+        }
+        assert_eq!(r.len(), 3);
+        let mut b = Batch::default();
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(0);
+        r.sample(200, &mut rng, &mut b);
+        let mut seen = [false; 5];
+        for i in 0..200 {
+            let k = b.reward[i] as usize;
+            assert!(k >= 2, "overwritten transition {k} sampled");
+            seen[k] = true;
+            assert_eq!(b.obs[2 * i], k as f32);
+            assert_eq!(b.next_obs[2 * i + 1], k as f32 + 0.5);
+            assert_eq!(b.action[i], k);
+            assert_eq!(b.terminated[i], (k == 4) as u8 as f32);
+        }
+        assert!(seen[2] && seen[3] && seen[4]);
+    }
+}

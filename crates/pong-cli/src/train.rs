@@ -1,0 +1,297 @@
+//! `pongsearch train` (SPEC §6) and `pongsearch tabular` (SPEC §3.4).
+//!
+//! `train dvn|dqn` writes into `--out`:
+//! - `model.safetensors`: the weights of the best periodic greedy evaluation (SPEC §3.1: a
+//!   faithful run's final weights vary a lot from seed to seed), its metadata saying `which =
+//!   best` and the episode; `last.safetensors`: the final weights;
+//! - `metrics.csv` (one row per episode: episode, hits, steps, epsilon, mean_loss, wall_s) and
+//!   `evals.csv` (episode, mean_hits of each greedy evaluation);
+//! - `curve.svg`, `curve.png`: hits per episode, moving average of 50, a mark where ε reaches
+//!   its floor (thesis figures 4.1/4.2);
+//! - `config.toml`: the env and every hyperparameter of the run.
+
+use crate::cli::{bad, load_env, progress, JsonArg, NetKind, TrainArgs};
+use crate::plot::{moving_average, write_chart, Chart, Series};
+use pong_agents::io::write_atomic;
+use pong_agents::learn::dvn::{self, DvnConfig, TrainOutcome};
+use pong_agents::learn::{dqn, tabular as tab, EpisodeMetrics};
+use pong_agents::nn::{Checkpoint, Mlp};
+use pong_env::{EnvConfig, Game};
+use serde::Serialize;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+#[derive(Serialize)]
+struct TrainJson {
+    episodes: u64,
+    wall_s: f64,
+    mean_hits_last50: f64,
+    model: String,
+    best_episode: u64,
+    best_eval_hits: f64,
+    frames: u64,
+    frames_per_s: f64,
+}
+
+#[derive(Serialize)]
+struct RunConfig<'a> {
+    kind: &'a str,
+    env: &'a EnvConfig,
+    hyperparameters: &'a DvnConfig,
+}
+
+/// Loads the hyperparameters: the env's preset, a `--config` file over it, then flags.
+fn hyperparameters(args: &TrainArgs) -> anyhow::Result<DvnConfig> {
+    let mut cfg = DvnConfig::for_env(&args.env);
+    if let Some(path) = &args.config {
+        let text =
+            std::fs::read_to_string(path).map_err(|e| bad(format!("--config {path}: {e}")))?;
+        // Fields not in the file keep the preset's values.
+        let mut table: toml::Table =
+            toml::from_str(&text).map_err(|e| bad(format!("--config {path}: {}", e.message())))?;
+        let base = toml::Table::try_from(&cfg)?;
+        for (k, v) in base {
+            table.entry(k).or_insert(v);
+        }
+        cfg = table
+            .try_into()
+            .map_err(|e: toml::de::Error| bad(format!("--config {path}: {}", e.message())))?;
+    }
+    if let Some(e) = args.episodes {
+        cfg.episodes = e;
+    }
+    cfg.seed = args.seed;
+    cfg.model_based |= args.model_based;
+    cfg.validate()
+        .map_err(|e| bad(format!("hyperparameters: {e}")))?;
+    Ok(cfg)
+}
+
+fn write_metrics(path: &Path, metrics: &[EpisodeMetrics]) -> anyhow::Result<()> {
+    let mut s = String::from("episode,hits,steps,epsilon,mean_loss,wall_s\n");
+    for m in metrics {
+        writeln!(
+            s,
+            "{},{},{},{},{},{:.3}",
+            m.episode, m.hits, m.steps, m.epsilon, m.mean_loss, m.wall_s
+        )?;
+    }
+    write_atomic(path, s.as_bytes())?;
+    Ok(())
+}
+
+/// The training curve of thesis figures 4.1/4.2.
+pub fn training_chart(
+    title: &str,
+    metrics: &[EpisodeMetrics],
+    floor_episode: Option<u64>,
+) -> Chart {
+    let hits: Vec<f64> = metrics.iter().map(|m| m.hits as f64).collect();
+    let xs = metrics.iter().map(|m| m.episode as f64);
+    let ma = moving_average(&hits, 50);
+    let mut marks = Vec::new();
+    if let Some(k) = floor_episode {
+        marks.push((k as f64, "ε reaches its floor".to_string()));
+    }
+    Chart {
+        title: title.to_string(),
+        x_label: "episode".into(),
+        y_label: "hits".into(),
+        series: vec![
+            Series::line(
+                "hits per episode",
+                xs.clone().zip(hits.iter().copied()).collect(),
+                0,
+                false,
+            ),
+            Series::line("moving average (50)", xs.zip(ma).collect(), 1, true),
+        ],
+        marks,
+        log_x: false,
+    }
+}
+
+fn save(
+    path: &Path,
+    kind: &str,
+    net: &Mlp,
+    game: &Game,
+    cfg: &DvnConfig,
+    which: &str,
+    episode: u64,
+) -> anyhow::Result<()> {
+    let mut c = Checkpoint::new(kind, net.clone(), game, serde_json::to_string(cfg)?);
+    c.extra.insert("which".into(), which.into());
+    c.extra.insert("episode".into(), episode.to_string());
+    c.save(path)?;
+    Ok(())
+}
+
+pub fn run(args: TrainArgs) -> anyhow::Result<()> {
+    let env = load_env(&args.env)?;
+    if args.kind == NetKind::Fnet {
+        return Err(bad("train fnet is not available in this version yet"));
+    }
+    let cfg = hyperparameters(&args)?;
+    let kind = match args.kind {
+        NetKind::Dvn => "dvn",
+        NetKind::Dqn => "dqn",
+        NetKind::Fnet => "fnet",
+    };
+    if args.search.is_some() && args.kind != NetKind::Dvn {
+        return Err(bad("--search applies to train dvn only"));
+    }
+    if let Some(s) = &args.search {
+        let spec = pong_agents::AgentSpec::parse(s).map_err(|e| bad(format!("--search: {e}")))?;
+        if spec.name != "greedy" {
+            return Err(bad(format!("--search {spec}: training with search is not available in this version yet; use greedy")));
+        }
+    }
+    let env_name = Path::new(&args.env)
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let out: PathBuf = args
+        .out
+        .clone()
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(format!("runs/{kind}-{env_name}-s{}", args.seed)));
+    std::fs::create_dir_all(&out).map_err(|e| bad(format!("--out {}: {e}", out.display())))?;
+
+    let bar = progress(cfg.episodes, args.json, kind);
+    let mut recent = std::collections::VecDeque::new();
+    let mut on_episode = |m: &EpisodeMetrics| {
+        recent.push_back(m.hits as f64);
+        if recent.len() > 50 {
+            recent.pop_front();
+        }
+        bar.set_message(format!(
+            "{kind} {:.1} hits",
+            recent.iter().sum::<f64>() / recent.len() as f64
+        ));
+        bar.inc(1);
+    };
+    let outcome: TrainOutcome = match args.kind {
+        NetKind::Dvn => {
+            let mut actor = dvn::greedy_actor(cfg.gamma);
+            dvn::train(&env, &cfg, &mut actor, &mut on_episode)
+        }
+        _ => dqn::train(&env, &cfg, &mut on_episode),
+    };
+    bar.finish_and_clear();
+
+    let game = Game::new(EnvConfig {
+        hit_cap: cfg.hit_cap,
+        ..env.clone()
+    })?;
+    let model = out.join("model.safetensors");
+    save(
+        &model,
+        kind,
+        &outcome.best,
+        &game,
+        &cfg,
+        "best",
+        outcome.best_episode,
+    )?;
+    save(
+        &out.join("last.safetensors"),
+        kind,
+        &outcome.last,
+        &game,
+        &cfg,
+        "last",
+        cfg.episodes,
+    )?;
+    write_metrics(&out.join("metrics.csv"), &outcome.metrics)?;
+    let mut evals = String::from("episode,mean_hits\n");
+    for e in &outcome.evals {
+        writeln!(evals, "{},{}", e.episode, e.mean_hits)?;
+    }
+    write_atomic(&out.join("evals.csv"), evals.as_bytes())?;
+    let run_cfg = RunConfig {
+        kind,
+        env: &env,
+        hyperparameters: &cfg,
+    };
+    write_atomic(
+        &out.join("config.toml"),
+        toml::to_string(&run_cfg)?.as_bytes(),
+    )?;
+    let floor = cfg.schedule().floor_episode(cfg.episodes);
+    let title = format!(
+        "{} on {env_name}: seed {}, {:.0} s",
+        kind.to_uppercase(),
+        args.seed,
+        outcome.wall_s
+    );
+    write_chart(
+        &out.join("curve"),
+        &training_chart(&title, &outcome.metrics, Some(floor)),
+    )?;
+
+    let tail = &outcome.metrics[outcome.metrics.len().saturating_sub(50)..];
+    let last50 = tail.iter().map(|m| m.hits as f64).sum::<f64>() / tail.len().max(1) as f64;
+    let j = TrainJson {
+        episodes: cfg.episodes,
+        wall_s: outcome.wall_s,
+        mean_hits_last50: last50,
+        model: model.display().to_string(),
+        best_episode: outcome.best_episode,
+        best_eval_hits: outcome.best_hits,
+        frames: outcome.frames,
+        frames_per_s: outcome.frames as f64 / outcome.wall_s.max(1e-9),
+    };
+    println!(
+        "trained {kind} on {} for {} episodes (seed {}) in {:.1} s",
+        args.env, cfg.episodes, args.seed, outcome.wall_s
+    );
+    println!(
+        "frames        {} ({:.0} per second, {} gradient steps)",
+        outcome.frames, j.frames_per_s, outcome.grad_steps
+    );
+    println!("hits, last 50 episodes   {last50:.2}");
+    println!(
+        "best greedy evaluation   {:.2} hits (cap {}, {} episodes) after episode {}",
+        outcome.best_hits, cfg.eval_hit_cap, cfg.eval_episodes, outcome.best_episode
+    );
+    println!("wrote {}/{{model,last}}.safetensors, metrics.csv, evals.csv, curve.svg, curve.png, config.toml", out.display());
+    if args.json {
+        println!("{}", serde_json::to_string(&j)?);
+    }
+    Ok(())
+}
+
+#[derive(Serialize)]
+struct TabularJson {
+    q: Vec<[f64; 2]>,
+    v: Vec<f64>,
+}
+
+pub fn tabular(args: JsonArg) -> anyhow::Result<()> {
+    let q = tab::q_learning();
+    let v = tab::v_learning();
+    println!("the thesis's node problem (γ = α = 1), converged");
+    print!("{:<8}", "s");
+    (1..=9).for_each(|s| print!("{s:>6}"));
+    println!();
+    for (name, row) in [
+        ("Q(s,0)", q.iter().map(|r| r[0]).collect::<Vec<_>>()),
+        ("Q(s,1)", q.iter().map(|r| r[1]).collect()),
+        ("V(s)", v.to_vec()),
+    ] {
+        print!("{name:<8}");
+        row.iter().for_each(|x| print!("{x:>6}"));
+        println!();
+    }
+    if args.json {
+        println!(
+            "{}",
+            serde_json::to_string(&TabularJson {
+                q: q.to_vec(),
+                v: v.to_vec()
+            })?
+        );
+    }
+    Ok(())
+}
