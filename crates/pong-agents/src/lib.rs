@@ -16,4 +16,4 @@ pub mod spec;
 
 pub use agent::{Agent, DqnAgent, GreedyAgent, OracleAgent, RandomAgent};
 pub use eval::{evaluate, EpisodeResult, EvalReport};
-pub use spec::{AgentSpec, SpecError};
+pub use spec::{AgentInputs, AgentSpec, SpecError};

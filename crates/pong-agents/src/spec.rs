@@ -47,6 +47,12 @@ pub enum SpecError {
     /// A SPEC agent this build does not provide yet.
     #[error("agent `{0}` is not available in this version of pongsearch yet")]
     NotAvailable(String),
+    /// The agent needs a network checkpoint (`--model`).
+    #[error("agent `{0}` needs a trained network: give --model PATH")]
+    NeedsModel(String),
+    /// The checkpoint does not fit the agent or the env.
+    #[error("{0}")]
+    Checkpoint(String),
 }
 
 impl AgentSpec {
@@ -99,24 +105,92 @@ impl fmt::Display for AgentSpec {
 /// Makes fresh agents of one spec (one per worker thread).
 pub type AgentFactory = Box<dyn Fn() -> Box<dyn crate::Agent> + Sync>;
 
+/// What an agent may be built from besides its spec.
+#[derive(Clone, Copy, Default)]
+pub struct AgentInputs<'a> {
+    /// The value or Q network (`--model`), with the path it came from.
+    pub model: Option<(&'a str, &'a crate::nn::Checkpoint)>,
+}
+
 impl AgentSpec {
-    /// A factory for this agent, after checking that every option applies to it.
-    pub fn factory(&self) -> Result<AgentFactory, SpecError> {
-        let no_options = |spec: &AgentSpec| match spec.options.keys().next() {
+    fn take<T: std::str::FromStr>(&self, key: &str, default: T) -> Result<T, SpecError> {
+        match self.options.get(key) {
+            None => Ok(default),
+            Some(v) => v.parse().map_err(|_| SpecError::BadOption {
+                agent: self.name.clone(),
+                reason: format!("`{key}={v}` is not a valid value"),
+            }),
+        }
+    }
+
+    fn allow_only(&self, keys: &[&str]) -> Result<(), SpecError> {
+        match self.options.keys().find(|k| !keys.contains(&k.as_str())) {
             Some(k) => Err(SpecError::BadOption {
-                agent: spec.name.clone(),
-                reason: format!("takes no options, got `{k}`"),
+                agent: self.name.clone(),
+                reason: if keys.is_empty() {
+                    format!("takes no options, got `{k}`")
+                } else {
+                    format!("does not take `{k}` (it takes: {})", keys.join(", "))
+                },
             }),
             None => Ok(()),
-        };
+        }
+    }
+
+    fn ties(&self) -> Result<crate::learn::value::Ties, SpecError> {
+        match self.options.get("ties").map(String::as_str) {
+            None | Some("random") => Ok(crate::learn::value::Ties::Random),
+            Some("first") => Ok(crate::learn::value::Ties::First),
+            Some(v) => Err(SpecError::BadOption {
+                agent: self.name.clone(),
+                reason: format!("`ties={v}`: expected random or first"),
+            }),
+        }
+    }
+
+    /// The checkpoint `kind` with `outputs` outputs that this agent needs, checked against the game.
+    fn net(
+        &self,
+        game: &pong_env::Game,
+        inputs: &AgentInputs<'_>,
+        kind: &str,
+        outputs: usize,
+    ) -> Result<crate::learn::ValueNet, SpecError> {
+        let (path, c) = inputs
+            .model
+            .ok_or_else(|| SpecError::NeedsModel(self.name.clone()))?;
+        c.check_fits(path, game, kind, outputs)
+            .map_err(|e| SpecError::Checkpoint(e.to_string()))?;
+        Ok(crate::learn::ValueNet::from_checkpoint(c))
+    }
+
+    /// A factory for this agent, after checking its options and inputs.
+    pub fn factory(
+        &self,
+        game: &pong_env::Game,
+        inputs: &AgentInputs<'_>,
+    ) -> Result<AgentFactory, SpecError> {
         match self.name.as_str() {
             "random" => {
-                no_options(self)?;
+                self.allow_only(&[])?;
                 Ok(Box::new(|| Box::new(crate::RandomAgent::default())))
             }
             "oracle" => {
-                no_options(self)?;
+                self.allow_only(&[])?;
                 Ok(Box::new(|| Box::new(crate::OracleAgent)))
+            }
+            "greedy" => {
+                self.allow_only(&["gamma", "ties"])?;
+                let gamma: f32 = self.take("gamma", 0.95)?;
+                let v = self.net(game, inputs, "dvn", 1)?;
+                let agent = crate::GreedyAgent::new(v, gamma, self.ties()?);
+                Ok(Box::new(move || Box::new(agent.clone())))
+            }
+            "dqn" => {
+                self.allow_only(&["ties"])?;
+                let q = self.net(game, inputs, "dqn", game.n_actions())?;
+                let agent = crate::DqnAgent::new(q, self.ties()?);
+                Ok(Box::new(move || Box::new(agent.clone())))
             }
             other => Err(SpecError::NotAvailable(other.to_string())),
         }

@@ -60,9 +60,11 @@ fn check(shape: MlpShape, kind: Loss, seed: u64) {
     let mut net = Mlp::new(shape.clone(), seed);
     let mut rng = Pcg64Mcg::seed_from_u64(seed + 100);
     // Non-zero biases, so that every parameter matters.
-    for p in net.params_mut() {
-        *p += rng.random_range(-0.1..0.1);
-    }
+    net.update(|params| {
+        for p in params {
+            *p += rng.random_range(-0.1..0.1);
+        }
+    });
     let x: Vec<f32> = (0..n * shape.input)
         .map(|_| rng.random_range(0.0..1.0))
         .collect();
@@ -98,8 +100,8 @@ fn check(shape: MlpShape, kind: Loss, seed: u64) {
     for k in 0..net.params().len() {
         let p0 = net.params()[k];
         let (mut plus, mut minus) = (net.clone(), net.clone());
-        plus.params_mut()[k] = p0 + h;
-        minus.params_mut()[k] = p0 - h;
+        plus.update(|p| p[k] = p0 + h);
+        minus.update(|p| p[k] = p0 - h);
         let step = (plus.params()[k] as f64) - (minus.params()[k] as f64);
         let numeric = (loss_f64(&plus, &x, n, &t, &acts, kind)
             - loss_f64(&minus, &x, n, &t, &acts, kind))

@@ -126,7 +126,7 @@ pub fn train_step_us(secs: f64) -> f64 {
         net.forward_batch(&x, B, &mut ws, &mut y);
         loss::mse(&y, &t, &mut dz);
         net.backward(&x, B, &dz, &mut ws);
-        adam.step(net.params_mut(), &ws.grads);
+        net.update(|p| adam.step(p, &ws.grads));
     });
     1e6 / per_s
 }

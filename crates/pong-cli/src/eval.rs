@@ -1,9 +1,11 @@
 //! `pongsearch eval` (SPEC §6): an agent over many episodes, in parallel, seeded `S + i`.
 
 use crate::cli::{bad, load_env, progress, EvalArgs};
-use pong_agents::{evaluate, AgentSpec};
+use pong_agents::nn::Checkpoint;
+use pong_agents::{evaluate, AgentInputs, AgentSpec};
 use pong_env::Game;
 use serde::Serialize;
+use std::path::Path;
 
 /// The `--json` summary (SPEC §6).
 #[derive(Serialize)]
@@ -33,9 +35,22 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
     if args.seed.checked_add(args.episodes).is_none() {
         return Err(bad("--seed + --episodes overflows a 64-bit seed"));
     }
+    let model = match &args.model {
+        Some(path) => Some((
+            path.as_str(),
+            Checkpoint::load(Path::new(path)).map_err(bad)?,
+        )),
+        None => None,
+    };
+    let inputs = AgentInputs {
+        model: model.as_ref().map(|(p, c)| (*p, c)),
+    };
     let factories = specs
         .iter()
-        .map(|s| s.factory().map_err(|e| bad(format!("--agent: {e}"))))
+        .map(|s| {
+            s.factory(&game, &inputs)
+                .map_err(|e| bad(format!("--agent {s}: {e}")))
+        })
         .collect::<anyhow::Result<Vec<_>>>()?;
 
     let cfg = game.config();

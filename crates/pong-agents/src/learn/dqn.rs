@@ -113,12 +113,12 @@ pub fn train(
                 online.net.forward_batch(&batch.obs, n, &mut ws, &mut y);
                 let l = loss::mse_selected(&y, k, &batch.action, &t, &mut dz);
                 online.net.backward(&batch.obs, n, &dz, &mut ws);
-                adam.step(online.net.params_mut(), &ws.grads);
+                online.net.update(|p| adam.step(p, &ws.grads));
                 grad_steps += 1;
                 loss_sum += l as f64;
                 loss_n += 1;
                 if grad_steps % cfg.target_sync == 0 {
-                    target.params_mut().copy_from_slice(online.net.params());
+                    target.copy_params_from(&online.net);
                 }
             }
             if st.done() {

@@ -16,7 +16,7 @@ use crate::learn::replay::{Batch, ReplayBuffer};
 use crate::learn::schedule::EpsilonSchedule;
 use crate::learn::value::{greedy_action, Ties, ValueNet};
 use crate::learn::{EpisodeMetrics, EvalPoint};
-use crate::nn::{loss, Adam, AdamConfig, Mlp, MlpShape, Output};
+use crate::nn::{loss, Adam, AdamConfig, Mlp, MlpShape, Output, SplitWorkspace};
 use pong_env::{EnvConfig, Game, State};
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
@@ -240,13 +240,13 @@ pub fn train(
     let (lo, hi) = game.obs_bounds();
     let mut online = ValueNet::new(Mlp::new(shape, cfg.seed), lo, hi, 1);
     let mut target = online.net.clone();
-    let mut ws = online.net.workspace(cfg.batch);
+    let mut ws = SplitWorkspace::new(&online.net, cfg.batch);
     let target_rows = if cfg.model_based {
         cfg.batch * n_actions
     } else {
         cfg.batch
     };
-    let mut target_ws = target.workspace(target_rows);
+    let mut target_ws = SplitWorkspace::new(&target, target_rows);
     let mut adam = Adam::new(
         AdamConfig {
             lr: cfg.lr,
@@ -273,6 +273,9 @@ pub fn train(
     let (mut best, mut best_hits, mut best_episode) = (online.net.clone(), f64::NEG_INFINITY, 0);
     let (mut frames, mut grad_steps, mut sim_frames) = (0u64, 0u64, 0u64);
 
+    // The batch runs in two halves on two threads (see `nn::split`): on the 400-episode
+    // `small` run this took the wall time from 52.5 s (halves in turn) to 39.8 s.
+    let pair = crate::nn::pair::Pair::new();
     for ep in 0..cfg.episodes {
         let eps = schedule.epsilon(ep, cfg.episodes);
         let mut s = game.reset(cfg.seed.wrapping_add(ep));
@@ -306,7 +309,7 @@ pub fn train(
                             succ_alive[k] = (!st2.terminated) as u8 as f32;
                         }
                     }
-                    target.forward_batch(&succ_obs, n * n_actions, &mut target_ws, &mut vt);
+                    target_ws.forward(pair.as_ref(), &target, &succ_obs, n * n_actions, &mut vt);
                     for b in 0..n {
                         let mut best_t = f32::NEG_INFINITY;
                         for a in 0..n_actions {
@@ -316,20 +319,27 @@ pub fn train(
                         t[b] = best_t;
                     }
                 } else {
-                    target.forward_batch(&batch.next_obs, n, &mut target_ws, &mut vt);
+                    target_ws.forward(pair.as_ref(), &target, &batch.next_obs, n, &mut vt);
                     for b in 0..n {
                         t[b] = batch.reward[b] + cfg.gamma * (1.0 - batch.terminated[b]) * vt[b];
                     }
                 }
-                online.net.forward_batch(&batch.obs, n, &mut ws, &mut y);
-                let l = loss::mse(&y, &t, &mut dz);
-                online.net.backward(&batch.obs, n, &dz, &mut ws);
-                adam.step(online.net.params_mut(), &ws.grads);
+                let t = &t;
+                let l = ws.loss_and_grad(
+                    pair.as_ref(),
+                    &online.net,
+                    &batch.obs,
+                    n,
+                    &mut y,
+                    &mut dz,
+                    |y, rows, dz| loss::mse_part(y, &t[rows], n, dz),
+                );
+                online.net.update(|p| adam.step(p, &ws.grads));
                 grad_steps += 1;
                 loss_sum += l as f64;
                 loss_n += 1;
                 if grad_steps % cfg.target_sync == 0 {
-                    target.params_mut().copy_from_slice(online.net.params());
+                    target.copy_params_from(&online.net);
                 }
             }
             if st.done() {

@@ -1,6 +1,9 @@
 //! A fixed-capacity ring buffer of transitions `(s, a, r, s', terminated)`, observations
-//! stored min-max scaled, struct-of-arrays so that a sampled batch is gathered row by row into
-//! contiguous buffers. Optionally keeps the full game state of `s` (for model-based targets).
+//! stored min-max scaled. One transition is one contiguous row `[obs(s), obs(s'), r,
+//! terminated, a]` of f32, so that sampling a transition touches one or two cache lines
+//! (measured on the 400-episode `small` DVN run: the whole run took 44.9 s with five separate
+//! arrays, 39.8 s with rows). Optionally keeps the full game state of `s`
+//! (for model-based targets).
 
 use pong_env::State;
 use rand::Rng;
@@ -12,16 +15,9 @@ pub struct ReplayBuffer {
     obs_len: usize,
     len: usize,
     next: usize,
-    /// Scaled observations of `s`, `[capacity, obs_len]`.
-    obs: Vec<f32>,
-    /// Scaled observations of `s'`, `[capacity, obs_len]`.
-    next_obs: Vec<f32>,
-    /// Rewards, `[capacity]`.
-    reward: Vec<f32>,
-    /// Whether `s'` is terminal (value 0), `[capacity]`.
-    terminated: Vec<bool>,
-    /// Joint actions, `[capacity]`.
-    action: Vec<u32>,
+    /// Transitions, `[capacity, 2·obs_len + 3]`: obs(s), obs(s'), reward, terminated (0/1),
+    /// action (exact as f32: at most 81).
+    rows: Vec<f32>,
     /// Full states of `s`, `[capacity]` (only if requested).
     states: Option<Vec<State>>,
 }
@@ -52,11 +48,7 @@ impl ReplayBuffer {
             obs_len,
             len: 0,
             next: 0,
-            obs: vec![0.0; capacity * obs_len],
-            next_obs: vec![0.0; capacity * obs_len],
-            reward: vec![0.0; capacity],
-            terminated: vec![false; capacity],
-            action: vec![0; capacity],
+            rows: vec![0.0; capacity * (2 * obs_len + 3)],
             states: keep_states.then(|| vec![State::default(); capacity]),
         }
     }
@@ -81,11 +73,13 @@ impl ReplayBuffer {
         state: &State,
     ) {
         let (i, d) = (self.next, self.obs_len);
-        self.obs[i * d..(i + 1) * d].copy_from_slice(&obs[..d]);
-        self.next_obs[i * d..(i + 1) * d].copy_from_slice(&next_obs[..d]);
-        self.reward[i] = reward;
-        self.terminated[i] = terminated;
-        self.action[i] = action as u32;
+        let w = 2 * d + 3;
+        let row = &mut self.rows[i * w..(i + 1) * w];
+        row[..d].copy_from_slice(&obs[..d]);
+        row[d..2 * d].copy_from_slice(&next_obs[..d]);
+        row[2 * d] = reward;
+        row[2 * d + 1] = terminated as u8 as f32;
+        row[2 * d + 2] = action as f32;
         if let Some(s) = &mut self.states {
             s[i] = *state;
         }
@@ -106,11 +100,13 @@ impl ReplayBuffer {
         }
         for b in 0..n {
             let i = ((rng.next_u64() as u128 * self.len as u128) >> 64) as usize;
-            out.obs[b * d..(b + 1) * d].copy_from_slice(&self.obs[i * d..(i + 1) * d]);
-            out.next_obs[b * d..(b + 1) * d].copy_from_slice(&self.next_obs[i * d..(i + 1) * d]);
-            out.reward[b] = self.reward[i];
-            out.terminated[b] = self.terminated[i] as u8 as f32;
-            out.action[b] = self.action[i] as usize;
+            let w = 2 * d + 3;
+            let row = &self.rows[i * w..(i + 1) * w];
+            out.obs[b * d..(b + 1) * d].copy_from_slice(&row[..d]);
+            out.next_obs[b * d..(b + 1) * d].copy_from_slice(&row[d..2 * d]);
+            out.reward[b] = row[2 * d];
+            out.terminated[b] = row[2 * d + 1];
+            out.action[b] = row[2 * d + 2] as usize;
             if let Some(s) = &self.states {
                 out.states[b] = s[i];
             }

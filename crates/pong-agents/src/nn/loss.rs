@@ -12,7 +12,13 @@ pub const BCE_EPS: f32 = 1e-7;
 
 /// MSE of `y` (`[n]`) against `t`; writes `∂L/∂z` into `dz`; returns the loss.
 pub fn mse(y: &[f32], t: &[f32], dz: &mut [f32]) -> f32 {
-    let n = y.len() as f32;
+    mse_part(y, t, y.len(), dz)
+}
+
+/// The part of an MSE over a batch of `n` rows that comes from the rows `y`/`t` (a slice of
+/// the batch): `Σ (y − t)² / n`, and `∂L/∂z = 2 (y − t) / n` into `dz`.
+pub fn mse_part(y: &[f32], t: &[f32], n: usize, dz: &mut [f32]) -> f32 {
+    let n = n as f32;
     let mut loss = 0.0f32;
     for ((d, y), t) in dz.iter_mut().zip(y).zip(t) {
         let e = y - t;

@@ -9,8 +9,16 @@
 //! sync are then single loops), layer by layer, weights then bias. A layer's weights are kept
 //! in whichever orientation makes its inner loop contiguous: wide layers (`n_out ≥ 8`) as
 //! `[n_in, n_out]`, so that `z += a_i · W[i, :]` is an axpy over outputs; narrow ones (the
-//! value head) as `[n_out, n_in]`, so that `z_j = W[j, :]·a` is a dot product. Checkpoints
-//! always use PyTorch's `[n_out, n_in]` ([`Mlp::weight_out_in`]).
+//! value head) as `[n_out, n_in]`, so that `z_j = W[j, :]·a` is a dot product.
+//!
+//! Forward passes of layers whose width is a multiple of 16 read a tiled mirror of the weights,
+//! `[n_out/16, n_in, 16]`, so that a tile of 16 outputs stays in registers while every input is
+//! added in. Measured on the 5→64→1 net, batch 500 (`cargo bench -p pong-agents`): 18.8 µs
+//! per forward against 25 µs without; the backward pass stays on the wide layout, which
+//! measured 2× faster than a tiled one (30 µs against 60 µs). The mirror is refreshed by every method that changes
+//! the parameters ([`Mlp::update`], [`Mlp::copy_params_from`], [`Mlp::set_layer`]).
+//!
+//! Checkpoints always use PyTorch's `[n_out, n_in]` ([`Mlp::weight_out_in`]).
 //!
 //! Nothing here allocates after construction: forward passes and training steps write into a
 //! caller-owned [`Workspace`].
@@ -54,6 +62,8 @@ impl MlpShape {
 
 /// Below this output width a layer stores its weights `[n_out, n_in]` (dot products).
 const NARROW: usize = 8;
+/// Outputs per tile of a tiled layer.
+const TILE: usize = 16;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Layer {
@@ -65,6 +75,20 @@ struct Layer {
     b: usize,
     /// Weights stored `[n_out, n_in]` (else `[n_in, n_out]`).
     narrow: bool,
+    /// Offset of the tiled forward mirror in `tiled`, for widths that are multiples of `TILE`.
+    tiled: Option<usize>,
+}
+
+impl Layer {
+    /// Offset within the layer's weights of `W[j, i]` (output j, input i).
+    #[inline]
+    fn index(&self, j: usize, i: usize) -> usize {
+        if self.narrow {
+            j * self.n_in + i
+        } else {
+            i * self.n_out + j
+        }
+    }
 }
 
 /// A multilayer perceptron; see the module doc for the maths and the storage.
@@ -73,6 +97,8 @@ pub struct Mlp {
     shape: MlpShape,
     layers: Vec<Layer>,
     params: Vec<f32>,
+    /// Tiled copies of the weights of tiled layers, `[n_out/TILE, n_in, TILE]` each.
+    tiled: Vec<f32>,
 }
 
 /// Scratch buffers for forward passes and training steps of one net, for batches of up to
@@ -132,6 +158,7 @@ impl Mlp {
         let widths = shape.widths();
         let mut layers = Vec::new();
         let mut params = Vec::new();
+        let mut tiled_len = 0;
         for (l, pair) in widths.windows(2).enumerate() {
             let (n_in, n_out) = (pair[0], pair[1]);
             let last = l + 2 == widths.len();
@@ -144,19 +171,57 @@ impl Mlp {
             params.extend((0..n_in * n_out).map(|_| rng.random_range(-bound..bound)));
             let b = params.len();
             params.extend(std::iter::repeat_n(0.0, n_out));
+            let tiled = (n_out >= NARROW && n_out % TILE == 0).then_some(tiled_len);
+            if tiled.is_some() {
+                tiled_len += n_in * n_out;
+            }
             layers.push(Layer {
                 n_in,
                 n_out,
                 w,
                 b,
                 narrow: n_out < NARROW,
+                tiled,
             });
         }
-        Mlp {
+        let mut net = Mlp {
             shape,
             layers,
             params,
+            tiled: vec![0.0; tiled_len],
+        };
+        net.refresh_tiled();
+        net
+    }
+
+    /// Rebuilds the tiled forward mirror from `params`.
+    fn refresh_tiled(&mut self) {
+        for ly in &self.layers {
+            let Some(t) = ly.tiled else { continue };
+            for j in 0..ly.n_out {
+                for i in 0..ly.n_in {
+                    self.tiled[t + (j / TILE) * ly.n_in * TILE + i * TILE + j % TILE] =
+                        self.params[ly.w + ly.index(j, i)];
+                }
+            }
         }
+    }
+
+    /// Changes the parameters through `f` (e.g. an optimiser step), then refreshes what depends
+    /// on them.
+    pub fn update(&mut self, f: impl FnOnce(&mut [f32])) {
+        f(&mut self.params);
+        self.refresh_tiled();
+    }
+
+    /// Copies every parameter of `other`, a net of the same shape (target-network sync).
+    pub fn copy_params_from(&mut self, other: &Mlp) {
+        assert_eq!(
+            self.shape, other.shape,
+            "copy between nets of different shapes"
+        );
+        self.params.copy_from_slice(&other.params);
+        self.tiled.copy_from_slice(&other.tiled);
     }
 
     /// The net's shape.
@@ -167,10 +232,6 @@ impl Mlp {
     pub fn params(&self) -> &[f32] {
         &self.params
     }
-    /// Mutable parameters (for the optimiser and target-network sync).
-    pub fn params_mut(&mut self) -> &mut [f32] {
-        &mut self.params
-    }
     /// Number of layers (hidden + output).
     pub fn n_layers(&self) -> usize {
         self.layers.len()
@@ -180,13 +241,10 @@ impl Mlp {
     pub fn weight_out_in(&self, l: usize) -> Vec<f32> {
         let ly = self.layers[l];
         let w = &self.params[ly.w..ly.w + ly.n_in * ly.n_out];
-        if ly.narrow {
-            return w.to_vec();
-        }
         let mut out = vec![0.0; w.len()];
         for i in 0..ly.n_in {
             for j in 0..ly.n_out {
-                out[j * ly.n_in + i] = w[i * ly.n_out + j];
+                out[j * ly.n_in + i] = w[ly.index(j, i)];
             }
         }
         out
@@ -210,15 +268,11 @@ impl Mlp {
         assert_eq!(bias.len(), ly.n_out);
         for j in 0..ly.n_out {
             for i in 0..ly.n_in {
-                let k = if ly.narrow {
-                    j * ly.n_in + i
-                } else {
-                    i * ly.n_out + j
-                };
-                self.params[ly.w + k] = weight_out_in[j * ly.n_in + i];
+                self.params[ly.w + ly.index(j, i)] = weight_out_in[j * ly.n_in + i];
             }
         }
         self.params[ly.b..ly.b + ly.n_out].copy_from_slice(bias);
+        self.refresh_tiled();
     }
 
     /// A workspace for batches of up to `capacity` inputs.
@@ -244,13 +298,30 @@ impl Mlp {
         let w = &self.params[ly.w..ly.w + ly.n_in * ly.n_out];
         let bias = &self.params[ly.b..ly.b + ly.n_out];
         let out = &mut out[..ly.n_out];
-        if ly.narrow {
+        let a = &a[..ly.n_in];
+        if let Some(t) = ly.tiled {
+            let wt = &self.tiled[t..t + ly.n_in * ly.n_out];
+            let tiles = out
+                .chunks_exact_mut(TILE)
+                .zip(bias.chunks_exact(TILE))
+                .zip(wt.chunks_exact(ly.n_in * TILE));
+            for ((oc, bc), wc) in tiles {
+                let mut acc = [0.0f32; TILE];
+                acc.copy_from_slice(bc);
+                for (ai, wr) in a.iter().zip(wc.chunks_exact(TILE)) {
+                    for k in 0..TILE {
+                        acc[k] += ai * wr[k];
+                    }
+                }
+                oc.copy_from_slice(&acc);
+            }
+        } else if ly.narrow {
             for (j, o) in out.iter_mut().enumerate() {
                 *o = bias[j] + dot(&w[j * ly.n_in..(j + 1) * ly.n_in], a);
             }
         } else {
             out.copy_from_slice(bias);
-            for (i, &ai) in a[..ly.n_in].iter().enumerate() {
+            for (i, &ai) in a.iter().enumerate() {
                 axpy(ai, &w[i * ly.n_out..(i + 1) * ly.n_out], out);
             }
         }

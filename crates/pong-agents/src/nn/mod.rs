@@ -13,7 +13,10 @@ pub mod adam;
 pub mod checkpoint;
 pub mod loss;
 pub mod mlp;
+pub mod pair;
+pub mod split;
 
 pub use adam::{Adam, AdamConfig};
 pub use checkpoint::{Checkpoint, CheckpointError};
 pub use mlp::{Mlp, MlpShape, Output, Workspace};
+pub use split::SplitWorkspace;
