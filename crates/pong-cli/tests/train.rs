@@ -1,0 +1,180 @@
+//! Smoke tests of `train` and `tabular`, with tiny budgets: every output file appears and
+//! parses, the same seed gives the same metrics at 1 and 2 threads, and a checkpoint that does
+//! not fit is a clear error.
+
+mod common;
+
+use common::{run, TempDir};
+use serde_json::Value;
+use std::process::Command;
+
+const TINY: &str =
+    "batch = 32\nreplay = 2000\neval_every = 2\neval_episodes = 2\neval_hit_cap = 5\n";
+
+fn train(dir: &TempDir, out: &str, threads: &str, extra: &[&str]) -> (Value, String) {
+    let cfg = dir.path("tiny.toml");
+    std::fs::write(&cfg, TINY).unwrap();
+    let out_dir = dir.path(out);
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_pongsearch"));
+    cmd.args([
+        "train",
+        "dvn",
+        "--env",
+        "small",
+        "--episodes",
+        "6",
+        "--seed",
+        "3",
+        "--config",
+        &cfg,
+        "--out",
+        &out_dir,
+        "--json",
+    ])
+    .args(extra)
+    .env("RAYON_NUM_THREADS", threads);
+    let o = run(&mut cmd, "");
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    let j: Value = serde_json::from_str(o.stdout.lines().last().unwrap()).unwrap();
+    (j, out_dir)
+}
+
+fn metrics_without_wall(path: &str) -> Vec<String> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .map(|l| l.rsplit_once(',').unwrap().0.to_string())
+        .collect()
+}
+
+#[test]
+fn train_dvn_writes_everything_and_is_thread_independent() {
+    let dir = TempDir::new("train");
+    let (j, out1) = train(&dir, "one", "1", &[]);
+    for key in ["episodes", "wall_s", "mean_hits_last50", "model"] {
+        assert!(!j[key].is_null(), "{key} missing from {j}");
+    }
+    assert_eq!(j["episodes"], 6);
+    for f in [
+        "model.safetensors",
+        "last.safetensors",
+        "metrics.csv",
+        "evals.csv",
+        "curve.svg",
+        "curve.png",
+        "config.toml",
+    ] {
+        let p = format!("{out1}/{f}");
+        assert!(
+            std::fs::metadata(&p).map(|m| m.len() > 0).unwrap_or(false),
+            "{p} missing"
+        );
+    }
+    let metrics = metrics_without_wall(&format!("{out1}/metrics.csv"));
+    assert_eq!(metrics[0], "episode,hits,steps,epsilon,mean_loss");
+    assert_eq!(metrics.len(), 7);
+    let c = pong_agents::nn::Checkpoint::load(std::path::Path::new(&format!(
+        "{out1}/model.safetensors"
+    )))
+    .unwrap();
+    assert_eq!(c.kind, "dvn");
+    assert_eq!(c.extra["which"], "best");
+
+    let (_, out2) = train(&dir, "two", "2", &[]);
+    assert_eq!(
+        metrics,
+        metrics_without_wall(&format!("{out2}/metrics.csv"))
+    );
+
+    // The model-based target and DQN run too.
+    train(&dir, "mb", "2", &["--model-based"]);
+    let cfg = dir.path("tiny.toml");
+    let o = common::pongsearch(
+        &[
+            "train",
+            "dqn",
+            "--episodes",
+            "4",
+            "--config",
+            &cfg,
+            "--out",
+            &dir.path("dqn"),
+            "--json",
+        ],
+        "",
+    );
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    let model = dir.path("dqn/model.safetensors");
+    let o = common::pongsearch(
+        &[
+            "eval",
+            "--agent",
+            "dqn",
+            "--model",
+            &model,
+            "--episodes",
+            "3",
+            "--json",
+        ],
+        "",
+    );
+    assert_eq!(o.code, 0, "{}", o.stderr);
+
+    // A DVN checkpoint on a double-pong env, or as a dqn: one clear line, exit 2.
+    let dvn = format!("{out1}/model.safetensors");
+    for (args, needle) in [
+        (
+            vec![
+                "eval", "--agent", "greedy", "--env", "double", "--model", &dvn,
+            ],
+            "does not fit the env",
+        ),
+        (vec!["eval", "--agent", "dqn", "--model", &dvn], "dqn"),
+        (
+            vec!["eval", "--agent", "greedy", "--model", &cfg],
+            "not a valid pongsearch checkpoint",
+        ),
+        (vec!["eval", "--agent", "greedy"], "--model"),
+    ] {
+        let o = common::pongsearch(&args, "");
+        assert_eq!(o.code, 2, "{args:?}: {}", o.stderr);
+        assert!(o.stdout.is_empty());
+        assert_eq!(o.stderr.trim_end().lines().count(), 1, "{}", o.stderr);
+        assert!(o.stderr.contains(needle), "{args:?}: {}", o.stderr);
+    }
+}
+
+#[test]
+fn train_bad_hyperparameters() {
+    let dir = TempDir::new("train-bad");
+    let cfg = dir.path("bad.toml");
+    std::fs::write(&cfg, "learning_rate = 3\n").unwrap();
+    let o = common::pongsearch(
+        &["train", "dvn", "--config", &cfg, "--out", &dir.path("x")],
+        "",
+    );
+    assert_eq!(o.code, 2, "{}", o.stderr);
+    assert!(o.stderr.contains("learning_rate"), "{}", o.stderr);
+    std::fs::write(&cfg, "gamma = 3.0\n").unwrap();
+    let o = common::pongsearch(
+        &["train", "dvn", "--config", &cfg, "--out", &dir.path("x")],
+        "",
+    );
+    assert_eq!(o.code, 2);
+    assert!(o.stderr.contains("gamma"), "{}", o.stderr);
+}
+
+#[test]
+fn tabular_json_is_tables_2_3_and_2_5() {
+    let o = common::pongsearch(&["tabular", "--json"], "");
+    assert_eq!(o.code, 0);
+    let j: Value = serde_json::from_str(o.stdout.lines().last().unwrap()).unwrap();
+    let q: Vec<[f64; 2]> = serde_json::from_value(j["q"].clone()).unwrap();
+    assert_eq!(q[4], [9.0, 10.0]);
+    assert_eq!(q[6], [-11.0, -10.0]);
+    let v: Vec<f64> = serde_json::from_value(j["v"].clone()).unwrap();
+    assert_eq!(
+        v,
+        vec![10.0, 10.0, 10.0, 10.0, 10.0, 0.0, -10.0, -10.0, 0.0]
+    );
+}
