@@ -17,8 +17,8 @@ pub const AGENT_NAMES: [&str; 8] = [
 ];
 
 /// Every key of SPEC §6.
-pub const AGENT_KEYS: [&str; 8] = [
-    "horizon", "budget", "cost", "c", "gamma", "reuse", "prune", "ties",
+pub const AGENT_KEYS: [&str; 10] = [
+    "horizon", "budget", "cost", "c", "gamma", "reuse", "prune", "ties", "final", "norm",
 ];
 
 /// A parsed AGENT string.
@@ -181,7 +181,7 @@ impl AgentSpec {
             }
             "greedy" => {
                 self.allow_only(&["gamma", "ties"])?;
-                let gamma: f32 = self.take("gamma", 0.95)?;
+                let gamma = self.gamma()?;
                 let v = self.net(game, inputs, "dvn", 1)?;
                 let agent = crate::GreedyAgent::new(v, gamma, self.ties()?);
                 Ok(Box::new(move || Box::new(agent.clone())))
@@ -192,8 +192,120 @@ impl AgentSpec {
                 let agent = crate::DqnAgent::new(q, self.ties()?);
                 Ok(Box::new(move || Box::new(agent.clone())))
             }
+            "rollout" | "rollout-dvn" => {
+                self.allow_only(&["horizon", "budget", "cost", "gamma", "ties"])?;
+                let leaf = if self.name == "rollout" {
+                    crate::search::Leaf::Zero
+                } else {
+                    crate::search::Leaf::Dvn(Box::new(self.net(game, inputs, "dvn", 1)?))
+                };
+                let cfg = self.rollout_config()?;
+                let agent = crate::search::rollout::RolloutAgent::new(cfg, leaf);
+                Ok(Box::new(move || Box::new(agent.clone())))
+            }
+            "mcts" | "mcts-dvn" => {
+                self.allow_only(&[
+                    "budget", "cost", "c", "gamma", "reuse", "ties", "final", "norm",
+                ])?;
+                let leaf = if self.name == "mcts" {
+                    crate::search::Leaf::Zero
+                } else {
+                    crate::search::Leaf::Dvn(Box::new(self.net(game, inputs, "dvn", 1)?))
+                };
+                let cfg = self.mcts_config()?;
+                let agent = crate::search::mcts::MctsAgent::new(cfg, leaf);
+                Ok(Box::new(move || Box::new(agent.clone())))
+            }
             other => Err(SpecError::NotAvailable(other.to_string())),
         }
+    }
+
+    fn budget(&self) -> Result<crate::search::Budget, SpecError> {
+        crate::search::Budget::parse(
+            self.options
+                .get("budget")
+                .map(String::as_str)
+                .unwrap_or("10ms"),
+        )
+        .map_err(|reason| SpecError::BadOption {
+            agent: self.name.clone(),
+            reason,
+        })
+    }
+
+    fn cost(&self) -> Result<crate::search::SimCost, SpecError> {
+        match self.options.get("cost") {
+            None => Ok(crate::search::SimCost::default()),
+            Some(v) => match crate::search::Budget::parse(v) {
+                Ok(crate::search::Budget::Time(d)) => Ok(crate::search::SimCost::new(d)),
+                _ => Err(SpecError::BadOption {
+                    agent: self.name.clone(),
+                    reason: format!("`cost={v}`: expected a time per simulated frame, e.g. 50us"),
+                }),
+            },
+        }
+    }
+
+    /// The settings of a `rollout` / `rollout-dvn` spec (defaults: horizon 20, budget 10ms,
+    /// gamma 0.95, no cost, random ties).
+    pub fn rollout_config(&self) -> Result<crate::search::rollout::RolloutConfig, SpecError> {
+        let horizon: u32 = self.take("horizon", 20)?;
+        if horizon == 0 {
+            return Err(SpecError::BadOption {
+                agent: self.name.clone(),
+                reason: "horizon must be at least 1".into(),
+            });
+        }
+        Ok(crate::search::rollout::RolloutConfig {
+            horizon,
+            budget: self.budget()?,
+            gamma: self.gamma()?,
+            cost: self.cost()?,
+            ties: self.ties()?,
+        })
+    }
+
+    /// The settings of an `mcts` / `mcts-dvn` spec (defaults: budget 10ms, c = √2, gamma 0.95,
+    /// no reuse, no normalisation, final move by visits).
+    pub fn mcts_config(&self) -> Result<crate::search::mcts::MctsConfig, SpecError> {
+        let c: f32 = self.take("c", std::f32::consts::SQRT_2)?;
+        if !(c >= 0.0 && c.is_finite()) {
+            return Err(SpecError::BadOption {
+                agent: self.name.clone(),
+                reason: "c must be a non-negative number".into(),
+            });
+        }
+        let final_move = match self.options.get("final").map(String::as_str) {
+            None | Some("visits") => crate::search::mcts::FinalMove::Visits,
+            Some("q") => crate::search::mcts::FinalMove::Q,
+            Some(v) => {
+                return Err(SpecError::BadOption {
+                    agent: self.name.clone(),
+                    reason: format!("`final={v}`: expected visits or q"),
+                })
+            }
+        };
+        Ok(crate::search::mcts::MctsConfig {
+            budget: self.budget()?,
+            c,
+            gamma: self.gamma()?,
+            reuse: self.take("reuse", false)?,
+            norm: self.take("norm", false)?,
+            final_move,
+            cost: self.cost()?,
+            ties: self.ties()?,
+        })
+    }
+
+    fn gamma(&self) -> Result<f32, SpecError> {
+        let g: f32 = self.take("gamma", 0.95)?;
+        if !(0.0..=1.0).contains(&g) {
+            return Err(SpecError::BadOption {
+                agent: self.name.clone(),
+                reason: "gamma must be in [0, 1]".into(),
+            });
+        }
+        Ok(g)
     }
 }
 

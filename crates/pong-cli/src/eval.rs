@@ -66,8 +66,14 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
         args.seed,
         args.seed + args.episodes - 1
     );
+    let width = specs
+        .iter()
+        .map(|s| s.to_string().chars().count())
+        .max()
+        .unwrap_or(0)
+        .max(20);
     println!(
-        "{:<28} {:>16} {:>7} {:>5} {:>5} {:>10} {:>14} {:>11}",
+        "{:<width$} {:>16} {:>7} {:>5} {:>5} {:>10} {:>14} {:>11}",
         "agent", "mean hits ± se", "std", "min", "max", "mean steps", "decisions/s", "sim frames"
     );
     let mut summaries = Vec::new();
@@ -77,7 +83,7 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
         bar.finish_and_clear();
         let hits = report.episodes.iter().map(|e| e.hits);
         println!(
-            "{:<28} {:>16} {:>7.3} {:>5} {:>5} {:>10.1} {:>14.0} {:>11.1}",
+            "{:<width$} {:>16} {:>7.3} {:>5} {:>5} {:>10.1} {:>14.0} {:>11.1}",
             spec.to_string(),
             format!("{:.3} ± {:.3}", report.mean_hits, report.stderr_hits()),
             report.std_hits,

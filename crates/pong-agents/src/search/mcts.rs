@@ -1,0 +1,461 @@
+//! Monte Carlo tree search, thesis algorithm 9 (SPEC §4), in the shape of DeepMind's mctx: the
+//! tree is a struct of preallocated arrays indexed by node id, with [`ROOT`] and
+//! [`UNEXPANDED`] as named constants, and search is a function of the tree, the game and the
+//! leaf value.
+//!
+//! One iteration: from the root, follow `argmax_a Q + c·√(ln N / n)` (unvisited children
+//! first) down to a node that is a leaf (a miss, a collision or a hit: hits and misses are
+//! leaves, as in the thesis) or not yet expanded; expand it — all joint actions at once, each
+//! child's value `r + γ·V(s)` (`r` for a terminal child) computed in one batched call of the
+//! leaf value — and back its value up: a node's return is `r(edge into it) + γ·(return below)`.
+//! The move is the root child with the most visits, or (`final=q`) the best Q.
+//!
+//! Beyond the thesis: `reuse=true` keeps the chosen child's subtree for the next decision, and
+//! `norm=true` min-max normalises Q to [0, 1] inside UCB (over the values backed up so far), so
+//! that `c` need not match the reward scale (±100). Nothing allocates per iteration once the
+//! arrays have grown to the budget.
+
+use super::{Budget, Leaf, Meter, SimCost};
+use crate::agent::{agent_seed, Agent};
+use crate::learn::value::{argmax, Ties};
+use pong_env::{Game, State, MAX_ACTIONS};
+use rand::SeedableRng;
+use rand_pcg::Pcg64Mcg;
+
+/// The root's node id.
+pub const ROOT: u32 = 0;
+/// `first_child` of a node whose children do not exist yet.
+pub const UNEXPANDED: u32 = u32::MAX;
+
+/// How the final move is chosen.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FinalMove {
+    /// Most visited root child.
+    Visits,
+    /// Root child with the best mean value.
+    Q,
+}
+
+/// Settings of an MCTS agent.
+#[derive(Clone, Debug)]
+pub struct MctsConfig {
+    /// Budget per decision (iterations, frames or time).
+    pub budget: Budget,
+    /// UCB exploration constant c (thesis: √2; 100 on exploration moves).
+    pub c: f32,
+    /// Discount γ of backed-up returns.
+    pub gamma: f32,
+    /// Keep the chosen child's subtree for the next decision.
+    pub reuse: bool,
+    /// Min-max normalise Q to [0, 1] inside UCB.
+    pub norm: bool,
+    /// How the move is chosen.
+    pub final_move: FinalMove,
+    /// Busy work per simulated frame.
+    pub cost: SimCost,
+    /// Tie breaking (UCB and the final move).
+    pub ties: Ties,
+}
+
+/// The search tree: one entry per node in each array.
+#[derive(Clone, Debug, Default)]
+pub struct Tree {
+    /// Game state at the node.
+    pub state: Vec<State>,
+    /// Parent node id (`ROOT`'s is `ROOT`).
+    pub parent: Vec<u32>,
+    /// Id of the first child; the children of a node are `n_actions` consecutive ids, in action
+    /// order. `UNEXPANDED` until expanded.
+    pub first_child: Vec<u32>,
+    /// Visit count N.
+    pub visits: Vec<u32>,
+    /// Sum of backed-up returns.
+    pub value_sum: Vec<f32>,
+    /// Reward of the edge into the node.
+    pub reward: Vec<f32>,
+    /// The node's own value estimate `r + γ·V(s)` (`r` if terminal), set at creation.
+    pub value: Vec<f32>,
+    /// Miss, collision or hit: never expanded.
+    pub leaf: Vec<bool>,
+}
+
+impl Tree {
+    /// Number of nodes.
+    pub fn len(&self) -> usize {
+        self.state.len()
+    }
+    /// Whether the tree is empty.
+    pub fn is_empty(&self) -> bool {
+        self.state.is_empty()
+    }
+
+    fn clear(&mut self) {
+        self.state.clear();
+        self.parent.clear();
+        self.first_child.clear();
+        self.visits.clear();
+        self.value_sum.clear();
+        self.reward.clear();
+        self.value.clear();
+        self.leaf.clear();
+    }
+
+    fn push(&mut self, s: State, parent: u32, reward: f32, value: f32, leaf: bool) -> u32 {
+        let id = self.state.len() as u32;
+        self.state.push(s);
+        self.parent.push(parent);
+        self.first_child.push(UNEXPANDED);
+        self.visits.push(0);
+        self.value_sum.push(0.0);
+        self.reward.push(reward);
+        self.value.push(value);
+        self.leaf.push(leaf);
+        id
+    }
+
+    /// Mean backed-up return of a node (0 if unvisited).
+    pub fn q(&self, node: u32) -> f32 {
+        let n = self.visits[node as usize];
+        if n == 0 {
+            0.0
+        } else {
+            self.value_sum[node as usize] / n as f32
+        }
+    }
+}
+
+/// The MCTS / MCTS + DVN player.
+#[derive(Clone, Debug)]
+pub struct MctsAgent {
+    cfg: MctsConfig,
+    leaf: Leaf,
+    rng: Pcg64Mcg,
+    /// The tree of the current decision.
+    pub tree: Tree,
+    spare: Tree,
+    /// Root child chosen at the last decision (for reuse).
+    chosen: Option<u32>,
+    sim: u64,
+    /// Iterations of the last decision.
+    pub iterations: u64,
+    q_min: f32,
+    q_max: f32,
+    /// Scratch queue of [`MctsAgent::reroot`].
+    queue: Vec<(u32, u32)>,
+}
+
+impl MctsAgent {
+    /// MCTS with `leaf` as the value of expanded nodes (`Leaf::Zero`: reward only).
+    pub fn new(cfg: MctsConfig, leaf: Leaf) -> Self {
+        MctsAgent {
+            cfg,
+            leaf,
+            rng: Pcg64Mcg::seed_from_u64(0),
+            tree: Tree::default(),
+            spare: Tree::default(),
+            chosen: None,
+            sim: 0,
+            iterations: 0,
+            q_min: f32::INFINITY,
+            q_max: f32::NEG_INFINITY,
+            queue: Vec::new(),
+        }
+    }
+
+    /// Creates the children of `node` (all joint actions) with their values.
+    fn expand(&mut self, game: &Game, node: u32, meter: &mut Meter) {
+        let n = game.n_actions();
+        let parent_state = self.tree.state[node as usize];
+        let mut states = [State::default(); MAX_ACTIONS];
+        let mut rewards = [0.0f32; MAX_ACTIONS];
+        let mut term = [false; MAX_ACTIONS];
+        let mut hit = [false; MAX_ACTIONS];
+        for a in 0..n {
+            states[a] = parent_state;
+            let st = game.step(&mut states[a], a);
+            self.cfg.cost.pay();
+            rewards[a] = st.reward as f32;
+            term[a] = st.terminated;
+            hit[a] = states[a].hits > parent_state.hits;
+        }
+        meter.frames += n as u64;
+        let mut values = [0.0f32; MAX_ACTIONS];
+        self.leaf.values(game, &states[..n], &mut values[..n]);
+        let first = self.tree.len() as u32;
+        for a in 0..n {
+            let v = if term[a] {
+                rewards[a]
+            } else {
+                rewards[a] + self.cfg.gamma * values[a]
+            };
+            self.tree
+                .push(states[a], node, rewards[a], v, term[a] || hit[a]);
+        }
+        self.tree.first_child[node as usize] = first;
+    }
+
+    /// UCB child of an expanded node.
+    fn select(&mut self, game: &Game, node: u32) -> u32 {
+        let n = game.n_actions();
+        let first = self.tree.first_child[node as usize];
+        let ln_n = (self.tree.visits[node as usize].max(1) as f32).ln();
+        let span = self.q_max - self.q_min;
+        let mut scores = [0.0f32; MAX_ACTIONS];
+        for a in 0..n {
+            let child = first + a as u32;
+            let visits = self.tree.visits[child as usize];
+            scores[a] = if visits == 0 {
+                f32::INFINITY
+            } else {
+                let mut q = self.tree.q(child);
+                if self.cfg.norm {
+                    q = if span > 0.0 {
+                        (q - self.q_min) / span
+                    } else {
+                        0.5
+                    };
+                }
+                q + self.cfg.c * (ln_n / visits as f32).sqrt()
+            };
+        }
+        first + argmax(&scores[..n], self.cfg.ties, &mut self.rng) as u32
+    }
+
+    /// Backs the value of `node` up to the root.
+    fn backup(&mut self, mut node: u32) {
+        let mut g = self.tree.value[node as usize];
+        loop {
+            let i = node as usize;
+            self.tree.visits[i] += 1;
+            self.tree.value_sum[i] += g;
+            if self.cfg.norm && node != ROOT {
+                let q = self.tree.q(node);
+                self.q_min = self.q_min.min(q);
+                self.q_max = self.q_max.max(q);
+            }
+            if node == ROOT {
+                return;
+            }
+            node = self.tree.parent[i];
+            g = self.tree.reward[node as usize] + self.cfg.gamma * g;
+        }
+    }
+
+    /// Copies the subtree of `child` into a fresh tree rooted at it.
+    fn reroot(&mut self, child: u32, n_actions: usize) {
+        self.spare.clear();
+        let mut queue = std::mem::take(&mut self.queue);
+        queue.clear();
+        queue.push((child, ROOT));
+        let mut head = 0;
+        while head < queue.len() {
+            let (old, new_parent) = queue[head];
+            head += 1;
+            let o = old as usize;
+            let id = self.spare.push(
+                self.tree.state[o],
+                new_parent,
+                self.tree.reward[o],
+                self.tree.value[o],
+                self.tree.leaf[o],
+            );
+            self.spare.visits[id as usize] = self.tree.visits[o];
+            self.spare.value_sum[id as usize] = self.tree.value_sum[o];
+            let first = self.tree.first_child[o];
+            if first != UNEXPANDED {
+                // BFS: a node's children are dequeued one after another, so they get
+                // consecutive new ids again.
+                queue.extend((first..first + n_actions as u32).map(|c| (c, id)));
+            }
+        }
+        self.queue = queue;
+        // Rebuild `first_child`: children of a node are consecutive in BFS order.
+        for id in 1..self.spare.len() {
+            let p = self.spare.parent[id] as usize;
+            if self.spare.first_child[p] == UNEXPANDED {
+                self.spare.first_child[p] = id as u32;
+            }
+        }
+        self.spare.parent[0] = ROOT;
+        std::mem::swap(&mut self.tree, &mut self.spare);
+    }
+
+    /// Searches from `root` and returns the move.
+    pub fn search(&mut self, game: &Game, root: &State) -> usize {
+        let n = game.n_actions();
+        let mut meter = Meter::start(self.cfg.budget);
+        let reusable = self.cfg.reuse
+            && self.chosen.is_some_and(|c| {
+                (c as usize) < self.tree.len() && self.tree.state[c as usize] == *root
+            });
+        match (reusable, self.chosen) {
+            (true, Some(c)) => self.reroot(c, n),
+            _ => {
+                self.tree.clear();
+                self.tree.push(*root, ROOT, 0.0, 0.0, false);
+                self.q_min = f32::INFINITY;
+                self.q_max = f32::NEG_INFINITY;
+            }
+        }
+        if self.tree.first_child[ROOT as usize] == UNEXPANDED {
+            self.expand(game, ROOT, &mut meter);
+        }
+        let mut iterations = 0u64;
+        // Every root child is visited once before the budget counts (UCB visits unvisited
+        // children first, so this is the first n iterations).
+        while iterations < n as u64 || meter.more() {
+            let mut node = ROOT;
+            while !self.tree.leaf[node as usize]
+                && self.tree.first_child[node as usize] != UNEXPANDED
+            {
+                node = self.select(game, node);
+            }
+            if !self.tree.leaf[node as usize] {
+                self.expand(game, node, &mut meter);
+            }
+            self.backup(node);
+            iterations += 1;
+            meter.count += 1;
+        }
+        self.iterations = iterations;
+        self.sim += meter.frames;
+        let first = self.tree.first_child[ROOT as usize];
+        let mut scores = [0.0f32; MAX_ACTIONS];
+        for a in 0..n {
+            let c = first + a as u32;
+            scores[a] = match self.cfg.final_move {
+                FinalMove::Visits => self.tree.visits[c as usize] as f32,
+                FinalMove::Q => self.tree.q(c),
+            };
+        }
+        let a = argmax(&scores[..n], self.cfg.ties, &mut self.rng);
+        self.chosen = Some(first + a as u32);
+        a
+    }
+}
+
+impl Agent for MctsAgent {
+    fn reset(&mut self, _game: &Game, seed: u64) {
+        self.rng = Pcg64Mcg::seed_from_u64(agent_seed(seed));
+        self.sim = 0;
+        self.chosen = None;
+        self.tree.clear();
+    }
+    fn act(&mut self, game: &Game, state: &State) -> usize {
+        self.search(game, state)
+    }
+    fn sim_frames(&self) -> u64 {
+        self.sim
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use pong_env::{Ball, EnvConfig};
+
+    fn agent(iters: u64, reuse: bool) -> MctsAgent {
+        MctsAgent::new(
+            MctsConfig {
+                budget: Budget::Count(iters),
+                c: std::f32::consts::SQRT_2,
+                gamma: 0.95,
+                reuse,
+                norm: false,
+                final_move: FinalMove::Visits,
+                cost: SimCost::default(),
+                ties: Ties::First,
+            },
+            Leaf::Zero,
+        )
+    }
+
+    /// One frame from a miss (see the rollout test): moving right hits (+100, a leaf), the
+    /// other two miss (terminal leaves). After the three first visits UCB keeps choosing the
+    /// hit: with Q = 100 against ≈ −10, `c·√(ln N / n)` never closes the gap.
+    #[test]
+    fn golden_tree_one_frame_from_a_miss() {
+        let game = Game::new(EnvConfig::small()).unwrap();
+        let mut s = game.reset(0);
+        s.balls[0] = Ball {
+            x: 225.0,
+            y: 172.0,
+            vx: 0.0,
+            vy: 5.0,
+        };
+        s.rackets[0] = 190.0;
+        let mut m = agent(10, false);
+        m.reset(&game, 1);
+        assert_eq!(m.search(&game, &s), 2);
+        let first = m.tree.first_child[ROOT as usize] as usize;
+        let visits: Vec<u32> = (0..3).map(|a| m.tree.visits[first + a]).collect();
+        assert_eq!(visits, vec![1, 1, 8]);
+        assert_eq!(m.tree.visits[ROOT as usize], 10);
+        assert_eq!(m.tree.len(), 4, "leaves are never expanded");
+        assert!((m.tree.q(first as u32) - (-45.0 * 100.0 / 380.0)).abs() < 1e-4);
+        assert_eq!(m.tree.q(first as u32 + 2), 100.0);
+    }
+
+    /// Two levels, worked by hand: the ball lands in two frames at x = 250 with the racket at
+    /// 190. Only right-right reaches 210 (|250 − 210| = 40 > 30: still a miss) — so every path
+    /// misses, the least badly by moving right twice; the best root move is right.
+    #[test]
+    fn two_frames_from_a_miss_prefers_the_smallest_miss() {
+        let game = Game::new(EnvConfig::small()).unwrap();
+        let mut s = game.reset(0);
+        s.balls[0] = Ball {
+            x: 250.0,
+            y: 167.0,
+            vx: 0.0,
+            vy: 5.0,
+        };
+        s.rackets[0] = 190.0;
+        let mut m = agent(200, false);
+        m.reset(&game, 1);
+        assert_eq!(m.search(&game, &s), 2);
+        // Root, 3 children, each expanded into 3 terminal grandchildren.
+        assert_eq!(m.tree.len(), 1 + 3 + 9);
+        let first = m.tree.first_child[ROOT as usize];
+        // Q(right) → its best grandchild is right again: miss by 40, discounted once.
+        let right = first + 2;
+        let best_grandchild = m.tree.first_child[right as usize] + 2;
+        assert!((m.tree.value[best_grandchild as usize] - (-40.0 * 100.0 / 380.0)).abs() < 1e-4);
+    }
+
+    #[test]
+    fn reuse_keeps_the_chosen_subtree() {
+        let game = Game::new(EnvConfig::small()).unwrap();
+        let mut s = game.reset(5);
+        let mut m = agent(300, true);
+        m.reset(&game, 2);
+        let a = m.search(&game, &s);
+        let chosen = m.chosen.unwrap();
+        let kept_visits = m.tree.visits[chosen as usize];
+        assert!(kept_visits > 1);
+        game.step(&mut s, a);
+        m.search(&game, &s);
+        // The new root started with the chosen child's visits, then 300 more iterations.
+        assert_eq!(m.tree.visits[ROOT as usize], kept_visits + 300);
+        // Same results as a fresh tree would give on the same state? Not required; but the
+        // reused tree's root children must be the states one step from the new root.
+        let first = m.tree.first_child[ROOT as usize] as usize;
+        for act in 0..3 {
+            let mut t = s;
+            game.step(&mut t, act);
+            assert_eq!(m.tree.state[first + act], t);
+        }
+    }
+
+    #[test]
+    fn iteration_budget_is_reproducible() {
+        let game = Game::new(EnvConfig::double()).unwrap();
+        let s = game.reset(9);
+        let run = || {
+            let mut m = agent(500, false);
+            m.reset(&game, 4);
+            let a = m.search(&game, &s);
+            (a, m.tree.visits.clone(), m.tree.len())
+        };
+        assert_eq!(run(), run());
+    }
+}
