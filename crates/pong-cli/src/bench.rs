@@ -1,8 +1,11 @@
 //! `pongsearch bench` (SPEC §7): speed of the hot paths, on one core (the calling thread).
 
 use crate::cli::BenchArgs;
+use pong_agents::learn::ValueNet;
 use pong_agents::nn::{loss, Adam, AdamConfig, Mlp, MlpShape, Output};
-use pong_env::{EnvConfig, Game, VecEnv};
+use pong_agents::search::{mcts::MctsAgent, rollout::RolloutAgent, Leaf};
+use pong_agents::{Agent, AgentSpec};
+use pong_env::{EnvConfig, Game, State, VecEnv};
 use rand::{Rng, RngExt, SeedableRng};
 use serde::Serialize;
 use std::hint::black_box;
@@ -13,9 +16,48 @@ use std::time::{Duration, Instant};
 struct BenchJson {
     env_steps_per_s: f64,
     vec_env_steps_per_s: f64,
+    rollout_frames_per_s: f64,
     mlp_forward_ns: f64,
     mlp_batch_forward_ns_per_state: f64,
     train_step_us: f64,
+    mcts_iters_per_s: f64,
+    mcts_dvn_iters_per_s: f64,
+    /// Beyond SPEC: the trivial-leaf MCTS at 100 000 iterations a decision.
+    mcts_iters_per_s_100k: f64,
+}
+
+/// A mid-game `small` state: seed 0 after 50 oracle frames.
+fn mid_game(game: &Game) -> State {
+    let mut s = game.reset(0);
+    for _ in 0..50 {
+        let a = pong_env::oracle::oracle_action(game, &s);
+        game.step(&mut s, a);
+    }
+    s
+}
+
+/// Frames per second simulated inside RR (horizon 20, 20 000-frame budget per decision).
+pub fn rollout_frames_per_s(secs: f64) -> f64 {
+    let game = Game::new(EnvConfig::small()).expect("preset is valid");
+    let s = mid_game(&game);
+    let spec = AgentSpec::parse("rollout:horizon=20,budget=20000frames").expect("valid spec");
+    let mut agent = RolloutAgent::new(spec.rollout_config().expect("valid spec"), Leaf::Zero);
+    agent.reset(&game, 0);
+    rate(secs, 20_000, || {
+        black_box(agent.search(&game, &s));
+    })
+}
+
+/// MCTS iterations per second from a mid-game state at `iters` iterations a decision.
+pub fn mcts_iters_per_s(secs: f64, iters: u64, leaf: Leaf) -> f64 {
+    let game = Game::new(EnvConfig::small()).expect("preset is valid");
+    let s = mid_game(&game);
+    let spec = AgentSpec::parse(&format!("mcts:budget={iters}iters")).expect("valid spec");
+    let mut agent = MctsAgent::new(spec.mcts_config().expect("valid spec"), leaf);
+    agent.reset(&game, 0);
+    rate(secs, iters, || {
+        black_box(agent.search(&game, &s));
+    })
 }
 
 /// Runs `chunk` (which does `work` units) repeatedly for about `secs`; units per second.
@@ -78,6 +120,13 @@ fn value_net() -> Mlp {
     )
 }
 
+/// The DVN leaf of the benchmarks: a fresh 5→64→1 net (the same work as a trained one).
+fn dvn_leaf() -> Leaf {
+    let game = Game::new(EnvConfig::small()).expect("preset is valid");
+    let (lo, hi) = game.obs_bounds();
+    Leaf::Dvn(Box::new(ValueNet::new(value_net(), lo, hi, 1)))
+}
+
 fn random_inputs(n: usize) -> Vec<f32> {
     let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(3);
     (0..n).map(|_| rng.random_range(0.0..1.0)).collect()
@@ -138,9 +187,13 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
     let j = BenchJson {
         env_steps_per_s: env_steps_per_s(args.seconds),
         vec_env_steps_per_s: vec_env_steps_per_s(args.seconds),
+        rollout_frames_per_s: rollout_frames_per_s(args.seconds),
         mlp_forward_ns: mlp_forward_ns(args.seconds),
         mlp_batch_forward_ns_per_state: mlp_batch_forward_ns_per_state(args.seconds),
         train_step_us: train_step_us(args.seconds),
+        mcts_iters_per_s: mcts_iters_per_s(args.seconds, 1000, Leaf::Trivial),
+        mcts_dvn_iters_per_s: mcts_iters_per_s(args.seconds, 1000, dvn_leaf()),
+        mcts_iters_per_s_100k: mcts_iters_per_s(args.seconds, 100_000, Leaf::Trivial),
     };
     println!("one core; env figures on the small preset with random actions");
     let rows = [
@@ -148,6 +201,26 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
         (
             "env steps/s (vector env, 1024)",
             j.vec_env_steps_per_s / 1e6,
+            "M",
+        ),
+        (
+            "RR frames/s (horizon 20)",
+            j.rollout_frames_per_s / 1e6,
+            "M",
+        ),
+        (
+            "MCTS iters/s (1000/decision, -|c-x|/W)",
+            j.mcts_iters_per_s / 1e6,
+            "M",
+        ),
+        (
+            "MCTS iters/s (100000/decision)",
+            j.mcts_iters_per_s_100k / 1e6,
+            "M",
+        ),
+        (
+            "MCTS+DVN iters/s (1000/decision)",
+            j.mcts_dvn_iters_per_s / 1e6,
             "M",
         ),
         ("MLP 5→64→1 forward, one state", j.mlp_forward_ns, "ns"),

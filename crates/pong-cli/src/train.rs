@@ -141,12 +141,12 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
     if args.search.is_some() && args.kind != NetKind::Dvn {
         return Err(bad("--search applies to train dvn only"));
     }
-    if let Some(s) = &args.search {
-        let spec = pong_agents::AgentSpec::parse(s).map_err(|e| bad(format!("--search: {e}")))?;
-        if spec.name != "greedy" {
-            return Err(bad(format!("--search {spec}: training with search is not available in this version yet; use greedy")));
-        }
-    }
+    let search = match &args.search {
+        Some(s) => pong_agents::AgentSpec::parse(s).map_err(|e| bad(format!("--search: {e}")))?,
+        None => pong_agents::AgentSpec::parse("greedy").expect("valid"),
+    };
+    let mut actor =
+        dvn::search_actor(&search, &env, &cfg).map_err(|e| bad(format!("--search: {e}")))?;
     let env_name = Path::new(&args.env)
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
@@ -172,10 +172,7 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
         bar.inc(1);
     };
     let outcome: TrainOutcome = match args.kind {
-        NetKind::Dvn => {
-            let mut actor = dvn::greedy_actor(cfg.gamma);
-            dvn::train(&env, &cfg, &mut actor, &mut on_episode)
-        }
+        NetKind::Dvn => dvn::train(&env, &cfg, actor.as_mut(), &mut on_episode),
         _ => dqn::train(&env, &cfg, &mut on_episode),
     };
     bar.finish_and_clear();
@@ -246,6 +243,12 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
         "trained {kind} on {} for {} episodes (seed {}) in {:.1} s",
         args.env, cfg.episodes, args.seed, outcome.wall_s
     );
+    if args.kind == NetKind::Dvn {
+        println!(
+            "acting        {search}, {:.1} simulated frames per decision",
+            outcome.sim_frames as f64 / outcome.frames.max(1) as f64
+        );
+    }
     println!(
         "frames        {} ({:.0} per second, {} gradient steps)",
         outcome.frames, j.frames_per_s, outcome.grad_steps

@@ -17,7 +17,7 @@ use std::fmt;
 use std::path::Path;
 
 /// The most balls a game may have (the state is a fixed-size `Copy` value, see [`crate::State`]).
-pub const MAX_BALLS: usize = 8;
+pub const MAX_BALLS: usize = 4;
 /// The most rackets a game may have (`3^4 = 81` joint actions).
 pub const MAX_RACKETS: usize = 4;
 

@@ -170,6 +170,66 @@ pub fn greedy_actor(
     }
 }
 
+/// An actor that searches with `spec` (`rollout-dvn` or `mcts-dvn`: thesis algorithms 8 and 9
+/// while training, figures 4.5/4.6 and 4.9), its leaf value being the online DVN as it trains
+/// (the weights are copied into the search's net before every decision).
+pub fn search_actor(
+    spec: &crate::AgentSpec,
+    env: &EnvConfig,
+    cfg: &DvnConfig,
+) -> Result<Box<Actor<'static>>, crate::SpecError> {
+    use crate::search::{mcts::MctsAgent, rollout::RolloutAgent, Leaf};
+    use crate::Agent;
+    let game = Game::new(env.clone()).expect("config was validated");
+    let (lo, hi) = game.obs_bounds();
+    let shape = MlpShape {
+        input: game.obs_len(),
+        hidden: cfg.hidden.clone(),
+        output: 1,
+        out: Output::Linear,
+    };
+    let leaf = || {
+        Leaf::Dvn(Box::new(ValueNet::new(
+            Mlp::new(shape.clone(), 0),
+            lo.clone(),
+            hi.clone(),
+            1,
+        )))
+    };
+    fn refresh(leaf: &mut Leaf, online: &ValueNet) {
+        if let Leaf::Dvn(v) = leaf {
+            v.net.copy_params_from(&online.net);
+        }
+    }
+    match spec.name.as_str() {
+        "greedy" => Ok(Box::new(greedy_actor(cfg.gamma))),
+        "rollout-dvn" => {
+            let mut agent = RolloutAgent::new(spec.rollout_config()?, leaf());
+            agent.reset(&game, cfg.seed);
+            Ok(Box::new(move |game, s, online, _rng| {
+                refresh(agent.leaf_mut(), online);
+                let before = agent.sim_frames();
+                let a = agent.search(game, s);
+                (a, agent.sim_frames() - before)
+            }))
+        }
+        "mcts-dvn" => {
+            let mut agent = MctsAgent::new(spec.mcts_config()?, leaf());
+            agent.reset(&game, cfg.seed);
+            Ok(Box::new(move |game, s, online, _rng| {
+                refresh(agent.leaf_mut(), online);
+                let before = agent.sim_frames();
+                let a = agent.search(game, s);
+                (a, agent.sim_frames() - before)
+            }))
+        }
+        other => Err(crate::SpecError::BadOption {
+            agent: other.to_string(),
+            reason: "train dvn --search takes greedy, rollout-dvn or mcts-dvn".into(),
+        }),
+    }
+}
+
 /// What a training run produced.
 #[derive(Clone, Debug)]
 pub struct TrainOutcome {

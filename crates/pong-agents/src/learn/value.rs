@@ -14,6 +14,8 @@ pub struct ValueNet {
     ws: Workspace,
     raw: Vec<f32>,
     out: Vec<f32>,
+    /// Scratch for successor states ([`greedy_action`]).
+    succ: Vec<State>,
 }
 
 impl ValueNet {
@@ -33,6 +35,7 @@ impl ValueNet {
             ws,
             out,
             net,
+            succ: Vec::new(),
         }
     }
 
@@ -132,17 +135,20 @@ pub fn greedy_action(
     rng: &mut impl Rng,
 ) -> usize {
     let n = game.n_actions();
-    let mut next = [State::default(); MAX_ACTIONS];
+    // Successor states in the net's scratch (an [State; 81] on the stack is 24 KB to clear).
+    let mut next = std::mem::take(&mut v.succ);
+    next.clear();
+    next.resize(n, *s);
     let mut reward = [0.0f32; MAX_ACTIONS];
     let mut alive = [0.0f32; MAX_ACTIONS];
     for a in 0..n {
-        next[a] = *s;
         let st = game.step(&mut next[a], a);
         reward[a] = st.reward as f32;
         alive[a] = (!st.terminated) as u8 as f32;
     }
     let mut values = [0.0f32; MAX_ACTIONS];
     v.values(game, &next[..n], &mut values[..n]);
+    v.succ = next;
     let mut scores = [0.0f32; MAX_ACTIONS];
     for a in 0..n {
         scores[a] = reward[a] + gamma * alive[a] * values[a];

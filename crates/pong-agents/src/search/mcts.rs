@@ -142,6 +142,8 @@ pub struct MctsAgent {
     q_max: f32,
     /// Scratch queue of [`MctsAgent::reroot`].
     queue: Vec<(u32, u32)>,
+    /// Scratch successor states of [`MctsAgent::expand`].
+    succ: Vec<State>,
 }
 
 impl MctsAgent {
@@ -159,19 +161,28 @@ impl MctsAgent {
             q_min: f32::INFINITY,
             q_max: f32::NEG_INFINITY,
             queue: Vec::new(),
+            succ: Vec::new(),
         }
+    }
+
+    /// The leaf value (to refresh a DVN leaf while it trains).
+    pub fn leaf_mut(&mut self) -> &mut Leaf {
+        &mut self.leaf
     }
 
     /// Creates the children of `node` (all joint actions) with their values.
     fn expand(&mut self, game: &Game, node: u32, meter: &mut Meter) {
         let n = game.n_actions();
         let parent_state = self.tree.state[node as usize];
-        let mut states = [State::default(); MAX_ACTIONS];
+        // Scratch kept in the agent: an [State; 81] on the stack would be 24 KB to initialise
+        // per expansion (measured: 1.3 M iterations/s with it).
+        let mut states = std::mem::take(&mut self.succ);
+        states.clear();
+        states.resize(n, parent_state);
         let mut rewards = [0.0f32; MAX_ACTIONS];
         let mut term = [false; MAX_ACTIONS];
         let mut hit = [false; MAX_ACTIONS];
         for a in 0..n {
-            states[a] = parent_state;
             let st = game.step(&mut states[a], a);
             self.cfg.cost.pay();
             rewards[a] = st.reward as f32;

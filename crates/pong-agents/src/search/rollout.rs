@@ -90,6 +90,11 @@ impl RolloutAgent {
         (ret, s, true)
     }
 
+    /// The leaf value (to refresh a DVN leaf while it trains).
+    pub fn leaf_mut(&mut self) -> &mut Leaf {
+        &mut self.leaf
+    }
+
     /// Adds a playout's return to its root action's running mean.
     #[inline]
     fn record(&mut self, a0: usize, g: f32) {
