@@ -158,3 +158,44 @@ fn bench_json() {
     assert!(j["env_steps_per_s"].as_f64().unwrap() > 0.0);
     assert!(j["vec_env_steps_per_s"].as_f64().unwrap() > 0.0);
 }
+
+#[test]
+fn eval_search_agents_smoke() {
+    for agent in [
+        "rollout:horizon=5,budget=100frames",
+        "rollout:horizon=3,budget=50rollouts,cost=1us",
+        "mcts:budget=20iters",
+        "mcts:budget=20iters,reuse=true,norm=true,final=q,c=2",
+        "rollout:horizon=5,budget=1ms",
+    ] {
+        let out = pongsearch(
+            &[
+                "eval",
+                "--agent",
+                agent,
+                "--episodes",
+                "2",
+                "--hit-cap",
+                "2",
+                "--json",
+            ],
+            "",
+        );
+        assert_eq!(out.code, 0, "{agent}: {}", out.stderr);
+        let j = last_json(&out.stdout);
+        assert!(
+            j["sim_frames_per_decision"].as_f64().unwrap() > 0.0,
+            "{agent}"
+        );
+    }
+    for (agent, needle) in [
+        ("rollout:budget=abc", "budget"),
+        ("rollout:horizon=0", "horizon"),
+        ("mcts:reuse=maybe", "reuse"),
+        ("mcts:horizon=3", "horizon"),
+        ("rollout:cost=100frames", "cost"),
+        ("mcts-dvn:budget=10iters", "--model"),
+    ] {
+        assert_bad_input(&["eval", "--agent", agent], "", needle);
+    }
+}

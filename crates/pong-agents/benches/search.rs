@@ -1,0 +1,57 @@
+//! `cargo bench -p pong-agents --bench search`: RR frames and MCTS iterations per second on
+//! one core from a mid-game `small` state (SPEC §7).
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use pong_agents::learn::ValueNet;
+use pong_agents::nn::{Mlp, MlpShape, Output};
+use pong_agents::search::{mcts::MctsAgent, rollout::RolloutAgent, Leaf};
+use pong_agents::{Agent, AgentSpec};
+use pong_env::{oracle, EnvConfig, Game, State};
+use std::hint::black_box;
+
+fn mid_game(game: &Game) -> State {
+    let mut s = game.reset(0);
+    for _ in 0..50 {
+        let a = oracle::oracle_action(game, &s);
+        game.step(&mut s, a);
+    }
+    s
+}
+
+fn dvn_leaf(game: &Game) -> Leaf {
+    let shape = MlpShape {
+        input: 5,
+        hidden: vec![64],
+        output: 1,
+        out: Output::Linear,
+    };
+    let (lo, hi) = game.obs_bounds();
+    Leaf::Dvn(Box::new(ValueNet::new(Mlp::new(shape, 0), lo, hi, 1)))
+}
+
+fn bench(c: &mut Criterion) {
+    let game = Game::new(EnvConfig::small()).unwrap();
+    let s = mid_game(&game);
+    let mut g = c.benchmark_group("search");
+    g.throughput(Throughput::Elements(20_000));
+    let spec = AgentSpec::parse("rollout:horizon=20,budget=20000frames").unwrap();
+    let mut rr = RolloutAgent::new(spec.rollout_config().unwrap(), Leaf::Zero);
+    rr.reset(&game, 0);
+    g.bench_function("rollout_20000_frames", |b| {
+        b.iter(|| black_box(rr.search(&game, &s)))
+    });
+    for (name, iters, leaf) in [
+        ("mcts_1000_iters_trivial_leaf", 1000u64, Leaf::Trivial),
+        ("mcts_1000_iters_dvn_leaf", 1000, dvn_leaf(&game)),
+        ("mcts_100000_iters_trivial_leaf", 100_000, Leaf::Trivial),
+    ] {
+        g.throughput(Throughput::Elements(iters));
+        let spec = AgentSpec::parse(&format!("mcts:budget={iters}iters")).unwrap();
+        let mut m = MctsAgent::new(spec.mcts_config().unwrap(), leaf);
+        m.reset(&game, 0);
+        g.bench_function(name, |b| b.iter(|| black_box(m.search(&game, &s))));
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
