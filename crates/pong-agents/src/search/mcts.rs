@@ -142,8 +142,6 @@ pub struct MctsAgent {
     q_max: f32,
     /// Scratch queue of [`MctsAgent::reroot`].
     queue: Vec<(u32, u32)>,
-    /// Scratch successor states of [`MctsAgent::expand`].
-    succ: Vec<State>,
 }
 
 impl MctsAgent {
@@ -161,7 +159,6 @@ impl MctsAgent {
             q_min: f32::INFINITY,
             q_max: f32::NEG_INFINITY,
             queue: Vec::new(),
-            succ: Vec::new(),
         }
     }
 
@@ -170,37 +167,34 @@ impl MctsAgent {
         &mut self.leaf
     }
 
-    /// Creates the children of `node` (all joint actions) with their values.
+    /// Creates the children of `node` (all joint actions) with their values. The children's
+    /// states are stepped in place in the tree and their values computed in one batched call
+    /// on that contiguous slice: no scratch, no copy beyond the parent state's.
     fn expand(&mut self, game: &Game, node: u32, meter: &mut Meter) {
         let n = game.n_actions();
-        let parent_state = self.tree.state[node as usize];
-        // Scratch kept in the agent: an [State; 81] on the stack would be 24 KB to initialise
-        // per expansion (measured: 1.3 M iterations/s with it).
-        let mut states = std::mem::take(&mut self.succ);
-        states.clear();
-        states.resize(n, parent_state);
-        let mut rewards = [0.0f32; MAX_ACTIONS];
+        let parent = self.tree.state[node as usize];
+        let first = self.tree.len() as u32;
         let mut term = [false; MAX_ACTIONS];
-        let mut hit = [false; MAX_ACTIONS];
         for a in 0..n {
-            let st = game.step(&mut states[a], a);
+            let id = self.tree.push(parent, node, 0.0, 0.0, false) as usize;
+            let st = game.step(&mut self.tree.state[id], a);
             self.cfg.cost.pay();
-            rewards[a] = st.reward as f32;
+            self.tree.reward[id] = st.reward as f32;
+            self.tree.leaf[id] = st.terminated || self.tree.state[id].hits > parent.hits;
             term[a] = st.terminated;
-            hit[a] = states[a].hits > parent_state.hits;
         }
         meter.frames += n as u64;
+        let f = first as usize;
         let mut values = [0.0f32; MAX_ACTIONS];
-        self.leaf.values(game, &states[..n], &mut values[..n]);
-        let first = self.tree.len() as u32;
+        self.leaf
+            .values(game, &self.tree.state[f..f + n], &mut values[..n]);
         for a in 0..n {
-            let v = if term[a] {
-                rewards[a]
+            let r = self.tree.reward[f + a];
+            self.tree.value[f + a] = if term[a] {
+                r
             } else {
-                rewards[a] + self.cfg.gamma * values[a]
+                r + self.cfg.gamma * values[a]
             };
-            self.tree
-                .push(states[a], node, rewards[a], v, term[a] || hit[a]);
         }
         self.tree.first_child[node as usize] = first;
     }
