@@ -234,8 +234,13 @@ impl AgentSpec {
     }
 
     fn cost(&self) -> Result<crate::search::SimCost, SpecError> {
+        let zero = |v: &str| {
+            let num = v.trim_end_matches(|c: char| c.is_ascii_alphabetic() || c == 'µ');
+            num.parse::<f64>().is_ok_and(|x| x == 0.0)
+        };
         match self.options.get("cost") {
             None => Ok(crate::search::SimCost::default()),
+            Some(v) if zero(v) => Ok(crate::search::SimCost::default()),
             Some(v) => match crate::search::Budget::parse(v) {
                 Ok(crate::search::Budget::Time(d)) => Ok(crate::search::SimCost::new(d)),
                 _ => Err(SpecError::BadOption {

@@ -164,6 +164,7 @@ fn eval_search_agents_smoke() {
     for agent in [
         "rollout:horizon=5,budget=100frames",
         "rollout:horizon=3,budget=50rollouts,cost=1us",
+        "rollout:horizon=3,budget=50rollouts,cost=0us",
         "mcts:budget=20iters",
         "mcts:budget=20iters,reuse=true,norm=true,final=q,c=2",
         "rollout:horizon=5,budget=1ms",

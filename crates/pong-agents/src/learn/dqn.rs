@@ -5,12 +5,11 @@
 use crate::learn::dvn::{TrainOutcome, EVAL_SEED_BASE};
 use crate::learn::replay::{Batch, ReplayBuffer};
 use crate::learn::value::{argmax, Ties, ValueNet};
-use crate::learn::{EpisodeMetrics, EvalPoint};
+use crate::learn::{EpisodeMetrics, RunLog};
 use crate::nn::{loss, Adam, AdamConfig, Mlp, MlpShape, Output};
 use pong_env::{EnvConfig, Game, MAX_ACTIONS};
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
-use std::time::Instant;
 
 /// DQN uses the DVN's hyperparameters (the thesis's tables); `model_based` does not apply.
 pub type DqnConfig = crate::learn::dvn::DvnConfig;
@@ -40,7 +39,6 @@ pub fn train(
     cfg: &DqnConfig,
     on_episode: &mut dyn FnMut(&EpisodeMetrics),
 ) -> TrainOutcome {
-    let start = Instant::now();
     let game = Game::new(EnvConfig {
         hit_cap: cfg.hit_cap,
         ..env.clone()
@@ -78,15 +76,11 @@ pub fn train(
     let mut t = vec![0.0f32; n];
     let (mut obs, mut next_obs) = (vec![0.0f32; d], vec![0.0f32; d]);
     let mut q = [0.0f32; MAX_ACTIONS];
-    let mut metrics = Vec::new();
-    let mut evals = Vec::new();
-    let (mut best, mut best_hits, mut best_episode) = (online.net.clone(), f64::NEG_INFINITY, 0);
-    let (mut frames, mut grad_steps) = (0u64, 0u64);
+    let mut log = RunLog::new(&online.net);
 
     for ep in 0..cfg.episodes {
         let eps = schedule.epsilon(ep, cfg.episodes);
         let mut s = game.reset(cfg.seed.wrapping_add(ep));
-        let (mut loss_sum, mut loss_n) = (0.0f64, 0u64);
         loop {
             let a = if rng.random::<f64>() < eps {
                 rng.random_range(0..k)
@@ -99,7 +93,7 @@ pub fn train(
             let st = game.step(&mut s, a);
             online.scale(&game, &s, &mut next_obs);
             replay.push(&obs, a, st.reward as f32, &next_obs, st.terminated, &before);
-            frames += 1;
+            log.frames += 1;
             if replay.len() >= n {
                 replay.sample(n, &mut rng, &mut batch);
                 target.forward_batch(&batch.next_obs, n, &mut target_ws, &mut qt);
@@ -114,10 +108,8 @@ pub fn train(
                 let l = loss::mse_selected(&y, k, &batch.action, &t, &mut dz);
                 online.net.backward(&batch.obs, n, &dz, &mut ws);
                 online.net.update(|p| adam.step(p, &ws.grads));
-                grad_steps += 1;
-                loss_sum += l as f64;
-                loss_n += 1;
-                if grad_steps % cfg.target_sync == 0 {
+                log.step(l);
+                if log.grad_steps % cfg.target_sync == 0 {
                     target.copy_params_from(&online.net);
                 }
             }
@@ -125,41 +117,8 @@ pub fn train(
                 break;
             }
         }
-        let m = EpisodeMetrics {
-            episode: ep,
-            hits: s.hits,
-            steps: s.steps,
-            epsilon: eps,
-            mean_loss: if loss_n > 0 {
-                loss_sum / loss_n as f64
-            } else {
-                0.0
-            },
-            wall_s: start.elapsed().as_secs_f64(),
-        };
-        on_episode(&m);
-        metrics.push(m);
-        if (cfg.eval_every > 0 && (ep + 1) % cfg.eval_every == 0) || ep + 1 == cfg.episodes {
-            let hits = q_eval(env, &online.net, cfg.eval_episodes, cfg.eval_hit_cap);
-            evals.push(EvalPoint {
-                episode: ep + 1,
-                mean_hits: hits,
-            });
-            if hits >= best_hits {
-                (best, best_hits, best_episode) = (online.net.clone(), hits, ep + 1);
-            }
-        }
+        let eval = |net: &Mlp| q_eval(env, net, cfg.eval_episodes, cfg.eval_hit_cap);
+        log.end_episode(ep, &s, eps, cfg, &online.net, eval, on_episode);
     }
-    TrainOutcome {
-        metrics,
-        evals,
-        last: online.net,
-        best,
-        best_episode,
-        best_hits,
-        frames,
-        grad_steps,
-        sim_frames: 0,
-        wall_s: start.elapsed().as_secs_f64(),
-    }
+    log.finish(online.net)
 }

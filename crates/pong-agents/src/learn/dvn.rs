@@ -15,13 +15,12 @@
 use crate::learn::replay::{Batch, ReplayBuffer};
 use crate::learn::schedule::EpsilonSchedule;
 use crate::learn::value::{greedy_action, Ties, ValueNet};
-use crate::learn::{EpisodeMetrics, EvalPoint};
+use crate::learn::{EpisodeMetrics, EvalPoint, RunLog};
 use crate::nn::{loss, Adam, AdamConfig, Mlp, MlpShape, Output, SplitWorkspace};
 use pong_env::{EnvConfig, Game, State};
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 use serde::{Deserialize, Serialize};
-use std::time::Instant;
 
 /// Seeds of the periodic greedy evaluation: `EVAL_SEED_BASE + j`, far from training seeds.
 pub const EVAL_SEED_BASE: u64 = 1 << 40;
@@ -283,7 +282,6 @@ pub fn train(
     actor: &mut Actor<'_>,
     on_episode: &mut dyn FnMut(&EpisodeMetrics),
 ) -> TrainOutcome {
-    let start = Instant::now();
     let game = Game::new(EnvConfig {
         hit_cap: cfg.hit_cap,
         ..env.clone()
@@ -328,10 +326,7 @@ pub fn train(
     let mut succ_alive = vec![0.0f32; target_rows];
     let (mut obs, mut next_obs) = (vec![0.0f32; d], vec![0.0f32; d]);
 
-    let mut metrics = Vec::with_capacity(cfg.episodes as usize);
-    let mut evals = Vec::new();
-    let (mut best, mut best_hits, mut best_episode) = (online.net.clone(), f64::NEG_INFINITY, 0);
-    let (mut frames, mut grad_steps, mut sim_frames) = (0u64, 0u64, 0u64);
+    let mut log = RunLog::new(&online.net);
 
     // The batch runs in two halves on two threads (see `nn::split`): on the 400-episode
     // `small` run this took the wall time from 52.5 s (halves in turn) to 39.8 s.
@@ -339,13 +334,12 @@ pub fn train(
     for ep in 0..cfg.episodes {
         let eps = schedule.epsilon(ep, cfg.episodes);
         let mut s = game.reset(cfg.seed.wrapping_add(ep));
-        let (mut loss_sum, mut loss_n) = (0.0f64, 0u64);
         loop {
             let a = if rng.random::<f64>() < eps {
                 rng.random_range(0..n_actions)
             } else {
                 let (a, sim) = actor(&game, &s, &mut online, &mut rng);
-                sim_frames += sim;
+                log.sim_frames += sim;
                 a
             };
             online.scale(&game, &s, &mut obs);
@@ -353,7 +347,7 @@ pub fn train(
             let st = game.step(&mut s, a);
             online.scale(&game, &s, &mut next_obs);
             replay.push(&obs, a, st.reward as f32, &next_obs, st.terminated, &before);
-            frames += 1;
+            log.frames += 1;
 
             if replay.len() >= cfg.batch {
                 replay.sample(cfg.batch, &mut rng, &mut batch);
@@ -395,10 +389,8 @@ pub fn train(
                     |y, rows, dz| loss::mse_part(y, &t[rows], n, dz),
                 );
                 online.net.update(|p| adam.step(p, &ws.grads));
-                grad_steps += 1;
-                loss_sum += l as f64;
-                loss_n += 1;
-                if grad_steps % cfg.target_sync == 0 {
+                log.step(l);
+                if log.grad_steps % cfg.target_sync == 0 {
                     target.copy_params_from(&online.net);
                 }
             }
@@ -406,52 +398,11 @@ pub fn train(
                 break;
             }
         }
-        let m = EpisodeMetrics {
-            episode: ep,
-            hits: s.hits,
-            steps: s.steps,
-            epsilon: eps,
-            mean_loss: if loss_n > 0 {
-                loss_sum / loss_n as f64
-            } else {
-                0.0
-            },
-            wall_s: start.elapsed().as_secs_f64(),
-        };
-        on_episode(&m);
-        metrics.push(m);
-        let last_episode = ep + 1 == cfg.episodes;
-        if (cfg.eval_every > 0 && (ep + 1) % cfg.eval_every == 0) || last_episode {
-            let hits = greedy_eval(
-                env,
-                &online.net,
-                cfg.gamma,
-                cfg.eval_episodes,
-                cfg.eval_hit_cap,
-            );
-            evals.push(EvalPoint {
-                episode: ep + 1,
-                mean_hits: hits,
-            });
-            if hits >= best_hits {
-                best_hits = hits;
-                best = online.net.clone();
-                best_episode = ep + 1;
-            }
-        }
+        let eval =
+            |net: &Mlp| greedy_eval(env, net, cfg.gamma, cfg.eval_episodes, cfg.eval_hit_cap);
+        log.end_episode(ep, &s, eps, cfg, &online.net, eval, on_episode);
     }
-    TrainOutcome {
-        metrics,
-        evals,
-        last: online.net,
-        best,
-        best_episode,
-        best_hits,
-        frames,
-        grad_steps,
-        sim_frames,
-        wall_s: start.elapsed().as_secs_f64(),
-    }
+    log.finish(online.net)
 }
 
 #[cfg(test)]

@@ -36,3 +36,102 @@ pub struct EvalPoint {
     /// Mean hits of the greedy policy on the fixed evaluation seeds.
     pub mean_hits: f64,
 }
+
+/// The bookkeeping both trainers share: per-episode metrics, periodic greedy evaluations, and
+/// the weights of the best evaluation (ties: the later one).
+pub(crate) struct RunLog {
+    start: std::time::Instant,
+    metrics: Vec<EpisodeMetrics>,
+    evals: Vec<EvalPoint>,
+    best: crate::nn::Mlp,
+    best_hits: f64,
+    best_episode: u64,
+    loss_sum: f64,
+    loss_n: u64,
+    /// Frames played.
+    pub frames: u64,
+    /// Gradient steps taken.
+    pub grad_steps: u64,
+    /// Frames the acting policy simulated.
+    pub sim_frames: u64,
+}
+
+impl RunLog {
+    pub(crate) fn new(net: &crate::nn::Mlp) -> Self {
+        RunLog {
+            start: std::time::Instant::now(),
+            metrics: Vec::new(),
+            evals: Vec::new(),
+            best: net.clone(),
+            best_hits: f64::NEG_INFINITY,
+            best_episode: 0,
+            loss_sum: 0.0,
+            loss_n: 0,
+            frames: 0,
+            grad_steps: 0,
+            sim_frames: 0,
+        }
+    }
+
+    /// Records one gradient step's loss.
+    pub(crate) fn step(&mut self, loss: f32) {
+        self.grad_steps += 1;
+        self.loss_sum += loss as f64;
+        self.loss_n += 1;
+    }
+
+    /// Closes episode `ep` (final state `s`, exploration `eps`): its metrics row, and a greedy
+    /// evaluation of `net` by `eval` every `cfg.eval_every` episodes and after the last.
+    pub(crate) fn end_episode(
+        &mut self,
+        ep: u64,
+        s: &pong_env::State,
+        eps: f64,
+        cfg: &dvn::DvnConfig,
+        net: &crate::nn::Mlp,
+        eval: impl Fn(&crate::nn::Mlp) -> f64,
+        on_episode: &mut dyn FnMut(&EpisodeMetrics),
+    ) {
+        let m = EpisodeMetrics {
+            episode: ep,
+            hits: s.hits,
+            steps: s.steps,
+            epsilon: eps,
+            mean_loss: if self.loss_n > 0 {
+                self.loss_sum / self.loss_n as f64
+            } else {
+                0.0
+            },
+            wall_s: self.start.elapsed().as_secs_f64(),
+        };
+        (self.loss_sum, self.loss_n) = (0.0, 0);
+        on_episode(&m);
+        self.metrics.push(m);
+        if (cfg.eval_every > 0 && (ep + 1) % cfg.eval_every == 0) || ep + 1 == cfg.episodes {
+            let hits = eval(net);
+            self.evals.push(EvalPoint {
+                episode: ep + 1,
+                mean_hits: hits,
+            });
+            if hits >= self.best_hits {
+                (self.best, self.best_hits, self.best_episode) = (net.clone(), hits, ep + 1);
+            }
+        }
+    }
+
+    /// The outcome, with `last` as the final weights.
+    pub(crate) fn finish(self, last: crate::nn::Mlp) -> dvn::TrainOutcome {
+        dvn::TrainOutcome {
+            wall_s: self.start.elapsed().as_secs_f64(),
+            metrics: self.metrics,
+            evals: self.evals,
+            last,
+            best: self.best,
+            best_episode: self.best_episode,
+            best_hits: self.best_hits,
+            frames: self.frames,
+            grad_steps: self.grad_steps,
+            sim_frames: self.sim_frames,
+        }
+    }
+}
