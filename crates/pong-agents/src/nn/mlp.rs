@@ -12,10 +12,10 @@
 //! value head) as `[n_out, n_in]`, so that `z_j = W[j, :]·a` is a dot product.
 //!
 //! Forward passes of layers whose width is a multiple of 16 read a tiled mirror of the weights,
-//! `[n_out/16, n_in, 16]`, so that a tile of 16 outputs stays in registers while every input is
-//! added in. Measured on the 5→64→1 net, batch 500 (`cargo bench -p pong-agents`): 18.8 µs
-//! per forward against 25 µs without; the backward pass stays on the wide layout, which
-//! measured 2× faster than a tiled one (30 µs against 60 µs). The mirror is refreshed by every method that changes
+//! `[n_out/T, n_in, T]` (T = 64, 32 or 16), so that a tile of T outputs stays in registers
+//! while every input is added in. Measured on the 5→64→1 net, batch 500 (`cargo bench -p
+//! pong-agents`): 17.7 µs per forward against 25 µs without; the backward pass stays on the
+//! wide layout, which measured 2× faster than a tiled one (30 µs against 60 µs). The mirror is refreshed by every method that changes
 //! the parameters ([`Mlp::update`], [`Mlp::copy_params_from`], [`Mlp::set_layer`]).
 //!
 //! Checkpoints always use PyTorch's `[n_out, n_in]` ([`Mlp::weight_out_in`]).
@@ -63,7 +63,10 @@ impl MlpShape {
 /// Below this output width a layer stores its weights `[n_out, n_in]` (dot products).
 const NARROW: usize = 8;
 /// Outputs per tile of a tiled layer.
-const TILE: usize = 16;
+/// Output tile widths of tiled layers, widest first: a layer uses the widest that divides its
+/// width. On the 5→64→1 net, batch 500: 20.0 µs with tiles of 16, 18.7 µs with 32, 17.6 µs
+/// with 64 (all 64 outputs in registers, so consecutive inputs' adds do not wait on each other).
+const TILES: [usize; 3] = [64, 32, 16];
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Layer {
@@ -75,8 +78,10 @@ struct Layer {
     b: usize,
     /// Weights stored `[n_out, n_in]` (else `[n_in, n_out]`).
     narrow: bool,
-    /// Offset of the tiled forward mirror in `tiled`, for widths that are multiples of `TILE`.
+    /// Offset of the tiled forward mirror in `tiled`, for widths that are multiples of a tile.
     tiled: Option<usize>,
+    /// Tile width of the mirror (one of `TILES`).
+    tile: usize,
 }
 
 impl Layer {
@@ -97,7 +102,7 @@ pub struct Mlp {
     shape: MlpShape,
     layers: Vec<Layer>,
     params: Vec<f32>,
-    /// Tiled copies of the weights of tiled layers, `[n_out/TILE, n_in, TILE]` each.
+    /// Tiled copies of the weights of tiled layers, `[n_out/tile, n_in, tile]` each.
     tiled: Vec<f32>,
 }
 
@@ -145,6 +150,26 @@ fn axpy(alpha: f32, x: &[f32], y: &mut [f32]) {
     }
 }
 
+/// `out = bias + a·W` for a tiled layer (`W` as `[n_out/T, n_in, T]`): one tile of `T`
+/// outputs accumulates in registers while every input is added in.
+#[inline(always)]
+fn tiled_row<const T: usize>(a: &[f32], wt: &[f32], bias: &[f32], out: &mut [f32]) {
+    let tiles = out
+        .chunks_exact_mut(T)
+        .zip(bias.chunks_exact(T))
+        .zip(wt.chunks_exact(a.len() * T));
+    for ((oc, bc), wc) in tiles {
+        let mut acc = [0.0f32; T];
+        acc.copy_from_slice(bc);
+        for (ai, wr) in a.iter().zip(wc.chunks_exact(T)) {
+            for k in 0..T {
+                acc[k] += ai * wr[k];
+            }
+        }
+        oc.copy_from_slice(&acc);
+    }
+}
+
 #[inline(always)]
 fn sigmoid(z: f32) -> f32 {
     1.0 / (1.0 + (-z).exp())
@@ -171,7 +196,8 @@ impl Mlp {
             params.extend((0..n_in * n_out).map(|_| rng.random_range(-bound..bound)));
             let b = params.len();
             params.extend(std::iter::repeat_n(0.0, n_out));
-            let tiled = (n_out >= NARROW && n_out % TILE == 0).then_some(tiled_len);
+            let tile = TILES.into_iter().find(|t| n_out % t == 0).unwrap_or(0);
+            let tiled = (n_out >= NARROW && tile > 0).then_some(tiled_len);
             if tiled.is_some() {
                 tiled_len += n_in * n_out;
             }
@@ -182,6 +208,7 @@ impl Mlp {
                 b,
                 narrow: n_out < NARROW,
                 tiled,
+                tile,
             });
         }
         let mut net = Mlp {
@@ -200,7 +227,8 @@ impl Mlp {
             let Some(t) = ly.tiled else { continue };
             for j in 0..ly.n_out {
                 for i in 0..ly.n_in {
-                    self.tiled[t + (j / TILE) * ly.n_in * TILE + i * TILE + j % TILE] =
+                    let tw = ly.tile;
+                    self.tiled[t + (j / tw) * ly.n_in * tw + i * tw + j % tw] =
                         self.params[ly.w + ly.index(j, i)];
                 }
             }
@@ -301,19 +329,10 @@ impl Mlp {
         let a = &a[..ly.n_in];
         if let Some(t) = ly.tiled {
             let wt = &self.tiled[t..t + ly.n_in * ly.n_out];
-            let tiles = out
-                .chunks_exact_mut(TILE)
-                .zip(bias.chunks_exact(TILE))
-                .zip(wt.chunks_exact(ly.n_in * TILE));
-            for ((oc, bc), wc) in tiles {
-                let mut acc = [0.0f32; TILE];
-                acc.copy_from_slice(bc);
-                for (ai, wr) in a.iter().zip(wc.chunks_exact(TILE)) {
-                    for k in 0..TILE {
-                        acc[k] += ai * wr[k];
-                    }
-                }
-                oc.copy_from_slice(&acc);
+            match ly.tile {
+                64 => tiled_row::<64>(a, wt, bias, out),
+                32 => tiled_row::<32>(a, wt, bias, out),
+                _ => tiled_row::<16>(a, wt, bias, out),
             }
         } else if ly.narrow {
             for (j, o) in out.iter_mut().enumerate() {
