@@ -76,7 +76,7 @@ pub fn train(
     let mut t = vec![0.0f32; n];
     let (mut obs, mut next_obs) = (vec![0.0f32; d], vec![0.0f32; d]);
     let mut q = [0.0f32; MAX_ACTIONS];
-    let mut log = RunLog::new(&online.net);
+    let mut log = RunLog::new(&online.net, cfg);
 
     for ep in 0..cfg.episodes {
         let eps = schedule.epsilon(ep, cfg.episodes);
@@ -118,7 +118,7 @@ pub fn train(
             }
         }
         let eval = |net: &Mlp| q_eval(env, net, cfg.eval_episodes, cfg.eval_hit_cap);
-        log.end_episode(ep, &s, eps, cfg, &online.net, eval, on_episode);
+        log.end_episode(ep, &s, eps, &online.net, eval, on_episode);
     }
     log.finish(online.net)
 }

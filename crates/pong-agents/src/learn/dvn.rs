@@ -326,7 +326,7 @@ pub fn train(
     let mut succ_alive = vec![0.0f32; target_rows];
     let (mut obs, mut next_obs) = (vec![0.0f32; d], vec![0.0f32; d]);
 
-    let mut log = RunLog::new(&online.net);
+    let mut log = RunLog::new(&online.net, cfg);
 
     // The batch runs in two halves on two threads (see `nn::split`): on the 400-episode
     // `small` run this took the wall time from 52.5 s (halves in turn) to 39.8 s.
@@ -400,7 +400,7 @@ pub fn train(
         }
         let eval =
             |net: &Mlp| greedy_eval(env, net, cfg.gamma, cfg.eval_episodes, cfg.eval_hit_cap);
-        log.end_episode(ep, &s, eps, cfg, &online.net, eval, on_episode);
+        log.end_episode(ep, &s, eps, &online.net, eval, on_episode);
     }
     log.finish(online.net)
 }

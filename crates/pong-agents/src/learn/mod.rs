@@ -54,11 +54,17 @@ pub(crate) struct RunLog {
     pub grad_steps: u64,
     /// Frames the acting policy simulated.
     pub sim_frames: u64,
+    /// Episodes between greedy evaluations (0: only after the last).
+    eval_every: u64,
+    /// Episodes in the run.
+    episodes: u64,
 }
 
 impl RunLog {
-    pub(crate) fn new(net: &crate::nn::Mlp) -> Self {
+    pub(crate) fn new(net: &crate::nn::Mlp, cfg: &dvn::DvnConfig) -> Self {
         RunLog {
+            eval_every: cfg.eval_every,
+            episodes: cfg.episodes,
             start: std::time::Instant::now(),
             metrics: Vec::new(),
             evals: Vec::new(),
@@ -81,13 +87,12 @@ impl RunLog {
     }
 
     /// Closes episode `ep` (final state `s`, exploration `eps`): its metrics row, and a greedy
-    /// evaluation of `net` by `eval` every `cfg.eval_every` episodes and after the last.
+    /// evaluation of `net` by `eval` every `eval_every` episodes and after the last.
     pub(crate) fn end_episode(
         &mut self,
         ep: u64,
         s: &pong_env::State,
         eps: f64,
-        cfg: &dvn::DvnConfig,
         net: &crate::nn::Mlp,
         eval: impl Fn(&crate::nn::Mlp) -> f64,
         on_episode: &mut dyn FnMut(&EpisodeMetrics),
@@ -107,7 +112,7 @@ impl RunLog {
         (self.loss_sum, self.loss_n) = (0.0, 0);
         on_episode(&m);
         self.metrics.push(m);
-        if (cfg.eval_every > 0 && (ep + 1) % cfg.eval_every == 0) || ep + 1 == cfg.episodes {
+        if (self.eval_every > 0 && (ep + 1) % self.eval_every == 0) || ep + 1 == self.episodes {
             let hits = eval(net);
             self.evals.push(EvalPoint {
                 episode: ep + 1,
