@@ -195,32 +195,32 @@ pub fn search_actor(
             1,
         )))
     };
-    fn refresh(leaf: &mut Leaf, online: &ValueNet) {
-        if let Leaf::Dvn(v) = leaf {
-            v.net.copy_params_from(&online.net);
-        }
+    /// An actor around a search agent whose DVN leaf follows the online net.
+    fn acting<A: Agent + 'static>(
+        mut agent: A,
+        leaf_of: fn(&mut A) -> &mut Leaf,
+        game: &Game,
+        seed: u64,
+    ) -> Box<Actor<'static>> {
+        agent.reset(game, seed);
+        Box::new(move |game, s, online, _rng| {
+            if let Leaf::Dvn(v) = leaf_of(&mut agent) {
+                v.net.copy_params_from(&online.net);
+            }
+            let before = agent.sim_frames();
+            let a = agent.act(game, s);
+            (a, agent.sim_frames() - before)
+        })
     }
     match spec.name.as_str() {
         "greedy" => Ok(Box::new(greedy_actor(cfg.gamma))),
         "rollout-dvn" => {
-            let mut agent = RolloutAgent::new(spec.rollout_config()?, leaf());
-            agent.reset(&game, cfg.seed);
-            Ok(Box::new(move |game, s, online, _rng| {
-                refresh(agent.leaf_mut(), online);
-                let before = agent.sim_frames();
-                let a = agent.search(game, s);
-                (a, agent.sim_frames() - before)
-            }))
+            let agent = RolloutAgent::new(spec.rollout_config()?, leaf());
+            Ok(acting(agent, RolloutAgent::leaf_mut, &game, cfg.seed))
         }
         "mcts-dvn" => {
-            let mut agent = MctsAgent::new(spec.mcts_config()?, leaf());
-            agent.reset(&game, cfg.seed);
-            Ok(Box::new(move |game, s, online, _rng| {
-                refresh(agent.leaf_mut(), online);
-                let before = agent.sim_frames();
-                let a = agent.search(game, s);
-                (a, agent.sim_frames() - before)
-            }))
+            let agent = MctsAgent::new(spec.mcts_config()?, leaf());
+            Ok(acting(agent, MctsAgent::leaf_mut, &game, cfg.seed))
         }
         other => Err(crate::SpecError::BadOption {
             agent: other.to_string(),
