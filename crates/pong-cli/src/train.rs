@@ -127,17 +127,137 @@ fn save(
     Ok(())
 }
 
+#[derive(Serialize)]
+struct FnetJson {
+    auc: f64,
+    precision: f64,
+    recall: f64,
+    threshold: f32,
+    states: usize,
+}
+
+/// `train fnet`: the faithful F-network (thesis algorithm 5), measured against exact labels.
+fn run_fnet(args: &TrainArgs, env: &EnvConfig, cfg: &DvnConfig, out: &Path) -> anyhow::Result<()> {
+    use pong_agents::learn::fnet;
+    let game = Game::new(env.clone())?;
+    if game.n_rackets() != 1 || game.n_balls() != 1 {
+        return Err(bad("train fnet: exact fail-state labels exist for one racket and one ball only; this env has more"));
+    }
+    let dvn = match &args.model {
+        Some(path) => {
+            let c = Checkpoint::load(Path::new(path)).map_err(bad)?;
+            c.check_fits(path, &game, "dvn", 1).map_err(bad)?;
+            Some(pong_agents::learn::ValueNet::from_checkpoint(&c))
+        }
+        None => None,
+    };
+    let bar = progress(cfg.episodes, args.json, "fnet");
+    let outcome = fnet::train(env, cfg, dvn.as_ref(), &mut |_| bar.inc(1));
+    bar.finish_and_clear();
+    let (lo, hi) = game.obs_bounds();
+    let mut f = pong_agents::learn::ValueNet::new(outcome.net.clone(), lo, hi, 1);
+    let labelled = |base: u64, episodes: u64, max: usize| {
+        let states = fnet::collect_states(&game, dvn.as_ref(), episodes, base, max);
+        let labels: Vec<f32> = states
+            .iter()
+            .map(|s| fnet::exact_label(&game, s).unwrap_or(0.0))
+            .collect();
+        (states, labels)
+    };
+    let (val_states, val_labels) = labelled(fnet::VALIDATION_SEED_BASE, 2000, 20_000);
+    let (test_states, test_labels) = labelled(fnet::TEST_SEED_BASE, 4000, 40_000);
+    let (val_roc, _) = fnet::roc(&fnet::scores(&game, &mut f, &val_states), &val_labels);
+    let threshold = fnet::best_threshold(&val_roc);
+    let test_scores = fnet::scores(&game, &mut f, &test_states);
+    let (test_roc, auc) = fnet::roc(&test_scores, &test_labels);
+    let (precision, recall) = fnet::precision_recall(&test_scores, &test_labels, threshold);
+
+    let mut c = Checkpoint::new("fnet", outcome.net, &game, serde_json::to_string(cfg)?);
+    c.extra.insert("threshold".into(), threshold.to_string());
+    c.extra.insert("auc".into(), auc.to_string());
+    let model = out.join("model.safetensors");
+    c.save(&model)?;
+    write_metrics(&out.join("metrics.csv"), &outcome.metrics)?;
+    let mut csv = String::from("threshold,fpr,tpr\n");
+    for p in &test_roc {
+        writeln!(csv, "{},{},{}", p.threshold, p.fpr, p.tpr)?;
+    }
+    write_atomic(&out.join("roc.csv"), csv.as_bytes())?;
+    let run_cfg = RunConfig {
+        kind: "fnet",
+        env,
+        hyperparameters: cfg,
+    };
+    write_atomic(
+        &out.join("config.toml"),
+        toml::to_string(&run_cfg)?.as_bytes(),
+    )?;
+    let at = test_roc
+        .iter()
+        .rev()
+        .find(|p| p.threshold >= threshold)
+        .map(|p| (p.fpr, p.tpr))
+        .unwrap_or((0.0, 0.0));
+    let chart = Chart {
+        title: format!(
+            "F-network ROC against exact labels: AUC {auc:.3}, threshold {threshold:.3}"
+        ),
+        x_label: "false-positive rate".into(),
+        y_label: "true-positive rate".into(),
+        series: vec![
+            Series::line(
+                "F-network (test states)",
+                test_roc.iter().map(|p| (p.fpr, p.tpr)).collect(),
+                0,
+                true,
+            ),
+            Series::line("chance", vec![(0.0, 0.0), (1.0, 1.0)], 1, false),
+        ],
+        marks: vec![(at.0, format!("threshold {threshold:.3}"))],
+        log_x: false,
+    };
+    write_chart(&out.join("roc"), &chart)?;
+    let positives = test_labels.iter().filter(|&&l| l > 0.5).count();
+    println!(
+        "trained fnet on {} for {} episodes (seed {}) in {:.1} s, {} frames",
+        args.env, cfg.episodes, args.seed, outcome.wall_s, outcome.frames
+    );
+    println!(
+        "against exact labels on {} held-out states ({} fail states): AUC {auc:.4}, threshold {threshold:.4} (max TPR − FPR on {} validation states), precision {precision:.4}, recall {recall:.4}",
+        test_states.len(),
+        positives,
+        val_states.len()
+    );
+    println!(
+        "wrote {}/{{model.safetensors,metrics.csv,roc.csv,roc.svg,roc.png,config.toml}}",
+        out.display()
+    );
+    if args.json {
+        let j = FnetJson {
+            auc,
+            precision,
+            recall,
+            threshold,
+            states: test_states.len(),
+        };
+        println!("{}", serde_json::to_string(&j)?);
+    }
+    Ok(())
+}
+
 pub fn run(args: TrainArgs) -> anyhow::Result<()> {
     let env = load_env(&args.env)?;
-    if args.kind == NetKind::Fnet {
-        return Err(bad("train fnet is not available in this version yet"));
-    }
     let cfg = hyperparameters(&args)?;
     let kind = match args.kind {
         NetKind::Dvn => "dvn",
         NetKind::Dqn => "dqn",
         NetKind::Fnet => "fnet",
     };
+    if args.model.is_some() && args.kind != NetKind::Fnet {
+        return Err(bad(
+            "--model applies to train fnet only (the DVN of its 20% greedy actions)",
+        ));
+    }
     if args.search.is_some() && args.kind != NetKind::Dvn {
         return Err(bad("--search applies to train dvn only"));
     }
@@ -157,6 +277,9 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
         .map(PathBuf::from)
         .unwrap_or_else(|| PathBuf::from(format!("runs/{kind}-{env_name}-s{}", args.seed)));
     std::fs::create_dir_all(&out).map_err(|e| bad(format!("--out {}: {e}", out.display())))?;
+    if args.kind == NetKind::Fnet {
+        return run_fnet(&args, &env, &cfg, &out);
+    }
 
     let bar = progress(cfg.episodes, args.json, kind);
     let mut recent = std::collections::VecDeque::new();

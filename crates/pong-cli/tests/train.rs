@@ -178,3 +178,62 @@ fn tabular_json_is_tables_2_3_and_2_5() {
         vec![10.0, 10.0, 10.0, 10.0, 10.0, 0.0, -10.0, -10.0, 0.0]
     );
 }
+
+#[test]
+fn train_fnet_reports_against_exact_labels() {
+    let dir = TempDir::new("fnet");
+    let cfg = dir.path("tiny.toml");
+    std::fs::write(&cfg, TINY).unwrap();
+    let out = dir.path("f");
+    let o = common::pongsearch(
+        &[
+            "train",
+            "fnet",
+            "--episodes",
+            "5",
+            "--config",
+            &cfg,
+            "--out",
+            &out,
+            "--json",
+        ],
+        "",
+    );
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    let j: Value = serde_json::from_str(o.stdout.lines().last().unwrap()).unwrap();
+    for key in ["auc", "precision", "recall", "threshold", "states"] {
+        assert!(j[key].is_number(), "{key} missing from {j}");
+    }
+    let auc = j["auc"].as_f64().unwrap();
+    assert!((0.0..=1.0).contains(&auc));
+    for f in [
+        "model.safetensors",
+        "metrics.csv",
+        "roc.csv",
+        "roc.svg",
+        "roc.png",
+    ] {
+        assert!(std::path::Path::new(&format!("{out}/{f}")).exists(), "{f}");
+    }
+    let c = pong_agents::nn::Checkpoint::load(std::path::Path::new(&format!(
+        "{out}/model.safetensors"
+    )))
+    .unwrap();
+    assert_eq!(c.kind, "fnet");
+    assert!(c.extra["threshold"].parse::<f32>().is_ok());
+    let o = common::pongsearch(
+        &[
+            "train",
+            "fnet",
+            "--env",
+            "double",
+            "--episodes",
+            "1",
+            "--out",
+            &dir.path("g"),
+        ],
+        "",
+    );
+    assert_eq!(o.code, 2, "{}", o.stderr);
+    assert!(o.stderr.contains("one racket"), "{}", o.stderr);
+}

@@ -3,6 +3,7 @@
 
 pub mod dqn;
 pub mod dvn;
+pub mod fnet;
 pub mod replay;
 pub mod schedule;
 pub mod tabular;

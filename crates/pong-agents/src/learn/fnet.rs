@@ -1,0 +1,370 @@
+//! The fail-state network F — thesis algorithm 5 (SPEC §3.3), the faithful version.
+//!
+//! States come from play with 80% uniformly random actions and 20% greedy-DVN actions (all
+//! random when no DVN is given). Each frame, once the memory holds a batch, one gradient step
+//! of binary cross-entropy on labels from eq. 3.3 through a target network: `s` is **not** a
+//! fail state (label 0) iff some action leads to a non-terminated `T(s,a)` with `F′(T(s,a))`
+//! below the decision threshold (0.5 while training); otherwise it is one (label 1). Every C
+//! gradient steps `F′ ← F`.
+//!
+//! Measured against the truth: for single-racket games [`crate::learn::fnet::exact_label`] is
+//! exact (SPEC §1.6); held-out states from the same play distribution (other seeds) pick the
+//! threshold that maximises TPR − FPR (validation set) and give AUC, precision and recall
+//! (test set).
+
+use crate::learn::dvn::DvnConfig;
+use crate::learn::value::{greedy_action, Ties, ValueNet};
+use crate::learn::{EpisodeMetrics, RunLog};
+use crate::nn::{loss, Adam, AdamConfig, Mlp, MlpShape, Output};
+use pong_env::{oracle, EnvConfig, Game, State};
+use rand::{RngExt, SeedableRng};
+use rand_pcg::Pcg64Mcg;
+
+/// Seeds of the validation episodes (threshold choice): `VALIDATION_SEED_BASE + j`.
+pub const VALIDATION_SEED_BASE: u64 = 1 << 41;
+/// Seeds of the test episodes (AUC, precision, recall): `TEST_SEED_BASE + j`.
+pub const TEST_SEED_BASE: u64 = 1 << 42;
+
+/// Fraction of random actions while collecting states (thesis: 0.8).
+pub const RANDOM_FRACTION: f64 = 0.8;
+
+/// The exact fail-state label of a single-racket state: 1.0 iff its ball can no longer be
+/// saved (SPEC §1.6), `None` for several rackets.
+pub fn exact_label(game: &Game, s: &State) -> Option<f32> {
+    oracle::savable(game, s).map(|ok| (!ok) as u8 as f32)
+}
+
+/// Eq. 3.3 for one state, from its successors: `alive[a]` is 1 where `T(s,a)` is not
+/// terminated and `f_next[a]` is `F′(T(s,a))`. Returns 0 (not a fail state) iff some action
+/// survives into a state scored below `threshold`, else 1.
+pub fn eq33_label(alive: &[f32], f_next: &[f32], threshold: f32) -> f32 {
+    let safe = alive
+        .iter()
+        .zip(f_next)
+        .any(|(&a, &f)| a > 0.0 && f < threshold);
+    (!safe) as u8 as f32
+}
+
+/// Plays `episodes` episodes from seeds `base + j` with the collection policy and returns
+/// every state met (the states before each action).
+pub fn collect_states(
+    game: &Game,
+    dvn: Option<&ValueNet>,
+    episodes: u64,
+    base: u64,
+    max_states: usize,
+) -> Vec<State> {
+    let mut out = Vec::new();
+    let mut v = dvn.cloned();
+    let mut rng = Pcg64Mcg::seed_from_u64(crate::agent::agent_seed(base));
+    for j in 0..episodes {
+        let mut s = game.reset(base + j);
+        loop {
+            out.push(s);
+            if out.len() >= max_states {
+                return out;
+            }
+            let a = act(game, &s, v.as_mut(), &mut rng);
+            if game.step(&mut s, a).done() {
+                break;
+            }
+        }
+    }
+    out
+}
+
+fn act(game: &Game, s: &State, dvn: Option<&mut ValueNet>, rng: &mut Pcg64Mcg) -> usize {
+    match dvn {
+        Some(v) if rng.random::<f64>() >= RANDOM_FRACTION => {
+            greedy_action(game, s, v, 0.95, Ties::Random, rng)
+        }
+        _ => rng.random_range(0..game.n_actions()),
+    }
+}
+
+/// What a fail-state training run produced.
+#[derive(Clone, Debug)]
+pub struct FnetOutcome {
+    /// The trained network (sigmoid output).
+    pub net: Mlp,
+    /// One row per episode (`epsilon` holds the random-action fraction).
+    pub metrics: Vec<EpisodeMetrics>,
+    /// Frames played.
+    pub frames: u64,
+    /// Wall-clock seconds.
+    pub wall_s: f64,
+}
+
+/// Trains F on `env` with the DVN's hyperparameters (`cfg`), the 20% greedy actions from `dvn`.
+pub fn train(
+    env: &EnvConfig,
+    cfg: &DvnConfig,
+    dvn: Option<&ValueNet>,
+    on_episode: &mut dyn FnMut(&EpisodeMetrics),
+) -> FnetOutcome {
+    let game = Game::new(EnvConfig {
+        hit_cap: cfg.hit_cap,
+        ..env.clone()
+    })
+    .expect("config was validated");
+    let (d, k) = (game.obs_len(), game.n_actions());
+    let shape = MlpShape {
+        input: d,
+        hidden: cfg.hidden.clone(),
+        output: 1,
+        out: Output::Sigmoid,
+    };
+    let (lo, hi) = game.obs_bounds();
+    let mut f = ValueNet::new(Mlp::new(shape, cfg.seed), lo, hi, 1);
+    let mut target = f.net.clone();
+    let n = cfg.batch;
+    let mut ws = f.net.workspace(n);
+    let mut target_ws = target.workspace(n * k);
+    let mut adam = Adam::new(
+        AdamConfig {
+            lr: cfg.lr,
+            ..AdamConfig::default()
+        },
+        f.net.params().len(),
+    );
+    let mut memory: Vec<State> = Vec::with_capacity(cfg.replay.min(1 << 20));
+    let mut next = 0usize;
+    let mut v = dvn.cloned();
+    let mut rng = Pcg64Mcg::seed_from_u64(crate::agent::agent_seed(cfg.seed));
+    let (mut x, mut succ) = (vec![0.0f32; n * d], vec![0.0f32; n * k * d]);
+    let mut alive = vec![0.0f32; n * k];
+    let (mut ft, mut p, mut t, mut dz) = (
+        vec![0.0f32; n * k],
+        vec![0.0f32; n],
+        vec![0.0f32; n],
+        vec![0.0f32; n],
+    );
+    let mut log = RunLog::new(
+        &f.net,
+        &DvnConfig {
+            eval_every: 0,
+            ..cfg.clone()
+        },
+    );
+    for ep in 0..cfg.episodes {
+        let mut s = game.reset(cfg.seed.wrapping_add(ep));
+        loop {
+            if memory.len() < cfg.replay {
+                memory.push(s);
+            } else {
+                memory[next] = s;
+                next = (next + 1) % cfg.replay;
+            }
+            let a = act(&game, &s, v.as_mut(), &mut rng);
+            let st = game.step(&mut s, a);
+            log.frames += 1;
+            if memory.len() >= n {
+                for b in 0..n {
+                    let i = rng.random_range(0..memory.len());
+                    let sb = memory[i];
+                    f.scale(&game, &sb, &mut x[b * d..(b + 1) * d]);
+                    for a in 0..k {
+                        let mut s2 = sb;
+                        let st2 = game.step(&mut s2, a);
+                        let j = b * k + a;
+                        f.scale(&game, &s2, &mut succ[j * d..(j + 1) * d]);
+                        alive[j] = (!st2.terminated) as u8 as f32;
+                    }
+                }
+                target.forward_batch(&succ, n * k, &mut target_ws, &mut ft);
+                for b in 0..n {
+                    t[b] = eq33_label(&alive[b * k..(b + 1) * k], &ft[b * k..(b + 1) * k], 0.5);
+                }
+                f.net.forward_batch(&x, n, &mut ws, &mut p);
+                let l = loss::bce(&p, &t, &mut dz);
+                f.net.backward(&x, n, &dz, &mut ws);
+                f.net.update(|params| adam.step(params, &ws.grads));
+                log.step(l);
+                if log.grad_steps % cfg.target_sync == 0 {
+                    target.copy_params_from(&f.net);
+                }
+            }
+            if st.done() {
+                break;
+            }
+        }
+        log.end_episode(ep, &s, RANDOM_FRACTION, &f.net, |_| 0.0, on_episode);
+    }
+    let out = log.finish(f.net);
+    FnetOutcome {
+        net: out.last,
+        metrics: out.metrics,
+        frames: out.frames,
+        wall_s: out.wall_s,
+    }
+}
+
+/// A point of a ROC curve.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RocPoint {
+    /// Scores at or above this are called fail states.
+    pub threshold: f32,
+    /// False-positive rate.
+    pub fpr: f64,
+    /// True-positive rate (recall).
+    pub tpr: f64,
+}
+
+/// The ROC curve of `scores` against `labels` (1 = fail state), thresholds from high to low,
+/// and its area (trapezoids).
+pub fn roc(scores: &[f32], labels: &[f32]) -> (Vec<RocPoint>, f64) {
+    let mut idx: Vec<usize> = (0..scores.len()).collect();
+    idx.sort_by(|&a, &b| scores[b].total_cmp(&scores[a]));
+    let pos = labels.iter().filter(|&&l| l > 0.5).count().max(1) as f64;
+    let neg = labels.iter().filter(|&&l| l <= 0.5).count().max(1) as f64;
+    let mut points = vec![RocPoint {
+        threshold: f32::INFINITY,
+        fpr: 0.0,
+        tpr: 0.0,
+    }];
+    let (mut tp, mut fp) = (0.0, 0.0);
+    let mut i = 0;
+    while i < idx.len() {
+        let th = scores[idx[i]];
+        while i < idx.len() && scores[idx[i]] == th {
+            if labels[idx[i]] > 0.5 {
+                tp += 1.0;
+            } else {
+                fp += 1.0;
+            }
+            i += 1;
+        }
+        points.push(RocPoint {
+            threshold: th,
+            fpr: fp / neg,
+            tpr: tp / pos,
+        });
+    }
+    let auc = points
+        .windows(2)
+        .map(|w| (w[1].fpr - w[0].fpr) * (w[1].tpr + w[0].tpr) / 2.0)
+        .sum();
+    (points, auc)
+}
+
+/// The threshold maximising TPR − FPR (Youden's J).
+pub fn best_threshold(points: &[RocPoint]) -> f32 {
+    points
+        .iter()
+        .filter(|p| p.threshold.is_finite())
+        .max_by(|a, b| (a.tpr - a.fpr).total_cmp(&(b.tpr - b.fpr)))
+        .map(|p| p.threshold)
+        .unwrap_or(0.5)
+}
+
+/// Precision and recall of "score ≥ threshold" against labels.
+pub fn precision_recall(scores: &[f32], labels: &[f32], threshold: f32) -> (f64, f64) {
+    let (mut tp, mut fp, mut fn_) = (0.0, 0.0, 0.0);
+    for (&s, &l) in scores.iter().zip(labels) {
+        match (s >= threshold, l > 0.5) {
+            (true, true) => tp += 1.0,
+            (true, false) => fp += 1.0,
+            (false, true) => fn_ += 1.0,
+            _ => {}
+        }
+    }
+    let precision = if tp + fp > 0.0 { tp / (tp + fp) } else { 0.0 };
+    let recall = if tp + fn_ > 0.0 { tp / (tp + fn_) } else { 0.0 };
+    (precision, recall)
+}
+
+/// F's scores on `states`.
+pub fn scores(game: &Game, f: &mut ValueNet, states: &[State]) -> Vec<f32> {
+    states.iter().map(|s| f.value(game, s)).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use pong_env::Ball;
+
+    #[test]
+    fn roc_of_a_perfect_and_a_useless_score() {
+        let labels = [1.0, 1.0, 0.0, 0.0];
+        let (pts, auc) = roc(&[0.9, 0.8, 0.2, 0.1], &labels);
+        assert!((auc - 1.0).abs() < 1e-12);
+        let th = best_threshold(&pts);
+        assert_eq!(th, 0.8);
+        assert_eq!(
+            precision_recall(&[0.9, 0.8, 0.2, 0.1], &labels, th),
+            (1.0, 1.0)
+        );
+        let (_, auc) = roc(&[0.5, 0.5, 0.5, 0.5], &labels);
+        assert!((auc - 0.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn exact_labels_of_hand_made_states() {
+        let game = Game::new(EnvConfig::small()).unwrap();
+        let mut s = game.reset(0);
+        s.rackets[0] = 190.0;
+        // One frame from a miss: the racket reaches 200 at best, the ball lands at 231.
+        s.balls[0] = Ball {
+            x: 231.0,
+            y: 172.0,
+            vx: 0.0,
+            vy: 5.0,
+        };
+        assert_eq!(exact_label(&game, &s), Some(1.0));
+        s.balls[0].x = 230.0;
+        assert_eq!(exact_label(&game, &s), Some(0.0));
+        // A ball far from a fast racket with time to spare.
+        s.balls[0] = Ball {
+            x: 10.0,
+            y: 20.0,
+            vx: 0.0,
+            vy: 2.0,
+        };
+        assert_eq!(exact_label(&game, &s), Some(0.0));
+        assert_eq!(
+            exact_label(&Game::new(EnvConfig::double()).unwrap(), &game.reset(0)),
+            None
+        );
+    }
+
+    /// Eq. 3.3 on a tiny hand-made set, through a target net that calls everything safe
+    /// (bias −10 on the sigmoid): a state is a fail state iff every action terminates.
+    #[test]
+    fn eq_3_3_labels_through_a_safe_target() {
+        let game = Game::new(EnvConfig::small()).unwrap();
+        let mut s = game.reset(0);
+        s.rackets[0] = 190.0;
+        s.balls[0] = Ball {
+            x: 300.0,
+            y: 172.0,
+            vx: 0.0,
+            vy: 5.0,
+        }; // every action misses now
+        let mut far = s;
+        far.balls[0].y = 100.0; // no action terminates
+        let shape = MlpShape {
+            input: 5,
+            hidden: vec![4],
+            output: 1,
+            out: Output::Sigmoid,
+        };
+        let mut net = Mlp::new(shape, 0);
+        net.update(|p| p.iter_mut().for_each(|v| *v = 0.0));
+        let out_bias = net.n_layers() - 1;
+        let (w, b) = (net.weight_out_in(out_bias), vec![-10.0]);
+        net.set_layer(out_bias, &w, &b);
+        let (lo, hi) = game.obs_bounds();
+        let mut target = ValueNet::new(net, lo, hi, 4);
+        let label = |st: &State, t: &mut ValueNet| {
+            let (mut alive, mut f) = ([0.0f32; 3], [0.0f32; 3]);
+            for a in 0..3 {
+                let mut s2 = *st;
+                alive[a] = (!game.step(&mut s2, a).terminated) as u8 as f32;
+                f[a] = t.value(&game, &s2);
+            }
+            eq33_label(&alive, &f, 0.5)
+        };
+        assert_eq!(label(&s, &mut target), 1.0);
+        assert_eq!(label(&far, &mut target), 0.0);
+    }
+}
