@@ -110,6 +110,8 @@ pub type AgentFactory = Box<dyn Fn() -> Box<dyn crate::Agent> + Sync>;
 pub struct AgentInputs<'a> {
     /// The value or Q network (`--model`), with the path it came from.
     pub model: Option<(&'a str, &'a crate::nn::Checkpoint)>,
+    /// The fail-state network (`--fnet`), with the path it came from.
+    pub fnet: Option<(&'a str, &'a crate::nn::Checkpoint)>,
 }
 
 impl AgentSpec {
@@ -164,6 +166,34 @@ impl AgentSpec {
         Ok(crate::learn::ValueNet::from_checkpoint(c))
     }
 
+    /// The pruner of `prune=true` (which needs `--fnet`), or `None`.
+    fn pruner(
+        &self,
+        game: &pong_env::Game,
+        inputs: &AgentInputs<'_>,
+    ) -> Result<Option<crate::search::Pruner>, SpecError> {
+        if !self.take("prune", false)? {
+            return Ok(None);
+        }
+        let (path, c) = inputs.fnet.ok_or_else(|| SpecError::BadOption {
+            agent: self.name.clone(),
+            reason: "prune=true needs a fail-state network: give --fnet PATH".into(),
+        })?;
+        c.check_fits(path, game, "fnet", 1)
+            .map_err(|e| SpecError::Checkpoint(e.to_string()))?;
+        let threshold: f32 = c
+            .extra
+            .get("threshold")
+            .and_then(|t| t.parse().ok())
+            .ok_or_else(|| {
+                SpecError::Checkpoint(format!("{path}: no threshold in the fail-state checkpoint"))
+            })?;
+        Ok(Some(crate::search::Pruner::new(
+            crate::learn::ValueNet::from_checkpoint(c),
+            threshold,
+        )))
+    }
+
     /// A factory for this agent, after checking its options and inputs.
     pub fn factory(
         &self,
@@ -193,19 +223,22 @@ impl AgentSpec {
                 Ok(Box::new(move || Box::new(agent.clone())))
             }
             "rollout" | "rollout-dvn" => {
-                self.allow_only(&["horizon", "budget", "cost", "gamma", "ties"])?;
+                self.allow_only(&["horizon", "budget", "cost", "gamma", "ties", "prune"])?;
                 let leaf = if self.name == "rollout" {
                     crate::search::Leaf::Zero
                 } else {
                     crate::search::Leaf::Dvn(Box::new(self.net(game, inputs, "dvn", 1)?))
                 };
                 let cfg = self.rollout_config()?;
-                let agent = crate::search::rollout::RolloutAgent::new(cfg, leaf);
+                let mut agent = crate::search::rollout::RolloutAgent::new(cfg, leaf);
+                if let Some(p) = self.pruner(game, inputs)? {
+                    agent = agent.with_pruner(p);
+                }
                 Ok(Box::new(move || Box::new(agent.clone())))
             }
             "mcts" | "mcts-dvn" => {
                 self.allow_only(&[
-                    "budget", "cost", "c", "gamma", "reuse", "ties", "final", "norm",
+                    "budget", "cost", "c", "gamma", "reuse", "ties", "final", "norm", "prune",
                 ])?;
                 let leaf = if self.name == "mcts" {
                     crate::search::Leaf::Zero
@@ -213,7 +246,10 @@ impl AgentSpec {
                     crate::search::Leaf::Dvn(Box::new(self.net(game, inputs, "dvn", 1)?))
                 };
                 let cfg = self.mcts_config()?;
-                let agent = crate::search::mcts::MctsAgent::new(cfg, leaf);
+                let mut agent = crate::search::mcts::MctsAgent::new(cfg, leaf);
+                if let Some(p) = self.pruner(game, inputs)? {
+                    agent = agent.with_pruner(p);
+                }
                 Ok(Box::new(move || Box::new(agent.clone())))
             }
             other => Err(SpecError::NotAvailable(other.to_string())),

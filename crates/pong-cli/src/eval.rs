@@ -42,8 +42,16 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
         )),
         None => None,
     };
+    let fnet = match &args.fnet {
+        Some(path) => Some((
+            path.as_str(),
+            Checkpoint::load(Path::new(path)).map_err(bad)?,
+        )),
+        None => None,
+    };
     let inputs = AgentInputs {
         model: model.as_ref().map(|(p, c)| (*p, c)),
+        fnet: fnet.as_ref().map(|(p, c)| (*p, c)),
     };
     let factories = specs
         .iter()

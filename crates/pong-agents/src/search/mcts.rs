@@ -77,6 +77,8 @@ pub struct Tree {
     pub value: Vec<f32>,
     /// Miss, collision or hit: never expanded.
     pub leaf: Vec<bool>,
+    /// Removed by fail-state pruning: never selected.
+    pub pruned: Vec<bool>,
 }
 
 impl Tree {
@@ -98,6 +100,7 @@ impl Tree {
         self.reward.clear();
         self.value.clear();
         self.leaf.clear();
+        self.pruned.clear();
     }
 
     fn push(&mut self, s: State, parent: u32, reward: f32, value: f32, leaf: bool) -> u32 {
@@ -110,6 +113,7 @@ impl Tree {
         self.reward.push(reward);
         self.value.push(value);
         self.leaf.push(leaf);
+        self.pruned.push(false);
         id
     }
 
@@ -142,6 +146,8 @@ pub struct MctsAgent {
     q_max: f32,
     /// Scratch queue of [`MctsAgent::reroot`].
     queue: Vec<(u32, u32)>,
+    /// Fail-state pruning at expansion (`prune=true`).
+    pruner: Option<super::Pruner>,
 }
 
 impl MctsAgent {
@@ -159,7 +165,14 @@ impl MctsAgent {
             q_min: f32::INFINITY,
             q_max: f32::NEG_INFINITY,
             queue: Vec::new(),
+            pruner: None,
         }
+    }
+
+    /// Prunes children with a fail-state network at expansion (`prune=true`).
+    pub fn with_pruner(mut self, pruner: super::Pruner) -> Self {
+        self.pruner = Some(pruner);
+        self
     }
 
     /// The leaf value (to refresh a DVN leaf while it trains).
@@ -196,6 +209,13 @@ impl MctsAgent {
                 r + self.cfg.gamma * values[a]
             };
         }
+        if let Some(p) = &mut self.pruner {
+            let mut keep = [true; MAX_ACTIONS];
+            p.keep(game, &self.tree.state[f..f + n], &term[..n], &mut keep[..n]);
+            for a in 0..n {
+                self.tree.pruned[f + a] = !keep[a];
+            }
+        }
         self.tree.first_child[node as usize] = first;
     }
 
@@ -209,7 +229,9 @@ impl MctsAgent {
         for a in 0..n {
             let child = first + a as u32;
             let visits = self.tree.visits[child as usize];
-            scores[a] = if visits == 0 {
+            scores[a] = if self.tree.pruned[child as usize] {
+                f32::NEG_INFINITY
+            } else if visits == 0 {
                 f32::INFINITY
             } else {
                 let mut q = self.tree.q(child);
@@ -266,6 +288,7 @@ impl MctsAgent {
             );
             self.spare.visits[id as usize] = self.tree.visits[o];
             self.spare.value_sum[id as usize] = self.tree.value_sum[o];
+            self.spare.pruned[id as usize] = self.tree.pruned[o];
             let first = self.tree.first_child[o];
             if first != UNEXPANDED {
                 // BFS: a node's children are dequeued one after another, so they get
@@ -329,6 +352,7 @@ impl MctsAgent {
         for a in 0..n {
             let c = first + a as u32;
             scores[a] = match self.cfg.final_move {
+                _ if self.tree.pruned[c as usize] => f32::NEG_INFINITY,
                 FinalMove::Visits => self.tree.visits[c as usize] as f32,
                 FinalMove::Q => self.tree.q(c),
             };
@@ -462,5 +486,47 @@ mod tests {
             (a, m.tree.visits.clone(), m.tree.len())
         };
         assert_eq!(run(), run());
+    }
+}
+
+#[cfg(test)]
+mod prune_tests {
+    use super::*;
+    use pong_env::{Ball, EnvConfig};
+
+    #[test]
+    fn pruned_children_are_never_visited() {
+        let game = Game::new(EnvConfig::small()).unwrap();
+        let mut s = game.reset(0);
+        s.balls[0] = Ball {
+            x: 225.0,
+            y: 172.0,
+            vx: 0.0,
+            vy: 5.0,
+        };
+        s.rackets[0] = 190.0;
+        let cfg = MctsConfig {
+            budget: Budget::Count(10),
+            c: std::f32::consts::SQRT_2,
+            gamma: 0.95,
+            reuse: false,
+            norm: false,
+            final_move: FinalMove::Visits,
+            cost: SimCost::default(),
+            ties: Ties::First,
+        };
+        let mut m =
+            MctsAgent::new(cfg, Leaf::Zero).with_pruner(crate::search::safe_everywhere(&game));
+        m.reset(&game, 1);
+        assert_eq!(m.search(&game, &s), 2);
+        let first = m.tree.first_child[ROOT as usize] as usize;
+        let visits: Vec<u32> = (0..3).map(|a| m.tree.visits[first + a]).collect();
+        assert_eq!(visits, vec![0, 0, 10]);
+
+        // Every action terminal: pruning would remove all, so none is removed.
+        s.balls[0].x = 300.0;
+        m.search(&game, &s);
+        let first = m.tree.first_child[ROOT as usize] as usize;
+        assert!((0..3).all(|a| !m.tree.pruned[first + a] && m.tree.visits[first + a] > 0));
     }
 }

@@ -146,6 +146,50 @@ impl SimCost {
     }
 }
 
+/// Fail-state pruning (SPEC §3.3, thesis algorithm 8's `a ← F(s)`): the actions whose
+/// successor the fail-state network scores at or above its threshold, or whose successor is
+/// terminal, are removed — unless that would remove all of them.
+#[derive(Clone, Debug)]
+pub struct Pruner {
+    f: Box<ValueNet>,
+    threshold: f32,
+    scores: Vec<f32>,
+}
+
+impl Pruner {
+    /// Pruning with network `f` (sigmoid output) at `threshold`.
+    pub fn new(f: ValueNet, threshold: f32) -> Self {
+        Pruner {
+            f: Box::new(f),
+            threshold,
+            scores: vec![0.0; pong_env::MAX_ACTIONS],
+        }
+    }
+
+    /// Which of the successors `succ` (with their `terminated` flags) to keep, into `keep`;
+    /// returns how many are kept (all of them if F would remove every one).
+    pub fn keep(
+        &mut self,
+        game: &Game,
+        succ: &[State],
+        terminated: &[bool],
+        keep: &mut [bool],
+    ) -> usize {
+        let n = succ.len();
+        self.f.values(game, succ, &mut self.scores[..n]);
+        let mut kept = 0;
+        for a in 0..n {
+            keep[a] = !terminated[a] && self.scores[a] < self.threshold;
+            kept += keep[a] as usize;
+        }
+        if kept == 0 {
+            keep[..n].fill(true);
+            kept = n;
+        }
+        kept
+    }
+}
+
 /// The value of a search leaf.
 #[derive(Clone, Debug)]
 pub enum Leaf {
@@ -178,6 +222,25 @@ impl Leaf {
             }
         }
     }
+}
+
+/// A fail-state pruner whose net calls every state safe (F ≈ 0), so that exactly the terminal
+/// successors are pruned: for tests.
+#[cfg(test)]
+pub(crate) fn safe_everywhere(game: &Game) -> Pruner {
+    use crate::nn::{Mlp, MlpShape, Output};
+    let shape = MlpShape {
+        input: game.obs_len(),
+        hidden: vec![4],
+        output: 1,
+        out: Output::Sigmoid,
+    };
+    let mut net = Mlp::new(shape, 0);
+    net.update(|p| p.iter_mut().for_each(|v| *v = 0.0));
+    let w = net.weight_out_in(1);
+    net.set_layer(1, &w, &[-10.0]);
+    let (lo, hi) = game.obs_bounds();
+    Pruner::new(ValueNet::new(net, lo, hi, 4), 0.5)
 }
 
 #[cfg(test)]

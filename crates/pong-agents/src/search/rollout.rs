@@ -45,6 +45,8 @@ pub struct RolloutAgent {
     pub q: [f32; MAX_ACTIONS],
     /// Playouts of the last decision, per root action.
     pub n: [u32; MAX_ACTIONS],
+    /// Fail-state pruning inside playouts and at the root (`prune=true`).
+    pruner: Option<super::Pruner>,
 }
 
 impl RolloutAgent {
@@ -57,7 +59,56 @@ impl RolloutAgent {
             sim: 0,
             q: [0.0; MAX_ACTIONS],
             n: [0; MAX_ACTIONS],
+            pruner: None,
         }
+    }
+
+    /// Prunes actions with a fail-state network (`prune=true`).
+    pub fn with_pruner(mut self, pruner: super::Pruner) -> Self {
+        self.pruner = Some(pruner);
+        self
+    }
+
+    /// The actions of `s` that survive pruning, into `keep`: steps every action (each step is
+    /// a simulated frame) and returns the successors' states and step results.
+    fn pruned(
+        &mut self,
+        game: &Game,
+        s: &State,
+        meter: &mut Meter,
+        succ: &mut [State],
+        steps: &mut [pong_env::Step],
+        keep: &mut [bool],
+    ) -> usize {
+        let n = game.n_actions();
+        let mut term = [false; MAX_ACTIONS];
+        for a in 0..n {
+            succ[a] = *s;
+            steps[a] = game.step(&mut succ[a], a);
+            self.cfg.cost.pay();
+            term[a] = steps[a].terminated;
+        }
+        meter.frames += n as u64;
+        match &mut self.pruner {
+            Some(p) => p.keep(game, &succ[..n], &term[..n], keep),
+            None => {
+                keep[..n].fill(true);
+                n
+            }
+        }
+    }
+
+    /// The `pick`-th kept action.
+    fn nth_kept(keep: &[bool], mut pick: usize) -> usize {
+        for (a, &k) in keep.iter().enumerate() {
+            if k {
+                if pick == 0 {
+                    return a;
+                }
+                pick -= 1;
+            }
+        }
+        0
     }
 
     /// One playout from `root` with first action `a0`: its discounted return, the leaf state and
@@ -74,13 +125,26 @@ impl RolloutAgent {
         let mut s = *root;
         let (mut ret, mut disc) = (0.0f32, 1.0f32);
         let mut a = a0;
+        let mut succ = [State::default(); 9];
+        let mut steps = [pong_env::Step::default(); 9];
+        let mut keep = [true; 9];
         for step in 0..self.cfg.horizon {
-            if step > 0 {
-                a = ((self.rng.next_u32() as u64 * n) >> 32) as usize;
-            }
-            let st = game.step(&mut s, a);
-            self.cfg.cost.pay();
-            meter.frames += 1;
+            let st = if step > 0 && self.pruner.is_some() && n <= 9 {
+                // Random among the actions F keeps; their successors are already stepped.
+                let kept = self.pruned(game, &s, meter, &mut succ, &mut steps, &mut keep);
+                let pick = ((self.rng.next_u32() as u64 * kept as u64) >> 32) as usize;
+                a = Self::nth_kept(&keep[..n as usize], pick);
+                s = succ[a];
+                steps[a]
+            } else {
+                if step > 0 {
+                    a = ((self.rng.next_u32() as u64 * n) >> 32) as usize;
+                }
+                let st = game.step(&mut s, a);
+                self.cfg.cost.pay();
+                meter.frames += 1;
+                st
+            };
             ret += disc * st.reward as f32;
             disc *= self.cfg.gamma;
             if st.terminated {
@@ -123,8 +187,40 @@ impl RolloutAgent {
         let mut owners = [(0usize, 0.0f32); LEAF_BATCH];
         let mut m = 0;
         let mut k = 0usize;
-        while k < n_actions || meter.more() {
-            let a0 = k % n_actions;
+        // Root actions F keeps (all without pruning), played round-robin.
+        let mut roots = [0usize; MAX_ACTIONS];
+        let n_roots = if self.pruner.is_some() && n_actions <= 9 {
+            let (mut succ, mut steps, mut keep) = (
+                [State::default(); 9],
+                [pong_env::Step::default(); 9],
+                [true; 9],
+            );
+            self.pruned(game, root, &mut meter, &mut succ, &mut steps, &mut keep);
+            let mut c = 0;
+            for a in 0..n_actions {
+                if keep[a] {
+                    roots[c] = a;
+                    c += 1;
+                }
+            }
+            c
+        } else {
+            for (a, r) in roots.iter_mut().enumerate().take(n_actions) {
+                *r = a;
+            }
+            n_actions
+        };
+        if n_roots < n_actions {
+            // Pruned root actions can never be chosen.
+            for a in 0..n_actions {
+                self.q[a] = f32::NEG_INFINITY;
+            }
+            for &a in &roots[..n_roots] {
+                self.q[a] = 0.0;
+            }
+        }
+        while k < n_roots || meter.more() {
+            let a0 = roots[k % n_roots];
             k += 1;
             let (ret, s, alive) = self.playout(game, root, a0, &mut meter);
             meter.count += 1;
@@ -236,6 +332,25 @@ mod tests {
             let got = a.q[a0 as usize] as f64;
             assert!((got - mean).abs() < 0.3, "a0 {a0}: {got} vs {mean}");
         }
+    }
+
+    /// One frame from a miss with pruning of terminal successors: only "right" is played.
+    #[test]
+    fn pruning_removes_the_missing_root_actions() {
+        let game = Game::new(EnvConfig::small()).unwrap();
+        let mut s = game.reset(0);
+        s.balls[0] = Ball {
+            x: 225.0,
+            y: 172.0,
+            vx: 0.0,
+            vy: 5.0,
+        };
+        s.rackets[0] = 190.0;
+        let mut a = agent(3, Budget::Count(12), Leaf::Zero)
+            .with_pruner(crate::search::safe_everywhere(&game));
+        assert_eq!(a.search(&game, &s), 2);
+        assert_eq!(&a.n[..3], &[0, 0, 12]);
+        assert_eq!((a.q[0], a.q[1]), (f32::NEG_INFINITY, f32::NEG_INFINITY));
     }
 
     #[test]
