@@ -381,7 +381,7 @@ impl Agent for MctsAgent {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use pong_env::{Ball, EnvConfig};
+    use pong_env::EnvConfig;
 
     fn agent(iters: u64, reuse: bool) -> MctsAgent {
         MctsAgent::new(
@@ -404,15 +404,7 @@ mod tests {
     /// hit: with Q = 100 against ≈ −10, `c·√(ln N / n)` never closes the gap.
     #[test]
     fn golden_tree_one_frame_from_a_miss() {
-        let game = Game::new(EnvConfig::small()).unwrap();
-        let mut s = game.reset(0);
-        s.balls[0] = Ball {
-            x: 225.0,
-            y: 172.0,
-            vx: 0.0,
-            vy: 5.0,
-        };
-        s.rackets[0] = 190.0;
+        let (game, s) = crate::search::falling_ball(225.0, 172.0);
         let mut m = agent(10, false);
         m.reset(&game, 1);
         assert_eq!(m.search(&game, &s), 2);
@@ -430,15 +422,7 @@ mod tests {
     /// misses, the least badly by moving right twice; the best root move is right.
     #[test]
     fn two_frames_from_a_miss_prefers_the_smallest_miss() {
-        let game = Game::new(EnvConfig::small()).unwrap();
-        let mut s = game.reset(0);
-        s.balls[0] = Ball {
-            x: 250.0,
-            y: 167.0,
-            vx: 0.0,
-            vy: 5.0,
-        };
-        s.rackets[0] = 190.0;
+        let (game, s) = crate::search::falling_ball(250.0, 167.0);
         let mut m = agent(200, false);
         m.reset(&game, 1);
         assert_eq!(m.search(&game, &s), 2);
@@ -487,24 +471,10 @@ mod tests {
         };
         assert_eq!(run(), run());
     }
-}
-
-#[cfg(test)]
-mod prune_tests {
-    use super::*;
-    use pong_env::{Ball, EnvConfig};
 
     #[test]
     fn pruned_children_are_never_visited() {
-        let game = Game::new(EnvConfig::small()).unwrap();
-        let mut s = game.reset(0);
-        s.balls[0] = Ball {
-            x: 225.0,
-            y: 172.0,
-            vx: 0.0,
-            vy: 5.0,
-        };
-        s.rackets[0] = 190.0;
+        let (game, mut s) = crate::search::falling_ball(225.0, 172.0);
         let cfg = MctsConfig {
             budget: Budget::Count(10),
             c: std::f32::consts::SQRT_2,

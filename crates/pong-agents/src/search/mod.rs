@@ -224,6 +224,22 @@ impl Leaf {
     }
 }
 
+/// `small` with its ball at `(x, y)` falling straight down at 5 px a frame and the racket at
+/// 190: the hand-checkable states of the search tests. For tests.
+#[cfg(test)]
+pub(crate) fn falling_ball(x: f64, y: f64) -> (Game, State) {
+    let game = Game::new(pong_env::EnvConfig::small()).expect("preset");
+    let mut s = game.reset(0);
+    s.balls[0] = pong_env::Ball {
+        x,
+        y,
+        vx: 0.0,
+        vy: 5.0,
+    };
+    s.rackets[0] = 190.0;
+    (game, s)
+}
+
 /// A fail-state pruner whose net calls every state safe (F ≈ 0), so that exactly the terminal
 /// successors are pruned: for tests.
 #[cfg(test)]

@@ -265,7 +265,7 @@ impl Agent for RolloutAgent {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use pong_env::{Ball, EnvConfig};
+    use pong_env::EnvConfig;
 
     fn agent(horizon: u32, budget: Budget, leaf: Leaf) -> RolloutAgent {
         let mut a = RolloutAgent::new(
@@ -287,15 +287,7 @@ mod tests {
     /// and −45·100/380. With D = 1 every playout is exactly that one frame.
     #[test]
     fn one_frame_from_a_miss() {
-        let game = Game::new(EnvConfig::small()).unwrap();
-        let mut s = game.reset(0);
-        s.balls[0] = Ball {
-            x: 225.0,
-            y: 172.0,
-            vx: 0.0,
-            vy: 5.0,
-        };
-        s.rackets[0] = 190.0;
+        let (game, s) = crate::search::falling_ball(225.0, 172.0);
         let mut a = agent(1, Budget::Count(30), Leaf::Zero);
         assert_eq!(a.search(&game, &s), 2);
         assert_eq!(&a.n[..3], &[10, 10, 10]);
@@ -309,15 +301,7 @@ mod tests {
     /// the racket's path, so q(a0) is the mean over the 9 equally likely continuations.
     #[test]
     fn rollout_values_by_hand() {
-        let game = Game::new(EnvConfig::small()).unwrap();
-        let mut s = game.reset(0);
-        s.balls[0] = Ball {
-            x: 350.0,
-            y: 162.0,
-            vx: 0.0,
-            vy: 5.0,
-        };
-        s.rackets[0] = 190.0;
+        let (game, s) = crate::search::falling_ball(350.0, 162.0);
         let mut a = agent(3, Budget::Count(3 * 9000), Leaf::Zero);
         a.search(&game, &s);
         // Racket after 3 moves: 190 + 10·(d0 + d1 + d2); reward at t = 2 discounted by 0.95².
@@ -337,15 +321,7 @@ mod tests {
     /// One frame from a miss with pruning of terminal successors: only "right" is played.
     #[test]
     fn pruning_removes_the_missing_root_actions() {
-        let game = Game::new(EnvConfig::small()).unwrap();
-        let mut s = game.reset(0);
-        s.balls[0] = Ball {
-            x: 225.0,
-            y: 172.0,
-            vx: 0.0,
-            vy: 5.0,
-        };
-        s.rackets[0] = 190.0;
+        let (game, s) = crate::search::falling_ball(225.0, 172.0);
         let mut a = agent(3, Budget::Count(12), Leaf::Zero)
             .with_pruner(crate::search::safe_everywhere(&game));
         assert_eq!(a.search(&game, &s), 2);
