@@ -146,3 +146,37 @@ fn q_net_selected_mse_narrow_and_wide_heads() {
 fn fail_net_bce() {
     check(shape(5, &[24], 1, Output::Sigmoid), Loss::Bce, 5);
 }
+
+/// Batched and one-state forward passes against the f64 reference, on nets of every layer
+/// kind (tiled, wide, narrow heads; no hidden layer).
+#[test]
+fn forward_matches_the_f64_reference() {
+    for s in [
+        shape(5, &[64], 1, Output::Linear),
+        shape(10, &[32, 16], 9, Output::Linear),
+        shape(5, &[64], 1, Output::Sigmoid),
+        shape(3, &[], 2, Output::Linear),
+    ] {
+        let net = Mlp::new(s.clone(), 3);
+        let mut ws = net.workspace(7);
+        let mut rng = Pcg64Mcg::seed_from_u64(1);
+        let x: Vec<f32> = (0..7 * s.input)
+            .map(|_| rng.random_range(0.0..1.0))
+            .collect();
+        let mut out = vec![0.0; 7 * s.output];
+        net.forward_batch(&x, 7, &mut ws, &mut out);
+        for b in 0..7 {
+            let want = forward_f64(&net, &x[b * s.input..(b + 1) * s.input]);
+            for (j, w) in want.iter().enumerate() {
+                let got = out[b * s.output + j] as f64;
+                assert!(
+                    (got - w).abs() < 1e-5 * (1.0 + w.abs()),
+                    "{s:?}: {got} vs {w}"
+                );
+            }
+            let mut one = vec![0.0; s.output];
+            net.forward(&x[b * s.input..(b + 1) * s.input], &mut ws, &mut one);
+            assert_eq!(&one[..], &out[b * s.output..(b + 1) * s.output]);
+        }
+    }
+}

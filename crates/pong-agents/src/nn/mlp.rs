@@ -498,63 +498,6 @@ mod tests {
         }
     }
 
-    /// An independent f64 forward pass from the PyTorch-layout weights.
-    fn forward_f64(net: &Mlp, x: &[f32]) -> Vec<f64> {
-        let mut a: Vec<f64> = x.iter().map(|&v| v as f64).collect();
-        for l in 0..net.n_layers() {
-            let (n_out, n_in) = net.layer_dims(l);
-            let w = net.weight_out_in(l);
-            let b = net.bias(l);
-            let mut z: Vec<f64> = (0..n_out)
-                .map(|j| {
-                    b[j] as f64
-                        + (0..n_in)
-                            .map(|i| w[j * n_in + i] as f64 * a[i])
-                            .sum::<f64>()
-                })
-                .collect();
-            if l + 1 < net.n_layers() {
-                z.iter_mut().for_each(|v| *v = v.max(0.0));
-            } else if net.shape().out == Output::Sigmoid {
-                z.iter_mut().for_each(|v| *v = 1.0 / (1.0 + (-*v).exp()));
-            }
-            a = z;
-        }
-        a
-    }
-
-    #[test]
-    fn forward_matches_an_f64_reference() {
-        for s in [
-            shape(5, &[64], 1, Output::Linear),
-            shape(10, &[32, 16], 9, Output::Linear),
-            shape(5, &[64], 1, Output::Sigmoid),
-            shape(3, &[], 2, Output::Linear),
-        ] {
-            let net = Mlp::new(s.clone(), 3);
-            let mut ws = net.workspace(7);
-            let mut rng = Pcg64Mcg::seed_from_u64(1);
-            let x: Vec<f32> = (0..7 * s.input)
-                .map(|_| rng.random_range(0.0..1.0))
-                .collect();
-            let mut out = vec![0.0; 7 * s.output];
-            net.forward_batch(&x, 7, &mut ws, &mut out);
-            for b in 0..7 {
-                let want = forward_f64(&net, &x[b * s.input..(b + 1) * s.input]);
-                for (j, w) in want.iter().enumerate() {
-                    let got = out[b * s.output + j] as f64;
-                    assert!(
-                        (got - w).abs() < 1e-5 * (1.0 + w.abs()),
-                        "{s:?}: {got} vs {w}"
-                    );
-                }
-                let mut one = vec![0.0; s.output];
-                net.forward(&x[b * s.input..(b + 1) * s.input], &mut ws, &mut one);
-                assert_eq!(&one[..], &out[b * s.output..(b + 1) * s.output]);
-            }
-        }
-    }
-
     #[test]
     fn checkpoint_layout_round_trips() {
         let net = Mlp::new(shape(5, &[64], 3, Output::Linear), 9);
