@@ -153,13 +153,19 @@ pub fn oracle_action(game: &Game, s: &State) -> usize {
         let c = s.rackets[i];
         let in_zone =
             |l: &&Landing| m == 1 || (((l.x / zone).floor().max(0.0) as usize).min(m - 1) == i);
-        let mut mine: Vec<&Landing> = landings.iter().flatten().filter(in_zone).collect();
+        // The balls landing in this racket's zone, earliest first (stable: ties keep ball order).
+        let mut mine = [Landing { steps: 0, x: 0.0 }; crate::MAX_BALLS];
+        let mut count = 0;
+        for l in landings.iter().flatten().filter(in_zone) {
+            mine[count] = *l;
+            count += 1;
+        }
+        let mine = &mut mine[..count];
         mine.sort_by_key(|l| l.steps);
         let target = mine
             .iter()
             .find(|l| savable_by(game, c, l))
             .or(mine.first())
-            .copied()
             .or(first_anywhere)
             .map(|l| l.x);
         let Some(mut target) = target else { continue };
@@ -187,11 +193,11 @@ fn avoid_collisions(game: &Game, s: &State, moves: &mut [usize]) {
     let cfg = game.config();
     let (c_min, c_max) = game.racket_bounds();
     for _ in 0..m {
-        let next: Vec<f64> = (0..m)
-            .map(|i| {
-                (s.rackets[i] + cfg.racket_speed * (moves[i] as f64 - 1.0)).clamp(c_min, c_max)
-            })
-            .collect();
+        let mut next = [0.0f64; MAX_RACKETS];
+        for i in 0..m {
+            next[i] =
+                (s.rackets[i] + cfg.racket_speed * (moves[i] as f64 - 1.0)).clamp(c_min, c_max);
+        }
         let mut clash = false;
         for i in 0..m {
             for j in i + 1..m {
