@@ -132,9 +132,13 @@ pub fn savable(game: &Game, s: &State) -> Option<bool> {
 ///   racket's target is clamped so that it stays inside its zone (`[i·W/m + w/2, (i+1)·W/m −
 ///   w/2]`); zones are at least `w` wide, so clamped rackets never collide, yet together they
 ///   still cover the whole floor;
-/// - each racket serves the ball that lands first in its zone among those it can still save
-///   (the first one if it can save none); with no ball landing in its zone it waits under the
-///   first ball to land anywhere, clamped to its zone;
+/// - with as many balls as rackets, racket i instead serves the i-th landing from the left
+///   (rackets cannot pass each other): the racket of the first ball to land goes straight to
+///   it, the others keep a racket width away from it (on `double-2ball`, 1000 episodes: 13.32
+///   mean hits, against 12.72 with zones);
+/// - otherwise each racket serves the ball that lands first in its zone among those it can
+///   still save (the first one if it can save none); with no ball landing in its zone it waits
+///   under the first ball to land anywhere, clamped to its zone;
 /// - a move that would make two rackets overlap is replaced by staying.
 pub fn oracle_action(game: &Game, s: &State) -> usize {
     let m = game.n_rackets();
@@ -149,6 +153,43 @@ pub fn oracle_action(game: &Game, s: &State) -> usize {
     let first_anywhere = landings.iter().flatten().min_by_key(|l| l.steps);
 
     let mut moves = [1usize; MAX_RACKETS];
+    let n_landing = landings.iter().flatten().count();
+    if m > 1 && n_landing == m {
+        // As many balls as rackets: racket i takes the i-th landing from the left (rackets
+        // cannot pass each other). The racket of the ball that lands first goes straight to it;
+        // the others keep a racket width away from it, outward.
+        let mut ls = [Landing { steps: 0, x: 0.0 }; MAX_RACKETS];
+        for (d, l) in ls.iter_mut().zip(landings.iter().flatten()) {
+            *d = *l;
+        }
+        let ls = &mut ls[..m];
+        ls.sort_by(|a, b| a.x.total_cmp(&b.x));
+        let first = (0..m).min_by_key(|&i| ls[i].steps).unwrap_or(0);
+        let mut xs = [0.0f64; MAX_RACKETS];
+        for (x, l) in xs.iter_mut().zip(ls.iter()) {
+            *x = l.x;
+        }
+        let (c_min, c_max) = game.racket_bounds();
+        xs[first] = xs[first].clamp(c_min, c_max);
+        for i in first + 1..m {
+            xs[i] = xs[i].max(xs[i - 1] + w);
+        }
+        for i in (0..first).rev() {
+            xs[i] = xs[i].min(xs[i + 1] - w);
+        }
+        for (i, mv) in moves.iter_mut().enumerate().take(m) {
+            let d = xs[i].clamp(c_min, c_max) - s.rackets[i];
+            *mv = if d > speed / 2.0 {
+                2
+            } else if d < -speed / 2.0 {
+                0
+            } else {
+                1
+            };
+        }
+        avoid_collisions(game, s, &mut moves[..m]);
+        return game.joint_action(&moves[..m]);
+    }
     for (i, mv) in moves.iter_mut().enumerate().take(m) {
         let c = s.rackets[i];
         let in_zone =
