@@ -329,7 +329,7 @@ pub fn train(
     let mut log = RunLog::new(&online.net, cfg);
 
     // The batch runs in two halves on two threads (see `nn::split`): on the 400-episode
-    // `small` run this took the wall time from 52.5 s (halves in turn) to 39.8 s.
+    // `small` run this took the wall time from 52.5 s (halves in turn) to 44.9 s.
     let pair = crate::nn::pair::Pair::new();
     for ep in 0..cfg.episodes {
         let eps = schedule.epsilon(ep, cfg.episodes);
