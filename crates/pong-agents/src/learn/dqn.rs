@@ -5,9 +5,9 @@
 use crate::learn::dvn::{TrainOutcome, EVAL_SEED_BASE};
 use crate::learn::replay::{Batch, ReplayBuffer};
 use crate::learn::value::{argmax, Ties, ValueNet};
-use crate::learn::{EpisodeMetrics, RunLog};
-use crate::nn::{loss, Adam, AdamConfig, Mlp, MlpShape, Output};
-use pong_env::{EnvConfig, Game, MAX_ACTIONS};
+use crate::learn::{training_game, EpisodeMetrics, Nets, RunLog};
+use crate::nn::{loss, Mlp, Output};
+use pong_env::{EnvConfig, MAX_ACTIONS};
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 
@@ -16,11 +16,7 @@ pub type DqnConfig = crate::learn::dvn::DvnConfig;
 
 /// Mean hits of the greedy policy `argmax Q` on the evaluation seeds, at `hit_cap`.
 pub fn q_eval(env: &EnvConfig, net: &Mlp, episodes: u64, hit_cap: u64) -> f64 {
-    let game = Game::new(EnvConfig {
-        hit_cap,
-        ..env.clone()
-    })
-    .expect("config was validated");
+    let game = training_game(env, hit_cap);
     let (lo, hi) = game.obs_bounds();
     let agent = crate::agent::DqnAgent::new(ValueNet::new(net.clone(), lo, hi, 1), Ties::Random);
     crate::eval::evaluate(
@@ -39,30 +35,11 @@ pub fn train(
     cfg: &DqnConfig,
     on_episode: &mut dyn FnMut(&EpisodeMetrics),
 ) -> TrainOutcome {
-    let game = Game::new(EnvConfig {
-        hit_cap: cfg.hit_cap,
-        ..env.clone()
-    })
-    .expect("config was validated");
+    let game = training_game(env, cfg.hit_cap);
     let (d, k) = (game.obs_len(), game.n_actions());
-    let shape = MlpShape {
-        input: d,
-        hidden: cfg.hidden.clone(),
-        output: k,
-        out: Output::Linear,
-    };
-    let (lo, hi) = game.obs_bounds();
-    let mut online = ValueNet::new(Mlp::new(shape, cfg.seed), lo, hi, 1);
-    let mut target = online.net.clone();
-    let mut ws = online.net.workspace(cfg.batch);
-    let mut target_ws = target.workspace(cfg.batch);
-    let mut adam = Adam::new(
-        AdamConfig {
-            lr: cfg.lr,
-            ..AdamConfig::default()
-        },
-        online.net.params().len(),
-    );
+    let mut nets = Nets::new(&game, cfg, k, Output::Linear);
+    let mut ws = nets.online.net.workspace(cfg.batch);
+    let mut target_ws = nets.target.workspace(cfg.batch);
     let mut replay = ReplayBuffer::new(cfg.replay, d, false);
     let mut rng = Pcg64Mcg::seed_from_u64(crate::agent::agent_seed(cfg.seed));
     let schedule = cfg.schedule();
@@ -76,7 +53,7 @@ pub fn train(
     let mut t = vec![0.0f32; n];
     let (mut obs, mut next_obs) = (vec![0.0f32; d], vec![0.0f32; d]);
     let mut q = [0.0f32; MAX_ACTIONS];
-    let mut log = RunLog::new(&online.net, cfg);
+    let mut log = RunLog::new(&nets.online.net, cfg);
 
     for ep in 0..cfg.episodes {
         let eps = schedule.epsilon(ep, cfg.episodes);
@@ -85,18 +62,19 @@ pub fn train(
             let a = if rng.random::<f64>() < eps {
                 rng.random_range(0..k)
             } else {
-                online.outputs(&game, &s, &mut q[..k]);
+                nets.online.outputs(&game, &s, &mut q[..k]);
                 argmax(&q[..k], Ties::Random, &mut rng)
             };
-            online.scale(&game, &s, &mut obs);
+            nets.online.scale(&game, &s, &mut obs);
             let before = s;
             let st = game.step(&mut s, a);
-            online.scale(&game, &s, &mut next_obs);
+            nets.online.scale(&game, &s, &mut next_obs);
             replay.push(&obs, a, st.reward as f32, &next_obs, st.terminated, &before);
             log.frames += 1;
             if replay.len() >= n {
                 replay.sample(n, &mut rng, &mut batch);
-                target.forward_batch(&batch.next_obs, n, &mut target_ws, &mut qt);
+                nets.target
+                    .forward_batch(&batch.next_obs, n, &mut target_ws, &mut qt);
                 for b in 0..n {
                     let max_q = qt[b * k..(b + 1) * k]
                         .iter()
@@ -104,21 +82,19 @@ pub fn train(
                         .fold(f32::NEG_INFINITY, f32::max);
                     t[b] = batch.reward[b] + cfg.gamma * (1.0 - batch.terminated[b]) * max_q;
                 }
-                online.net.forward_batch(&batch.obs, n, &mut ws, &mut y);
+                nets.online
+                    .net
+                    .forward_batch(&batch.obs, n, &mut ws, &mut y);
                 let l = loss::mse_selected(&y, k, &batch.action, &t, &mut dz);
-                online.net.backward(&batch.obs, n, &dz, &mut ws);
-                online.net.update(|p| adam.step(p, &ws.grads));
-                log.step(l);
-                if log.grad_steps % cfg.target_sync == 0 {
-                    target.copy_params_from(&online.net);
-                }
+                nets.online.net.backward(&batch.obs, n, &dz, &mut ws);
+                nets.step(&ws.grads, l, &mut log);
             }
             if st.done() {
                 break;
             }
         }
         let eval = |net: &Mlp| q_eval(env, net, cfg.eval_episodes, cfg.eval_hit_cap);
-        log.end_episode(ep, &s, eps, &online.net, eval, on_episode);
+        log.end_episode(ep, &s, eps, &nets.online.net, eval, on_episode);
     }
-    log.finish(online.net)
+    log.finish(nets.online.net)
 }

@@ -15,8 +15,8 @@
 use crate::learn::replay::{Batch, ReplayBuffer};
 use crate::learn::schedule::EpsilonSchedule;
 use crate::learn::value::{greedy_action, Ties, ValueNet};
-use crate::learn::{EpisodeMetrics, EvalPoint, RunLog};
-use crate::nn::{loss, Adam, AdamConfig, Mlp, MlpShape, Output, SplitWorkspace};
+use crate::learn::{training_game, EpisodeMetrics, EvalPoint, Nets, RunLog};
+use crate::nn::{loss, Mlp, MlpShape, Output, SplitWorkspace};
 use pong_env::{EnvConfig, Game, State};
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
@@ -256,11 +256,7 @@ pub struct TrainOutcome {
 
 /// Mean hits of the greedy policy of `net` on the evaluation seeds, at `hit_cap`.
 pub fn greedy_eval(env: &EnvConfig, net: &Mlp, gamma: f32, episodes: u64, hit_cap: u64) -> f64 {
-    let cfg = EnvConfig {
-        hit_cap,
-        ..env.clone()
-    };
-    let game = Game::new(cfg).expect("config was validated");
+    let game = training_game(env, hit_cap);
     let (lo, hi) = game.obs_bounds();
     let agent =
         crate::agent::GreedyAgent::new(ValueNet::new(net.clone(), lo, hi, 1), gamma, Ties::Random);
@@ -282,36 +278,17 @@ pub fn train(
     actor: &mut Actor<'_>,
     on_episode: &mut dyn FnMut(&EpisodeMetrics),
 ) -> TrainOutcome {
-    let game = Game::new(EnvConfig {
-        hit_cap: cfg.hit_cap,
-        ..env.clone()
-    })
-    .expect("config was validated");
+    let game = training_game(env, cfg.hit_cap);
     let d = game.obs_len();
     let n_actions = game.n_actions();
-    let shape = MlpShape {
-        input: d,
-        hidden: cfg.hidden.clone(),
-        output: 1,
-        out: Output::Linear,
-    };
-    let (lo, hi) = game.obs_bounds();
-    let mut online = ValueNet::new(Mlp::new(shape, cfg.seed), lo, hi, 1);
-    let mut target = online.net.clone();
-    let mut ws = SplitWorkspace::new(&online.net, cfg.batch);
+    let mut nets = Nets::new(&game, cfg, 1, Output::Linear);
+    let mut ws = SplitWorkspace::new(&nets.online.net, cfg.batch);
     let target_rows = if cfg.model_based {
         cfg.batch * n_actions
     } else {
         cfg.batch
     };
-    let mut target_ws = SplitWorkspace::new(&target, target_rows);
-    let mut adam = Adam::new(
-        AdamConfig {
-            lr: cfg.lr,
-            ..AdamConfig::default()
-        },
-        online.net.params().len(),
-    );
+    let mut target_ws = SplitWorkspace::new(&nets.target, target_rows);
     let mut replay = ReplayBuffer::new(cfg.replay, d, cfg.model_based);
     let mut rng = Pcg64Mcg::seed_from_u64(crate::agent::agent_seed(cfg.seed));
     let schedule = cfg.schedule();
@@ -326,7 +303,7 @@ pub fn train(
     let mut succ_alive = vec![0.0f32; target_rows];
     let (mut obs, mut next_obs) = (vec![0.0f32; d], vec![0.0f32; d]);
 
-    let mut log = RunLog::new(&online.net, cfg);
+    let mut log = RunLog::new(&nets.online.net, cfg);
 
     // The batch runs in two halves on two threads (see `nn::split`): on the 400-episode
     // `small` run this took the wall time from 52.5 s (halves in turn) to 44.9 s.
@@ -338,14 +315,14 @@ pub fn train(
             let a = if rng.random::<f64>() < eps {
                 rng.random_range(0..n_actions)
             } else {
-                let (a, sim) = actor(&game, &s, &mut online, &mut rng);
+                let (a, sim) = actor(&game, &s, &mut nets.online, &mut rng);
                 log.sim_frames += sim;
                 a
             };
-            online.scale(&game, &s, &mut obs);
+            nets.online.scale(&game, &s, &mut obs);
             let before = s;
             let st = game.step(&mut s, a);
-            online.scale(&game, &s, &mut next_obs);
+            nets.online.scale(&game, &s, &mut next_obs);
             replay.push(&obs, a, st.reward as f32, &next_obs, st.terminated, &before);
             log.frames += 1;
 
@@ -358,12 +335,19 @@ pub fn train(
                             let mut s2 = batch.states[b];
                             let st2 = game.step(&mut s2, a);
                             let k = b * n_actions + a;
-                            online.scale(&game, &s2, &mut succ_obs[k * d..(k + 1) * d]);
+                            nets.online
+                                .scale(&game, &s2, &mut succ_obs[k * d..(k + 1) * d]);
                             succ_r[k] = st2.reward as f32;
                             succ_alive[k] = (!st2.terminated) as u8 as f32;
                         }
                     }
-                    target_ws.forward(pair.as_ref(), &target, &succ_obs, n * n_actions, &mut vt);
+                    target_ws.forward(
+                        pair.as_ref(),
+                        &nets.target,
+                        &succ_obs,
+                        n * n_actions,
+                        &mut vt,
+                    );
                     for b in 0..n {
                         let mut best_t = f32::NEG_INFINITY;
                         for a in 0..n_actions {
@@ -373,7 +357,7 @@ pub fn train(
                         t[b] = best_t;
                     }
                 } else {
-                    target_ws.forward(pair.as_ref(), &target, &batch.next_obs, n, &mut vt);
+                    target_ws.forward(pair.as_ref(), &nets.target, &batch.next_obs, n, &mut vt);
                     for b in 0..n {
                         t[b] = batch.reward[b] + cfg.gamma * (1.0 - batch.terminated[b]) * vt[b];
                     }
@@ -381,18 +365,14 @@ pub fn train(
                 let t = &t;
                 let l = ws.loss_and_grad(
                     pair.as_ref(),
-                    &online.net,
+                    &nets.online.net,
                     &batch.obs,
                     n,
                     &mut y,
                     &mut dz,
                     |y, rows, dz| loss::mse_part(y, &t[rows], n, dz),
                 );
-                online.net.update(|p| adam.step(p, &ws.grads));
-                log.step(l);
-                if log.grad_steps % cfg.target_sync == 0 {
-                    target.copy_params_from(&online.net);
-                }
+                nets.step(&ws.grads, l, &mut log);
             }
             if st.done() {
                 break;
@@ -400,9 +380,9 @@ pub fn train(
         }
         let eval =
             |net: &Mlp| greedy_eval(env, net, cfg.gamma, cfg.eval_episodes, cfg.eval_hit_cap);
-        log.end_episode(ep, &s, eps, &online.net, eval, on_episode);
+        log.end_episode(ep, &s, eps, &nets.online.net, eval, on_episode);
     }
-    log.finish(online.net)
+    log.finish(nets.online.net)
 }
 
 #[cfg(test)]

@@ -14,8 +14,8 @@
 
 use crate::learn::dvn::DvnConfig;
 use crate::learn::value::{greedy_action, Ties, ValueNet};
-use crate::learn::{EpisodeMetrics, RunLog};
-use crate::nn::{loss, Adam, AdamConfig, Mlp, MlpShape, Output};
+use crate::learn::{training_game, EpisodeMetrics, Nets, RunLog};
+use crate::nn::{loss, Mlp, Output};
 use pong_env::{oracle, EnvConfig, Game, State};
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
@@ -102,31 +102,12 @@ pub fn train(
     dvn: Option<&ValueNet>,
     on_episode: &mut dyn FnMut(&EpisodeMetrics),
 ) -> FnetOutcome {
-    let game = Game::new(EnvConfig {
-        hit_cap: cfg.hit_cap,
-        ..env.clone()
-    })
-    .expect("config was validated");
+    let game = training_game(env, cfg.hit_cap);
     let (d, k) = (game.obs_len(), game.n_actions());
-    let shape = MlpShape {
-        input: d,
-        hidden: cfg.hidden.clone(),
-        output: 1,
-        out: Output::Sigmoid,
-    };
-    let (lo, hi) = game.obs_bounds();
-    let mut f = ValueNet::new(Mlp::new(shape, cfg.seed), lo, hi, 1);
-    let mut target = f.net.clone();
+    let mut nets = Nets::new(&game, cfg, 1, Output::Sigmoid);
     let n = cfg.batch;
-    let mut ws = f.net.workspace(n);
-    let mut target_ws = target.workspace(n * k);
-    let mut adam = Adam::new(
-        AdamConfig {
-            lr: cfg.lr,
-            ..AdamConfig::default()
-        },
-        f.net.params().len(),
-    );
+    let mut ws = nets.online.net.workspace(n);
+    let mut target_ws = nets.target.workspace(n * k);
     let mut memory: Vec<State> = Vec::with_capacity(cfg.replay.min(1 << 20));
     let mut next = 0usize;
     let mut v = dvn.cloned();
@@ -140,7 +121,7 @@ pub fn train(
         vec![0.0f32; n],
     );
     let mut log = RunLog::new(
-        &f.net,
+        &nets.online.net,
         &DvnConfig {
             eval_every: 0,
             ..cfg.clone()
@@ -162,35 +143,39 @@ pub fn train(
                 for b in 0..n {
                     let i = rng.random_range(0..memory.len());
                     let sb = memory[i];
-                    f.scale(&game, &sb, &mut x[b * d..(b + 1) * d]);
+                    nets.online.scale(&game, &sb, &mut x[b * d..(b + 1) * d]);
                     for a in 0..k {
                         let mut s2 = sb;
                         let st2 = game.step(&mut s2, a);
                         let j = b * k + a;
-                        f.scale(&game, &s2, &mut succ[j * d..(j + 1) * d]);
+                        nets.online.scale(&game, &s2, &mut succ[j * d..(j + 1) * d]);
                         alive[j] = (!st2.terminated) as u8 as f32;
                     }
                 }
-                target.forward_batch(&succ, n * k, &mut target_ws, &mut ft);
+                nets.target
+                    .forward_batch(&succ, n * k, &mut target_ws, &mut ft);
                 for b in 0..n {
                     t[b] = eq33_label(&alive[b * k..(b + 1) * k], &ft[b * k..(b + 1) * k], 0.5);
                 }
-                f.net.forward_batch(&x, n, &mut ws, &mut p);
+                nets.online.net.forward_batch(&x, n, &mut ws, &mut p);
                 let l = loss::bce(&p, &t, &mut dz);
-                f.net.backward(&x, n, &dz, &mut ws);
-                f.net.update(|params| adam.step(params, &ws.grads));
-                log.step(l);
-                if log.grad_steps % cfg.target_sync == 0 {
-                    target.copy_params_from(&f.net);
-                }
+                nets.online.net.backward(&x, n, &dz, &mut ws);
+                nets.step(&ws.grads, l, &mut log);
             }
             if st.done() {
                 break;
             }
         }
-        log.end_episode(ep, &s, RANDOM_FRACTION, &f.net, |_| 0.0, on_episode);
+        log.end_episode(
+            ep,
+            &s,
+            RANDOM_FRACTION,
+            &nets.online.net,
+            |_| 0.0,
+            on_episode,
+        );
     }
-    let out = log.finish(f.net);
+    let out = log.finish(nets.online.net);
     FnetOutcome {
         net: out.last,
         metrics: out.metrics,
@@ -281,6 +266,7 @@ pub fn scores(game: &Game, f: &mut ValueNet, states: &[State]) -> Vec<f32> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::nn::MlpShape;
     use pong_env::Ball;
 
     #[test]

@@ -141,3 +141,66 @@ impl RunLog {
         }
     }
 }
+
+/// `env` with hit cap `hit_cap`: the game a trainer plays, or evaluates on.
+pub(crate) fn training_game(env: &pong_env::EnvConfig, hit_cap: u64) -> pong_env::Game {
+    pong_env::Game::new(pong_env::EnvConfig {
+        hit_cap,
+        ..env.clone()
+    })
+    .expect("config was validated")
+}
+
+/// The networks of a trainer — the online net (with its input scaling), its target copy and
+/// Adam — built and stepped the same way by the DVN, DQN and fail-state trainers.
+pub(crate) struct Nets {
+    /// The net being trained.
+    pub online: ValueNet,
+    /// The target net V′ (Q′, F′).
+    pub target: crate::nn::Mlp,
+    adam: crate::nn::Adam,
+    target_sync: u64,
+}
+
+impl Nets {
+    /// Fresh nets for `game`: `cfg.hidden` hidden widths, `output` outputs, seeded by `cfg.seed`.
+    pub(crate) fn new(
+        game: &pong_env::Game,
+        cfg: &dvn::DvnConfig,
+        output: usize,
+        out: crate::nn::Output,
+    ) -> Self {
+        let shape = crate::nn::MlpShape {
+            input: game.obs_len(),
+            hidden: cfg.hidden.clone(),
+            output,
+            out,
+        };
+        let (lo, hi) = game.obs_bounds();
+        let online = ValueNet::new(crate::nn::Mlp::new(shape, cfg.seed), lo, hi, 1);
+        let adam = crate::nn::Adam::new(
+            crate::nn::AdamConfig {
+                lr: cfg.lr,
+                ..crate::nn::AdamConfig::default()
+            },
+            online.net.params().len(),
+        );
+        Nets {
+            target: online.net.clone(),
+            online,
+            adam,
+            target_sync: cfg.target_sync,
+        }
+    }
+
+    /// One gradient step with `grads` (of loss `loss`), recorded in `log`; every
+    /// `target_sync` steps the target copies the online net.
+    pub(crate) fn step(&mut self, grads: &[f32], loss: f32, log: &mut RunLog) {
+        let adam = &mut self.adam;
+        self.online.net.update(|p| adam.step(p, grads));
+        log.step(loss);
+        if log.grad_steps % self.target_sync == 0 {
+            self.target.copy_params_from(&self.online.net);
+        }
+    }
+}
