@@ -1,21 +1,13 @@
 //! `cargo bench -p pong-agents`: the tiny MLP's hot paths on the thesis's 5→64→1 value net
 //! (SPEC §7): single-state forward, batched forward, backward, a whole training step.
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use pong_agents::nn::{loss, Adam, AdamConfig, Mlp, MlpShape, Output};
+use pong_agents::nn::{loss, Adam, AdamConfig, Mlp, MlpShape};
 use std::hint::black_box;
 
 const B: usize = 500;
 
 fn net() -> Mlp {
-    Mlp::new(
-        MlpShape {
-            input: 5,
-            hidden: vec![64],
-            output: 1,
-            out: Output::Linear,
-        },
-        0,
-    )
+    Mlp::new(MlpShape::thesis_value(5), 0)
 }
 
 fn inputs(n: usize) -> Vec<f32> {

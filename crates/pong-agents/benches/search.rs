@@ -2,7 +2,7 @@
 //! one core from a mid-game `small` state (SPEC §7).
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use pong_agents::learn::ValueNet;
-use pong_agents::nn::{Mlp, MlpShape, Output};
+use pong_agents::nn::{Mlp, MlpShape};
 use pong_agents::search::{mcts::MctsAgent, rollout::RolloutAgent, Leaf};
 use pong_agents::{Agent, AgentSpec};
 use pong_env::{oracle, EnvConfig, Game, State};
@@ -18,12 +18,7 @@ fn mid_game(game: &Game) -> State {
 }
 
 fn dvn_leaf(game: &Game) -> Leaf {
-    let shape = MlpShape {
-        input: 5,
-        hidden: vec![64],
-        output: 1,
-        out: Output::Linear,
-    };
+    let shape = MlpShape::thesis_value(5);
     let (lo, hi) = game.obs_bounds();
     Leaf::Dvn(Box::new(ValueNet::new(Mlp::new(shape, 0), lo, hi, 1)))
 }

@@ -2,7 +2,7 @@
 
 use crate::cli::BenchArgs;
 use pong_agents::learn::ValueNet;
-use pong_agents::nn::{loss, Adam, AdamConfig, Mlp, MlpShape, Output};
+use pong_agents::nn::{loss, Adam, AdamConfig, Mlp, MlpShape};
 use pong_agents::search::{mcts::MctsAgent, rollout::RolloutAgent, Leaf};
 use pong_agents::{Agent, AgentSpec};
 use pong_env::{EnvConfig, Game, State, VecEnv};
@@ -109,15 +109,7 @@ pub fn vec_env_steps_per_s(secs: f64) -> f64 {
 }
 
 fn value_net() -> Mlp {
-    Mlp::new(
-        MlpShape {
-            input: 5,
-            hidden: vec![64],
-            output: 1,
-            out: Output::Linear,
-        },
-        0,
-    )
+    Mlp::new(MlpShape::thesis_value(5), 0)
 }
 
 /// The DVN leaf of the benchmarks: a fresh 5→64→1 net (the same work as a trained one).

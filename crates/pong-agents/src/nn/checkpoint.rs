@@ -273,16 +273,10 @@ mod erased {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::nn::Output;
 
     fn checkpoint() -> Checkpoint {
         let game = Game::new(EnvConfig::small()).unwrap();
-        let shape = MlpShape {
-            input: 5,
-            hidden: vec![64],
-            output: 1,
-            out: Output::Linear,
-        };
+        let shape = MlpShape::thesis_value(5);
         let mut c = Checkpoint::new("dvn", Mlp::new(shape, 4), &game, "{\"lr\":0.001}".into());
         c.extra.insert("which".into(), "best".into());
         c

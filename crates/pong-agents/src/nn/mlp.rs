@@ -51,6 +51,16 @@ pub struct MlpShape {
 }
 
 impl MlpShape {
+    /// The thesis's value network (figure 3.1): `input → 64 (ReLU) → 1`, linear output.
+    pub fn thesis_value(input: usize) -> Self {
+        MlpShape {
+            input,
+            hidden: vec![64],
+            output: 1,
+            out: Output::Linear,
+        }
+    }
+
     /// Widths of every layer's activations, input first.
     pub fn widths(&self) -> Vec<usize> {
         let mut w = vec![self.input];
