@@ -25,6 +25,61 @@ pub enum Command {
     Train(TrainArgs),
     /// Solve the thesis's 9-state node problem by Q-learning and V-learning (tables 2.3, 2.5).
     Tabular(JsonArg),
+    /// Draw a few hundred frames of an agent's play as an animated GIF.
+    Render(RenderArgs),
+    /// Regenerate every experiment of the thesis (SPEC §5): CSV, SVG, PNG and report.md.
+    Reproduce(ReproduceArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct RenderArgs {
+    /// AGENT: NAME[:key=value,…] (as for eval).
+    #[arg(long, default_value = "oracle")]
+    pub agent: String,
+    /// Value-network checkpoint (greedy, dqn, rollout-dvn, mcts-dvn).
+    #[arg(long)]
+    pub model: Option<String>,
+    /// Fail-state network checkpoint (prune=true).
+    #[arg(long)]
+    pub fnet: Option<String>,
+    /// Env: a preset (small, large, double, double-2ball) or a .toml/.json config file.
+    #[arg(long, default_value = "small")]
+    pub env: String,
+    /// Seed of the first episode (the next ones use seed + 1, …).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Frames to draw.
+    #[arg(long, default_value_t = 300)]
+    pub frames: usize,
+    /// The GIF to write.
+    #[arg(long)]
+    pub out: String,
+}
+
+#[derive(Args, Debug)]
+pub struct ReproduceArgs {
+    /// The short run (≤ 10 minutes on 2 cores): fewer seeds and points, same code paths.
+    #[arg(long)]
+    pub quick: bool,
+    /// A few-second run with tiny budgets that checks the whole pipeline (CI smoke test).
+    #[arg(long, hide = true, conflicts_with = "quick")]
+    pub smoke: bool,
+    /// Output directory.
+    #[arg(long, default_value = "reproduce")]
+    pub out: String,
+    /// Only these experiments (comma-separated ids: fig4.1,…,fig4.9,fnet,appA), and what they
+    /// need.
+    #[arg(long, value_delimiter = ',')]
+    pub only: Vec<String>,
+    /// Base seed: training seeds S, S + 1, …; evaluation episode i uses seed S + i.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Rerun experiments even when their outputs are complete and their config unchanged.
+    #[arg(long)]
+    pub force: bool,
+    /// Make the last line of stdout one JSON object.
+    #[arg(long)]
+    pub json: bool,
 }
 
 #[derive(Args, Debug)]

@@ -18,6 +18,33 @@ struct EvalJson {
     sim_frames_per_decision: f64,
 }
 
+/// The checkpoints named by `--model` and `--fnet`, loaded (errors are bad input).
+pub struct Loaded {
+    model: Option<(String, Checkpoint)>,
+    fnet: Option<(String, Checkpoint)>,
+}
+
+impl Loaded {
+    pub fn load(model: Option<&str>, fnet: Option<&str>) -> anyhow::Result<Self> {
+        let load = |path: Option<&str>| -> anyhow::Result<_> {
+            path.map(|p| Ok((p.to_string(), Checkpoint::load(Path::new(p)).map_err(bad)?)))
+                .transpose()
+        };
+        Ok(Loaded {
+            model: load(model)?,
+            fnet: load(fnet)?,
+        })
+    }
+
+    /// What an agent factory takes.
+    pub fn inputs(&self) -> AgentInputs<'_> {
+        AgentInputs {
+            model: self.model.as_ref().map(|(p, c)| (p.as_str(), c)),
+            fnet: self.fnet.as_ref().map(|(p, c)| (p.as_str(), c)),
+        }
+    }
+}
+
 pub fn run(args: EvalArgs) -> anyhow::Result<()> {
     let specs = args
         .agent
@@ -35,24 +62,8 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
     if args.seed.checked_add(args.episodes).is_none() {
         return Err(bad("--seed + --episodes overflows a 64-bit seed"));
     }
-    let model = match &args.model {
-        Some(path) => Some((
-            path.as_str(),
-            Checkpoint::load(Path::new(path)).map_err(bad)?,
-        )),
-        None => None,
-    };
-    let fnet = match &args.fnet {
-        Some(path) => Some((
-            path.as_str(),
-            Checkpoint::load(Path::new(path)).map_err(bad)?,
-        )),
-        None => None,
-    };
-    let inputs = AgentInputs {
-        model: model.as_ref().map(|(p, c)| (*p, c)),
-        fnet: fnet.as_ref().map(|(p, c)| (*p, c)),
-    };
+    let loaded = Loaded::load(args.model.as_deref(), args.fnet.as_deref())?;
+    let inputs = loaded.inputs();
     let factories = specs
         .iter()
         .map(|s| {

@@ -5,6 +5,8 @@ mod bench;
 mod cli;
 mod eval;
 mod plot;
+mod render;
+mod reproduce;
 mod simulate;
 mod train;
 
@@ -35,6 +37,8 @@ fn main() -> ExitCode {
         cli::Command::Bench(a) => bench::run(a),
         cli::Command::Train(a) => train::run(a),
         cli::Command::Tabular(a) => train::tabular(a),
+        cli::Command::Render(a) => render::run(a),
+        cli::Command::Reproduce(a) => reproduce::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

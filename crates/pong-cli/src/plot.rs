@@ -181,6 +181,13 @@ where
     Ok(())
 }
 
+/// `<stem><ext>`: the extension appended, not replacing a dot in the stem (`fig4.1` → `fig4.1.svg`).
+fn with_suffix(stem: &Path, ext: &str) -> std::path::PathBuf {
+    let mut s = stem.as_os_str().to_owned();
+    s.push(ext);
+    s.into()
+}
+
 /// Writes `<stem>.svg` and `<stem>.png` atomically.
 pub fn write_chart(stem: &Path, chart: &Chart) -> anyhow::Result<()> {
     register_font();
@@ -190,7 +197,7 @@ pub fn write_chart(stem: &Path, chart: &Chart) -> anyhow::Result<()> {
         chart,
     )
     .map_err(|e| anyhow::anyhow!("drawing {}.svg: {e}", stem.display()))?;
-    write_atomic(&stem.with_extension("svg"), svg.as_bytes())?;
+    write_atomic(&with_suffix(stem, ".svg"), svg.as_bytes())?;
     let mut rgb = vec![0u8; (SIZE.0 * SIZE.1 * 3) as usize];
     draw(
         BitMapBackend::with_buffer(&mut rgb, SIZE).into_drawing_area(),
@@ -198,7 +205,7 @@ pub fn write_chart(stem: &Path, chart: &Chart) -> anyhow::Result<()> {
     )
     .map_err(|e| anyhow::anyhow!("drawing {}.png: {e}", stem.display()))?;
     write_atomic(
-        &stem.with_extension("png"),
+        &with_suffix(stem, ".png"),
         &encode_png(&rgb, SIZE.0, SIZE.1)?,
     )?;
     Ok(())
@@ -254,10 +261,10 @@ mod tests {
             marks: vec![(0.5, "mark".into())],
             log_x: false,
         };
-        write_chart(&dir.join("c"), &chart).unwrap();
-        let svg = std::fs::read_to_string(dir.join("c.svg")).unwrap();
+        write_chart(&dir.join("c.1"), &chart).unwrap();
+        let svg = std::fs::read_to_string(dir.join("c.1.svg")).unwrap();
         assert!(svg.contains("<svg") && svg.contains("test"));
-        let png = std::fs::read(dir.join("c.png")).unwrap();
+        let png = std::fs::read(dir.join("c.1.png")).unwrap();
         assert_eq!(&png[1..4], b"PNG");
         let _ = std::fs::remove_dir_all(dir);
     }

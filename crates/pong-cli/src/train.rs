@@ -67,7 +67,7 @@ fn hyperparameters(args: &TrainArgs) -> anyhow::Result<DvnConfig> {
     Ok(cfg)
 }
 
-fn write_metrics(path: &Path, metrics: &[EpisodeMetrics]) -> anyhow::Result<()> {
+pub(crate) fn write_metrics(path: &Path, metrics: &[EpisodeMetrics]) -> anyhow::Result<()> {
     let mut s = String::from("episode,hits,steps,epsilon,mean_loss,wall_s\n");
     for m in metrics {
         writeln!(
@@ -111,7 +111,7 @@ pub fn training_chart(
     }
 }
 
-fn save(
+pub(crate) fn save(
     path: &Path,
     kind: &str,
     net: &Mlp,
@@ -154,24 +154,9 @@ fn run_fnet(args: &TrainArgs, env: &EnvConfig, cfg: &DvnConfig, out: &Path) -> a
     let bar = progress(cfg.episodes, args.json, "fnet");
     let outcome = fnet::train(env, cfg, dvn.as_ref(), &mut |_| bar.inc(1));
     bar.finish_and_clear();
-    let (lo, hi) = game.obs_bounds();
-    let mut f = pong_agents::learn::ValueNet::new(outcome.net.clone(), lo, hi, 1);
-    let labelled = |base: u64, episodes: u64, max: usize| {
-        let states = fnet::collect_states(&game, dvn.as_ref(), episodes, base, max);
-        let labels: Vec<f32> = states
-            .iter()
-            .map(|s| fnet::exact_label(&game, s).unwrap_or(0.0))
-            .collect();
-        (states, labels)
-    };
-    let (val_states, val_labels) = labelled(fnet::VALIDATION_SEED_BASE, 2000, 20_000);
-    let (test_states, test_labels) = labelled(fnet::TEST_SEED_BASE, 4000, 40_000);
-    let (val_roc, _) = fnet::roc(&fnet::scores(&game, &mut f, &val_states), &val_labels);
-    let threshold = fnet::best_threshold(&val_roc);
-    let test_scores = fnet::scores(&game, &mut f, &test_states);
-    let (test_roc, auc) = fnet::roc(&test_scores, &test_labels);
-    let (precision, recall) = fnet::precision_recall(&test_scores, &test_labels, threshold);
-
+    let m = fnet::measure(&game, dvn.as_ref(), &outcome.net, 20_000, 40_000);
+    let (auc, threshold, precision, recall) = (m.auc, m.threshold, m.precision, m.recall);
+    let test_roc = &m.test_roc;
     let mut c = Checkpoint::new("fnet", outcome.net, &game, serde_json::to_string(cfg)?);
     c.extra.insert("threshold".into(), threshold.to_string());
     c.extra.insert("auc".into(), auc.to_string());
@@ -179,7 +164,7 @@ fn run_fnet(args: &TrainArgs, env: &EnvConfig, cfg: &DvnConfig, out: &Path) -> a
     c.save(&model)?;
     write_metrics(&out.join("metrics.csv"), &outcome.metrics)?;
     let mut csv = String::from("threshold,fpr,tpr\n");
-    for p in &test_roc {
+    for p in test_roc {
         writeln!(csv, "{},{},{}", p.threshold, p.fpr, p.tpr)?;
     }
     write_atomic(&out.join("roc.csv"), csv.as_bytes())?;
@@ -217,16 +202,13 @@ fn run_fnet(args: &TrainArgs, env: &EnvConfig, cfg: &DvnConfig, out: &Path) -> a
         log_x: false,
     };
     write_chart(&out.join("roc"), &chart)?;
-    let positives = test_labels.iter().filter(|&&l| l > 0.5).count();
     println!(
         "trained fnet on {} for {} episodes (seed {}) in {:.1} s, {} frames",
         args.env, cfg.episodes, args.seed, outcome.wall_s, outcome.frames
     );
     println!(
         "against exact labels on {} held-out states ({} fail states): AUC {auc:.4}, threshold {threshold:.4} (max TPR − FPR on {} validation states), precision {precision:.4}, recall {recall:.4}",
-        test_states.len(),
-        positives,
-        val_states.len()
+        m.test_states, m.test_positives, m.validation_states
     );
     println!(
         "wrote {}/{{model.safetensors,metrics.csv,roc.csv,roc.svg,roc.png,config.toml}}",
@@ -238,7 +220,7 @@ fn run_fnet(args: &TrainArgs, env: &EnvConfig, cfg: &DvnConfig, out: &Path) -> a
             precision,
             recall,
             threshold,
-            states: test_states.len(),
+            states: m.test_states,
         };
         println!("{}", serde_json::to_string(&j)?);
     }

@@ -263,6 +263,68 @@ pub fn scores(game: &Game, f: &mut ValueNet, states: &[State]) -> Vec<f32> {
     states.iter().map(|s| f.value(game, s)).collect()
 }
 
+/// F measured against exact labels on held-out states.
+#[derive(Clone, Debug)]
+pub struct Measured {
+    /// The test ROC curve.
+    pub test_roc: Vec<RocPoint>,
+    /// Area under it.
+    pub auc: f64,
+    /// The decision threshold, chosen on the validation states (max TPR − FPR).
+    pub threshold: f32,
+    /// Precision of `score ≥ threshold` on the test states.
+    pub precision: f64,
+    /// Recall of it.
+    pub recall: f64,
+    /// Validation states.
+    pub validation_states: usize,
+    /// Test states.
+    pub test_states: usize,
+    /// Fail states among the test states.
+    pub test_positives: usize,
+}
+
+/// Picks F's threshold on up to `validation` states (episodes from
+/// [`VALIDATION_SEED_BASE`]) and measures AUC, precision and recall on up to `test` states
+/// (episodes from [`TEST_SEED_BASE`]), both from the collection policy (`dvn` as in training),
+/// against [`exact_label`]. Single-racket games only (the exact labels).
+pub fn measure(
+    game: &Game,
+    dvn: Option<&ValueNet>,
+    net: &Mlp,
+    validation: usize,
+    test: usize,
+) -> Measured {
+    let (lo, hi) = game.obs_bounds();
+    let mut f = ValueNet::new(net.clone(), lo, hi, 1);
+    // Episodes enough to fill the state counts (an episode has at least a few dozen frames).
+    let labelled = |base: u64, max: usize| {
+        let states = collect_states(game, dvn, (max / 10).max(1) as u64, base, max);
+        let labels: Vec<f32> = states
+            .iter()
+            .map(|s| exact_label(game, s).unwrap_or(0.0))
+            .collect();
+        (states, labels)
+    };
+    let (val_states, val_labels) = labelled(VALIDATION_SEED_BASE, validation);
+    let (test_states, test_labels) = labelled(TEST_SEED_BASE, test);
+    let (val_roc, _) = roc(&scores(game, &mut f, &val_states), &val_labels);
+    let threshold = best_threshold(&val_roc);
+    let test_scores = scores(game, &mut f, &test_states);
+    let (test_roc, auc) = roc(&test_scores, &test_labels);
+    let (precision, recall) = precision_recall(&test_scores, &test_labels, threshold);
+    Measured {
+        test_roc,
+        auc,
+        threshold,
+        precision,
+        recall,
+        validation_states: val_states.len(),
+        test_states: test_states.len(),
+        test_positives: test_labels.iter().filter(|&&l| l > 0.5).count(),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -21,6 +21,9 @@ const QUIT: u8 = 3;
 /// How long the helper spins for new work before it parks.
 const SPIN: Duration = Duration::from_millis(2);
 
+/// Spin-loop iterations the owner waits for the helper before it starts yielding its core.
+const SPIN_BEFORE_YIELD: u32 = 1 << 12;
+
 type Job = *mut (dyn FnMut() + Send);
 
 struct Shared {
@@ -94,8 +97,17 @@ impl Pair {
         struct Wait<'a>(&'a Shared);
         impl Drop for Wait<'_> {
             fn drop(&mut self) {
+                // Spin (the helper's half is ~25 µs), then yield: when more threads than
+                // cores compete, the helper may be descheduled and spinning would only steal
+                // its core.
+                let mut spins = 0u32;
                 while self.0.state.load(Ordering::Acquire) != DONE {
-                    std::hint::spin_loop();
+                    if spins < SPIN_BEFORE_YIELD {
+                        spins += 1;
+                        std::hint::spin_loop();
+                    } else {
+                        std::thread::yield_now();
+                    }
                 }
                 unsafe { *self.0.job.get() = None };
                 self.0.state.store(IDLE, Ordering::Release);
@@ -126,6 +138,9 @@ fn helper_loop(s: &Shared) {
                     std::thread::park();
                 }
                 s.parked.store(false, Ordering::SeqCst);
+            } else if since.elapsed() > SPIN / 16 {
+                // Between gradient steps the owner acts (~5–50 µs); longer gaps yield the core.
+                std::thread::yield_now();
             } else {
                 std::hint::spin_loop();
             }

@@ -1,0 +1,1424 @@
+//! The experiments of SPEC §5, in the order they run (later ones read earlier checkpoints).
+//!
+//! Budgets. The thesis gave its searches 10 ms a decision in Python. A plain Python step of the
+//! game (`tests/reference/pong_ref.py`, one rollout copying the state) runs 537 k–608 k frames a
+//! second on this machine (D = 5…60, measured 2026-12-13), so 10 ms bought ≈ 5 600 simulated
+//! frames: [`FRAMES_PER_MS`] = 560. Our figures use that frame budget, which is reproducible to
+//! the bit. The stress test (fig. 4.8) adds a simulated cost per frame, the thesis's dummy loop:
+//! with cost `c`, a time budget `T` buys `T / (1/560 ms + c)` frames. With `c` = 5 µs our own
+//! frame (≈ 8 ns) and DVN leaf (≈ 45 ns per 20-frame playout) are < 1% of that, so the frame
+//! count is what a real time budget would give; `eval --agent rollout:budget=2ms,cost=5us`
+//! runs the same thing against the clock.
+
+use super::stats::{ci95, fnv1a, mean, se, slope};
+use super::{Agreement, Ctx, Experiment, Outcome};
+use crate::eval::Loaded;
+use crate::plot::{moving_average, Chart, Series};
+use pong_agents::learn::dvn::{self, DvnConfig};
+use pong_agents::learn::{fnet, EpisodeMetrics, ValueNet};
+use pong_agents::nn::Checkpoint;
+use pong_agents::{evaluate, AgentSpec, EvalReport};
+use pong_env::{EnvConfig, Game};
+use serde_json::{json, Value};
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// Simulated frames the thesis's Python search got through per millisecond (module docs).
+pub const FRAMES_PER_MS: f64 = 560.0;
+/// The thesis's 10 ms per decision, in frames.
+pub const THESIS_10MS: u64 = 5600;
+/// Simulated cost per frame in the stress test, µs.
+const STRESS_COST_US: f64 = 5.0;
+/// Hit cap and episodes of the greedy score that tells a DVN's own strength.
+const GREEDY_EPISODES: u64 = 25;
+
+pub static ALL: &[Experiment] = &[
+    Experiment {
+        id: "fig4.1",
+        title: "DVN + greedy one-step search, training curve (small)",
+        thesis: "400 episodes in 1848 s; the DVN learns, its moving average rises, ε reaches 0.05 near episode 300, fierce misses remain",
+        needs: &[],
+        config: |c| Ok(curve_config(&FIG41.scaled(c))),
+        run: fig4_1,
+    },
+    Experiment {
+        id: "fig4.2",
+        title: "DVN + greedy one-step search, training curve (large)",
+        thesis: "500 episodes, lr 1e-4: performance steadily increasing but limited",
+        needs: &[],
+        config: |c| Ok(curve_config(&FIG42.scaled(c))),
+        run: fig4_2,
+    },
+    Experiment {
+        id: "fig4.3",
+        title: "Random rollouts alone, hits per episode (small, D = 5, 10 ms)",
+        thesis: "flat moving average (no learning), about 1 hit per episode",
+        needs: &[],
+        config: |c| Ok(rr_config(c, "small", 5)),
+        run: |c| rr_alone(c, "small", 5),
+    },
+    Experiment {
+        id: "fig4.4",
+        title: "Random rollouts alone, hits per episode (large, D = 20, 10 ms)",
+        thesis: "D = 20 on large gives about the average of D = 5 on small (≈ 1 hit)",
+        needs: &[],
+        config: |c| Ok(rr_config(c, "large", 20)),
+        run: |c| rr_alone(c, "large", 20),
+    },
+    Experiment {
+        id: "fig4.5",
+        title: "DVN + random rollouts, training curve (small, D = 5, 10 ms)",
+        thesis: "400 episodes in 8800 s, learns like fig. 4.1 with search on top",
+        needs: &[],
+        config: |c| Ok(curve_config(&FIG45.scaled(c))),
+        run: fig4_5,
+    },
+    Experiment {
+        id: "fig4.6",
+        title: "DVN + random rollouts, training curve (large, D = 20, 10 ms)",
+        thesis: "optimal after about 300 episodes, then catastrophic forgetting, then back towards the optimum",
+        needs: &[],
+        config: |c| Ok(curve_config(&FIG46.scaled(c))),
+        run: fig4_6,
+    },
+    Experiment {
+        id: "fig4.7",
+        title: "Mean hits against search horizon: random rollouts vs DVN + random rollouts (small, 10 ms)",
+        thesis: "DVN + RR near-optimal by D ≈ 10, RR alone needs D ≈ 30; a clear gain at low depths",
+        needs: &["fig4.1"],
+        config: |c| {
+            Ok(json!({"horizons": horizons(c), "episodes": c.pick(2, 25, 25),
+                      "budget_frames": THESIS_10MS, "dvn": file_hash(&c.model("dvn-moderate.safetensors"))?}))
+        },
+        run: fig4_7,
+    },
+    Experiment {
+        id: "fig4.8",
+        title: "Stress test: mean hits against time budget with a simulated cost per frame (small)",
+        thesis: "DVN + RR at D = 20 best at every budget, RR alone heavily underperforming, greedy DVN weak; shallow RR best when time is scarce",
+        needs: &["fig4.1"],
+        config: |c| {
+            Ok(json!({"budgets_ms": budgets_ms(c), "episodes": c.pick(2, 15, 15), "cost_us": STRESS_COST_US,
+                      "frames_per_ms": FRAMES_PER_MS, "horizons": [20, 50, 100],
+                      "dvn": file_hash(&c.model("dvn-moderate.safetensors"))?}))
+        },
+        run: fig4_8,
+    },
+    Experiment {
+        id: "fig4.9",
+        title: "DVN trained with MCTS, 60 simulations a move (small)",
+        thesis: "trend upwards, with a lot of catastrophic forgetting",
+        needs: &[],
+        config: |c| Ok(curve_config(&FIG49.scaled(c))),
+        run: fig4_9,
+    },
+    Experiment {
+        id: "fnet",
+        title: "Fail-state network: ROC against exact labels, search with and without pruning (small)",
+        thesis: "not successful enough to make an impact: it learns that states near the floor fail, not where the racket is",
+        needs: &["fig4.1"],
+        config: |c| {
+            Ok(json!({"episodes": fnet_episodes(c), "states": fnet_states(c), "search_episodes": c.pick(2, 25, 25),
+                      "search_frames": search_frames(), "dvn": file_hash(&c.model("dvn-best.safetensors"))?}))
+        },
+        run: fnet_exp,
+    },
+    Experiment {
+        id: "appA",
+        title: "Hyperparameter search: total hits in training over learning rate × batch × hidden neurons (small)",
+        thesis: "hidden neurons matter most, batch size less; best lr 0.001, batch 500, 64 hidden",
+        needs: &[],
+        config: |c| {
+            let (lrs, batches, hidden, episodes) = app_a_grid(c);
+            Ok(json!({"lr": lrs, "batch": batches, "hidden": hidden, "episodes": episodes}))
+        },
+        run: app_a,
+    },
+    Experiment {
+        id: "play",
+        title: "Pictures of play",
+        thesis: "(no figure in the thesis)",
+        needs: &["fig4.1"],
+        config: |c| {
+            Ok(json!({"frames": c.pick(30, 300, 300), "dvn": file_hash(&c.model("dvn-best.safetensors"))?,
+                      "double": DOUBLE_AGENT}))
+        },
+        run: play,
+    },
+];
+
+// ---------------------------------------------------------------- helpers
+
+fn file_hash(path: &Path) -> anyhow::Result<String> {
+    let bytes =
+        std::fs::read(path).map_err(|e| anyhow::anyhow!("reading {}: {e}", path.display()))?;
+    Ok(format!("{:016x}", fnv1a(&bytes)))
+}
+
+fn env(name: &str) -> EnvConfig {
+    EnvConfig::preset(name).expect("a preset")
+}
+
+fn rel(ctx: &Ctx, path: &Path) -> String {
+    path.strip_prefix(ctx.dir)
+        .unwrap_or(path)
+        .display()
+        .to_string()
+}
+
+/// Evaluates `agent` on `env` over episodes `seed, seed + 1, …`.
+fn eval(
+    ctx: &Ctx,
+    game: &Game,
+    agent: &str,
+    model: Option<&Path>,
+    fnet: Option<&Path>,
+    episodes: u64,
+) -> anyhow::Result<EvalReport> {
+    let spec = AgentSpec::parse(agent)?;
+    let path = |p: Option<&Path>| p.map(|p| p.display().to_string());
+    let (model, fnet) = (path(model), path(fnet));
+    let loaded = Loaded::load(model.as_deref(), fnet.as_deref())?;
+    let factory = spec.factory(game, &loaded.inputs())?;
+    Ok(evaluate(game, factory, episodes, ctx.seed, &|| {
+        ctx.bar.inc(1)
+    }))
+}
+
+fn pm(mean: f64, err: f64) -> String {
+    format!("{mean:.2} ± {err:.2}")
+}
+
+// ---------------------------------------------------------------- training curves
+
+/// A training-curve experiment (figs. 4.1, 4.2, 4.5, 4.6, 4.9).
+#[derive(Clone, Copy)]
+struct Curve {
+    id: &'static str,
+    env: &'static str,
+    search: &'static str,
+    /// Episodes at the smoke, quick and full scales.
+    episodes: [u64; 3],
+    /// Training seeds at the smoke, quick and full scales.
+    seeds: [u64; 3],
+    /// The thesis's wall time, seconds.
+    thesis_s: Option<f64>,
+}
+
+/// A [`Curve`] at one scale.
+struct Scaled {
+    curve: Curve,
+    /// The acting policy, its budget scaled.
+    search: String,
+    /// Hyperparameters.
+    cfg: DvnConfig,
+    episodes: u64,
+    seeds: Vec<u64>,
+}
+
+impl Curve {
+    fn scaled(&self, c: &Ctx) -> Scaled {
+        let [s, q, f] = self.seeds;
+        let [es, eq, ef] = self.episodes;
+        let episodes = c.pick(es, eq, ef);
+        Scaled {
+            curve: *self,
+            search: c.budget(self.search),
+            cfg: c.dvn(DvnConfig {
+                episodes,
+                ..DvnConfig::for_env(self.env)
+            }),
+            episodes,
+            seeds: (0..c.pick(s, q, f)).map(|k| c.seed + k).collect(),
+        }
+    }
+}
+
+const FIG41: Curve = Curve {
+    id: "fig4.1",
+    env: "small",
+    search: "greedy",
+    episodes: [30, 400, 400],
+    seeds: [2, 2, 5],
+    thesis_s: Some(1848.0),
+};
+const FIG42: Curve = Curve {
+    id: "fig4.2",
+    env: "large",
+    search: "greedy",
+    episodes: [20, 500, 500],
+    seeds: [2, 2, 3],
+    thesis_s: None,
+};
+const FIG45: Curve = Curve {
+    id: "fig4.5",
+    env: "small",
+    search: "rollout-dvn:horizon=5,budget=5600frames",
+    episodes: [15, 150, 400],
+    seeds: [2, 2, 3],
+    thesis_s: Some(8800.0),
+};
+const FIG46: Curve = Curve {
+    id: "fig4.6",
+    env: "large",
+    search: "rollout-dvn:horizon=20,budget=5600frames",
+    episodes: [10, 150, 500],
+    seeds: [2, 2, 3],
+    thesis_s: None,
+};
+const FIG49: Curve = Curve {
+    id: "fig4.9",
+    env: "small",
+    search: "mcts-dvn:budget=60iters",
+    episodes: [15, 150, 400],
+    seeds: [2, 2, 3],
+    thesis_s: None,
+};
+
+fn curve_config(s: &Scaled) -> Value {
+    json!({"env": s.curve.env, "search": s.search, "episodes": s.episodes, "seeds": s.seeds,
+           "hyperparameters": s.cfg})
+}
+
+/// One seed's training run.
+struct SeedRun {
+    seed: u64,
+    metrics: Vec<EpisodeMetrics>,
+    wall_s: f64,
+    best_hits: f64,
+    best_episode: u64,
+    last: pong_agents::nn::Mlp,
+}
+
+/// Trains a DVN once per seed; checkpoints and metrics go to `models/<id>-s<seed>/`.
+fn train_seeds(ctx: &Ctx, s: &Scaled, files: &mut Vec<String>) -> anyhow::Result<Vec<SeedRun>> {
+    let env_cfg = env(s.curve.env);
+    let spec = AgentSpec::parse(&s.search)?;
+    ctx.bar.set_length(s.episodes * s.seeds.len() as u64);
+    let mut runs = Vec::new();
+    for &seed in &s.seeds {
+        let cfg = DvnConfig {
+            seed,
+            ..s.cfg.clone()
+        };
+        let mut actor = dvn::search_actor(&spec, &env_cfg, &cfg)?;
+        ctx.bar.set_message(format!("seed {seed}"));
+        let out = dvn::train(&env_cfg, &cfg, actor.as_mut(), &mut |_| ctx.bar.inc(1));
+        let dir = ctx.model(&format!("{}-s{seed}", s.curve.id));
+        std::fs::create_dir_all(&dir)?;
+        let game = Game::new(EnvConfig {
+            hit_cap: cfg.hit_cap,
+            ..env_cfg.clone()
+        })?;
+        crate::train::save(
+            &dir.join("model.safetensors"),
+            "dvn",
+            &out.best,
+            &game,
+            &cfg,
+            "best",
+            out.best_episode,
+        )?;
+        crate::train::save(
+            &dir.join("last.safetensors"),
+            "dvn",
+            &out.last,
+            &game,
+            &cfg,
+            "last",
+            cfg.episodes,
+        )?;
+        crate::train::write_metrics(&dir.join("metrics.csv"), &out.metrics)?;
+        for f in ["model.safetensors", "last.safetensors", "metrics.csv"] {
+            files.push(rel(ctx, &dir.join(f)));
+        }
+        runs.push(SeedRun {
+            seed,
+            metrics: out.metrics,
+            wall_s: out.wall_s,
+            best_hits: out.best_hits,
+            best_episode: out.best_episode,
+            last: out.last,
+        });
+    }
+    Ok(runs)
+}
+
+/// Per-episode moving averages (50) of every seed, and their mean and 95% CI.
+struct Bands {
+    ma: Vec<Vec<f64>>,
+    mean: Vec<f64>,
+    half: Vec<f64>,
+}
+
+fn bands(runs: &[SeedRun]) -> Bands {
+    let ma: Vec<Vec<f64>> = runs
+        .iter()
+        .map(|r| {
+            let hits: Vec<f64> = r.metrics.iter().map(|m| m.hits as f64).collect();
+            moving_average(&hits, 50)
+        })
+        .collect();
+    let n = ma.iter().map(Vec::len).min().unwrap_or(0);
+    let at = |i: usize| ma.iter().map(|m| m[i]).collect::<Vec<f64>>();
+    Bands {
+        mean: (0..n).map(|i| mean(&at(i))).collect(),
+        half: (0..n).map(|i| ci95(&at(i))).collect(),
+        ma,
+    }
+}
+
+/// CSV, chart and common facts of a training-curve experiment.
+fn curve_outcome(s: &Scaled, runs: &[SeedRun], files: Vec<String>) -> (Outcome, Bands) {
+    let b = bands(runs);
+    let floor = s.cfg.schedule().floor_episode(s.episodes);
+    let mut csv = String::from("episode,epsilon");
+    for r in runs {
+        write!(csv, ",hits_s{}", r.seed).unwrap();
+    }
+    csv.push_str(",ma50_mean,ma50_ci95_lo,ma50_ci95_hi\n");
+    for i in 0..b.mean.len() {
+        write!(csv, "{},{}", i, runs[0].metrics[i].epsilon).unwrap();
+        for r in runs {
+            write!(csv, ",{}", r.metrics[i].hits).unwrap();
+        }
+        writeln!(
+            csv,
+            ",{:.4},{:.4},{:.4}",
+            b.mean[i],
+            b.mean[i] - b.half[i],
+            b.mean[i] + b.half[i]
+        )
+        .unwrap();
+    }
+    let walls: Vec<f64> = runs.iter().map(|r| r.wall_s).collect();
+    let xs = || (0..b.mean.len()).map(|i| i as f64);
+    let mut series = vec![Series::line(
+        &format!("hits per episode (seed {})", runs[0].seed),
+        xs().zip(runs[0].metrics.iter().map(|m| m.hits as f64))
+            .collect(),
+        0,
+        false,
+    )];
+    let mut band = Series::line(
+        &format!("moving average (50), mean of {} seeds, 95% CI", runs.len()),
+        xs().zip(b.mean.iter().copied()).collect(),
+        1,
+        true,
+    );
+    if runs.len() > 1 {
+        band.band = xs()
+            .zip(b.mean.iter().zip(&b.half))
+            .map(|(x, (m, h))| (x, m - h, m + h))
+            .collect();
+    }
+    series.push(band);
+    let chart = Chart {
+        title: format!(
+            "{}: {} on {}, {:.0} s a run{}",
+            s.curve.id,
+            s.search,
+            s.curve.env,
+            mean(&walls),
+            s.curve
+                .thesis_s
+                .map(|t| format!(" (thesis {t:.0} s)"))
+                .unwrap_or_default()
+        ),
+        x_label: "episode".into(),
+        y_label: "hits".into(),
+        series,
+        marks: vec![(floor as f64, "ε reaches 0.05".into())],
+        log_x: false,
+    };
+    let last = b.mean.last().copied().unwrap_or(0.0);
+    let last_half = b.half.last().copied().unwrap_or(0.0);
+    let mut facts = vec![
+        (
+            "seeds × episodes".into(),
+            format!("{} × {}", runs.len(), s.episodes),
+        ),
+        (
+            "wall time per run".into(),
+            format!(
+                "{:.1} s (sd {:.1}){}",
+                mean(&walls),
+                super::stats::sd(&walls),
+                s.curve
+                    .thesis_s
+                    .map(|t| format!("; thesis {t:.0} s, {:.0}× faster", t / mean(&walls)))
+                    .unwrap_or_default()
+            ),
+        ),
+        (
+            "moving average (50) at the end".into(),
+            format!("{} (95% CI over seeds)", pm(last, last_half)),
+        ),
+        ("ε reaches 0.05 at episode".into(), floor.to_string()),
+        (
+            "best periodic greedy evaluation (cap 100) per seed".into(),
+            runs.iter()
+                .map(|r| format!("{:.1} @ {}", r.best_hits, r.best_episode))
+                .collect::<Vec<_>>()
+                .join(", "),
+        ),
+    ];
+    if s.episodes != DvnConfig::for_env(s.curve.env).episodes {
+        facts.push((
+            "note".into(),
+            format!(
+                "{} episodes at this scale (the thesis: {}); ε decays over them",
+                s.episodes,
+                DvnConfig::for_env(s.curve.env).episodes
+            ),
+        ));
+    }
+    (
+        Outcome {
+            csv: Some(csv),
+            chart: Some(chart),
+            extra_files: files,
+            facts,
+            agrees: Agreement::Agrees,
+            verdict: String::new(),
+            notes: vec![format!(
+                "Per-seed metrics (with wall time) and checkpoints: `models/{}-s<seed>/`.",
+                s.curve.id
+            )],
+        },
+        b,
+    )
+}
+
+/// Mean over seeds of the hits in the first and in the last 50 episodes.
+fn first_last(runs: &[SeedRun]) -> (f64, f64) {
+    let part = |f: fn(&[EpisodeMetrics]) -> &[EpisodeMetrics]| {
+        mean(
+            &runs
+                .iter()
+                .map(|r| {
+                    mean(
+                        &f(&r.metrics)
+                            .iter()
+                            .map(|m| m.hits as f64)
+                            .collect::<Vec<_>>(),
+                    )
+                })
+                .collect::<Vec<_>>(),
+        )
+    };
+    (
+        part(|m| &m[..m.len().min(50)]),
+        part(|m| &m[m.len().saturating_sub(50)..]),
+    )
+}
+
+/// The largest fall of a moving average below its running peak.
+fn largest_drop(ma: &[f64]) -> f64 {
+    let mut peak = f64::NEG_INFINITY;
+    let mut drop: f64 = 0.0;
+    for &y in ma {
+        peak = peak.max(y);
+        drop = drop.max(peak - y);
+    }
+    drop
+}
+
+fn fig4_1(ctx: &Ctx) -> anyhow::Result<Outcome> {
+    let s = FIG41.scaled(ctx);
+    let mut files = Vec::new();
+    let runs = train_seeds(ctx, &s, &mut files)?;
+    // The DVN of moderate strength for figs. 4.7 and 4.8 (SPEC §5): the final weights of the
+    // first seed whose greedy play scores 4–13 of 15; else the seed closest to 9.
+    let env_cfg = env("small");
+    let scores: Vec<f64> = runs
+        .iter()
+        .map(|r| dvn::greedy_eval(&env_cfg, &r.last, 0.95, GREEDY_EPISODES, 15))
+        .collect();
+    let moderate = scores
+        .iter()
+        .position(|&g| (4.0..=13.0).contains(&g))
+        .unwrap_or_else(|| {
+            (0..scores.len())
+                .min_by(|&a, &b| (scores[a] - 9.0).abs().total_cmp(&(scores[b] - 9.0).abs()))
+                .unwrap_or(0)
+        });
+    let best = (0..runs.len())
+        .max_by(|&a, &b| {
+            runs[a]
+                .best_hits
+                .total_cmp(&runs[b].best_hits)
+                .then(b.cmp(&a))
+        })
+        .unwrap_or(0);
+    let copy = |from: &str, seed: u64, to: &str, files: &mut Vec<String>| -> anyhow::Result<()> {
+        let src = ctx.model(&format!("fig4.1-s{seed}")).join(from);
+        pong_agents::io::write_atomic(&ctx.model(to), &std::fs::read(src)?)?;
+        files.push(format!("models/{to}"));
+        Ok(())
+    };
+    copy(
+        "last.safetensors",
+        runs[moderate].seed,
+        "dvn-moderate.safetensors",
+        &mut files,
+    )?;
+    copy(
+        "model.safetensors",
+        runs[best].seed,
+        "dvn-best.safetensors",
+        &mut files,
+    )?;
+    let (first, last) = first_last(&runs);
+    let (mut out, b) = curve_outcome(&s, &runs, files);
+    let fierce = runs
+        .iter()
+        .map(|r| {
+            r.metrics[r.metrics.len().saturating_sub(100)..]
+                .iter()
+                .filter(|m| m.hits <= 2)
+                .count()
+        })
+        .sum::<usize>();
+    out.facts.push((
+        "greedy score of the final weights (25 episodes, cap 15)".into(),
+        runs.iter()
+            .zip(&scores)
+            .map(|(r, g)| format!("s{}: {g:.2}", r.seed))
+            .collect::<Vec<_>>()
+            .join(", "),
+    ));
+    out.facts.push((
+        "DVN of moderate strength (figs. 4.7, 4.8)".into(),
+        format!(
+            "final weights of seed {}, greedy {:.2}/15",
+            runs[moderate].seed, scores[moderate]
+        ),
+    ));
+    out.facts.push((
+        "best DVN (fnet, pictures)".into(),
+        format!(
+            "seed {}, best weights ({:.1} hits at cap 100)",
+            runs[best].seed, runs[best].best_hits
+        ),
+    ));
+    let learns = last > 3.0 * first.max(0.5);
+    out.agrees = if learns && fierce > 0 {
+        Agreement::Agrees
+    } else if learns {
+        Agreement::Partly
+    } else {
+        Agreement::Differs
+    };
+    out.verdict = format!(
+        "{}: mean hits {first:.2} in the first 50 episodes → {last:.2} in the last 50 (moving average {}); {fierce} episodes with ≤ 2 hits among the last 100 of each seed{}; {:.0} s a run vs the thesis's 1848 s",
+        if learns { "learns" } else { "does not learn" },
+        pm(*b.mean.last().unwrap_or(&0.0), *b.half.last().unwrap_or(&0.0)),
+        if fierce == 0 { " (the thesis still saw fierce misses)" } else { " (fierce misses, as in the thesis)" },
+        mean(&runs.iter().map(|r| r.wall_s).collect::<Vec<_>>())
+    );
+    Ok(out)
+}
+
+fn fig4_2(ctx: &Ctx) -> anyhow::Result<Outcome> {
+    let s = FIG42.scaled(ctx);
+    let mut files = Vec::new();
+    let runs = train_seeds(ctx, &s, &mut files)?;
+    let (first, last) = first_last(&runs);
+    let (mut out, b) = curve_outcome(&s, &runs, files);
+    let trend = mean(&b.ma.iter().map(|m| slope(m)).collect::<Vec<_>>()) * 100.0;
+    let increasing = last > first && trend > 0.0;
+    out.agrees = match (increasing, last < 13.0) {
+        (true, true) => Agreement::Agrees,
+        (true, false) => Agreement::Partly,
+        _ => Agreement::Differs,
+    };
+    out.verdict = format!(
+        "mean hits {first:.2} in the first 50 episodes → {last:.2} in the last 50, moving average rising {trend:.2} hits per 100 episodes: {}",
+        match out.agrees {
+            Agreement::Agrees => "increasing but limited, as in the thesis",
+            Agreement::Partly => "increasing and not limited",
+            Agreement::Differs => "no steady increase: on the large box our DVN learns little in 500 episodes",
+        }
+    );
+    Ok(out)
+}
+
+fn curve_trend_verdict(
+    ctx: &Ctx,
+    curve: &Curve,
+    judge: fn(f64, f64, f64, f64) -> (Agreement, String),
+) -> anyhow::Result<Outcome> {
+    let s = curve.scaled(ctx);
+    let mut files = Vec::new();
+    let runs = train_seeds(ctx, &s, &mut files)?;
+    let (first, last) = first_last(&runs);
+    let (mut out, b) = curve_outcome(&s, &runs, files);
+    let peak = b.mean.iter().copied().fold(0.0, f64::max);
+    let drop = mean(&b.ma.iter().map(|m| largest_drop(m)).collect::<Vec<_>>());
+    out.facts.push((
+        "peak of the mean moving average".into(),
+        format!("{peak:.2}"),
+    ));
+    out.facts.push((
+        "largest fall of a seed's moving average below its peak (mean over seeds)".into(),
+        format!("{drop:.2} hits"),
+    ));
+    let (agrees, verdict) = judge(first, last, peak, drop);
+    out.agrees = agrees;
+    out.verdict = verdict;
+    Ok(out)
+}
+
+fn fig4_5(ctx: &Ctx) -> anyhow::Result<Outcome> {
+    curve_trend_verdict(ctx, &FIG45, |first, last, peak, _| {
+        let learns = last > first + 1.0;
+        (
+            if learns {
+                Agreement::Agrees
+            } else {
+                Agreement::Differs
+            },
+            format!(
+                "mean hits {first:.2} in the first 50 episodes → {last:.2} in the last 50 (peak moving average {peak:.2}): {}",
+                if learns { "learns with RR acting, as in the thesis; see the wall time against 8800 s" } else { "does not learn" }
+            ),
+        )
+    })
+}
+
+fn fig4_6(ctx: &Ctx) -> anyhow::Result<Outcome> {
+    curve_trend_verdict(ctx, &FIG46, |first, last, peak, drop| {
+        let optimal = peak >= 13.0;
+        let forgets = drop >= 3.0;
+        (
+            match (optimal, forgets) {
+                (true, true) => Agreement::Agrees,
+                (true, false) | (false, true) => Agreement::Partly,
+                _ => Agreement::Differs,
+            },
+            format!(
+                "moving average peaks at {peak:.2} (thesis: optimal ≈ 15), falls {drop:.2} below a peak (forgetting {}); first/last 50 episodes {first:.2} → {last:.2}",
+                if forgets { "seen" } else { "not seen" }
+            ),
+        )
+    })
+}
+
+fn fig4_9(ctx: &Ctx) -> anyhow::Result<Outcome> {
+    curve_trend_verdict(ctx, &FIG49, |first, last, peak, drop| {
+        let up = last > first;
+        let forgets = drop >= 3.0;
+        (
+            match (up, forgets) {
+                (true, true) => Agreement::Agrees,
+                (true, false) | (false, true) => Agreement::Partly,
+                _ => Agreement::Differs,
+            },
+            format!(
+                "first/last 50 episodes {first:.2} → {last:.2} hits (trend {}), moving average peaks at {peak:.2} and falls {drop:.2} below a peak (catastrophic forgetting {})",
+                if up { "upwards" } else { "not upwards" },
+                if forgets { "seen" } else { "not seen" }
+            ),
+        )
+    })
+}
+
+// ---------------------------------------------------------------- search alone
+
+fn rr_episodes(ctx: &Ctx, env: &str) -> u64 {
+    match env {
+        "small" => ctx.pick(4, 200, 400),
+        _ => ctx.pick(3, 100, 500),
+    }
+}
+
+fn rr_spec(ctx: &Ctx, horizon: u32) -> String {
+    ctx.budget(&format!(
+        "rollout:horizon={horizon},budget={THESIS_10MS}frames"
+    ))
+}
+
+fn rr_config(ctx: &Ctx, env: &str, horizon: u32) -> Value {
+    json!({"env": env, "agent": rr_spec(ctx, horizon), "episodes": rr_episodes(ctx, env)})
+}
+
+fn rr_alone(ctx: &Ctx, env_name: &str, horizon: u32) -> anyhow::Result<Outcome> {
+    let game = Game::new(env(env_name))?;
+    let n = rr_episodes(ctx, env_name);
+    ctx.bar.set_length(n);
+    let spec = rr_spec(ctx, horizon);
+    let r = eval(ctx, &game, &spec, None, None, n)?;
+    let hits: Vec<f64> = r.episodes.iter().map(|e| e.hits as f64).collect();
+    let ma = moving_average(&hits, 50);
+    let mut csv = String::from("episode,seed,hits,steps,sim_frames,ma50\n");
+    for (i, e) in r.episodes.iter().enumerate() {
+        writeln!(
+            csv,
+            "{i},{},{},{},{},{:.4}",
+            e.seed, e.hits, e.steps, e.sim_frames, ma[i]
+        )?;
+    }
+    let (m, err) = (mean(&hits), se(&hits));
+    let half = hits.len() / 2;
+    let (a, b) = (mean(&hits[..half]), mean(&hits[half..]));
+    let chart = Chart {
+        title: format!("RR alone on {env_name}, D = {horizon}, {THESIS_10MS} frames (10 ms): {m:.2} ± {err:.2} hits"),
+        x_label: "episode".into(),
+        y_label: "hits".into(),
+        series: vec![
+            Series::line(
+                "hits per episode",
+                (0..hits.len()).map(|i| i as f64).zip(hits.iter().copied()).collect(),
+                0,
+                false,
+            ),
+            Series::line(
+                "moving average (50)",
+                (0..ma.len()).map(|i| i as f64).zip(ma.iter().copied()).collect(),
+                1,
+                true,
+            ),
+        ],
+        marks: vec![],
+        log_x: false,
+    };
+    let near_one = (0.4..=2.0).contains(&m);
+    let flat = (a - b).abs() <= 3.0 * err.max(0.05);
+    let agrees = match (near_one, flat) {
+        (true, true) => Agreement::Agrees,
+        (true, false) | (false, true) => Agreement::Partly,
+        _ => Agreement::Differs,
+    };
+    Ok(Outcome {
+        csv: Some(csv),
+        chart: Some(chart),
+        extra_files: vec![],
+        facts: vec![
+            ("agent".into(), format!("`{spec}`")),
+            ("episodes".into(), n.to_string()),
+            ("mean hits ± se".into(), pm(m, err)),
+            (
+                "first half / second half".into(),
+                format!("{a:.2} / {b:.2}"),
+            ),
+            (
+                "simulated frames per decision".into(),
+                format!("{:.0}", r.sim_frames_per_decision),
+            ),
+        ],
+        agrees,
+        verdict: format!(
+            "{m:.2} ± {err:.2} hits per episode (thesis ≈ 1), first/second half {a:.2}/{b:.2} ({})",
+            if flat {
+                "flat: no learning"
+            } else {
+                "not flat"
+            }
+        ),
+        notes: vec![],
+    })
+}
+
+// ---------------------------------------------------------------- fig. 4.7
+
+fn horizons(ctx: &Ctx) -> Vec<u32> {
+    ctx.pick(
+        vec![1, 5],
+        vec![1, 2, 3, 5, 8, 10, 15, 20, 30, 40, 50, 60],
+        (1..=60).collect(),
+    )
+}
+
+/// A greedy score of `model` over the same episodes.
+fn greedy_score(ctx: &Ctx, game: &Game, model: &Path, episodes: u64) -> anyhow::Result<EvalReport> {
+    eval(ctx, game, "greedy", Some(model), None, episodes)
+}
+
+fn fig4_7(ctx: &Ctx) -> anyhow::Result<Outcome> {
+    let game = Game::new(env("small"))?;
+    let hs = horizons(ctx);
+    let n = ctx.pick(2, 25, 25);
+    let model = ctx.model("dvn-moderate.safetensors");
+    ctx.bar.set_length(n * (2 * hs.len() as u64 + 1));
+    let greedy = greedy_score(ctx, &game, &model, n)?;
+    let mut csv = String::from("horizon,agent,mean_hits,se,episodes,sim_frames_per_decision\n");
+    let mut rr = Vec::new();
+    let mut dv = Vec::new();
+    for &h in &hs {
+        for (name, out) in [("rollout", &mut rr), ("rollout-dvn", &mut dv)] {
+            let spec = ctx.budget(&format!("{name}:horizon={h},budget={THESIS_10MS}frames"));
+            let m = if name == "rollout" {
+                None
+            } else {
+                Some(model.as_path())
+            };
+            let r = eval(ctx, &game, &spec, m, None, n)?;
+            writeln!(
+                csv,
+                "{h},{name},{:.4},{:.4},{n},{:.1}",
+                r.mean_hits,
+                r.stderr_hits(),
+                r.sim_frames_per_decision
+            )?;
+            out.push((h as f64, r.mean_hits, r.stderr_hits()));
+        }
+    }
+    let series = |name: &str, pts: &[(f64, f64, f64)], color| {
+        let mut s = Series::line(name, pts.iter().map(|p| (p.0, p.1)).collect(), color, true);
+        s.band = pts.iter().map(|p| (p.0, p.1 - p.2, p.1 + p.2)).collect();
+        s
+    };
+    let x1 = *hs.last().unwrap_or(&1) as f64;
+    let chart = Chart {
+        title: format!("Single pong, {THESIS_10MS} frames (10 ms) a decision, {n} episodes a point (band: ± se)"),
+        x_label: "search horizon D".into(),
+        y_label: "mean hits".into(),
+        series: vec![
+            series("search (RR)", &rr, 0),
+            series("DVN + search (RR + DVN)", &dv, 3),
+            Series::line(
+                &format!("greedy DVN alone ({:.2})", greedy.mean_hits),
+                vec![(1.0, greedy.mean_hits), (x1, greedy.mean_hits)],
+                2,
+                false,
+            ),
+        ],
+        marks: vec![],
+        log_x: false,
+    };
+    let first_at =
+        |pts: &[(f64, f64, f64)], level: f64| pts.iter().find(|p| p.1 >= level).map(|p| p.0 as u32);
+    let show = |d: Option<u32>| d.map(|d| d.to_string()).unwrap_or("never".into());
+    let (d_dvn, d_rr) = (first_at(&dv, 14.0), first_at(&rr, 14.0));
+    let low: Vec<usize> = (0..hs.len()).filter(|&i| hs[i] <= 10).collect();
+    let gain = mean(&low.iter().map(|&i| dv[i].1 - rr[i].1).collect::<Vec<_>>());
+    let near10 = d_dvn.is_some_and(|d| d <= 15);
+    let sooner = match (d_dvn, d_rr) {
+        (Some(a), Some(b)) => a < b,
+        (Some(_), None) => true,
+        _ => false,
+    };
+    let agrees = match (near10 && sooner, gain > 1.0) {
+        (true, true) => Agreement::Agrees,
+        (false, false) => Agreement::Differs,
+        _ => Agreement::Partly,
+    };
+    Ok(Outcome {
+        csv: Some(csv),
+        chart: Some(chart),
+        extra_files: vec![],
+        facts: vec![
+            ("episodes a point".into(), n.to_string()),
+            ("budget".into(), format!("{THESIS_10MS} simulated frames a decision (10 ms of the thesis's Python)")),
+            ("DVN".into(), format!("moderate (models/dvn-moderate.safetensors), greedy alone {}", pm(greedy.mean_hits, greedy.stderr_hits()))),
+            ("first D with ≥ 14 mean hits: RR + DVN / RR".into(), format!("{} / {} (thesis ≈ 10 / ≈ 30)", show(d_dvn), show(d_rr))),
+            ("mean gain of the DVN at D ≤ 10".into(), format!("{gain:+.2} hits")),
+        ],
+        agrees,
+        verdict: format!(
+            "RR + DVN reaches 14 hits at D = {}, RR alone at D = {} (thesis ≈ 10 and ≈ 30); the DVN adds {gain:+.2} hits on average at D ≤ 10",
+            show(d_dvn),
+            show(d_rr)
+        ),
+        notes: vec![],
+    })
+}
+
+// ---------------------------------------------------------------- fig. 4.8
+
+fn budgets_ms(ctx: &Ctx) -> Vec<f64> {
+    ctx.pick(
+        vec![0.5, 2.0],
+        vec![0.25, 0.5, 1.0, 2.0, 3.0, 5.0, 8.0, 12.0, 20.0],
+        vec![
+            0.25, 0.5, 0.75, 1.0, 1.5, 2.0, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0, 12.0, 15.0, 20.0,
+        ],
+    )
+}
+
+/// Frames a time budget buys in the stress test (module docs).
+fn stress_frames(ms: f64) -> u64 {
+    (ms * 1000.0 / (1000.0 / FRAMES_PER_MS + STRESS_COST_US)).floor() as u64
+}
+
+fn fig4_8(ctx: &Ctx) -> anyhow::Result<Outcome> {
+    let game = Game::new(env("small"))?;
+    let budgets = budgets_ms(ctx);
+    let n = ctx.pick(2, 15, 15);
+    let model = ctx.model("dvn-moderate.safetensors");
+    let hs = [20u32, 50, 100];
+    ctx.bar
+        .set_length(n * (2 * hs.len() * budgets.len()) as u64 + n);
+    let greedy = greedy_score(ctx, &game, &model, n)?;
+    let mut csv = String::from("budget_ms,frames,agent,horizon,mean_hits,se,ma5\n");
+    // (legend, moving-average points, colour, mean over budgets) per agent.
+    type Line = (String, Vec<(f64, f64)>, usize, f64);
+    let mut lines: Vec<Line> = Vec::new();
+    for (k, name) in ["rollout", "rollout-dvn"].iter().enumerate() {
+        for (j, &h) in hs.iter().enumerate() {
+            let mut pts = Vec::new();
+            let mut ses = Vec::new();
+            for &ms in &budgets {
+                let spec = format!("{name}:horizon={h},budget={}frames", stress_frames(ms));
+                let m = (k == 1).then_some(model.as_path());
+                let r = eval(ctx, &game, &spec, m, None, n)?;
+                pts.push((ms, r.mean_hits));
+                ses.push(r.stderr_hits());
+            }
+            let ys: Vec<f64> = pts.iter().map(|p| p.1).collect();
+            let ma = moving_average(&ys, 5);
+            for (i, &(ms, y)) in pts.iter().enumerate() {
+                writeln!(
+                    csv,
+                    "{ms},{},{name},{h},{y:.4},{:.4},{:.4}",
+                    stress_frames(ms),
+                    ses[i],
+                    ma[i]
+                )?;
+            }
+            let label = if k == 0 { "search" } else { "DVN + search" };
+            lines.push((
+                format!("{label}, D = {h}"),
+                budgets.iter().copied().zip(ma).collect(),
+                [0, 1, 4, 3, 5, 2][k * 3 + j],
+                mean(&ys),
+            ));
+        }
+    }
+    for &ms in &budgets {
+        writeln!(
+            csv,
+            "{ms},0,greedy,0,{:.4},{:.4},{:.4}",
+            greedy.mean_hits,
+            greedy.stderr_hits(),
+            greedy.mean_hits
+        )?;
+    }
+    let mut series: Vec<Series> = lines
+        .iter()
+        .enumerate()
+        .map(|(i, (name, pts, color, _))| Series::line(name, pts.clone(), *color, i >= 3))
+        .collect();
+    let (b0, b1) = (budgets[0], *budgets.last().unwrap_or(&1.0));
+    series.push(Series::line(
+        &format!("greedy DVN ({:.2})", greedy.mean_hits),
+        vec![(b0, greedy.mean_hits), (b1, greedy.mean_hits)],
+        2,
+        false,
+    ));
+    let chart = Chart {
+        title: format!(
+            "Stress test: {STRESS_COST_US} µs simulated cost a frame, {n} episodes a point, moving average of 5 budgets"
+        ),
+        x_label: "time budget per decision (ms)".into(),
+        y_label: "mean hits".into(),
+        series,
+        marks: vec![],
+        log_x: false,
+    };
+    let best = lines
+        .iter()
+        .max_by(|a, b| a.3.total_cmp(&b.3))
+        .map(|l| l.0.clone())
+        .unwrap_or_default();
+    let dvn20 = lines[3].3;
+    let rr_best = lines[..3].iter().map(|l| l.3).fold(0.0, f64::max);
+    let dvn_worst = lines[3..].iter().map(|l| l.3).fold(f64::INFINITY, f64::min);
+    let d20_best = best == lines[3].0;
+    let checks = [d20_best, rr_best < dvn_worst, greedy.mean_hits < dvn20];
+    let passed = checks.iter().filter(|&&c| c).count();
+    let agrees = match passed {
+        3 => Agreement::Agrees,
+        0 => Agreement::Differs,
+        _ => Agreement::Partly,
+    };
+    let mut facts = vec![
+        ("episodes a point".into(), n.to_string()),
+        (
+            "frames a budget buys".into(),
+            budgets
+                .iter()
+                .map(|&ms| format!("{ms} ms → {}", stress_frames(ms)))
+                .collect::<Vec<_>>()
+                .join(", "),
+        ),
+        (
+            "greedy DVN".into(),
+            pm(greedy.mean_hits, greedy.stderr_hits()),
+        ),
+    ];
+    for l in &lines {
+        facts.push((
+            format!("{} (mean over budgets)", l.0),
+            format!("{:.2}", l.3),
+        ));
+    }
+    Ok(Outcome {
+        csv: Some(csv),
+        chart: Some(chart),
+        extra_files: vec![],
+        facts,
+        agrees,
+        verdict: format!(
+            "best on average: {best} ({}); every RR below every RR + DVN: {}; greedy DVN {:.2} vs RR + DVN D = 20 {dvn20:.2}",
+            if d20_best { "as in the thesis" } else { "the thesis: DVN + search, D = 20" },
+            if checks[1] { "yes" } else { "no" },
+            greedy.mean_hits
+        ),
+        notes: vec![format!(
+            "Time budgets are modelled as frames: T buys T / (1/{FRAMES_PER_MS} ms + {STRESS_COST_US} µs) frames, so the figure is reproducible; the DVN leaf's own cost is not charged (≈ 45 ns a playout here, a Keras call in the thesis). `eval --agent rollout-dvn:horizon=20,budget=2ms,cost=5us` runs the same against the clock."
+        )],
+    })
+}
+
+// ---------------------------------------------------------------- fail-state network
+
+fn fnet_episodes(ctx: &Ctx) -> u64 {
+    ctx.pick(10, 200, 400)
+}
+
+fn fnet_states(ctx: &Ctx) -> [usize; 2] {
+    ctx.pick([2_000, 4_000], [20_000, 40_000], [20_000, 40_000])
+}
+
+/// The pruning comparison's agents: tight budgets, where pruning could pay.
+fn search_frames() -> Vec<&'static str> {
+    vec![
+        "rollout:horizon=20,budget=300frames",
+        "rollout-dvn:horizon=20,budget=300frames",
+        "rollout:horizon=20,budget=5600frames",
+    ]
+}
+
+fn fnet_exp(ctx: &Ctx) -> anyhow::Result<Outcome> {
+    let env_cfg = env("small");
+    let game = Game::new(env_cfg.clone())?;
+    let dvn_path = ctx.model("dvn-best.safetensors");
+    let dvn_ckpt = Checkpoint::load(&dvn_path)?;
+    let dvn_net = ValueNet::from_checkpoint(&dvn_ckpt);
+    let cfg = ctx.dvn(DvnConfig {
+        episodes: fnet_episodes(ctx),
+        seed: ctx.seed,
+        ..DvnConfig::small()
+    });
+    let n = ctx.pick(2, 25, 25);
+    let agents: Vec<String> = search_frames().iter().map(|a| ctx.budget(a)).collect();
+    ctx.bar
+        .set_length(cfg.episodes + 2 * n * agents.len() as u64);
+    let trained = fnet::train(&env_cfg, &cfg, Some(&dvn_net), &mut |_| ctx.bar.inc(1));
+    let [val, test] = fnet_states(ctx);
+    let m = fnet::measure(&game, Some(&dvn_net), &trained.net, val, test);
+    let mut c = Checkpoint::new("fnet", trained.net, &game, serde_json::to_string(&cfg)?);
+    c.extra.insert("threshold".into(), m.threshold.to_string());
+    c.extra.insert("auc".into(), m.auc.to_string());
+    let fnet_path = ctx.model("fnet.safetensors");
+    c.save(&fnet_path)?;
+
+    let mut csv = String::from("threshold,fpr,tpr\n");
+    for p in &m.test_roc {
+        writeln!(csv, "{},{},{}", p.threshold, p.fpr, p.tpr)?;
+    }
+    let mut search =
+        String::from("agent,prune,mean_hits,se,sim_frames_per_decision,wall_decisions_per_s\n");
+    let mut facts = vec![
+        (
+            "training".into(),
+            format!("{} episodes, {:.1} s", cfg.episodes, trained.wall_s),
+        ),
+        (
+            "held-out states (fail states)".into(),
+            format!("{} ({})", m.test_states, m.test_positives),
+        ),
+        ("AUC".into(), format!("{:.4}", m.auc)),
+        (
+            "threshold (max TPR − FPR on validation states)".into(),
+            format!("{:.4}", m.threshold),
+        ),
+        (
+            "precision / recall at the threshold".into(),
+            format!("{:.3} / {:.3}", m.precision, m.recall),
+        ),
+    ];
+    let mut pairs = Vec::new();
+    for a in &agents {
+        let mut row = Vec::new();
+        for prune in [false, true] {
+            let spec = if prune {
+                format!("{a},prune=true")
+            } else {
+                a.clone()
+            };
+            let model = a.starts_with("rollout-dvn").then_some(dvn_path.as_path());
+            let f = prune.then_some(fnet_path.as_path());
+            let r = eval(ctx, &game, &spec, model, f, n)?;
+            writeln!(
+                search,
+                "\"{a}\",{prune},{:.4},{:.4},{:.1},{:.0}",
+                r.mean_hits,
+                r.stderr_hits(),
+                r.sim_frames_per_decision,
+                r.decisions_per_s
+            )?;
+            row.push(r);
+        }
+        facts.push((
+            format!("`{a}`: hits without / with pruning"),
+            format!(
+                "{} / {} ({:.0} / {:.0} frames a decision, {:.0} / {:.0} decisions/s)",
+                pm(row[0].mean_hits, row[0].stderr_hits()),
+                pm(row[1].mean_hits, row[1].stderr_hits()),
+                row[0].sim_frames_per_decision,
+                row[1].sim_frames_per_decision,
+                row[0].decisions_per_s,
+                row[1].decisions_per_s
+            ),
+        ));
+        pairs.push((row[0].mean_hits, row[1].mean_hits));
+    }
+    pong_agents::io::write_atomic(&ctx.dir.join("fnet-search.csv"), search.as_bytes())?;
+    let at = m
+        .test_roc
+        .iter()
+        .rev()
+        .find(|p| p.threshold >= m.threshold)
+        .map(|p| p.fpr)
+        .unwrap_or(0.0);
+    let chart = Chart {
+        title: format!(
+            "F-network ROC against exact labels: AUC {:.3}, precision {:.2} at threshold {:.3}",
+            m.auc, m.precision, m.threshold
+        ),
+        x_label: "false-positive rate".into(),
+        y_label: "true-positive rate".into(),
+        series: vec![
+            Series::line(
+                "F-network (held-out states)",
+                m.test_roc.iter().map(|p| (p.fpr, p.tpr)).collect(),
+                0,
+                true,
+            ),
+            Series::line("chance", vec![(0.0, 0.0), (1.0, 1.0)], 1, false),
+        ],
+        marks: vec![(at, format!("threshold {:.3}", m.threshold))],
+        log_x: false,
+    };
+    let useful = m.precision >= 0.9 && pairs.iter().all(|(a, b)| b >= a);
+    let agrees = if m.precision < 0.5 {
+        Agreement::Agrees
+    } else if useful {
+        Agreement::Differs
+    } else {
+        Agreement::Partly
+    };
+    Ok(Outcome {
+        csv: Some(csv),
+        chart: Some(chart),
+        extra_files: vec!["fnet-search.csv".into(), "models/fnet.safetensors".into()],
+        facts,
+        agrees,
+        verdict: format!(
+            "AUC {:.3}, but at its threshold precision {:.2}: {}",
+            m.auc,
+            m.precision,
+            if m.precision < 0.5 {
+                "most states it flags can still be saved, so pruning with it cuts good actions, as the thesis found"
+            } else {
+                "it tells fail states apart well enough to prune"
+            }
+        ),
+        notes: vec![
+            "The faithful network of thesis algorithm 5 (labels from eq. 3.3 through a target net), scored against exact labels (SPEC §1.6). Search with and without pruning: `fnet-search.csv`.".into(),
+        ],
+    })
+}
+
+// ---------------------------------------------------------------- appendix A
+
+fn app_a_grid(ctx: &Ctx) -> (Vec<f32>, Vec<usize>, Vec<usize>, u64) {
+    let lrs = vec![0.01, 0.001, 0.0001];
+    match ctx.scale {
+        super::Scale::Smoke => (lrs, vec![32], vec![8, 64], 6),
+        super::Scale::Quick => (lrs, vec![500], vec![16, 64], 200),
+        super::Scale::Full => (lrs, vec![100, 250, 500], vec![16, 32, 64], 500),
+    }
+}
+
+fn app_a(ctx: &Ctx) -> anyhow::Result<Outcome> {
+    let (lrs, batches, hidden, episodes) = app_a_grid(ctx);
+    let env_cfg = env("small");
+    ctx.bar
+        .set_length((lrs.len() * batches.len() * hidden.len()) as u64 * episodes);
+    let mut csv = String::from("lr,batch,hidden,total_hits,mean_hits_last50,wall_s\n");
+    let mut cells = Vec::new();
+    for &lr in &lrs {
+        for &batch in &batches {
+            for &h in &hidden {
+                let cfg = ctx.dvn(DvnConfig {
+                    episodes,
+                    lr,
+                    batch,
+                    hidden: vec![h],
+                    seed: ctx.seed,
+                    ..DvnConfig::small()
+                });
+                ctx.bar
+                    .set_message(format!("lr {lr} batch {batch} hidden {h}"));
+                let mut actor = dvn::greedy_actor(cfg.gamma);
+                let out = dvn::train(&env_cfg, &cfg, &mut actor, &mut |_| ctx.bar.inc(1));
+                let total: u64 = out.metrics.iter().map(|m| m.hits).sum();
+                let tail = &out.metrics[out.metrics.len().saturating_sub(50)..];
+                let last50 = mean(&tail.iter().map(|m| m.hits as f64).collect::<Vec<_>>());
+                writeln!(
+                    csv,
+                    "{lr},{batch},{h},{total},{last50:.3},{:.2}",
+                    out.wall_s
+                )?;
+                cells.push((lr, batch, h, total as f64));
+            }
+        }
+    }
+    let mut series = Vec::new();
+    for (i, &lr) in lrs.iter().enumerate() {
+        for (j, &batch) in batches.iter().enumerate() {
+            let pts: Vec<(f64, f64)> = cells
+                .iter()
+                .filter(|c| c.0 == lr && c.1 == batch)
+                .map(|c| (c.2 as f64, c.3))
+                .collect();
+            let mut s = Series::line(
+                &format!("lr {lr}, batch {batch}"),
+                pts,
+                i,
+                j + 1 == batches.len(),
+            );
+            s.name = format!("lr {lr}, batch {batch}");
+            series.push(s);
+        }
+    }
+    let chart = Chart {
+        title: format!(
+            "Appendix A: total hits in {episodes} training episodes (seed {})",
+            ctx.seed
+        ),
+        x_label: "hidden neurons".into(),
+        y_label: "total hits".into(),
+        series,
+        marks: vec![],
+        log_x: false,
+    };
+    let best = cells
+        .iter()
+        .max_by(|a, b| a.3.total_cmp(&b.3))
+        .copied()
+        .unwrap_or((0.0, 0, 0, 0.0));
+    // Spread of the marginal means over each factor: which matters most.
+    type Cell = (f32, usize, usize, f64);
+    let spread = |key: &dyn Fn(&Cell) -> f64| {
+        let mut levels: Vec<f64> = cells.iter().map(key).collect();
+        levels.sort_by(f64::total_cmp);
+        levels.dedup();
+        let means: Vec<f64> = levels
+            .iter()
+            .map(|&l| {
+                mean(
+                    &cells
+                        .iter()
+                        .filter(|c| key(c) == l)
+                        .map(|c| c.3)
+                        .collect::<Vec<_>>(),
+                )
+            })
+            .collect();
+        means.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+            - means.iter().copied().fold(f64::INFINITY, f64::min)
+    };
+    let (s_lr, s_batch, s_hidden) = (
+        spread(&|c| c.0 as f64),
+        spread(&|c| c.1 as f64),
+        spread(&|c| c.2 as f64),
+    );
+    let winner = best.0 == 0.001 && best.1 == 500 && best.2 == 64;
+    let hidden_over_batch = batches.len() < 2 || s_hidden > s_batch;
+    let agrees = match (winner, hidden_over_batch) {
+        (true, true) => Agreement::Agrees,
+        (false, false) => Agreement::Differs,
+        _ => Agreement::Partly,
+    };
+    Ok(Outcome {
+        csv: Some(csv),
+        chart: Some(chart),
+        extra_files: vec![],
+        facts: vec![
+            ("grid".into(), format!("lr {lrs:?} × batch {batches:?} × hidden {hidden:?}, {episodes} episodes, seed {}", ctx.seed)),
+            ("best cell".into(), format!("lr {}, batch {}, hidden {}: {} hits", best.0, best.1, best.2, best.3)),
+            ("spread of marginal means: lr / batch / hidden".into(), format!("{s_lr:.0} / {s_batch:.0} / {s_hidden:.0} hits")),
+        ],
+        agrees,
+        verdict: format!(
+            "best: lr {}, batch {}, {} hidden ({}); hidden neurons {} batch size (spread {s_hidden:.0} vs {s_batch:.0} total hits)",
+            best.0,
+            best.1,
+            best.2,
+            if winner { "the thesis's winner" } else { "the thesis: lr 0.001, batch 500, 64 hidden" },
+            if s_hidden > s_batch { "matter more than" } else { "matter less than" },
+        ),
+        notes: vec!["One training seed per cell, as in the thesis; the thesis's batch and hidden levels are not stated in its text, these are ours.".into()],
+    })
+}
+
+// ---------------------------------------------------------------- pictures
+
+const DOUBLE_AGENT: &str = "rollout:horizon=30,budget=5600frames";
+
+fn play(ctx: &Ctx) -> anyhow::Result<Outcome> {
+    let frames = ctx.pick(30, 300, 300);
+    ctx.bar.set_length(2);
+    let dvn_path = ctx.model("dvn-best.safetensors");
+    let mut facts = Vec::new();
+    let mut files = Vec::new();
+    for (file, env_name, agent, model) in [
+        (
+            "play-single.gif",
+            "small",
+            "greedy",
+            Some(dvn_path.as_path()),
+        ),
+        (
+            "play-double.gif",
+            "double",
+            &*ctx.budget(DOUBLE_AGENT),
+            None,
+        ),
+    ] {
+        let game = Game::new(env(env_name))?;
+        let spec = AgentSpec::parse(agent)?;
+        let path = model.map(|p| p.display().to_string());
+        let loaded = Loaded::load(path.as_deref(), None)?;
+        let factory = spec.factory(&game, &loaded.inputs())?;
+        crate::render::render_gif(
+            &game,
+            factory().as_mut(),
+            ctx.seed,
+            frames,
+            &ctx.dir.join(file),
+        )?;
+        facts.push((
+            file.to_string(),
+            format!("`{agent}` on {env_name}, {frames} frames"),
+        ));
+        files.push(file.to_string());
+        ctx.bar.inc(1);
+    }
+    Ok(Outcome {
+        csv: None,
+        chart: None,
+        extra_files: files,
+        facts,
+        agrees: Agreement::Agrees,
+        verdict: format!(
+            "{frames} frames of single pong (greedy best DVN) and of double pong (RR)"
+        ),
+        notes: vec![],
+    })
+}

@@ -1,0 +1,116 @@
+//! Small statistics for the report: means, standard errors, 95% confidence intervals, and a
+//! stable hash for "has this experiment's config changed".
+
+/// Arithmetic mean (0 for no data).
+pub fn mean(xs: &[f64]) -> f64 {
+    if xs.is_empty() {
+        return 0.0;
+    }
+    xs.iter().sum::<f64>() / xs.len() as f64
+}
+
+/// Sample standard deviation (ddof = 1; 0 for fewer than two values).
+pub fn sd(xs: &[f64]) -> f64 {
+    if xs.len() < 2 {
+        return 0.0;
+    }
+    let m = mean(xs);
+    (xs.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (xs.len() - 1) as f64).sqrt()
+}
+
+/// Standard error of the mean.
+pub fn se(xs: &[f64]) -> f64 {
+    sd(xs) / (xs.len().max(1) as f64).sqrt()
+}
+
+/// The 0.975 quantile of Student's t with `df` degrees of freedom (two-sided 95%).
+pub fn t975(df: usize) -> f64 {
+    // scipy.stats.t.ppf(0.975, df) for df = 1…30, rounded to 3 decimals.
+    const T: [f64; 30] = [
+        12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160,
+        2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056,
+        2.052, 2.048, 2.045, 2.042,
+    ];
+    match df {
+        0 => f64::NAN,
+        1..=30 => T[df - 1],
+        // Beyond 30 the normal quantile with the first-order correction is within 0.002.
+        _ => 1.960 + 2.4 / df as f64,
+    }
+}
+
+/// Half-width of the 95% confidence interval of the mean (0 for fewer than two values).
+pub fn ci95(xs: &[f64]) -> f64 {
+    if xs.len() < 2 {
+        0.0
+    } else {
+        t975(xs.len() - 1) * se(xs)
+    }
+}
+
+/// FNV-1a, 64 bits: a hash that stays the same across Rust versions and machines.
+pub fn fnv1a(bytes: &[u8]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
+
+/// Least-squares slope of `ys` against `0, 1, 2, …`.
+pub fn slope(ys: &[f64]) -> f64 {
+    let n = ys.len() as f64;
+    if ys.len() < 2 {
+        return 0.0;
+    }
+    let mx = (n - 1.0) / 2.0;
+    let my = mean(ys);
+    let (mut sxy, mut sxx) = (0.0, 0.0);
+    for (i, y) in ys.iter().enumerate() {
+        sxy += (i as f64 - mx) * (y - my);
+        sxx += (i as f64 - mx).powi(2);
+    }
+    sxy / sxx
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn summary_statistics_by_hand() {
+        // Python: statistics.stdev([2, 4, 4, 4, 5, 5, 7, 9]) = 2.1380899352993947.
+        let xs = [2.0, 4.0, 4.0, 4.0, 5.0, 5.0, 7.0, 9.0];
+        assert_eq!(mean(&xs), 5.0);
+        assert!((sd(&xs) - 2.138_089_935_299_394_7).abs() < 1e-12);
+        assert!((se(&xs) - 2.138_089_935_299_394_7 / 8f64.sqrt()).abs() < 1e-12);
+        // t(0.975, 7) = 2.365.
+        assert!((ci95(&xs) - 2.365 * se(&xs)).abs() < 1e-12);
+        assert_eq!(ci95(&[3.0]), 0.0);
+        assert_eq!(sd(&[]), 0.0);
+    }
+
+    #[test]
+    fn t_quantiles_approach_the_normal() {
+        assert!((t975(1) - 12.706).abs() < 1e-9);
+        assert!((t975(30) - 2.042).abs() < 1e-9);
+        // scipy.stats.t.ppf(0.975, 60) = 2.000298, (0.975, 120) = 1.979930.
+        assert!((t975(60) - 2.0003).abs() < 0.002);
+        assert!((t975(120) - 1.9799).abs() < 0.002);
+        assert!(t975(0).is_nan());
+    }
+
+    #[test]
+    fn fnv1a_reference_values() {
+        // The FNV-1a 64 test vectors (draft-eastlake-fnv): "" and "a".
+        assert_eq!(fnv1a(b""), 0xcbf2_9ce4_8422_2325);
+        assert_eq!(fnv1a(b"a"), 0xaf63_dc4c_8601_ec8c);
+    }
+
+    #[test]
+    fn slope_of_a_line() {
+        assert!((slope(&[1.0, 3.0, 5.0, 7.0]) - 2.0).abs() < 1e-12);
+        assert_eq!(slope(&[4.0]), 0.0);
+    }
+}

@@ -1,0 +1,171 @@
+//! `pongsearch reproduce` at its tiny smoke-test budget: every output file appears and parses,
+//! two runs with the same seed give the same tables (wall-time columns aside), a rerun skips
+//! finished experiments, and a bad `--only` is bad input.
+
+mod common;
+
+use common::{pongsearch, TempDir};
+use serde_json::Value;
+use std::collections::BTreeMap;
+use std::path::Path;
+
+const IDS: [&str; 11] = [
+    "fig4.1", "fig4.2", "fig4.3", "fig4.4", "fig4.5", "fig4.6", "fig4.7", "fig4.8", "fig4.9",
+    "fnet", "appA",
+];
+
+fn smoke(dir: &Path, extra: &[&str]) -> common::Output {
+    let mut args = vec![
+        "reproduce",
+        "--smoke",
+        "--json",
+        "--out",
+        dir.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    let out = pongsearch(&args, "");
+    assert_eq!(out.code, 0, "stderr: {}", out.stderr);
+    out
+}
+
+/// The fields of one CSV line (double-quoted fields may hold commas).
+fn fields(line: &str) -> Vec<String> {
+    let (mut out, mut cur, mut quoted) = (Vec::new(), String::new(), false);
+    for c in line.chars() {
+        match c {
+            '"' => quoted = !quoted,
+            ',' if !quoted => out.push(std::mem::take(&mut cur)),
+            _ => cur.push(c),
+        }
+    }
+    out.push(cur);
+    out
+}
+
+/// A CSV as its header and rows of numbers or words; every row as long as the header.
+fn parse_csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{path:?}: {e}"));
+    let mut lines = text.lines();
+    let header: Vec<String> = lines
+        .next()
+        .expect("header")
+        .split(',')
+        .map(String::from)
+        .collect();
+    let rows: Vec<Vec<String>> = lines.map(fields).collect();
+    assert!(!rows.is_empty(), "{path:?} has no rows");
+    for r in &rows {
+        assert_eq!(r.len(), header.len(), "{path:?}: {r:?}");
+    }
+    (header, rows)
+}
+
+/// Every CSV under `dir` (relative path → contents without wall-time columns).
+fn tables(dir: &Path) -> BTreeMap<String, Vec<Vec<String>>> {
+    let mut out = BTreeMap::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if p.extension().is_some_and(|x| x == "csv") {
+                let (header, rows) = parse_csv(&p);
+                let keep: Vec<usize> = (0..header.len())
+                    .filter(|&i| !header[i].contains("wall"))
+                    .collect();
+                let mut t = vec![keep.iter().map(|&i| header[i].clone()).collect()];
+                t.extend(
+                    rows.iter()
+                        .map(|r| keep.iter().map(|&i| r[i].clone()).collect()),
+                );
+                out.insert(p.strip_prefix(dir).unwrap().display().to_string(), t);
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn smoke_run_writes_every_output_deterministically_and_resumes() {
+    let a = TempDir::new("reproduce-a");
+    let b = TempDir::new("reproduce-b");
+    let out = smoke(&a.0, &[]);
+    let summary: Value = serde_json::from_str(out.stdout.lines().last().unwrap()).unwrap();
+    let listed: Vec<&str> = summary["experiments"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e["id"].as_str().unwrap())
+        .collect();
+    let report = std::fs::read_to_string(a.0.join("report.md")).unwrap();
+    for id in IDS {
+        assert!(listed.contains(&id), "{id} not run");
+        let (_, rows) = parse_csv(&a.0.join(format!("{id}.csv")));
+        assert!(rows.iter().flatten().all(|v| !v.is_empty()), "{id}");
+        let svg = std::fs::read_to_string(a.0.join(format!("{id}.svg"))).unwrap();
+        assert!(svg.contains("<svg"), "{id}.svg");
+        let png = std::fs::read(a.0.join(format!("{id}.png"))).unwrap();
+        assert_eq!(&png[1..4], b"PNG", "{id}.png");
+        let rec: Value =
+            serde_json::from_str(&std::fs::read_to_string(a.0.join(format!("{id}.json"))).unwrap())
+                .unwrap();
+        assert!(!rec["verdict"].as_str().unwrap().is_empty(), "{id}");
+        assert!(report.contains(&format!("## {id}\n")), "report lacks {id}");
+        assert!(
+            report.contains(&format!("({id}.png)")),
+            "report lacks {id}.png"
+        );
+    }
+    for gif in ["play-single.gif", "play-double.gif"] {
+        let bytes = std::fs::read(a.0.join(gif)).unwrap();
+        assert_eq!(&bytes[..6], b"GIF89a", "{gif}");
+        assert!(report.contains(&format!("({gif})")), "report lacks {gif}");
+    }
+    assert!(report.contains("git revision") && report.contains("machine"));
+
+    // The same seed elsewhere: the same tables, apart from wall-time columns.
+    smoke(&b.0, &[]);
+    let (ta, tb) = (tables(&a.0), tables(&b.0));
+    assert!(ta.len() > IDS.len(), "{:?}", ta.keys());
+    assert_eq!(ta.keys().collect::<Vec<_>>(), tb.keys().collect::<Vec<_>>());
+    for (name, t) in &ta {
+        assert_eq!(
+            t, &tb[name],
+            "{name} differs between two runs with the same seed"
+        );
+    }
+
+    // A rerun finds everything up to date.
+    let again = smoke(&a.0, &[]);
+    let summary: Value = serde_json::from_str(again.stdout.lines().last().unwrap()).unwrap();
+    for e in summary["experiments"].as_array().unwrap() {
+        assert_eq!(e["skipped"], true, "{e}");
+    }
+    // A changed config (another seed) reruns what depends on it.
+    let only = smoke(&a.0, &["--only", "fig4.3", "--seed", "2"]);
+    let summary: Value = serde_json::from_str(only.stdout.lines().last().unwrap()).unwrap();
+    let exps = summary["experiments"].as_array().unwrap();
+    assert_eq!(exps.len(), 1);
+    assert_eq!(exps[0]["skipped"], false);
+}
+
+#[test]
+fn unknown_experiment_is_bad_input() {
+    let dir = TempDir::new("reproduce-bad");
+    let out = pongsearch(
+        &[
+            "reproduce",
+            "--smoke",
+            "--only",
+            "fig9.9",
+            "--out",
+            dir.0.to_str().unwrap(),
+        ],
+        "",
+    );
+    assert_eq!(out.code, 2);
+    assert!(out.stdout.is_empty());
+    assert!(out.stderr.contains("fig9.9") && out.stderr.contains("fig4.1"));
+    assert_eq!(out.stderr.trim_end().lines().count(), 1);
+}
