@@ -30,6 +30,8 @@ pub struct Series {
     pub thick: bool,
     /// Optional band `(x, lo, hi)` drawn shaded behind the line (confidence intervals).
     pub band: Vec<(f64, f64, f64)>,
+    /// Draw dashed.
+    pub dashed: bool,
 }
 
 impl Series {
@@ -41,7 +43,14 @@ impl Series {
             color,
             thick,
             band: Vec::new(),
+            dashed: false,
         }
+    }
+
+    /// The same line, dashed.
+    pub fn dashed(mut self) -> Self {
+        self.dashed = true;
+        self
     }
 }
 
@@ -61,14 +70,29 @@ pub struct Chart {
     pub log_x: bool,
 }
 
-const PALETTE: [RGBColor; 6] = [
+/// Matplotlib's `tab10`: blue, orange, green, red, purple, brown, pink, grey, olive, cyan.
+const PALETTE: [RGBColor; 10] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),
     RGBColor(44, 160, 44),
     RGBColor(214, 39, 40),
     RGBColor(148, 103, 189),
     RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
+    RGBColor(23, 190, 207),
 ];
+
+/// Tick labels: integers without a decimal point, others with up to 3 decimals.
+fn tick(v: &f64) -> String {
+    if (v - v.round()).abs() < 1e-9 {
+        format!("{:.0}", v)
+    } else {
+        let s = format!("{v:.3}");
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    }
+}
 
 const SIZE: (u32, u32) = (900, 540);
 
@@ -127,6 +151,8 @@ where
                 .x_desc(chart.x_label.as_str())
                 .y_desc(chart.y_label.as_str())
                 .label_style(("sans-serif", 15))
+                .x_label_formatter(&tick)
+                .y_label_formatter(&tick)
                 .draw()
                 .map_err(e)?;
             for s in &chart.series {
@@ -143,7 +169,12 @@ where
                 } else {
                     color.mix(0.55).stroke_width(1)
                 };
-                ctx.draw_series(LineSeries::new(s.points.iter().copied(), style))
+                let drawn = if s.dashed {
+                    ctx.draw_series(DashedLineSeries::new(s.points.iter().copied(), 8, 5, style))
+                } else {
+                    ctx.draw_series(LineSeries::new(s.points.iter().copied(), style))
+                };
+                drawn
                     .map_err(e)?
                     .label(s.name.as_str())
                     .legend(move |(x, y)| {

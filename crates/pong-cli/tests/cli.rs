@@ -200,3 +200,38 @@ fn eval_search_agents_smoke() {
         assert_bad_input(&["eval", "--agent", agent], "", needle);
     }
 }
+
+#[test]
+fn render_writes_a_gif_and_rejects_bad_input() {
+    let dir = TempDir::new("render");
+    let gif = dir.0.join("play.gif");
+    let out = pongsearch(
+        &[
+            "render",
+            "--agent",
+            "oracle",
+            "--env",
+            "double",
+            "--frames",
+            "40",
+            "--out",
+            gif.to_str().unwrap(),
+        ],
+        "",
+    );
+    assert_eq!(out.code, 0, "{}", out.stderr);
+    assert_eq!(&std::fs::read(&gif).unwrap()[..6], b"GIF89a");
+    let path = gif.to_str().unwrap();
+    assert_bad_input(
+        &["render", "--agent", "greedy", "--out", path],
+        "",
+        "--model",
+    );
+    assert_bad_input(
+        &[
+            "render", "--agent", "oracle", "--frames", "0", "--out", path,
+        ],
+        "",
+        "--frames",
+    );
+}

@@ -246,7 +246,7 @@ const FIG42: Curve = Curve {
     id: "fig4.2",
     env: "large",
     search: "greedy",
-    episodes: [20, 500, 500],
+    episodes: [20, 250, 500],
     seeds: [2, 2, 3],
     thesis_s: None,
 };
@@ -254,7 +254,7 @@ const FIG45: Curve = Curve {
     id: "fig4.5",
     env: "small",
     search: "rollout-dvn:horizon=5,budget=5600frames",
-    episodes: [15, 150, 400],
+    episodes: [15, 100, 400],
     seeds: [2, 2, 3],
     thesis_s: Some(8800.0),
 };
@@ -262,8 +262,8 @@ const FIG46: Curve = Curve {
     id: "fig4.6",
     env: "large",
     search: "rollout-dvn:horizon=20,budget=5600frames",
-    episodes: [10, 150, 500],
-    seeds: [2, 2, 3],
+    episodes: [10, 60, 500],
+    seeds: [2, 2, 2],
     thesis_s: None,
 };
 const FIG49: Curve = Curve {
@@ -644,10 +644,20 @@ fn fig4_2(ctx: &Ctx) -> anyhow::Result<Outcome> {
     Ok(out)
 }
 
+/// A training curve in numbers: mean hits in the first and last 50 episodes, the peak of the
+/// mean moving average, the mean largest fall below a peak, the mean wall time a run.
+struct Trend {
+    first: f64,
+    last: f64,
+    peak: f64,
+    drop: f64,
+    wall: f64,
+}
+
 fn curve_trend_verdict(
     ctx: &Ctx,
     curve: &Curve,
-    judge: fn(f64, f64, f64, f64) -> (Agreement, String),
+    judge: fn(Trend) -> (Agreement, String),
 ) -> anyhow::Result<Outcome> {
     let s = curve.scaled(ctx);
     let mut files = Vec::new();
@@ -664,14 +674,28 @@ fn curve_trend_verdict(
         "largest fall of a seed's moving average below its peak (mean over seeds)".into(),
         format!("{drop:.2} hits"),
     ));
-    let (agrees, verdict) = judge(first, last, peak, drop);
+    let wall = mean(&runs.iter().map(|r| r.wall_s).collect::<Vec<_>>());
+    let (agrees, verdict) = judge(Trend {
+        first,
+        last,
+        peak,
+        drop,
+        wall,
+    });
     out.agrees = agrees;
     out.verdict = verdict;
     Ok(out)
 }
 
 fn fig4_5(ctx: &Ctx) -> anyhow::Result<Outcome> {
-    curve_trend_verdict(ctx, &FIG45, |first, last, peak, _| {
+    curve_trend_verdict(ctx, &FIG45, |t| {
+        let Trend {
+            first,
+            last,
+            peak,
+            wall,
+            ..
+        } = t;
         let learns = last > first + 1.0;
         (
             if learns {
@@ -680,15 +704,22 @@ fn fig4_5(ctx: &Ctx) -> anyhow::Result<Outcome> {
                 Agreement::Differs
             },
             format!(
-                "mean hits {first:.2} in the first 50 episodes → {last:.2} in the last 50 (peak moving average {peak:.2}): {}",
-                if learns { "learns with RR acting, as in the thesis; see the wall time against 8800 s" } else { "does not learn" }
+                "mean hits {first:.2} in the first 50 episodes → {last:.2} in the last 50 (peak moving average {peak:.2}): {}; {wall:.0} s a run vs the thesis's 8800 s",
+                if learns { "learns with RR acting, as in the thesis" } else { "does not learn" }
             ),
         )
     })
 }
 
 fn fig4_6(ctx: &Ctx) -> anyhow::Result<Outcome> {
-    curve_trend_verdict(ctx, &FIG46, |first, last, peak, drop| {
+    curve_trend_verdict(ctx, &FIG46, |t| {
+        let Trend {
+            first,
+            last,
+            peak,
+            drop,
+            ..
+        } = t;
         let optimal = peak >= 13.0;
         let forgets = drop >= 3.0;
         (
@@ -706,7 +737,14 @@ fn fig4_6(ctx: &Ctx) -> anyhow::Result<Outcome> {
 }
 
 fn fig4_9(ctx: &Ctx) -> anyhow::Result<Outcome> {
-    curve_trend_verdict(ctx, &FIG49, |first, last, peak, drop| {
+    curve_trend_verdict(ctx, &FIG49, |t| {
+        let Trend {
+            first,
+            last,
+            peak,
+            drop,
+            ..
+        } = t;
         let up = last > first;
         let forgets = drop >= 3.0;
         (
@@ -784,7 +822,9 @@ fn rr_alone(ctx: &Ctx, env_name: &str, horizon: u32) -> anyhow::Result<Outcome> 
         log_x: false,
     };
     let near_one = (0.4..=2.0).contains(&m);
-    let flat = (a - b).abs() <= 3.0 * err.max(0.05);
+    // Flat: the halves differ by less than two standard errors of their difference.
+    let se_diff = (se(&hits[..half]).powi(2) + se(&hits[half..]).powi(2)).sqrt();
+    let flat = (a - b).abs() <= 2.0 * se_diff.max(0.05);
     let agrees = match (near_one, flat) {
         (true, true) => Agreement::Agrees,
         (true, false) | (false, true) => Agreement::Partly,
@@ -955,6 +995,8 @@ fn fig4_8(ctx: &Ctx) -> anyhow::Result<Outcome> {
     // (legend, moving-average points, colour, mean over budgets) per agent.
     type Line = (String, Vec<(f64, f64)>, usize, f64);
     let mut lines: Vec<Line> = Vec::new();
+    // Mean hits over the three smallest budgets, per line.
+    let mut first3 = Vec::new();
     for (k, name) in ["rollout", "rollout-dvn"].iter().enumerate() {
         for (j, &h) in hs.iter().enumerate() {
             let mut pts = Vec::new();
@@ -981,9 +1023,10 @@ fn fig4_8(ctx: &Ctx) -> anyhow::Result<Outcome> {
             lines.push((
                 format!("{label}, D = {h}"),
                 budgets.iter().copied().zip(ma).collect(),
-                [0, 1, 4, 3, 5, 2][k * 3 + j],
+                [3, 0, 2][j],
                 mean(&ys),
             ));
+            first3.push(mean(&ys[..ys.len().min(3)]));
         }
     }
     for &ms in &budgets {
@@ -998,14 +1041,22 @@ fn fig4_8(ctx: &Ctx) -> anyhow::Result<Outcome> {
     let mut series: Vec<Series> = lines
         .iter()
         .enumerate()
-        .map(|(i, (name, pts, color, _))| Series::line(name, pts.clone(), *color, i >= 3))
+        .map(|(i, (name, pts, color, _))| {
+            // As in the thesis: search alone dashed, DVN + search solid, a colour per D.
+            let line = Series::line(name, pts.clone(), *color, i >= 3);
+            if i < 3 {
+                line.dashed()
+            } else {
+                line
+            }
+        })
         .collect();
     let (b0, b1) = (budgets[0], *budgets.last().unwrap_or(&1.0));
     series.push(Series::line(
         &format!("greedy DVN ({:.2})", greedy.mean_hits),
         vec![(b0, greedy.mean_hits), (b1, greedy.mean_hits)],
-        2,
-        false,
+        7,
+        true,
     ));
     let chart = Chart {
         title: format!(
@@ -1028,6 +1079,11 @@ fn fig4_8(ctx: &Ctx) -> anyhow::Result<Outcome> {
     let d20_best = best == lines[3].0;
     let checks = [d20_best, rr_best < dvn_worst, greedy.mean_hits < dvn20];
     let passed = checks.iter().filter(|&&c| c).count();
+    // The thesis: with little time the shallow RR (D = 20) beats the deeper ones.
+    let scarce_best = (0..3)
+        .max_by(|&a, &b| first3[a].total_cmp(&first3[b]))
+        .map(|i| hs[i])
+        .unwrap_or(20);
     let agrees = match passed {
         3 => Agreement::Agrees,
         0 => Agreement::Differs,
@@ -1061,7 +1117,7 @@ fn fig4_8(ctx: &Ctx) -> anyhow::Result<Outcome> {
         facts,
         agrees,
         verdict: format!(
-            "best on average: {best} ({}); every RR below every RR + DVN: {}; greedy DVN {:.2} vs RR + DVN D = 20 {dvn20:.2}",
+            "best on average: {best} ({}); every RR below every RR + DVN: {}; greedy DVN {:.2} vs RR + DVN D = 20 {dvn20:.2}; at the 3 smallest budgets the best RR has D = {scarce_best} (thesis: 20)",
             if d20_best { "as in the thesis" } else { "the thesis: DVN + search, D = 20" },
             if checks[1] { "yes" } else { "no" },
             greedy.mean_hits

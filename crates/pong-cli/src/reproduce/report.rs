@@ -91,7 +91,7 @@ pub fn write(
                 r.verdict,
                 verdict_word(r.agrees),
                 r.wall_s,
-                anchor = id.replace('.', "")
+                anchor = id.to_lowercase().replace('.', "")
             )?,
             None => writeln!(
                 md,
