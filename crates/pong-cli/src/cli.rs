@@ -126,6 +126,17 @@ pub struct TrainArgs {
     /// Use the model-based target max_a [r + γ V′(T(s,a))] instead of TD(0) (DVN).
     #[arg(long)]
     pub model_based: bool,
+    /// fnet: what F reads: `obs` (the thesis) or `landing` (also each ball's landing point
+    /// relative to the racket and the racket's reach until then).
+    #[arg(long, default_value = "obs", value_parser = ["obs", "landing"])]
+    pub features: String,
+    /// fnet: weight fail-state labels by the batch's ratio of safe to fail labels.
+    #[arg(long)]
+    pub balance: bool,
+    /// fnet: choose the threshold as the lowest with at least this precision on the
+    /// validation states (default: the thesis's max TPR − FPR).
+    #[arg(long)]
+    pub min_precision: Option<f64>,
     /// Output directory (default: runs/<kind>-<env>-s<seed>).
     #[arg(long)]
     pub out: Option<String>,

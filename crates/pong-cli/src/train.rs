@@ -127,6 +127,36 @@ pub(crate) fn save(
     Ok(())
 }
 
+/// Measures a trained F against exact labels (`states`: validation and test counts) and makes
+/// its checkpoint: the threshold, AUC, features and balancing in the metadata.
+pub(crate) fn measured_fnet(
+    game: &Game,
+    dvn: Option<&pong_agents::learn::ValueNet>,
+    cfg: &DvnConfig,
+    outcome: &pong_agents::learn::fnet::FnetOutcome,
+    improve: pong_agents::learn::fnet::Improvements,
+    states: [usize; 2],
+    rule: pong_agents::learn::fnet::ThresholdRule,
+) -> anyhow::Result<(Checkpoint, pong_agents::learn::fnet::Measured)> {
+    use pong_agents::learn::{fnet, ValueNet};
+    let f = ValueNet::with_features(outcome.net.clone(), game, outcome.features, 1);
+    let m = fnet::measure(game, dvn, &f, states[0], states[1], rule);
+    let mut c = Checkpoint::new(
+        "fnet",
+        outcome.net.clone(),
+        game,
+        serde_json::to_string(cfg)?,
+    );
+    (c.obs_lo, c.obs_hi) = outcome.features.bounds(game);
+    c.extra.insert("threshold".into(), m.threshold.to_string());
+    c.extra.insert("auc".into(), m.auc.to_string());
+    c.extra
+        .insert("features".into(), outcome.features.name().into());
+    c.extra
+        .insert("balance".into(), improve.balance.to_string());
+    Ok((c, m))
+}
+
 #[derive(Serialize)]
 struct FnetJson {
     auc: f64,
@@ -152,14 +182,29 @@ fn run_fnet(args: &TrainArgs, env: &EnvConfig, cfg: &DvnConfig, out: &Path) -> a
         None => None,
     };
     let bar = progress(cfg.episodes, args.json, "fnet");
-    let outcome = fnet::train(env, cfg, dvn.as_ref(), &mut |_| bar.inc(1));
+    let improve = fnet::Improvements {
+        features: pong_agents::learn::value::Features::parse(&args.features)
+            .ok_or_else(|| bad(format!("--features {}: obs or landing", args.features)))?,
+        balance: args.balance,
+    };
+    let outcome = fnet::train(env, cfg, dvn.as_ref(), improve, &mut |_| bar.inc(1));
     bar.finish_and_clear();
-    let m = fnet::measure(&game, dvn.as_ref(), &outcome.net, 20_000, 40_000);
+    let rule = match args.min_precision {
+        Some(p) if (0.0..=1.0).contains(&p) => fnet::ThresholdRule::MinPrecision(p),
+        Some(p) => return Err(bad(format!("--min-precision {p}: must be in [0, 1]"))),
+        None => fnet::ThresholdRule::Youden,
+    };
+    let (c, m) = measured_fnet(
+        &game,
+        dvn.as_ref(),
+        cfg,
+        &outcome,
+        improve,
+        [20_000, 40_000],
+        rule,
+    )?;
     let (auc, threshold, precision, recall) = (m.auc, m.threshold, m.precision, m.recall);
     let test_roc = &m.test_roc;
-    let mut c = Checkpoint::new("fnet", outcome.net, &game, serde_json::to_string(cfg)?);
-    c.extra.insert("threshold".into(), threshold.to_string());
-    c.extra.insert("auc".into(), auc.to_string());
     let model = out.join("model.safetensors");
     c.save(&model)?;
     write_metrics(&out.join("metrics.csv"), &outcome.metrics)?;
@@ -207,7 +252,7 @@ fn run_fnet(args: &TrainArgs, env: &EnvConfig, cfg: &DvnConfig, out: &Path) -> a
         args.env, cfg.episodes, args.seed, outcome.wall_s, outcome.frames
     );
     println!(
-        "against exact labels on {} held-out states ({} fail states): AUC {auc:.4}, threshold {threshold:.4} (max TPR − FPR on {} validation states), precision {precision:.4}, recall {recall:.4}",
+        "against exact labels on {} held-out states ({} fail states): AUC {auc:.4}, threshold {threshold:.4} (chosen on {} validation states), precision {precision:.4}, recall {recall:.4}",
         m.test_states, m.test_positives, m.validation_states
     );
     println!(

@@ -13,7 +13,7 @@
 //! (test set).
 
 use crate::learn::dvn::DvnConfig;
-use crate::learn::value::{greedy_action, Ties, ValueNet};
+use crate::learn::value::{greedy_action, Features, Ties, ValueNet};
 use crate::learn::{training_game, EpisodeMetrics, Nets, RunLog};
 use crate::nn::{loss, Mlp, Output};
 use pong_env::{oracle, EnvConfig, Game, State};
@@ -87,6 +87,8 @@ fn act(game: &Game, s: &State, dvn: Option<&mut ValueNet>, rng: &mut Pcg64Mcg) -
 pub struct FnetOutcome {
     /// The trained network (sigmoid output).
     pub net: Mlp,
+    /// What it reads.
+    pub features: Features,
     /// One row per episode (`epsilon` holds the random-action fraction).
     pub metrics: Vec<EpisodeMetrics>,
     /// Frames played.
@@ -95,16 +97,39 @@ pub struct FnetOutcome {
     pub wall_s: f64,
 }
 
+/// How F is trained beyond the thesis (all off: the faithful network).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Improvements {
+    /// What F reads: the observation (thesis) or also the balls' landing points relative to
+    /// the rackets.
+    pub features: Features,
+    /// Weight fail-state labels by the batch's ratio of safe to fail labels (class balancing;
+    /// at most 100).
+    pub balance: bool,
+}
+
+impl Improvements {
+    /// The improved network: landing features and class balancing.
+    pub fn all() -> Self {
+        Improvements {
+            features: Features::Landing,
+            balance: true,
+        }
+    }
+}
+
 /// Trains F on `env` with the DVN's hyperparameters (`cfg`), the 20% greedy actions from `dvn`.
 pub fn train(
     env: &EnvConfig,
     cfg: &DvnConfig,
     dvn: Option<&ValueNet>,
+    improve: Improvements,
     on_episode: &mut dyn FnMut(&EpisodeMetrics),
 ) -> FnetOutcome {
     let game = training_game(env, cfg.hit_cap);
-    let (d, k) = (game.obs_len(), game.n_actions());
-    let mut nets = Nets::new(&game, cfg, 1, Output::Sigmoid);
+    let (d, k) = (improve.features.len(&game), game.n_actions());
+    let mut nets = Nets::with_features(&game, cfg, 1, Output::Sigmoid, improve.features);
+    let mut weights = vec![1.0f32; cfg.batch];
     let n = cfg.batch;
     let mut ws = nets.online.net.workspace(n);
     let mut target_ws = nets.target.workspace(n * k);
@@ -158,7 +183,16 @@ pub fn train(
                     t[b] = eq33_label(&alive[b * k..(b + 1) * k], &ft[b * k..(b + 1) * k], 0.5);
                 }
                 nets.online.net.forward_batch(&x, n, &mut ws, &mut p);
-                let l = loss::bce(&p, &t, &mut dz);
+                let l = if improve.balance {
+                    let pos = t.iter().sum::<f32>();
+                    let ratio = ((n as f32 - pos) / pos.max(1.0)).clamp(1.0, 100.0);
+                    for (w, &tb) in weights.iter_mut().zip(&t) {
+                        *w = 1.0 + (ratio - 1.0) * tb;
+                    }
+                    loss::bce_weighted(&p, &t, &weights, &mut dz)
+                } else {
+                    loss::bce(&p, &t, &mut dz)
+                };
                 nets.online.net.backward(&x, n, &dz, &mut ws);
                 nets.step(&ws.grads, l, &mut log);
             }
@@ -178,6 +212,7 @@ pub fn train(
     let out = log.finish(nets.online.net);
     FnetOutcome {
         net: out.last,
+        features: improve.features,
         metrics: out.metrics,
         frames: out.frames,
         wall_s: out.wall_s,
@@ -242,6 +277,44 @@ pub fn best_threshold(points: &[RocPoint]) -> f32 {
         .unwrap_or(0.5)
 }
 
+/// How F's decision threshold is chosen on the validation states.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ThresholdRule {
+    /// Maximise TPR − FPR (the thesis's choice on the ROC curve).
+    Youden,
+    /// The lowest threshold whose precision is at least this (the most recall for that
+    /// precision): pruning a savable ball is the costly mistake.
+    MinPrecision(f64),
+}
+
+impl ThresholdRule {
+    /// The threshold on a ROC curve of `positives` fail states among `total` states.
+    pub fn pick(self, points: &[RocPoint], positives: usize, total: usize) -> f32 {
+        match self {
+            ThresholdRule::Youden => best_threshold(points),
+            ThresholdRule::MinPrecision(p) => {
+                let (pos, neg) = (positives as f64, (total - positives) as f64);
+                points
+                    .iter()
+                    .filter(|q| q.threshold.is_finite() && q.tpr > 0.0)
+                    .filter(|q| {
+                        let (tp, fp) = (q.tpr * pos, q.fpr * neg);
+                        tp / (tp + fp) >= p
+                    })
+                    .map(|q| q.threshold)
+                    .fold(None, |m: Option<f32>, t| Some(m.map_or(t, |m| m.min(t))))
+                    // No threshold is that precise: flag only the highest score.
+                    .unwrap_or_else(|| {
+                        points
+                            .iter()
+                            .find(|q| q.threshold.is_finite())
+                            .map_or(1.0, |q| q.threshold)
+                    })
+            }
+        }
+    }
+}
+
 /// Precision and recall of "score ≥ threshold" against labels.
 pub fn precision_recall(scores: &[f32], labels: &[f32], threshold: f32) -> (f64, f64) {
     let (mut tp, mut fp, mut fn_) = (0.0, 0.0, 0.0);
@@ -270,7 +343,7 @@ pub struct Measured {
     pub test_roc: Vec<RocPoint>,
     /// Area under it.
     pub auc: f64,
-    /// The decision threshold, chosen on the validation states (max TPR − FPR).
+    /// The decision threshold, chosen on the validation states.
     pub threshold: f32,
     /// Precision of `score ≥ threshold` on the test states.
     pub precision: f64,
@@ -284,19 +357,19 @@ pub struct Measured {
     pub test_positives: usize,
 }
 
-/// Picks F's threshold on up to `validation` states (episodes from
+/// Picks F's threshold by `rule` on up to `validation` states (episodes from
 /// [`VALIDATION_SEED_BASE`]) and measures AUC, precision and recall on up to `test` states
 /// (episodes from [`TEST_SEED_BASE`]), both from the collection policy (`dvn` as in training),
 /// against [`exact_label`]. Single-racket games only (the exact labels).
 pub fn measure(
     game: &Game,
     dvn: Option<&ValueNet>,
-    net: &Mlp,
+    f: &ValueNet,
     validation: usize,
     test: usize,
+    rule: ThresholdRule,
 ) -> Measured {
-    let (lo, hi) = game.obs_bounds();
-    let mut f = ValueNet::new(net.clone(), lo, hi, 1);
+    let mut f = f.clone();
     // Episodes enough to fill the state counts (an episode has at least a few dozen frames).
     let labelled = |base: u64, max: usize| {
         let states = collect_states(game, dvn, (max / 10).max(1) as u64, base, max);
@@ -309,7 +382,8 @@ pub fn measure(
     let (val_states, val_labels) = labelled(VALIDATION_SEED_BASE, validation);
     let (test_states, test_labels) = labelled(TEST_SEED_BASE, test);
     let (val_roc, _) = roc(&scores(game, &mut f, &val_states), &val_labels);
-    let threshold = best_threshold(&val_roc);
+    let val_pos = val_labels.iter().filter(|&&l| l > 0.5).count();
+    let threshold = rule.pick(&val_roc, val_pos, val_labels.len());
     let test_scores = scores(game, &mut f, &test_states);
     let (test_roc, auc) = roc(&test_scores, &test_labels);
     let (precision, recall) = precision_recall(&test_scores, &test_labels, threshold);
@@ -330,6 +404,18 @@ mod tests {
     use super::*;
     use crate::nn::MlpShape;
     use pong_env::Ball;
+
+    /// Scores 0.9, 0.8, 0.7, 0.6, 0.1 with labels 1, 1, 0, 1, 0: precision is 1 down to 0.8,
+    /// then 2/3 at 0.7 and 3/4 at 0.6; TPR − FPR is largest (2/3) at 0.8.
+    #[test]
+    fn threshold_rules_by_hand() {
+        let (pts, _) = roc(&[0.9, 0.8, 0.7, 0.6, 0.1], &[1.0, 1.0, 0.0, 1.0, 0.0]);
+        assert_eq!(ThresholdRule::Youden.pick(&pts, 3, 5), 0.8);
+        assert_eq!(ThresholdRule::MinPrecision(0.95).pick(&pts, 3, 5), 0.8);
+        assert_eq!(ThresholdRule::MinPrecision(0.7).pick(&pts, 3, 5), 0.6);
+        // Nothing is that precise: only the top score is flagged.
+        assert_eq!(ThresholdRule::MinPrecision(1.01).pick(&pts, 3, 5), 0.9);
+    }
 
     #[test]
     fn roc_of_a_perfect_and_a_useless_score() {

@@ -170,14 +170,25 @@ impl Nets {
         output: usize,
         out: crate::nn::Output,
     ) -> Self {
+        Self::with_features(game, cfg, output, out, value::Features::Obs)
+    }
+
+    /// [`Nets::new`] reading `features`.
+    pub(crate) fn with_features(
+        game: &pong_env::Game,
+        cfg: &dvn::DvnConfig,
+        output: usize,
+        out: crate::nn::Output,
+        features: value::Features,
+    ) -> Self {
         let shape = crate::nn::MlpShape {
-            input: game.obs_len(),
+            input: features.len(game),
             hidden: cfg.hidden.clone(),
             output,
             out,
         };
-        let (lo, hi) = game.obs_bounds();
-        let online = ValueNet::new(crate::nn::Mlp::new(shape, cfg.seed), lo, hi, 1);
+        let online =
+            ValueNet::with_features(crate::nn::Mlp::new(shape, cfg.seed), game, features, 1);
         let adam = crate::nn::Adam::new(
             crate::nn::AdamConfig {
                 lr: cfg.lr,

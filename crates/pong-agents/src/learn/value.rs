@@ -4,11 +4,92 @@ use crate::nn::{Checkpoint, Mlp, Workspace};
 use pong_env::{Game, State, MAX_ACTIONS};
 use rand::Rng;
 
+/// What a network reads from a state.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Features {
+    /// The observation of SPEC §1.5.
+    #[default]
+    Obs,
+    /// The observation, then for each ball its next floor contact relative to each racket
+    /// (`x_land − c_i`, px) and how far a racket can travel until then (`steps · racket_speed`,
+    /// px, at most `W`): the improved fail-state network's inputs.
+    Landing,
+}
+
+impl Features {
+    /// The name kept in checkpoint metadata (`features`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Features::Obs => "obs",
+            Features::Landing => "landing",
+        }
+    }
+
+    /// The inverse of [`Features::name`].
+    pub fn parse(text: &str) -> Option<Self> {
+        match text {
+            "obs" => Some(Features::Obs),
+            "landing" => Some(Features::Landing),
+            _ => None,
+        }
+    }
+
+    /// Inputs a net reading these features of `game` takes.
+    pub fn len(self, game: &Game) -> usize {
+        game.obs_len()
+            + match self {
+                Features::Obs => 0,
+                Features::Landing => game.n_balls() * (game.n_rackets() + 1),
+            }
+    }
+
+    /// Bounds of every input, for min-max scaling.
+    pub fn bounds(self, game: &Game) -> (Vec<f32>, Vec<f32>) {
+        let (mut lo, mut hi) = game.obs_bounds();
+        if self == Features::Landing {
+            let w = game.config().width as f32;
+            for _ in 0..game.n_balls() {
+                for _ in 0..game.n_rackets() {
+                    lo.push(-w);
+                    hi.push(w);
+                }
+                lo.push(0.0);
+                hi.push(w);
+            }
+        }
+        (lo, hi)
+    }
+
+    /// Writes the raw (unscaled) features of `s` into `out` (`len(game)` values).
+    #[inline]
+    pub fn write(self, game: &Game, s: &State, out: &mut [f32]) {
+        let o = game.obs_len();
+        game.observe(s, &mut out[..o]);
+        if self == Features::Landing {
+            let cfg = game.config();
+            let mut k = o;
+            for b in &s.balls[..game.n_balls()] {
+                let landing = pong_env::oracle::landing(game, b);
+                for &c in &s.rackets[..game.n_rackets()] {
+                    out[k] = landing.map_or(0.0, |l| (l.x - c) as f32);
+                    k += 1;
+                }
+                out[k] = landing.map_or(cfg.width, |l| {
+                    (l.steps as f64 * cfg.racket_speed).min(cfg.width)
+                }) as f32;
+                k += 1;
+            }
+        }
+    }
+}
+
 /// Scales raw observations with fixed bounds and evaluates a net on them.
 #[derive(Clone, Debug)]
 pub struct ValueNet {
     /// The net.
     pub net: Mlp,
+    /// What it reads.
+    pub features: Features,
     lo: Vec<f32>,
     inv_span: Vec<f32>,
     ws: Workspace,
@@ -35,19 +116,33 @@ impl ValueNet {
             ws,
             out,
             net,
+            features: Features::Obs,
             succ: Vec::new(),
         }
     }
 
-    /// The net of a checkpoint with the checkpoint's scaling.
-    pub fn from_checkpoint(c: &Checkpoint) -> Self {
-        Self::new(c.net.clone(), c.obs_lo.clone(), c.obs_hi.clone(), 1)
+    /// A net reading `features` of `game`, scaled with their bounds.
+    pub fn with_features(net: Mlp, game: &Game, features: Features, batch: usize) -> Self {
+        let (lo, hi) = features.bounds(game);
+        ValueNet {
+            features,
+            ..Self::new(net, lo, hi, batch)
+        }
     }
 
-    /// Writes the scaled observation of `s` into `out`.
+    /// The net of a checkpoint with the checkpoint's scaling and features (metadata
+    /// `features`; the observation when absent).
+    pub fn from_checkpoint(c: &Checkpoint) -> Self {
+        ValueNet {
+            features: c.features(),
+            ..Self::new(c.net.clone(), c.obs_lo.clone(), c.obs_hi.clone(), 1)
+        }
+    }
+
+    /// Writes the scaled inputs of `s` into `out`.
     #[inline]
     pub fn scale(&self, game: &Game, s: &State, out: &mut [f32]) {
-        game.observe(s, out);
+        self.features.write(game, s, out);
         for ((o, lo), inv) in out.iter_mut().zip(&self.lo).zip(&self.inv_span) {
             *o = (*o - lo) * inv;
         }
@@ -160,6 +255,36 @@ pub fn greedy_action(
 mod tests {
     use super::*;
     use rand::SeedableRng;
+
+    /// A ball falling straight down at x = 350 from y = 162 (vy = 5) meets the floor
+    /// (y ≥ 175) on its 3rd step; the racket at 190 can travel 3 · 10 px by then.
+    #[test]
+    fn landing_features_by_hand() {
+        let (game, mut s) = crate::search::falling_ball(350.0, 162.0);
+        let f = Features::Landing;
+        let o = game.obs_len();
+        assert_eq!(f.len(&game), o + 2);
+        let mut out = vec![0.0; f.len(&game)];
+        f.write(&game, &s, &mut out);
+        let mut obs = vec![0.0; o];
+        game.observe(&s, &mut obs);
+        assert_eq!(&out[..o], &obs[..]);
+        assert_eq!(out[o], 160.0);
+        assert_eq!(out[o + 1], 30.0);
+        // Far from the floor the racket's reach saturates at W.
+        s.balls[0].y = 20.0;
+        s.balls[0].vy = -1.0;
+        f.write(&game, &s, &mut out);
+        assert_eq!(out[o + 1], 380.0);
+        let (lo, hi) = f.bounds(&game);
+        assert_eq!((lo.len(), hi.len()), (o + 2, o + 2));
+        assert!(lo.iter().zip(&hi).all(|(l, h)| l < h));
+        // Names round-trip; a plain net reads the observation only.
+        for f in [Features::Obs, Features::Landing] {
+            assert_eq!(Features::parse(f.name()), Some(f));
+        }
+        assert_eq!(Features::Obs.len(&game), o);
+    }
 
     #[test]
     fn argmax_ties() {

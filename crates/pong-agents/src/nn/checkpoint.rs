@@ -219,8 +219,17 @@ impl Checkpoint {
         })
     }
 
+    /// What the net reads (metadata `features`; the observation when absent).
+    pub fn features(&self) -> crate::learn::value::Features {
+        self.extra
+            .get("features")
+            .and_then(|f| crate::learn::value::Features::parse(f))
+            .unwrap_or_default()
+    }
+
     /// Checks that this checkpoint is a `kind` net with `outputs` outputs whose input is
-    /// `game`'s observation; `path` names the file in the error.
+    /// `game`'s observation (or the features it was trained on); `path` names the file in the
+    /// error.
     pub fn check_fits(
         &self,
         path: &str,
@@ -238,14 +247,20 @@ impl Checkpoint {
                 self.kind
             )));
         }
-        if self.net.shape().input != game.obs_len() {
+        if let Some(f) = self.extra.get("features") {
+            if crate::learn::value::Features::parse(f).is_none() {
+                return Err(mismatch(format!("has unknown features `{f}`")));
+            }
+        }
+        let inputs = self.features().len(game);
+        if self.net.shape().input != inputs {
             return Err(mismatch(format!(
                 "does not fit the env: the net takes {} inputs ({} ball(s), {} racket(s) in its \
-                 env), this env's observation has {}",
+                 env), it needs {} here",
                 self.net.shape().input,
                 self.env.balls,
                 self.env.rackets,
-                game.obs_len()
+                inputs
             )));
         }
         if self.net.shape().output != outputs {

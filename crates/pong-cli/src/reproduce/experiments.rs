@@ -119,7 +119,9 @@ pub static ALL: &[Experiment] = &[
         needs: &["fig4.1"],
         config: |c| {
             Ok(json!({"episodes": fnet_episodes(c), "states": fnet_states(c), "search_episodes": c.pick(2, 25, 25),
-                      "search_frames": search_frames(), "dvn": file_hash(&c.model("dvn-best.safetensors"))?}))
+                      "search_frames": search_frames(), "dvn": file_hash(&c.model("dvn-best.safetensors"))?,
+                      "variants": ["faithful", "improved:landing,precision0.97"], "slow_racket_speed": 6,
+                      "prune_budgets": prune_budgets(c), "prune_episodes": c.pick(2, 25, 50)}))
         },
         run: fnet_exp,
     },
@@ -1147,144 +1149,272 @@ fn search_frames() -> Vec<&'static str> {
     ]
 }
 
+/// The slow-racket config where fail states are common (the thesis's proposal).
+fn slow_env() -> EnvConfig {
+    EnvConfig {
+        racket_speed: 6.0,
+        ..EnvConfig::small()
+    }
+}
+
+/// Budgets of the pruning sweep (frames a decision).
+fn prune_budgets(ctx: &Ctx) -> Vec<u64> {
+    ctx.pick(
+        vec![100, 400],
+        vec![50, 100, 200, 400, 800, 1600],
+        vec![50, 100, 200, 400, 800, 1600, 3200],
+    )
+}
+
+/// One F network trained and measured against exact labels.
+struct Variant {
+    name: &'static str,
+    env: &'static str,
+    m: fnet::Measured,
+    path: std::path::PathBuf,
+    wall_s: f64,
+}
+
+/// ROC points thinned for tables and charts: a point wherever FPR or TPR moved by ≥ 0.001.
+fn thin(roc: &[fnet::RocPoint]) -> Vec<fnet::RocPoint> {
+    let mut out: Vec<fnet::RocPoint> = Vec::new();
+    for (i, p) in roc.iter().enumerate() {
+        let keep = match out.last() {
+            None => true,
+            Some(q) => {
+                i + 1 == roc.len() || (p.fpr - q.fpr).abs() >= 1e-3 || (p.tpr - q.tpr).abs() >= 1e-3
+            }
+        };
+        if keep {
+            out.push(*p);
+        }
+    }
+    out
+}
+
 fn fnet_exp(ctx: &Ctx) -> anyhow::Result<Outcome> {
-    let env_cfg = env("small");
-    let game = Game::new(env_cfg.clone())?;
     let dvn_path = ctx.model("dvn-best.safetensors");
-    let dvn_ckpt = Checkpoint::load(&dvn_path)?;
-    let dvn_net = ValueNet::from_checkpoint(&dvn_ckpt);
+    let dvn_net = ValueNet::from_checkpoint(&Checkpoint::load(&dvn_path)?);
     let cfg = ctx.dvn(DvnConfig {
         episodes: fnet_episodes(ctx),
         seed: ctx.seed,
         ..DvnConfig::small()
     });
     let n = ctx.pick(2, 25, 25);
+    let n_prune = ctx.pick(2, 25, 50);
     let agents: Vec<String> = search_frames().iter().map(|a| ctx.budget(a)).collect();
-    ctx.bar
-        .set_length(cfg.episodes + 2 * n * agents.len() as u64);
-    let trained = fnet::train(&env_cfg, &cfg, Some(&dvn_net), &mut |_| ctx.bar.inc(1));
-    let [val, test] = fnet_states(ctx);
-    let m = fnet::measure(&game, Some(&dvn_net), &trained.net, val, test);
-    let mut c = Checkpoint::new("fnet", trained.net, &game, serde_json::to_string(&cfg)?);
-    c.extra.insert("threshold".into(), m.threshold.to_string());
-    c.extra.insert("auc".into(), m.auc.to_string());
-    let fnet_path = ctx.model("fnet.safetensors");
-    c.save(&fnet_path)?;
-
-    let mut csv = String::from("threshold,fpr,tpr\n");
-    for p in &m.test_roc {
-        writeln!(csv, "{},{},{}", p.threshold, p.fpr, p.tpr)?;
+    let budgets = prune_budgets(ctx);
+    ctx.bar.set_length(
+        4 * cfg.episodes + 3 * n * agents.len() as u64 + 2 * n_prune * budgets.len() as u64,
+    );
+    // The faithful network (thesis) and the improved one (landing features, threshold for
+    // precision), on small and on the slow racket.
+    let faithful = (fnet::Improvements::default(), fnet::ThresholdRule::Youden);
+    let improved = (
+        fnet::Improvements {
+            features: pong_agents::learn::value::Features::Landing,
+            balance: false,
+        },
+        fnet::ThresholdRule::MinPrecision(0.97),
+    );
+    let mut variants = Vec::new();
+    for (env_name, env_cfg) in [("small", env("small")), ("slow", slow_env())] {
+        let game = Game::new(env_cfg.clone())?;
+        for (name, (improve, rule)) in [("faithful", faithful), ("improved", improved)] {
+            ctx.bar.set_message(format!("{name} F on {env_name}"));
+            let trained = fnet::train(&env_cfg, &cfg, Some(&dvn_net), improve, &mut |_| {
+                ctx.bar.inc(1)
+            });
+            let (c, m) = crate::train::measured_fnet(
+                &game,
+                Some(&dvn_net),
+                &cfg,
+                &trained,
+                improve,
+                fnet_states(ctx),
+                rule,
+            )?;
+            let path = ctx.model(&format!("fnet-{name}-{env_name}.safetensors"));
+            c.save(&path)?;
+            variants.push(Variant {
+                name,
+                env: env_name,
+                m,
+                path,
+                wall_s: trained.wall_s,
+            });
+        }
     }
-    let mut search =
-        String::from("agent,prune,mean_hits,se,sim_frames_per_decision,wall_decisions_per_s\n");
-    let mut facts = vec![
-        (
-            "training".into(),
-            format!("{} episodes, {:.1} s", cfg.episodes, trained.wall_s),
+    let mut csv = String::from("variant,env,threshold,fpr,tpr\n");
+    for v in &variants {
+        for p in thin(&v.m.test_roc) {
+            writeln!(csv, "{},{},{},{},{}", v.name, v.env, p.threshold, p.fpr, p.tpr)?;
+        }
+    }
+    let mut facts = vec![(
+        "states".into(),
+        format!(
+            "{} episodes of training each; thresholds on {} validation states, figures on {} held-out states (other seeds); 80% random / 20% greedy-DVN play",
+            cfg.episodes, variants[0].m.validation_states, variants[0].m.test_states
         ),
-        (
-            "held-out states (fail states)".into(),
-            format!("{} ({})", m.test_states, m.test_positives),
-        ),
-        ("AUC".into(), format!("{:.4}", m.auc)),
-        (
-            "threshold (max TPR − FPR on validation states)".into(),
-            format!("{:.4}", m.threshold),
-        ),
-        (
-            "precision / recall at the threshold".into(),
-            format!("{:.3} / {:.3}", m.precision, m.recall),
-        ),
-    ];
-    let mut pairs = Vec::new();
+    )];
+    for v in &variants {
+        facts.push((
+            format!("{} F on {}", v.name, v.env),
+            format!(
+                "AUC {:.4}, threshold {:.4}, precision {:.3}, recall {:.3} ({} fail states; {:.0} s training)",
+                v.m.auc, v.m.threshold, v.m.precision, v.m.recall, v.m.test_positives, v.wall_s
+            ),
+        ));
+    }
+
+    // Search on small with and without pruning, by each F.
+    let small = Game::new(env("small"))?;
+    let mut search = String::from(
+        "agent,fnet,mean_hits,se,sim_frames_per_decision,wall_decisions_per_s\n",
+    );
     for a in &agents {
-        let mut row = Vec::new();
-        for prune in [false, true] {
-            let spec = if prune {
-                format!("{a},prune=true")
-            } else {
-                a.clone()
+        let mut cells = Vec::new();
+        for f in [None, Some(&variants[0]), Some(&variants[1])] {
+            let spec = match f {
+                Some(_) => format!("{a},prune=true"),
+                None => a.clone(),
             };
             let model = a.starts_with("rollout-dvn").then_some(dvn_path.as_path());
-            let f = prune.then_some(fnet_path.as_path());
-            let r = eval(ctx, &game, &spec, model, f, n)?;
+            let r = eval(ctx, &small, &spec, model, f.map(|v| v.path.as_path()), n)?;
+            let name = f.map_or("none", |v| v.name);
             writeln!(
                 search,
-                "\"{a}\",{prune},{:.4},{:.4},{:.1},{:.0}",
+                "\"{a}\",{name},{:.4},{:.4},{:.1},{:.0}",
                 r.mean_hits,
                 r.stderr_hits(),
                 r.sim_frames_per_decision,
                 r.decisions_per_s
             )?;
-            row.push(r);
+            cells.push(format!(
+                "{name}: {} hits, {:.0} frames, {:.0} decisions/s",
+                pm(r.mean_hits, r.stderr_hits()),
+                r.sim_frames_per_decision,
+                r.decisions_per_s
+            ));
         }
-        facts.push((
-            format!("`{a}`: hits without / with pruning"),
-            format!(
-                "{} / {} ({:.0} / {:.0} frames a decision, {:.0} / {:.0} decisions/s)",
-                pm(row[0].mean_hits, row[0].stderr_hits()),
-                pm(row[1].mean_hits, row[1].stderr_hits()),
-                row[0].sim_frames_per_decision,
-                row[1].sim_frames_per_decision,
-                row[0].decisions_per_s,
-                row[1].decisions_per_s
-            ),
-        ));
-        pairs.push((row[0].mean_hits, row[1].mean_hits));
+        facts.push((format!("small, `{a}`, pruning by"), cells.join("; ")));
     }
     pong_agents::io::write_atomic(&ctx.dir.join("fnet-search.csv"), search.as_bytes())?;
-    let at = m
-        .test_roc
+
+    // Pruning pays? RR + DVN on the slow racket over a budget sweep, with the improved F.
+    let slow = Game::new(slow_env())?;
+    let f_slow = &variants[3];
+    let mut sweep = String::from(
+        "budget_frames,prune,mean_hits,se,sim_frames_per_decision,wall_decisions_per_s\n",
+    );
+    let mut points: [Vec<(f64, f64)>; 2] = [Vec::new(), Vec::new()];
+    for &b in &budgets {
+        for (k, prune) in [false, true].into_iter().enumerate() {
+            let spec = format!(
+                "rollout-dvn:horizon=20,budget={b}frames{}",
+                if prune { ",prune=true" } else { "" }
+            );
+            let f = prune.then_some(f_slow.path.as_path());
+            let r = eval(ctx, &slow, &spec, Some(&dvn_path), f, n_prune)?;
+            writeln!(
+                sweep,
+                "{b},{prune},{:.4},{:.4},{:.1},{:.0}",
+                r.mean_hits,
+                r.stderr_hits(),
+                r.sim_frames_per_decision,
+                r.decisions_per_s
+            )?;
+            points[k].push((r.sim_frames_per_decision, r.mean_hits));
+        }
+    }
+    pong_agents::io::write_atomic(&ctx.dir.join("fnet-pruning.csv"), sweep.as_bytes())?;
+    // For each unpruned point: the fewest frames with which pruning gets as many hits (− 0.5).
+    let savings: Vec<f64> = points[0]
         .iter()
-        .rev()
-        .find(|p| p.threshold >= m.threshold)
-        .map(|p| p.fpr)
-        .unwrap_or(0.0);
-    let chart = Chart {
-        title: format!(
-            "F-network ROC against exact labels: AUC {:.3}, precision {:.2} at threshold {:.3}",
-            m.auc, m.precision, m.threshold
+        .filter_map(|&(frames, hits)| {
+            points[1]
+                .iter()
+                .filter(|p| p.1 >= hits - 0.5)
+                .map(|p| p.0)
+                .fold(None, |m: Option<f64>, f| Some(m.map_or(f, |m| m.min(f))))
+                .map(|f| 1.0 - f / frames)
+        })
+        .collect();
+    let best_saving = savings.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let more_hits = points[0]
+        .iter()
+        .zip(&points[1])
+        .filter(|(a, b)| b.1 > a.1 + 0.5)
+        .count();
+    let pays = best_saving >= 0.25 || more_hits > 0;
+    facts.push((
+        "pruning pays (slow racket, `rollout-dvn:horizon=20`, improved F)".into(),
+        format!(
+            "{}: at best {:.0}% fewer frames per decision for as many hits (± 0.5); more hits (by > 0.5) at {more_hits} of {} budgets; {n_prune} episodes a point (`fnet-pruning.csv`)",
+            if pays { "yes" } else { "no" },
+            100.0 * best_saving.max(0.0),
+            budgets.len()
         ),
+    ));
+
+    let colors = [0, 1, 2, 3];
+    let mut series: Vec<Series> = variants
+        .iter()
+        .zip(colors)
+        .map(|(v, c)| {
+            let line = Series::line(
+                &format!("{} F on {} (AUC {:.3}, precision {:.2})", v.name, v.env, v.m.auc, v.m.precision),
+                thin(&v.m.test_roc).iter().map(|p| (p.fpr, p.tpr)).collect(),
+                c,
+                v.name == "improved",
+            );
+            if v.env == "slow" {
+                line.dashed()
+            } else {
+                line
+            }
+        })
+        .collect();
+    series.push(Series::line("chance", vec![(0.0, 0.0), (1.0, 1.0)], 7, false));
+    let chart = Chart {
+        title: "Fail-state networks against exact labels (held-out states)".into(),
         x_label: "false-positive rate".into(),
         y_label: "true-positive rate".into(),
-        series: vec![
-            Series::line(
-                "F-network (held-out states)",
-                m.test_roc.iter().map(|p| (p.fpr, p.tpr)).collect(),
-                0,
-                true,
-            ),
-            Series::line("chance", vec![(0.0, 0.0), (1.0, 1.0)], 1, false),
-        ],
-        marks: vec![(at, format!("threshold {:.3}", m.threshold))],
+        series,
+        marks: vec![],
         log_x: false,
     };
-    let useful = m.precision >= 0.9 && pairs.iter().all(|(a, b)| b >= a);
-    let agrees = if m.precision < 0.5 {
+    let (fa, im) = (&variants[0].m, &variants[1].m);
+    let agrees = if fa.precision < 0.5 {
         Agreement::Agrees
-    } else if useful {
-        Agreement::Differs
     } else {
         Agreement::Partly
     };
     Ok(Outcome {
         csv: Some(csv),
         chart: Some(chart),
-        extra_files: vec!["fnet-search.csv".into(), "models/fnet.safetensors".into()],
+        extra_files: std::iter::once("fnet-search.csv".to_string())
+            .chain(std::iter::once("fnet-pruning.csv".to_string()))
+            .chain(variants.iter().map(|v| rel(ctx, &v.path)))
+            .collect(),
         facts,
         agrees,
         verdict: format!(
-            "AUC {:.3}, but at its threshold precision {:.2}: {}",
-            m.auc,
-            m.precision,
-            if m.precision < 0.5 {
-                "most states it flags can still be saved, so pruning with it cuts good actions, as the thesis found"
+            "the faithful F has AUC {:.3} but precision {:.2} at its threshold ({}); with the balls' landing points as inputs: AUC {:.3}, precision {:.2}; pruning pays on the slow racket: {}",
+            fa.auc,
+            fa.precision,
+            if fa.precision < 0.5 {
+                "most flagged states can still be saved: pruning with it cuts good actions, as the thesis found"
             } else {
-                "it tells fail states apart well enough to prune"
-            }
+                "better than the thesis found"
+            },
+            im.auc,
+            im.precision,
+            if pays { "yes" } else { "no" }
         ),
         notes: vec![
-            "The faithful network of thesis algorithm 5 (labels from eq. 3.3 through a target net), scored against exact labels (SPEC §1.6). Search with and without pruning: `fnet-search.csv`.".into(),
+            "Faithful: thesis algorithm 5 (labels from eq. 3.3 through a target net, BCE), threshold maximising TPR − FPR. Improved: the same training with each ball's landing point relative to the racket and the racket's reach until then as extra inputs, threshold the lowest with ≥ 97% precision on the validation states. Class balancing was tried and hurts (bootstrapped labels run away: AUC 0.58 with the observation, 0.77 with landing features, `train fnet --balance`). Slow racket: `small` with `racket_speed = 6`. The DVN for the 20% greedy moves and for RR + DVN is `models/dvn-best.safetensors` (trained on `small`).".into(),
         ],
     })
 }
