@@ -1248,7 +1248,11 @@ fn fnet_exp(ctx: &Ctx) -> anyhow::Result<Outcome> {
     let mut csv = String::from("variant,env,threshold,fpr,tpr\n");
     for v in &variants {
         for p in thin(&v.m.test_roc) {
-            writeln!(csv, "{},{},{},{},{}", v.name, v.env, p.threshold, p.fpr, p.tpr)?;
+            writeln!(
+                csv,
+                "{},{},{},{},{}",
+                v.name, v.env, p.threshold, p.fpr, p.tpr
+            )?;
         }
     }
     let mut facts = vec![(
@@ -1270,9 +1274,8 @@ fn fnet_exp(ctx: &Ctx) -> anyhow::Result<Outcome> {
 
     // Search on small with and without pruning, by each F.
     let small = Game::new(env("small"))?;
-    let mut search = String::from(
-        "agent,fnet,mean_hits,se,sim_frames_per_decision,wall_decisions_per_s\n",
-    );
+    let mut search =
+        String::from("agent,fnet,mean_hits,se,sim_frames_per_decision,wall_decisions_per_s\n");
     for a in &agents {
         let mut cells = Vec::new();
         for f in [None, Some(&variants[0]), Some(&variants[1])] {
@@ -1364,7 +1367,10 @@ fn fnet_exp(ctx: &Ctx) -> anyhow::Result<Outcome> {
         .zip(colors)
         .map(|(v, c)| {
             let line = Series::line(
-                &format!("{} F on {} (AUC {:.3}, precision {:.2})", v.name, v.env, v.m.auc, v.m.precision),
+                &format!(
+                    "{} F on {} (AUC {:.3}, precision {:.2})",
+                    v.name, v.env, v.m.auc, v.m.precision
+                ),
                 thin(&v.m.test_roc).iter().map(|p| (p.fpr, p.tpr)).collect(),
                 c,
                 v.name == "improved",
@@ -1376,7 +1382,12 @@ fn fnet_exp(ctx: &Ctx) -> anyhow::Result<Outcome> {
             }
         })
         .collect();
-    series.push(Series::line("chance", vec![(0.0, 0.0), (1.0, 1.0)], 7, false));
+    series.push(Series::line(
+        "chance",
+        vec![(0.0, 0.0), (1.0, 1.0)],
+        7,
+        false,
+    ));
     let chart = Chart {
         title: "Fail-state networks against exact labels (held-out states)".into(),
         x_label: "false-positive rate".into(),
