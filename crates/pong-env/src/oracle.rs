@@ -123,6 +123,76 @@ pub fn savable(game: &Game, s: &State) -> Option<bool> {
     Some(all)
 }
 
+/// Savability by exhaustive search, for any number of rackets and balls: `Some(true)` iff some
+/// sequence of joint actions meets every ball's next floor contact (a racket within
+/// `w/2 + r` of it in that step) without two rackets ever overlapping.
+///
+/// Balls fly independently of the rackets until they touch the floor ([`landing`]), so the
+/// search runs over racket positions only: the set of joint positions reachable after each
+/// step (moved and clamped exactly as [`Game::step`] does, colliding ones dropped, those that
+/// miss a ball landing in that step dropped), up to the last of the next contacts. Returns
+/// `None` when that set outgrows `max_states` (then the search is not affordable: slow balls
+/// with two rackets can need 10⁵ joint positions). With one racket and one ball it equals
+/// [`savable`] (a test checks).
+pub fn savable_exhaustive(game: &Game, s: &State, max_states: usize) -> Option<bool> {
+    let (m, nb) = (game.n_rackets(), game.n_balls());
+    let mut lands = [None; crate::MAX_BALLS];
+    for (l, b) in lands.iter_mut().zip(&s.balls[..nb]) {
+        *l = landing(game, b);
+    }
+    let Some(horizon) = lands[..nb].iter().flatten().map(|l| l.steps).max() else {
+        return Some(true);
+    };
+    let (lo, hi) = game.racket_bounds();
+    let v = game.config().racket_speed;
+    let w = game.config().racket_width;
+    let reach = game.reach();
+    let n_actions = game.n_actions();
+    let key = |p: &[f64; MAX_RACKETS]| {
+        let mut k = [0u64; MAX_RACKETS];
+        for i in 0..m {
+            k[i] = p[i].to_bits();
+        }
+        k
+    };
+    let mut set: Vec<[f64; MAX_RACKETS]> = vec![s.rackets];
+    let mut seen = std::collections::HashSet::new();
+    for t in 1..=horizon {
+        let mut next = Vec::new();
+        seen.clear();
+        for p in &set {
+            for a in 0..n_actions {
+                let mut q = *p;
+                let mut code = a;
+                for c in q[..m].iter_mut() {
+                    let d = (code % 3) as f64 - 1.0;
+                    code /= 3;
+                    *c = (*c + v * d).clamp(lo, hi);
+                }
+                let collide =
+                    (0..m).any(|i| (i + 1..m).any(|j| (q[i] - q[j]).abs() < w));
+                if collide {
+                    continue;
+                }
+                let saves = lands[..nb].iter().flatten().filter(|l| l.steps == t).all(|l| {
+                    q[..m].iter().any(|&c| (l.x - c).abs() <= reach)
+                });
+                if saves && seen.insert(key(&q)) {
+                    next.push(q);
+                }
+            }
+        }
+        if next.is_empty() {
+            return Some(false);
+        }
+        if next.len() > max_states {
+            return None;
+        }
+        set = next;
+    }
+    Some(true)
+}
+
 /// The oracle player (SPEC §1.6): each racket moves toward the exact intercept of the ball it
 /// serves.
 ///

@@ -1,6 +1,6 @@
 //! The exact facts of SPEC §1.6 against brute force, and the oracle against them.
 
-use pong_env::oracle::{labels_are_exact, landing, oracle_action, savable};
+use pong_env::oracle::{labels_are_exact, landing, oracle_action, savable, savable_exhaustive};
 use pong_env::{EnvConfig, Game, State};
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
@@ -132,4 +132,107 @@ fn oracle_on_double_pong() {
         "double-2ball oracle mean hits {}",
         hits as f64 / 200.0
     );
+}
+
+/// The exhaustive search equals the closed form where that is exact (one racket, one ball).
+#[test]
+fn exhaustive_search_equals_the_closed_form_for_one_racket() {
+    let mut rng = Pcg64Mcg::seed_from_u64(9);
+    for speed in [2.0, 6.0, 10.0] {
+        let game = Game::new(slow(speed)).unwrap();
+        for _ in 0..400 {
+            let s = random_state(&game, &mut rng);
+            assert_eq!(
+                savable_exhaustive(&game, &s, 1 << 20),
+                savable(&game, &s),
+                "speed {speed}: {s:?}"
+            );
+        }
+    }
+}
+
+/// Brute force through `Game::step`: some sequence of joint actions over `steps` frames that
+/// never terminates.
+fn survives(game: &Game, s: &State, steps: u64) -> bool {
+    if steps == 0 {
+        return true;
+    }
+    (0..game.n_actions()).any(|a| {
+        let mut t = *s;
+        !game.step(&mut t, a).terminated && survives(game, &t, steps - 1)
+    })
+}
+
+/// Two rackets, two balls a few frames above the floor: the search over racket positions
+/// agrees with trying every joint action sequence through `Game::step`.
+#[test]
+fn exhaustive_search_equals_brute_force_on_double_pong() {
+    let game = Game::new(EnvConfig::double_2ball()).unwrap();
+    let mut rng = Pcg64Mcg::seed_from_u64(11);
+    let (mut yes, mut no) = (0, 0);
+    for _ in 0..300 {
+        let mut s = game.reset(rng.random_range(0..u64::MAX));
+        s.rackets[0] = rng.random_range(25..=200) as f64;
+        s.rackets[1] = s.rackets[0] + rng.random_range(50..=250) as f64;
+        s.rackets[1] = s.rackets[1].min(455.0);
+        // Each ball meets the floor within 1–4 steps (9⁴ action sequences at most).
+        for b in &mut s.balls[..2] {
+            b.vy = b.vy.abs();
+            let k = rng.random_range(1..=4) as f64;
+            b.y = 175.0 - (k - 0.5) * b.vy;
+        }
+        if game.rackets_collide(&s) {
+            continue;
+        }
+        let horizon = s.balls[..2]
+            .iter()
+            .map(|b| landing(&game, b).unwrap().steps)
+            .max()
+            .unwrap();
+        let exact = savable_exhaustive(&game, &s, 1 << 20).unwrap();
+        assert_eq!(exact, survives(&game, &s, horizon), "{s:?}");
+        if exact {
+            yes += 1
+        } else {
+            no += 1
+        }
+    }
+    assert!(yes > 30 && no > 30, "{yes} savable, {no} not");
+}
+
+/// How the oracle's misses on `double-2ball` split into savable and unsavable, by the
+/// exhaustive search from the state after the last hit (printed; run with `--nocapture`).
+/// The search must decide most of them, and the oracle must miss some savable balls there —
+/// the known limit of its zone-and-order rules (SPEC §1.6 claims exactness for one racket).
+#[test]
+fn oracle_misses_on_double_2ball_by_exhaustive_search() {
+    let game = Game::new(EnvConfig::double_2ball()).unwrap();
+    let (mut savable_misses, mut unsavable, mut undecided) = (0, 0, 0);
+    for seed in 0..200 {
+        let mut s = game.reset(seed);
+        let mut decided = s;
+        loop {
+            let a = oracle_action(&game, &s);
+            let st = game.step(&mut s, a);
+            if st.terminated {
+                match savable_exhaustive(&game, &decided, 50_000) {
+                    Some(true) => savable_misses += 1,
+                    Some(false) => unsavable += 1,
+                    None => undecided += 1,
+                }
+                break;
+            }
+            if st.truncated {
+                break;
+            }
+            if st.reward > 0.0 {
+                decided = s;
+            }
+        }
+    }
+    println!(
+        "double-2ball, 200 episodes: oracle misses {savable_misses} savable, {unsavable} unsavable, {undecided} undecided"
+    );
+    let all = savable_misses + unsavable + undecided;
+    assert!(all > 0 && undecided * 10 <= all, "{undecided} of {all} undecided");
 }
