@@ -169,14 +169,15 @@ pub fn savable_exhaustive(game: &Game, s: &State, max_states: usize) -> Option<b
                     code /= 3;
                     *c = (*c + v * d).clamp(lo, hi);
                 }
-                let collide =
-                    (0..m).any(|i| (i + 1..m).any(|j| (q[i] - q[j]).abs() < w));
+                let collide = (0..m).any(|i| (i + 1..m).any(|j| (q[i] - q[j]).abs() < w));
                 if collide {
                     continue;
                 }
-                let saves = lands[..nb].iter().flatten().filter(|l| l.steps == t).all(|l| {
-                    q[..m].iter().any(|&c| (l.x - c).abs() <= reach)
-                });
+                let saves = lands[..nb]
+                    .iter()
+                    .flatten()
+                    .filter(|l| l.steps == t)
+                    .all(|l| q[..m].iter().any(|&c| (l.x - c).abs() <= reach));
                 if saves && seen.insert(key(&q)) {
                     next.push(q);
                 }

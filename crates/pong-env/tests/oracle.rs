@@ -234,5 +234,8 @@ fn oracle_misses_on_double_2ball_by_exhaustive_search() {
         "double-2ball, 200 episodes: oracle misses {savable_misses} savable, {unsavable} unsavable, {undecided} undecided"
     );
     let all = savable_misses + unsavable + undecided;
-    assert!(all > 0 && undecided * 10 <= all, "{undecided} of {all} undecided");
+    assert!(
+        all > 0 && undecided * 10 <= all,
+        "{undecided} of {all} undecided"
+    );
 }
