@@ -187,6 +187,15 @@ fn eval(
     }))
 }
 
+/// A verdict on two claims: both hold, one holds, neither.
+fn both(a: bool, b: bool) -> Agreement {
+    match (a, b) {
+        (true, true) => Agreement::Agrees,
+        (false, false) => Agreement::Differs,
+        _ => Agreement::Partly,
+    }
+}
+
 fn pm(mean: f64, err: f64) -> String {
     format!("{mean:.2} ± {err:.2}")
 }
@@ -725,11 +734,7 @@ fn fig4_6(ctx: &Ctx) -> anyhow::Result<Outcome> {
         let optimal = peak >= 13.0;
         let forgets = drop >= 3.0;
         (
-            match (optimal, forgets) {
-                (true, true) => Agreement::Agrees,
-                (true, false) | (false, true) => Agreement::Partly,
-                _ => Agreement::Differs,
-            },
+            both(optimal, forgets),
             format!(
                 "moving average peaks at {peak:.2} (thesis: optimal ≈ 15), falls {drop:.2} below a peak (forgetting {}); first/last 50 episodes {first:.2} → {last:.2}",
                 if forgets { "seen" } else { "not seen" }
@@ -750,11 +755,7 @@ fn fig4_9(ctx: &Ctx) -> anyhow::Result<Outcome> {
         let up = last > first;
         let forgets = drop >= 3.0;
         (
-            match (up, forgets) {
-                (true, true) => Agreement::Agrees,
-                (true, false) | (false, true) => Agreement::Partly,
-                _ => Agreement::Differs,
-            },
+            both(up, forgets),
             format!(
                 "first/last 50 episodes {first:.2} → {last:.2} hits (trend {}), moving average peaks at {peak:.2} and falls {drop:.2} below a peak (catastrophic forgetting {})",
                 if up { "upwards" } else { "not upwards" },
@@ -827,11 +828,7 @@ fn rr_alone(ctx: &Ctx, env_name: &str, horizon: u32) -> anyhow::Result<Outcome> 
     // Flat: the halves differ by less than two standard errors of their difference.
     let se_diff = (se(&hits[..half]).powi(2) + se(&hits[half..]).powi(2)).sqrt();
     let flat = (a - b).abs() <= 2.0 * se_diff.max(0.05);
-    let agrees = match (near_one, flat) {
-        (true, true) => Agreement::Agrees,
-        (true, false) | (false, true) => Agreement::Partly,
-        _ => Agreement::Differs,
-    };
+    let agrees = both(near_one, flat);
     Ok(Outcome {
         csv: Some(csv),
         chart: Some(chart),
@@ -941,11 +938,7 @@ fn fig4_7(ctx: &Ctx) -> anyhow::Result<Outcome> {
         (Some(_), None) => true,
         _ => false,
     };
-    let agrees = match (near10 && sooner, gain > 1.0) {
-        (true, true) => Agreement::Agrees,
-        (false, false) => Agreement::Differs,
-        _ => Agreement::Partly,
-    };
+    let agrees = both(near10 && sooner, gain > 1.0);
     Ok(Outcome {
         csv: Some(csv),
         chart: Some(chart),
@@ -1537,11 +1530,7 @@ fn app_a(ctx: &Ctx) -> anyhow::Result<Outcome> {
     );
     let winner = best.0 == 0.001 && best.1 == 500 && best.2 == 64;
     let hidden_over_batch = batches.len() < 2 || s_hidden > s_batch;
-    let agrees = match (winner, hidden_over_batch) {
-        (true, true) => Agreement::Agrees,
-        (false, false) => Agreement::Differs,
-        _ => Agreement::Partly,
-    };
+    let agrees = both(winner, hidden_over_batch);
     Ok(Outcome {
         csv: Some(csv),
         chart: Some(chart),
