@@ -1608,3 +1608,45 @@ fn play(ctx: &Ctx) -> anyhow::Result<Outcome> {
         notes: vec![],
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// T / (1/560 ms + 5 µs): 1 ms → 1000 / 6.7857 = 147.4, 20 ms → 2947.4 frames.
+    #[test]
+    fn stress_budgets_in_frames() {
+        assert_eq!(stress_frames(1.0), 147);
+        assert_eq!(stress_frames(20.0), 2947);
+        assert_eq!(THESIS_10MS as f64, 10.0 * FRAMES_PER_MS);
+    }
+
+    #[test]
+    fn thinned_roc_keeps_its_ends_and_shape() {
+        let pts: Vec<fnet::RocPoint> = (0..=10_000)
+            .map(|i| fnet::RocPoint {
+                threshold: 1.0 - i as f32 / 10_000.0,
+                fpr: i as f64 / 10_000.0,
+                tpr: (i as f64 / 10_000.0).sqrt(),
+            })
+            .collect();
+        let t = thin(&pts);
+        assert!(t.len() < 2_100 && t.len() > 500, "{}", t.len());
+        assert_eq!(t.first(), pts.first());
+        assert_eq!(t.last(), pts.last());
+    }
+
+    #[test]
+    fn two_claim_verdicts() {
+        assert_eq!(both(true, true), Agreement::Agrees);
+        assert_eq!(both(true, false), Agreement::Partly);
+        assert_eq!(both(false, true), Agreement::Partly);
+        assert_eq!(both(false, false), Agreement::Differs);
+    }
+
+    #[test]
+    fn largest_drop_below_a_running_peak() {
+        assert_eq!(largest_drop(&[1.0, 5.0, 2.0, 6.0, 4.0]), 3.0);
+        assert_eq!(largest_drop(&[1.0, 2.0, 3.0]), 0.0);
+    }
+}
