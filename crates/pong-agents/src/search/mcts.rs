@@ -57,73 +57,77 @@ pub struct MctsConfig {
     pub ties: Ties,
 }
 
-/// The search tree: one entry per node in each array.
-#[derive(Clone, Debug, Default)]
-pub struct Tree {
-    /// Game state at the node.
-    pub state: Vec<State>,
+/// One node's statistics, kept together: selection reads a node's children (consecutive ids,
+/// so consecutive records) and backup walks parents, each touching every field of a node.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Node {
     /// Parent node id (`ROOT`'s is `ROOT`).
-    pub parent: Vec<u32>,
+    pub parent: u32,
     /// Id of the first child; the children of a node are `n_actions` consecutive ids, in action
     /// order. `UNEXPANDED` until expanded.
-    pub first_child: Vec<u32>,
+    pub first_child: u32,
     /// Visit count N.
-    pub visits: Vec<u32>,
+    pub visits: u32,
     /// Sum of backed-up returns.
-    pub value_sum: Vec<f32>,
+    pub value_sum: f32,
     /// Reward of the edge into the node.
-    pub reward: Vec<f32>,
+    pub reward: f32,
     /// The node's own value estimate `r + γ·V(s)` (`r` if terminal), set at creation.
-    pub value: Vec<f32>,
+    pub value: f32,
     /// Miss, collision or hit: never expanded.
-    pub leaf: Vec<bool>,
+    pub leaf: bool,
     /// Removed by fail-state pruning: never selected.
-    pub pruned: Vec<bool>,
+    pub pruned: bool,
+}
+
+/// The search tree: node records and, apart (176 bytes each, read only at expansion), the
+/// game states, both indexed by node id.
+#[derive(Clone, Debug, Default)]
+pub struct Tree {
+    /// Game state at each node.
+    pub state: Vec<State>,
+    /// Statistics of each node.
+    pub node: Vec<Node>,
 }
 
 impl Tree {
     /// Number of nodes.
     pub fn len(&self) -> usize {
-        self.state.len()
+        self.node.len()
     }
     /// Whether the tree is empty.
     pub fn is_empty(&self) -> bool {
-        self.state.is_empty()
+        self.node.is_empty()
     }
 
     fn clear(&mut self) {
         self.state.clear();
-        self.parent.clear();
-        self.first_child.clear();
-        self.visits.clear();
-        self.value_sum.clear();
-        self.reward.clear();
-        self.value.clear();
-        self.leaf.clear();
-        self.pruned.clear();
+        self.node.clear();
     }
 
     fn push(&mut self, s: State, parent: u32, reward: f32, value: f32, leaf: bool) -> u32 {
-        let id = self.state.len() as u32;
+        let id = self.node.len() as u32;
         self.state.push(s);
-        self.parent.push(parent);
-        self.first_child.push(UNEXPANDED);
-        self.visits.push(0);
-        self.value_sum.push(0.0);
-        self.reward.push(reward);
-        self.value.push(value);
-        self.leaf.push(leaf);
-        self.pruned.push(false);
+        self.node.push(Node {
+            parent,
+            first_child: UNEXPANDED,
+            visits: 0,
+            value_sum: 0.0,
+            reward,
+            value,
+            leaf,
+            pruned: false,
+        });
         id
     }
 
     /// Mean backed-up return of a node (0 if unvisited).
     pub fn q(&self, node: u32) -> f32 {
-        let n = self.visits[node as usize];
-        if n == 0 {
+        let n = &self.node[node as usize];
+        if n.visits == 0 {
             0.0
         } else {
-            self.value_sum[node as usize] / n as f32
+            n.value_sum / n.visits as f32
         }
     }
 }
@@ -192,8 +196,9 @@ impl MctsAgent {
             let id = self.tree.push(parent, node, 0.0, 0.0, false) as usize;
             let st = game.step(&mut self.tree.state[id], a);
             self.cfg.cost.pay();
-            self.tree.reward[id] = st.reward as f32;
-            self.tree.leaf[id] = st.terminated || self.tree.state[id].hits > parent.hits;
+            let rec = &mut self.tree.node[id];
+            rec.reward = st.reward as f32;
+            rec.leaf = st.terminated || self.tree.state[id].hits > parent.hits;
             term[a] = st.terminated;
         }
         meter.frames += n as u64;
@@ -202,39 +207,40 @@ impl MctsAgent {
         self.leaf
             .values(game, &self.tree.state[f..f + n], &mut values[..n]);
         for a in 0..n {
-            let r = self.tree.reward[f + a];
-            self.tree.value[f + a] = if term[a] {
-                r
+            let rec = &mut self.tree.node[f + a];
+            rec.value = if term[a] {
+                rec.reward
             } else {
-                r + self.cfg.gamma * values[a]
+                rec.reward + self.cfg.gamma * values[a]
             };
         }
         if let Some(p) = &mut self.pruner {
             let mut keep = [true; MAX_ACTIONS];
             p.keep(game, &self.tree.state[f..f + n], &term[..n], &mut keep[..n]);
             for a in 0..n {
-                self.tree.pruned[f + a] = !keep[a];
+                self.tree.node[f + a].pruned = !keep[a];
             }
         }
-        self.tree.first_child[node as usize] = first;
+        self.tree.node[node as usize].first_child = first;
     }
 
     /// UCB child of an expanded node.
     fn select(&mut self, game: &Game, node: u32) -> u32 {
         let n = game.n_actions();
-        let first = self.tree.first_child[node as usize];
-        let ln_n = (self.tree.visits[node as usize].max(1) as f32).ln();
+        let rec = &self.tree.node[node as usize];
+        let first = rec.first_child;
+        let ln_n = (rec.visits.max(1) as f32).ln();
         let span = self.q_max - self.q_min;
         let mut scores = [0.0f32; MAX_ACTIONS];
-        for a in 0..n {
-            let child = first + a as u32;
-            let visits = self.tree.visits[child as usize];
-            scores[a] = if self.tree.pruned[child as usize] {
+        let children = &self.tree.node[first as usize..first as usize + n];
+        for (score, child) in scores.iter_mut().zip(children) {
+            let visits = child.visits;
+            *score = if child.pruned {
                 f32::NEG_INFINITY
             } else if visits == 0 {
                 f32::INFINITY
             } else {
-                let mut q = self.tree.q(child);
+                let mut q = child.value_sum / visits as f32;
                 if self.cfg.norm {
                     q = if span > 0.0 {
                         (q - self.q_min) / span
@@ -250,21 +256,21 @@ impl MctsAgent {
 
     /// Backs the value of `node` up to the root.
     fn backup(&mut self, mut node: u32) {
-        let mut g = self.tree.value[node as usize];
+        let mut g = self.tree.node[node as usize].value;
         loop {
-            let i = node as usize;
-            self.tree.visits[i] += 1;
-            self.tree.value_sum[i] += g;
+            let rec = &mut self.tree.node[node as usize];
+            rec.visits += 1;
+            rec.value_sum += g;
             if self.cfg.norm && node != ROOT {
-                let q = self.tree.q(node);
+                let q = rec.value_sum / rec.visits as f32;
                 self.q_min = self.q_min.min(q);
                 self.q_max = self.q_max.max(q);
             }
             if node == ROOT {
                 return;
             }
-            node = self.tree.parent[i];
-            g = self.tree.reward[node as usize] + self.cfg.gamma * g;
+            node = rec.parent;
+            g = self.tree.node[node as usize].reward + self.cfg.gamma * g;
         }
     }
 
@@ -279,17 +285,14 @@ impl MctsAgent {
             let (old, new_parent) = queue[head];
             head += 1;
             let o = old as usize;
-            let id = self.spare.push(
-                self.tree.state[o],
-                new_parent,
-                self.tree.reward[o],
-                self.tree.value[o],
-                self.tree.leaf[o],
-            );
-            self.spare.visits[id as usize] = self.tree.visits[o];
-            self.spare.value_sum[id as usize] = self.tree.value_sum[o];
-            self.spare.pruned[id as usize] = self.tree.pruned[o];
-            let first = self.tree.first_child[o];
+            let id = self.spare.len() as u32;
+            self.spare.state.push(self.tree.state[o]);
+            self.spare.node.push(Node {
+                parent: new_parent,
+                first_child: UNEXPANDED,
+                ..self.tree.node[o]
+            });
+            let first = self.tree.node[o].first_child;
             if first != UNEXPANDED {
                 // BFS: a node's children are dequeued one after another, so they get
                 // consecutive new ids again.
@@ -299,12 +302,12 @@ impl MctsAgent {
         self.queue = queue;
         // Rebuild `first_child`: children of a node are consecutive in BFS order.
         for id in 1..self.spare.len() {
-            let p = self.spare.parent[id] as usize;
-            if self.spare.first_child[p] == UNEXPANDED {
-                self.spare.first_child[p] = id as u32;
+            let p = self.spare.node[id].parent as usize;
+            if self.spare.node[p].first_child == UNEXPANDED {
+                self.spare.node[p].first_child = id as u32;
             }
         }
-        self.spare.parent[0] = ROOT;
+        self.spare.node[0].parent = ROOT;
         std::mem::swap(&mut self.tree, &mut self.spare);
     }
 
@@ -325,7 +328,7 @@ impl MctsAgent {
                 self.q_max = f32::NEG_INFINITY;
             }
         }
-        if self.tree.first_child[ROOT as usize] == UNEXPANDED {
+        if self.tree.node[ROOT as usize].first_child == UNEXPANDED {
             self.expand(game, ROOT, &mut meter);
         }
         let mut iterations = 0u64;
@@ -333,12 +336,12 @@ impl MctsAgent {
         // children first, so this is the first n iterations).
         while iterations < n as u64 || meter.more() {
             let mut node = ROOT;
-            while !self.tree.leaf[node as usize]
-                && self.tree.first_child[node as usize] != UNEXPANDED
+            while !self.tree.node[node as usize].leaf
+                && self.tree.node[node as usize].first_child != UNEXPANDED
             {
                 node = self.select(game, node);
             }
-            if !self.tree.leaf[node as usize] {
+            if !self.tree.node[node as usize].leaf {
                 self.expand(game, node, &mut meter);
             }
             self.backup(node);
@@ -347,13 +350,13 @@ impl MctsAgent {
         }
         self.iterations = iterations;
         self.sim += meter.frames;
-        let first = self.tree.first_child[ROOT as usize];
+        let first = self.tree.node[ROOT as usize].first_child;
         let mut scores = [0.0f32; MAX_ACTIONS];
         for a in 0..n {
             let c = first + a as u32;
             scores[a] = match self.cfg.final_move {
-                _ if self.tree.pruned[c as usize] => f32::NEG_INFINITY,
-                FinalMove::Visits => self.tree.visits[c as usize] as f32,
+                _ if self.tree.node[c as usize].pruned => f32::NEG_INFINITY,
+                FinalMove::Visits => self.tree.node[c as usize].visits as f32,
                 FinalMove::Q => self.tree.q(c),
             };
         }
@@ -408,10 +411,10 @@ mod tests {
         let mut m = agent(10, false);
         m.reset(&game, 1);
         assert_eq!(m.search(&game, &s), 2);
-        let first = m.tree.first_child[ROOT as usize] as usize;
-        let visits: Vec<u32> = (0..3).map(|a| m.tree.visits[first + a]).collect();
+        let first = m.tree.node[ROOT as usize].first_child as usize;
+        let visits: Vec<u32> = (0..3).map(|a| m.tree.node[first + a].visits).collect();
         assert_eq!(visits, vec![1, 1, 8]);
-        assert_eq!(m.tree.visits[ROOT as usize], 10);
+        assert_eq!(m.tree.node[ROOT as usize].visits, 10);
         assert_eq!(m.tree.len(), 4, "leaves are never expanded");
         assert!((m.tree.q(first as u32) - (-45.0 * 100.0 / 380.0)).abs() < 1e-4);
         assert_eq!(m.tree.q(first as u32 + 2), 100.0);
@@ -428,11 +431,13 @@ mod tests {
         assert_eq!(m.search(&game, &s), 2);
         // Root, 3 children, each expanded into 3 terminal grandchildren.
         assert_eq!(m.tree.len(), 1 + 3 + 9);
-        let first = m.tree.first_child[ROOT as usize];
+        let first = m.tree.node[ROOT as usize].first_child;
         // Q(right) → its best grandchild is right again: miss by 40, discounted once.
         let right = first + 2;
-        let best_grandchild = m.tree.first_child[right as usize] + 2;
-        assert!((m.tree.value[best_grandchild as usize] - (-40.0 * 100.0 / 380.0)).abs() < 1e-4);
+        let best_grandchild = m.tree.node[right as usize].first_child + 2;
+        assert!(
+            (m.tree.node[best_grandchild as usize].value - (-40.0 * 100.0 / 380.0)).abs() < 1e-4
+        );
     }
 
     #[test]
@@ -443,15 +448,15 @@ mod tests {
         m.reset(&game, 2);
         let a = m.search(&game, &s);
         let chosen = m.chosen.unwrap();
-        let kept_visits = m.tree.visits[chosen as usize];
+        let kept_visits = m.tree.node[chosen as usize].visits;
         assert!(kept_visits > 1);
         game.step(&mut s, a);
         m.search(&game, &s);
         // The new root started with the chosen child's visits, then 300 more iterations.
-        assert_eq!(m.tree.visits[ROOT as usize], kept_visits + 300);
+        assert_eq!(m.tree.node[ROOT as usize].visits, kept_visits + 300);
         // Same results as a fresh tree would give on the same state? Not required; but the
         // reused tree's root children must be the states one step from the new root.
-        let first = m.tree.first_child[ROOT as usize] as usize;
+        let first = m.tree.node[ROOT as usize].first_child as usize;
         for act in 0..3 {
             let mut t = s;
             game.step(&mut t, act);
@@ -467,7 +472,7 @@ mod tests {
             let mut m = agent(500, false);
             m.reset(&game, 4);
             let a = m.search(&game, &s);
-            (a, m.tree.visits.clone(), m.tree.len())
+            (a, m.tree.node.clone(), m.tree.len())
         };
         assert_eq!(run(), run());
     }
@@ -489,14 +494,14 @@ mod tests {
             MctsAgent::new(cfg, Leaf::Zero).with_pruner(crate::search::safe_everywhere(&game));
         m.reset(&game, 1);
         assert_eq!(m.search(&game, &s), 2);
-        let first = m.tree.first_child[ROOT as usize] as usize;
-        let visits: Vec<u32> = (0..3).map(|a| m.tree.visits[first + a]).collect();
+        let first = m.tree.node[ROOT as usize].first_child as usize;
+        let visits: Vec<u32> = (0..3).map(|a| m.tree.node[first + a].visits).collect();
         assert_eq!(visits, vec![0, 0, 10]);
 
         // Every action terminal: pruning would remove all, so none is removed.
         s.balls[0].x = 300.0;
         m.search(&game, &s);
-        let first = m.tree.first_child[ROOT as usize] as usize;
-        assert!((0..3).all(|a| !m.tree.pruned[first + a] && m.tree.visits[first + a] > 0));
+        let first = m.tree.node[ROOT as usize].first_child as usize;
+        assert!((0..3).all(|a| !m.tree.node[first + a].pruned && m.tree.node[first + a].visits > 0));
     }
 }
