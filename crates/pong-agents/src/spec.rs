@@ -166,15 +166,24 @@ impl AgentSpec {
         Ok(crate::learn::ValueNet::from_checkpoint(c))
     }
 
-    /// The pruner of `prune=true` (which needs `--fnet`), or `None`.
+    /// The pruner of `prune=true` or `prune=root` (which need `--fnet`) and whether it prunes
+    /// everywhere (`true`) or at the root only, or `None`.
     fn pruner(
         &self,
         game: &pong_env::Game,
         inputs: &AgentInputs<'_>,
-    ) -> Result<Option<crate::search::Pruner>, SpecError> {
-        if !self.take("prune", false)? {
-            return Ok(None);
-        }
+    ) -> Result<Option<(crate::search::Pruner, bool)>, SpecError> {
+        let everywhere = match self.options.get("prune").map(String::as_str) {
+            None | Some("false") => return Ok(None),
+            Some("true") => true,
+            Some("root") => false,
+            Some(v) => {
+                return Err(SpecError::BadOption {
+                    agent: self.name.clone(),
+                    reason: format!("`prune={v}`: prune is true, false or root"),
+                })
+            }
+        };
         let (path, c) = inputs.fnet.ok_or_else(|| SpecError::BadOption {
             agent: self.name.clone(),
             reason: "prune=true needs a fail-state network: give --fnet PATH".into(),
@@ -188,9 +197,9 @@ impl AgentSpec {
             .ok_or_else(|| {
                 SpecError::Checkpoint(format!("{path}: no threshold in the fail-state checkpoint"))
             })?;
-        Ok(Some(crate::search::Pruner::new(
-            crate::learn::ValueNet::from_checkpoint(c),
-            threshold,
+        Ok(Some((
+            crate::search::Pruner::new(crate::learn::ValueNet::from_checkpoint(c), threshold),
+            everywhere,
         )))
     }
 
@@ -231,8 +240,8 @@ impl AgentSpec {
                 };
                 let cfg = self.rollout_config()?;
                 let mut agent = crate::search::rollout::RolloutAgent::new(cfg, leaf);
-                if let Some(p) = self.pruner(game, inputs)? {
-                    agent = agent.with_pruner(p);
+                if let Some((p, everywhere)) = self.pruner(game, inputs)? {
+                    agent = agent.with_pruner(p, everywhere);
                 }
                 Ok(Box::new(move || Box::new(agent.clone())))
             }
@@ -247,8 +256,8 @@ impl AgentSpec {
                 };
                 let cfg = self.mcts_config()?;
                 let mut agent = crate::search::mcts::MctsAgent::new(cfg, leaf);
-                if let Some(p) = self.pruner(game, inputs)? {
-                    agent = agent.with_pruner(p);
+                if let Some((p, everywhere)) = self.pruner(game, inputs)? {
+                    agent = agent.with_pruner(p, everywhere);
                 }
                 Ok(Box::new(move || Box::new(agent.clone())))
             }
@@ -361,6 +370,23 @@ mod tests {
         assert_eq!(s.options["horizon"], "20");
         assert_eq!(s.to_string(), "rollout:budget=10ms,horizon=20");
         assert_eq!(AgentSpec::parse("oracle").unwrap().options.len(), 0);
+    }
+
+    #[test]
+    fn prune_takes_true_false_or_root() {
+        let game = pong_env::Game::new(pong_env::EnvConfig::small()).unwrap();
+        let err = |text: &str| {
+            AgentSpec::parse(text)
+                .unwrap()
+                .factory(&game, &AgentInputs::default())
+                .err()
+                .map(|e| e.to_string())
+                .unwrap_or_default()
+        };
+        assert!(err("rollout:prune=maybe").contains("true, false or root"));
+        assert!(err("rollout:prune=root").contains("--fnet"));
+        assert!(err("mcts:prune=true").contains("--fnet"));
+        assert_eq!(err("rollout:prune=false"), "");
     }
 
     #[test]

@@ -323,12 +323,20 @@ mod tests {
             .check_fits("m.safetensors", &double, "dvn", 1)
             .unwrap_err()
             .to_string();
-        assert!(e.contains("5 inputs") && e.contains("has 6"), "{e}");
+        assert!(e.contains("5 inputs") && e.contains("needs 6"), "{e}");
         assert!(c
             .check_fits("m", &small, "fnet", 1)
             .unwrap_err()
             .to_string()
             .contains("fnet"));
         c.check_fits("m", &small, "dvn", 1).unwrap();
+        // A net trained on landing features takes 5 + 2 inputs on `small`.
+        let mut f = c.clone();
+        f.extra.insert("features".into(), "landing".into());
+        let e = f.check_fits("f", &small, "dvn", 1).unwrap_err().to_string();
+        assert!(e.contains("5 inputs") && e.contains("needs 7"), "{e}");
+        f.extra.insert("features".into(), "pixels".into());
+        let e = f.check_fits("f", &small, "dvn", 1).unwrap_err().to_string();
+        assert!(e.contains("unknown features `pixels`"), "{e}");
     }
 }

@@ -150,8 +150,9 @@ pub struct MctsAgent {
     q_max: f32,
     /// Scratch queue of [`MctsAgent::reroot`].
     queue: Vec<(u32, u32)>,
-    /// Fail-state pruning at expansion (`prune=true`).
+    /// Fail-state pruning at expansion (`prune=true`), of the root only (`prune=root`).
     pruner: Option<super::Pruner>,
+    prune_everywhere: bool,
 }
 
 impl MctsAgent {
@@ -170,12 +171,15 @@ impl MctsAgent {
             q_max: f32::NEG_INFINITY,
             queue: Vec::new(),
             pruner: None,
+            prune_everywhere: false,
         }
     }
 
-    /// Prunes children with a fail-state network at expansion (`prune=true`).
-    pub fn with_pruner(mut self, pruner: super::Pruner) -> Self {
+    /// Prunes children with a fail-state network at every expansion (`everywhere`,
+    /// `prune=true`) or at the root's only (`prune=root`).
+    pub fn with_pruner(mut self, pruner: super::Pruner, everywhere: bool) -> Self {
         self.pruner = Some(pruner);
+        self.prune_everywhere = everywhere;
         self
     }
 
@@ -214,7 +218,11 @@ impl MctsAgent {
                 rec.reward + self.cfg.gamma * values[a]
             };
         }
-        if let Some(p) = &mut self.pruner {
+        if let Some(p) = self
+            .pruner
+            .as_mut()
+            .filter(|_| self.prune_everywhere || node == ROOT)
+        {
             let mut keep = [true; MAX_ACTIONS];
             p.keep(game, &self.tree.state[f..f + n], &term[..n], &mut keep[..n]);
             for a in 0..n {
@@ -490,8 +498,8 @@ mod tests {
             cost: SimCost::default(),
             ties: Ties::First,
         };
-        let mut m =
-            MctsAgent::new(cfg, Leaf::Zero).with_pruner(crate::search::safe_everywhere(&game));
+        let mut m = MctsAgent::new(cfg, Leaf::Zero)
+            .with_pruner(crate::search::safe_everywhere(&game), true);
         m.reset(&game, 1);
         assert_eq!(m.search(&game, &s), 2);
         let first = m.tree.node[ROOT as usize].first_child as usize;

@@ -166,6 +166,12 @@ impl Pruner {
         }
     }
 
+    /// Whether F calls the successor `s` a fail state (or it `terminated`): the action into it
+    /// would be pruned.
+    pub fn flags(&mut self, game: &Game, s: &State, terminated: bool) -> bool {
+        terminated || self.f.value(game, s) >= self.threshold
+    }
+
     /// Which of the successors `succ` (with their `terminated` flags) to keep, into `keep`;
     /// returns how many are kept (all of them if F would remove every one).
     pub fn keep(

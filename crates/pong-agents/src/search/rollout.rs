@@ -45,8 +45,9 @@ pub struct RolloutAgent {
     pub q: [f32; MAX_ACTIONS],
     /// Playouts of the last decision, per root action.
     pub n: [u32; MAX_ACTIONS],
-    /// Fail-state pruning inside playouts and at the root (`prune=true`).
+    /// Fail-state pruning at the root (`prune=root`), and inside playouts (`prune=true`).
     pruner: Option<super::Pruner>,
+    prune_playouts: bool,
 }
 
 impl RolloutAgent {
@@ -60,12 +61,15 @@ impl RolloutAgent {
             q: [0.0; MAX_ACTIONS],
             n: [0; MAX_ACTIONS],
             pruner: None,
+            prune_playouts: false,
         }
     }
 
-    /// Prunes actions with a fail-state network (`prune=true`).
-    pub fn with_pruner(mut self, pruner: super::Pruner) -> Self {
+    /// Prunes actions with a fail-state network at the root and, if `playouts`, at every step
+    /// of the playouts (`prune=true`; `prune=root` without).
+    pub fn with_pruner(mut self, pruner: super::Pruner, playouts: bool) -> Self {
         self.pruner = Some(pruner);
+        self.prune_playouts = playouts;
         self
     }
 
@@ -98,19 +102,6 @@ impl RolloutAgent {
         }
     }
 
-    /// The `pick`-th kept action.
-    fn nth_kept(keep: &[bool], mut pick: usize) -> usize {
-        for (a, &k) in keep.iter().enumerate() {
-            if k {
-                if pick == 0 {
-                    return a;
-                }
-                pick -= 1;
-            }
-        }
-        0
-    }
-
     /// One playout from `root` with first action `a0`: its discounted return, the leaf state and
     /// whether it reached the horizon alive (then `γ^D` is the leaf's weight).
     #[inline]
@@ -125,17 +116,9 @@ impl RolloutAgent {
         let mut s = *root;
         let (mut ret, mut disc) = (0.0f32, 1.0f32);
         let mut a = a0;
-        let mut succ = [State::default(); 9];
-        let mut steps = [pong_env::Step::default(); 9];
-        let mut keep = [true; 9];
         for step in 0..self.cfg.horizon {
-            let st = if step > 0 && self.pruner.is_some() && n <= 9 {
-                // Random among the actions F keeps; their successors are already stepped.
-                let kept = self.pruned(game, &s, meter, &mut succ, &mut steps, &mut keep);
-                let pick = ((self.rng.next_u32() as u64 * kept as u64) >> 32) as usize;
-                a = Self::nth_kept(&keep[..n as usize], pick);
-                s = succ[a];
-                steps[a]
+            let st = if step > 0 && self.prune_playouts && self.pruner.is_some() {
+                self.pruned_step(game, &mut s, meter)
             } else {
                 if step > 0 {
                     a = ((self.rng.next_u32() as u64 * n) >> 32) as usize;
@@ -152,6 +135,37 @@ impl RolloutAgent {
             }
         }
         (ret, s, true)
+    }
+
+    /// One playout step among the actions F keeps, by rejection: actions are tried in a
+    /// random order, each stepped (a simulated frame), until F keeps one; the first kept one of
+    /// a random order is uniform among the kept, and when F keeps none the last tried (uniform
+    /// among all) is taken. A step costs `1 + (rejected tries)` frames instead of one per
+    /// action.
+    fn pruned_step(&mut self, game: &Game, s: &mut State, meter: &mut Meter) -> pong_env::Step {
+        let n = game.n_actions();
+        let mut order = [0usize; MAX_ACTIONS];
+        for (i, o) in order[..n].iter_mut().enumerate() {
+            *o = i;
+        }
+        for i in 0..n {
+            // Fisher–Yates, drawn lazily: position i gets a uniform pick of the rest.
+            let j = i + ((self.rng.next_u32() as u64 * (n - i) as u64) >> 32) as usize;
+            order.swap(i, j);
+            let mut t = *s;
+            let st = game.step(&mut t, order[i]);
+            self.cfg.cost.pay();
+            meter.frames += 1;
+            let flagged = match &mut self.pruner {
+                Some(p) => p.flags(game, &t, st.terminated),
+                None => false,
+            };
+            if !flagged || i + 1 == n {
+                *s = t;
+                return st;
+            }
+        }
+        unreachable!("the last action is always taken")
     }
 
     /// The leaf value (to refresh a DVN leaf while it trains).
@@ -318,12 +332,31 @@ mod tests {
         }
     }
 
+    /// Pruned playouts: the ball lands in 2 frames at x = 240 with the racket at 190; only
+    /// right-right reaches it (|240 − 210| = 30). With terminal successors pruned inside the
+    /// playouts, every playout after "right" hits at its second frame (return 0.95 · 100),
+    /// while after "stay" or "left" every second action misses, so none is pruned there.
+    #[test]
+    fn pruned_playouts_step_only_kept_actions() {
+        let (game, s) = crate::search::falling_ball(240.0, 167.0);
+        let mut a = agent(2, Budget::Count(300), Leaf::Zero)
+            .with_pruner(crate::search::safe_everywhere(&game), true);
+        assert_eq!(a.search(&game, &s), 2);
+        assert_eq!(a.q[2], 95.0);
+        assert!(a.q[0] < 0.0 && a.q[1] < 0.0);
+        // Without pruning inside playouts, "right" is followed by a random second move.
+        let mut b = agent(2, Budget::Count(300), Leaf::Zero)
+            .with_pruner(crate::search::safe_everywhere(&game), false);
+        b.search(&game, &s);
+        assert!(b.q[2] < 50.0, "{}", b.q[2]);
+    }
+
     /// One frame from a miss with pruning of terminal successors: only "right" is played.
     #[test]
     fn pruning_removes_the_missing_root_actions() {
         let (game, s) = crate::search::falling_ball(225.0, 172.0);
         let mut a = agent(3, Budget::Count(12), Leaf::Zero)
-            .with_pruner(crate::search::safe_everywhere(&game));
+            .with_pruner(crate::search::safe_everywhere(&game), true);
         assert_eq!(a.search(&game, &s), 2);
         assert_eq!(&a.n[..3], &[0, 0, 12]);
         assert_eq!((a.q[0], a.q[1]), (f32::NEG_INFINITY, f32::NEG_INFINITY));

@@ -121,6 +121,7 @@ pub static ALL: &[Experiment] = &[
             Ok(json!({"episodes": fnet_episodes(c), "states": fnet_states(c), "search_episodes": c.pick(2, 25, 25),
                       "search_frames": search_frames(), "dvn": file_hash(&c.model("dvn-best.safetensors"))?,
                       "variants": ["faithful", "improved:landing,precision0.97"], "slow_racket_speed": 6,
+                      "prune_modes": ["false", "root", "true:lazy"],
                       "prune_budgets": prune_budgets(c), "prune_episodes": c.pick(2, 25, 50)}))
         },
         run: fnet_exp,
@@ -1198,7 +1199,7 @@ fn fnet_exp(ctx: &Ctx) -> anyhow::Result<Outcome> {
     let agents: Vec<String> = search_frames().iter().map(|a| ctx.budget(a)).collect();
     let budgets = prune_budgets(ctx);
     ctx.bar.set_length(
-        4 * cfg.episodes + 3 * n * agents.len() as u64 + 2 * n_prune * budgets.len() as u64,
+        4 * cfg.episodes + 3 * n * agents.len() as u64 + 3 * n_prune * budgets.len() as u64,
     );
     // The faithful network (thesis) and the improved one (landing features, threshold for
     // precision), on small and on the slow racket.
@@ -1304,18 +1305,16 @@ fn fnet_exp(ctx: &Ctx) -> anyhow::Result<Outcome> {
     let mut sweep = String::from(
         "budget_frames,prune,mean_hits,se,sim_frames_per_decision,wall_decisions_per_s\n",
     );
-    let mut points: [Vec<(f64, f64)>; 2] = [Vec::new(), Vec::new()];
+    let modes = ["false", "root", "true"];
+    let mut points: [Vec<(f64, f64)>; 3] = [Vec::new(), Vec::new(), Vec::new()];
     for &b in &budgets {
-        for (k, prune) in [false, true].into_iter().enumerate() {
-            let spec = format!(
-                "rollout-dvn:horizon=20,budget={b}frames{}",
-                if prune { ",prune=true" } else { "" }
-            );
-            let f = prune.then_some(f_slow.path.as_path());
+        for (k, mode) in modes.iter().enumerate() {
+            let spec = format!("rollout-dvn:horizon=20,budget={b}frames,prune={mode}");
+            let f = (k > 0).then_some(f_slow.path.as_path());
             let r = eval(ctx, &slow, &spec, Some(&dvn_path), f, n_prune)?;
             writeln!(
                 sweep,
-                "{b},{prune},{:.4},{:.4},{:.1},{:.0}",
+                "{b},{mode},{:.4},{:.4},{:.1},{:.0}",
                 r.mean_hits,
                 r.stderr_hits(),
                 r.sim_frames_per_decision,
@@ -1326,33 +1325,42 @@ fn fnet_exp(ctx: &Ctx) -> anyhow::Result<Outcome> {
     }
     pong_agents::io::write_atomic(&ctx.dir.join("fnet-pruning.csv"), sweep.as_bytes())?;
     // For each unpruned point: the fewest frames with which pruning gets as many hits (− 0.5).
-    let savings: Vec<f64> = points[0]
-        .iter()
-        .filter_map(|&(frames, hits)| {
-            points[1]
-                .iter()
-                .filter(|p| p.1 >= hits - 0.5)
-                .map(|p| p.0)
-                .fold(None, |m: Option<f64>, f| Some(m.map_or(f, |m| m.min(f))))
-                .map(|f| 1.0 - f / frames)
-        })
-        .collect();
-    let best_saving = savings.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    let more_hits = points[0]
-        .iter()
-        .zip(&points[1])
-        .filter(|(a, b)| b.1 > a.1 + 0.5)
-        .count();
-    let pays = best_saving >= 0.25 || more_hits > 0;
-    facts.push((
-        "pruning pays (slow racket, `rollout-dvn:horizon=20`, improved F)".into(),
-        format!(
-            "{}: at best {:.0}% fewer frames per decision for as many hits (± 0.5); more hits (by > 0.5) at {more_hits} of {} budgets; {n_prune} episodes a point (`fnet-pruning.csv`)",
-            if pays { "yes" } else { "no" },
-            100.0 * best_saving.max(0.0),
-            budgets.len()
-        ),
-    ));
+    let mut pays = false;
+    for (k, mode) in modes.iter().enumerate().skip(1) {
+        let savings: Vec<f64> = points[0]
+            .iter()
+            .filter_map(|&(frames, hits)| {
+                points[k]
+                    .iter()
+                    .filter(|p| p.1 >= hits - 0.5)
+                    .map(|p| p.0)
+                    .fold(None, |m: Option<f64>, f| Some(m.map_or(f, |m| m.min(f))))
+                    .map(|f| 1.0 - f / frames)
+            })
+            .collect();
+        let best_saving = savings.iter().copied().fold(0.0, f64::max);
+        let more_hits = points[0]
+            .iter()
+            .zip(&points[k])
+            .filter(|(a, b)| b.1 > a.1 + 0.5)
+            .count();
+        let fewer_hits = points[0]
+            .iter()
+            .zip(&points[k])
+            .filter(|(a, b)| b.1 < a.1 - 0.5)
+            .count();
+        let this = best_saving >= 0.25 || more_hits > 0;
+        pays |= this;
+        facts.push((
+            format!("pruning pays? slow racket, `rollout-dvn:horizon=20,prune={mode}`, improved F"),
+            format!(
+                "{}: at best {:.0}% fewer frames a decision for as many hits (± 0.5); more hits (by > 0.5) at {more_hits}, fewer at {fewer_hits} of {} budgets; {n_prune} episodes a point (`fnet-pruning.csv`)",
+                if this { "yes" } else { "no" },
+                100.0 * best_saving,
+                budgets.len()
+            ),
+        ));
+    }
 
     let colors = [0, 1, 2, 3];
     let mut series: Vec<Series> = variants
@@ -1418,7 +1426,7 @@ fn fnet_exp(ctx: &Ctx) -> anyhow::Result<Outcome> {
             if pays { "yes" } else { "no" }
         ),
         notes: vec![
-            "Faithful: thesis algorithm 5 (labels from eq. 3.3 through a target net, BCE), threshold maximising TPR − FPR. Improved: the same training with each ball's landing point relative to the racket and the racket's reach until then as extra inputs, threshold the lowest with ≥ 97% precision on the validation states. Class balancing was tried and hurts (bootstrapped labels run away: AUC 0.58 with the observation, 0.77 with landing features, `train fnet --balance`). Slow racket: `small` with `racket_speed = 6`. The DVN for the 20% greedy moves and for RR + DVN is `models/dvn-best.safetensors` (trained on `small`).".into(),
+            "Faithful: thesis algorithm 5 (labels from eq. 3.3 through a target net, BCE), threshold maximising TPR − FPR. Improved: the same training with each ball's landing point relative to the racket and the racket's reach until then as extra inputs, threshold the lowest with ≥ 97% precision on the validation states. Pruning inside playouts is lazy: a random action is stepped and replaced only if F flags its successor, so it costs about one frame a step. Class balancing was tried and hurts (bootstrapped labels run away: AUC 0.58 with the observation, 0.77 with landing features, `train fnet --balance`). Slow racket: `small` with `racket_speed = 6`. The DVN for the 20% greedy moves and for RR + DVN is `models/dvn-best.safetensors` (trained on `small`).".into(),
         ],
     })
 }
