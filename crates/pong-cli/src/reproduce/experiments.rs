@@ -121,7 +121,7 @@ pub static ALL: &[Experiment] = &[
             Ok(json!({"episodes": fnet_episodes(c), "states": fnet_states(c), "search_episodes": c.pick(2, 25, 25),
                       "search_frames": search_frames(), "dvn": file_hash(&c.model("dvn-best.safetensors"))?,
                       "variants": ["faithful", "improved:landing,precision0.97"], "slow_racket_speed": 6,
-                      "prune_modes": ["false", "root", "true:lazy"],
+                      "prune_modes": ["false", "root", "true:lazy"], "savings": "fewest-frames-both",
                       "prune_budgets": prune_budgets(c), "prune_episodes": c.pick(2, 25, 50)}))
         },
         run: fnet_exp,
@@ -1324,18 +1324,22 @@ fn fnet_exp(ctx: &Ctx) -> anyhow::Result<Outcome> {
         }
     }
     pong_agents::io::write_atomic(&ctx.dir.join("fnet-pruning.csv"), sweep.as_bytes())?;
-    // For each unpruned point: the fewest frames with which pruning gets as many hits (− 0.5).
+    // For each hit level the unpruned search reaches: the fewest frames a decision with which
+    // each search gets within 0.5 of it, pruned against unpruned (so a flat curve's own
+    // slack does not count as a saving).
+    let fewest = |pts: &[(f64, f64)], level: f64| {
+        pts.iter()
+            .filter(|p| p.1 >= level - 0.5)
+            .map(|p| p.0)
+            .fold(None, |m: Option<f64>, f| Some(m.map_or(f, |m| m.min(f))))
+    };
     let mut pays = false;
     for (k, mode) in modes.iter().enumerate().skip(1) {
         let savings: Vec<f64> = points[0]
             .iter()
-            .filter_map(|&(frames, hits)| {
-                points[k]
-                    .iter()
-                    .filter(|p| p.1 >= hits - 0.5)
-                    .map(|p| p.0)
-                    .fold(None, |m: Option<f64>, f| Some(m.map_or(f, |m| m.min(f))))
-                    .map(|f| 1.0 - f / frames)
+            .filter_map(|&(_, hits)| {
+                let base = fewest(&points[0], hits)?;
+                fewest(&points[k], hits).map(|f| 1.0 - f / base)
             })
             .collect();
         let best_saving = savings.iter().copied().fold(0.0, f64::max);
