@@ -70,7 +70,11 @@ pub fn write(
         std::thread::available_parallelism().map_or(1, |n| n.get()),
         std::env::consts::OS
     )?;
-    let total: f64 = records.iter().flatten().map(|r| r.wall_s).sum();
+    let total: f64 = records
+        .iter()
+        .filter_map(|(_, r)| r.as_ref())
+        .map(|r| r.wall_s)
+        .sum();
     writeln!(
         md,
         "| wall time | {total:.0} s for the experiments below, each when it ran ({:.1} min); this invocation {wall_s:.0} s (experiments already up to date are not rerun) |",
