@@ -192,10 +192,32 @@ impl MctsAgent {
     /// states are stepped in place in the tree and their values computed in one batched call
     /// on that contiguous slice: no scratch, no copy beyond the parent state's.
     fn expand(&mut self, game: &Game, node: u32, meter: &mut Meter) {
+        // Scratch sized for the common case (see `select`).
+        if game.n_actions() <= 9 {
+            self.expand_with(game, node, meter, &mut [false; 9], &mut [0.0; 9]);
+        } else {
+            self.expand_with(
+                game,
+                node,
+                meter,
+                &mut [false; MAX_ACTIONS],
+                &mut [0.0; MAX_ACTIONS],
+            );
+        }
+    }
+
+    #[inline]
+    fn expand_with(
+        &mut self,
+        game: &Game,
+        node: u32,
+        meter: &mut Meter,
+        term: &mut [bool],
+        values: &mut [f32],
+    ) {
         let n = game.n_actions();
         let parent = self.tree.state[node as usize];
         let first = self.tree.len() as u32;
-        let mut term = [false; MAX_ACTIONS];
         for a in 0..n {
             let id = self.tree.push(parent, node, 0.0, 0.0, false) as usize;
             let st = game.step(&mut self.tree.state[id], a);
@@ -207,7 +229,6 @@ impl MctsAgent {
         }
         meter.frames += n as u64;
         let f = first as usize;
-        let mut values = [0.0f32; MAX_ACTIONS];
         self.leaf
             .values(game, &self.tree.state[f..f + n], &mut values[..n]);
         for a in 0..n {
@@ -235,11 +256,24 @@ impl MctsAgent {
     /// UCB child of an expanded node.
     fn select(&mut self, game: &Game, node: u32) -> u32 {
         let n = game.n_actions();
+        // Scores on the stack, sized for the common case: clearing an 81-wide array on every
+        // level of every descent costs more than the scoring of 3 children.
+        if n <= 9 {
+            let mut scores = [0.0f32; 9];
+            self.select_into(node, &mut scores[..n])
+        } else {
+            let mut scores = [0.0f32; MAX_ACTIONS];
+            self.select_into(node, &mut scores[..n])
+        }
+    }
+
+    #[inline]
+    fn select_into(&mut self, node: u32, scores: &mut [f32]) -> u32 {
+        let n = scores.len();
         let rec = &self.tree.node[node as usize];
         let first = rec.first_child;
         let ln_n = (rec.visits.max(1) as f32).ln();
         let span = self.q_max - self.q_min;
-        let mut scores = [0.0f32; MAX_ACTIONS];
         let children = &self.tree.node[first as usize..first as usize + n];
         for (score, child) in scores.iter_mut().zip(children) {
             let visits = child.visits;
@@ -259,7 +293,7 @@ impl MctsAgent {
                 q + self.cfg.c * (ln_n / visits as f32).sqrt()
             };
         }
-        first + argmax(&scores[..n], self.cfg.ties, &mut self.rng) as u32
+        first + argmax(scores, self.cfg.ties, &mut self.rng) as u32
     }
 
     /// Backs the value of `node` up to the root.
