@@ -723,46 +723,44 @@ fn fig4_5(ctx: &Ctx) -> anyhow::Result<Outcome> {
     })
 }
 
+/// A curve judged on a first claim (`claim`, described by `said`) and on catastrophic
+/// forgetting (a fall of ≥ 3 hits below a peak of the moving average).
+fn with_forgetting(t: Trend, claim: bool, said: &str) -> (Agreement, String) {
+    let forgets = t.drop >= 3.0;
+    (
+        both(claim, forgets),
+        format!(
+            "first/last 50 episodes {:.2} → {:.2} hits, moving average peaks at {:.2} ({said}) and falls {:.2} below a peak (catastrophic forgetting {})",
+            t.first,
+            t.last,
+            t.peak,
+            t.drop,
+            if forgets { "seen" } else { "not seen" }
+        ),
+    )
+}
+
 fn fig4_6(ctx: &Ctx) -> anyhow::Result<Outcome> {
     curve_trend_verdict(ctx, &FIG46, |t| {
-        let Trend {
-            first,
-            last,
-            peak,
-            drop,
-            ..
-        } = t;
-        let optimal = peak >= 13.0;
-        let forgets = drop >= 3.0;
-        (
-            both(optimal, forgets),
-            format!(
-                "moving average peaks at {peak:.2} (thesis: optimal ≈ 15), falls {drop:.2} below a peak (forgetting {}); first/last 50 episodes {first:.2} → {last:.2}",
-                if forgets { "seen" } else { "not seen" }
-            ),
-        )
+        let optimal = t.peak >= 13.0;
+        let said = if optimal {
+            "near the optimum 15, as in the thesis"
+        } else {
+            "the thesis: near 15"
+        };
+        with_forgetting(t, optimal, said)
     })
 }
 
 fn fig4_9(ctx: &Ctx) -> anyhow::Result<Outcome> {
     curve_trend_verdict(ctx, &FIG49, |t| {
-        let Trend {
-            first,
-            last,
-            peak,
-            drop,
-            ..
-        } = t;
-        let up = last > first;
-        let forgets = drop >= 3.0;
-        (
-            both(up, forgets),
-            format!(
-                "first/last 50 episodes {first:.2} → {last:.2} hits (trend {}), moving average peaks at {peak:.2} and falls {drop:.2} below a peak (catastrophic forgetting {})",
-                if up { "upwards" } else { "not upwards" },
-                if forgets { "seen" } else { "not seen" }
-            ),
-        )
+        let up = t.last > t.first;
+        let said = if up {
+            "trend upwards, as in the thesis"
+        } else {
+            "no upward trend"
+        };
+        with_forgetting(t, up, said)
     })
 }
 
