@@ -67,7 +67,7 @@ pub struct ReproduceArgs {
     /// Output directory.
     #[arg(long, default_value = "reproduce")]
     pub out: String,
-    /// Only these experiments (comma-separated ids: fig4.1,…,fig4.9,fnet,appA), and what they
+    /// Only these experiments (comma-separated ids: fig4.1,…,fig4.9,fnet,appA,play), and what they
     /// need.
     #[arg(long, value_delimiter = ',')]
     pub only: Vec<String>,
