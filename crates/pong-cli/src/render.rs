@@ -164,8 +164,13 @@ pub fn render_gif(
         agent.reset(game, seed);
         for _ in 0..frames {
             canvas.draw(game, &s, episode + 1);
-            let mut frame = gif::Frame::from_indexed_pixels(w, h, canvas.pixels.clone(), None);
-            frame.delay = 3; // hundredths of a second: ≈ 33 frames a second
+            let frame = gif::Frame {
+                width: w,
+                height: h,
+                buffer: std::borrow::Cow::Borrowed(&canvas.pixels),
+                delay: 3, // hundredths of a second: ≈ 33 frames a second
+                ..gif::Frame::default()
+            };
             enc.write_frame(&frame)?;
             let a = agent.act(game, &s);
             if game.step(&mut s, a).done() {

@@ -169,19 +169,22 @@ fn rel(ctx: &Ctx, path: &Path) -> String {
         .to_string()
 }
 
+/// The checkpoints an experiment's agents read, loaded once (agents that need none ignore them).
+fn load(model: Option<&Path>, fnet: Option<&Path>) -> anyhow::Result<Loaded> {
+    let path = |p: Option<&Path>| p.map(|p| p.display().to_string());
+    let (model, fnet) = (path(model), path(fnet));
+    Loaded::load(model.as_deref(), fnet.as_deref())
+}
+
 /// Evaluates `agent` on `env` over episodes `seed, seed + 1, …`.
 fn eval(
     ctx: &Ctx,
     game: &Game,
     agent: &str,
-    model: Option<&Path>,
-    fnet: Option<&Path>,
+    loaded: &Loaded,
     episodes: u64,
 ) -> anyhow::Result<EvalReport> {
     let spec = AgentSpec::parse(agent)?;
-    let path = |p: Option<&Path>| p.map(|p| p.display().to_string());
-    let (model, fnet) = (path(model), path(fnet));
-    let loaded = Loaded::load(model.as_deref(), fnet.as_deref())?;
     let factory = spec.factory(game, &loaded.inputs())?;
     Ok(evaluate(game, factory, episodes, ctx.seed, &|| {
         ctx.bar.inc(1)
@@ -788,7 +791,7 @@ fn rr_alone(ctx: &Ctx, env_name: &str, horizon: u32) -> anyhow::Result<Outcome> 
     let n = rr_episodes(ctx, env_name);
     ctx.bar.set_length(n);
     let spec = rr_spec(ctx, horizon);
-    let r = eval(ctx, &game, &spec, None, None, n)?;
+    let r = eval(ctx, &game, &spec, &load(None, None)?, n)?;
     let hits: Vec<f64> = r.episodes.iter().map(|e| e.hits as f64).collect();
     let ma = moving_average(&hits, 50);
     let mut csv = String::from("episode,seed,hits,steps,sim_frames,ma50\n");
@@ -869,8 +872,8 @@ fn horizons(ctx: &Ctx) -> Vec<u32> {
 }
 
 /// A greedy score of `model` over the same episodes.
-fn greedy_score(ctx: &Ctx, game: &Game, model: &Path, episodes: u64) -> anyhow::Result<EvalReport> {
-    eval(ctx, game, "greedy", Some(model), None, episodes)
+fn greedy_score(ctx: &Ctx, game: &Game, dvn: &Loaded, episodes: u64) -> anyhow::Result<EvalReport> {
+    eval(ctx, game, "greedy", dvn, episodes)
 }
 
 fn fig4_7(ctx: &Ctx) -> anyhow::Result<Outcome> {
@@ -879,19 +882,15 @@ fn fig4_7(ctx: &Ctx) -> anyhow::Result<Outcome> {
     let n = ctx.pick(2, 25, 25);
     let model = ctx.model("dvn-moderate.safetensors");
     ctx.bar.set_length(n * (2 * hs.len() as u64 + 1));
-    let greedy = greedy_score(ctx, &game, &model, n)?;
+    let dvn = load(Some(&model), None)?;
+    let greedy = greedy_score(ctx, &game, &dvn, n)?;
     let mut csv = String::from("horizon,agent,mean_hits,se,episodes,sim_frames_per_decision\n");
     let mut rr = Vec::new();
     let mut dv = Vec::new();
     for &h in &hs {
         for (name, out) in [("rollout", &mut rr), ("rollout-dvn", &mut dv)] {
             let spec = ctx.budget(&format!("{name}:horizon={h},budget={THESIS_10MS}frames"));
-            let m = if name == "rollout" {
-                None
-            } else {
-                Some(model.as_path())
-            };
-            let r = eval(ctx, &game, &spec, m, None, n)?;
+            let r = eval(ctx, &game, &spec, &dvn, n)?;
             writeln!(
                 csv,
                 "{h},{name},{:.4},{:.4},{n},{:.1}",
@@ -984,7 +983,8 @@ fn fig4_8(ctx: &Ctx) -> anyhow::Result<Outcome> {
     let hs = [20u32, 50, 100];
     ctx.bar
         .set_length(n * (2 * hs.len() * budgets.len()) as u64 + n);
-    let greedy = greedy_score(ctx, &game, &model, n)?;
+    let dvn = load(Some(&model), None)?;
+    let greedy = greedy_score(ctx, &game, &dvn, n)?;
     let mut csv = String::from("budget_ms,frames,agent,horizon,mean_hits,se,ma5\n");
     // (legend, moving-average points, colour, mean over budgets) per agent.
     type Line = (String, Vec<(f64, f64)>, usize, f64);
@@ -997,8 +997,7 @@ fn fig4_8(ctx: &Ctx) -> anyhow::Result<Outcome> {
             let mut ses = Vec::new();
             for &ms in &budgets {
                 let spec = format!("{name}:horizon={h},budget={}frames", stress_frames(ms));
-                let m = (k == 1).then_some(model.as_path());
-                let r = eval(ctx, &game, &spec, m, None, n)?;
+                let r = eval(ctx, &game, &spec, &dvn, n)?;
                 pts.push((ms, r.mean_hits));
                 ses.push(r.stderr_hits());
             }
@@ -1268,15 +1267,22 @@ fn fnet_exp(ctx: &Ctx) -> anyhow::Result<Outcome> {
     let small = Game::new(env("small"))?;
     let mut search =
         String::from("agent,fnet,mean_hits,se,sim_frames_per_decision,wall_decisions_per_s\n");
+    let by_f = [
+        load(Some(&dvn_path), None)?,
+        load(Some(&dvn_path), Some(&variants[0].path))?,
+        load(Some(&dvn_path), Some(&variants[1].path))?,
+    ];
     for a in &agents {
         let mut cells = Vec::new();
-        for f in [None, Some(&variants[0]), Some(&variants[1])] {
+        for (f, loaded) in [None, Some(&variants[0]), Some(&variants[1])]
+            .into_iter()
+            .zip(&by_f)
+        {
             let spec = match f {
                 Some(_) => format!("{a},prune=true"),
                 None => a.clone(),
             };
-            let model = a.starts_with("rollout-dvn").then_some(dvn_path.as_path());
-            let r = eval(ctx, &small, &spec, model, f.map(|v| v.path.as_path()), n)?;
+            let r = eval(ctx, &small, &spec, loaded, n)?;
             let name = f.map_or("none", |v| v.name);
             writeln!(
                 search,
@@ -1304,12 +1310,12 @@ fn fnet_exp(ctx: &Ctx) -> anyhow::Result<Outcome> {
         "budget_frames,prune,mean_hits,se,sim_frames_per_decision,wall_decisions_per_s\n",
     );
     let modes = ["false", "root", "true"];
+    let with_f = load(Some(&dvn_path), Some(&f_slow.path))?;
     let mut points: [Vec<(f64, f64)>; 3] = [Vec::new(), Vec::new(), Vec::new()];
     for &b in &budgets {
         for (k, mode) in modes.iter().enumerate() {
             let spec = format!("rollout-dvn:horizon=20,budget={b}frames,prune={mode}");
-            let f = (k > 0).then_some(f_slow.path.as_path());
-            let r = eval(ctx, &slow, &spec, Some(&dvn_path), f, n_prune)?;
+            let r = eval(ctx, &slow, &spec, &with_f, n_prune)?;
             writeln!(
                 sweep,
                 "{b},{mode},{:.4},{:.4},{:.1},{:.0}",
