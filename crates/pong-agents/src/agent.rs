@@ -49,14 +49,19 @@ impl Agent for RandomAgent {
     }
 }
 
-/// The oracle of SPEC §1.6: moves toward the exact intercept ([`oracle::oracle_action`]).
-#[derive(Clone, Copy, Debug, Default)]
-pub struct OracleAgent;
+/// The oracle of SPEC §1.6: moves toward the exact intercept ([`oracle::oracle_action`]);
+/// with several rackets or balls it plans by exhaustive search ([`oracle::Planner`]).
+#[derive(Clone, Debug, Default)]
+pub struct OracleAgent {
+    planner: oracle::Planner,
+}
 
 impl Agent for OracleAgent {
-    fn reset(&mut self, _game: &Game, _seed: u64) {}
+    fn reset(&mut self, _game: &Game, _seed: u64) {
+        self.planner.reset();
+    }
     fn act(&mut self, game: &Game, state: &State) -> usize {
-        oracle::oracle_action(game, state)
+        self.planner.action(game, state)
     }
 }
 

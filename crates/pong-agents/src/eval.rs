@@ -147,7 +147,7 @@ mod tests {
         Box::new(RandomAgent::default())
     }
     fn oracle() -> Box<dyn Agent> {
-        Box::new(OracleAgent)
+        Box::new(OracleAgent::default())
     }
 
     fn without_time(r: &EvalReport) -> Vec<EpisodeResult> {

@@ -16,9 +16,20 @@ pub const AGENT_NAMES: [&str; 8] = [
     "mcts-dvn",
 ];
 
-/// Every key of SPEC §6.
-pub const AGENT_KEYS: [&str; 10] = [
-    "horizon", "budget", "cost", "c", "gamma", "reuse", "prune", "ties", "final", "norm",
+/// Every key of SPEC §6, and `fthreshold` (the fail-state threshold, overriding the
+/// checkpoint's).
+pub const AGENT_KEYS: [&str; 11] = [
+    "horizon",
+    "budget",
+    "cost",
+    "c",
+    "gamma",
+    "reuse",
+    "prune",
+    "ties",
+    "final",
+    "norm",
+    "fthreshold",
 ];
 
 /// A parsed AGENT string.
@@ -167,7 +178,8 @@ impl AgentSpec {
     }
 
     /// The pruner of `prune=true` or `prune=root` (which need `--fnet`) and whether it prunes
-    /// everywhere (`true`) or at the root only, or `None`.
+    /// everywhere (`true`) or at the root only, or `None`. Its threshold is the checkpoint's
+    /// unless `fthreshold` says otherwise.
     fn pruner(
         &self,
         game: &pong_env::Game,
@@ -190,13 +202,25 @@ impl AgentSpec {
         })?;
         c.check_fits(path, game, "fnet", 1)
             .map_err(|e| SpecError::Checkpoint(e.to_string()))?;
-        let threshold: f32 = c
-            .extra
-            .get("threshold")
-            .and_then(|t| t.parse().ok())
-            .ok_or_else(|| {
-                SpecError::Checkpoint(format!("{path}: no threshold in the fail-state checkpoint"))
-            })?;
+        let threshold: f32 = match self.options.get("fthreshold") {
+            Some(t) => t
+                .parse()
+                .ok()
+                .filter(|t: &f32| (0.0..=1.0).contains(t))
+                .ok_or_else(|| SpecError::BadOption {
+                    agent: self.name.clone(),
+                    reason: format!("`fthreshold={t}`: expected a number in [0, 1]"),
+                })?,
+            None => c
+                .extra
+                .get("threshold")
+                .and_then(|t| t.parse().ok())
+                .ok_or_else(|| {
+                    SpecError::Checkpoint(format!(
+                        "{path}: no threshold in the fail-state checkpoint"
+                    ))
+                })?,
+        };
         Ok(Some((
             crate::search::Pruner::new(crate::learn::ValueNet::from_checkpoint(c), threshold),
             everywhere,
@@ -216,7 +240,7 @@ impl AgentSpec {
             }
             "oracle" => {
                 self.allow_only(&[])?;
-                Ok(Box::new(|| Box::new(crate::OracleAgent)))
+                Ok(Box::new(|| Box::new(crate::OracleAgent::default())))
             }
             "greedy" => {
                 self.allow_only(&["gamma", "ties"])?;
@@ -232,7 +256,15 @@ impl AgentSpec {
                 Ok(Box::new(move || Box::new(agent.clone())))
             }
             "rollout" | "rollout-dvn" => {
-                self.allow_only(&["horizon", "budget", "cost", "gamma", "ties", "prune"])?;
+                self.allow_only(&[
+                    "horizon",
+                    "budget",
+                    "cost",
+                    "gamma",
+                    "ties",
+                    "prune",
+                    "fthreshold",
+                ])?;
                 let leaf = if self.name == "rollout" {
                     crate::search::Leaf::Zero
                 } else {
@@ -247,7 +279,16 @@ impl AgentSpec {
             }
             "mcts" | "mcts-dvn" => {
                 self.allow_only(&[
-                    "budget", "cost", "c", "gamma", "reuse", "ties", "final", "norm", "prune",
+                    "budget",
+                    "cost",
+                    "c",
+                    "gamma",
+                    "reuse",
+                    "ties",
+                    "final",
+                    "norm",
+                    "prune",
+                    "fthreshold",
                 ])?;
                 let leaf = if self.name == "mcts" {
                     crate::search::Leaf::Zero
@@ -384,6 +425,7 @@ mod tests {
                 .unwrap_or_default()
         };
         assert!(err("rollout:prune=maybe").contains("true, false or root"));
+        assert!(err("rollout:prune=root,fthreshold=2").contains("--fnet"));
         assert!(err("rollout:prune=root").contains("--fnet"));
         assert!(err("mcts:prune=true").contains("--fnet"));
         assert_eq!(err("rollout:prune=false"), "");

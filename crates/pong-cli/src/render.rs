@@ -235,7 +235,7 @@ mod tests {
         let game = Game::new(EnvConfig::small()).unwrap();
         let path =
             std::env::temp_dir().join(format!("pongsearch-render-{}.gif", std::process::id()));
-        let mut agent = pong_agents::OracleAgent;
+        let mut agent = pong_agents::OracleAgent::default();
         render_gif(&game, &mut agent, 0, 20, &path).unwrap();
         let bytes = std::fs::read(&path).unwrap();
         let _ = std::fs::remove_file(&path);

@@ -125,23 +125,88 @@ pub fn savable(game: &Game, s: &State) -> Option<bool> {
 
 /// Savability by exhaustive search, for any number of rackets and balls: `Some(true)` iff some
 /// sequence of joint actions meets every ball's next floor contact (a racket within
-/// `w/2 + r` of it in that step) without two rackets ever overlapping.
+/// `w/2 + r` of it in that step) without two rackets ever overlapping; `None` when the search
+/// is not affordable ([`plan_exhaustive`], whose search this is).
+pub fn savable_exhaustive(game: &Game, s: &State, max_states: usize) -> Option<bool> {
+    match plan_exhaustive(game, s, max_states) {
+        Plan::Found(_) => Some(true),
+        Plan::Unsavable => Some(false),
+        Plan::TooLarge => None,
+    }
+}
+
+/// The answer of [`plan_exhaustive`].
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Plan {
+    /// Joint actions from the state up to its first floor contact (empty if no ball comes
+    /// down) after which every later next contact can still be met.
+    Found(Vec<usize>),
+    /// No sequence of joint actions meets every next contact.
+    Unsavable,
+    /// The set of joint positions outgrew the cap.
+    TooLarge,
+}
+
+/// One reachable joint position in the search: positions, the index of its predecessor in the
+/// previous layer, and the joint action from there.
+#[derive(Clone, Copy)]
+struct Node {
+    pos: [f64; MAX_RACKETS],
+    parent: u32,
+    action: u8,
+}
+
+/// A multiply-rotate hasher for the search's joint positions (bit patterns of f64s): SipHash,
+/// the std default, made the planning oracle 2× slower here on `double-2ball`.
+#[derive(Default)]
+struct MixHasher(u64);
+
+impl std::hash::Hasher for MixHasher {
+    fn finish(&self) -> u64 {
+        // The high bits of the product, folded down: hash tables index by the low bits.
+        let z = self.0 ^ (self.0 >> 32);
+        z ^ (z >> 16)
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.write_u64(b as u64);
+        }
+    }
+    fn write_u64(&mut self, v: u64) {
+        self.0 = (self.0.rotate_left(5) ^ v).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+    fn write_usize(&mut self, v: usize) {
+        self.write_u64(v as u64);
+    }
+}
+
+/// The joint positions of the search from step `from` to step `to`.
+struct Layer {
+    from: u64,
+    to: u64,
+    nodes: Vec<Node>,
+}
+
+/// Exhaustive search for a plan that meets every ball's next floor contact.
 ///
 /// Balls fly independently of the rackets until they touch the floor ([`landing`]), so the
 /// search runs over racket positions only: the set of joint positions reachable after each
 /// step (moved and clamped exactly as [`Game::step`] does, colliding ones dropped, those that
-/// miss a ball landing in that step dropped), up to the last of the next contacts. Returns
-/// `None` when that set outgrows `max_states` (then the search is not affordable: slow balls
-/// with two rackets can need 10⁵ joint positions). With one racket and one ball it equals
-/// [`savable`] (a test checks).
-pub fn savable_exhaustive(game: &Game, s: &State, max_states: usize) -> Option<bool> {
+/// miss a ball landing in that step dropped), up to the last of the next contacts. Of the
+/// positions at the *first* contact that can still meet all later ones, the plan goes to the
+/// one nearest the middles of the rackets' zones (the floor split in `m` equal parts), which
+/// leaves most room for the balls yet to come; past the first contact a player replans, since
+/// the hit ball has a new path. [`Plan::TooLarge`] when a step's set outgrows `max_states`
+/// (slow balls with two rackets can need 10⁵ joint positions).
+pub fn plan_exhaustive(game: &Game, s: &State, max_states: usize) -> Plan {
     let (m, nb) = (game.n_rackets(), game.n_balls());
     let mut lands = [None; crate::MAX_BALLS];
     for (l, b) in lands.iter_mut().zip(&s.balls[..nb]) {
         *l = landing(game, b);
     }
-    let Some(horizon) = lands[..nb].iter().flatten().map(|l| l.steps).max() else {
-        return Some(true);
+    let steps = lands[..nb].iter().flatten().map(|l| l.steps);
+    let (Some(first), Some(horizon)) = (steps.clone().min(), steps.max()) else {
+        return Plan::Found(Vec::new());
     };
     let (lo, hi) = game.racket_bounds();
     let v = game.config().racket_speed;
@@ -155,14 +220,31 @@ pub fn savable_exhaustive(game: &Game, s: &State, max_states: usize) -> Option<b
         }
         k
     };
-    let mut set: Vec<[f64; MAX_RACKETS]> = vec![s.rackets];
-    let mut seen = std::collections::HashSet::new();
-    for t in 1..=horizon {
-        let mut next = Vec::new();
+    // Between contacts "all stay" is always allowed, so the sets only grow; once a step adds
+    // nothing, they stay the same until the next contact, and the search jumps there. A layer
+    // is the set from its first step to its last, reached from the previous layer by its
+    // nodes' actions in its first step, and then held by staying.
+    let stay = (n_actions - 1) / 2;
+    let contact = |t: u64| lands[..nb].iter().flatten().any(|l| l.steps == t);
+    let mut layers: Vec<Layer> = vec![Layer {
+        from: 0,
+        to: 0,
+        nodes: vec![Node {
+            pos: s.rackets,
+            parent: 0,
+            action: 0,
+        }],
+    }];
+    let mut seen: std::collections::HashSet<_, std::hash::BuildHasherDefault<MixHasher>> =
+        Default::default();
+    let mut t = 1;
+    while t <= horizon {
+        let last = &layers[layers.len() - 1].nodes;
+        let mut next = Vec::with_capacity(last.len() * 2);
         seen.clear();
-        for p in &set {
+        for (k, p) in last.iter().enumerate() {
             for a in 0..n_actions {
-                let mut q = *p;
+                let mut q = p.pos;
                 let mut code = a;
                 for c in q[..m].iter_mut() {
                     let d = (code % 3) as f64 - 1.0;
@@ -179,19 +261,167 @@ pub fn savable_exhaustive(game: &Game, s: &State, max_states: usize) -> Option<b
                     .filter(|l| l.steps == t)
                     .all(|l| q[..m].iter().any(|&c| (l.x - c).abs() <= reach));
                 if saves && seen.insert(key(&q)) {
-                    next.push(q);
+                    next.push(Node {
+                        pos: q,
+                        parent: k as u32,
+                        action: a as u8,
+                    });
                 }
             }
         }
         if next.is_empty() {
-            return Some(false);
+            return Plan::Unsavable;
         }
         if next.len() > max_states {
-            return None;
+            return Plan::TooLarge;
         }
-        set = next;
+        if !contact(t) && next.len() == last.len() {
+            // A fixed point: hold it until just before the next contact.
+            let until = (t + 1..=horizon)
+                .find(|&u| contact(u))
+                .unwrap_or(horizon + 1)
+                - 1;
+            let n = layers.len() - 1;
+            layers[n].to = until;
+            t = until + 1;
+            continue;
+        }
+        layers.push(Layer {
+            from: t,
+            to: t,
+            nodes: next,
+        });
+        t += 1;
     }
-    Some(true)
+    // Which nodes at the first contact lead on to the last layer: mark back from it. The first
+    // contact starts a layer of its own (a contact is never jumped over).
+    let first_layer = layers
+        .iter()
+        .position(|l| l.from == first)
+        .expect("a contact starts a layer");
+    let mut live: Vec<bool> = vec![true; layers[layers.len() - 1].nodes.len()];
+    for j in (first_layer + 1..layers.len()).rev() {
+        let mut up = vec![false; layers[j - 1].nodes.len()];
+        for (n, &alive) in layers[j].nodes.iter().zip(&live) {
+            if alive {
+                up[n.parent as usize] = true;
+            }
+        }
+        live = up;
+    }
+    let zone = game.config().width / m as f64;
+    let off_centre = |n: &Node| -> f64 {
+        (0..m)
+            .map(|i| (n.pos[i] - (i as f64 + 0.5) * zone).abs())
+            .sum()
+    };
+    let mut best = None;
+    for (k, n) in layers[first_layer].nodes.iter().enumerate() {
+        if live[k] && best.is_none_or(|(_, d)| off_centre(n) < d) {
+            best = Some((k, off_centre(n)));
+        }
+    }
+    let Some((mut k, _)) = best else {
+        unreachable!("the last layer is non-empty, so some first-contact node leads to it")
+    };
+    let mut plan = vec![stay; first as usize];
+    for j in (1..=first_layer).rev() {
+        let n = layers[j].nodes[k];
+        plan[layers[j].from as usize - 1] = n.action as usize;
+        k = n.parent as usize;
+    }
+    Plan::Found(plan)
+}
+
+/// The oracle player with planning for several rackets or balls: it follows a plan of
+/// [`plan_exhaustive`] from the state after each hit (and at the start), so it never misses a
+/// ball whose next contact, with every other ball's, could still be met from there. Between
+/// hits the balls fly as predicted, so the plan stays exact; after a hit, or if the state is
+/// not the one the plan expects, it replans. Where no plan exists (unsavable) or the search is
+/// too large it plays [`oracle_action`] until the next hit. With one racket and one ball it is
+/// [`oracle_action`] (exact already). With one ball and several rackets it first plays
+/// [`oracle_action`] forward to the contact on a copy, and searches only if that misses (the
+/// zone rules almost always suffice, and a search costs milliseconds).
+#[derive(Clone, Debug, Default)]
+pub struct Planner {
+    plan: Vec<usize>,
+    next: usize,
+    /// The state the plan expects next; `None` forces a replan.
+    expect: Option<State>,
+    /// No plan until the next hit: play [`oracle_action`].
+    fallback: bool,
+}
+
+/// Joint positions a step the planning oracle may search before it gives up.
+pub const PLAN_MAX_STATES: usize = 50_000;
+
+impl Planner {
+    /// Plays [`oracle_action`] from `s` on a copy until a hit or the end of the episode; keeps
+    /// its moves as the plan and returns true if it hit.
+    fn zone_rules_hit(&mut self, game: &Game, s: &State) -> bool {
+        self.plan.clear();
+        let mut t = *s;
+        loop {
+            let a = oracle_action(game, &t);
+            self.plan.push(a);
+            let st = game.step(&mut t, a);
+            if t.hits != s.hits && !st.terminated {
+                return true;
+            }
+            if st.done() {
+                return false;
+            }
+        }
+    }
+
+    /// A plan by [`plan_exhaustive`], or the fallback.
+    fn plan_by_search(&mut self, game: &Game, s: &State) {
+        match plan_exhaustive(game, s, PLAN_MAX_STATES) {
+            Plan::Found(p) => self.plan = p,
+            Plan::Unsavable | Plan::TooLarge => {
+                self.plan.clear();
+                self.fallback = true;
+            }
+        }
+    }
+
+    /// Forgets any plan (a new episode).
+    pub fn reset(&mut self) {
+        *self = Planner::default();
+    }
+
+    /// The joint action to play in `s`.
+    pub fn action(&mut self, game: &Game, s: &State) -> usize {
+        if game.n_rackets() == 1 && game.n_balls() == 1 {
+            return oracle_action(game, s);
+        }
+        if self.expect.as_ref() != Some(s) {
+            self.fallback = false;
+            self.next = 0;
+            if game.n_balls() == 1 && self.zone_rules_hit(game, s) {
+                // The plan is the zone rules' own moves.
+            } else {
+                self.plan_by_search(game, s);
+            }
+        }
+        let a = match self.plan.get(self.next) {
+            Some(&a) if !self.fallback => {
+                self.next += 1;
+                a
+            }
+            _ => oracle_action(game, s),
+        };
+        let mut t = *s;
+        let st = game.step(&mut t, a);
+        // A hit gives its ball a new path: replan then. Without a plan, keep the fallback.
+        self.expect =
+            if st.done() || t.hits != s.hits || (!self.fallback && self.next >= self.plan.len()) {
+                None
+            } else {
+                Some(t)
+            };
+        a
+    }
 }
 
 /// The oracle player (SPEC §1.6): each racket moves toward the exact intercept of the ball it

@@ -1,6 +1,9 @@
 //! The exact facts of SPEC §1.6 against brute force, and the oracle against them.
 
-use pong_env::oracle::{labels_are_exact, landing, oracle_action, savable, savable_exhaustive};
+use pong_env::oracle::{
+    labels_are_exact, landing, oracle_action, plan_exhaustive, savable, savable_exhaustive, Plan,
+    Planner,
+};
 use pong_env::{EnvConfig, Game, State};
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
@@ -200,22 +203,24 @@ fn exhaustive_search_equals_brute_force_on_double_pong() {
     assert!(yes > 30 && no > 30, "{yes} savable, {no} not");
 }
 
-/// How the oracle's misses on `double-2ball` split into savable and unsavable, by the
-/// exhaustive search from the state after the last hit (printed; run with `--nocapture`).
-/// The search must decide most of them, and the oracle must miss some savable balls there —
-/// the known limit of its zone-and-order rules (SPEC §1.6 claims exactness for one racket).
-#[test]
-fn oracle_misses_on_double_2ball_by_exhaustive_search() {
-    let game = Game::new(EnvConfig::double_2ball()).unwrap();
-    let (mut savable_misses, mut unsavable, mut undecided) = (0, 0, 0);
-    for seed in 0..200 {
+/// How a player's misses split by the exhaustive search from the state after the last hit (or
+/// the reset): (savable, unsavable, undecided, mean hits) over `episodes` episodes.
+fn misses(
+    game: &Game,
+    episodes: u64,
+    mut player: impl FnMut(&State, bool) -> usize,
+) -> (u32, u32, u32, f64) {
+    let (mut savable_misses, mut unsavable, mut undecided, mut hits) = (0, 0, 0, 0);
+    for seed in 0..episodes {
         let mut s = game.reset(seed);
         let mut decided = s;
+        let mut first = true;
         loop {
-            let a = oracle_action(&game, &s);
+            let a = player(&s, first);
+            first = false;
             let st = game.step(&mut s, a);
             if st.terminated {
-                match savable_exhaustive(&game, &decided, 50_000) {
+                match savable_exhaustive(game, &decided, 50_000) {
                     Some(true) => savable_misses += 1,
                     Some(false) => unsavable += 1,
                     None => undecided += 1,
@@ -229,13 +234,139 @@ fn oracle_misses_on_double_2ball_by_exhaustive_search() {
                 decided = s;
             }
         }
+        hits += s.hits;
     }
+    (
+        savable_misses,
+        unsavable,
+        undecided,
+        hits as f64 / episodes as f64,
+    )
+}
+
+/// The zone-and-order rules of [`oracle_action`] miss savable balls on `double-2ball`: the
+/// reason the oracle plans there ([`Planner`]).
+#[test]
+fn zone_oracle_misses_savable_balls_on_double_2ball() {
+    let game = Game::new(EnvConfig::double_2ball()).unwrap();
+    let (savable_misses, unsavable, undecided, hits) =
+        misses(&game, 200, |s, _| oracle_action(&game, s));
     println!(
-        "double-2ball, 200 episodes: oracle misses {savable_misses} savable, {unsavable} unsavable, {undecided} undecided"
+        "double-2ball, 200 episodes: zone oracle {hits:.2} hits, misses {savable_misses} savable, {unsavable} unsavable, {undecided} undecided"
     );
-    let all = savable_misses + unsavable + undecided;
+    assert!(savable_misses > 10, "{savable_misses} savable misses");
+    assert!(undecided * 10 <= savable_misses + unsavable + undecided);
+}
+
+/// The planning oracle only misses balls that could not be saved from the state after the
+/// last hit: none on `double-2ball` (every episode reaches the hit cap), and on a
+/// `double-2ball` with fast balls and slow rackets, where misses are common, every one of them
+/// unsavable.
+#[test]
+fn planning_oracle_only_misses_unsavable_balls() {
+    let game = Game::new(EnvConfig::double_2ball()).unwrap();
+    let mut planner = Planner::default();
+    let (savable_misses, unsavable, undecided, hits) = misses(&game, 30, |s, first| {
+        if first {
+            planner.reset();
+        }
+        planner.action(&game, s)
+    });
+    assert_eq!((savable_misses, unsavable, undecided), (0, 0, 0));
+    assert!(hits >= 15.0, "{hits}");
+
+    let game = Game::new(EnvConfig {
+        racket_speed: 5.0,
+        vx_range: [-12, 12],
+        vy_range: [6, 10],
+        ..EnvConfig::double_2ball()
+    })
+    .unwrap();
+    let (savable_misses, unsavable, undecided, hits) = misses(&game, 30, |s, first| {
+        if first {
+            planner.reset();
+        }
+        planner.action(&game, s)
+    });
+    println!("fast double-2ball: planner {hits:.2} hits, misses {savable_misses} savable, {unsavable} unsavable, {undecided} undecided");
+    assert_eq!(savable_misses, 0);
+    assert!(unsavable >= 5, "{unsavable} unsavable misses");
+    assert!(undecided * 10 <= unsavable + undecided);
+}
+
+/// With one ball and two rackets, on `double` with fast balls and slow rackets, the zone rules
+/// miss a few savable balls and the planning oracle none.
+#[test]
+fn planning_oracle_only_misses_unsavable_balls_with_one_ball() {
+    let mut planner = Planner::default();
+    for speed in [3.0, 5.0] {
+        let game = Game::new(EnvConfig {
+            racket_speed: speed,
+            vx_range: [-12, 12],
+            vy_range: [6, 10],
+            ..EnvConfig::double()
+        })
+        .unwrap();
+        let zone = misses(&game, 300, |s, _| oracle_action(&game, s));
+        let (savable_misses, unsavable, undecided, hits) = misses(&game, 300, |s, first| {
+            if first {
+                planner.reset();
+            }
+            planner.action(&game, s)
+        });
+        println!("fast double, racket speed {speed}: zone oracle {zone:?}; planner {hits:.2} hits, misses {savable_misses} savable, {unsavable} unsavable, {undecided} undecided");
+        assert_eq!(savable_misses, 0);
+        assert!(
+            unsavable >= 10 && undecided == 0,
+            "{unsavable} unsavable, {undecided} undecided"
+        );
+    }
+}
+
+/// A plan, stepped through [`Game::step`], meets the first contact with a hit and never ends
+/// the episode before it, on random states of a `double-2ball` with fast balls and slow
+/// rackets.
+#[test]
+fn plans_hold_when_played() {
+    let game = Game::new(EnvConfig {
+        racket_speed: 5.0,
+        vx_range: [-12, 12],
+        vy_range: [6, 10],
+        ..EnvConfig::double_2ball()
+    })
+    .unwrap();
+    let mut rng = Pcg64Mcg::seed_from_u64(12);
+    let (mut found, mut unsavable) = (0, 0);
+    for _ in 0..100 {
+        let mut s = game.reset(rng.random_range(0..u64::MAX));
+        s.rackets[0] = rng.random_range(25..=200) as f64;
+        s.rackets[1] = (s.rackets[0] + rng.random_range(60..=250) as f64).min(455.0);
+        if game.rackets_collide(&s) {
+            continue;
+        }
+        match plan_exhaustive(&game, &s, 1 << 20) {
+            Plan::Found(plan) => {
+                found += 1;
+                let first = s.balls[..2]
+                    .iter()
+                    .map(|b| landing(&game, b).unwrap().steps)
+                    .min()
+                    .unwrap();
+                assert_eq!(plan.len() as u64, first);
+                let hits = s.hits;
+                for (k, &a) in plan.iter().enumerate() {
+                    let st = game.step(&mut s, a);
+                    assert!(!st.terminated, "step {k} of {}", plan.len());
+                }
+                assert!(s.hits > hits, "the first contact is a hit");
+            }
+            Plan::Unsavable => unsavable += 1,
+            Plan::TooLarge => panic!("cap of 2^20 positions reached"),
+        }
+    }
+    println!("{found} plans, {unsavable} unsavable");
     assert!(
-        all > 0 && undecided * 10 <= all,
-        "{undecided} of {all} undecided"
+        found > 20 && unsavable > 0,
+        "{found} plans, {unsavable} unsavable"
     );
 }
