@@ -67,8 +67,8 @@ pub struct ReproduceArgs {
     /// Output directory.
     #[arg(long, default_value = "reproduce")]
     pub out: String,
-    /// Only these experiments (comma-separated ids: fig4.1,…,fig4.9,fnet,appA,play), and what they
-    /// need.
+    /// Only these experiments (comma-separated ids: fig4.1,…,fig4.9,stress,fnet,appA,play),
+    /// and what they need.
     #[arg(long, value_delimiter = ',')]
     pub only: Vec<String>,
     /// Base seed: training seeds S, S + 1, …; evaluation episode i uses seed S + i.

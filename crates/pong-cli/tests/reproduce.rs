@@ -9,9 +9,9 @@ use serde_json::Value;
 use std::collections::BTreeMap;
 use std::path::Path;
 
-const IDS: [&str; 11] = [
-    "fig4.1", "fig4.2", "fig4.3", "fig4.4", "fig4.5", "fig4.6", "fig4.7", "fig4.8", "fig4.9",
-    "fnet", "appA",
+const IDS: [&str; 12] = [
+    "fig4.1", "fig4.2", "fig4.3", "fig4.4", "fig4.5", "fig4.6", "fig4.7", "fig4.8", "stress",
+    "fig4.9", "fnet", "appA",
 ];
 
 fn smoke(dir: &Path, extra: &[&str]) -> common::Output {

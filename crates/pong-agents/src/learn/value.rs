@@ -200,11 +200,23 @@ pub enum Ties {
 
 /// `argmax_a scores[a]` with ties broken per `ties`.
 pub fn argmax(scores: &[f32], ties: Ties, rng: &mut impl Rng) -> usize {
-    let best = scores.iter().copied().fold(f32::NEG_INFINITY, f32::max);
     match ties {
-        Ties::First => scores.iter().position(|&s| s == best).unwrap_or(0),
+        Ties::First => {
+            let best = scores.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+            scores.iter().position(|&s| s == best).unwrap_or(0)
+        }
         Ties::Random => {
-            let count = scores.iter().filter(|&&s| s == best).count().max(1);
+            // The best score and how many share it, in one pass (NaNs never count, as with
+            // `f32::max`).
+            let (mut best, mut count) = (f32::NEG_INFINITY, 0usize);
+            for &s in scores {
+                if s > best {
+                    (best, count) = (s, 1);
+                } else if s == best {
+                    count += 1;
+                }
+            }
+            let count = count.max(1);
             let mut pick = ((rng.next_u32() as u64 * count as u64) >> 32) as usize;
             for (a, &s) in scores.iter().enumerate() {
                 if s == best {

@@ -224,6 +224,13 @@ impl RolloutAgent {
             }
             n_actions
         };
+        if n_roots == 1 && n_actions > 1 {
+            // F leaves one action: nothing to search.
+            self.q[..n_actions].fill(f32::NEG_INFINITY);
+            self.q[roots[0]] = 0.0;
+            self.sim += meter.frames;
+            return roots[0];
+        }
         if n_roots < n_actions {
             // Pruned root actions can never be chosen.
             for a in 0..n_actions {
@@ -351,15 +358,23 @@ mod tests {
         assert!(b.q[2] < 50.0, "{}", b.q[2]);
     }
 
-    /// One frame from a miss with pruning of terminal successors: only "right" is played.
+    /// One frame from a miss with pruning of terminal successors: only "right" is left, so it
+    /// is played without a playout (the three root frames are all the search costs).
     #[test]
     fn pruning_removes_the_missing_root_actions() {
         let (game, s) = crate::search::falling_ball(225.0, 172.0);
         let mut a = agent(3, Budget::Count(12), Leaf::Zero)
             .with_pruner(crate::search::safe_everywhere(&game), true);
         assert_eq!(a.search(&game, &s), 2);
-        assert_eq!(&a.n[..3], &[0, 0, 12]);
+        assert_eq!(&a.n[..3], &[0, 0, 0]);
+        assert_eq!(a.sim_frames(), 3);
         assert_eq!((a.q[0], a.q[1]), (f32::NEG_INFINITY, f32::NEG_INFINITY));
+        // Two frames from the floor no successor is terminal yet: all three are searched.
+        let (game, s) = crate::search::falling_ball(240.0, 167.0);
+        let mut b = agent(2, Budget::Count(12), Leaf::Zero)
+            .with_pruner(crate::search::safe_everywhere(&game), false);
+        b.search(&game, &s);
+        assert_eq!(&b.n[..3], &[4, 4, 4]);
     }
 
     #[test]

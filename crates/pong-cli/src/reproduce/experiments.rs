@@ -13,7 +13,7 @@
 use super::stats::{ci95, fnv1a, mean, se, slope};
 use super::{Agreement, Ctx, Experiment, Outcome};
 use crate::eval::Loaded;
-use crate::plot::{moving_average, Chart, Series};
+use crate::plot::{moving_average, write_chart, Chart, Series};
 use pong_agents::learn::dvn::{self, DvnConfig};
 use pong_agents::learn::{fnet, EpisodeMetrics, ValueNet};
 use pong_agents::nn::Checkpoint;
@@ -105,6 +105,17 @@ pub static ALL: &[Experiment] = &[
         run: fig4_8,
     },
     Experiment {
+        id: "stress",
+        title: "Stress test on the real clock: time budgets and simulated costs a frame (small)",
+        thesis: "with about 200 simulated frames a decision (1 ms at 5 µs a frame, what a Python search gets), RR alone collapses while DVN + RR at D = 20 holds on",
+        needs: &["fig4.1"],
+        config: |c| {
+            Ok(json!({"budgets_ms": stress_budgets_ms(c), "costs_us": STRESS_COSTS_US, "episodes": stress_episodes(c),
+                      "agents": STRESS_AGENTS, "clock": "real", "dvn": file_hash(&c.model("dvn-best.safetensors"))?}))
+        },
+        run: stress,
+    },
+    Experiment {
         id: "fig4.9",
         title: "DVN trained with MCTS, 60 simulations a move (small)",
         thesis: "trend upwards, with a lot of catastrophic forgetting",
@@ -121,8 +132,8 @@ pub static ALL: &[Experiment] = &[
             Ok(json!({"episodes": fnet_episodes(c), "states": fnet_states(c), "search_episodes": c.pick(2, 25, 25),
                       "search_frames": search_frames(), "dvn": file_hash(&c.model("dvn-best.safetensors"))?,
                       "variants": ["faithful", "improved:landing,precision0.97"], "slow_racket_speed": 6,
-                      "prune_modes": ["false", "root", "true:lazy"], "savings": "fewest-frames-both",
-                      "prune_budgets": prune_budgets(c), "prune_episodes": c.pick(2, 25, 50)}))
+                      "prune_modes": PRUNE_MODES, "prune_root_skips_forced": true, "savings": "interpolated,paired",
+                      "prune_budgets": prune_budgets(c), "prune_episodes": prune_episodes(c)}))
         },
         run: fnet_exp,
     },
@@ -1121,6 +1132,132 @@ fn fig4_8(ctx: &Ctx) -> anyhow::Result<Outcome> {
     })
 }
 
+// ---------------------------------------------------------------- stress on the real clock
+
+/// Simulated costs a frame of the real-clock stress table, µs.
+const STRESS_COSTS_US: [u32; 3] = [0, 5, 50];
+
+/// The real-clock stress table's agents (`budget` and `cost` appended).
+const STRESS_AGENTS: [&str; 2] = ["rollout:horizon=20", "rollout-dvn:horizon=20"];
+
+fn stress_budgets_ms(ctx: &Ctx) -> Vec<f64> {
+    ctx.pick(
+        vec![0.1],
+        vec![1.0, 10.0],
+        vec![0.5, 1.0, 2.0, 5.0, 10.0, 20.0],
+    )
+}
+
+fn stress_episodes(ctx: &Ctx) -> u64 {
+    ctx.pick(1, 4, 8)
+}
+
+/// Issue 4's stress table against the real clock: every agent at every budget and cost. The
+/// numbers depend on the machine and its load, so every result column is named `wall_…`.
+fn stress(ctx: &Ctx) -> anyhow::Result<Outcome> {
+    let game = Game::new(env("small"))?;
+    let budgets = stress_budgets_ms(ctx);
+    let n = stress_episodes(ctx);
+    let dvn = load(Some(&ctx.model("dvn-best.safetensors")), None)?;
+    ctx.bar
+        .set_length(n * (STRESS_AGENTS.len() * STRESS_COSTS_US.len() * budgets.len()) as u64);
+    let mut csv = String::from(
+        "budget_ms,cost_us,agent,wall_mean_hits,wall_se,wall_sim_frames_per_decision,wall_decisions_per_s\n",
+    );
+    let mut series = Vec::new();
+    // Per agent and cost: (budget ms, hits, frames a decision) at each budget.
+    type Row = (usize, u32, Vec<(f64, f64, f64)>);
+    let mut at: Vec<Row> = Vec::new();
+    for (k, agent) in STRESS_AGENTS.iter().enumerate() {
+        for (j, &cost) in STRESS_COSTS_US.iter().enumerate() {
+            let mut pts = Vec::new();
+            for &ms in &budgets {
+                ctx.bar
+                    .set_message(format!("{agent} at {ms} ms, {cost} µs a frame"));
+                let spec = format!("{agent},budget={ms}ms,cost={cost}us");
+                let r = eval(ctx, &game, &spec, &dvn, n)?;
+                writeln!(
+                    csv,
+                    "{ms},{cost},{agent},{:.4},{:.4},{:.1},{:.0}",
+                    r.mean_hits,
+                    r.stderr_hits(),
+                    r.sim_frames_per_decision,
+                    r.decisions_per_s
+                )?;
+                pts.push((ms, r.mean_hits, r.sim_frames_per_decision));
+            }
+            let name = if k == 0 { "RR" } else { "RR + DVN" };
+            let line = Series::line(
+                &format!("{name}, D = 20, {cost} µs a frame"),
+                pts.iter().map(|p| (p.0, p.1)).collect(),
+                j,
+                k == 1,
+            );
+            series.push(if k == 0 { line.dashed() } else { line });
+            at.push((k, cost, pts));
+        }
+    }
+    let chart = Chart {
+        title: format!("Stress test on the real clock ({n} episodes a point)"),
+        x_label: "time budget per decision (ms)".into(),
+        y_label: "mean hits".into(),
+        series,
+        marks: vec![],
+        log_x: true,
+    };
+    let pick = |agent: usize, cost: u32, ms: f64| {
+        at.iter()
+            .find(|(k, c, _)| *k == agent && *c == cost)
+            .and_then(|(_, _, pts)| pts.iter().find(|p| p.0 == ms).copied())
+    };
+    let mut facts = vec![("episodes a point".into(), n.to_string())];
+    for (k, cost, pts) in &at {
+        facts.push((
+            format!("{}, {cost} µs a frame", STRESS_AGENTS[*k]),
+            pts.iter()
+                .map(|(ms, h, f)| format!("{ms} ms: {h:.2} ({f:.0} frames)"))
+                .collect::<Vec<_>>()
+                .join("; "),
+        ));
+    }
+    let (agrees, verdict) = match (pick(0, 5, 1.0), pick(1, 5, 1.0)) {
+        (Some(rr), Some(dvn)) => {
+            let collapses = rr.1 < 3.0;
+            let holds = dvn.1 >= 14.0;
+            (
+                match (collapses, holds) {
+                    (true, true) => Agreement::Agrees,
+                    (false, false) => Agreement::Differs,
+                    _ => Agreement::Partly,
+                },
+                format!(
+                    "at 1 ms and 5 µs a frame ({:.0} frames a decision): RR {:.2} hits ({}), RR + DVN (D = 20) {:.2} ({})",
+                    dvn.2,
+                    rr.1,
+                    if collapses { "collapses" } else { "does not collapse" },
+                    dvn.1,
+                    if holds { "holds ≥ 14" } else { "below 14" }
+                ),
+            )
+        }
+        _ => (
+            Agreement::Partly,
+            "the 1 ms, 5 µs point is not in this scale's table".to_string(),
+        ),
+    };
+    Ok(Outcome {
+        csv: Some(csv),
+        chart: Some(chart),
+        extra_files: vec![],
+        facts,
+        agrees,
+        verdict,
+        notes: vec![
+            "Against the real clock: `budget=T ms,cost=C us`, the busy loop calibrated once per process; episodes run on all cores at once, one per core. Results depend on the machine and on its load, so the table's result columns are named `wall_…`; the run was on an otherwise idle machine. The DVN is `models/dvn-best.safetensors`; its forward pass is charged to the budget (fig. 4.8 models time as frames and uses the moderate DVN instead).".into(),
+        ],
+    })
+}
+
 // ---------------------------------------------------------------- fail-state network
 
 fn fnet_episodes(ctx: &Ctx) -> u64 {
@@ -1152,9 +1289,62 @@ fn slow_env() -> EnvConfig {
 fn prune_budgets(ctx: &Ctx) -> Vec<u64> {
     ctx.pick(
         vec![100, 400],
-        vec![50, 100, 200, 400, 800, 1600],
-        vec![50, 100, 200, 400, 800, 1600, 3200],
+        vec![50, 100, 200, 300, 400, 600, 800, 1600],
+        vec![50, 100, 150, 200, 300, 400, 600, 800, 1200, 1600, 3200],
     )
+}
+
+/// Episodes a point of the pruning sweep.
+fn prune_episodes(ctx: &Ctx) -> u64 {
+    ctx.pick(2, 50, 100)
+}
+
+/// The pruning sweep's modes: none, at the root with the checkpoint's threshold (validation
+/// precision ≥ 0.97), at the root with F's own 0.5, and everywhere.
+const PRUNE_MODES: [&str; 4] = ["false", "root", "root,fthreshold=0.5", "true"];
+
+/// Mean and standard error of the per-episode hit differences `a − b` (same seeds).
+fn paired_diff(a: &EvalReport, b: &EvalReport) -> (f64, f64) {
+    let d: Vec<f64> = a
+        .episodes
+        .iter()
+        .zip(&b.episodes)
+        .map(|(x, y)| x.hits as f64 - y.hits as f64)
+        .collect();
+    let n = d.len() as f64;
+    let mean = d.iter().sum::<f64>() / n;
+    let var = d.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
+    (mean, (var / n).sqrt())
+}
+
+/// The largest saving `1 − f / f_base(h)` over the points `(f, h)` of `pruned`, where
+/// `f_base(h)` is the frames the `base` curve needs for `h` hits: linear between its points,
+/// after making it monotone (the best hits at up to that many frames). Only levels where the
+/// base curve still rises count: above its first point and more than 0.5 below its best (on
+/// the plateau any noise would pass for a saving). Returns the saving and its hit level.
+fn frames_saved(base: &[(f64, f64)], pruned: &[(f64, f64)]) -> Option<(f64, f64)> {
+    let mut curve: Vec<(f64, f64)> = base.to_vec();
+    curve.sort_by(|a, b| a.0.total_cmp(&b.0));
+    for i in 1..curve.len() {
+        curve[i].1 = curve[i].1.max(curve[i - 1].1);
+    }
+    let needs = |h: f64| -> Option<f64> {
+        let (first, top) = (curve.first()?, curve.last()?.1);
+        if h <= first.1 || h > top - 0.5 {
+            return None;
+        }
+        curve.windows(2).find_map(|w| {
+            let ((f0, h0), (f1, h1)) = (w[0], w[1]);
+            (h > h0 && h <= h1).then(|| f0 + (f1 - f0) * (h - h0) / (h1 - h0))
+        })
+    };
+    pruned
+        .iter()
+        .filter_map(|&(f, h)| needs(h).map(|fb| (1.0 - f / fb, h)))
+        .fold(None, |best: Option<(f64, f64)>, x| match best {
+            Some(b) if b.0 >= x.0 => Some(b),
+            _ => Some(x),
+        })
 }
 
 /// One F network trained and measured against exact labels.
@@ -1192,11 +1382,13 @@ fn fnet_exp(ctx: &Ctx) -> anyhow::Result<Outcome> {
         ..DvnConfig::small()
     });
     let n = ctx.pick(2, 25, 25);
-    let n_prune = ctx.pick(2, 25, 50);
+    let n_prune = prune_episodes(ctx);
     let agents: Vec<String> = search_frames().iter().map(|a| ctx.budget(a)).collect();
     let budgets = prune_budgets(ctx);
     ctx.bar.set_length(
-        4 * cfg.episodes + 3 * n * agents.len() as u64 + 3 * n_prune * budgets.len() as u64,
+        4 * cfg.episodes
+            + 3 * n * agents.len() as u64
+            + (PRUNE_MODES.len() as u64) * n_prune * budgets.len() as u64,
     );
     // The faithful network (thesis) and the improved one (landing features, threshold for
     // precision), on small and on the slow racket.
@@ -1307,65 +1499,86 @@ fn fnet_exp(ctx: &Ctx) -> anyhow::Result<Outcome> {
     let slow = Game::new(slow_env())?;
     let f_slow = &variants[3];
     let mut sweep = String::from(
-        "budget_frames,prune,mean_hits,se,sim_frames_per_decision,wall_decisions_per_s\n",
+        "budget_frames,prune,mean_hits,se,diff_vs_unpruned,se_diff,sim_frames_per_decision,wall_decisions_per_s\n",
     );
-    let modes = ["false", "root", "true"];
     let with_f = load(Some(&dvn_path), Some(&f_slow.path))?;
-    let mut points: [Vec<(f64, f64)>; 3] = [Vec::new(), Vec::new(), Vec::new()];
+    let mut points: Vec<Vec<(f64, f64)>> = vec![Vec::new(); PRUNE_MODES.len()];
+    let mut paired: Vec<Vec<(u64, f64, f64)>> = vec![Vec::new(); PRUNE_MODES.len()];
     for &b in &budgets {
-        for (k, mode) in modes.iter().enumerate() {
+        let mut base: Option<EvalReport> = None;
+        for (k, mode) in PRUNE_MODES.iter().enumerate() {
             let spec = format!("rollout-dvn:horizon=20,budget={b}frames,prune={mode}");
             let r = eval(ctx, &slow, &spec, &with_f, n_prune)?;
+            // Paired over the same episode seeds: the difference's standard error.
+            let (diff, se_diff) = match &base {
+                Some(u) => paired_diff(&r, u),
+                None => (0.0, 0.0),
+            };
             writeln!(
                 sweep,
-                "{b},{mode},{:.4},{:.4},{:.1},{:.0}",
+                "{b},\"{mode}\",{:.4},{:.4},{diff:.4},{se_diff:.4},{:.1},{:.0}",
                 r.mean_hits,
                 r.stderr_hits(),
                 r.sim_frames_per_decision,
                 r.decisions_per_s
             )?;
             points[k].push((r.sim_frames_per_decision, r.mean_hits));
+            paired[k].push((b, diff, se_diff));
+            if base.is_none() {
+                base = Some(r);
+            }
         }
     }
     pong_agents::io::write_atomic(&ctx.dir.join("fnet-pruning.csv"), sweep.as_bytes())?;
-    // For each hit level the unpruned search reaches: the fewest frames a decision with which
-    // each search gets within 0.5 of it, pruned against unpruned (so a flat curve's own
-    // slack does not count as a saving).
-    let fewest = |pts: &[(f64, f64)], level: f64| {
-        pts.iter()
-            .filter(|p| p.1 >= level - 0.5)
-            .map(|p| p.0)
-            .fold(None, |m: Option<f64>, f| Some(m.map_or(f, |m| m.min(f))))
-    };
+    write_chart(
+        &ctx.dir.join("fnet-pruning"),
+        &Chart {
+            title: "Pruning pays? RR + DVN (D = 20) on the slow racket (speed 6), improved F"
+                .into(),
+            x_label: "simulated frames per decision".into(),
+            y_label: "mean hits (cap 15)".into(),
+            series: PRUNE_MODES
+                .iter()
+                .zip(&points)
+                .enumerate()
+                .map(|(k, (mode, pts))| {
+                    Series::line(&format!("prune={mode}"), pts.clone(), k, k == 2)
+                })
+                .collect(),
+            marks: vec![],
+            log_x: true,
+        },
+    )?;
     let mut pays = false;
-    for (k, mode) in modes.iter().enumerate().skip(1) {
-        let savings: Vec<f64> = points[0]
+    for (k, mode) in PRUNE_MODES.iter().enumerate().skip(1) {
+        let saving = frames_saved(&points[0], &points[k]);
+        let better: Vec<String> = paired[k]
             .iter()
-            .filter_map(|&(_, hits)| {
-                let base = fewest(&points[0], hits)?;
-                fewest(&points[k], hits).map(|f| 1.0 - f / base)
-            })
+            .filter(|&&(_, d, se)| d > 0.5 && d > 2.0 * se)
+            .map(|(b, d, se)| format!("{b} frames: +{d:.2} ± {se:.2}"))
             .collect();
-        let best_saving = savings.iter().copied().fold(0.0, f64::max);
-        let more_hits = points[0]
+        let worse = paired[k]
             .iter()
-            .zip(&points[k])
-            .filter(|(a, b)| b.1 > a.1 + 0.5)
+            .filter(|&&(_, d, se)| d < -0.5 && -d > 2.0 * se)
             .count();
-        let fewer_hits = points[0]
-            .iter()
-            .zip(&points[k])
-            .filter(|(a, b)| b.1 < a.1 - 0.5)
-            .count();
-        let this = best_saving >= 0.25 || more_hits > 0;
+        let ahead = paired[k].iter().filter(|&&(_, d, _)| d > 0.0).count();
+        // Pays: significantly more hits somewhere, significantly fewer nowhere.
+        let this = !better.is_empty() && worse == 0;
         pays |= this;
         facts.push((
             format!("pruning pays? slow racket, `rollout-dvn:horizon=20,prune={mode}`, improved F"),
             format!(
-                "{}: at best {:.0}% fewer frames a decision for as many hits (± 0.5); more hits (by > 0.5) at {more_hits}, fewer at {fewer_hits} of {} budgets; {n_prune} episodes a point (`fnet-pruning.csv`)",
+                "{}: more hits than without pruning at {ahead} of {} budgets (paired over the same seeds); by > 0.5 and > 2 standard errors at {}; as much fewer at {worse}; {}; {n_prune} episodes a point (`fnet-pruning.csv`)",
                 if this { "yes" } else { "no" },
-                100.0 * best_saving,
-                budgets.len()
+                budgets.len(),
+                if better.is_empty() { "none".to_string() } else { better.join(", ") },
+                match saving {
+                    Some((f, h)) => format!(
+                        "where the unpruned curve still rises, at best {:.0}% fewer frames a decision than it needs for the same hits ({h:.2}, interpolated)",
+                        100.0 * f
+                    ),
+                    None => "no hit level where the unpruned curve still rises".to_string(),
+                }
             ),
         ));
     }
@@ -1415,7 +1628,10 @@ fn fnet_exp(ctx: &Ctx) -> anyhow::Result<Outcome> {
         csv: Some(csv),
         chart: Some(chart),
         extra_files: std::iter::once("fnet-search.csv".to_string())
-            .chain(std::iter::once("fnet-pruning.csv".to_string()))
+            .chain(
+                ["fnet-pruning.csv", "fnet-pruning.svg", "fnet-pruning.png"]
+                    .map(String::from),
+            )
             .chain(variants.iter().map(|v| rel(ctx, &v.path)))
             .collect(),
         facts,
@@ -1434,7 +1650,7 @@ fn fnet_exp(ctx: &Ctx) -> anyhow::Result<Outcome> {
             if pays { "yes" } else { "no" }
         ),
         notes: vec![
-            "Faithful: thesis algorithm 5 (labels from eq. 3.3 through a target net, BCE), threshold maximising TPR − FPR. Improved: the same training with each ball's landing point relative to the racket and the racket's reach until then as extra inputs, threshold the lowest with ≥ 97% precision on the validation states. Pruning inside playouts is lazy: a random action is stepped and replaced only if F flags its successor, so it costs about one frame a step. Class balancing was tried and hurts (bootstrapped labels run away: AUC 0.58 with the observation, 0.77 with landing features, `train fnet --balance`). Slow racket: `small` with `racket_speed = 6`. The DVN for the 20% greedy moves and for RR + DVN is `models/dvn-best.safetensors` (trained on `small`).".into(),
+            "Faithful: thesis algorithm 5 (labels from eq. 3.3 through a target net, BCE), threshold maximising TPR − FPR. Improved: the same training with each ball's landing point relative to the racket and the racket's reach until then as extra inputs, threshold the lowest with ≥ 97% precision on the validation states. Pruning inside playouts (`prune=true`) is lazy: a random action is stepped and replaced only if F flags its successor, so it costs about one frame a step. Root pruning (`prune=root`) removes flagged root actions (never all); when one is left it is played without a playout. At the root a false alarm costs little while another action is kept, so `fthreshold=0.5` (F's own probability) prunes more than the 97%-precision threshold. Hit differences are paired over the same episode seeds; frame savings compare with the unpruned curve interpolated between budgets. Class balancing was tried and hurts (bootstrapped labels run away: AUC 0.58 with the observation, 0.77 with landing features, `train fnet --balance`). Slow racket: `small` with `racket_speed = 6`. The DVN for the 20% greedy moves and for RR + DVN is `models/dvn-best.safetensors` (trained on `small`).".into(),
         ],
     })
 }
@@ -1628,6 +1844,53 @@ fn play(ctx: &Ctx) -> anyhow::Result<Outcome> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The base curve (100, 2), (200, 4), (400, 8) needs 300 frames for 6 hits, so a pruned
+    /// point (200, 6) saves 1 − 200/300 = 1/3; (400, 9) is above the base's best, (300, 7.8)
+    /// within 0.5 of it (the plateau) and (50, 1) below its first point, so none of them
+    /// counts. A dip in the base curve is flattened first.
+    #[test]
+    fn frame_savings_interpolate_the_base_curve() {
+        let base = [(100.0, 2.0), (200.0, 4.0), (400.0, 8.0)];
+        let (f, h) = frames_saved(&base, &[(200.0, 6.0), (400.0, 9.0), (50.0, 1.0)]).unwrap();
+        assert!((f - 1.0 / 3.0).abs() < 1e-12 && h == 6.0, "{f} {h}");
+        assert_eq!(
+            frames_saved(&base, &[(400.0, 9.0), (300.0, 7.8), (50.0, 1.0)]),
+            None
+        );
+        // (200, 1) dips: monotone it is (200, 2), so 3 hits need 300 frames.
+        let dip = [(100.0, 2.0), (200.0, 1.0), (400.0, 4.0)];
+        let (f, _) = frames_saved(&dip, &[(150.0, 3.0)]).unwrap();
+        assert!((f - 0.5).abs() < 1e-12, "{f}");
+        // A pruned curve that needs more frames saves a negative amount.
+        let (f, _) = frames_saved(&base, &[(400.0, 6.0)]).unwrap();
+        assert!((f + 1.0 / 3.0).abs() < 1e-12, "{f}");
+    }
+
+    /// Paired differences: hits (3, 5, 7) against (2, 5, 5) differ by (1, 0, 2): mean 1,
+    /// sample variance 1, standard error √(1/3).
+    #[test]
+    fn paired_differences() {
+        let report = |hits: &[u64]| {
+            EvalReport::from_episodes(
+                hits.iter()
+                    .enumerate()
+                    .map(|(i, &h)| pong_agents::EpisodeResult {
+                        seed: i as u64,
+                        hits: h,
+                        steps: 10,
+                        reward: 0.0,
+                        terminated: true,
+                        truncated: false,
+                        sim_frames: 0,
+                        wall_s: 0.0,
+                    })
+                    .collect(),
+            )
+        };
+        let (d, se) = paired_diff(&report(&[3, 5, 7]), &report(&[2, 5, 5]));
+        assert!((d - 1.0).abs() < 1e-12 && (se - (1.0f64 / 3.0).sqrt()).abs() < 1e-12);
+    }
 
     /// T / (1/560 ms + 5 µs): 1 ms → 1000 / 6.7857 = 147.4, 20 ms → 2947.4 frames.
     #[test]
