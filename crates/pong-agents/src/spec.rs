@@ -16,9 +16,9 @@ pub const AGENT_NAMES: [&str; 8] = [
     "mcts-dvn",
 ];
 
-/// Every key of SPEC §6, and `fthreshold` (the fail-state threshold, overriding the
-/// checkpoint's).
-pub const AGENT_KEYS: [&str; 11] = [
+/// Every key of SPEC §6, `fthreshold` (the fail-state threshold, overriding the
+/// checkpoint's) and `crn` (common random numbers across root actions in RR).
+pub const AGENT_KEYS: [&str; 12] = [
     "horizon",
     "budget",
     "cost",
@@ -30,6 +30,7 @@ pub const AGENT_KEYS: [&str; 11] = [
     "final",
     "norm",
     "fthreshold",
+    "crn",
 ];
 
 /// A parsed AGENT string.
@@ -264,6 +265,7 @@ impl AgentSpec {
                     "ties",
                     "prune",
                     "fthreshold",
+                    "crn",
                 ])?;
                 let leaf = if self.name == "rollout" {
                     crate::search::Leaf::Zero
@@ -353,6 +355,7 @@ impl AgentSpec {
             gamma: self.gamma()?,
             cost: self.cost()?,
             ties: self.ties()?,
+            crn: self.take("crn", false)?,
         })
     }
 

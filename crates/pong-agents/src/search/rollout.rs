@@ -32,6 +32,10 @@ pub struct RolloutConfig {
     pub cost: SimCost,
     /// Tie breaking of the final argmax.
     pub ties: Ties,
+    /// Common random numbers (`crn=true`): the j-th playout of every root action continues
+    /// with the same random actions, so root actions are compared on the same futures (a
+    /// classic variance reduction; with a handful of playouts per action it matters).
+    pub crn: bool,
 }
 
 /// The RR / RR + DVN player.
@@ -240,8 +244,18 @@ impl RolloutAgent {
                 self.q[a] = 0.0;
             }
         }
+        // Common random numbers: playout j of every root action draws from stream j.
+        let crn_base = if self.cfg.crn { self.rng.next_u64() } else { 0 };
+        let mut own_rng = None;
         while k < n_roots || meter.more() {
             let a0 = roots[k % n_roots];
+            if self.cfg.crn {
+                let j = (k / n_roots) as u64;
+                let stream =
+                    Pcg64Mcg::seed_from_u64(crn_base ^ j.wrapping_mul(0x9E37_79B9_7F4A_7C15));
+                own_rng.get_or_insert_with(|| self.rng.clone());
+                self.rng = stream;
+            }
             k += 1;
             let (ret, s, alive) = self.playout(game, root, a0, &mut meter);
             meter.count += 1;
@@ -264,6 +278,9 @@ impl RolloutAgent {
         }
         if m > 0 {
             self.flush(game, &leaves[..m], &owners[..m], weight);
+        }
+        if let Some(r) = own_rng {
+            self.rng = r;
         }
         self.sim += meter.frames;
         argmax(&self.q[..n_actions], self.cfg.ties, &mut self.rng)
@@ -296,6 +313,7 @@ mod tests {
                 gamma: 0.95,
                 cost: SimCost::default(),
                 ties: Ties::First,
+                crn: false,
             },
             leaf,
         );
@@ -375,6 +393,34 @@ mod tests {
             .with_pruner(crate::search::safe_everywhere(&game), false);
         b.search(&game, &s);
         assert_eq!(&b.n[..3], &[4, 4, 4]);
+    }
+
+    /// Common random numbers: from a ball three frames above the floor far from the racket,
+    /// every playout misses at its third frame by `350 − c`, `c = 190 + 10·(d0 + d1 + d2)`.
+    /// With the same continuation (d1, d2) for every first move d0, each step of d0 moves every
+    /// playout's miss by 10 px: q rises by exactly 10·100/380·0.95² from action to action.
+    /// Without, the continuations differ and so do the gaps.
+    #[test]
+    fn common_random_numbers_compare_actions_on_the_same_futures() {
+        let (game, s) = crate::search::falling_ball(350.0, 162.0);
+        let step = 10.0 * 100.0 / 380.0 * 0.95f32 * 0.95;
+        let gaps = |crn: bool| {
+            let mut a = agent(3, Budget::Count(15), Leaf::Zero);
+            a.cfg.crn = crn;
+            a.search(&game, &s);
+            assert_eq!(&a.n[..3], &[5, 5, 5]);
+            (a.q[1] - a.q[0], a.q[2] - a.q[1])
+        };
+        let (g1, g2) = gaps(true);
+        assert!(
+            (g1 - step).abs() < 1e-3 && (g2 - step).abs() < 1e-3,
+            "{g1} {g2}"
+        );
+        let (h1, h2) = gaps(false);
+        assert!(
+            (h1 - step).abs() > 1e-2 || (h2 - step).abs() > 1e-2,
+            "{h1} {h2}"
+        );
     }
 
     #[test]
