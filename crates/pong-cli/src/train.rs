@@ -170,9 +170,13 @@ struct FnetJson {
 fn run_fnet(args: &TrainArgs, env: &EnvConfig, cfg: &DvnConfig, out: &Path) -> anyhow::Result<()> {
     use pong_agents::learn::fnet;
     let game = Game::new(env.clone())?;
-    if game.n_rackets() != 1 || game.n_balls() != 1 {
-        return Err(bad("train fnet: exact fail-state labels exist for one racket and one ball only; this env has more"));
-    }
+    // Exact labels in closed form for one racket and one ball; by exhaustive search (about a
+    // millisecond a state or more) otherwise, on fewer held-out states.
+    let held_out = if game.n_rackets() == 1 && game.n_balls() == 1 {
+        [20_000, 40_000]
+    } else {
+        [2_000, 4_000]
+    };
     let dvn = match &args.model {
         Some(path) => {
             let c = Checkpoint::load(Path::new(path)).map_err(bad)?;
@@ -194,15 +198,7 @@ fn run_fnet(args: &TrainArgs, env: &EnvConfig, cfg: &DvnConfig, out: &Path) -> a
         Some(p) => return Err(bad(format!("--min-precision {p}: must be in [0, 1]"))),
         None => fnet::ThresholdRule::Youden,
     };
-    let (c, m) = measured_fnet(
-        &game,
-        dvn.as_ref(),
-        cfg,
-        &outcome,
-        improve,
-        [20_000, 40_000],
-        rule,
-    )?;
+    let (c, m) = measured_fnet(&game, dvn.as_ref(), cfg, &outcome, improve, held_out, rule)?;
     let (auc, threshold, precision, recall) = (m.auc, m.threshold, m.precision, m.recall);
     let test_roc = &m.test_roc;
     let model = out.join("model.safetensors");
@@ -255,6 +251,13 @@ fn run_fnet(args: &TrainArgs, env: &EnvConfig, cfg: &DvnConfig, out: &Path) -> a
         "against exact labels on {} held-out states ({} fail states): AUC {auc:.4}, threshold {threshold:.4} (chosen on {} validation states), precision {precision:.4}, recall {recall:.4}",
         m.test_states, m.test_positives, m.validation_states
     );
+    if m.undecided > 0 {
+        println!(
+            "{} collected states left out: their exhaustive label needs more than {} joint racket positions a step",
+            m.undecided,
+            fnet::EXHAUSTIVE_CAP
+        );
+    }
     println!(
         "wrote {}/{{model.safetensors,metrics.csv,roc.csv,roc.svg,roc.png,config.toml}}",
         out.display()

@@ -221,6 +221,7 @@ fn train_fnet_reports_against_exact_labels() {
     .unwrap();
     assert_eq!(c.kind, "fnet");
     assert!(c.extra["threshold"].parse::<f32>().is_ok());
+    // Two rackets: labels by exhaustive search, on 2 000 / 4 000 held-out states.
     let o = common::pongsearch(
         &[
             "train",
@@ -231,9 +232,12 @@ fn train_fnet_reports_against_exact_labels() {
             "1",
             "--out",
             &dir.path("g"),
+            "--json",
         ],
         "",
     );
-    assert_eq!(o.code, 2, "{}", o.stderr);
-    assert!(o.stderr.contains("one racket"), "{}", o.stderr);
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    let j: serde_json::Value = serde_json::from_str(o.stdout.lines().last().unwrap()).unwrap();
+    assert_eq!(j["states"].as_u64(), Some(4000), "{j}");
+    assert!((0.0..=1.0).contains(&j["auc"].as_f64().unwrap()));
 }

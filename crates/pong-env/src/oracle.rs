@@ -355,23 +355,28 @@ pub struct Planner {
 /// Joint positions a step the planning oracle may search before it gives up.
 pub const PLAN_MAX_STATES: usize = 50_000;
 
+/// Plays [`oracle_action`] from `s` on a copy until a hit or the end of the episode, pushing
+/// its moves onto `moves`; true if it hit (then `s`'s first contact was savable).
+pub fn zone_rules_hit(game: &Game, s: &State, moves: &mut Vec<usize>) -> bool {
+    let mut t = *s;
+    loop {
+        let a = oracle_action(game, &t);
+        moves.push(a);
+        let st = game.step(&mut t, a);
+        if t.hits != s.hits && !st.terminated {
+            return true;
+        }
+        if st.done() {
+            return false;
+        }
+    }
+}
+
 impl Planner {
-    /// Plays [`oracle_action`] from `s` on a copy until a hit or the end of the episode; keeps
-    /// its moves as the plan and returns true if it hit.
+    /// [`zone_rules_hit`] into the plan.
     fn zone_rules_hit(&mut self, game: &Game, s: &State) -> bool {
         self.plan.clear();
-        let mut t = *s;
-        loop {
-            let a = oracle_action(game, &t);
-            self.plan.push(a);
-            let st = game.step(&mut t, a);
-            if t.hits != s.hits && !st.terminated {
-                return true;
-            }
-            if st.done() {
-                return false;
-            }
-        }
+        zone_rules_hit(game, s, &mut self.plan)
     }
 
     /// A plan by [`plan_exhaustive`], or the fallback.

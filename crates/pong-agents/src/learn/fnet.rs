@@ -7,8 +7,8 @@
 //! below the decision threshold (0.5 while training); otherwise it is one (label 1). Every C
 //! gradient steps `F′ ← F`.
 //!
-//! Measured against the truth: for single-racket games [`crate::learn::fnet::exact_label`] is
-//! exact (SPEC §1.6); held-out states from the same play distribution (other seeds) pick the
+//! Measured against the truth: [`crate::learn::fnet::exact_label`] is exact (SPEC §1.6; closed
+//! form for one racket and one ball, exhaustive search otherwise); held-out states from the same play distribution (other seeds) pick the
 //! threshold that maximises TPR − FPR (validation set) and give AUC, precision and recall
 //! (test set).
 
@@ -28,10 +28,22 @@ pub const TEST_SEED_BASE: u64 = 1 << 42;
 /// Fraction of random actions while collecting states (thesis: 0.8).
 pub const RANDOM_FRACTION: f64 = 0.8;
 
-/// The exact fail-state label of a single-racket state: 1.0 iff its ball can no longer be
-/// saved (SPEC §1.6), `None` for several rackets.
+/// Joint racket positions a step the exhaustive labels may search.
+pub const EXHAUSTIVE_CAP: usize = 20_000;
+
+/// The exact fail-state label of a state: 1.0 iff some ball's next floor contact can no longer
+/// be met (SPEC §1.6). Closed form with one racket and one ball; otherwise by exhaustive search over
+/// joint racket positions ([`oracle::savable_exhaustive`]), after a cheap first try with one
+/// ball (the zone rules playing it out on a copy: if they hit, it is savable); `None` where
+/// the search outgrows [`EXHAUSTIVE_CAP`] positions a step.
 pub fn exact_label(game: &Game, s: &State) -> Option<f32> {
-    oracle::savable(game, s).map(|ok| (!ok) as u8 as f32)
+    if game.n_rackets() == 1 && game.n_balls() == 1 {
+        return oracle::savable(game, s).map(|ok| (!ok) as u8 as f32);
+    }
+    if game.n_balls() == 1 && oracle::zone_rules_hit(game, s, &mut Vec::new()) {
+        return Some(0.0);
+    }
+    oracle::savable_exhaustive(game, s, EXHAUSTIVE_CAP).map(|ok| (!ok) as u8 as f32)
 }
 
 /// Eq. 3.3 for one state, from its successors: `alive[a]` is 1 where `T(s,a)` is not
@@ -355,12 +367,15 @@ pub struct Measured {
     pub test_states: usize,
     /// Fail states among the test states.
     pub test_positives: usize,
+    /// Collected states left out because their exact label was not affordable (validation and
+    /// test together; several rackets or balls only).
+    pub undecided: usize,
 }
 
 /// Picks F's threshold by `rule` on up to `validation` states (episodes from
 /// [`VALIDATION_SEED_BASE`]) and measures AUC, precision and recall on up to `test` states
 /// (episodes from [`TEST_SEED_BASE`]), both from the collection policy (`dvn` as in training),
-/// against [`exact_label`]. Single-racket games only (the exact labels).
+/// against [`exact_label`]; states whose label is not affordable are left out and counted.
 pub fn measure(
     game: &Game,
     dvn: Option<&ValueNet>,
@@ -372,15 +387,20 @@ pub fn measure(
     let mut f = f.clone();
     // Episodes enough to fill the state counts (an episode has at least a few dozen frames).
     let labelled = |base: u64, max: usize| {
-        let states = collect_states(game, dvn, (max / 10).max(1) as u64, base, max);
-        let labels: Vec<f32> = states
-            .iter()
-            .map(|s| exact_label(game, s).unwrap_or(0.0))
-            .collect();
-        (states, labels)
+        let all = collect_states(game, dvn, (max / 10).max(1) as u64, base, max);
+        let n = all.len();
+        let (mut states, mut labels) = (Vec::with_capacity(n), Vec::with_capacity(n));
+        for s in all {
+            if let Some(l) = exact_label(game, &s) {
+                states.push(s);
+                labels.push(l);
+            }
+        }
+        let undecided = n - states.len();
+        (states, labels, undecided)
     };
-    let (val_states, val_labels) = labelled(VALIDATION_SEED_BASE, validation);
-    let (test_states, test_labels) = labelled(TEST_SEED_BASE, test);
+    let (val_states, val_labels, val_undecided) = labelled(VALIDATION_SEED_BASE, validation);
+    let (test_states, test_labels, test_undecided) = labelled(TEST_SEED_BASE, test);
     let (val_roc, _) = roc(&scores(game, &mut f, &val_states), &val_labels);
     let val_pos = val_labels.iter().filter(|&&l| l > 0.5).count();
     let threshold = rule.pick(&val_roc, val_pos, val_labels.len());
@@ -396,6 +416,7 @@ pub fn measure(
         validation_states: val_states.len(),
         test_states: test_states.len(),
         test_positives: test_labels.iter().filter(|&&l| l > 0.5).count(),
+        undecided: val_undecided + test_undecided,
     }
 }
 
@@ -455,10 +476,21 @@ mod tests {
             vy: 2.0,
         };
         assert_eq!(exact_label(&game, &s), Some(0.0));
-        assert_eq!(
-            exact_label(&Game::new(EnvConfig::double()).unwrap(), &game.reset(0)),
-            None
-        );
+        // Two rackets: by search. Racket 0 cannot reach a ball one frame away at 231 (it gets
+        // to 200 at best), but racket 1 at 270 can (260, within w/2 + r = 30); at 100 and 380
+        // neither can.
+        let double = Game::new(EnvConfig::double()).unwrap();
+        let mut t = double.reset(0);
+        t.balls[0] = Ball {
+            x: 231.0,
+            y: 172.0,
+            vx: 0.0,
+            vy: 5.0,
+        };
+        t.rackets[..2].copy_from_slice(&[190.0, 270.0]);
+        assert_eq!(exact_label(&double, &t), Some(0.0));
+        t.rackets[..2].copy_from_slice(&[100.0, 380.0]);
+        assert_eq!(exact_label(&double, &t), Some(1.0));
     }
 
     /// Eq. 3.3 on a tiny hand-made set, through a target net that calls everything safe

@@ -1179,7 +1179,7 @@ fn stress(ctx: &Ctx) -> anyhow::Result<Outcome> {
                 let r = eval(ctx, &game, &spec, &dvn, n)?;
                 writeln!(
                     csv,
-                    "{ms},{cost},{agent},{:.4},{:.4},{:.1},{:.0}",
+                    "{ms},{cost},\"{agent}\",{:.4},{:.4},{:.1},{:.0}",
                     r.mean_hits,
                     r.stderr_hits(),
                     r.sim_frames_per_decision,
