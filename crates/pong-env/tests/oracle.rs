@@ -244,6 +244,28 @@ fn misses(
     )
 }
 
+/// `double-2ball` with fast balls and slow rackets, where misses are common.
+fn fast_double_2ball() -> Game {
+    Game::new(EnvConfig {
+        racket_speed: 5.0,
+        vx_range: [-12, 12],
+        vy_range: [6, 10],
+        ..EnvConfig::double_2ball()
+    })
+    .unwrap()
+}
+
+/// [`misses`] of the planning oracle, a fresh plan each episode.
+fn planner_misses(game: &Game, episodes: u64) -> (u32, u32, u32, f64) {
+    let mut planner = Planner::default();
+    misses(game, episodes, |s, first| {
+        if first {
+            planner.reset();
+        }
+        planner.action(game, s)
+    })
+}
+
 /// The zone-and-order rules of [`oracle_action`] miss savable balls on `double-2ball`: the
 /// reason the oracle plans there ([`Planner`]).
 #[test]
@@ -265,29 +287,12 @@ fn zone_oracle_misses_savable_balls_on_double_2ball() {
 #[test]
 fn planning_oracle_only_misses_unsavable_balls() {
     let game = Game::new(EnvConfig::double_2ball()).unwrap();
-    let mut planner = Planner::default();
-    let (savable_misses, unsavable, undecided, hits) = misses(&game, 30, |s, first| {
-        if first {
-            planner.reset();
-        }
-        planner.action(&game, s)
-    });
+    let (savable_misses, unsavable, undecided, hits) = planner_misses(&game, 30);
     assert_eq!((savable_misses, unsavable, undecided), (0, 0, 0));
     assert!(hits >= 15.0, "{hits}");
 
-    let game = Game::new(EnvConfig {
-        racket_speed: 5.0,
-        vx_range: [-12, 12],
-        vy_range: [6, 10],
-        ..EnvConfig::double_2ball()
-    })
-    .unwrap();
-    let (savable_misses, unsavable, undecided, hits) = misses(&game, 30, |s, first| {
-        if first {
-            planner.reset();
-        }
-        planner.action(&game, s)
-    });
+    let game = fast_double_2ball();
+    let (savable_misses, unsavable, undecided, hits) = planner_misses(&game, 30);
     println!("fast double-2ball: planner {hits:.2} hits, misses {savable_misses} savable, {unsavable} unsavable, {undecided} undecided");
     assert_eq!(savable_misses, 0);
     assert!(unsavable >= 5, "{unsavable} unsavable misses");
@@ -298,7 +303,6 @@ fn planning_oracle_only_misses_unsavable_balls() {
 /// miss a few savable balls and the planning oracle none.
 #[test]
 fn planning_oracle_only_misses_unsavable_balls_with_one_ball() {
-    let mut planner = Planner::default();
     for speed in [3.0, 5.0] {
         let game = Game::new(EnvConfig {
             racket_speed: speed,
@@ -308,12 +312,7 @@ fn planning_oracle_only_misses_unsavable_balls_with_one_ball() {
         })
         .unwrap();
         let zone = misses(&game, 300, |s, _| oracle_action(&game, s));
-        let (savable_misses, unsavable, undecided, hits) = misses(&game, 300, |s, first| {
-            if first {
-                planner.reset();
-            }
-            planner.action(&game, s)
-        });
+        let (savable_misses, unsavable, undecided, hits) = planner_misses(&game, 300);
         println!("fast double, racket speed {speed}: zone oracle {zone:?}; planner {hits:.2} hits, misses {savable_misses} savable, {unsavable} unsavable, {undecided} undecided");
         assert_eq!(savable_misses, 0);
         assert!(
@@ -328,13 +327,7 @@ fn planning_oracle_only_misses_unsavable_balls_with_one_ball() {
 /// rackets.
 #[test]
 fn plans_hold_when_played() {
-    let game = Game::new(EnvConfig {
-        racket_speed: 5.0,
-        vx_range: [-12, 12],
-        vy_range: [6, 10],
-        ..EnvConfig::double_2ball()
-    })
-    .unwrap();
+    let game = fast_double_2ball();
     let mut rng = Pcg64Mcg::seed_from_u64(12);
     let (mut found, mut unsavable) = (0, 0);
     for _ in 0..100 {
