@@ -245,16 +245,15 @@ impl RolloutAgent {
             }
         }
         // Common random numbers: playout j of every root action draws from stream j.
+        // The agent's own stream is set aside meanwhile and restored for the final argmax.
         let crn_base = if self.cfg.crn { self.rng.next_u64() } else { 0 };
-        let mut own_rng = None;
+        let own_rng = self.cfg.crn.then(|| self.rng.clone());
         while k < n_roots || meter.more() {
             let a0 = roots[k % n_roots];
             if self.cfg.crn {
                 let j = (k / n_roots) as u64;
-                let stream =
+                self.rng =
                     Pcg64Mcg::seed_from_u64(crn_base ^ j.wrapping_mul(0x9E37_79B9_7F4A_7C15));
-                own_rng.get_or_insert_with(|| self.rng.clone());
-                self.rng = stream;
             }
             k += 1;
             let (ret, s, alive) = self.playout(game, root, a0, &mut meter);
