@@ -123,6 +123,9 @@ pub struct Game {
     c_max: f64,
     /// `racket_speed·(d_i − 1)` of each racket for each joint action, px.
     moves: [[f64; MAX_RACKETS]; MAX_ACTIONS],
+    /// Inclusive integer ranges of a ball's initial x and y (§1.2), px.
+    x_draw: (i64, i64),
+    y_draw: (i64, i64),
     /// Lower observation bounds (§1.5).
     obs_lo: Vec<f32>,
     /// `1 / (hi − lo)` of each observation entry.
@@ -174,6 +177,14 @@ impl Game {
             c_min: cfg.racket_width / 2.0,
             c_max: cfg.width - cfg.racket_width / 2.0,
             moves,
+            x_draw: (
+                cfg.ball_radius.ceil() as i64,
+                (cfg.width - cfg.ball_radius).floor() as i64,
+            ),
+            y_draw: (
+                cfg.ball_radius.ceil() as i64,
+                (cfg.height / 2.0).floor() as i64,
+            ),
             obs_lo: obs_lo.into_iter().map(|v| v as f32).collect(),
             obs_inv_span,
             cfg,
@@ -219,21 +230,28 @@ impl Game {
 
     /// The initial state of episode `seed` (see the module doc for the exact draw).
     pub fn reset(&self, seed: u64) -> State {
-        let mut rng = Pcg64Mcg::seed_from_u64(seed);
-        let c = &self.cfg;
         let mut s = State::default();
-        let (x_lo, x_hi) = (c.ball_radius.ceil() as i64, self.right.floor() as i64);
-        let (y_lo, y_hi) = (c.ball_radius.ceil() as i64, (c.height / 2.0).floor() as i64);
-        for b in s.balls.iter_mut().take(self.n_balls) {
-            b.x = rng.random_range(x_lo..=x_hi) as f64;
-            b.y = rng.random_range(y_lo..=y_hi) as f64;
-            b.vx = rng.random_range(c.vx_range[0]..=c.vx_range[1]) as f64;
-            b.vy = -(rng.random_range(c.vy_range[0]..=c.vy_range[1]) as f64);
-        }
+        self.initial_balls(seed, |b, ball| s.balls[b] = ball);
         for (i, r) in s.rackets.iter_mut().enumerate().take(self.n_rackets) {
-            *r = c.initial_racket(i);
+            *r = self.cfg.initial_racket(i);
         }
         s
+    }
+
+    /// The balls of episode `seed`'s initial state, passed to `f` in index order: the balls
+    /// [`Game::reset`] puts in its state, without building one.
+    #[inline]
+    pub fn initial_balls(&self, seed: u64, mut f: impl FnMut(usize, Ball)) {
+        let mut rng = Pcg64Mcg::seed_from_u64(seed);
+        let c = &self.cfg;
+        let ((x_lo, x_hi), (y_lo, y_hi)) = (self.x_draw, self.y_draw);
+        for b in 0..self.n_balls {
+            let x = rng.random_range(x_lo..=x_hi) as f64;
+            let y = rng.random_range(y_lo..=y_hi) as f64;
+            let vx = rng.random_range(c.vx_range[0]..=c.vx_range[1]) as f64;
+            let vy = -(rng.random_range(c.vy_range[0]..=c.vy_range[1]) as f64);
+            f(b, Ball { x, y, vx, vy });
+        }
     }
 
     /// Moves one ball one frame through the side walls and the ceiling (SPEC §1.4.3), ignoring

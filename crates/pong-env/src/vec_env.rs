@@ -1,10 +1,14 @@
 //! `VecEnv`: N games stepped together, laid out as a struct of arrays for throughput.
 //!
 //! Every field of every ball and racket is one contiguous array over the envs (`x[b·n + e]`),
-//! so one step is a handful of loops over `e` that the compiler vectorises. On x86-64 the same
-//! loops are also compiled for AVX2 and picked at run time when the CPU has it; the default
-//! build stays portable. The physics is exactly [`Game::step`]'s (same `f64` operations in the
-//! same order), which a test checks state by state.
+//! so one step is a few loops over `e` that the compiler vectorises: single pong (one racket,
+//! one ball) is one fused loop, other games one loop per phase. Rare work (resets, the miss
+//! penalty's division) is left to a scalar pass over the few envs that need it. On x86-64 the
+//! step is also compiled for AVX2 and AVX-512 and picked at run time; the default build stays
+//! portable. On `small` with 1 024 envs (best of 15 runs of 4 M frames, one core of this
+//! project's 2-vCPU Xeon): 490 M frames/s with AVX-512, 350 M with AVX2, 190 M with the
+//! baseline SSE2. The physics is exactly [`Game::step`]'s (same `f64` operations in the same
+//! order), which a test checks state by state.
 //!
 //! ## Seeding and auto-reset
 //! Env `e`'s `j`-th episode uses seed `S + e + j·n`, so the episodes a vector env plays are the
@@ -15,6 +19,58 @@
 use crate::game::{Game, State, Step};
 use crate::{EnvConfig, MAX_RACKETS};
 
+/// An array placed so that its start sits `slot · 320` bytes into a 4 KiB page.
+///
+/// The step loop stores to one array and then loads from the next. When arrays start at the
+/// same offset in their pages (as big allocations do), the CPU takes such a load for one that
+/// may depend on the store ("4K aliasing") and waits: 1 024 envs on `small` ran at 366 M
+/// frames/s with plain `Vec`s and 1 000 envs at 406 M (best of 15 runs of 4 M frames each).
+#[derive(Debug)]
+struct Lanes<T> {
+    buf: Vec<T>,
+    off: usize,
+    len: usize,
+    slot: usize,
+}
+
+impl<T: Copy + Default> Lanes<T> {
+    fn new(len: usize, slot: usize) -> Self {
+        const PAGE: usize = 4096;
+        let size = std::mem::size_of::<T>();
+        let buf = vec![T::default(); len + PAGE / size];
+        let (at, want) = (buf.as_ptr() as usize % PAGE, slot * 320 % PAGE);
+        // `at` and `want` are both multiples of `size` (the element's alignment).
+        let off = (want + PAGE - at) % PAGE / size;
+        Lanes {
+            buf,
+            off,
+            len,
+            slot,
+        }
+    }
+}
+
+impl<T: Copy + Default> Clone for Lanes<T> {
+    fn clone(&self) -> Self {
+        let mut l = Lanes::new(self.len, self.slot);
+        l.copy_from_slice(self);
+        l
+    }
+}
+
+impl<T> std::ops::Deref for Lanes<T> {
+    type Target = [T];
+    fn deref(&self) -> &[T] {
+        &self.buf[self.off..self.off + self.len]
+    }
+}
+
+impl<T> std::ops::DerefMut for Lanes<T> {
+    fn deref_mut(&mut self) -> &mut [T] {
+        &mut self.buf[self.off..self.off + self.len]
+    }
+}
+
 /// N games in struct-of-arrays layout. See the module doc for seeding and auto-reset.
 #[derive(Clone, Debug)]
 pub struct VecEnv {
@@ -22,37 +78,37 @@ pub struct VecEnv {
     n: usize,
     seed: u64,
     /// Ball centre x, `[ball · n + env]`, px.
-    x: Vec<f64>,
+    x: Lanes<f64>,
     /// Ball centre y, `[ball · n + env]`, px.
-    y: Vec<f64>,
+    y: Lanes<f64>,
     /// Ball x-velocity, `[ball · n + env]`, px per frame.
-    vx: Vec<f64>,
+    vx: Lanes<f64>,
     /// Ball y-velocity, `[ball · n + env]`, px per frame.
-    vy: Vec<f64>,
+    vy: Lanes<f64>,
     /// Racket centres, `[racket · n + env]`, px.
-    c: Vec<f64>,
+    c: Lanes<f64>,
     /// Racket displacement of each joint action, `[racket · 81 + action]`, px.
     moves: Vec<f64>,
     /// Hits so far in each env's episode, `[env]`.
-    hits: Vec<u64>,
+    hits: Lanes<u64>,
     /// Frames so far in each env's episode, `[env]`.
-    steps: Vec<u64>,
+    steps: Lanes<u64>,
     /// Episodes started by each env, `[env]` (the current one included).
     episodes: Vec<u64>,
     /// Last step's reward, `[env]`.
-    reward: Vec<f64>,
+    reward: Lanes<f64>,
     /// Last step's terminated flag (0 or 1), `[env]`.
-    terminated: Vec<u8>,
+    terminated: Lanes<u8>,
     /// Last step's truncated flag (0 or 1), `[env]`.
-    truncated: Vec<u8>,
+    truncated: Lanes<u8>,
     /// Scratch: distance from each env's ball to its nearest racket, `[env]`, px.
-    nearest: Vec<f64>,
+    nearest: Lanes<f64>,
     /// Scratch: the envs whose rackets collided this step (capacity `n`).
     frozen: Vec<usize>,
     /// Scratch: their states before the balls moved (capacity `n`).
     saved: Vec<State>,
     /// Scratch: whether the env's episode ended on the previous step (0 or 1), `[env]`.
-    pending: Vec<u8>,
+    pending: Lanes<u8>,
 }
 
 impl VecEnv {
@@ -76,22 +132,22 @@ impl VecEnv {
         let mut v = VecEnv {
             n,
             seed,
-            x: vec![0.0; k * n],
-            y: vec![0.0; k * n],
-            vx: vec![0.0; k * n],
-            vy: vec![0.0; k * n],
-            c: vec![0.0; m * n],
+            x: Lanes::new(k * n, 0),
+            y: Lanes::new(k * n, 1),
+            vx: Lanes::new(k * n, 2),
+            vy: Lanes::new(k * n, 3),
+            c: Lanes::new(m * n, 4),
             moves,
-            hits: vec![0; n],
-            steps: vec![0; n],
+            hits: Lanes::new(n, 5),
+            steps: Lanes::new(n, 6),
             episodes: vec![0; n],
-            reward: vec![0.0; n],
-            terminated: vec![0; n],
-            truncated: vec![0; n],
-            nearest: vec![0.0; n],
+            reward: Lanes::new(n, 7),
+            terminated: Lanes::new(n, 8),
+            truncated: Lanes::new(n, 9),
+            nearest: Lanes::new(n, 10),
             frozen: Vec::with_capacity(n * MAX_RACKETS * MAX_RACKETS),
             saved: Vec::with_capacity(n),
-            pending: vec![0; n],
+            pending: Lanes::new(n, 11),
             game,
         };
         for e in 0..n {
@@ -133,8 +189,19 @@ impl VecEnv {
     fn reset_env(&mut self, e: usize) {
         let seed = self.seed + e as u64 + self.episodes[e] * self.n as u64;
         self.episodes[e] += 1;
-        let s = self.game.reset(seed);
-        self.set_state(e, &s);
+        let n = self.n;
+        let (x, y, vx, vy) = (&mut self.x, &mut self.y, &mut self.vx, &mut self.vy);
+        self.game.initial_balls(seed, |b, ball| {
+            x[b * n + e] = ball.x;
+            y[b * n + e] = ball.y;
+            vx[b * n + e] = ball.vx;
+            vy[b * n + e] = ball.vy;
+        });
+        for i in 0..self.game.n_rackets() {
+            self.c[i * n + e] = self.game.config().initial_racket(i);
+        }
+        self.hits[e] = 0;
+        self.steps[e] = 0;
     }
 
     /// Overwrites env `e` with state `s` (its episode seed is unchanged).
@@ -197,54 +264,155 @@ impl VecEnv {
     /// If `actions.len() != len()` or an action is out of range.
     pub fn step(&mut self, actions: &[u32]) {
         assert_eq!(actions.len(), self.n, "one action per env");
-        let n_actions = self.game.n_actions() as u32;
-        assert!(
-            actions.iter().all(|&a| a < n_actions),
-            "action out of range"
-        );
-        // Envs whose episode ended last step, to reset after the (discarded) physics.
-        let mut any_pending = 0u8;
-        for ((p, t), u) in self
-            .pending
-            .iter_mut()
-            .zip(&self.terminated)
-            .zip(&self.truncated)
-        {
-            *p = t | u;
-            any_pending |= *p;
-        }
         #[cfg(target_arch = "x86_64")]
         {
-            if std::arch::is_x86_feature_detected!("avx2") {
+            if std::arch::is_x86_feature_detected!("avx512f") {
+                // SAFETY: the CPU supports AVX-512F, checked just above.
+                unsafe { self.step_avx512(actions) };
+            } else if std::arch::is_x86_feature_detected!("avx2") {
                 // SAFETY: the CPU supports AVX2, checked just above.
-                unsafe { self.physics_avx2(actions) };
+                unsafe { self.step_avx2(actions) };
             } else {
-                self.physics(actions);
+                self.step_kernel(actions);
             }
         }
         #[cfg(not(target_arch = "x86_64"))]
-        self.physics(actions);
-        for e in 0..self.n {
-            if any_pending == 0 || self.pending[e] == 0 {
-                continue;
-            }
-            self.reset_env(e);
-            self.reward[e] = 0.0;
-            self.terminated[e] = 0;
-            self.truncated[e] = 0;
-        }
+        self.step_kernel(actions);
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    fn physics_avx2(&mut self, actions: &[u32]) {
-        self.physics(actions);
+    fn step_avx2(&mut self, actions: &[u32]) {
+        self.step_kernel(actions);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f")]
+    fn step_avx512(&mut self, actions: &[u32]) {
+        self.step_kernel(actions);
+    }
+
+    /// [`VecEnv::step`], compiled once for each instruction set it dispatches to.
+    #[inline(always)]
+    fn step_kernel(&mut self, actions: &[u32]) {
+        let n_actions = self.game.n_actions() as u32;
+        // A max rather than `all`, so that the check vectorises.
+        let max = actions.iter().fold(0, |m, &a| m.max(a));
+        assert!(max < n_actions, "action out of range");
+        // Envs whose episode ended last step, to reset after the (discarded) physics.
+        for ((p, t), u) in self
+            .pending
+            .iter_mut()
+            .zip(self.terminated.iter())
+            .zip(self.truncated.iter())
+        {
+            *p = t | u;
+        }
+        let single = self.game.n_balls() == 1 && self.game.n_rackets() == 1;
+        if single {
+            self.physics_single(actions);
+        } else {
+            self.physics_phases(actions);
+        }
+        // Finish the few envs to reset or whose ball missed. Flags are read eight at a time,
+        // so envs with nothing to do cost next to nothing.
+        let full = self.n / 8 * 8;
+        for lo in (0..full).step_by(8) {
+            let word = |f: &[u8]| u64::from_ne_bytes(f[lo..lo + 8].try_into().expect("8 bytes"));
+            if word(&self.pending) | word(&self.terminated) != 0 {
+                for e in lo..lo + 8 {
+                    self.settle(e, single);
+                }
+            }
+        }
+        for e in full..self.n {
+            self.settle(e, single);
+        }
+    }
+
+    /// Finishes env `e`'s step: an env whose episode had ended before this step is reset; a
+    /// miss in single pong gets its reward (a division, kept out of the vector loop; the other
+    /// games add it in their own loops).
+    #[inline(always)]
+    fn settle(&mut self, e: usize, single: bool) {
+        if self.pending[e] != 0 {
+            self.reset_env(e);
+            self.reward[e] = 0.0;
+            self.terminated[e] = 0;
+            self.truncated[e] = 0;
+        } else if single && self.terminated[e] != 0 {
+            // At most one ball per env lands per step and rewards are added ball by ball in
+            // index order, as in `Game::step`.
+            // The distance the step loop found: x and c have not moved since.
+            let d = (self.x[e] - self.c[e]).abs();
+            self.reward[e] += -d * 100.0 / self.game.config().width;
+        }
+    }
+
+    /// One racket, one ball: the whole step in one loop over the envs, everything in registers.
+    #[inline(always)]
+    fn physics_single(&mut self, actions: &[u32]) {
+        let n = self.n;
+        let cfg = self.game.config();
+        let (c_min, c_max) = self.game.racket_bounds();
+        let reach = self.game.reach();
+        let r = cfg.ball_radius;
+        let right = cfg.width - r;
+        let floor = cfg.height - r;
+        let speed = cfg.racket_speed;
+        let (hit_cap, max_steps) = (cfg.hit_cap, cfg.max_steps);
+        let actions = &actions[..n];
+        let (x, y) = (&mut self.x[..n], &mut self.y[..n]);
+        let (vx, vy) = (&mut self.vx[..n], &mut self.vy[..n]);
+        let c = &mut self.c[..n];
+        let (hits, steps) = (&mut self.hits[..n], &mut self.steps[..n]);
+        let reward = &mut self.reward[..n];
+        let (term, trunc) = (&mut self.terminated[..n], &mut self.truncated[..n]);
+        for e in 0..n {
+            // 1. The racket: the move is `speed·(a − 1)`, the same product `Game` tabulates.
+            // (Compares rather than `max`/`min`, which would also handle NaN, which is never
+            // there: same result, fewer instructions.)
+            // (`a < 3^m` fits an `i32`, whose conversion is one instruction.)
+            let ce = c[e] + speed * (actions[e] as i32 as f64 - 1.0);
+            let ce = if ce < c_min { c_min } else { ce };
+            let ce = if ce > c_max { c_max } else { ce };
+            c[e] = ce;
+            // 3. The ball.
+            let nx = x[e] + vx[e];
+            let (lo, hi) = (nx < r, nx > right);
+            // Two selects (`lo` and `hi` exclude each other), so the store is a plain one.
+            let xe = if lo { 2.0 * r - nx } else { nx };
+            let xe = if hi { 2.0 * right - nx } else { xe };
+            x[e] = xe;
+            vx[e] = if lo | hi { -vx[e] } else { vx[e] };
+            let ny = y[e] + vy[e];
+            let top = ny < r;
+            let ye = if top { 2.0 * r - ny } else { ny };
+            let vye = if top { -vy[e] } else { vy[e] };
+            // 4. The floor.
+            let d = (xe - ce).abs();
+            let on_floor = (vye > 0.0) & (ye >= floor);
+            let hit = on_floor & (d <= reach);
+            let miss = on_floor & (d > reach);
+            y[e] = if hit { 2.0 * floor - ye } else { ye };
+            vy[e] = if hit { -vye } else { vye };
+            reward[e] = if hit { 100.0 } else { 0.0 };
+            // 5. Counters.
+            let h = hits[e] + hit as u64;
+            let st = steps[e] + 1;
+            hits[e] = h;
+            steps[e] = st;
+            let cut = (h >= hit_cap) | (st >= max_steps);
+            term[e] = miss as u8;
+            trunc[e] = (!miss & cut) as u8;
+        }
     }
 
     /// SPEC §1.4 over all envs, one simple loop per phase so that each vectorises.
     #[inline(always)]
-    fn physics(&mut self, actions: &[u32]) {
+    fn physics_phases(&mut self, actions: &[u32]) {
         let n = self.n;
+
         let (k, m) = (self.game.n_balls(), self.game.n_rackets());
         let cfg = self.game.config();
         let (c_min, c_max) = self.game.racket_bounds();
@@ -421,6 +589,19 @@ mod tests {
                 }
             }
             assert!(episodes_ended > n, "the test must cover auto-resets");
+            // A clone (its arrays placed anew) plays on exactly as the original.
+            let mut w = v.clone();
+            for _ in 0..500 {
+                let actions: Vec<u32> = (0..n)
+                    .map(|_| rng.next_u32() % game.n_actions() as u32)
+                    .collect();
+                v.step(&actions);
+                w.step(&actions);
+                for e in 0..n {
+                    assert_eq!(w.state(e), v.state(e));
+                    assert_eq!(w.last_step(e), v.last_step(e));
+                }
+            }
         }
     }
 }
