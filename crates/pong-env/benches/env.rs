@@ -26,7 +26,7 @@ fn single(c: &mut Criterion) {
             black_box(&s);
         })
     });
-    for n in [64usize, 1000, 1024, 1040] {
+    for n in [64usize, 1024] {
         let mut v = VecEnv::new(EnvConfig::small(), n, 0).unwrap();
         let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(2);
         let actions: Vec<Vec<u32>> = (0..64)
