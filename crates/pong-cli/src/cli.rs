@@ -133,6 +133,10 @@ pub struct TrainArgs {
     /// fnet: weight fail-state labels by the batch's ratio of safe to fail labels.
     #[arg(long)]
     pub balance: bool,
+    /// fnet: label safe every state from which the episode went on to hit all balls before a
+    /// miss (hindsight), the others by the thesis's eq. 3.3.
+    #[arg(long)]
+    pub hindsight: bool,
     /// fnet: choose the threshold as the lowest with at least this precision on the
     /// validation states (default: the thesis's max TPR − FPR).
     #[arg(long)]

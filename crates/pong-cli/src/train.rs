@@ -154,6 +154,8 @@ pub(crate) fn measured_fnet(
         .insert("features".into(), outcome.features.name().into());
     c.extra
         .insert("balance".into(), improve.balance.to_string());
+    c.extra
+        .insert("hindsight".into(), improve.hindsight.to_string());
     Ok((c, m))
 }
 
@@ -190,6 +192,7 @@ fn run_fnet(args: &TrainArgs, env: &EnvConfig, cfg: &DvnConfig, out: &Path) -> a
         features: pong_agents::learn::value::Features::parse(&args.features)
             .ok_or_else(|| bad(format!("--features {}: obs or landing", args.features)))?,
         balance: args.balance,
+        hindsight: args.hindsight,
     };
     let outcome = fnet::train(env, cfg, dvn.as_ref(), improve, &mut |_| bar.inc(1));
     bar.finish_and_clear();

@@ -118,6 +118,10 @@ pub struct Improvements {
     /// Weight fail-state labels by the batch's ratio of safe to fail labels (class balancing;
     /// at most 100).
     pub balance: bool,
+    /// Hindsight labels: a state from which the episode went on to hit every ball before any
+    /// miss was saved by the actions played, so it is labelled safe whatever the target net
+    /// says (eq. 3.3 labels the others).
+    pub hindsight: bool,
 }
 
 impl Improvements {
@@ -126,6 +130,7 @@ impl Improvements {
         Improvements {
             features: Features::Landing,
             balance: true,
+            hindsight: true,
         }
     }
 }
@@ -147,10 +152,17 @@ pub fn train(
     let mut target_ws = nets.target.workspace(n * k);
     let mut memory: Vec<State> = Vec::with_capacity(cfg.replay.min(1 << 20));
     let mut next = 0usize;
+    // Hindsight: whether each stored state is proven safe, the frame it was stored at, and
+    // this episode's states still waiting for their balls to be hit (slot, frame, balls).
+    let mut proven: Vec<bool> = Vec::with_capacity(memory.capacity());
+    let mut stored_at: Vec<u64> = Vec::with_capacity(memory.capacity());
+    let mut waiting: Vec<(usize, u64, u32)> = Vec::new();
+    let all_balls = (1u32 << game.n_balls()) - 1;
     let mut v = dvn.cloned();
     let mut rng = Pcg64Mcg::seed_from_u64(crate::agent::agent_seed(cfg.seed));
     let (mut x, mut succ) = (vec![0.0f32; n * d], vec![0.0f32; n * k * d]);
     let mut alive = vec![0.0f32; n * k];
+    let mut known = vec![false; n];
     let (mut ft, mut p, mut t, mut dz) = (
         vec![0.0f32; n * k],
         vec![0.0f32; n],
@@ -167,18 +179,46 @@ pub fn train(
     for ep in 0..cfg.episodes {
         let mut s = game.reset(cfg.seed.wrapping_add(ep));
         loop {
-            if memory.len() < cfg.replay {
+            let slot = if memory.len() < cfg.replay {
                 memory.push(s);
+                proven.push(false);
+                stored_at.push(log.frames);
+                memory.len() - 1
             } else {
                 memory[next] = s;
+                proven[next] = false;
+                stored_at[next] = log.frames;
                 next = (next + 1) % cfg.replay;
-            }
+                (next + cfg.replay - 1) % cfg.replay
+            };
             let a = act(&game, &s, v.as_mut(), &mut rng);
+            let before = s;
             let st = game.step(&mut s, a);
+            if improve.hindsight {
+                waiting.push((slot, log.frames, all_balls));
+                // A ball moving down before the step and up after it was hit at the floor.
+                let hit = (0..game.n_balls())
+                    .filter(|&i| before.balls[i].vy > 0.0 && s.balls[i].vy < 0.0)
+                    .fold(0u32, |m, i| m | 1 << i);
+                if hit != 0 && !st.terminated {
+                    for w in waiting.iter_mut() {
+                        w.2 &= !hit;
+                        // (Unless the slot has been overwritten since.)
+                        if w.2 == 0 && stored_at[w.0] == w.1 {
+                            proven[w.0] = true;
+                        }
+                    }
+                    waiting.retain(|w| w.2 != 0);
+                }
+                if st.done() {
+                    waiting.clear();
+                }
+            }
             log.frames += 1;
             if memory.len() >= n {
-                for b in 0..n {
+                for (b, safe) in known.iter_mut().enumerate() {
                     let i = rng.random_range(0..memory.len());
+                    *safe = improve.hindsight && proven[i];
                     let sb = memory[i];
                     nets.online.scale(&game, &sb, &mut x[b * d..(b + 1) * d]);
                     for a in 0..k {
@@ -192,7 +232,11 @@ pub fn train(
                 nets.target
                     .forward_batch(&succ, n * k, &mut target_ws, &mut ft);
                 for b in 0..n {
-                    t[b] = eq33_label(&alive[b * k..(b + 1) * k], &ft[b * k..(b + 1) * k], 0.5);
+                    t[b] = if known[b] {
+                        0.0
+                    } else {
+                        eq33_label(&alive[b * k..(b + 1) * k], &ft[b * k..(b + 1) * k], 0.5)
+                    };
                 }
                 nets.online.net.forward_batch(&x, n, &mut ws, &mut p);
                 let l = if improve.balance {

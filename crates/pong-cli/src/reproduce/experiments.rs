@@ -1399,6 +1399,7 @@ fn fnet_exp(ctx: &Ctx) -> anyhow::Result<Outcome> {
         fnet::Improvements {
             features: pong_agents::learn::value::Features::Landing,
             balance: false,
+            hindsight: false,
         },
         fnet::ThresholdRule::MinPrecision(0.97),
     );

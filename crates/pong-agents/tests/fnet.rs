@@ -1,0 +1,37 @@
+//! The fail-state network with hindsight labels learns the exact fail states of single pong.
+
+use pong_agents::learn::dvn::DvnConfig;
+use pong_agents::learn::fnet::{self, Improvements, ThresholdRule};
+use pong_agents::learn::value::{Features, ValueNet};
+use pong_env::{EnvConfig, Game};
+
+fn auc(features: Features, seed: u64) -> f64 {
+    let env = EnvConfig::small();
+    let cfg = DvnConfig {
+        episodes: 150,
+        seed,
+        ..DvnConfig::small()
+    };
+    let improve = Improvements {
+        features,
+        balance: false,
+        hindsight: true,
+    };
+    let out = fnet::train(&env, &cfg, None, improve, &mut |_| {});
+    let game = Game::new(env).unwrap();
+    let f = ValueNet::with_features(out.net, &game, features, 1);
+    fnet::measure(&game, None, &f, 2_000, 4_000, ThresholdRule::Youden).auc
+}
+
+/// Seed 0 is one where the thesis's labels (eq. 3.3 alone) run away to "everything fails"
+/// (`pongsearch train fnet --env small`: AUC 0.5000 after 400 episodes, with the observation
+/// or the landing features). With hindsight labels, after 150 episodes: AUC 0.9888 with the
+/// observation, 0.9987 with the landing features (`--episodes 150 --hindsight`, measured on
+/// 40 000 states; this test measures on 4 000).
+#[test]
+fn hindsight_labels_learn_the_fail_states() {
+    for features in [Features::Obs, Features::Landing] {
+        let a = auc(features, 0);
+        assert!(a > 0.95, "{features:?}: AUC {a}");
+    }
+}
