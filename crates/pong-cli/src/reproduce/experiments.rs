@@ -1392,14 +1392,14 @@ fn fnet_exp(ctx: &Ctx) -> anyhow::Result<Outcome> {
             + 3 * n * agents.len() as u64
             + (PRUNE_MODES.len() as u64) * n_prune * budgets.len() as u64,
     );
-    // The faithful network (thesis) and the improved one (landing features, threshold for
-    // precision), on small and on the slow racket.
+    // The faithful network (thesis) and the improved one (landing features, hindsight labels,
+    // threshold for precision), on small and on the slow racket.
     let faithful = (fnet::Improvements::default(), fnet::ThresholdRule::Youden);
     let improved = (
         fnet::Improvements {
             features: pong_agents::learn::value::Features::Landing,
             balance: false,
-            hindsight: false,
+            hindsight: true,
         },
         fnet::ThresholdRule::MinPrecision(0.97),
     );
@@ -1648,7 +1648,7 @@ fn fnet_exp(ctx: &Ctx) -> anyhow::Result<Outcome> {
         facts,
         agrees,
         verdict: format!(
-            "the faithful F has AUC {:.3} but precision {:.2} at its threshold ({}); with the balls' landing points as inputs: AUC {:.3}, precision {:.2}; pruning pays on the slow racket: {}",
+            "the faithful F has AUC {:.4} but precision {:.2} at its threshold ({}); with the balls' landing points as inputs and hindsight labels: AUC {:.4}, precision {:.2}; pruning pays on the slow racket: {}",
             fa.auc,
             fa.precision,
             if fa.precision < 0.5 {
@@ -1661,7 +1661,7 @@ fn fnet_exp(ctx: &Ctx) -> anyhow::Result<Outcome> {
             if pays { "yes" } else { "no" }
         ),
         notes: vec![
-            "Faithful: thesis algorithm 5 (labels from eq. 3.3 through a target net, BCE), threshold maximising TPR − FPR. Improved: the same training with each ball's landing point relative to the racket and the racket's reach until then as extra inputs, threshold the lowest with ≥ 97% precision on the validation states. Pruning inside playouts (`prune=true`) is lazy: a random action is stepped and replaced only if F flags its successor, so it costs about one frame a step. Root pruning (`prune=root`) removes flagged root actions (never all); when one is left it is played without a playout. At the root a false alarm costs little while another action is kept, so `fthreshold=0.5` (F's own probability) prunes more than the 97%-precision threshold. Hit differences are paired over the same episode seeds; frame savings compare with the unpruned curve interpolated between budgets. Class balancing was tried and hurts (bootstrapped labels run away: AUC 0.58 with the observation, 0.77 with landing features, `train fnet --balance`). Slow racket: `small` with `racket_speed = 6`. The DVN for the 20% greedy moves and for RR + DVN is `models/dvn-best.safetensors` (trained on `small`).".into(),
+            "Faithful: thesis algorithm 5 (labels from eq. 3.3 through a target net, BCE), threshold maximising TPR − FPR. Improved: the same training with each ball's landing point relative to the racket and the racket's reach until then as extra inputs, hindsight labels (a state from which the episode went on to hit every ball before a miss is labelled safe; eq. 3.3 labels the rest), threshold the lowest with ≥ 97% precision on the validation states. Eq. 3.3 alone only ever learns \"safe\" from a successor the target net already calls safe, so a net that calls everything a fail state stays so: with training seed 0 instead of 1 the faithful F ends at AUC 0.500 (`pongsearch train fnet --model models/dvn-best.safetensors --seed 0`); hindsight labels anchor the safe side (the same run with `--hindsight`: AUC 0.996). Pruning inside playouts (`prune=true`) is lazy: a random action is stepped and replaced only if F flags its successor, so it costs about one frame a step. Root pruning (`prune=root`) removes flagged root actions (never all); when one is left it is played without a playout. At the root a false alarm costs little while another action is kept, so `fthreshold=0.5` (F's own probability) prunes more than the 97%-precision threshold. Hit differences are paired over the same episode seeds; frame savings compare with the unpruned curve interpolated between budgets. Class balancing was tried and hurts (bootstrapped labels run away: AUC 0.58 with the observation, 0.77 with landing features, `train fnet --balance`). Slow racket: `small` with `racket_speed = 6`. The DVN for the 20% greedy moves and for RR + DVN is `models/dvn-best.safetensors` (trained on `small`).".into(),
         ],
     })
 }
