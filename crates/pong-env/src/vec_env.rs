@@ -550,7 +550,7 @@ mod tests {
     /// The vector env agrees with the scalar game state by state, including auto-reset.
     #[test]
     fn agrees_with_scalar_game() {
-        for cfg in [
+        let mut configs = vec![
             EnvConfig::small(),
             EnvConfig::double(),
             EnvConfig::double_2ball(),
@@ -559,7 +559,39 @@ mod tests {
                 hit_cap: 3,
                 ..EnvConfig::small()
             },
-        ] {
+        ];
+        // Random valid configs: non-integer sizes and speeds, 1–3 rackets and balls, short
+        // caps (so truncation by steps and by hits both happen).
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(77);
+        let mut unit = || (rng.next_u32() as f64) / (u32::MAX as f64);
+        while configs.len() < 16 {
+            let single = configs.len() % 2 == 0;
+            let cfg = EnvConfig {
+                width: 100.0 + 400.0 * unit(),
+                height: 60.0 + 200.0 * unit(),
+                rackets: if single {
+                    1
+                } else {
+                    1 + (unit() * 2.99) as usize
+                },
+                racket_width: 10.0 + 50.0 * unit(),
+                racket_speed: 1.0 + 12.0 * unit(),
+                balls: if single {
+                    1
+                } else {
+                    1 + (unit() * 2.99) as usize
+                },
+                ball_radius: 1.0 + 6.0 * unit(),
+                vx_range: [-7, 6],
+                vy_range: [1, 7],
+                hit_cap: 1 + (unit() * 20.0) as u64,
+                max_steps: 20 + (unit() * 400.0) as u64,
+            };
+            if cfg.validate().is_ok() {
+                configs.push(cfg);
+            }
+        }
+        for cfg in configs {
             let n = 37;
             let mut v = VecEnv::new(cfg.clone(), n, 100).unwrap();
             let game = Game::new(cfg).unwrap();
