@@ -1,13 +1,20 @@
 //! `VecEnv`: N games stepped together, laid out as a struct of arrays for throughput.
 //!
 //! Every field of every ball and racket is one contiguous array over the envs (`x[b·n + e]`),
-//! so one step is a few loops over `e` that the compiler vectorises: single pong (one racket,
-//! one ball) is one fused loop, other games one loop per phase. Rare work (resets, the miss
-//! penalty's division) is left to a scalar pass over the few envs that need it. On x86-64 the
-//! step is also compiled for AVX2 and AVX-512 and picked at run time; the default build stays
-//! portable. On `small` with 1 024 envs (best of 15 runs of 4 M frames, one core of this
-//! project's 2-vCPU Xeon): 490 M frames/s with AVX-512, 350 M with AVX2, 190 M with the
-//! baseline SSE2. The physics is exactly [`Game::step`]'s (same `f64` operations in the same
+//! so one step is a few loops over `e` that the compiler vectorises: games with one ball are
+//! one fused loop (compiled for each number of rackets), other games one loop per phase. Rare
+//! work (resets, the miss penalty's division) is left to a scalar pass over the few envs that
+//! need it. On x86-64 the step is also compiled for AVX2 and AVX-512 and picked at run time;
+//! the default build stays portable. With 1 024 envs, random actions (best of 15 runs of 4 M
+//! frames, one core of this project's 2-vCPU Xeon), M frames/s:
+//!
+//! | game | AVX-512 | AVX2 | baseline SSE2 |
+//! |---|---|---|---|
+//! | `small` | 500 | 345 | 192 |
+//! | `double` | 331 | 207 | 103 |
+//! | `double-2ball` | 112 | 94 | 64 |
+//!
+//! The physics is exactly [`Game::step`]'s (same `f64` operations in the same
 //! order), which a test checks state by state.
 //!
 //! ## Seeding and auto-reset
@@ -264,37 +271,50 @@ impl VecEnv {
     /// If `actions.len() != len()` or an action is out of range.
     pub fn step(&mut self, actions: &[u32]) {
         assert_eq!(actions.len(), self.n, "one action per env");
+        // One instance per game shape and instruction set, so that each loop gets the
+        // registers to itself (inlined into one function, single pong ran 6% slower).
+        match (self.game.n_balls(), self.game.n_rackets()) {
+            (1, 1) => self.step_for::<1>(actions),
+            (1, 2) => self.step_for::<2>(actions),
+            (1, 3) => self.step_for::<3>(actions),
+            (1, 4) => self.step_for::<4>(actions),
+            _ => self.step_for::<0>(actions),
+        }
+    }
+
+    /// [`VecEnv::step`] for games of one ball and `M` rackets (`M = 0`: any other game).
+    fn step_for<const M: usize>(&mut self, actions: &[u32]) {
         #[cfg(target_arch = "x86_64")]
         {
             if std::arch::is_x86_feature_detected!("avx512f") {
                 // SAFETY: the CPU supports AVX-512F, checked just above.
-                unsafe { self.step_avx512(actions) };
+                unsafe { self.step_avx512::<M>(actions) };
             } else if std::arch::is_x86_feature_detected!("avx2") {
                 // SAFETY: the CPU supports AVX2, checked just above.
-                unsafe { self.step_avx2(actions) };
+                unsafe { self.step_avx2::<M>(actions) };
             } else {
-                self.step_kernel(actions);
+                self.step_kernel::<M>(actions);
             }
         }
         #[cfg(not(target_arch = "x86_64"))]
-        self.step_kernel(actions);
+        self.step_kernel::<M>(actions);
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    fn step_avx2(&mut self, actions: &[u32]) {
-        self.step_kernel(actions);
+    fn step_avx2<const M: usize>(&mut self, actions: &[u32]) {
+        self.step_kernel::<M>(actions);
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f")]
-    fn step_avx512(&mut self, actions: &[u32]) {
-        self.step_kernel(actions);
+    fn step_avx512<const M: usize>(&mut self, actions: &[u32]) {
+        self.step_kernel::<M>(actions);
     }
 
-    /// [`VecEnv::step`], compiled once for each instruction set it dispatches to.
+    /// [`VecEnv::step_for`], compiled once for each instruction set it dispatches to.
     #[inline(always)]
-    fn step_kernel(&mut self, actions: &[u32]) {
+    fn step_kernel<const M: usize>(&mut self, actions: &[u32]) {
         let n_actions = self.game.n_actions() as u32;
         // A max rather than `all`, so that the check vectorises.
         let max = actions.iter().fold(0, |m, &a| m.max(a));
@@ -308,9 +328,9 @@ impl VecEnv {
         {
             *p = t | u;
         }
-        let single = self.game.n_balls() == 1 && self.game.n_rackets() == 1;
-        if single {
-            self.physics_single(actions);
+        let one_ball = M > 0;
+        if one_ball {
+            self.physics_one_ball::<M>(actions);
         } else {
             self.physics_phases(actions);
         }
@@ -321,37 +341,43 @@ impl VecEnv {
             let word = |f: &[u8]| u64::from_ne_bytes(f[lo..lo + 8].try_into().expect("8 bytes"));
             if word(&self.pending) | word(&self.terminated) != 0 {
                 for e in lo..lo + 8 {
-                    self.settle(e, single);
+                    self.settle(e, one_ball);
                 }
             }
         }
         for e in full..self.n {
-            self.settle(e, single);
+            self.settle(e, one_ball);
         }
     }
 
     /// Finishes env `e`'s step: an env whose episode had ended before this step is reset; a
-    /// miss in single pong gets its reward (a division, kept out of the vector loop; the other
-    /// games add it in their own loops).
+    /// miss with one ball gets its reward (a division, kept out of the vector loop; games with
+    /// more balls add it in their own loops).
     #[inline(always)]
-    fn settle(&mut self, e: usize, single: bool) {
+    fn settle(&mut self, e: usize, one_ball: bool) {
         if self.pending[e] != 0 {
             self.reset_env(e);
             self.reward[e] = 0.0;
             self.terminated[e] = 0;
             self.truncated[e] = 0;
-        } else if single && self.terminated[e] != 0 {
-            // At most one ball per env lands per step and rewards are added ball by ball in
-            // index order, as in `Game::step`.
-            // The distance the step loop found: x and c have not moved since.
-            let d = (self.x[e] - self.c[e]).abs();
+        } else if one_ball && self.terminated[e] != 0 && self.reward[e] == 0.0 {
+            // A miss (a collision has reward −100 already; with one ball no hit shares the
+            // step). The distance the step loop found, as `Game::step` takes it: x and the
+            // rackets have not moved since.
+            let (n, x) = (self.n, self.x[e]);
+            let mut d = (x - self.c[e]).abs();
+            for i in 1..self.game.n_rackets() {
+                let di = (x - self.c[i * n + e]).abs();
+                d = if di < d { di } else { d };
+            }
             self.reward[e] += -d * 100.0 / self.game.config().width;
         }
     }
 
-    /// One racket, one ball: the whole step in one loop over the envs, everything in registers.
+    /// One ball and `M` rackets: the whole step in one loop over the envs, everything in
+    /// registers. A miss's reward is finished by [`VecEnv::settle`].
     #[inline(always)]
-    fn physics_single(&mut self, actions: &[u32]) {
+    fn physics_one_ball<const M: usize>(&mut self, actions: &[u32]) {
         let n = self.n;
         let cfg = self.game.config();
         let (c_min, c_max) = self.game.racket_bounds();
@@ -359,52 +385,78 @@ impl VecEnv {
         let r = cfg.ball_radius;
         let right = cfg.width - r;
         let floor = cfg.height - r;
-        let speed = cfg.racket_speed;
+        let (w, speed) = (cfg.racket_width, cfg.racket_speed);
         let (hit_cap, max_steps) = (cfg.hit_cap, cfg.max_steps);
         let actions = &actions[..n];
         let (x, y) = (&mut self.x[..n], &mut self.y[..n]);
         let (vx, vy) = (&mut self.vx[..n], &mut self.vy[..n]);
-        let c = &mut self.c[..n];
+        let mut rackets = self.c[..M * n].chunks_exact_mut(n);
+        // (Resliced to `n` so that the loop's indexing needs no bounds checks.)
+        let mut cs: [&mut [f64]; M] =
+            std::array::from_fn(|_| &mut rackets.next().expect("M rackets")[..n]);
         let (hits, steps) = (&mut self.hits[..n], &mut self.steps[..n]);
         let reward = &mut self.reward[..n];
         let (term, trunc) = (&mut self.terminated[..n], &mut self.truncated[..n]);
         for e in 0..n {
-            // 1. The racket: the move is `speed·(a − 1)`, the same product `Game` tabulates.
-            // (Compares rather than `max`/`min`, which would also handle NaN, which is never
-            // there: same result, fewer instructions.)
-            // (`a < 3^m` fits an `i32`, whose conversion is one instruction.)
-            let ce = c[e] + speed * (actions[e] as i32 as f64 - 1.0);
-            let ce = if ce < c_min { c_min } else { ce };
-            let ce = if ce > c_max { c_max } else { ce };
-            c[e] = ce;
+            // 1. Rackets: racket i's move is `speed·(d_i − 1)`, the product `Game` tabulates.
+            // (`a < 3^m` fits an `i32`, whose conversion is one instruction. Compares rather
+            // than `max`/`min`, which would also handle NaN, which is never there: same result,
+            // fewer instructions.)
+            let mut digits = actions[e] as i32;
+            let mut ce = [0.0; M];
+            for (c, ci_all) in ce.iter_mut().zip(cs.iter_mut()) {
+                // (With one racket the action is the digit: no division.)
+                let d = if M == 1 { digits } else { digits % 3 };
+                digits /= 3;
+                let ci = ci_all[e] + speed * (d as f64 - 1.0);
+                let ci = if ci < c_min { c_min } else { ci };
+                *c = if ci > c_max { c_max } else { ci };
+                ci_all[e] = *c;
+            }
+            // 2. Collision: then nothing else moves.
+            let mut frozen = false;
+            for i in 0..M {
+                for j in i + 1..M {
+                    frozen |= (ce[i] - ce[j]).abs() < w;
+                }
+            }
             // 3. The ball.
-            let nx = x[e] + vx[e];
+            let (x0, y0, vx0, vy0) = (x[e], y[e], vx[e], vy[e]);
+            let nx = x0 + vx0;
             let (lo, hi) = (nx < r, nx > right);
             // Two selects (`lo` and `hi` exclude each other), so the store is a plain one.
             let xe = if lo { 2.0 * r - nx } else { nx };
             let xe = if hi { 2.0 * right - nx } else { xe };
-            x[e] = xe;
-            vx[e] = if lo | hi { -vx[e] } else { vx[e] };
-            let ny = y[e] + vy[e];
+            let ny = y0 + vy0;
             let top = ny < r;
             let ye = if top { 2.0 * r - ny } else { ny };
-            let vye = if top { -vy[e] } else { vy[e] };
+            let vye = if top { -vy0 } else { vy0 };
             // 4. The floor.
-            let d = (xe - ce).abs();
-            let on_floor = (vye > 0.0) & (ye >= floor);
+            let mut d = (xe - ce[0]).abs();
+            for &c in &ce[1..] {
+                let di = (xe - c).abs();
+                d = if di < d { di } else { d };
+            }
+            let on_floor = (vye > 0.0) & (ye >= floor) & !frozen;
             let hit = on_floor & (d <= reach);
             let miss = on_floor & (d > reach);
-            y[e] = if hit { 2.0 * floor - ye } else { ye };
-            vy[e] = if hit { -vye } else { vye };
-            reward[e] = if hit { 100.0 } else { 0.0 };
+            x[e] = if frozen { x0 } else { xe };
+            vx[e] = if (lo | hi) & !frozen { -vx0 } else { vx0 };
+            let ye = if hit { 2.0 * floor - ye } else { ye };
+            y[e] = if frozen { y0 } else { ye };
+            let vye = if hit { -vye } else { vye };
+            vy[e] = if frozen { vy0 } else { vye };
+            let rw = if hit { 100.0 } else { 0.0 };
+            reward[e] = if frozen { -100.0 } else { rw };
             // 5. Counters.
             let h = hits[e] + hit as u64;
             let st = steps[e] + 1;
             hits[e] = h;
             steps[e] = st;
             let cut = (h >= hit_cap) | (st >= max_steps);
-            term[e] = miss as u8;
-            trunc[e] = (!miss & cut) as u8;
+            let ended = miss | frozen;
+            term[e] = ended as u8;
+            trunc[e] = (!ended & cut) as u8;
         }
     }
 

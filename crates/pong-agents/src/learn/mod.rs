@@ -113,7 +113,9 @@ impl RunLog {
         (self.loss_sum, self.loss_n) = (0.0, 0);
         on_episode(&m);
         self.metrics.push(m);
-        if (self.eval_every > 0 && (ep + 1) % self.eval_every == 0) || ep + 1 == self.episodes {
+        if (self.eval_every > 0 && (ep + 1).is_multiple_of(self.eval_every))
+            || ep + 1 == self.episodes
+        {
             let hits = eval(net);
             self.evals.push(EvalPoint {
                 episode: ep + 1,
@@ -210,7 +212,7 @@ impl Nets {
         let adam = &mut self.adam;
         self.online.net.update(|p| adam.step(p, grads));
         log.step(loss);
-        if log.grad_steps % self.target_sync == 0 {
+        if log.grad_steps.is_multiple_of(self.target_sync) {
             self.target.copy_params_from(&self.online.net);
         }
     }
