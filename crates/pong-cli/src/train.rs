@@ -38,6 +38,19 @@ struct RunConfig<'a> {
     kind: &'a str,
     env: &'a EnvConfig,
     hyperparameters: &'a DvnConfig,
+    /// What `train fnet` was asked for beyond the hyperparameters.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    fnet: Option<FnetRun>,
+}
+
+/// The fail-state network's options of a run (`train fnet` flags).
+#[derive(Serialize)]
+struct FnetRun {
+    features: &'static str,
+    balance: bool,
+    hindsight: bool,
+    /// The threshold rule: `youden` or `min-precision=P`.
+    threshold: String,
 }
 
 /// Loads the hyperparameters: the env's preset, a `--config` file over it, then flags.
@@ -187,6 +200,11 @@ fn run_fnet(args: &TrainArgs, env: &EnvConfig, cfg: &DvnConfig, out: &Path) -> a
         }
         None => None,
     };
+    // (`run` has checked the value.)
+    let rule = match args.min_precision {
+        Some(p) => fnet::ThresholdRule::MinPrecision(p),
+        None => fnet::ThresholdRule::Youden,
+    };
     let bar = progress(cfg.episodes, args.json, "fnet");
     let improve = fnet::Improvements {
         features: pong_agents::learn::value::Features::parse(&args.features)
@@ -196,11 +214,6 @@ fn run_fnet(args: &TrainArgs, env: &EnvConfig, cfg: &DvnConfig, out: &Path) -> a
     };
     let outcome = fnet::train(env, cfg, dvn.as_ref(), improve, &mut |_| bar.inc(1));
     bar.finish_and_clear();
-    let rule = match args.min_precision {
-        Some(p) if (0.0..=1.0).contains(&p) => fnet::ThresholdRule::MinPrecision(p),
-        Some(p) => return Err(bad(format!("--min-precision {p}: must be in [0, 1]"))),
-        None => fnet::ThresholdRule::Youden,
-    };
     let (c, m) = measured_fnet(&game, dvn.as_ref(), cfg, &outcome, improve, held_out, rule)?;
     let (auc, threshold, precision, recall) = (m.auc, m.threshold, m.precision, m.recall);
     let test_roc = &m.test_roc;
@@ -216,6 +229,15 @@ fn run_fnet(args: &TrainArgs, env: &EnvConfig, cfg: &DvnConfig, out: &Path) -> a
         kind: "fnet",
         env,
         hyperparameters: cfg,
+        fnet: Some(FnetRun {
+            features: outcome.features.name(),
+            balance: improve.balance,
+            hindsight: improve.hindsight,
+            threshold: match rule {
+                fnet::ThresholdRule::Youden => "youden".into(),
+                fnet::ThresholdRule::MinPrecision(p) => format!("min-precision={p}"),
+            },
+        }),
     };
     write_atomic(
         &out.join("config.toml"),
@@ -294,6 +316,9 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
     if args.search.is_some() && args.kind != NetKind::Dvn {
         return Err(bad("--search applies to train dvn only"));
     }
+    if let Some(p) = args.min_precision.filter(|p| !(0.0..=1.0).contains(p)) {
+        return Err(bad(format!("--min-precision {p}: must be in [0, 1]")));
+    }
     let search = match &args.search {
         Some(s) => pong_agents::AgentSpec::parse(s).map_err(|e| bad(format!("--search: {e}")))?,
         None => pong_agents::AgentSpec::parse("greedy").expect("valid"),
@@ -366,6 +391,7 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
         kind,
         env: &env,
         hyperparameters: &cfg,
+        fnet: None,
     };
     write_atomic(
         &out.join("config.toml"),

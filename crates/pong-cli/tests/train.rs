@@ -162,6 +162,21 @@ fn train_bad_hyperparameters() {
     );
     assert_eq!(o.code, 2);
     assert!(o.stderr.contains("gamma"), "{}", o.stderr);
+    // Refused before any training: nothing is written.
+    let o = common::pongsearch(
+        &[
+            "train",
+            "fnet",
+            "--min-precision",
+            "2",
+            "--out",
+            &dir.path("f"),
+        ],
+        "",
+    );
+    assert_eq!(o.code, 2);
+    assert!(o.stderr.contains("--min-precision"), "{}", o.stderr);
+    assert!(!std::path::Path::new(&dir.path("f")).exists());
 }
 
 #[test]
