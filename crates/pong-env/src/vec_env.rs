@@ -78,6 +78,47 @@ impl<T> std::ops::DerefMut for Lanes<T> {
     }
 }
 
+/// The constants of SPEC §1.4 the step loops use.
+struct Physics {
+    /// Racket centre range, px.
+    c_min: f64,
+    c_max: f64,
+    /// `w/2 + r`, px.
+    reach: f64,
+    /// Ball radius, px.
+    r: f64,
+    /// `W − r` and `H − r`, px: the right wall and the floor for ball centres.
+    right: f64,
+    floor: f64,
+    /// `W` and `w`, px.
+    width: f64,
+    w: f64,
+    /// Racket speed, px per frame.
+    speed: f64,
+    hit_cap: u64,
+    max_steps: u64,
+}
+
+impl Physics {
+    fn of(game: &Game) -> Self {
+        let cfg = game.config();
+        let (c_min, c_max) = game.racket_bounds();
+        Physics {
+            c_min,
+            c_max,
+            reach: game.reach(),
+            r: cfg.ball_radius,
+            right: cfg.width - cfg.ball_radius,
+            floor: cfg.height - cfg.ball_radius,
+            width: cfg.width,
+            w: cfg.racket_width,
+            speed: cfg.racket_speed,
+            hit_cap: cfg.hit_cap,
+            max_steps: cfg.max_steps,
+        }
+    }
+}
+
 /// N games in struct-of-arrays layout. See the module doc for seeding and auto-reset.
 #[derive(Clone, Debug)]
 pub struct VecEnv {
@@ -379,14 +420,19 @@ impl VecEnv {
     #[inline(always)]
     fn physics_one_ball<const M: usize>(&mut self, actions: &[u32]) {
         let n = self.n;
-        let cfg = self.game.config();
-        let (c_min, c_max) = self.game.racket_bounds();
-        let reach = self.game.reach();
-        let r = cfg.ball_radius;
-        let right = cfg.width - r;
-        let floor = cfg.height - r;
-        let (w, speed) = (cfg.racket_width, cfg.racket_speed);
-        let (hit_cap, max_steps) = (cfg.hit_cap, cfg.max_steps);
+        let Physics {
+            c_min,
+            c_max,
+            reach,
+            r,
+            right,
+            floor,
+            w,
+            speed,
+            hit_cap,
+            max_steps,
+            ..
+        } = Physics::of(&self.game);
         let actions = &actions[..n];
         let (x, y) = (&mut self.x[..n], &mut self.y[..n]);
         let (vx, vy) = (&mut self.vx[..n], &mut self.vy[..n]);
@@ -466,14 +512,19 @@ impl VecEnv {
         let n = self.n;
 
         let (k, m) = (self.game.n_balls(), self.game.n_rackets());
-        let cfg = self.game.config();
-        let (c_min, c_max) = self.game.racket_bounds();
-        let reach = self.game.reach();
-        let r = cfg.ball_radius;
-        let right = cfg.width - r;
-        let floor = cfg.height - r;
-        let (width, w, speed) = (cfg.width, cfg.racket_width, cfg.racket_speed);
-        let (hit_cap, max_steps) = (cfg.hit_cap, cfg.max_steps);
+        let Physics {
+            c_min,
+            c_max,
+            reach,
+            r,
+            right,
+            floor,
+            width,
+            w,
+            speed,
+            hit_cap,
+            max_steps,
+        } = Physics::of(&self.game);
 
         // 1. Rackets.
         if m == 1 {
