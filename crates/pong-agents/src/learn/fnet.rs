@@ -125,11 +125,12 @@ pub struct Improvements {
 }
 
 impl Improvements {
-    /// The improved network: landing features and class balancing.
-    pub fn all() -> Self {
+    /// The improved network of `reproduce`: landing features and hindsight labels (class
+    /// balancing hurts: the bootstrapped labels run away).
+    pub fn improved() -> Self {
         Improvements {
             features: Features::Landing,
-            balance: true,
+            balance: false,
             hindsight: true,
         }
     }

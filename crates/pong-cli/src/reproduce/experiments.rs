@@ -1396,11 +1396,7 @@ fn fnet_exp(ctx: &Ctx) -> anyhow::Result<Outcome> {
     // threshold for precision), on small and on the slow racket.
     let faithful = (fnet::Improvements::default(), fnet::ThresholdRule::Youden);
     let improved = (
-        fnet::Improvements {
-            features: pong_agents::learn::value::Features::Landing,
-            balance: false,
-            hindsight: true,
-        },
+        fnet::Improvements::improved(),
         fnet::ThresholdRule::MinPrecision(0.97),
     );
     let mut variants = Vec::new();
