@@ -312,6 +312,9 @@ impl VecEnv {
     /// If `actions.len() != len()` or an action is out of range.
     pub fn step(&mut self, actions: &[u32]) {
         assert_eq!(actions.len(), self.n, "one action per env");
+        if self.n == 0 {
+            return;
+        }
         // One instance per game shape and instruction set, so that each loop gets the
         // registers to itself (inlined into one function, single pong ran 6% slower).
         match (self.game.n_balls(), self.game.n_rackets()) {
@@ -649,6 +652,28 @@ impl VecEnv {
 mod tests {
     use super::*;
     use rand::{Rng, SeedableRng};
+
+    /// No envs, or one: nothing to step, or a lone env that still auto-resets.
+    #[test]
+    fn zero_and_one_envs() {
+        let mut v = VecEnv::new(EnvConfig::small(), 0, 5).unwrap();
+        v.step(&[]);
+        assert!(v.is_empty() && v.rewards().is_empty());
+        let mut v = VecEnv::new(EnvConfig::small(), 1, 5).unwrap();
+        let game = Game::new(EnvConfig::small()).unwrap();
+        let mut s = game.reset(5);
+        for _ in 0..20_000 {
+            v.step(&[1]);
+            let st = game.step(&mut s, 1);
+            assert_eq!(v.last_step(0), st);
+            if st.done() {
+                v.step(&[1]);
+                assert_eq!(v.state(0), game.reset(6));
+                return;
+            }
+        }
+        panic!("standing still, an episode on small ends by a miss or at the hit cap");
+    }
 
     /// The vector env agrees with the scalar game state by state, including auto-reset.
     #[test]
