@@ -423,19 +423,7 @@ impl VecEnv {
     #[inline(always)]
     fn physics_one_ball<const M: usize>(&mut self, actions: &[u32]) {
         let n = self.n;
-        let Physics {
-            c_min,
-            c_max,
-            reach,
-            r,
-            right,
-            floor,
-            w,
-            speed,
-            hit_cap,
-            max_steps,
-            ..
-        } = Physics::of(&self.game);
+        let p = Physics::of(&self.game);
         let actions = &actions[..n];
         let (x, y) = (&mut self.x[..n], &mut self.y[..n]);
         let (vx, vy) = (&mut self.vx[..n], &mut self.vy[..n]);
@@ -457,28 +445,28 @@ impl VecEnv {
                 // (With one racket the action is the digit: no division.)
                 let d = if M == 1 { digits } else { digits % 3 };
                 digits /= 3;
-                let ci = ci_all[e] + speed * (d as f64 - 1.0);
-                let ci = if ci < c_min { c_min } else { ci };
-                *c = if ci > c_max { c_max } else { ci };
+                let ci = ci_all[e] + p.speed * (d as f64 - 1.0);
+                let ci = if ci < p.c_min { p.c_min } else { ci };
+                *c = if ci > p.c_max { p.c_max } else { ci };
                 ci_all[e] = *c;
             }
             // 2. Collision: then nothing else moves.
             let mut frozen = false;
             for i in 0..M {
                 for j in i + 1..M {
-                    frozen |= (ce[i] - ce[j]).abs() < w;
+                    frozen |= (ce[i] - ce[j]).abs() < p.w;
                 }
             }
             // 3. The ball.
             let (x0, y0, vx0, vy0) = (x[e], y[e], vx[e], vy[e]);
             let nx = x0 + vx0;
-            let (lo, hi) = (nx < r, nx > right);
+            let (lo, hi) = (nx < p.r, nx > p.right);
             // Two selects (`lo` and `hi` exclude each other), so the store is a plain one.
-            let xe = if lo { 2.0 * r - nx } else { nx };
-            let xe = if hi { 2.0 * right - nx } else { xe };
+            let xe = if lo { 2.0 * p.r - nx } else { nx };
+            let xe = if hi { 2.0 * p.right - nx } else { xe };
             let ny = y0 + vy0;
-            let top = ny < r;
-            let ye = if top { 2.0 * r - ny } else { ny };
+            let top = ny < p.r;
+            let ye = if top { 2.0 * p.r - ny } else { ny };
             let vye = if top { -vy0 } else { vy0 };
             // 4. The floor.
             let mut d = (xe - ce[0]).abs();
@@ -486,12 +474,12 @@ impl VecEnv {
                 let di = (xe - c).abs();
                 d = if di < d { di } else { d };
             }
-            let on_floor = (vye > 0.0) & (ye >= floor) & !frozen;
-            let hit = on_floor & (d <= reach);
-            let miss = on_floor & (d > reach);
+            let on_floor = (vye > 0.0) & (ye >= p.floor) & !frozen;
+            let hit = on_floor & (d <= p.reach);
+            let miss = on_floor & (d > p.reach);
             x[e] = if frozen { x0 } else { xe };
             vx[e] = if (lo | hi) & !frozen { -vx0 } else { vx0 };
-            let ye = if hit { 2.0 * floor - ye } else { ye };
+            let ye = if hit { 2.0 * p.floor - ye } else { ye };
             y[e] = if frozen { y0 } else { ye };
             let vye = if hit { -vye } else { vye };
             vy[e] = if frozen { vy0 } else { vye };
@@ -502,7 +490,7 @@ impl VecEnv {
             let st = steps[e] + 1;
             hits[e] = h;
             steps[e] = st;
-            let cut = (h >= hit_cap) | (st >= max_steps);
+            let cut = (h >= p.hit_cap) | (st >= p.max_steps);
             let ended = miss | frozen;
             term[e] = ended as u8;
             trunc[e] = (!ended & cut) as u8;
