@@ -149,7 +149,8 @@ pub struct VecEnv {
     terminated: Lanes<u8>,
     /// Last step's truncated flag (0 or 1), `[env]`.
     truncated: Lanes<u8>,
-    /// Scratch: distance from each env's ball to its nearest racket, `[env]`, px.
+    /// Scratch of games with several balls: distance from each env's ball to its nearest
+    /// racket, `[env]`, px (one-ball games recompute it for the rare miss).
     nearest: Lanes<f64>,
     /// Scratch: the envs whose rackets collided this step (capacity `n`).
     frozen: Vec<usize>,
