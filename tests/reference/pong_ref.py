@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""An independent implementation of SPEC §1.4 (one step of the pongsearch game) in plain
+"""An independent implementation of docs/game.md §1.4 (one step of the pongsearch game) in plain
 Python double precision, written from the text of the spec, not from the Rust code.
 
 It reads the same JSON document as `pongsearch simulate` (a complete config, or a preset name

@@ -1,10 +1,10 @@
 //! `cargo bench -p pong-agents --bench search`: RR frames and MCTS iterations per second on
-//! one core from a mid-game `small` state (SPEC §7).
+//! one core from a mid-game `small` state (the README's speed table).
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use pong_agents::learn::ValueNet;
-use pong_agents::nn::{Mlp, MlpShape};
-use pong_agents::search::{mcts::MctsAgent, rollout::RolloutAgent, Leaf};
+use pong_agents::ValueNet;
 use pong_agents::{Agent, AgentSpec};
+use pong_agents::{Leaf, MctsAgent, RolloutAgent};
+use pong_agents::{Mlp, MlpShape};
 use pong_env::{oracle, EnvConfig, Game, State};
 use std::hint::black_box;
 

@@ -10,10 +10,10 @@
 //!     reproduce/models/dvn-best.safetensors reproduce/models/fnet-improved-slow.safetensors 600
 //! ```
 
-use pong_agents::learn::ValueNet;
-use pong_agents::nn::Checkpoint;
-use pong_agents::search::{rollout::RolloutAgent, Leaf, Pruner};
+use pong_agents::Checkpoint;
+use pong_agents::ValueNet;
 use pong_agents::{Agent, AgentSpec};
+use pong_agents::{Leaf, Pruner, RolloutAgent};
 use pong_env::{EnvConfig, Game};
 use std::path::Path;
 

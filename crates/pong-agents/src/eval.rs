@@ -1,10 +1,10 @@
 //! Evaluation: many episodes of one agent, in parallel over all cores.
 //!
 //! Episode *i* of a run with seed *S* uses seed `S + i` for the env and for the agent's own
-//! randomness ([`crate::agent::agent_seed`]), and every episode starts from a freshly reset
+//! randomness ([`crate::policy::agent_seed`]), and every episode starts from a freshly reset
 //! agent, so the results are the same at any number of threads.
 
-use crate::Agent;
+use crate::policy::Agent;
 use pong_env::Game;
 use rayon::prelude::*;
 use std::time::Instant;
@@ -30,7 +30,7 @@ pub struct EpisodeResult {
     pub wall_s: f64,
 }
 
-/// Summary of an evaluation (SPEC §6 `eval --json`).
+/// Summary of an evaluation (docs/algorithms.md §5 `eval --json`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct EvalReport {
     /// Every episode, in seed order.
@@ -131,7 +131,7 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{OracleAgent, RandomAgent};
+    use crate::policy::{OracleAgent, RandomAgent};
     use pong_env::EnvConfig;
 
     fn run(cfg: EnvConfig, agent: fn() -> Box<dyn Agent>, n: u64, threads: usize) -> EvalReport {

@@ -1,11 +1,12 @@
-//! Files written atomically: a temporary file beside the target, then a rename, so that a
-//! reader never sees half a file and an interrupted run loses nothing that was complete.
+//! Files written atomically: a temporary file beside the target, flushed to disk, renamed over
+//! the target, and the directory flushed too, so that a reader never sees half a file and a
+//! crash loses nothing that was complete.
 
 use std::io::Write;
 use std::path::Path;
 
 /// Writes `bytes` to `path` atomically (creating the parent directory if needed).
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
@@ -20,7 +21,12 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
         let mut f = std::fs::File::create(&tmp)?;
         f.write_all(bytes)?;
         f.sync_all()?;
-        std::fs::rename(&tmp, path)
+        std::fs::rename(&tmp, path)?;
+        // The rename itself is durable once the directory is.
+        if let Ok(d) = std::fs::File::open(dir) {
+            let _ = d.sync_all();
+        }
+        Ok(())
     })();
     if result.is_err() {
         let _ = std::fs::remove_file(&tmp);

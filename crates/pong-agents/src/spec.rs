@@ -1,10 +1,18 @@
-//! AGENT strings (SPEC §6): `NAME[:key=value,…]`, parsed into an [`AgentSpec`] and validated
-//! before anything is built.
+//! The top layer: AGENT strings (docs/algorithms.md §5, `NAME[:key=value,…]`) parsed into an [`AgentSpec`],
+//! validated before anything is built, and turned into agents ([`AgentSpec::factory`]) or into
+//! the acting policy of a DVN trainer ([`AgentSpec::actor`]).
 
+use crate::learn::{Actor, DvnConfig, GreedyActor, SearchActor};
+use crate::nn::{Mlp, MlpShape, Output};
+use crate::policy::{Agent, DqnAgent, GreedyAgent, OracleAgent, RandomAgent, Ties};
+use crate::search::{Budget, Leaf, MctsAgent, MctsConfig, Pruner, RolloutAgent, RolloutConfig};
+use crate::search::{FinalMove, SimCost};
+use crate::value::{Checkpoint, Features, ValueNet};
+use pong_env::{EnvConfig, Game};
 use std::collections::BTreeMap;
 use std::fmt;
 
-/// Every agent name of SPEC §6.
+/// Every agent name of docs/algorithms.md §5.
 pub const AGENT_NAMES: [&str; 8] = [
     "random",
     "oracle",
@@ -16,7 +24,7 @@ pub const AGENT_NAMES: [&str; 8] = [
     "mcts-dvn",
 ];
 
-/// Every key of SPEC §6, `fthreshold` (the fail-state threshold, overriding the
+/// Every key of docs/algorithms.md §5, `fthreshold` (the fail-state threshold, overriding the
 /// checkpoint's) and `crn` (common random numbers across root actions in RR).
 pub const AGENT_KEYS: [&str; 12] = [
     "horizon",
@@ -45,10 +53,10 @@ pub struct AgentSpec {
 /// Why an AGENT string was rejected.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum SpecError {
-    /// Not a name of SPEC §6.
+    /// Not a name of docs/algorithms.md §5.
     #[error("unknown agent `{0}` (expected one of: random, oracle, greedy, dqn, rollout, rollout-dvn, mcts, mcts-dvn)")]
     UnknownAgent(String),
-    /// Not a key of SPEC §6, or malformed.
+    /// Not a key of docs/algorithms.md §5, or malformed.
     #[error("agent `{agent}`: {reason}")]
     BadOption {
         /// The agent's name.
@@ -56,7 +64,7 @@ pub enum SpecError {
         /// What is wrong.
         reason: String,
     },
-    /// A SPEC agent this build does not provide yet.
+    /// An agent this build does not provide yet.
     #[error("agent `{0}` is not available in this version of pongsearch yet")]
     NotAvailable(String),
     /// The agent needs a network checkpoint (`--model`).
@@ -65,6 +73,9 @@ pub enum SpecError {
     /// The checkpoint does not fit the agent or the env.
     #[error("{0}")]
     Checkpoint(String),
+    /// The env config is invalid.
+    #[error(transparent)]
+    Env(#[from] pong_env::ConfigError),
 }
 
 impl AgentSpec {
@@ -115,15 +126,15 @@ impl fmt::Display for AgentSpec {
 }
 
 /// Makes fresh agents of one spec (one per worker thread).
-pub type AgentFactory = Box<dyn Fn() -> Box<dyn crate::Agent> + Sync>;
+pub type AgentFactory = Box<dyn Fn() -> Box<dyn Agent> + Sync>;
 
 /// What an agent may be built from besides its spec.
 #[derive(Clone, Copy, Default)]
 pub struct AgentInputs<'a> {
     /// The value or Q network (`--model`), with the path it came from.
-    pub model: Option<(&'a str, &'a crate::nn::Checkpoint)>,
+    pub model: Option<(&'a str, &'a Checkpoint)>,
     /// The fail-state network (`--fnet`), with the path it came from.
-    pub fnet: Option<(&'a str, &'a crate::nn::Checkpoint)>,
+    pub fnet: Option<(&'a str, &'a Checkpoint)>,
 }
 
 impl AgentSpec {
@@ -151,10 +162,10 @@ impl AgentSpec {
         }
     }
 
-    fn ties(&self) -> Result<crate::learn::value::Ties, SpecError> {
+    fn ties(&self) -> Result<Ties, SpecError> {
         match self.options.get("ties").map(String::as_str) {
-            None | Some("random") => Ok(crate::learn::value::Ties::Random),
-            Some("first") => Ok(crate::learn::value::Ties::First),
+            None | Some("random") => Ok(Ties::Random),
+            Some("first") => Ok(Ties::First),
             Some(v) => Err(SpecError::BadOption {
                 agent: self.name.clone(),
                 reason: format!("`ties={v}`: expected random or first"),
@@ -165,17 +176,17 @@ impl AgentSpec {
     /// The checkpoint `kind` with `outputs` outputs that this agent needs, checked against the game.
     fn net(
         &self,
-        game: &pong_env::Game,
+        game: &Game,
         inputs: &AgentInputs<'_>,
         kind: &str,
         outputs: usize,
-    ) -> Result<crate::learn::ValueNet, SpecError> {
+    ) -> Result<ValueNet, SpecError> {
         let (path, c) = inputs
             .model
             .ok_or_else(|| SpecError::NeedsModel(self.name.clone()))?;
         c.check_fits(path, game, kind, outputs)
             .map_err(|e| SpecError::Checkpoint(e.to_string()))?;
-        Ok(crate::learn::ValueNet::from_checkpoint(c))
+        Ok(ValueNet::from_checkpoint(c))
     }
 
     /// The pruner of `prune=true` or `prune=root` (which need `--fnet`) and whether it prunes
@@ -183,9 +194,9 @@ impl AgentSpec {
     /// unless `fthreshold` says otherwise.
     fn pruner(
         &self,
-        game: &pong_env::Game,
+        game: &Game,
         inputs: &AgentInputs<'_>,
-    ) -> Result<Option<(crate::search::Pruner, bool)>, SpecError> {
+    ) -> Result<Option<(Pruner, bool)>, SpecError> {
         let everywhere = match self.options.get("prune").map(String::as_str) {
             None | Some("false") => return Ok(None),
             Some("true") => true,
@@ -223,7 +234,7 @@ impl AgentSpec {
                 })?,
         };
         Ok(Some((
-            crate::search::Pruner::new(crate::learn::ValueNet::from_checkpoint(c), threshold),
+            Pruner::new(ValueNet::from_checkpoint(c), threshold),
             everywhere,
         )))
     }
@@ -231,29 +242,29 @@ impl AgentSpec {
     /// A factory for this agent, after checking its options and inputs.
     pub fn factory(
         &self,
-        game: &pong_env::Game,
+        game: &Game,
         inputs: &AgentInputs<'_>,
     ) -> Result<AgentFactory, SpecError> {
         match self.name.as_str() {
             "random" => {
                 self.allow_only(&[])?;
-                Ok(Box::new(|| Box::new(crate::RandomAgent::default())))
+                Ok(Box::new(|| Box::new(RandomAgent::default())))
             }
             "oracle" => {
                 self.allow_only(&[])?;
-                Ok(Box::new(|| Box::new(crate::OracleAgent::default())))
+                Ok(Box::new(|| Box::new(OracleAgent::default())))
             }
             "greedy" => {
                 self.allow_only(&["gamma", "ties"])?;
                 let gamma = self.gamma()?;
                 let v = self.net(game, inputs, "dvn", 1)?;
-                let agent = crate::GreedyAgent::new(v, gamma, self.ties()?);
+                let agent = GreedyAgent::new(v, gamma, self.ties()?);
                 Ok(Box::new(move || Box::new(agent.clone())))
             }
             "dqn" => {
                 self.allow_only(&["ties"])?;
                 let q = self.net(game, inputs, "dqn", game.n_actions())?;
-                let agent = crate::DqnAgent::new(q, self.ties()?);
+                let agent = DqnAgent::new(q, self.ties()?);
                 Ok(Box::new(move || Box::new(agent.clone())))
             }
             "rollout" | "rollout-dvn" => {
@@ -268,12 +279,12 @@ impl AgentSpec {
                     "crn",
                 ])?;
                 let leaf = if self.name == "rollout" {
-                    crate::search::Leaf::Zero
+                    Leaf::Zero
                 } else {
-                    crate::search::Leaf::Dvn(Box::new(self.net(game, inputs, "dvn", 1)?))
+                    Leaf::Dvn(Box::new(self.net(game, inputs, "dvn", 1)?))
                 };
                 let cfg = self.rollout_config()?;
-                let mut agent = crate::search::rollout::RolloutAgent::new(cfg, leaf);
+                let mut agent = RolloutAgent::new(cfg, leaf);
                 if let Some((p, everywhere)) = self.pruner(game, inputs)? {
                     agent = agent.with_pruner(p, everywhere);
                 }
@@ -293,12 +304,12 @@ impl AgentSpec {
                     "fthreshold",
                 ])?;
                 let leaf = if self.name == "mcts" {
-                    crate::search::Leaf::Zero
+                    Leaf::Zero
                 } else {
-                    crate::search::Leaf::Dvn(Box::new(self.net(game, inputs, "dvn", 1)?))
+                    Leaf::Dvn(Box::new(self.net(game, inputs, "dvn", 1)?))
                 };
                 let cfg = self.mcts_config()?;
-                let mut agent = crate::search::mcts::MctsAgent::new(cfg, leaf);
+                let mut agent = MctsAgent::new(cfg, leaf);
                 if let Some((p, everywhere)) = self.pruner(game, inputs)? {
                     agent = agent.with_pruner(p, everywhere);
                 }
@@ -308,29 +319,64 @@ impl AgentSpec {
         }
     }
 
-    fn budget(&self) -> Result<crate::search::Budget, SpecError> {
-        crate::search::Budget::parse(
+    /// The acting policy of a DVN trainer for this spec: `greedy` (thesis algorithm 7),
+    /// `rollout-dvn` or `mcts-dvn` (algorithms 8 and 9 while training), whose DVN leaf follows
+    /// the online net being trained on `env` with `cfg`'s hidden widths.
+    pub fn actor(&self, env: &EnvConfig, cfg: &DvnConfig) -> Result<Box<dyn Actor>, SpecError> {
+        let game = Game::new(env.clone())?;
+        let leaf = || {
+            let shape = MlpShape {
+                input: game.obs_len(),
+                hidden: cfg.hidden.clone(),
+                output: 1,
+                out: Output::Linear,
+            };
+            let net = ValueNet::with_features(Mlp::new(shape, 0), &game, Features::Obs, 1);
+            Leaf::Dvn(Box::new(net))
+        };
+        match self.name.as_str() {
+            "greedy" => {
+                self.allow_only(&[])?;
+                Ok(Box::new(GreedyActor::new(cfg.gamma)))
+            }
+            "rollout-dvn" => {
+                let agent = RolloutAgent::new(self.rollout_config()?, leaf());
+                Ok(Box::new(SearchActor::new(agent, &game, cfg.seed)))
+            }
+            "mcts-dvn" => {
+                let agent = MctsAgent::new(self.mcts_config()?, leaf());
+                Ok(Box::new(SearchActor::new(agent, &game, cfg.seed)))
+            }
+            other => Err(SpecError::BadOption {
+                agent: other.to_string(),
+                reason: "train dvn --search takes greedy, rollout-dvn or mcts-dvn".into(),
+            }),
+        }
+    }
+
+    fn budget(&self) -> Result<Budget, SpecError> {
+        Budget::parse(
             self.options
                 .get("budget")
                 .map(String::as_str)
                 .unwrap_or("10ms"),
         )
-        .map_err(|reason| SpecError::BadOption {
+        .map_err(|e| SpecError::BadOption {
             agent: self.name.clone(),
-            reason,
+            reason: e.to_string(),
         })
     }
 
-    fn cost(&self) -> Result<crate::search::SimCost, SpecError> {
+    fn cost(&self) -> Result<SimCost, SpecError> {
         let zero = |v: &str| {
             let num = v.trim_end_matches(|c: char| c.is_ascii_alphabetic() || c == 'µ');
             num.parse::<f64>().is_ok_and(|x| x == 0.0)
         };
         match self.options.get("cost") {
-            None => Ok(crate::search::SimCost::default()),
-            Some(v) if zero(v) => Ok(crate::search::SimCost::default()),
-            Some(v) => match crate::search::Budget::parse(v) {
-                Ok(crate::search::Budget::Time(d)) => Ok(crate::search::SimCost::new(d)),
+            None => Ok(SimCost::default()),
+            Some(v) if zero(v) => Ok(SimCost::default()),
+            Some(v) => match Budget::parse(v) {
+                Ok(Budget::Time(d)) => Ok(SimCost::new(d)),
                 _ => Err(SpecError::BadOption {
                     agent: self.name.clone(),
                     reason: format!("`cost={v}`: expected a time per simulated frame, e.g. 50us"),
@@ -341,7 +387,7 @@ impl AgentSpec {
 
     /// The settings of a `rollout` / `rollout-dvn` spec (defaults: horizon 20, budget 10ms,
     /// gamma 0.95, no cost, random ties).
-    pub fn rollout_config(&self) -> Result<crate::search::rollout::RolloutConfig, SpecError> {
+    pub fn rollout_config(&self) -> Result<RolloutConfig, SpecError> {
         let horizon: u32 = self.take("horizon", 20)?;
         if horizon == 0 {
             return Err(SpecError::BadOption {
@@ -349,7 +395,7 @@ impl AgentSpec {
                 reason: "horizon must be at least 1".into(),
             });
         }
-        Ok(crate::search::rollout::RolloutConfig {
+        Ok(RolloutConfig {
             horizon,
             budget: self.budget()?,
             gamma: self.gamma()?,
@@ -361,7 +407,7 @@ impl AgentSpec {
 
     /// The settings of an `mcts` / `mcts-dvn` spec (defaults: budget 10ms, c = √2, gamma 0.95,
     /// no reuse, no normalisation, final move by visits).
-    pub fn mcts_config(&self) -> Result<crate::search::mcts::MctsConfig, SpecError> {
+    pub fn mcts_config(&self) -> Result<MctsConfig, SpecError> {
         let c: f32 = self.take("c", std::f32::consts::SQRT_2)?;
         if !(c >= 0.0 && c.is_finite()) {
             return Err(SpecError::BadOption {
@@ -370,8 +416,8 @@ impl AgentSpec {
             });
         }
         let final_move = match self.options.get("final").map(String::as_str) {
-            None | Some("visits") => crate::search::mcts::FinalMove::Visits,
-            Some("q") => crate::search::mcts::FinalMove::Q,
+            None | Some("visits") => FinalMove::Visits,
+            Some("q") => FinalMove::Q,
             Some(v) => {
                 return Err(SpecError::BadOption {
                     agent: self.name.clone(),
@@ -379,7 +425,7 @@ impl AgentSpec {
                 })
             }
         };
-        Ok(crate::search::mcts::MctsConfig {
+        Ok(MctsConfig {
             budget: self.budget()?,
             c,
             gamma: self.gamma()?,

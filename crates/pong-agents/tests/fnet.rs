@@ -1,23 +1,19 @@
 //! The fail-state network with hindsight labels learns the exact fail states of single pong.
 
-use pong_agents::learn::dvn::DvnConfig;
-use pong_agents::learn::fnet::{self, Improvements, ThresholdRule};
-use pong_agents::learn::value::{Features, ValueNet};
+use pong_agents::learn::fnet::{self, ThresholdRule};
+use pong_agents::{Features, FnetConfig, ValueNet};
 use pong_env::{EnvConfig, Game};
 
 fn auc(features: Features, seed: u64) -> f64 {
     let env = EnvConfig::small();
-    let cfg = DvnConfig {
+    let cfg = FnetConfig {
         episodes: 150,
         seed,
-        ..DvnConfig::small()
-    };
-    let improve = Improvements {
         features,
-        balance: false,
         hindsight: true,
+        ..FnetConfig::default()
     };
-    let out = fnet::train(&env, &cfg, None, improve, &mut |_| {});
+    let out = fnet::train(&env, &cfg, None, &mut |_| {}).unwrap();
     let game = Game::new(env).unwrap();
     let f = ValueNet::with_features(out.net, &game, features, 1);
     fnet::measure(&game, None, &f, 2_000, 4_000, ThresholdRule::Youden).auc

@@ -2,10 +2,10 @@
 //! on single and double pong, with and without a value-network leaf.
 
 use pong_agents::eval::{evaluate, EpisodeResult};
-use pong_agents::learn::ValueNet;
-use pong_agents::nn::{Mlp, MlpShape, Output};
-use pong_agents::search::{mcts::MctsAgent, rollout::RolloutAgent, Leaf};
+use pong_agents::ValueNet;
 use pong_agents::{Agent, AgentSpec};
+use pong_agents::{Leaf, MctsAgent, RolloutAgent};
+use pong_agents::{Mlp, MlpShape, Output};
 use pong_env::{EnvConfig, Game};
 
 fn leaf(game: &Game, dvn: bool) -> Leaf {

@@ -1,20 +1,16 @@
-//! `pongsearch`: the command-line surface of SPEC §6. Glue only: argument parsing, validation
-//! into typed values, and output; the work is done by `pong-env` and `pong-agents`.
+//! `pongsearch`: the command-line surface. Glue only: arguments are parsed and validated into
+//! typed values, the work is done by the library crates, and results are printed.
 
-mod bench;
-mod cli;
-mod eval;
-mod plot;
-mod render;
-mod reproduce;
-mod simulate;
-mod train;
+mod args;
+mod commands;
+mod error;
+mod progress;
 
 use clap::Parser;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
-    let args = match cli::Cli::try_parse() {
+    let args = match args::Cli::try_parse() {
         Ok(a) => a,
         Err(e) => {
             use clap::error::ErrorKind::*;
@@ -32,18 +28,18 @@ fn main() -> ExitCode {
         }
     };
     let result = match args.command {
-        cli::Command::Simulate => simulate::run(),
-        cli::Command::Eval(a) => eval::run(a),
-        cli::Command::Bench(a) => bench::run(a),
-        cli::Command::Train(a) => train::run(a),
-        cli::Command::Tabular(a) => train::tabular(a),
-        cli::Command::Render(a) => render::run(a),
-        cli::Command::Reproduce(a) => reproduce::run(a),
+        args::Command::Simulate => commands::simulate::run(),
+        args::Command::Eval(a) => commands::eval::run(a),
+        args::Command::Bench(a) => commands::bench::run(a),
+        args::Command::Train(a) => commands::train::run(a),
+        args::Command::Tabular(a) => commands::tabular::run(a),
+        args::Command::Render(a) => commands::render::run(a),
+        args::Command::Reproduce(a) => commands::reproduce::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            let code = if e.downcast_ref::<cli::BadInput>().is_some() {
+            let code = if e.downcast_ref::<error::BadInput>().is_some() {
                 2
             } else {
                 1

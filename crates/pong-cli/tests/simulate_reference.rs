@@ -1,5 +1,5 @@
 //! `pongsearch simulate` agrees step for step, to the bit, with the independent Python
-//! implementation of SPEC §1.4 in `tests/reference/pong_ref.py`, on the presets and on random
+//! implementation of docs/game.md §1.4 in `tests/reference/pong_ref.py`, on the presets and on random
 //! valid configs (several rackets and balls, other sizes and speeds, non-integer values).
 
 mod common;

@@ -73,10 +73,9 @@ fn train_dvn_writes_everything_and_is_thread_independent() {
     let metrics = metrics_without_wall(&format!("{out1}/metrics.csv"));
     assert_eq!(metrics[0], "episode,hits,steps,epsilon,mean_loss");
     assert_eq!(metrics.len(), 7);
-    let c = pong_agents::nn::Checkpoint::load(std::path::Path::new(&format!(
-        "{out1}/model.safetensors"
-    )))
-    .unwrap();
+    let c =
+        pong_agents::Checkpoint::load(std::path::Path::new(&format!("{out1}/model.safetensors")))
+            .unwrap();
     assert_eq!(c.kind, "dvn");
     assert_eq!(c.extra["which"], "best");
 
@@ -198,7 +197,12 @@ fn tabular_json_is_tables_2_3_and_2_5() {
 fn train_fnet_reports_against_exact_labels() {
     let dir = TempDir::new("fnet");
     let cfg = dir.path("tiny.toml");
+    // The fail-state trainer has no greedy evaluations: its config refuses their fields.
     std::fs::write(&cfg, TINY).unwrap();
+    let o = common::pongsearch(&["train", "fnet", "--episodes", "5", "--config", &cfg], "");
+    assert_eq!(o.code, 2, "{}", o.stderr);
+    assert!(o.stderr.contains("unknown field `eval_"), "{}", o.stderr);
+    std::fs::write(&cfg, "batch = 32\nreplay = 2000\n").unwrap();
     let out = dir.path("f");
     let o = common::pongsearch(
         &[
@@ -230,10 +234,9 @@ fn train_fnet_reports_against_exact_labels() {
     ] {
         assert!(std::path::Path::new(&format!("{out}/{f}")).exists(), "{f}");
     }
-    let c = pong_agents::nn::Checkpoint::load(std::path::Path::new(&format!(
-        "{out}/model.safetensors"
-    )))
-    .unwrap();
+    let c =
+        pong_agents::Checkpoint::load(std::path::Path::new(&format!("{out}/model.safetensors")))
+            .unwrap();
     assert_eq!(c.kind, "fnet");
     assert!(c.extra["threshold"].parse::<f32>().is_ok());
     // Two rackets: labels by exhaustive search, on 2 000 / 4 000 held-out states.

@@ -1,5 +1,5 @@
 //! `cargo bench -p pong-env`: env frames per second on `small` with random actions, for one
-//! env through the public step API and for the vector env (SPEC §7).
+//! env through the public step API and for the vector env (the README's speed table).
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use pong_env::{EnvConfig, Game, VecEnv};
 use rand::{Rng, SeedableRng};

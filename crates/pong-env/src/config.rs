@@ -1,7 +1,7 @@
-//! `EnvConfig`: the parameters of one Pong game (SPEC §1.1), its presets, loading from TOML or
+//! `EnvConfig`: the parameters of one Pong game (docs/game.md §1.1), its presets, loading from TOML or
 //! JSON, and validation.
 //!
-//! A config document is either complete (every field of SPEC §1.1) or names a `preset` and
+//! A config document is either complete (every field of docs/game.md §1.1) or names a `preset` and
 //! overrides some of its fields:
 //!
 //! ```toml
@@ -9,7 +9,7 @@
 //! racket_speed = 6
 //! ```
 //!
-//! Unknown fields are an error, and so is every invalid value of SPEC §1.1; each error names
+//! Unknown fields are an error, and so is every invalid value of docs/game.md §1.1; each error names
 //! the field.
 
 use serde::{Deserialize, Serialize};
@@ -24,7 +24,7 @@ pub const MAX_RACKETS: usize = 4;
 /// The names of the built-in presets, in the order `--help` lists them.
 pub const PRESETS: [&str; 4] = ["small", "large", "double", "double-2ball"];
 
-/// The parameters of one game (SPEC §1.1). Coordinates are pixels, x grows right, y grows
+/// The parameters of one game (docs/game.md §1.1). Coordinates are pixels, x grows right, y grows
 /// down, origin top-left; velocities are pixels per frame.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -74,7 +74,7 @@ struct ConfigDoc {
 /// Why a config was rejected. Every variant names the field (or the preset) at fault.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum ConfigError {
-    /// A field holds a value SPEC §1.1 does not allow.
+    /// A field holds a value docs/game.md §1.1 does not allow.
     #[error("invalid config: {field}: {reason}")]
     Invalid {
         /// The field at fault.
@@ -235,7 +235,7 @@ impl EnvConfig {
         Ok(cfg)
     }
 
-    /// Initial centre of racket `i` (SPEC §1.2): rackets evenly spaced, `c_i = W·(i+1)/(m+1)`.
+    /// Initial centre of racket `i` (docs/game.md §1.2): rackets evenly spaced, `c_i = W·(i+1)/(m+1)`.
     pub fn initial_racket(&self, i: usize) -> f64 {
         self.width * (i + 1) as f64 / (self.rackets + 1) as f64
     }
@@ -254,7 +254,7 @@ impl EnvConfig {
             .max(self.vy_range[1].unsigned_abs()) as f64
     }
 
-    /// Checks every rule of SPEC §1.1; the error names the field at fault.
+    /// Checks every rule of docs/game.md §1.1; the error names the field at fault.
     pub fn validate(&self) -> Result<(), ConfigError> {
         let finite_positive = |field: &'static str, v: f64| -> Result<(), ConfigError> {
             if !v.is_finite() {

@@ -1,4 +1,4 @@
-//! The game's physics (SPEC §1.2–§1.5): state, reset, one step, observation.
+//! The game's physics (docs/game.md §1.2–§1.5): state, reset, one step, observation.
 //!
 //! ## Description
 //! One or more rackets slide along the floor of a box; one or more balls fly in it, bounce off
@@ -32,7 +32,7 @@
 //! Terminated by a miss or a racket collision; truncated (not terminated) once `hits ≥ hit_cap`
 //! or `steps ≥ max_steps`.
 //!
-//! All arithmetic is `f64`, in exactly the order SPEC §1.4 writes it, so an independent
+//! All arithmetic is `f64`, in exactly the order docs/game.md §1.4 writes it, so an independent
 //! implementation in double precision agrees bit for bit on every config, integer or not.
 
 use crate::config::{EnvConfig, MAX_BALLS, MAX_RACKETS};
@@ -254,7 +254,7 @@ impl Game {
         }
     }
 
-    /// Moves one ball one frame through the side walls and the ceiling (SPEC §1.4.3), ignoring
+    /// Moves one ball one frame through the side walls and the ceiling (docs/game.md §1.4.3), ignoring
     /// the floor. Returns whether the ball now touches the floor (§1.4.4 fires).
     #[inline(always)]
     pub fn fly(&self, b: &mut Ball) -> bool {
@@ -274,7 +274,7 @@ impl Game {
         b.vy > 0.0 && b.y >= self.floor
     }
 
-    /// One frame (SPEC §1.4) with joint action `a` (`a < n_actions`, checked in debug builds).
+    /// One frame (docs/game.md §1.4) with joint action `a` (`a < n_actions`, checked in debug builds).
     #[inline]
     pub fn step(&self, s: &mut State, a: usize) -> Step {
         debug_assert!(a < self.n_actions, "action {a} out of range");
@@ -320,7 +320,7 @@ impl Game {
         }
     }
 
-    /// Whether two rackets overlap, `|c_i − c_j| < w` (SPEC §1.4.2).
+    /// Whether two rackets overlap, `|c_i − c_j| < w` (docs/game.md §1.4.2).
     #[inline]
     pub fn rackets_collide(&self, s: &State) -> bool {
         let m = self.n_rackets;
@@ -328,7 +328,7 @@ impl Game {
         (0..m).any(|i| (i + 1..m).any(|j| (s.rackets[i] - s.rackets[j]).abs() < w))
     }
 
-    /// The raw observation (SPEC §1.5) into `out` (length [`Game::obs_len`]).
+    /// The raw observation (docs/game.md §1.5) into `out` (length [`Game::obs_len`]).
     #[inline]
     pub fn observe(&self, s: &State, out: &mut [f32]) {
         let k = self.n_balls;
@@ -340,7 +340,7 @@ impl Game {
         }
     }
 
-    /// The observation min-max scaled to [0, 1] with the bounds of SPEC §1.5, into `out`.
+    /// The observation min-max scaled to [0, 1] with the bounds of docs/game.md §1.5, into `out`.
     #[inline]
     pub fn observe_scaled(&self, s: &State, out: &mut [f32]) {
         self.observe(s, out);
@@ -349,7 +349,7 @@ impl Game {
         }
     }
 
-    /// Lower and upper observation bounds (SPEC §1.5), for checkpoints.
+    /// Lower and upper observation bounds (docs/game.md §1.5), for checkpoints.
     pub fn obs_bounds(&self) -> (Vec<f32>, Vec<f32>) {
         let hi = self
             .obs_lo

@@ -1,10 +1,11 @@
-//! The pongsearch game (SPEC §1): a family of Pong games with one or more rackets at the
+//! The pongsearch game (docs/game.md §1): a family of Pong games with one or more rackets at the
 //! bottom of a box and one or more balls, exact to the bit, cheap to copy and fast to step.
 //!
 //! - [`EnvConfig`]: the parameters, presets, TOML/JSON loading and validation (§1.1).
 //! - [`Game`] and [`State`]: reset, one step, observation (§1.2–§1.5); [`Env`] bundles them.
 //! - [`VecEnv`]: N games in struct-of-arrays layout with auto-reset, for throughput.
 //! - [`oracle`]: exact landing points, savability and the oracle player (§1.6).
+//! - [`render`]: a state drawn as a small picture (GIFs, Gymnasium's `rgb_array`).
 //!
 //! ```
 //! use pong_env::{EnvConfig, Env};
@@ -24,6 +25,7 @@
 mod config;
 mod game;
 pub mod oracle;
+pub mod render;
 mod vec_env;
 
 pub use config::{ConfigError, EnvConfig, MAX_BALLS, MAX_RACKETS, PRESETS};

@@ -1,4 +1,4 @@
-//! Exact reference facts (SPEC §1.6): where a ball next lands, whether a racket can still save
+//! Exact reference facts (docs/game.md §1.6): where a ball next lands, whether a racket can still save
 //! it, and the oracle player built on them.
 //!
 //! A ball's path does not depend on the rackets until it reaches the floor, so the number of
@@ -82,14 +82,14 @@ fn landing_closed_form(game: &Game, ball: &Ball) -> Option<Landing> {
     Some(Landing { steps: t as u64, x })
 }
 
-/// The racket centres reachable in `t` steps from `c`: `I_t` of SPEC §1.6, px.
+/// The racket centres reachable in `t` steps from `c`: `I_t` of docs/game.md §1.6, px.
 pub fn reachable(game: &Game, c: f64, t: u64) -> (f64, f64) {
     let (c_min, c_max) = game.racket_bounds();
     let travel = game.config().racket_speed * t as f64;
     ((c - travel).max(c_min), (c + travel).min(c_max))
 }
 
-/// Whether a racket at `c` can still reach the ball landing at `l` (SPEC §1.6).
+/// Whether a racket at `c` can still reach the ball landing at `l` (docs/game.md §1.6).
 pub fn savable_by(game: &Game, c: f64, l: &Landing) -> bool {
     let (lo, hi) = reachable(game, c, l.steps);
     let dist = if l.x < lo {
@@ -102,14 +102,14 @@ pub fn savable_by(game: &Game, c: f64, l: &Landing) -> bool {
     dist <= game.reach()
 }
 
-/// Whether [`savable`] is exact for this game: `w/2 + r ≥ speed/2` (SPEC §1.6).
+/// Whether [`savable`] is exact for this game: `w/2 + r ≥ speed/2` (docs/game.md §1.6).
 pub fn labels_are_exact(game: &Game) -> bool {
     game.reach() >= game.config().racket_speed / 2.0
 }
 
 /// Exact savability for single-racket games: `Some(true)` iff every ball's next floor contact
 /// can still be met by the racket. Balls are judged one at a time, so with several balls this
-/// is exact only for the first contact; `None` for several rackets (see SPEC §3.3).
+/// is exact only for the first contact; `None` for several rackets (see docs/algorithms.md §3.3).
 pub fn savable(game: &Game, s: &State) -> Option<bool> {
     if game.n_rackets() != 1 {
         return None;
@@ -429,7 +429,7 @@ impl Planner {
     }
 }
 
-/// The oracle player (SPEC §1.6): each racket moves toward the exact intercept of the ball it
+/// The oracle player (docs/game.md §1.6): each racket moves toward the exact intercept of the ball it
 /// serves.
 ///
 /// With one racket and one ball it moves toward `x_T` until it is within `speed/2`, so it saves

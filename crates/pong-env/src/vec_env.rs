@@ -5,14 +5,7 @@
 //! one fused loop (compiled for each number of rackets), other games one loop per phase. Rare
 //! work (resets, the miss penalty's division) is left to a scalar pass over the few envs that
 //! need it. On x86-64 the step is also compiled for AVX2 and AVX-512 and picked at run time;
-//! the default build stays portable. With 1 024 envs, random actions (best of 15 runs of 4 M
-//! frames, one core of this project's 2-vCPU Xeon), M frames/s:
-//!
-//! | game | AVX-512 | AVX2 | baseline SSE2 |
-//! |---|---|---|---|
-//! | `small` | 500 | 345 | 192 |
-//! | `double` | 331 | 207 | 103 |
-//! | `double-2ball` | 112 | 94 | 64 |
+//! the default build stays portable (the README's speed table gives the frame rates of each).
 //!
 //! The physics is exactly [`Game::step`]'s (same `f64` operations in the same
 //! order), which a test checks state by state.
@@ -30,8 +23,8 @@ use crate::{EnvConfig, MAX_RACKETS};
 ///
 /// The step loop stores to one array and then loads from the next. When arrays start at the
 /// same offset in their pages (as big allocations do), the CPU takes such a load for one that
-/// may depend on the store ("4K aliasing") and waits: 1 024 envs on `small` ran at 366 M
-/// frames/s with plain `Vec`s and 1 000 envs at 406 M (best of 15 runs of 4 M frames each).
+/// may depend on the store ("4K aliasing") and waits; staggering the arrays avoids that (it
+/// was worth about a fifth of the step's speed on `small` when measured).
 #[derive(Debug)]
 struct Lanes<T> {
     buf: Vec<T>,
@@ -78,7 +71,7 @@ impl<T> std::ops::DerefMut for Lanes<T> {
     }
 }
 
-/// The constants of SPEC §1.4 the step loops use.
+/// The constants of docs/game.md §1.4 the step loops use.
 struct Physics {
     /// Racket centre range, px.
     c_min: f64,
@@ -296,7 +289,7 @@ impl VecEnv {
         }
     }
 
-    /// Writes every env's raw observation (SPEC §1.5) into `out`, `[env · obs_len + j]`.
+    /// Writes every env's raw observation (docs/game.md §1.5) into `out`, `[env · obs_len + j]`.
     pub fn observe(&self, out: &mut [f32]) {
         let len = self.game.obs_len();
         let mut s_buf = [0.0f32; 4 * crate::MAX_BALLS + MAX_RACKETS];
@@ -498,7 +491,7 @@ impl VecEnv {
         }
     }
 
-    /// SPEC §1.4 over all envs, one simple loop per phase so that each vectorises.
+    /// docs/game.md §1.4 over all envs, one simple loop per phase so that each vectorises.
     #[inline(always)]
     fn physics_phases(&mut self, actions: &[u32]) {
         let n = self.n;

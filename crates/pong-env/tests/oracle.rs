@@ -1,4 +1,4 @@
-//! The exact facts of SPEC §1.6 against brute force, and the oracle against them.
+//! The exact facts of docs/game.md §1.6 against brute force, and the oracle against them.
 
 use pong_env::oracle::{
     labels_are_exact, landing, oracle_action, plan_exhaustive, savable, savable_exhaustive, Plan,

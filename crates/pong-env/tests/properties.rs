@@ -1,4 +1,4 @@
-//! Invariants of the game (SPEC §1), checked with proptest over random valid configs, seeds
+//! Invariants of the game (docs/game.md §1), checked with proptest over random valid configs, seeds
 //! and action sequences.
 
 use pong_env::{EnvConfig, Game};

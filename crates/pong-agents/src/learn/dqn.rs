@@ -1,32 +1,300 @@
-//! DQN — thesis algorithm 1 (SPEC §3.2), the baseline: the same loop as the DVN with an
+//! DQN — thesis algorithm 1 (docs/algorithms.md §3.2), the baseline: the same loop as the DVN with an
 //! action-value net `Q(s, ·)` (one output per joint action), ε-greedy on Q, and the target
 //! `t = r` if `s'` is terminal, else `r + γ·max_a' Q′(s', a')`, on the output of the action taken.
 
-use crate::learn::dvn::{TrainOutcome, EVAL_SEED_BASE};
-use crate::learn::replay::{Batch, ReplayBuffer};
-use crate::learn::value::{argmax, Ties, ValueNet};
-use crate::learn::{training_game, EpisodeMetrics, Nets, RunLog};
-use crate::nn::{loss, Mlp, Output};
-use pong_env::{EnvConfig, MAX_ACTIONS};
+use super::dvn::{EVAL_SEED_BASE, MAX_EPISODES, MAX_REPLAY};
+use super::error::check;
+use super::nets::{Nets, NetsConfig};
+use super::replay::{Batch, ReplayBuffer};
+use super::run_log::RunLog;
+use super::{capped_game, EpisodeMetrics, EpsilonSchedule, HyperparameterError};
+use super::{TrainError, TrainOutcome};
+use crate::eval::evaluate;
+use crate::nn::{loss, Mlp, Output, Workspace};
+use crate::policy::{argmax, DqnAgent, Ties};
+use crate::value::{Features, ValueNet};
+use pong_env::{EnvConfig, Game, MAX_ACTIONS};
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
+use serde::{Deserialize, Serialize};
 
-/// DQN uses the DVN's hyperparameters (the thesis's tables); `model_based` does not apply.
-pub type DqnConfig = crate::learn::dvn::DvnConfig;
+/// Every hyperparameter of a DQN run; the thesis's DVN tables serve it too.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DqnConfig {
+    /// Training episodes E.
+    pub episodes: u64,
+    /// Adam learning rate.
+    pub lr: f32,
+    /// Minibatch size.
+    pub batch: usize,
+    /// Gradient steps between target-network syncs C.
+    pub target_sync: u64,
+    /// Discount γ.
+    pub gamma: f32,
+    /// Replay memory capacity, transitions.
+    pub replay: usize,
+    /// ε of the first episode.
+    pub eps_start: f64,
+    /// ε floor.
+    pub eps_end: f64,
+    /// Total ε decrease per E episodes (eq. 3.2: 1.5).
+    pub eps_decay: f64,
+    /// Training episodes end after this many hits.
+    pub hit_cap: u64,
+    /// Hidden layer widths.
+    pub hidden: Vec<usize>,
+    /// Episodes between greedy evaluations (0: only at the end).
+    pub eval_every: u64,
+    /// Episodes per greedy evaluation.
+    pub eval_episodes: u64,
+    /// Hit cap of the greedy evaluations.
+    pub eval_hit_cap: u64,
+    /// Seed of the run: network init, exploration, sampling; training episode i uses env seed
+    /// `seed + i`.
+    pub seed: u64,
+}
+
+impl Default for DqnConfig {
+    fn default() -> Self {
+        Self::small()
+    }
+}
+
+impl DqnConfig {
+    /// The thesis's table 3.2 settings (`small`).
+    pub fn small() -> Self {
+        DqnConfig {
+            episodes: 400,
+            lr: 0.001,
+            batch: 500,
+            target_sync: 100,
+            gamma: 0.95,
+            replay: 100_000,
+            eps_start: 1.0,
+            eps_end: 0.05,
+            eps_decay: 1.5,
+            hit_cap: 15,
+            hidden: vec![64],
+            eval_every: 10,
+            eval_episodes: 10,
+            eval_hit_cap: 100,
+            seed: 0,
+        }
+    }
+
+    /// The thesis's table 3.3 settings (`large`).
+    pub fn large() -> Self {
+        DqnConfig {
+            episodes: 500,
+            lr: 0.0001,
+            target_sync: 8,
+            eps_start: 0.8,
+            ..Self::small()
+        }
+    }
+
+    /// The preset for an env preset name (`large` for `large`, `small` otherwise).
+    pub fn for_env(name: &str) -> Self {
+        if name == "large" {
+            Self::large()
+        } else {
+            Self::small()
+        }
+    }
+
+    /// Checks every field before anything is built.
+    pub fn validate(&self) -> Result<(), HyperparameterError> {
+        check::count("episodes", self.episodes, MAX_EPISODES)?;
+        check::positive("lr", self.lr as f64)?;
+        check::count(
+            "batch",
+            self.batch as u64,
+            self.replay.min(MAX_REPLAY) as u64,
+        )?;
+        check::count("target_sync", self.target_sync, u64::MAX)?;
+        check::unit("gamma", self.gamma as f64)?;
+        check::count("replay", self.replay as u64, MAX_REPLAY as u64)?;
+        check::unit("eps_start", self.eps_start)?;
+        check::unit("eps_end", self.eps_end)?;
+        check::finite("eps_decay", self.eps_decay)?;
+        check::count("hit_cap", self.hit_cap, u64::MAX)?;
+        check::widths("hidden", &self.hidden)?;
+        check::count("eval_episodes", self.eval_episodes, MAX_EPISODES)?;
+        check::count("eval_hit_cap", self.eval_hit_cap, u64::MAX)?;
+        Ok(())
+    }
+
+    /// The exploration schedule.
+    pub fn schedule(&self) -> EpsilonSchedule {
+        EpsilonSchedule {
+            start: self.eps_start,
+            end: self.eps_end,
+            decay: self.eps_decay,
+        }
+    }
+}
 
 /// Mean hits of the greedy policy `argmax Q` on the evaluation seeds, at `hit_cap`.
-pub fn q_eval(env: &EnvConfig, net: &Mlp, episodes: u64, hit_cap: u64) -> f64 {
-    let game = training_game(env, hit_cap);
-    let (lo, hi) = game.obs_bounds();
-    let agent = crate::agent::DqnAgent::new(ValueNet::new(net.clone(), lo, hi, 1), Ties::Random);
-    crate::eval::evaluate(
+pub fn q_eval(env: &EnvConfig, net: &Mlp, episodes: u64, hit_cap: u64) -> Result<f64, TrainError> {
+    let game = capped_game(env, hit_cap)?;
+    let q = ValueNet::with_features(net.clone(), &game, Features::Obs, 1);
+    let agent = DqnAgent::new(q, Ties::Random);
+    Ok(evaluate(
         &game,
         || Box::new(agent.clone()),
         episodes,
         EVAL_SEED_BASE,
         &|| {},
     )
-    .mean_hits
+    .mean_hits)
+}
+
+/// A DQN training run, one episode per [`DqnTrainer::train_episode`].
+pub struct DqnTrainer {
+    env: EnvConfig,
+    cfg: DqnConfig,
+    game: Game,
+    nets: Nets,
+    ws: Workspace,
+    target_ws: Workspace,
+    replay: ReplayBuffer,
+    rng: Pcg64Mcg,
+    batch: Batch,
+    /// `Q(s, ·)` and `Q′(s', ·)` of the batch, `∂L/∂z`: `[batch, actions]` each.
+    y: Vec<f32>,
+    qt: Vec<f32>,
+    dz: Vec<f32>,
+    /// Targets, `[batch]`.
+    t: Vec<f32>,
+    obs: Vec<f32>,
+    next_obs: Vec<f32>,
+    log: RunLog,
+    episode: u64,
+}
+
+impl DqnTrainer {
+    /// A fresh run on `env` (its `hit_cap` replaced by `cfg.hit_cap`).
+    pub fn new(env: &EnvConfig, cfg: &DqnConfig) -> Result<Self, TrainError> {
+        cfg.validate()?;
+        let game = capped_game(env, cfg.hit_cap)?;
+        let (d, k, n) = (game.obs_len(), game.n_actions(), cfg.batch);
+        let nets = Nets::new(
+            &game,
+            NetsConfig {
+                hidden: &cfg.hidden,
+                lr: cfg.lr,
+                target_sync: cfg.target_sync,
+                seed: cfg.seed,
+            },
+            k,
+            Output::Linear,
+            Features::Obs,
+        );
+        Ok(DqnTrainer {
+            env: env.clone(),
+            ws: nets.online.net.workspace(n),
+            target_ws: nets.target.workspace(n),
+            replay: ReplayBuffer::new(cfg.replay, d, false),
+            rng: Pcg64Mcg::seed_from_u64(crate::policy::agent_seed(cfg.seed)),
+            batch: Batch::default(),
+            y: vec![0.0; n * k],
+            qt: vec![0.0; n * k],
+            dz: vec![0.0; n * k],
+            t: vec![0.0; n],
+            obs: vec![0.0; d],
+            next_obs: vec![0.0; d],
+            log: RunLog::new(&nets.online.net, cfg.episodes, cfg.eval_every),
+            cfg: cfg.clone(),
+            game,
+            nets,
+            episode: 0,
+        })
+    }
+
+    /// Episodes trained so far.
+    pub fn episodes_done(&self) -> u64 {
+        self.episode
+    }
+
+    /// Whether every episode of the run has been trained.
+    pub fn is_done(&self) -> bool {
+        self.episode >= self.cfg.episodes
+    }
+
+    /// Plays and learns the next episode (ε-greedy on Q); returns its metrics row.
+    pub fn train_episode(&mut self) -> &EpisodeMetrics {
+        let ep = self.episode;
+        let eps = self.cfg.schedule().epsilon(ep, self.cfg.episodes);
+        let (k, n) = (self.game.n_actions(), self.cfg.batch);
+        let mut q = [0.0f32; MAX_ACTIONS];
+        let mut s = self.game.reset(self.cfg.seed.wrapping_add(ep));
+        loop {
+            let game = &self.game;
+            let a = if self.rng.random::<f64>() < eps {
+                self.rng.random_range(0..k)
+            } else {
+                self.nets.online.outputs(game, &s, &mut q[..k]);
+                argmax(&q[..k], Ties::Random, &mut self.rng)
+            };
+            self.nets.online.scale(game, &s, &mut self.obs);
+            let before = s;
+            let st = game.step(&mut s, a);
+            self.nets.online.scale(game, &s, &mut self.next_obs);
+            self.replay.push(
+                &self.obs,
+                a,
+                st.reward as f32,
+                &self.next_obs,
+                st.terminated,
+                &before,
+            );
+            self.log.frames += 1;
+            if self.replay.len() >= n {
+                self.gradient_step();
+            }
+            if st.done() {
+                break;
+            }
+        }
+        self.episode += 1;
+        let (env, cfg) = (&self.env, &self.cfg);
+        let eval =
+            |net: &Mlp| q_eval(env, net, cfg.eval_episodes, cfg.eval_hit_cap).unwrap_or(f64::NAN);
+        self.log
+            .end_episode(ep, &s, eps, &self.nets.online.net, eval)
+    }
+
+    fn gradient_step(&mut self) {
+        let (k, n, gamma) = (self.game.n_actions(), self.cfg.batch, self.cfg.gamma);
+        self.replay.sample(n, &mut self.rng, &mut self.batch);
+        let b = &self.batch;
+        self.nets
+            .target
+            .forward_batch(&b.next_obs, n, &mut self.target_ws, &mut self.qt);
+        for i in 0..n {
+            let max_q = self.qt[i * k..(i + 1) * k]
+                .iter()
+                .copied()
+                .fold(f32::NEG_INFINITY, f32::max);
+            self.t[i] = b.reward[i] + gamma * (1.0 - b.terminated[i]) * max_q;
+        }
+        self.nets
+            .online
+            .net
+            .forward_batch(&b.obs, n, &mut self.ws, &mut self.y);
+        let l = loss::mse_selected(&self.y, k, &b.action, &self.t, &mut self.dz);
+        self.nets
+            .online
+            .net
+            .backward(&b.obs, n, &self.dz, &mut self.ws);
+        self.nets.step(&self.ws.grads, l, &mut self.log);
+    }
+
+    /// The run's outcome: metrics, evaluations, final and best weights.
+    pub fn finish(self) -> TrainOutcome {
+        self.log.finish(self.nets.online.net)
+    }
 }
 
 /// Trains a DQN on `env` (its `hit_cap` replaced by `cfg.hit_cap`).
@@ -34,67 +302,10 @@ pub fn train(
     env: &EnvConfig,
     cfg: &DqnConfig,
     on_episode: &mut dyn FnMut(&EpisodeMetrics),
-) -> TrainOutcome {
-    let game = training_game(env, cfg.hit_cap);
-    let (d, k) = (game.obs_len(), game.n_actions());
-    let mut nets = Nets::new(&game, cfg, k, Output::Linear);
-    let mut ws = nets.online.net.workspace(cfg.batch);
-    let mut target_ws = nets.target.workspace(cfg.batch);
-    let mut replay = ReplayBuffer::new(cfg.replay, d, false);
-    let mut rng = Pcg64Mcg::seed_from_u64(crate::agent::agent_seed(cfg.seed));
-    let schedule = cfg.schedule();
-    let n = cfg.batch;
-    let mut batch = Batch::default();
-    let (mut y, mut qt, mut dz) = (
-        vec![0.0f32; n * k],
-        vec![0.0f32; n * k],
-        vec![0.0f32; n * k],
-    );
-    let mut t = vec![0.0f32; n];
-    let (mut obs, mut next_obs) = (vec![0.0f32; d], vec![0.0f32; d]);
-    let mut q = [0.0f32; MAX_ACTIONS];
-    let mut log = RunLog::new(&nets.online.net, cfg);
-
-    for ep in 0..cfg.episodes {
-        let eps = schedule.epsilon(ep, cfg.episodes);
-        let mut s = game.reset(cfg.seed.wrapping_add(ep));
-        loop {
-            let a = if rng.random::<f64>() < eps {
-                rng.random_range(0..k)
-            } else {
-                nets.online.outputs(&game, &s, &mut q[..k]);
-                argmax(&q[..k], Ties::Random, &mut rng)
-            };
-            nets.online.scale(&game, &s, &mut obs);
-            let before = s;
-            let st = game.step(&mut s, a);
-            nets.online.scale(&game, &s, &mut next_obs);
-            replay.push(&obs, a, st.reward as f32, &next_obs, st.terminated, &before);
-            log.frames += 1;
-            if replay.len() >= n {
-                replay.sample(n, &mut rng, &mut batch);
-                nets.target
-                    .forward_batch(&batch.next_obs, n, &mut target_ws, &mut qt);
-                for b in 0..n {
-                    let max_q = qt[b * k..(b + 1) * k]
-                        .iter()
-                        .copied()
-                        .fold(f32::NEG_INFINITY, f32::max);
-                    t[b] = batch.reward[b] + cfg.gamma * (1.0 - batch.terminated[b]) * max_q;
-                }
-                nets.online
-                    .net
-                    .forward_batch(&batch.obs, n, &mut ws, &mut y);
-                let l = loss::mse_selected(&y, k, &batch.action, &t, &mut dz);
-                nets.online.net.backward(&batch.obs, n, &dz, &mut ws);
-                nets.step(&ws.grads, l, &mut log);
-            }
-            if st.done() {
-                break;
-            }
-        }
-        let eval = |net: &Mlp| q_eval(env, net, cfg.eval_episodes, cfg.eval_hit_cap);
-        log.end_episode(ep, &s, eps, &nets.online.net, eval, on_episode);
+) -> Result<TrainOutcome, TrainError> {
+    let mut trainer = DqnTrainer::new(env, cfg)?;
+    while !trainer.is_done() {
+        on_episode(trainer.train_episode());
     }
-    log.finish(nets.online.net)
+    Ok(trainer.finish())
 }

@@ -1,10 +1,10 @@
-//! Deep Value Network training — thesis algorithm 4, exactly as SPEC §3.1.
+//! Deep Value Network training — thesis algorithm 4, exactly as docs/algorithms.md §3.1.
 //!
 //! Each frame: the action of the acting policy (greedy one-step on V by default; any search
-//! policy can be plugged in), replaced with probability ε by a uniform random action; the
-//! transition `(s, a, r, s', terminated)` goes to the replay memory; once the memory holds a
-//! batch, one gradient step on `(t − V(s))²` with `t = r` if `s'` is terminal, else
-//! `r + γ·V′(s')` (bootstrapping through truncation); every C gradient steps `V′ ← V`.
+//! policy can be plugged in as an [`Actor`]), replaced with probability ε by a uniform random
+//! action; the transition `(s, a, r, s', terminated)` goes to the replay memory; once the
+//! memory holds a batch, one gradient step on `(t − V(s))²` with `t = r` if `s'` is terminal,
+//! else `r + γ·V′(s')` (bootstrapping through truncation); every C gradient steps `V′ ← V`.
 //! Episodes are capped at `hit_cap` hits; ε follows eq. 3.2 per episode.
 //!
 //! Beyond the thesis: `model_based` replaces the TD(0) target with
@@ -12,18 +12,28 @@
 //! evaluated), and the greedy policy is evaluated every `eval_every` episodes on fixed seeds so
 //! that the best weights are kept beside the last (the thesis's "catastrophic forgetting").
 
-use crate::learn::replay::{Batch, ReplayBuffer};
-use crate::learn::schedule::EpsilonSchedule;
-use crate::learn::value::{greedy_action, Ties, ValueNet};
-use crate::learn::{training_game, EpisodeMetrics, EvalPoint, Nets, RunLog};
-use crate::nn::{loss, Mlp, MlpShape, Output, SplitWorkspace};
-use pong_env::{EnvConfig, Game, State};
+use super::error::check;
+use super::nets::{Nets, NetsConfig};
+use super::replay::{Batch, ReplayBuffer};
+use super::run_log::RunLog;
+use super::{capped_game, Actor, EpisodeMetrics, EpsilonSchedule, HyperparameterError};
+use super::{TrainError, TrainOutcome};
+use crate::eval::evaluate;
+use crate::nn::{loss, Mlp, Output, Pair, SplitWorkspace};
+use crate::policy::{GreedyAgent, Ties};
+use crate::value::{Features, ValueNet};
+use pong_env::{EnvConfig, Game};
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 use serde::{Deserialize, Serialize};
 
 /// Seeds of the periodic greedy evaluation: `EVAL_SEED_BASE + j`, far from training seeds.
 pub const EVAL_SEED_BASE: u64 = 1 << 40;
+
+/// Most training episodes a run may ask for.
+pub const MAX_EPISODES: u64 = 10_000_000;
+/// Most transitions a replay memory may hold.
+pub const MAX_REPLAY: usize = 10_000_000;
 
 /// Every hyperparameter of a DVN run (thesis tables 3.2 and 3.3), one line each.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -114,31 +124,24 @@ impl DvnConfig {
     }
 
     /// Checks every field before anything is built.
-    pub fn validate(&self) -> Result<(), String> {
-        let positive = [
-            ("episodes", self.episodes as f64),
-            ("lr", self.lr as f64),
-            ("batch", self.batch as f64),
-            ("target_sync", self.target_sync as f64),
-            ("replay", self.replay as f64),
-            ("hit_cap", self.hit_cap as f64),
-            ("eval_episodes", self.eval_episodes as f64),
-            ("eval_hit_cap", self.eval_hit_cap as f64),
-        ];
-        for (name, v) in positive {
-            if !(v > 0.0 && v.is_finite()) {
-                return Err(format!("{name} must be positive"));
-            }
-        }
-        if !(0.0..=1.0).contains(&self.gamma) {
-            return Err("gamma must be in [0, 1]".into());
-        }
-        if !(0.0..=1.0).contains(&self.eps_start) || !(0.0..=1.0).contains(&self.eps_end) {
-            return Err("eps_start and eps_end must be in [0, 1]".into());
-        }
-        if self.hidden.contains(&0) {
-            return Err("hidden widths must be positive".into());
-        }
+    pub fn validate(&self) -> Result<(), HyperparameterError> {
+        check::count("episodes", self.episodes, MAX_EPISODES)?;
+        check::positive("lr", self.lr as f64)?;
+        check::count(
+            "batch",
+            self.batch as u64,
+            self.replay.min(MAX_REPLAY) as u64,
+        )?;
+        check::count("target_sync", self.target_sync, u64::MAX)?;
+        check::unit("gamma", self.gamma as f64)?;
+        check::count("replay", self.replay as u64, MAX_REPLAY as u64)?;
+        check::unit("eps_start", self.eps_start)?;
+        check::unit("eps_end", self.eps_end)?;
+        check::finite("eps_decay", self.eps_decay)?;
+        check::count("hit_cap", self.hit_cap, u64::MAX)?;
+        check::widths("hidden", &self.hidden)?;
+        check::count("eval_episodes", self.eval_episodes, MAX_EPISODES)?;
+        check::count("eval_hit_cap", self.eval_hit_cap, u64::MAX)?;
         Ok(())
     }
 
@@ -152,242 +155,274 @@ impl DvnConfig {
     }
 }
 
-/// The acting policy during training: the action in `s` given the current online net (ε
-/// exploration is applied on top by the trainer). Returns the action and the frames its search
-/// simulated.
-pub type Actor<'a> = dyn FnMut(&Game, &State, &mut ValueNet, &mut Pcg64Mcg) -> (usize, u64) + 'a;
-
-/// The greedy one-step actor (thesis algorithm 7).
-pub fn greedy_actor(
-    gamma: f32,
-) -> impl FnMut(&Game, &State, &mut ValueNet, &mut Pcg64Mcg) -> (usize, u64) {
-    move |game, s, v, rng| {
-        (
-            greedy_action(game, s, v, gamma, Ties::Random, rng),
-            game.n_actions() as u64,
-        )
-    }
-}
-
-/// An actor that searches with `spec` (`rollout-dvn` or `mcts-dvn`: thesis algorithms 8 and 9
-/// while training, figures 4.5/4.6 and 4.9), its leaf value being the online DVN as it trains
-/// (the weights are copied into the search's net before every decision).
-pub fn search_actor(
-    spec: &crate::AgentSpec,
+/// Mean hits of the greedy policy of `net` (reading the observation) on the evaluation seeds,
+/// at `hit_cap`.
+pub fn greedy_eval(
     env: &EnvConfig,
-    cfg: &DvnConfig,
-) -> Result<Box<Actor<'static>>, crate::SpecError> {
-    use crate::search::{mcts::MctsAgent, rollout::RolloutAgent, Leaf};
-    use crate::Agent;
-    let game = Game::new(env.clone()).expect("config was validated");
-    let (lo, hi) = game.obs_bounds();
-    let shape = MlpShape {
-        input: game.obs_len(),
-        hidden: cfg.hidden.clone(),
-        output: 1,
-        out: Output::Linear,
-    };
-    let leaf = || {
-        Leaf::Dvn(Box::new(ValueNet::new(
-            Mlp::new(shape.clone(), 0),
-            lo.clone(),
-            hi.clone(),
-            1,
-        )))
-    };
-    /// An actor around a search agent whose DVN leaf follows the online net.
-    fn acting<A: Agent + 'static>(
-        mut agent: A,
-        leaf_of: fn(&mut A) -> &mut Leaf,
-        game: &Game,
-        seed: u64,
-    ) -> Box<Actor<'static>> {
-        agent.reset(game, seed);
-        Box::new(move |game, s, online, _rng| {
-            if let Leaf::Dvn(v) = leaf_of(&mut agent) {
-                v.net.copy_params_from(&online.net);
-            }
-            let before = agent.sim_frames();
-            let a = agent.act(game, s);
-            (a, agent.sim_frames() - before)
-        })
-    }
-    match spec.name.as_str() {
-        "greedy" => Ok(Box::new(greedy_actor(cfg.gamma))),
-        "rollout-dvn" => {
-            let agent = RolloutAgent::new(spec.rollout_config()?, leaf());
-            Ok(acting(agent, RolloutAgent::leaf_mut, &game, cfg.seed))
-        }
-        "mcts-dvn" => {
-            let agent = MctsAgent::new(spec.mcts_config()?, leaf());
-            Ok(acting(agent, MctsAgent::leaf_mut, &game, cfg.seed))
-        }
-        other => Err(crate::SpecError::BadOption {
-            agent: other.to_string(),
-            reason: "train dvn --search takes greedy, rollout-dvn or mcts-dvn".into(),
-        }),
-    }
-}
-
-/// What a training run produced.
-#[derive(Clone, Debug)]
-pub struct TrainOutcome {
-    /// One row per episode.
-    pub metrics: Vec<EpisodeMetrics>,
-    /// The periodic greedy evaluations.
-    pub evals: Vec<EvalPoint>,
-    /// Final weights.
-    pub last: Mlp,
-    /// Weights of the best greedy evaluation (ties: the later one).
-    pub best: Mlp,
-    /// Episodes trained when the best weights were taken.
-    pub best_episode: u64,
-    /// Mean hits of the best greedy evaluation.
-    pub best_hits: f64,
-    /// Frames played.
-    pub frames: u64,
-    /// Gradient steps taken.
-    pub grad_steps: u64,
-    /// Frames the acting policy simulated.
-    pub sim_frames: u64,
-    /// Wall-clock seconds.
-    pub wall_s: f64,
-}
-
-/// Mean hits of the greedy policy of `net` on the evaluation seeds, at `hit_cap`.
-pub fn greedy_eval(env: &EnvConfig, net: &Mlp, gamma: f32, episodes: u64, hit_cap: u64) -> f64 {
-    let game = training_game(env, hit_cap);
-    let (lo, hi) = game.obs_bounds();
-    let agent =
-        crate::agent::GreedyAgent::new(ValueNet::new(net.clone(), lo, hi, 1), gamma, Ties::Random);
-    let report = crate::eval::evaluate(
+    net: &Mlp,
+    gamma: f32,
+    episodes: u64,
+    hit_cap: u64,
+) -> Result<f64, TrainError> {
+    let game = capped_game(env, hit_cap)?;
+    let v = ValueNet::with_features(net.clone(), &game, Features::Obs, 1);
+    let agent = GreedyAgent::new(v, gamma, Ties::Random);
+    let report = evaluate(
         &game,
         || Box::new(agent.clone()),
         episodes,
         EVAL_SEED_BASE,
         &|| {},
     );
-    report.mean_hits
+    Ok(report.mean_hits)
 }
 
-/// Trains a DVN on `env` (its `hit_cap` is replaced by `cfg.hit_cap`), acting with `actor`.
-/// `on_episode` sees every episode's metrics as it ends.
-pub fn train(
-    env: &EnvConfig,
-    cfg: &DvnConfig,
-    actor: &mut Actor<'_>,
-    on_episode: &mut dyn FnMut(&EpisodeMetrics),
-) -> TrainOutcome {
-    let game = training_game(env, cfg.hit_cap);
-    let d = game.obs_len();
-    let n_actions = game.n_actions();
-    let mut nets = Nets::new(&game, cfg, 1, Output::Linear);
-    let mut ws = SplitWorkspace::new(&nets.online.net, cfg.batch);
-    let target_rows = if cfg.model_based {
-        cfg.batch * n_actions
-    } else {
-        cfg.batch
-    };
-    let mut target_ws = SplitWorkspace::new(&nets.target, target_rows);
-    let mut replay = ReplayBuffer::new(cfg.replay, d, cfg.model_based);
-    let mut rng = Pcg64Mcg::seed_from_u64(crate::agent::agent_seed(cfg.seed));
-    let schedule = cfg.schedule();
+/// The buffers of one gradient step, allocated once.
+#[derive(Clone, Debug)]
+struct Scratch {
+    batch: Batch,
+    /// `V(s)` of the batch, `[batch]`.
+    y: Vec<f32>,
+    /// Targets, `[batch]`.
+    t: Vec<f32>,
+    /// `∂L/∂z`, `[batch]`.
+    dz: Vec<f32>,
+    /// `V′` of the target rows, `[target rows]`.
+    vt: Vec<f32>,
+    /// Model-based targets: every action's successor of every row, its reward and whether it
+    /// is alive, `[batch · actions]`.
+    succ_obs: Vec<f32>,
+    succ_r: Vec<f32>,
+    succ_alive: Vec<f32>,
+    /// The current and the next observation, scaled.
+    obs: Vec<f32>,
+    next_obs: Vec<f32>,
+}
 
-    let mut batch = Batch::default();
-    let mut y = vec![0.0f32; cfg.batch];
-    let mut t = vec![0.0f32; cfg.batch];
-    let mut dz = vec![0.0f32; cfg.batch];
-    let mut vt = vec![0.0f32; target_rows];
-    let mut succ_obs = vec![0.0f32; target_rows * d];
-    let mut succ_r = vec![0.0f32; target_rows];
-    let mut succ_alive = vec![0.0f32; target_rows];
-    let (mut obs, mut next_obs) = (vec![0.0f32; d], vec![0.0f32; d]);
+/// A DVN training run, one episode per [`DvnTrainer::train_episode`].
+pub struct DvnTrainer {
+    env: EnvConfig,
+    cfg: DvnConfig,
+    game: Game,
+    nets: Nets,
+    ws: SplitWorkspace,
+    target_ws: SplitWorkspace,
+    replay: ReplayBuffer,
+    rng: Pcg64Mcg,
+    scratch: Scratch,
+    log: RunLog,
+    /// The batch runs in two halves on two threads (see `nn::split`).
+    pair: Option<Pair>,
+    episode: u64,
+}
 
-    let mut log = RunLog::new(&nets.online.net, cfg);
+impl DvnTrainer {
+    /// A fresh run on `env` (its `hit_cap` replaced by `cfg.hit_cap`).
+    pub fn new(env: &EnvConfig, cfg: &DvnConfig) -> Result<Self, TrainError> {
+        cfg.validate()?;
+        let game = capped_game(env, cfg.hit_cap)?;
+        let d = game.obs_len();
+        let n_actions = game.n_actions();
+        let nets = Nets::new(
+            &game,
+            NetsConfig {
+                hidden: &cfg.hidden,
+                lr: cfg.lr,
+                target_sync: cfg.target_sync,
+                seed: cfg.seed,
+            },
+            1,
+            Output::Linear,
+            Features::Obs,
+        );
+        let ws = SplitWorkspace::new(&nets.online.net, cfg.batch);
+        let target_rows = if cfg.model_based {
+            cfg.batch * n_actions
+        } else {
+            cfg.batch
+        };
+        let target_ws = SplitWorkspace::new(&nets.target, target_rows);
+        let succ_rows = if cfg.model_based { target_rows } else { 0 };
+        let scratch = Scratch {
+            batch: Batch::default(),
+            y: vec![0.0; cfg.batch],
+            t: vec![0.0; cfg.batch],
+            dz: vec![0.0; cfg.batch],
+            vt: vec![0.0; target_rows],
+            succ_obs: vec![0.0; succ_rows * d],
+            succ_r: vec![0.0; succ_rows],
+            succ_alive: vec![0.0; succ_rows],
+            obs: vec![0.0; d],
+            next_obs: vec![0.0; d],
+        };
+        Ok(DvnTrainer {
+            env: env.clone(),
+            replay: ReplayBuffer::new(cfg.replay, d, cfg.model_based),
+            rng: Pcg64Mcg::seed_from_u64(crate::policy::agent_seed(cfg.seed)),
+            log: RunLog::new(&nets.online.net, cfg.episodes, cfg.eval_every),
+            cfg: cfg.clone(),
+            game,
+            nets,
+            ws,
+            target_ws,
+            scratch,
+            pair: Pair::new(),
+            episode: 0,
+        })
+    }
 
-    // The batch runs in two halves on two threads (see `nn::split`): on the 400-episode
-    // `small` run this took the wall time from 52.5 s (halves in turn) to 44.9 s.
-    let pair = crate::nn::pair::Pair::new();
-    for ep in 0..cfg.episodes {
-        let eps = schedule.epsilon(ep, cfg.episodes);
-        let mut s = game.reset(cfg.seed.wrapping_add(ep));
+    /// The game being trained on (hit cap `cfg.hit_cap`).
+    pub fn game(&self) -> &Game {
+        &self.game
+    }
+
+    /// Episodes trained so far.
+    pub fn episodes_done(&self) -> u64 {
+        self.episode
+    }
+
+    /// Whether every episode of the run has been trained.
+    pub fn is_done(&self) -> bool {
+        self.episode >= self.cfg.episodes
+    }
+
+    /// The online net as it is now.
+    pub fn online(&self) -> &ValueNet {
+        &self.nets.online
+    }
+
+    /// Plays and learns the next episode, acting with `actor`; returns its metrics row.
+    pub fn train_episode(&mut self, actor: &mut dyn Actor) -> &EpisodeMetrics {
+        let ep = self.episode;
+        let eps = self.cfg.schedule().epsilon(ep, self.cfg.episodes);
+        let n_actions = self.game.n_actions();
+        let mut s = self.game.reset(self.cfg.seed.wrapping_add(ep));
         loop {
-            let a = if rng.random::<f64>() < eps {
-                rng.random_range(0..n_actions)
+            let a = if self.rng.random::<f64>() < eps {
+                self.rng.random_range(0..n_actions)
             } else {
-                let (a, sim) = actor(&game, &s, &mut nets.online, &mut rng);
-                log.sim_frames += sim;
+                let (a, sim) = actor.act(&self.game, &s, &mut self.nets.online, &mut self.rng);
+                self.log.sim_frames += sim;
                 a
             };
-            nets.online.scale(&game, &s, &mut obs);
+            let (game, sc) = (&self.game, &mut self.scratch);
+            self.nets.online.scale(game, &s, &mut sc.obs);
             let before = s;
             let st = game.step(&mut s, a);
-            nets.online.scale(&game, &s, &mut next_obs);
-            replay.push(&obs, a, st.reward as f32, &next_obs, st.terminated, &before);
-            log.frames += 1;
-
-            if replay.len() >= cfg.batch {
-                replay.sample(cfg.batch, &mut rng, &mut batch);
-                let n = cfg.batch;
-                if cfg.model_based {
-                    for b in 0..n {
-                        for a in 0..n_actions {
-                            let mut s2 = batch.states[b];
-                            let st2 = game.step(&mut s2, a);
-                            let k = b * n_actions + a;
-                            nets.online
-                                .scale(&game, &s2, &mut succ_obs[k * d..(k + 1) * d]);
-                            succ_r[k] = st2.reward as f32;
-                            succ_alive[k] = (!st2.terminated) as u8 as f32;
-                        }
-                    }
-                    target_ws.forward(
-                        pair.as_ref(),
-                        &nets.target,
-                        &succ_obs,
-                        n * n_actions,
-                        &mut vt,
-                    );
-                    for b in 0..n {
-                        let mut best_t = f32::NEG_INFINITY;
-                        for a in 0..n_actions {
-                            let k = b * n_actions + a;
-                            best_t = best_t.max(succ_r[k] + cfg.gamma * succ_alive[k] * vt[k]);
-                        }
-                        t[b] = best_t;
-                    }
-                } else {
-                    target_ws.forward(pair.as_ref(), &nets.target, &batch.next_obs, n, &mut vt);
-                    for b in 0..n {
-                        t[b] = batch.reward[b] + cfg.gamma * (1.0 - batch.terminated[b]) * vt[b];
-                    }
-                }
-                let t = &t;
-                let l = ws.loss_and_grad(
-                    pair.as_ref(),
-                    &nets.online.net,
-                    &batch.obs,
-                    n,
-                    &mut y,
-                    &mut dz,
-                    |y, rows, dz| loss::mse_part(y, &t[rows], n, dz),
-                );
-                nets.step(&ws.grads, l, &mut log);
+            self.nets.online.scale(game, &s, &mut sc.next_obs);
+            self.replay.push(
+                &sc.obs,
+                a,
+                st.reward as f32,
+                &sc.next_obs,
+                st.terminated,
+                &before,
+            );
+            self.log.frames += 1;
+            if self.replay.len() >= self.cfg.batch {
+                self.gradient_step();
             }
             if st.done() {
                 break;
             }
         }
-        let eval =
-            |net: &Mlp| greedy_eval(env, net, cfg.gamma, cfg.eval_episodes, cfg.eval_hit_cap);
-        log.end_episode(ep, &s, eps, &nets.online.net, eval, on_episode);
+        self.episode += 1;
+        let (env, cfg) = (&self.env, &self.cfg);
+        let eval = |net: &Mlp| {
+            greedy_eval(env, net, cfg.gamma, cfg.eval_episodes, cfg.eval_hit_cap)
+                .unwrap_or(f64::NAN)
+        };
+        self.log
+            .end_episode(ep, &s, eps, &self.nets.online.net, eval)
     }
-    log.finish(nets.online.net)
+
+    /// One gradient step on a sampled batch (TD(0) or model-based targets).
+    fn gradient_step(&mut self) {
+        let (cfg, game) = (&self.cfg, &self.game);
+        let sc = &mut self.scratch;
+        let n = cfg.batch;
+        let n_actions = game.n_actions();
+        let d = game.obs_len();
+        self.replay.sample(n, &mut self.rng, &mut sc.batch);
+        if cfg.model_based {
+            for b in 0..n {
+                for a in 0..n_actions {
+                    let mut s2 = sc.batch.states[b];
+                    let st2 = game.step(&mut s2, a);
+                    let k = b * n_actions + a;
+                    self.nets
+                        .online
+                        .scale(game, &s2, &mut sc.succ_obs[k * d..(k + 1) * d]);
+                    sc.succ_r[k] = st2.reward as f32;
+                    sc.succ_alive[k] = (!st2.terminated) as u8 as f32;
+                }
+            }
+            self.target_ws.forward(
+                self.pair.as_mut(),
+                &self.nets.target,
+                &sc.succ_obs,
+                n * n_actions,
+                &mut sc.vt,
+            );
+            for b in 0..n {
+                let mut best_t = f32::NEG_INFINITY;
+                for a in 0..n_actions {
+                    let k = b * n_actions + a;
+                    best_t = best_t.max(sc.succ_r[k] + cfg.gamma * sc.succ_alive[k] * sc.vt[k]);
+                }
+                sc.t[b] = best_t;
+            }
+        } else {
+            self.target_ws.forward(
+                self.pair.as_mut(),
+                &self.nets.target,
+                &sc.batch.next_obs,
+                n,
+                &mut sc.vt,
+            );
+            for b in 0..n {
+                sc.t[b] =
+                    sc.batch.reward[b] + cfg.gamma * (1.0 - sc.batch.terminated[b]) * sc.vt[b];
+            }
+        }
+        let t = &sc.t;
+        let l = self.ws.loss_and_grad(
+            self.pair.as_mut(),
+            &self.nets.online.net,
+            &sc.batch.obs,
+            n,
+            &mut sc.y,
+            &mut sc.dz,
+            |y, rows, dz| loss::mse_part(y, &t[rows], n, dz),
+        );
+        self.nets.step(&self.ws.grads, l, &mut self.log);
+    }
+
+    /// The run's outcome: metrics, evaluations, final and best weights.
+    pub fn finish(self) -> TrainOutcome {
+        self.log.finish(self.nets.online.net)
+    }
+}
+
+/// Trains a DVN on `env` (its `hit_cap` replaced by `cfg.hit_cap`), acting with `actor`;
+/// `on_episode` sees every episode's metrics as it ends.
+pub fn train(
+    env: &EnvConfig,
+    cfg: &DvnConfig,
+    actor: &mut dyn Actor,
+    on_episode: &mut dyn FnMut(&EpisodeMetrics),
+) -> Result<TrainOutcome, TrainError> {
+    let mut trainer = DvnTrainer::new(env, cfg)?;
+    while !trainer.is_done() {
+        on_episode(trainer.train_episode(actor));
+    }
+    Ok(trainer.finish())
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::learn::GreedyActor;
 
     #[test]
     fn same_seed_same_run() {
@@ -400,8 +435,8 @@ mod tests {
             ..DvnConfig::small()
         };
         let run = || {
-            let mut actor = greedy_actor(cfg.gamma);
-            train(&EnvConfig::small(), &cfg, &mut actor, &mut |_| {})
+            let mut actor = GreedyActor::new(cfg.gamma);
+            train(&EnvConfig::small(), &cfg, &mut actor, &mut |_| {}).unwrap()
         };
         let (a, b) = (run(), run());
         let strip = |o: &TrainOutcome| {
@@ -414,5 +449,73 @@ mod tests {
         assert_eq!(a.last, b.last);
         assert!(a.grad_steps > 0);
         assert_eq!(a.evals.len(), 2);
+    }
+
+    #[test]
+    fn bad_hyperparameters_name_their_field() {
+        let bad = [
+            (
+                DvnConfig {
+                    episodes: 0,
+                    ..DvnConfig::small()
+                },
+                "episodes",
+            ),
+            (
+                DvnConfig {
+                    lr: f32::NAN,
+                    ..DvnConfig::small()
+                },
+                "lr",
+            ),
+            (
+                DvnConfig {
+                    batch: 200_001,
+                    replay: 200_000,
+                    ..DvnConfig::small()
+                },
+                "batch",
+            ),
+            (
+                DvnConfig {
+                    gamma: 1.5,
+                    ..DvnConfig::small()
+                },
+                "gamma",
+            ),
+            (
+                DvnConfig {
+                    replay: usize::MAX,
+                    ..DvnConfig::small()
+                },
+                "replay",
+            ),
+            (
+                DvnConfig {
+                    hidden: vec![0],
+                    ..DvnConfig::small()
+                },
+                "hidden",
+            ),
+            (
+                DvnConfig {
+                    episodes: u64::MAX,
+                    ..DvnConfig::small()
+                },
+                "episodes",
+            ),
+        ];
+        for (cfg, field) in bad {
+            let e = cfg.validate().unwrap_err();
+            assert_eq!(e.field, field, "{e}");
+        }
+        let env = EnvConfig {
+            width: -1.0,
+            ..EnvConfig::small()
+        };
+        assert!(matches!(
+            DvnTrainer::new(&env, &DvnConfig::small()),
+            Err(TrainError::Env(_))
+        ));
     }
 }

@@ -1,9 +1,8 @@
 //! A fixed-capacity ring buffer of transitions `(s, a, r, s', terminated)`, observations
 //! stored min-max scaled. One transition is one contiguous row `[obs(s), obs(s'), r,
-//! terminated, a]` of f32, so that sampling a transition touches one or two cache lines
-//! (measured on the 400-episode `small` DVN run: the whole run took 44.9 s with five separate
-//! arrays, 39.8 s with rows). Optionally keeps the full game state of `s`
-//! (for model-based targets).
+//! terminated, a]` of f32, so that sampling a transition touches one or two cache lines (it
+//! measured faster than five separate arrays on the 400-episode `small` DVN run). Optionally
+//! keeps the full game state of `s` (for model-based targets).
 
 use pong_env::State;
 use rand::Rng;

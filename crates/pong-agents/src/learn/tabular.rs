@@ -1,4 +1,4 @@
-//! The thesis's tabular warm-up (§2.4–2.5, SPEC §3.4): a 9-state node problem solved by
+//! The thesis's tabular warm-up (§2.4–2.5, docs/algorithms.md §3.4): a 9-state node problem solved by
 //! Q-learning (eq. 2.11) and V-learning (eq. 2.21) with γ = α = 1, swept until nothing changes.
 //!
 //! States 1…9; 6 and 9 are terminal (value 0). In 1, 2, 4, 5, 7, 8 action 0 stays put with

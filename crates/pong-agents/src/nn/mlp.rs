@@ -1,5 +1,5 @@
 //! A small multilayer perceptron: dense layers, ReLU on every hidden layer, a linear or sigmoid
-//! output (SPEC §2).
+//! output (docs/algorithms.md §2).
 //!
 //! Maths, for layer `l` with input `a_{l−1}` (width `n_in`) and output width `n_out`:
 //! `z_l = a_{l−1}·W_l + b_l`, `a_l = relu(z_l)` for hidden layers, `a_L = σ(z_L)` or `z_L` at
@@ -13,10 +13,10 @@
 //!
 //! Forward passes of layers whose width is a multiple of 16 read a tiled mirror of the weights,
 //! `[n_out/T, n_in, T]` (T = 64, 32 or 16), so that a tile of T outputs stays in registers
-//! while every input is added in. Measured on the 5→64→1 net, batch 500 (`cargo bench -p
-//! pong-agents`): 17.7 µs per forward against 25 µs without; the backward pass stays on the
-//! wide layout, which measured 2× faster than a tiled one (30 µs against 60 µs). The mirror is refreshed by every method that changes
-//! the parameters ([`Mlp::update`], [`Mlp::copy_params_from`], [`Mlp::set_layer`]).
+//! while every input is added in (faster on the 5→64→1 net, `cargo bench -p pong-agents`); the
+//! backward pass stays on the wide layout, which measured faster than a tiled one there. The
+//! mirror is refreshed by every method that changes the parameters ([`Mlp::update`],
+//! [`Mlp::copy_params_from`], [`Mlp::set_layer`]).
 //!
 //! Checkpoints always use PyTorch's `[n_out, n_in]` ([`Mlp::weight_out_in`]).
 //!
@@ -72,10 +72,9 @@ impl MlpShape {
 
 /// Below this output width a layer stores its weights `[n_out, n_in]` (dot products).
 const NARROW: usize = 8;
-/// Outputs per tile of a tiled layer.
 /// Output tile widths of tiled layers, widest first: a layer uses the widest that divides its
-/// width. On the 5→64→1 net, batch 500: 20.0 µs with tiles of 16, 18.7 µs with 32, 17.6 µs
-/// with 64 (all 64 outputs in registers, so consecutive inputs' adds do not wait on each other).
+/// width (wider tiles keep more outputs in registers, so consecutive inputs' adds do not wait
+/// on each other).
 const TILES: [usize; 3] = [64, 32, 16];
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -134,7 +133,7 @@ pub struct Workspace {
 /// `Σ a_i b_i` with eight independent partial sums, so that the loop vectorises (a single
 /// running sum is a serial chain of dependent adds).
 #[inline(always)]
-pub fn dot(a: &[f32], b: &[f32]) -> f32 {
+fn dot(a: &[f32], b: &[f32]) -> f32 {
     let n = a.len().min(b.len());
     let (a, b) = (&a[..n], &b[..n]);
     let mut acc = [0.0f32; 8];

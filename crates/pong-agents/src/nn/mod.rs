@@ -1,22 +1,17 @@
-//! The tiny-MLP core: dense layers, losses, Adam, checkpoints.
+//! The tiny-MLP core: dense layers, losses, Adam.
 //!
-//! Hand-written on purpose. Measured on this project's machine for an MLP 5→64(ReLU)→1, f32,
-//! one core (the learning issue's figures): a plain hand-written Rust MLP does a single-state
-//! forward in ~47 ns and a batch-500 training step (forward + backward + Adam, MSE) in ~63 µs;
-//! PyTorch 2.15 CPU takes 57 µs and 1042 µs, candle 3.8 µs and 1121 µs, burn-ndarray 29.6 µs
-//! and 703 µs, for the same numbers. For nets this small the frameworks' per-op dispatch
-//! dominates, so the core is ours: small, exact, allocation-free after construction, and
-//! checked against finite differences and an independent reference (see the tests).
-//! `cargo bench -p pong-agents` and `pongsearch bench` give this build's figures.
+//! Hand-written on purpose: for nets this small (the thesis's 5→64→1) the per-op dispatch of
+//! PyTorch, candle or burn dominates, so the core is ours — small, exact, allocation-free after
+//! construction, and checked against finite differences and an independent reference (see the
+//! tests). The README's speed table gives the measurements behind that choice.
 
-pub mod adam;
-pub mod checkpoint;
+mod adam;
 pub mod loss;
-pub mod mlp;
-pub mod pair;
-pub mod split;
+mod mlp;
+mod pair;
+mod split;
 
 pub use adam::{Adam, AdamConfig};
-pub use checkpoint::{Checkpoint, CheckpointError};
 pub use mlp::{Mlp, MlpShape, Output, Workspace};
-pub use split::SplitWorkspace;
+pub(crate) use pair::Pair;
+pub(crate) use split::SplitWorkspace;

@@ -1,11 +1,14 @@
 //! `Pair`: fork-join over exactly two threads, with a helper thread that spin-waits for work.
 //!
-//! Why not `rayon::join`: a DVN training step is ~50 µs, and between two steps rayon's idle
-//! worker goes to sleep on a futex, so every join pays a wake-up. Measured on the 400-episode
-//! `small` DVN run (2 cores): the batch split in halves took 52.5 s run one half after the
-//! other, and 97.8 s with `rayon::join` (45 s of it system time), 44.9 s with this helper
-//! spinning between steps. The helper spins for a while
-//! (`SPIN`) and then parks, so it burns no CPU once training is over or paused.
+//! Why not `rayon::join`: a DVN training step takes tens of microseconds, and between two steps
+//! rayon's idle worker goes to sleep on a futex, so every join pays a wake-up (on the
+//! 400-episode `small` DVN run that doubled the wall time, most of it system time; the README's
+//! speed table has the figures). The helper spins for a while (`SPIN`) and then parks, so it
+//! burns no CPU once training is over or paused.
+//!
+//! Soundness: the job is a pointer to a closure on the owner's stack. [`Pair::join`] takes
+//! `&mut self`, so only one job is ever posted at a time, and it waits (even when unwinding)
+//! until the helper has finished with the pointer.
 
 use std::cell::UnsafeCell;
 use std::sync::atomic::{AtomicBool, AtomicU8, Ordering};
@@ -33,9 +36,12 @@ struct Shared {
     job: UnsafeCell<Option<Job>>,
 }
 
-// SAFETY: `job` is written only by the owner while the state is IDLE and read only by the
-// helper while it is POSTED; the state's release/acquire transitions order the accesses.
+// SAFETY: `job` is written only by the owner — the one holder of `&mut Pair` — while the state
+// is IDLE or DONE, and read only by the helper while it is POSTED; the state's
+// release/acquire transitions order those accesses, so the cell is never touched by both
+// threads at once.
 unsafe impl Sync for Shared {}
+// SAFETY: the raw job pointer is only dereferenced under the protocol above.
 unsafe impl Send for Shared {}
 
 /// A helper thread for two-way fork-join. See the module doc.
@@ -72,7 +78,7 @@ impl Pair {
 
     /// Runs `a` on the helper and `b` here; returns both results once both are done.
     pub fn join<RA: Send, RB>(
-        &self,
+        &mut self,
         a: impl FnOnce() -> RA + Send,
         b: impl FnOnce() -> RB,
     ) -> (RA, RB) {
@@ -87,6 +93,8 @@ impl Pair {
         // SAFETY: the pointer is used by the helper only until it stores DONE, and `Wait`
         // below does not let this frame end (even by unwinding) before that.
         let ptr: Job = unsafe { std::mem::transmute::<&mut (dyn FnMut() + Send), Job>(job_ref) };
+        // SAFETY: the state is IDLE (the last join reset it), so the helper does not read
+        // `job` now, and `&mut self` rules out another owner-side writer.
         unsafe { *self.shared.job.get() = Some(ptr) };
         self.shared.state.store(POSTED, Ordering::SeqCst);
         if self.shared.parked.load(Ordering::SeqCst) {
@@ -109,6 +117,7 @@ impl Pair {
                         std::thread::yield_now();
                     }
                 }
+                // SAFETY: DONE means the helper has stopped using `job`.
                 unsafe { *self.0.job.get() = None };
                 self.0.state.store(IDLE, Ordering::Release);
             }
@@ -148,8 +157,13 @@ fn helper_loop(s: &Shared) {
         if s.state.load(Ordering::Acquire) == QUIT {
             return;
         }
-        // SAFETY: POSTED means the owner stored a live job and waits for DONE.
-        let job = unsafe { (*s.job.get()).expect("a posted job") };
+        // SAFETY: POSTED means the owner stored a live job and waits for DONE before it touches
+        // `job` again or lets the closure's frame end.
+        let Some(job) = (unsafe { *s.job.get() }) else {
+            s.state.store(DONE, Ordering::Release);
+            continue;
+        };
+        // SAFETY: as above, the closure behind `job` outlives this call.
         let ok =
             std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| unsafe { (*job)() })).is_ok();
         if !ok {
@@ -171,7 +185,7 @@ impl Drop for Pair {
 
 /// Runs `a` and `b`, on the pair's two threads if there is a pair, else one after the other.
 pub fn join2<RA: Send, RB>(
-    pair: Option<&Pair>,
+    pair: Option<&mut Pair>,
     a: impl FnOnce() -> RA + Send,
     b: impl FnOnce() -> RB,
 ) -> (RA, RB) {
@@ -187,13 +201,13 @@ mod tests {
 
     #[test]
     fn joins_borrowed_work_many_times() {
-        let pair = Pair::new();
+        let mut pair = Pair::new();
         let mut xs = vec![1u64; 1000];
         let mut total = 0;
         for round in 0..2000u64 {
             let (left, right) = xs.split_at_mut(500);
             let (a, b) = join2(
-                pair.as_ref(),
+                pair.as_mut(),
                 || {
                     left.iter_mut().for_each(|x| *x += round);
                     left.iter().sum::<u64>()
@@ -207,6 +221,6 @@ mod tests {
         assert_eq!(total, left + 500 * 2000);
         // After a pause longer than the spin, the parked helper still wakes for new work.
         std::thread::sleep(SPIN * 3);
-        assert_eq!(join2(pair.as_ref(), || 2, || 3), (2, 3));
+        assert_eq!(join2(pair.as_mut(), || 2, || 3), (2, 3));
     }
 }

@@ -1,16 +1,16 @@
 //! A batch in two fixed halves on two threads (a [`Pair`]). The split does not depend on
 //! the number of threads (one thread runs both halves in turn), so the results are the same at
 //! any thread count; they differ from a one-piece batch only in the order gradients are summed.
-//!
-use crate::nn::pair::{join2, Pair};
-use crate::nn::{Mlp, Workspace};
+
+use super::pair::{join2, Pair};
+use super::{Mlp, Workspace};
 
 /// Workspaces for the two halves of batches of up to `capacity` rows.
 #[derive(Clone, Debug)]
-pub struct SplitWorkspace {
+pub(crate) struct SplitWorkspace {
     halves: [Workspace; 2],
     /// Summed gradient of the whole batch, laid out as [`Mlp::params`].
-    pub grads: Vec<f32>,
+    pub(crate) grads: Vec<f32>,
 }
 
 fn halves(n: usize) -> (usize, usize) {
@@ -19,7 +19,7 @@ fn halves(n: usize) -> (usize, usize) {
 
 impl SplitWorkspace {
     /// Workspaces for `net` and batches of up to `capacity` rows.
-    pub fn new(net: &Mlp, capacity: usize) -> Self {
+    pub(crate) fn new(net: &Mlp, capacity: usize) -> Self {
         let (_, big) = halves(capacity);
         SplitWorkspace {
             halves: [net.workspace(big), net.workspace(big)],
@@ -28,9 +28,9 @@ impl SplitWorkspace {
     }
 
     /// Forward pass of `n` rows of `x` into `out`, half on each thread.
-    pub fn forward(
+    pub(crate) fn forward(
         &mut self,
-        pair: Option<&Pair>,
+        pair: Option<&mut Pair>,
         net: &Mlp,
         x: &[f32],
         n: usize,
@@ -53,9 +53,9 @@ impl SplitWorkspace {
     /// range of its rows in the batch, writes `∂L/∂z` for them (scaled for the whole batch) and
     /// returns that half's share of the loss.
     #[allow(clippy::too_many_arguments)]
-    pub fn loss_and_grad<L>(
+    pub(crate) fn loss_and_grad<L>(
         &mut self,
-        pair: Option<&Pair>,
+        pair: Option<&mut Pair>,
         net: &Mlp,
         x: &[f32],
         n: usize,

@@ -1,4 +1,4 @@
-//! Monte Carlo tree search, thesis algorithm 9 (SPEC §4), in the shape of DeepMind's mctx: the
+//! Monte Carlo tree search, thesis algorithm 9 (docs/algorithms.md §4), in the shape of DeepMind's mctx: the
 //! tree is a struct of preallocated arrays indexed by node id, with [`ROOT`] and
 //! [`UNEXPANDED`] as named constants, and search is a function of the tree, the game and the
 //! leaf value.
@@ -15,9 +15,8 @@
 //! that `c` need not match the reward scale (±100). Nothing allocates per iteration once the
 //! arrays have grown to the budget.
 
-use super::{Budget, Leaf, Meter, SimCost};
-use crate::agent::{agent_seed, Agent};
-use crate::learn::value::{argmax, Ties};
+use super::{Budget, Leaf, Meter, Pruner, SimCost};
+use crate::policy::{agent_seed, argmax, Agent, Ties};
 use pong_env::{Game, State, MAX_ACTIONS};
 use rand::SeedableRng;
 use rand_pcg::Pcg64Mcg;
@@ -55,6 +54,23 @@ pub struct MctsConfig {
     pub cost: SimCost,
     /// Tie breaking (UCB and the final move).
     pub ties: Ties,
+}
+
+impl MctsConfig {
+    /// docs/algorithms.md §4's defaults with `budget`: c = √2, γ = 0.95, no reuse, no normalisation, the
+    /// final move by visits, no simulated cost, random ties.
+    pub fn new(budget: Budget) -> Self {
+        MctsConfig {
+            budget,
+            c: std::f32::consts::SQRT_2,
+            gamma: 0.95,
+            reuse: false,
+            norm: false,
+            final_move: FinalMove::Visits,
+            cost: SimCost::default(),
+            ties: Ties::Random,
+        }
+    }
 }
 
 /// One node's statistics, kept together: selection reads a node's children (consecutive ids,
@@ -151,7 +167,7 @@ pub struct MctsAgent {
     /// Scratch queue of [`MctsAgent::reroot`].
     queue: Vec<(u32, u32)>,
     /// Fail-state pruning at expansion (`prune=true`), of the root only (`prune=root`).
-    pruner: Option<super::Pruner>,
+    pruner: Option<Pruner>,
     prune_everywhere: bool,
 }
 
@@ -177,7 +193,7 @@ impl MctsAgent {
 
     /// Prunes children with a fail-state network at every expansion (`everywhere`,
     /// `prune=true`) or at the root's only (`prune=root`).
-    pub fn with_pruner(mut self, pruner: super::Pruner, everywhere: bool) -> Self {
+    pub fn with_pruner(mut self, pruner: Pruner, everywhere: bool) -> Self {
         self.pruner = Some(pruner);
         self.prune_everywhere = everywhere;
         self

@@ -1,4 +1,4 @@
-//! Random rollout (RR), thesis algorithm 6, and RR + DVN, algorithm 8 (SPEC §4).
+//! Random rollout (RR), thesis algorithm 6, and RR + DVN, algorithm 8 (docs/algorithms.md §4).
 //!
 //! Each playout starts at the root with a first action taken round-robin (so every root
 //! action gets a playout before any gets two, and each gets its first one even past the
@@ -9,9 +9,8 @@
 //! `hit_cap` and `max_steps`. RR + DVN evaluates the leaves of up to [`LEAF_BATCH`] playouts in
 //! one batched forward pass.
 
-use super::{Budget, Leaf, Meter, SimCost};
-use crate::agent::{agent_seed, Agent};
-use crate::learn::value::{argmax, Ties};
+use super::{Budget, Leaf, Meter, Pruner, SimCost};
+use crate::policy::{agent_seed, argmax, Agent, Ties};
 use pong_env::{Game, State, MAX_ACTIONS};
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;
@@ -38,6 +37,21 @@ pub struct RolloutConfig {
     pub crn: bool,
 }
 
+impl RolloutConfig {
+    /// docs/algorithms.md §4's defaults with `horizon` and `budget`: γ = 0.95, no simulated cost, random
+    /// ties, no common random numbers.
+    pub fn new(horizon: u32, budget: Budget) -> Self {
+        RolloutConfig {
+            horizon,
+            budget,
+            gamma: 0.95,
+            cost: SimCost::default(),
+            ties: Ties::Random,
+            crn: false,
+        }
+    }
+}
+
 /// The RR / RR + DVN player.
 #[derive(Clone, Debug)]
 pub struct RolloutAgent {
@@ -50,7 +64,7 @@ pub struct RolloutAgent {
     /// Playouts of the last decision, per root action.
     pub n: [u32; MAX_ACTIONS],
     /// Fail-state pruning at the root (`prune=root`), and inside playouts (`prune=true`).
-    pruner: Option<super::Pruner>,
+    pruner: Option<Pruner>,
     prune_playouts: bool,
 }
 
@@ -71,7 +85,7 @@ impl RolloutAgent {
 
     /// Prunes actions with a fail-state network at the root and, if `playouts`, at every step
     /// of the playouts (`prune=true`; `prune=root` without).
-    pub fn with_pruner(mut self, pruner: super::Pruner, playouts: bool) -> Self {
+    pub fn with_pruner(mut self, pruner: Pruner, playouts: bool) -> Self {
         self.pruner = Some(pruner);
         self.prune_playouts = playouts;
         self

@@ -1,0 +1,73 @@
+//! The networks of a trainer — the online net with its input scaling, the target copy and
+//! Adam — built and stepped the same way by the DVN, DQN and fail-state trainers.
+
+use super::run_log::RunLog;
+use crate::nn::{Adam, AdamConfig, Mlp, MlpShape, Output};
+use crate::value::{Features, ValueNet};
+use pong_env::Game;
+
+/// The sizes and rates [`Nets`] is built from.
+pub(crate) struct NetsConfig<'a> {
+    /// Hidden layer widths.
+    pub hidden: &'a [usize],
+    /// Adam's learning rate.
+    pub lr: f32,
+    /// Gradient steps between target syncs.
+    pub target_sync: u64,
+    /// Seed of the initial weights.
+    pub seed: u64,
+}
+
+/// Online net, target net and optimiser.
+#[derive(Clone, Debug)]
+pub(crate) struct Nets {
+    /// The net being trained.
+    pub online: ValueNet,
+    /// The target net V′ (Q′, F′).
+    pub target: Mlp,
+    pub adam: Adam,
+    target_sync: u64,
+}
+
+impl Nets {
+    /// Fresh nets reading `features` of `game`, with `output` outputs.
+    pub fn new(
+        game: &Game,
+        cfg: NetsConfig<'_>,
+        output: usize,
+        out: Output,
+        features: Features,
+    ) -> Self {
+        let shape = MlpShape {
+            input: features.len(game),
+            hidden: cfg.hidden.to_vec(),
+            output,
+            out,
+        };
+        let online = ValueNet::with_features(Mlp::new(shape, cfg.seed), game, features, 1);
+        let adam = Adam::new(
+            AdamConfig {
+                lr: cfg.lr,
+                ..AdamConfig::default()
+            },
+            online.net.params().len(),
+        );
+        Nets {
+            target: online.net.clone(),
+            online,
+            adam,
+            target_sync: cfg.target_sync,
+        }
+    }
+
+    /// One gradient step with `grads` (of loss `loss`), recorded in `log`; every
+    /// `target_sync` steps the target copies the online net.
+    pub fn step(&mut self, grads: &[f32], loss: f32, log: &mut RunLog) {
+        let adam = &mut self.adam;
+        self.online.net.update(|p| adam.step(p, grads));
+        log.step(loss);
+        if log.grad_steps.is_multiple_of(self.target_sync) {
+            self.target.copy_params_from(&self.online.net);
+        }
+    }
+}

@@ -1,0 +1,165 @@
+//! What a training run records: a row per episode, the periodic greedy evaluations, and the
+//! weights of the best evaluation kept beside the last.
+
+use crate::nn::Mlp;
+use pong_env::State;
+use serde::{Deserialize, Serialize};
+use std::time::Instant;
+
+/// One row of `metrics.csv`: what one training episode did.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EpisodeMetrics {
+    /// Episode index, from 0.
+    pub episode: u64,
+    /// Hits in the episode.
+    pub hits: u64,
+    /// Frames in the episode.
+    pub steps: u64,
+    /// Exploration rate during the episode.
+    pub epsilon: f64,
+    /// Mean training loss over the episode's gradient steps (0 before training starts).
+    pub mean_loss: f64,
+    /// Wall-clock seconds since training started, at the end of the episode.
+    pub wall_s: f64,
+}
+
+/// A periodic greedy evaluation during training.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EvalPoint {
+    /// Episodes trained when it ran.
+    pub episode: u64,
+    /// Mean hits of the greedy policy on the fixed evaluation seeds.
+    pub mean_hits: f64,
+}
+
+/// What a training run produced.
+#[derive(Clone, Debug)]
+pub struct TrainOutcome {
+    /// One row per episode.
+    pub metrics: Vec<EpisodeMetrics>,
+    /// The periodic greedy evaluations.
+    pub evals: Vec<EvalPoint>,
+    /// Final weights.
+    pub last: Mlp,
+    /// Weights of the best greedy evaluation (ties: the later one).
+    pub best: Mlp,
+    /// Episodes trained when the best weights were taken.
+    pub best_episode: u64,
+    /// Mean hits of the best greedy evaluation.
+    pub best_hits: f64,
+    /// Frames played.
+    pub frames: u64,
+    /// Gradient steps taken.
+    pub grad_steps: u64,
+    /// Frames the acting policy simulated.
+    pub sim_frames: u64,
+    /// Wall-clock seconds.
+    pub wall_s: f64,
+}
+
+/// The bookkeeping every trainer shares: per-episode metrics, periodic greedy evaluations, and
+/// the weights of the best evaluation (ties: the later one).
+#[derive(Clone, Debug)]
+pub(crate) struct RunLog {
+    start: Instant,
+    pub(crate) metrics: Vec<EpisodeMetrics>,
+    pub(crate) evals: Vec<EvalPoint>,
+    pub(crate) best: Mlp,
+    pub(crate) best_hits: f64,
+    pub(crate) best_episode: u64,
+    loss_sum: f64,
+    loss_n: u64,
+    /// Frames played.
+    pub(crate) frames: u64,
+    /// Gradient steps taken.
+    pub(crate) grad_steps: u64,
+    /// Frames the acting policy simulated.
+    pub(crate) sim_frames: u64,
+    /// Episodes between greedy evaluations (0: only after the last).
+    eval_every: u64,
+    /// Episodes in the run.
+    episodes: u64,
+}
+
+impl RunLog {
+    /// A log for a run of `episodes` episodes of `net`, evaluated every `eval_every`.
+    pub(crate) fn new(net: &Mlp, episodes: u64, eval_every: u64) -> Self {
+        RunLog {
+            eval_every,
+            episodes,
+            start: Instant::now(),
+            metrics: Vec::new(),
+            evals: Vec::new(),
+            best: net.clone(),
+            best_hits: f64::NEG_INFINITY,
+            best_episode: 0,
+            loss_sum: 0.0,
+            loss_n: 0,
+            frames: 0,
+            grad_steps: 0,
+            sim_frames: 0,
+        }
+    }
+
+    /// Records one gradient step's loss.
+    pub(crate) fn step(&mut self, loss: f32) {
+        self.grad_steps += 1;
+        self.loss_sum += loss as f64;
+        self.loss_n += 1;
+    }
+
+    /// Closes episode `ep` (final state `s`, exploration `eps`): its metrics row, and a greedy
+    /// evaluation of `net` by `eval` every `eval_every` episodes and after the last.
+    pub(crate) fn end_episode(
+        &mut self,
+        ep: u64,
+        s: &State,
+        eps: f64,
+        net: &Mlp,
+        eval: impl Fn(&Mlp) -> f64,
+    ) -> &EpisodeMetrics {
+        let m = EpisodeMetrics {
+            episode: ep,
+            hits: s.hits,
+            steps: s.steps,
+            epsilon: eps,
+            mean_loss: if self.loss_n > 0 {
+                self.loss_sum / self.loss_n as f64
+            } else {
+                0.0
+            },
+            wall_s: self.start.elapsed().as_secs_f64(),
+        };
+        (self.loss_sum, self.loss_n) = (0.0, 0);
+        self.metrics.push(m);
+        if (self.eval_every > 0 && (ep + 1).is_multiple_of(self.eval_every))
+            || ep + 1 == self.episodes
+        {
+            let hits = eval(net);
+            self.evals.push(EvalPoint {
+                episode: ep + 1,
+                mean_hits: hits,
+            });
+            if hits >= self.best_hits {
+                (self.best, self.best_hits, self.best_episode) = (net.clone(), hits, ep + 1);
+            }
+        }
+        self.metrics.last().expect("just pushed")
+    }
+
+    /// The outcome, with `last` as the final weights.
+    pub(crate) fn finish(self, last: Mlp) -> TrainOutcome {
+        TrainOutcome {
+            wall_s: self.start.elapsed().as_secs_f64(),
+            metrics: self.metrics,
+            evals: self.evals,
+            last,
+            best: self.best,
+            best_episode: self.best_episode,
+            best_hits: self.best_hits,
+            frames: self.frames,
+            grad_steps: self.grad_steps,
+            sim_frames: self.sim_frames,
+        }
+    }
+}

@@ -1,0 +1,230 @@
+//! Budgets per decision ([`Budget`]), how a decision's use of it is metered ([`Meter`]), and
+//! the simulated cost a frame ([`SimCost`]).
+
+use std::hint::black_box;
+use std::sync::OnceLock;
+use std::time::{Duration, Instant};
+
+/// How much search one decision may do.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Budget {
+    /// Wall-clock time per decision.
+    Time(Duration),
+    /// Playouts per decision (RR) or iterations (MCTS).
+    Count(u64),
+    /// Simulated frames per decision.
+    Frames(u64),
+}
+
+/// Why a budget string was rejected.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum BudgetError {
+    /// Not a number with a unit.
+    #[error("budget `{0}`: expected e.g. 10ms, 500rollouts, 60iters or 20000frames")]
+    Malformed(String),
+    /// More than a decision may ever be given.
+    #[error("budget `{text}`: at most {max} a decision")]
+    TooLarge {
+        /// The budget as given.
+        text: String,
+        /// The largest allowed, with its unit.
+        max: &'static str,
+    },
+}
+
+/// The largest time budget a decision may have.
+pub const MAX_TIME: Duration = Duration::from_secs(60);
+/// The largest playout or iteration count a decision may have.
+pub const MAX_COUNT: u64 = 10_000_000;
+/// The largest frame budget a decision may have.
+pub const MAX_FRAMES: u64 = 1_000_000_000;
+
+impl Budget {
+    /// Parses `10ms`, `500us`, `0.5ms`, `1s`, `500rollouts`, `60iters`, `20000frames`.
+    pub fn parse(text: &str) -> Result<Self, BudgetError> {
+        let t = text.trim();
+        let split = t
+            .find(|c: char| !(c.is_ascii_digit() || c == '.'))
+            .unwrap_or(t.len());
+        let (num, unit) = t.split_at(split);
+        let bad = || BudgetError::Malformed(text.to_string());
+        let too_large = |max| BudgetError::TooLarge {
+            text: text.to_string(),
+            max,
+        };
+        let value: f64 = num.parse().map_err(|_| bad())?;
+        if !(value > 0.0 && value.is_finite()) {
+            return Err(bad());
+        }
+        let count = |max: u64, said| {
+            if value.fract() != 0.0 {
+                Err(bad())
+            } else if value > max as f64 {
+                Err(too_large(said))
+            } else {
+                Ok(value as u64)
+            }
+        };
+        let seconds = match unit {
+            "s" => value,
+            "ms" => value / 1e3,
+            "us" | "µs" => value / 1e6,
+            "rollouts" | "iters" => {
+                return Ok(Budget::Count(count(
+                    MAX_COUNT,
+                    "10000000 rollouts or iterations",
+                )?))
+            }
+            "frames" => return Ok(Budget::Frames(count(MAX_FRAMES, "1000000000 frames")?)),
+            _ => return Err(bad()),
+        };
+        if seconds > MAX_TIME.as_secs_f64() {
+            return Err(too_large("60 s"));
+        }
+        Ok(Budget::Time(Duration::from_secs_f64(seconds)))
+    }
+}
+
+/// Tracks one decision's use of its budget.
+#[derive(Clone, Copy, Debug)]
+pub struct Meter {
+    budget: Budget,
+    start: Instant,
+    /// Playouts or iterations done.
+    pub count: u64,
+    /// Frames simulated.
+    pub frames: u64,
+}
+
+impl Meter {
+    /// Starts metering a decision.
+    pub fn start(budget: Budget) -> Self {
+        Meter {
+            budget,
+            start: Instant::now(),
+            count: 0,
+            frames: 0,
+        }
+    }
+    /// Whether the budget allows another playout or iteration.
+    #[inline]
+    pub fn more(&self) -> bool {
+        match self.budget {
+            Budget::Time(d) => self.start.elapsed() < d,
+            Budget::Count(n) => self.count < n,
+            Budget::Frames(n) => self.frames < n,
+        }
+    }
+}
+
+/// Busy CPU work per simulated frame (the thesis's stress test).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SimCost {
+    /// Work units per frame (0: free).
+    units: u64,
+    /// The cost it stands for.
+    pub per_frame: Duration,
+}
+
+/// Work units of [`burn`] per microsecond on this machine, measured once per process.
+fn units_per_us() -> f64 {
+    static CAL: OnceLock<f64> = OnceLock::new();
+    *CAL.get_or_init(|| {
+        let mut best = f64::INFINITY;
+        for _ in 0..5 {
+            let n = 200_000;
+            let t = Instant::now();
+            burn(n);
+            best = best.min(t.elapsed().as_secs_f64() / n as f64);
+        }
+        1e-6 / best.max(1e-12)
+    })
+}
+
+/// `n` units of dependent integer work that the optimiser cannot remove.
+#[inline(never)]
+fn burn(n: u64) {
+    let mut x = black_box(0x9E37_79B9_7F4A_7C15u64);
+    for _ in 0..n {
+        x = x
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+    }
+    black_box(x);
+}
+
+impl SimCost {
+    /// A cost of `per_frame` per simulated frame (calibrated on first use).
+    pub fn new(per_frame: Duration) -> Self {
+        if per_frame.is_zero() {
+            return SimCost::default();
+        }
+        let units = (per_frame.as_secs_f64() * 1e6 * units_per_us()).round() as u64;
+        SimCost { units, per_frame }
+    }
+    /// Pays for one simulated frame.
+    #[inline]
+    pub fn pay(&self) {
+        if self.units > 0 {
+            burn(self.units);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn budgets_parse() {
+        assert_eq!(
+            Budget::parse("10ms").unwrap(),
+            Budget::Time(Duration::from_millis(10))
+        );
+        assert_eq!(
+            Budget::parse("0.5ms").unwrap(),
+            Budget::Time(Duration::from_micros(500))
+        );
+        assert_eq!(Budget::parse("500rollouts").unwrap(), Budget::Count(500));
+        assert_eq!(Budget::parse("60iters").unwrap(), Budget::Count(60));
+        assert_eq!(Budget::parse("20000frames").unwrap(), Budget::Frames(20000));
+        for bad in [
+            "",
+            "ms",
+            "10",
+            "-3ms",
+            "1.5frames",
+            "10parsecs",
+            "nanms",
+            "infms",
+        ] {
+            assert!(
+                matches!(Budget::parse(bad), Err(BudgetError::Malformed(_))),
+                "{bad}"
+            );
+        }
+        for huge in [
+            "61s",
+            "100000000000000000000ms",
+            "99999999999999999999999frames",
+            "20000000iters",
+        ] {
+            assert!(
+                matches!(Budget::parse(huge), Err(BudgetError::TooLarge { .. })),
+                "{huge}"
+            );
+        }
+    }
+
+    #[test]
+    fn sim_cost_scales_with_its_duration() {
+        let (a, b) = (
+            SimCost::new(Duration::from_micros(5)),
+            SimCost::new(Duration::from_micros(50)),
+        );
+        assert!(a.units > 0);
+        let ratio = b.units as f64 / a.units as f64;
+        assert!((ratio - 10.0).abs() < 0.01, "{ratio}");
+        assert_eq!(SimCost::new(Duration::ZERO).units, 0);
+    }
+}

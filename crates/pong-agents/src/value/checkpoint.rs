@@ -1,0 +1,343 @@
+//! Checkpoints in safetensors: the weights in PyTorch's layout (`layers.{l}.weight` is
+//! `[n_out, n_in]`, `layers.{l}.bias` is `[n_out]`, f32) and, in the header's metadata, what
+//! a loader needs to use them on a game: `format`, `kind` (`dvn`, `dqn`, `fnet`), `shape` (the
+//! [`MlpShape`] as JSON), `env` (the [`EnvConfig`] as JSON), `obs_lo` / `obs_hi` (the
+//! observation bounds the inputs were min-max scaled with), `hyperparameters` (JSON), and any
+//! extra entries (`threshold` of a fail-state network, `which` of a DVN checkpoint).
+//!
+//! In Python: `safetensors.torch.load_file(path)` gives the tensors and
+//! `safetensors.safe_open(path, "pt").metadata()` the metadata.
+
+use super::Features;
+use crate::io::write_atomic;
+use crate::nn::{Mlp, MlpShape};
+use pong_env::{EnvConfig, Game};
+use safetensors::tensor::{Dtype, SafeTensors, TensorView};
+use std::collections::{BTreeMap, HashMap};
+use std::path::Path;
+
+/// The `format` entry of every checkpoint this version writes.
+pub const FORMAT: &str = "pongsearch-mlp/1";
+
+/// A net with everything needed to use it on a game.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Checkpoint {
+    /// `dvn`, `dqn` or `fnet`.
+    pub kind: String,
+    /// The weights.
+    pub net: Mlp,
+    /// The env it was trained on.
+    pub env: EnvConfig,
+    /// Lower observation bounds used to scale its inputs.
+    pub obs_lo: Vec<f32>,
+    /// Upper observation bounds used to scale its inputs.
+    pub obs_hi: Vec<f32>,
+    /// The training run's hyperparameters, as JSON.
+    pub hyperparameters: String,
+    /// Other metadata entries.
+    pub extra: BTreeMap<String, String>,
+}
+
+/// Why a checkpoint could not be written, read or used.
+#[derive(Debug, thiserror::Error)]
+pub enum CheckpointError {
+    /// Reading or writing the file failed.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// The file is not a pongsearch checkpoint, or is damaged.
+    #[error("{path}: not a valid pongsearch checkpoint: {reason}")]
+    Format {
+        /// The file.
+        path: String,
+        /// What is wrong.
+        reason: String,
+    },
+    /// The checkpoint does not fit the game or the use it was loaded for.
+    #[error("{path}: {reason}")]
+    Mismatch {
+        /// The file.
+        path: String,
+        /// What does not fit.
+        reason: String,
+    },
+}
+
+impl Checkpoint {
+    /// A checkpoint of `net` trained on `game`.
+    pub fn new(kind: &str, net: Mlp, game: &Game, hyperparameters: String) -> Self {
+        let (obs_lo, obs_hi) = game.obs_bounds();
+        Checkpoint {
+            kind: kind.to_string(),
+            net,
+            env: game.config().clone(),
+            obs_lo,
+            obs_hi,
+            hyperparameters,
+            extra: BTreeMap::new(),
+        }
+    }
+
+    /// The safetensors bytes.
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let mut data: Vec<(String, Vec<usize>, Vec<u8>)> = Vec::new();
+        for l in 0..self.net.n_layers() {
+            let (n_out, n_in) = self.net.layer_dims(l);
+            let w: Vec<u8> = self
+                .net
+                .weight_out_in(l)
+                .iter()
+                .flat_map(|v| v.to_le_bytes())
+                .collect();
+            let b: Vec<u8> = self
+                .net
+                .bias(l)
+                .iter()
+                .flat_map(|v| v.to_le_bytes())
+                .collect();
+            data.push((format!("layers.{l}.weight"), vec![n_out, n_in], w));
+            data.push((format!("layers.{l}.bias"), vec![n_out], b));
+        }
+        let mut meta: HashMap<String, String> = self
+            .extra
+            .iter()
+            .map(|(k, v)| (k.clone(), v.clone()))
+            .collect();
+        let json = |v: &dyn erased::Json| v.to_json();
+        meta.insert("format".into(), FORMAT.into());
+        meta.insert("kind".into(), self.kind.clone());
+        meta.insert("shape".into(), json(self.net.shape()));
+        meta.insert("env".into(), json(&self.env));
+        meta.insert("obs_lo".into(), json(&self.obs_lo));
+        meta.insert("obs_hi".into(), json(&self.obs_hi));
+        meta.insert("hyperparameters".into(), self.hyperparameters.clone());
+        let views: Vec<(String, TensorView<'_>)> = data
+            .iter()
+            .map(|(name, shape, bytes)| {
+                let view = TensorView::new(Dtype::F32, shape.clone(), bytes)
+                    .expect("shape and byte length agree by construction");
+                (name.clone(), view)
+            })
+            .collect();
+        safetensors::serialize(views, Some(meta)).expect("tensors are valid by construction")
+    }
+
+    /// Writes the checkpoint atomically (a temporary file, then a rename).
+    pub fn save(&self, path: &Path) -> Result<(), CheckpointError> {
+        write_atomic(path, &self.to_bytes()).map_err(|source| CheckpointError::Io {
+            path: path.display().to_string(),
+            source,
+        })
+    }
+
+    /// Reads a checkpoint.
+    pub fn load(path: &Path) -> Result<Self, CheckpointError> {
+        let p = path.display().to_string();
+        let bytes = std::fs::read(path).map_err(|source| CheckpointError::Io {
+            path: p.clone(),
+            source,
+        })?;
+        Self::from_bytes(&bytes).map_err(|reason| CheckpointError::Format { path: p, reason })
+    }
+
+    /// Parses safetensors bytes.
+    pub fn from_bytes(bytes: &[u8]) -> Result<Self, String> {
+        let (_, header) = SafeTensors::read_metadata(bytes).map_err(|e| e.to_string())?;
+        let meta = header
+            .metadata()
+            .clone()
+            .ok_or("no metadata in the header")?;
+        let get = |k: &str| meta.get(k).cloned().ok_or(format!("metadata lacks `{k}`"));
+        let format = get("format")?;
+        if format != FORMAT {
+            return Err(format!("format `{format}`, expected `{FORMAT}`"));
+        }
+        let shape: MlpShape =
+            serde_json::from_str(&get("shape")?).map_err(|e| format!("shape: {e}"))?;
+        let env: EnvConfig = serde_json::from_str(&get("env")?).map_err(|e| format!("env: {e}"))?;
+        env.validate().map_err(|e| format!("env: {e}"))?;
+        let obs_lo: Vec<f32> =
+            serde_json::from_str(&get("obs_lo")?).map_err(|e| format!("obs_lo: {e}"))?;
+        let obs_hi: Vec<f32> =
+            serde_json::from_str(&get("obs_hi")?).map_err(|e| format!("obs_hi: {e}"))?;
+        if obs_lo.len() != shape.input || obs_hi.len() != shape.input {
+            return Err("observation bounds do not match the input width".into());
+        }
+        if shape.input == 0 || shape.output == 0 || shape.hidden.contains(&0) {
+            return Err("empty layer in shape".into());
+        }
+        let tensors = SafeTensors::deserialize(bytes).map_err(|e| e.to_string())?;
+        let mut net = Mlp::new(shape, 0);
+        for l in 0..net.n_layers() {
+            let (n_out, n_in) = net.layer_dims(l);
+            let read = |name: String, want: Vec<usize>| -> Result<Vec<f32>, String> {
+                let t = tensors.tensor(&name).map_err(|e| format!("{name}: {e}"))?;
+                if t.dtype() != Dtype::F32 || t.shape() != want.as_slice() {
+                    return Err(format!(
+                        "{name}: expected f32 {want:?}, found {:?} {:?}",
+                        t.dtype(),
+                        t.shape()
+                    ));
+                }
+                Ok(t.data()
+                    .chunks_exact(4)
+                    .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+                    .collect())
+            };
+            let w = read(format!("layers.{l}.weight"), vec![n_out, n_in])?;
+            let b = read(format!("layers.{l}.bias"), vec![n_out])?;
+            net.set_layer(l, &w, &b);
+        }
+        if net.params().iter().any(|v| !v.is_finite()) {
+            return Err("weights contain NaN or infinity".into());
+        }
+        let known = [
+            "format",
+            "kind",
+            "shape",
+            "env",
+            "obs_lo",
+            "obs_hi",
+            "hyperparameters",
+        ];
+        let extra = meta
+            .iter()
+            .filter(|(k, _)| !known.contains(&k.as_str()))
+            .map(|(k, v)| (k.clone(), v.clone()))
+            .collect();
+        Ok(Checkpoint {
+            kind: get("kind")?,
+            net,
+            env,
+            obs_lo,
+            obs_hi,
+            hyperparameters: get("hyperparameters")?,
+            extra,
+        })
+    }
+
+    /// What the net reads (metadata `features`; the observation when absent).
+    pub fn features(&self) -> Features {
+        self.extra
+            .get("features")
+            .and_then(|f| Features::parse(f))
+            .unwrap_or_default()
+    }
+
+    /// Checks that this checkpoint is a `kind` net with `outputs` outputs whose input is
+    /// `game`'s observation (or the features it was trained on); `path` names the file in the
+    /// error.
+    pub fn check_fits(
+        &self,
+        path: &str,
+        game: &Game,
+        kind: &str,
+        outputs: usize,
+    ) -> Result<(), CheckpointError> {
+        let mismatch = |reason: String| CheckpointError::Mismatch {
+            path: path.to_string(),
+            reason,
+        };
+        if self.kind != kind {
+            return Err(mismatch(format!(
+                "is a `{}` checkpoint, this agent needs a `{kind}` one",
+                self.kind
+            )));
+        }
+        if let Some(f) = self.extra.get("features") {
+            if Features::parse(f).is_none() {
+                return Err(mismatch(format!("has unknown features `{f}`")));
+            }
+        }
+        let inputs = self.features().len(game);
+        if self.net.shape().input != inputs {
+            return Err(mismatch(format!(
+                "does not fit the env: the net takes {} inputs ({} ball(s), {} racket(s) in its \
+                 env), it needs {} here",
+                self.net.shape().input,
+                self.env.balls,
+                self.env.rackets,
+                inputs
+            )));
+        }
+        if self.net.shape().output != outputs {
+            return Err(mismatch(format!(
+                "does not fit the env: the net has {} outputs, this agent needs {outputs}",
+                self.net.shape().output
+            )));
+        }
+        Ok(())
+    }
+}
+
+/// Serialising metadata values to JSON strings.
+mod erased {
+    pub trait Json {
+        fn to_json(&self) -> String;
+    }
+    impl<T: serde::Serialize> Json for T {
+        fn to_json(&self) -> String {
+            serde_json::to_string(self).expect("plain data serialises")
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn checkpoint() -> Checkpoint {
+        let game = Game::new(EnvConfig::small()).unwrap();
+        let shape = MlpShape::thesis_value(5);
+        let mut c = Checkpoint::new("dvn", Mlp::new(shape, 4), &game, "{\"lr\":0.001}".into());
+        c.extra.insert("which".into(), "best".into());
+        c
+    }
+
+    #[test]
+    fn round_trips_through_bytes() {
+        let c = checkpoint();
+        assert_eq!(Checkpoint::from_bytes(&c.to_bytes()).unwrap(), c);
+    }
+
+    #[test]
+    fn rejects_damaged_and_foreign_files() {
+        let bytes = checkpoint().to_bytes();
+        assert!(Checkpoint::from_bytes(&bytes[..bytes.len() - 8]).is_err());
+        assert!(Checkpoint::from_bytes(b"not a checkpoint").is_err());
+        let other = safetensors::serialize(Vec::<(String, TensorView<'_>)>::new(), None).unwrap();
+        assert!(Checkpoint::from_bytes(&other)
+            .unwrap_err()
+            .contains("metadata"));
+    }
+
+    #[test]
+    fn check_fits_names_the_mismatch() {
+        let c = checkpoint();
+        let double = Game::new(EnvConfig::double()).unwrap();
+        let small = Game::new(EnvConfig::small()).unwrap();
+        let e = c
+            .check_fits("m.safetensors", &double, "dvn", 1)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("5 inputs") && e.contains("needs 6"), "{e}");
+        assert!(c
+            .check_fits("m", &small, "fnet", 1)
+            .unwrap_err()
+            .to_string()
+            .contains("fnet"));
+        c.check_fits("m", &small, "dvn", 1).unwrap();
+        // A net trained on landing features takes 5 + 2 inputs on `small`.
+        let mut f = c.clone();
+        f.extra.insert("features".into(), "landing".into());
+        let e = f.check_fits("f", &small, "dvn", 1).unwrap_err().to_string();
+        assert!(e.contains("5 inputs") && e.contains("needs 7"), "{e}");
+        f.extra.insert("features".into(), "pixels".into());
+        let e = f.check_fits("f", &small, "dvn", 1).unwrap_err().to_string();
+        assert!(e.contains("unknown features `pixels`"), "{e}");
+    }
+}

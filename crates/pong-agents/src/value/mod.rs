@@ -1,0 +1,115 @@
+//! The value layer: a network bound to what it reads from a game state and how those inputs
+//! are scaled ([`ValueNet`]), the input [`Features`], and the safetensors [`Checkpoint`] that
+//! carries both.
+
+mod checkpoint;
+mod features;
+
+pub use checkpoint::{Checkpoint, CheckpointError, FORMAT};
+pub use features::Features;
+
+use crate::nn::{Mlp, Workspace};
+use pong_env::{Game, State, MAX_ACTIONS};
+
+/// A net with its input features and their min-max scaling; evaluates game states.
+#[derive(Clone, Debug)]
+pub struct ValueNet {
+    /// The net.
+    pub net: Mlp,
+    /// What it reads.
+    pub features: Features,
+    lo: Vec<f32>,
+    inv_span: Vec<f32>,
+    ws: Workspace,
+    raw: Vec<f32>,
+    out: Vec<f32>,
+}
+
+impl ValueNet {
+    /// A net reading the observation, its inputs min-max scaled with `lo`/`hi`; `batch` is the
+    /// most states [`ValueNet::values`] takes at once (at least 81).
+    pub fn new(net: Mlp, lo: Vec<f32>, hi: Vec<f32>, batch: usize) -> Self {
+        let inv_span = lo
+            .iter()
+            .zip(&hi)
+            .map(|(l, h)| if h > l { 1.0 / (h - l) } else { 0.0 })
+            .collect();
+        let ws = net.workspace(batch.max(MAX_ACTIONS));
+        let out = vec![0.0; batch.max(MAX_ACTIONS) * net.shape().output];
+        ValueNet {
+            raw: vec![0.0; lo.len() * batch.max(MAX_ACTIONS)],
+            lo,
+            inv_span,
+            ws,
+            out,
+            net,
+            features: Features::Obs,
+        }
+    }
+
+    /// A net reading `features` of `game`, scaled with their bounds.
+    pub fn with_features(net: Mlp, game: &Game, features: Features, batch: usize) -> Self {
+        let (lo, hi) = features.bounds(game);
+        ValueNet {
+            features,
+            ..Self::new(net, lo, hi, batch)
+        }
+    }
+
+    /// The net of a checkpoint with the checkpoint's scaling and features (metadata
+    /// `features`; the observation when absent).
+    pub fn from_checkpoint(c: &Checkpoint) -> Self {
+        ValueNet {
+            features: c.features(),
+            ..Self::new(c.net.clone(), c.obs_lo.clone(), c.obs_hi.clone(), 1)
+        }
+    }
+
+    /// Writes the scaled inputs of `s` into `out`.
+    #[inline]
+    pub fn scale(&self, game: &Game, s: &State, out: &mut [f32]) {
+        self.features.write(game, s, out);
+        for ((o, lo), inv) in out.iter_mut().zip(&self.lo).zip(&self.inv_span) {
+            *o = (*o - lo) * inv;
+        }
+    }
+
+    /// `V(s)` (first output).
+    #[inline]
+    pub fn value(&mut self, game: &Game, s: &State) -> f32 {
+        let d = self.lo.len();
+        let mut raw = std::mem::take(&mut self.raw);
+        self.scale(game, s, &mut raw[..d]);
+        let v = self.net.value(&raw[..d], &mut self.ws);
+        self.raw = raw;
+        v
+    }
+
+    /// All outputs of the net at `s` (e.g. `Q(s, ·)`), into `out`.
+    pub fn outputs(&mut self, game: &Game, s: &State, out: &mut [f32]) {
+        let d = self.lo.len();
+        let mut raw = std::mem::take(&mut self.raw);
+        self.scale(game, s, &mut raw[..d]);
+        self.net.forward(&raw[..d], &mut self.ws, out);
+        self.raw = raw;
+    }
+
+    /// `V` of each state in `states` (at most the batch given at construction, or 81), into
+    /// `out`, in one batched forward pass.
+    pub fn values(&mut self, game: &Game, states: &[State], out: &mut [f32]) {
+        let d = self.lo.len();
+        let mut raw = std::mem::take(&mut self.raw);
+        for (k, s) in states.iter().enumerate() {
+            self.scale(game, s, &mut raw[k * d..(k + 1) * d]);
+        }
+        let n = states.len();
+        let mut o = std::mem::take(&mut self.out);
+        self.net
+            .forward_batch(&raw[..n * d], n, &mut self.ws, &mut o);
+        for (dst, src) in out.iter_mut().zip(o.chunks(self.net.shape().output)) {
+            *dst = src[0];
+        }
+        self.out = o;
+        self.raw = raw;
+    }
+}

@@ -1,0 +1,186 @@
+//! The command-line arguments (clap types), parsed before anything runs.
+
+use clap::{Args, Parser, Subcommand};
+
+/// Fast, reproducible learning + search on a family of Pong games.
+#[derive(Parser, Debug)]
+#[command(name = "pongsearch", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Step the game from a given state: one JSON object on stdin, one JSON line per step out.
+    Simulate,
+    /// Evaluate an agent over many episodes (episode i uses seed S + i).
+    Eval(EvalArgs),
+    /// Measure env, vector-env, MLP and search speed on one core.
+    Bench(BenchArgs),
+    /// Train a network: dvn (Deep Value Network), dqn (baseline) or fnet (fail-state network).
+    Train(TrainArgs),
+    /// Solve the thesis's 9-state node problem by Q-learning and V-learning (tables 2.3, 2.5).
+    Tabular(JsonArg),
+    /// Draw a few hundred frames of an agent's play as an animated GIF.
+    Render(RenderArgs),
+    /// Regenerate every experiment of the thesis: CSV, SVG, PNG and report.md.
+    Reproduce(ReproduceArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct RenderArgs {
+    /// AGENT: NAME[:key=value,…] (as for eval).
+    #[arg(long, default_value = "oracle")]
+    pub agent: String,
+    /// Value-network checkpoint (greedy, dqn, rollout-dvn, mcts-dvn).
+    #[arg(long)]
+    pub model: Option<String>,
+    /// Fail-state network checkpoint (prune=true).
+    #[arg(long)]
+    pub fnet: Option<String>,
+    /// Env: a preset (small, large, double, double-2ball) or a .toml/.json config file.
+    #[arg(long, default_value = "small")]
+    pub env: String,
+    /// Seed of the first episode (the next ones use seed + 1, …).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Frames to draw.
+    #[arg(long, default_value_t = 300)]
+    pub frames: usize,
+    /// The GIF to write.
+    #[arg(long)]
+    pub out: String,
+}
+
+#[derive(Args, Debug)]
+pub struct ReproduceArgs {
+    /// The short run (≤ 10 minutes on 2 cores): fewer seeds and points, same code paths.
+    #[arg(long)]
+    pub quick: bool,
+    /// A few-second run with tiny budgets that checks the whole pipeline (CI smoke test).
+    #[arg(long, hide = true, conflicts_with = "quick")]
+    pub smoke: bool,
+    /// Output directory.
+    #[arg(long, default_value = "reproduce")]
+    pub out: String,
+    /// Only these experiments (comma-separated ids: fig4.1,…,fig4.9,stress,fnet,appA,play),
+    /// and what they need.
+    #[arg(long, value_delimiter = ',')]
+    pub only: Vec<String>,
+    /// Base seed: training seeds S, S + 1, …; evaluation episode i uses seed S + i.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Rerun experiments even when their outputs are complete and their config unchanged.
+    #[arg(long)]
+    pub force: bool,
+    /// Make the last line of stdout one JSON object.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct JsonArg {
+    /// Make the last line of stdout one JSON object.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Which network `train` trains.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum NetKind {
+    /// Deep Value Network (thesis algorithm 4).
+    Dvn,
+    /// Deep Q-Network (thesis algorithm 1).
+    Dqn,
+    /// Fail-state network (thesis algorithm 5).
+    Fnet,
+}
+
+#[derive(Args, Debug)]
+pub struct TrainArgs {
+    /// What to train.
+    #[arg(value_enum)]
+    pub kind: NetKind,
+    /// Env: a preset (small, large, double, double-2ball) or a .toml/.json config file.
+    #[arg(long, default_value = "small")]
+    pub env: String,
+    /// Training episodes (default: the preset's, thesis tables 3.2/3.3).
+    #[arg(long)]
+    pub episodes: Option<u64>,
+    /// Seed of the run (network init, exploration; training episode i uses env seed S + i).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Acting policy while training a DVN (default: greedy one-step), an AGENT string.
+    #[arg(long)]
+    pub search: Option<String>,
+    /// A trained DVN (fnet: the 20% greedy actions come from it).
+    #[arg(long)]
+    pub model: Option<String>,
+    /// Hyperparameters from a TOML file (fields of the run's config.toml), over the preset.
+    #[arg(long)]
+    pub config: Option<String>,
+    /// Use the model-based target max_a [r + γ V′(T(s,a))] instead of TD(0) (DVN).
+    #[arg(long)]
+    pub model_based: bool,
+    /// fnet: what F reads: `obs` (the thesis) or `landing` (also each ball's landing point
+    /// relative to the racket and the racket's reach until then).
+    #[arg(long, default_value = "obs", value_parser = ["obs", "landing"])]
+    pub features: String,
+    /// fnet: weight fail-state labels by the batch's ratio of safe to fail labels.
+    #[arg(long)]
+    pub balance: bool,
+    /// fnet: label safe every state from which the episode went on to hit all balls before a
+    /// miss (hindsight), the others by the thesis's eq. 3.3.
+    #[arg(long)]
+    pub hindsight: bool,
+    /// fnet: choose the threshold as the lowest with at least this precision on the
+    /// validation states (default: the thesis's max TPR − FPR).
+    #[arg(long)]
+    pub min_precision: Option<f64>,
+    /// Output directory (default: runs/<kind>-<env>-s<seed>).
+    #[arg(long)]
+    pub out: Option<String>,
+    /// Make the last line of stdout one JSON object.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct EvalArgs {
+    /// AGENT: NAME[:key=value,…], NAME one of random, oracle, greedy, dqn, rollout,
+    /// rollout-dvn, mcts, mcts-dvn. Repeat to compare several agents on the same episodes.
+    #[arg(long, default_value = "oracle", num_args = 1)]
+    pub agent: Vec<String>,
+    /// Env: a preset (small, large, double, double-2ball) or a .toml/.json config file.
+    #[arg(long, default_value = "small")]
+    pub env: String,
+    /// Value-network checkpoint (greedy, dqn, rollout-dvn, mcts-dvn).
+    #[arg(long)]
+    pub model: Option<String>,
+    /// Fail-state network checkpoint (prune=true).
+    #[arg(long)]
+    pub fnet: Option<String>,
+    /// Number of episodes.
+    #[arg(long, default_value_t = 100)]
+    pub episodes: u64,
+    /// Seed S: episode i uses seed S + i.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Override the env's hit cap.
+    #[arg(long)]
+    pub hit_cap: Option<u64>,
+    /// Make the last line of stdout one JSON object.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct BenchArgs {
+    /// Seconds to spend on each measurement.
+    #[arg(long, default_value_t = 1.0)]
+    pub seconds: f64,
+    /// Make the last line of stdout one JSON object.
+    #[arg(long)]
+    pub json: bool,
+}

@@ -1,0 +1,110 @@
+//! `pongsearch eval`: an agent over many episodes, in parallel, episode i seeded `S + i`.
+
+use crate::args::EvalArgs;
+use crate::error::{bad, from_run, load_env};
+use pong_agents::{evaluate, AgentSpec};
+use pong_env::Game;
+use pong_run::Models;
+use serde::Serialize;
+use std::path::Path;
+
+/// The `--json` summary.
+#[derive(Serialize)]
+struct EvalJson {
+    mean_hits: f64,
+    std_hits: f64,
+    episodes: u64,
+    mean_steps: f64,
+    decisions_per_s: f64,
+    sim_frames_per_decision: f64,
+}
+
+pub fn run(args: EvalArgs) -> anyhow::Result<()> {
+    let specs = args
+        .agent
+        .iter()
+        .map(|a| AgentSpec::parse(a).map_err(|e| bad(format!("--agent: {e}"))))
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    let mut cfg = load_env(&args.env)?;
+    if let Some(k) = args.hit_cap {
+        cfg.hit_cap = k;
+    }
+    let game = Game::new(cfg).map_err(|e| bad(format!("--hit-cap: {e}")))?;
+    if args.episodes == 0 {
+        return Err(bad("--episodes must be at least 1"));
+    }
+    if args.seed.checked_add(args.episodes).is_none() {
+        return Err(bad("--seed + --episodes overflows a 64-bit seed"));
+    }
+    let models = Models::load(
+        args.model.as_deref().map(Path::new),
+        args.fnet.as_deref().map(Path::new),
+    )
+    .map_err(from_run)?;
+    let inputs = models.inputs();
+    let factories = specs
+        .iter()
+        .map(|s| {
+            s.factory(&game, &inputs)
+                .map_err(|e| bad(format!("--agent {s}: {e}")))
+        })
+        .collect::<anyhow::Result<Vec<_>>>()?;
+
+    let cfg = game.config();
+    println!(
+        "env {} ({}×{} px, {} racket(s), {} ball(s), hit cap {}), {} episodes (seeds {}…{})",
+        args.env,
+        cfg.width,
+        cfg.height,
+        cfg.rackets,
+        cfg.balls,
+        cfg.hit_cap,
+        args.episodes,
+        args.seed,
+        args.seed + args.episodes - 1
+    );
+    let width = specs
+        .iter()
+        .map(|s| s.to_string().chars().count())
+        .max()
+        .unwrap_or(0)
+        .max(20);
+    println!(
+        "{:<width$} {:>16} {:>7} {:>5} {:>5} {:>10} {:>14} {:>11}",
+        "agent", "mean hits ± se", "std", "min", "max", "mean steps", "decisions/s", "sim frames"
+    );
+    let mut summaries = Vec::new();
+    for (spec, factory) in specs.iter().zip(factories) {
+        let bar = crate::progress::bar(args.episodes, args.json, &spec.name);
+        let report = evaluate(&game, factory, args.episodes, args.seed, &|| bar.inc(1));
+        bar.finish_and_clear();
+        let hits = report.episodes.iter().map(|e| e.hits);
+        println!(
+            "{:<width$} {:>16} {:>7.3} {:>5} {:>5} {:>10.1} {:>14.0} {:>11.1}",
+            spec.to_string(),
+            format!("{:.3} ± {:.3}", report.mean_hits, report.stderr_hits()),
+            report.std_hits,
+            hits.clone().min().unwrap_or(0),
+            hits.max().unwrap_or(0),
+            report.mean_steps,
+            report.decisions_per_s,
+            report.sim_frames_per_decision,
+        );
+        summaries.push(EvalJson {
+            mean_hits: report.mean_hits,
+            std_hits: report.std_hits,
+            episodes: args.episodes,
+            mean_steps: report.mean_steps,
+            decisions_per_s: report.decisions_per_s,
+            sim_frames_per_decision: report.sim_frames_per_decision,
+        });
+    }
+    println!("(decisions/s per core; sim frames per decision; se = standard error of the mean)");
+    if args.json {
+        // One object per agent, the last agent's on the last line.
+        for j in &summaries {
+            println!("{}", serde_json::to_string(j)?);
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,37 @@
+//! `pongsearch render`: a few hundred frames of an agent's play as an animated GIF (the box, the
+//! red floor zone, rackets, balls, hit and episode counters). When an episode ends before the
+//! last frame, the next one starts (seed + 1).
+
+use crate::args::RenderArgs;
+use crate::error::{bad, from_run, load_env};
+use pong_agents::AgentSpec;
+use pong_env::Game;
+use pong_run::Models;
+use std::path::Path;
+
+pub fn run(args: RenderArgs) -> anyhow::Result<()> {
+    let spec = AgentSpec::parse(&args.agent).map_err(|e| bad(format!("--agent: {e}")))?;
+    let game = Game::new(load_env(&args.env)?).map_err(bad)?;
+    if args.frames == 0 {
+        return Err(bad("--frames must be at least 1"));
+    }
+    let models = Models::load(
+        args.model.as_deref().map(Path::new),
+        args.fnet.as_deref().map(Path::new),
+    )
+    .map_err(from_run)?;
+    let factory = spec
+        .factory(&game, &models.inputs())
+        .map_err(|e| bad(format!("--agent {spec}: {e}")))?;
+    let out = Path::new(&args.out);
+    pong_run::gif::render_gif(&game, factory().as_mut(), args.seed, args.frames, out)
+        .map_err(from_run)?;
+    println!(
+        "wrote {} ({} frames of {spec} on {}, seed {})",
+        out.display(),
+        args.frames,
+        args.env,
+        args.seed
+    );
+    Ok(())
+}

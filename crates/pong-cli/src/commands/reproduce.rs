@@ -1,0 +1,34 @@
+//! `pongsearch reproduce`: every experiment, resumably, into a directory with its report.
+
+use crate::args::ReproduceArgs;
+use crate::error::bad;
+use pong_experiments::{reproduce, Options, Scale};
+use std::path::PathBuf;
+
+pub fn run(args: ReproduceArgs) -> anyhow::Result<()> {
+    let scale = if args.smoke {
+        Scale::Smoke
+    } else if args.quick {
+        Scale::Quick
+    } else {
+        Scale::Full
+    };
+    pong_experiments::selection(&args.only).map_err(bad)?;
+    let out = PathBuf::from(&args.out);
+    std::fs::create_dir_all(out.join("models"))
+        .map_err(|e| bad(format!("--out {}: {e}", out.display())))?;
+    let opts = Options {
+        scale,
+        out,
+        only: args.only.clone(),
+        seed: args.seed,
+        force: args.force,
+        progress: crate::progress::visible(args.json),
+        command: std::env::args().collect::<Vec<_>>().join(" "),
+    };
+    let summary = reproduce(&opts, &|line| println!("{line}"))?;
+    if args.json {
+        println!("{}", serde_json::to_string(&summary)?);
+    }
+    Ok(())
+}

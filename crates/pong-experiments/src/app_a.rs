@@ -1,0 +1,165 @@
+//! Appendix A: total hits in training over learning rate × batch × hidden neurons (`small`).
+
+use crate::common::{both, env, scaled_dvn};
+use crate::experiment::{Io, Outcome, Scale};
+use crate::stats::mean;
+use pong_agents::learn::dvn;
+use pong_agents::{DvnConfig, GreedyActor};
+use pong_run::plot::{Chart, Series};
+use serde::{Deserialize, Serialize};
+use std::fmt::Write as _;
+
+/// Everything appendix A's run reads.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Config {
+    /// Learning rates.
+    pub lr: Vec<f32>,
+    /// Batch sizes.
+    pub batch: Vec<usize>,
+    /// Hidden widths (one hidden layer).
+    pub hidden: Vec<usize>,
+    /// Training episodes a cell.
+    pub episodes: u64,
+    /// Hyperparameters of every cell apart from the three swept.
+    pub base: DvnConfig,
+}
+
+/// The config at `scale`, every cell trained with seed `seed`.
+pub fn config(scale: Scale, seed: u64) -> Config {
+    let lr = vec![0.01, 0.001, 0.0001];
+    let (batch, hidden, episodes) = match scale {
+        Scale::Smoke => (vec![32], vec![8, 64], 6),
+        Scale::Quick => (vec![500], vec![16, 64], 200),
+        Scale::Full => (vec![100, 250, 500], vec![16, 32, 64], 500),
+    };
+    Config {
+        lr,
+        batch,
+        hidden,
+        episodes,
+        base: scaled_dvn(
+            scale,
+            DvnConfig {
+                episodes,
+                seed,
+                ..DvnConfig::small()
+            },
+        ),
+    }
+}
+
+/// One cell: (lr, batch, hidden, total hits).
+type Cell = (f32, usize, usize, f64);
+
+/// Trains every cell of the grid.
+pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
+    let env_cfg = env("small")?;
+    io.bar
+        .set_length((c.lr.len() * c.batch.len() * c.hidden.len()) as u64 * c.episodes);
+    let mut csv = String::from("lr,batch,hidden,total_hits,mean_hits_last50,wall_s\n");
+    let mut cells: Vec<Cell> = Vec::new();
+    for &lr in &c.lr {
+        for &batch in &c.batch {
+            for &h in &c.hidden {
+                let cfg = DvnConfig {
+                    lr,
+                    batch,
+                    hidden: vec![h],
+                    ..c.base.clone()
+                };
+                io.bar
+                    .set_message(format!("lr {lr} batch {batch} hidden {h}"));
+                let mut actor = GreedyActor::new(cfg.gamma);
+                let out = dvn::train(&env_cfg, &cfg, &mut actor, &mut |_| io.bar.inc(1))?;
+                let total: u64 = out.metrics.iter().map(|m| m.hits).sum();
+                let tail = &out.metrics[out.metrics.len().saturating_sub(50)..];
+                let last50 = mean(&tail.iter().map(|m| m.hits as f64).collect::<Vec<_>>());
+                writeln!(
+                    csv,
+                    "{lr},{batch},{h},{total},{last50:.3},{:.2}",
+                    out.wall_s
+                )?;
+                cells.push((lr, batch, h, total as f64));
+            }
+        }
+    }
+    let mut series = Vec::new();
+    for (i, &lr) in c.lr.iter().enumerate() {
+        for (j, &batch) in c.batch.iter().enumerate() {
+            let pts: Vec<(f64, f64)> = cells
+                .iter()
+                .filter(|cell| cell.0 == lr && cell.1 == batch)
+                .map(|cell| (cell.2 as f64, cell.3))
+                .collect();
+            series.push(Series::line(
+                &format!("lr {lr}, batch {batch}"),
+                pts,
+                i,
+                j + 1 == c.batch.len(),
+            ));
+        }
+    }
+    let chart = Chart {
+        title: format!(
+            "Appendix A: total hits in {} training episodes (seed {})",
+            c.episodes, c.base.seed
+        ),
+        x_label: "hidden neurons".into(),
+        y_label: "total hits".into(),
+        series,
+        marks: vec![],
+        log_x: false,
+    };
+    let best = cells
+        .iter()
+        .max_by(|a, b| a.3.total_cmp(&b.3))
+        .copied()
+        .unwrap_or((0.0, 0, 0, 0.0));
+    // Spread of the marginal means over each factor: which matters most.
+    let spread = |key: &dyn Fn(&Cell) -> f64| {
+        let mut levels: Vec<f64> = cells.iter().map(key).collect();
+        levels.sort_by(f64::total_cmp);
+        levels.dedup();
+        let means: Vec<f64> = levels
+            .iter()
+            .map(|&l| {
+                mean(
+                    &cells
+                        .iter()
+                        .filter(|cell| key(cell) == l)
+                        .map(|cell| cell.3)
+                        .collect::<Vec<_>>(),
+                )
+            })
+            .collect();
+        means.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+            - means.iter().copied().fold(f64::INFINITY, f64::min)
+    };
+    let (s_lr, s_batch, s_hidden) = (
+        spread(&|cell| cell.0 as f64),
+        spread(&|cell| cell.1 as f64),
+        spread(&|cell| cell.2 as f64),
+    );
+    let winner = best.0 == 0.001 && best.1 == 500 && best.2 == 64;
+    let hidden_over_batch = c.batch.len() < 2 || s_hidden > s_batch;
+    Ok(Outcome {
+        csv: Some(csv),
+        chart: Some(chart),
+        extra_files: vec![],
+        facts: vec![
+            ("grid".into(), format!("lr {:?} × batch {:?} × hidden {:?}, {} episodes, seed {}", c.lr, c.batch, c.hidden, c.episodes, c.base.seed)),
+            ("best cell".into(), format!("lr {}, batch {}, hidden {}: {} hits", best.0, best.1, best.2, best.3)),
+            ("spread of marginal means: lr / batch / hidden".into(), format!("{s_lr:.0} / {s_batch:.0} / {s_hidden:.0} hits")),
+        ],
+        agrees: both(winner, hidden_over_batch),
+        verdict: format!(
+            "best: lr {}, batch {}, {} hidden ({}); hidden neurons {} batch size (spread {s_hidden:.0} vs {s_batch:.0} total hits)",
+            best.0,
+            best.1,
+            best.2,
+            if winner { "the thesis's winner" } else { "the thesis: lr 0.001, batch 500, 64 hidden" },
+            if s_hidden > s_batch { "matter more than" } else { "matter less than" },
+        ),
+        notes: vec!["One training seed per cell, as in the thesis; the thesis's batch and hidden levels are not stated in its text, these are ours.".into()],
+    })
+}

@@ -1,0 +1,85 @@
+//! Pieces several experiments share: presets, evaluation with progress, budgets, verdict
+//! helpers.
+
+use crate::experiment::{Agreement, Io, Scale};
+use pong_agents::{evaluate, AgentSpec, DvnConfig, EvalReport};
+use pong_env::{EnvConfig, Game};
+use pong_run::Models;
+
+/// Simulated frames the thesis's Python search got through per millisecond: a plain Python
+/// step of the game (`tests/reference/pong_ref.py`, one rollout copying the state) ran
+/// 537 k–608 k frames a second on this project's machine, so 10 ms bought ≈ 5 600 frames.
+pub const FRAMES_PER_MS: f64 = 560.0;
+/// The thesis's 10 ms per decision, in frames.
+pub const THESIS_10MS: u64 = 5600;
+
+/// A preset by name.
+pub fn env(name: &str) -> anyhow::Result<EnvConfig> {
+    Ok(EnvConfig::preset(name)?)
+}
+
+/// Evaluates `agent` on `game` over episodes `seed, seed + 1, …`, a tick of the progress bar an
+/// episode.
+pub fn eval(
+    io: &Io,
+    game: &Game,
+    agent: &str,
+    models: &Models,
+    episodes: u64,
+    seed: u64,
+) -> anyhow::Result<EvalReport> {
+    let spec = AgentSpec::parse(agent)?;
+    let factory = spec.factory(game, &models.inputs())?;
+    Ok(evaluate(game, factory, episodes, seed, &|| io.bar.inc(1)))
+}
+
+/// A search budget: the thesis's in quick and full runs, a small one in the smoke test.
+pub fn budget(scale: Scale, spec: &str) -> String {
+    if scale != Scale::Smoke {
+        return spec.to_string();
+    }
+    spec.replace("5600frames", "200frames")
+        .replace("60iters", "8iters")
+}
+
+/// The smoke test's cheap hyperparameters (small batches, one greedy evaluation at the end)
+/// over `cfg`; other scales keep `cfg`.
+pub fn scaled_dvn(scale: Scale, cfg: DvnConfig) -> DvnConfig {
+    if scale != Scale::Smoke {
+        return cfg;
+    }
+    DvnConfig {
+        batch: 32,
+        eval_every: 0,
+        eval_episodes: 2,
+        eval_hit_cap: 15,
+        ..cfg
+    }
+}
+
+/// A verdict on two claims: both hold, one holds, neither.
+pub fn both(a: bool, b: bool) -> Agreement {
+    match (a, b) {
+        (true, true) => Agreement::Agrees,
+        (false, false) => Agreement::Differs,
+        _ => Agreement::Partly,
+    }
+}
+
+/// `mean ± err` with two decimals.
+pub fn pm(mean: f64, err: f64) -> String {
+    format!("{mean:.2} ± {err:.2}")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn two_claim_verdicts() {
+        assert_eq!(both(true, true), Agreement::Agrees);
+        assert_eq!(both(true, false), Agreement::Partly);
+        assert_eq!(both(false, true), Agreement::Partly);
+        assert_eq!(both(false, false), Agreement::Differs);
+    }
+}

@@ -1,0 +1,503 @@
+//! Training curves (thesis figures 4.1, 4.2, 4.5, 4.6, 4.9): a DVN trained once per seed,
+//! acting greedily or by search, its hits per episode and their moving average over seeds.
+
+use crate::common::{both, budget, pm, scaled_dvn};
+use crate::experiment::{Agreement, Io, Outcome, Scale};
+use crate::stats::{ci95, mean, sd, slope};
+use pong_agents::learn::EpisodeMetrics;
+use pong_agents::{AgentSpec, DvnConfig, Mlp};
+use pong_run::plot::{moving_average, Chart, Series};
+use serde::{Deserialize, Serialize};
+use std::fmt::Write as _;
+
+/// A training-curve experiment, before it is scaled.
+#[derive(Clone, Copy)]
+pub struct Curve {
+    /// The experiment's id (and its models' directory prefix).
+    pub id: &'static str,
+    /// The env preset.
+    pub env: &'static str,
+    /// The acting policy, an AGENT string.
+    pub search: &'static str,
+    /// Episodes at the smoke, quick and full scales.
+    pub episodes: [u64; 3],
+    /// Training seeds at the smoke, quick and full scales.
+    pub seeds: [u64; 3],
+    /// The thesis's wall time, seconds.
+    pub thesis_s: Option<f64>,
+}
+
+/// Everything a training-curve run reads.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CurveConfig {
+    /// The experiment's id (and its models' directory prefix).
+    pub id: String,
+    /// The env preset.
+    pub env: String,
+    /// The acting policy, its budget scaled.
+    pub search: String,
+    /// Training episodes.
+    pub episodes: u64,
+    /// Training seeds, one run each.
+    pub seeds: Vec<u64>,
+    /// Hyperparameters (the seed replaced per run).
+    pub hyperparameters: DvnConfig,
+    /// The thesis's wall time, seconds.
+    pub thesis_s: Option<f64>,
+    /// The thesis's episode count on this env.
+    pub thesis_episodes: u64,
+}
+
+impl Curve {
+    /// The config at `scale`, training seeds `seed, seed + 1, …`.
+    pub fn config(&self, scale: Scale, seed: u64) -> CurveConfig {
+        let [s, q, f] = self.seeds;
+        let [es, eq, ef] = self.episodes;
+        let episodes = scale.pick(es, eq, ef);
+        CurveConfig {
+            id: self.id.to_string(),
+            env: self.env.to_string(),
+            search: budget(scale, self.search),
+            episodes,
+            seeds: (0..scale.pick(s, q, f)).map(|k| seed + k).collect(),
+            hyperparameters: scaled_dvn(
+                scale,
+                DvnConfig {
+                    episodes,
+                    ..DvnConfig::for_env(self.env)
+                },
+            ),
+            thesis_s: self.thesis_s,
+            thesis_episodes: DvnConfig::for_env(self.env).episodes,
+        }
+    }
+}
+
+/// Figure 4.1: greedy on `small`.
+pub const FIG41: Curve = Curve {
+    id: "fig4.1",
+    env: "small",
+    search: "greedy",
+    episodes: [30, 400, 400],
+    seeds: [2, 2, 5],
+    thesis_s: Some(1848.0),
+};
+/// Figure 4.2: greedy on `large`.
+pub const FIG42: Curve = Curve {
+    id: "fig4.2",
+    env: "large",
+    search: "greedy",
+    episodes: [20, 250, 500],
+    seeds: [2, 2, 3],
+    thesis_s: None,
+};
+/// Figure 4.5: RR + DVN (D = 5) on `small`.
+pub const FIG45: Curve = Curve {
+    id: "fig4.5",
+    env: "small",
+    search: "rollout-dvn:horizon=5,budget=5600frames",
+    episodes: [15, 100, 400],
+    seeds: [2, 2, 3],
+    thesis_s: Some(8800.0),
+};
+/// Figure 4.6: RR + DVN (D = 20) on `large`.
+pub const FIG46: Curve = Curve {
+    id: "fig4.6",
+    env: "large",
+    search: "rollout-dvn:horizon=20,budget=5600frames",
+    episodes: [10, 60, 500],
+    seeds: [2, 2, 2],
+    thesis_s: None,
+};
+/// Figure 4.9: MCTS + DVN, 60 iterations a move, on `small`.
+pub const FIG49: Curve = Curve {
+    id: "fig4.9",
+    env: "small",
+    search: "mcts-dvn:budget=60iters",
+    episodes: [15, 150, 400],
+    seeds: [2, 2, 3],
+    thesis_s: None,
+};
+
+/// One seed's training run.
+pub struct SeedRun {
+    /// The training seed.
+    pub seed: u64,
+    /// One row per episode.
+    pub metrics: Vec<EpisodeMetrics>,
+    /// Wall-clock seconds.
+    pub wall_s: f64,
+    /// Mean hits of the best periodic greedy evaluation.
+    pub best_hits: f64,
+    /// Episodes trained when the best weights were taken.
+    pub best_episode: u64,
+    /// Final weights.
+    pub last: Mlp,
+}
+
+/// Trains a DVN once per seed; each run's directory is `models/<id>-s<seed>/`.
+pub fn train_seeds(
+    c: &CurveConfig,
+    io: &Io,
+    files: &mut Vec<String>,
+) -> anyhow::Result<Vec<SeedRun>> {
+    let env_cfg = crate::common::env(&c.env)?;
+    let spec = AgentSpec::parse(&c.search)?;
+    io.bar.set_length(c.episodes * c.seeds.len() as u64);
+    let mut runs = Vec::new();
+    for &seed in &c.seeds {
+        let cfg = DvnConfig {
+            seed,
+            ..c.hyperparameters.clone()
+        };
+        io.bar.set_message(format!("seed {seed}"));
+        let dir = io.model_out(&format!("{}-s{seed}", c.id));
+        let run =
+            pong_run::train::dvn(&c.env, &env_cfg, &cfg, &spec, &dir, &mut |_| io.bar.inc(1))?;
+        for f in ["model.safetensors", "last.safetensors", "metrics.csv"] {
+            files.push(io.rel(&dir.join(f)));
+        }
+        let out = run.outcome;
+        runs.push(SeedRun {
+            seed,
+            metrics: out.metrics,
+            wall_s: out.wall_s,
+            best_hits: out.best_hits,
+            best_episode: out.best_episode,
+            last: out.last,
+        });
+    }
+    Ok(runs)
+}
+
+/// Per-episode moving averages (50) of every seed, and their mean and 95% CI.
+pub struct Bands {
+    /// Each seed's moving average.
+    pub ma: Vec<Vec<f64>>,
+    /// Their mean, episode by episode.
+    pub mean: Vec<f64>,
+    /// Half-width of the 95% CI of that mean.
+    pub half: Vec<f64>,
+}
+
+fn bands(runs: &[SeedRun]) -> Bands {
+    let ma: Vec<Vec<f64>> = runs
+        .iter()
+        .map(|r| {
+            let hits: Vec<f64> = r.metrics.iter().map(|m| m.hits as f64).collect();
+            moving_average(&hits, 50)
+        })
+        .collect();
+    let n = ma.iter().map(Vec::len).min().unwrap_or(0);
+    let at = |i: usize| ma.iter().map(|m| m[i]).collect::<Vec<f64>>();
+    Bands {
+        mean: (0..n).map(|i| mean(&at(i))).collect(),
+        half: (0..n).map(|i| ci95(&at(i))).collect(),
+        ma,
+    }
+}
+
+/// The curves' CSV: ε and every seed's hits per episode, and the moving average's mean and CI.
+fn curve_csv(runs: &[SeedRun], b: &Bands) -> String {
+    let mut csv = String::from("episode,epsilon");
+    for r in runs {
+        let _ = write!(csv, ",hits_s{}", r.seed);
+    }
+    csv.push_str(",ma50_mean,ma50_ci95_lo,ma50_ci95_hi\n");
+    for i in 0..b.mean.len() {
+        let _ = write!(csv, "{},{}", i, runs[0].metrics[i].epsilon);
+        for r in runs {
+            let _ = write!(csv, ",{}", r.metrics[i].hits);
+        }
+        let _ = writeln!(
+            csv,
+            ",{:.4},{:.4},{:.4}",
+            b.mean[i],
+            b.mean[i] - b.half[i],
+            b.mean[i] + b.half[i]
+        );
+    }
+    csv
+}
+
+/// The curves' chart: the first seed's hits, the mean moving average with its band, ε's floor.
+fn curve_chart(c: &CurveConfig, runs: &[SeedRun], b: &Bands, floor: u64) -> Chart {
+    let walls: Vec<f64> = runs.iter().map(|r| r.wall_s).collect();
+    let xs = || (0..b.mean.len()).map(|i| i as f64);
+    let mut series = vec![Series::line(
+        &format!("hits per episode (seed {})", runs[0].seed),
+        xs().zip(runs[0].metrics.iter().map(|m| m.hits as f64))
+            .collect(),
+        0,
+        false,
+    )];
+    let mut band = Series::line(
+        &format!("moving average (50), mean of {} seeds, 95% CI", runs.len()),
+        xs().zip(b.mean.iter().copied()).collect(),
+        1,
+        true,
+    );
+    if runs.len() > 1 {
+        band.band = xs()
+            .zip(b.mean.iter().zip(&b.half))
+            .map(|(x, (m, h))| (x, m - h, m + h))
+            .collect();
+    }
+    series.push(band);
+    Chart {
+        title: format!(
+            "{}: {} on {}, {:.0} s a run{}",
+            c.id,
+            c.search,
+            c.env,
+            mean(&walls),
+            c.thesis_s
+                .map(|t| format!(" (thesis {t:.0} s)"))
+                .unwrap_or_default()
+        ),
+        x_label: "episode".into(),
+        y_label: "hits".into(),
+        series,
+        marks: vec![(floor as f64, "ε reaches 0.05".into())],
+        log_x: false,
+    }
+}
+
+/// CSV, chart and common facts of a training-curve experiment.
+pub fn curve_outcome(c: &CurveConfig, runs: &[SeedRun], files: Vec<String>) -> (Outcome, Bands) {
+    let b = bands(runs);
+    let floor = c.hyperparameters.schedule().floor_episode(c.episodes);
+    let walls: Vec<f64> = runs.iter().map(|r| r.wall_s).collect();
+    let last = b.mean.last().copied().unwrap_or(0.0);
+    let last_half = b.half.last().copied().unwrap_or(0.0);
+    let mut facts = vec![
+        (
+            "seeds × episodes".into(),
+            format!("{} × {}", runs.len(), c.episodes),
+        ),
+        (
+            "wall time per run".into(),
+            format!(
+                "{:.1} s (sd {:.1}){}",
+                mean(&walls),
+                sd(&walls),
+                c.thesis_s
+                    .map(|t| format!("; thesis {t:.0} s, {:.0}× faster", t / mean(&walls)))
+                    .unwrap_or_default()
+            ),
+        ),
+        (
+            "moving average (50) at the end".into(),
+            format!("{} (95% CI over seeds)", pm(last, last_half)),
+        ),
+        ("ε reaches 0.05 at episode".into(), floor.to_string()),
+        (
+            "best periodic greedy evaluation (cap 100) per seed".into(),
+            runs.iter()
+                .map(|r| format!("{:.1} @ {}", r.best_hits, r.best_episode))
+                .collect::<Vec<_>>()
+                .join(", "),
+        ),
+    ];
+    if c.episodes != c.thesis_episodes {
+        facts.push((
+            "note".into(),
+            format!(
+                "{} episodes at this scale (the thesis: {}); ε decays over them",
+                c.episodes, c.thesis_episodes
+            ),
+        ));
+    }
+    let outcome = Outcome {
+        csv: Some(curve_csv(runs, &b)),
+        chart: Some(curve_chart(c, runs, &b, floor)),
+        extra_files: files,
+        facts,
+        agrees: Agreement::Agrees,
+        verdict: String::new(),
+        notes: vec![format!(
+            "Per-seed metrics (with wall time) and checkpoints: `models/{}-s<seed>/`.",
+            c.id
+        )],
+    };
+    (outcome, b)
+}
+
+/// Mean over seeds of the hits in the first and in the last 50 episodes.
+pub fn first_last(runs: &[SeedRun]) -> (f64, f64) {
+    let part = |f: fn(&[EpisodeMetrics]) -> &[EpisodeMetrics]| {
+        mean(
+            &runs
+                .iter()
+                .map(|r| {
+                    mean(
+                        &f(&r.metrics)
+                            .iter()
+                            .map(|m| m.hits as f64)
+                            .collect::<Vec<_>>(),
+                    )
+                })
+                .collect::<Vec<_>>(),
+        )
+    };
+    (
+        part(|m| &m[..m.len().min(50)]),
+        part(|m| &m[m.len().saturating_sub(50)..]),
+    )
+}
+
+/// The largest fall of a moving average below its running peak.
+pub fn largest_drop(ma: &[f64]) -> f64 {
+    let mut peak = f64::NEG_INFINITY;
+    let mut drop: f64 = 0.0;
+    for &y in ma {
+        peak = peak.max(y);
+        drop = drop.max(peak - y);
+    }
+    drop
+}
+
+/// Figure 4.2's run: greedy on `large`.
+pub fn fig4_2(c: &CurveConfig, io: &Io) -> anyhow::Result<Outcome> {
+    let mut files = Vec::new();
+    let runs = train_seeds(c, io, &mut files)?;
+    let (first, last) = first_last(&runs);
+    let (mut out, b) = curve_outcome(c, &runs, files);
+    let trend = mean(&b.ma.iter().map(|m| slope(m)).collect::<Vec<_>>()) * 100.0;
+    let increasing = last > first && trend > 0.0;
+    out.agrees = match (increasing, last < 13.0) {
+        (true, true) => Agreement::Agrees,
+        (true, false) => Agreement::Partly,
+        _ => Agreement::Differs,
+    };
+    out.verdict = format!(
+        "mean hits {first:.2} in the first 50 episodes → {last:.2} in the last 50, moving average rising {trend:.2} hits per 100 episodes: {}",
+        match out.agrees {
+            Agreement::Agrees => "increasing but limited, as in the thesis",
+            Agreement::Partly => "increasing and not limited",
+            Agreement::Differs => "no steady increase: on the large box our DVN learns little in 500 episodes",
+        }
+    );
+    Ok(out)
+}
+
+/// A training curve in numbers: mean hits in the first and last 50 episodes, the peak of the
+/// mean moving average, the mean largest fall below a peak, the mean wall time a run.
+pub struct Trend {
+    first: f64,
+    last: f64,
+    peak: f64,
+    drop: f64,
+    wall: f64,
+}
+
+fn curve_trend_verdict(
+    c: &CurveConfig,
+    io: &Io,
+    judge: fn(Trend) -> (Agreement, String),
+) -> anyhow::Result<Outcome> {
+    let mut files = Vec::new();
+    let runs = train_seeds(c, io, &mut files)?;
+    let (first, last) = first_last(&runs);
+    let (mut out, b) = curve_outcome(c, &runs, files);
+    let peak = b.mean.iter().copied().fold(0.0, f64::max);
+    let drop = mean(&b.ma.iter().map(|m| largest_drop(m)).collect::<Vec<_>>());
+    out.facts.push((
+        "peak of the mean moving average".into(),
+        format!("{peak:.2}"),
+    ));
+    out.facts.push((
+        "largest fall of a seed's moving average below its peak (mean over seeds)".into(),
+        format!("{drop:.2} hits"),
+    ));
+    let wall = mean(&runs.iter().map(|r| r.wall_s).collect::<Vec<_>>());
+    let (agrees, verdict) = judge(Trend {
+        first,
+        last,
+        peak,
+        drop,
+        wall,
+    });
+    out.agrees = agrees;
+    out.verdict = verdict;
+    Ok(out)
+}
+
+/// Figure 4.5's run: RR + DVN acting on `small`.
+pub fn fig4_5(c: &CurveConfig, io: &Io) -> anyhow::Result<Outcome> {
+    curve_trend_verdict(c, io, |t| {
+        let Trend {
+            first,
+            last,
+            peak,
+            wall,
+            ..
+        } = t;
+        let learns = last > first + 1.0;
+        (
+            if learns {
+                Agreement::Agrees
+            } else {
+                Agreement::Differs
+            },
+            format!(
+                "mean hits {first:.2} in the first 50 episodes → {last:.2} in the last 50 (peak moving average {peak:.2}): {}; {wall:.0} s a run vs the thesis's 8800 s",
+                if learns { "learns with RR acting, as in the thesis" } else { "does not learn" }
+            ),
+        )
+    })
+}
+
+/// A curve judged on a first claim (`claim`, described by `said`) and on catastrophic
+/// forgetting (a fall of ≥ 3 hits below a peak of the moving average).
+fn with_forgetting(t: Trend, claim: bool, said: &str) -> (Agreement, String) {
+    let forgets = t.drop >= 3.0;
+    (
+        both(claim, forgets),
+        format!(
+            "first/last 50 episodes {:.2} → {:.2} hits, moving average peaks at {:.2} ({said}) and falls {:.2} below a peak (catastrophic forgetting {})",
+            t.first,
+            t.last,
+            t.peak,
+            t.drop,
+            if forgets { "seen" } else { "not seen" }
+        ),
+    )
+}
+
+/// Figure 4.6's run: RR + DVN acting on `large`.
+pub fn fig4_6(c: &CurveConfig, io: &Io) -> anyhow::Result<Outcome> {
+    curve_trend_verdict(c, io, |t| {
+        let optimal = t.peak >= 13.0;
+        let said = if optimal {
+            "near the optimum 15, as in the thesis"
+        } else {
+            "the thesis: near 15"
+        };
+        with_forgetting(t, optimal, said)
+    })
+}
+
+/// Figure 4.9's run: MCTS + DVN acting on `small`.
+pub fn fig4_9(c: &CurveConfig, io: &Io) -> anyhow::Result<Outcome> {
+    curve_trend_verdict(c, io, |t| {
+        let up = t.last > t.first;
+        let said = if up {
+            "trend upwards, as in the thesis"
+        } else {
+            "no upward trend"
+        };
+        with_forgetting(t, up, said)
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn largest_drop_below_a_running_peak() {
+        assert_eq!(largest_drop(&[1.0, 5.0, 2.0, 6.0, 4.0]), 3.0);
+        assert_eq!(largest_drop(&[1.0, 2.0, 3.0]), 0.0);
+    }
+}

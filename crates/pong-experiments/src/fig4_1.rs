@@ -1,0 +1,134 @@
+//! Figure 4.1: DVN + greedy one-step search on `small`, and the two networks later
+//! experiments read — one of moderate strength (figs. 4.7, 4.8) and the best one.
+
+use crate::curves::{curve_outcome, first_last, train_seeds, CurveConfig, FIG41};
+use crate::experiment::{Agreement, Io, Outcome, Scale};
+use crate::stats::mean;
+use pong_agents::learn::dvn::greedy_eval;
+use pong_run::files::write_atomic;
+use serde::{Deserialize, Serialize};
+
+/// Everything figure 4.1's run reads.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Config {
+    /// The training curves.
+    pub curve: CurveConfig,
+    /// Episodes of the greedy score of each seed's final weights (cap 15).
+    pub greedy_episodes: u64,
+    /// A seed's final weights are "of moderate strength" when their greedy score is in this
+    /// range (else the seed closest to its middle is taken).
+    pub moderate: [f64; 2],
+}
+
+/// The config at `scale`, training seeds from `seed`.
+pub fn config(scale: Scale, seed: u64) -> Config {
+    Config {
+        curve: FIG41.config(scale, seed),
+        greedy_episodes: 25,
+        moderate: [4.0, 13.0],
+    }
+}
+
+/// Trains the seeds, picks the moderate and the best network, and judges the curve.
+pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
+    let mut files = Vec::new();
+    let runs = train_seeds(&c.curve, io, &mut files)?;
+    let env_cfg = crate::common::env(&c.curve.env)?;
+    let gamma = c.curve.hyperparameters.gamma;
+    let scores = runs
+        .iter()
+        .map(|r| greedy_eval(&env_cfg, &r.last, gamma, c.greedy_episodes, 15))
+        .collect::<Result<Vec<f64>, _>>()?;
+    let [lo, hi] = c.moderate;
+    let middle = (lo + hi) / 2.0;
+    let moderate = scores
+        .iter()
+        .position(|&g| (lo..=hi).contains(&g))
+        .unwrap_or_else(|| {
+            (0..scores.len())
+                .min_by(|&a, &b| {
+                    (scores[a] - middle)
+                        .abs()
+                        .total_cmp(&(scores[b] - middle).abs())
+                })
+                .unwrap_or(0)
+        });
+    let best = (0..runs.len())
+        .max_by(|&a, &b| {
+            runs[a]
+                .best_hits
+                .total_cmp(&runs[b].best_hits)
+                .then(b.cmp(&a))
+        })
+        .unwrap_or(0);
+    let copy = |from: &str, seed: u64, to: &str, files: &mut Vec<String>| -> anyhow::Result<()> {
+        let src = io.model_out(&format!("{}-s{seed}", c.curve.id)).join(from);
+        write_atomic(&io.model_out(to), &std::fs::read(src)?)?;
+        files.push(format!("models/{to}"));
+        Ok(())
+    };
+    copy(
+        "last.safetensors",
+        runs[moderate].seed,
+        "dvn-moderate.safetensors",
+        &mut files,
+    )?;
+    copy(
+        "model.safetensors",
+        runs[best].seed,
+        "dvn-best.safetensors",
+        &mut files,
+    )?;
+    let (first, last) = first_last(&runs);
+    let (mut out, b) = curve_outcome(&c.curve, &runs, files);
+    let fierce = runs
+        .iter()
+        .map(|r| {
+            r.metrics[r.metrics.len().saturating_sub(100)..]
+                .iter()
+                .filter(|m| m.hits <= 2)
+                .count()
+        })
+        .sum::<usize>();
+    out.facts.push((
+        format!(
+            "greedy score of the final weights ({} episodes, cap 15)",
+            c.greedy_episodes
+        ),
+        runs.iter()
+            .zip(&scores)
+            .map(|(r, g)| format!("s{}: {g:.2}", r.seed))
+            .collect::<Vec<_>>()
+            .join(", "),
+    ));
+    out.facts.push((
+        "DVN of moderate strength (figs. 4.7, 4.8)".into(),
+        format!(
+            "final weights of seed {}, greedy {:.2}/15",
+            runs[moderate].seed, scores[moderate]
+        ),
+    ));
+    out.facts.push((
+        "best DVN (fnet, pictures)".into(),
+        format!(
+            "seed {}, best weights ({:.1} hits at cap 100)",
+            runs[best].seed, runs[best].best_hits
+        ),
+    ));
+    let learns = last > 3.0 * first.max(0.5);
+    out.agrees = if learns && fierce > 0 {
+        Agreement::Agrees
+    } else if learns {
+        Agreement::Partly
+    } else {
+        Agreement::Differs
+    };
+    out.verdict = format!(
+        "{}: mean hits {first:.2} in the first 50 episodes → {last:.2} in the last 50 (moving average {}); {fierce} episodes with ≤ 2 hits among the last 100 of each seed{}; {:.0} s a run vs the thesis's 1848 s",
+        if learns { "learns" } else { "does not learn" },
+        crate::common::pm(*b.mean.last().unwrap_or(&0.0), *b.half.last().unwrap_or(&0.0)),
+        if fierce == 0 { " (the thesis still saw fierce misses)" } else { " (fierce misses, as in the thesis)" },
+        mean(&runs.iter().map(|r| r.wall_s).collect::<Vec<_>>())
+    );
+    Ok(out)
+}

@@ -1,0 +1,191 @@
+//! pongsearch experiments: every figure of the thesis (ids `fig4.1` … `fig4.9`, `fnet`, `appA`)
+//! and ours (`stress`, `play`), each one file with one typed config, run and resumed by
+//! [`reproduce`], reported in `report.md` ([`report`]).
+//!
+//! An experiment's run reads only its config — deserialised from the JSON whose hash decides
+//! whether a finished experiment is up to date — and the network files that config names, so a
+//! changed setting can never leave stale output.
+
+mod app_a;
+mod common;
+mod curves;
+pub mod experiment;
+mod fig4_1;
+mod fnet;
+mod horizon;
+mod play;
+mod prune_sweep;
+pub mod report;
+mod rr_alone;
+mod runner;
+pub mod stats;
+mod stress;
+mod stress_frames;
+
+pub use experiment::{Agreement, Experiment, Scale};
+pub use runner::{reproduce, selection, Options, Record, Summary};
+
+use experiment::Exp;
+
+/// Every experiment, in the order they run (later ones read earlier checkpoints).
+pub fn all() -> [&'static dyn Experiment; 13] {
+    [
+        &FIG41, &FIG42, &FIG43, &FIG44, &FIG45, &FIG46, &FIG47, &FIG48, &STRESS, &FIG49, &FNET,
+        &APPA, &PLAY,
+    ]
+}
+
+static FIG41: Exp<fig4_1::Config> = Exp {
+    id: "fig4.1",
+    title: "DVN + greedy one-step search, training curve (small)",
+    thesis: "400 episodes in 1848 s; the DVN learns, its moving average rises, ε reaches 0.05 near episode 300, fierce misses remain",
+    needs: &[],
+    config: fig4_1::config,
+    run: fig4_1::run,
+};
+static FIG42: Exp<curves::CurveConfig> = Exp {
+    id: "fig4.2",
+    title: "DVN + greedy one-step search, training curve (large)",
+    thesis: "500 episodes, lr 1e-4: performance steadily increasing but limited",
+    needs: &[],
+    config: |s, seed| curves::FIG42.config(s, seed),
+    run: curves::fig4_2,
+};
+static FIG43: Exp<rr_alone::Config> = Exp {
+    id: "fig4.3",
+    title: "Random rollouts alone, hits per episode (small, D = 5, 10 ms)",
+    thesis: "flat moving average (no learning), about 1 hit per episode",
+    needs: &[],
+    config: |s, seed| rr_alone::config("small", 5, s, seed),
+    run: rr_alone::run,
+};
+static FIG44: Exp<rr_alone::Config> = Exp {
+    id: "fig4.4",
+    title: "Random rollouts alone, hits per episode (large, D = 20, 10 ms)",
+    thesis: "D = 20 on large gives about the average of D = 5 on small (≈ 1 hit)",
+    needs: &[],
+    config: |s, seed| rr_alone::config("large", 20, s, seed),
+    run: rr_alone::run,
+};
+static FIG45: Exp<curves::CurveConfig> = Exp {
+    id: "fig4.5",
+    title: "DVN + random rollouts, training curve (small, D = 5, 10 ms)",
+    thesis: "400 episodes in 8800 s, learns like fig. 4.1 with search on top",
+    needs: &[],
+    config: |s, seed| curves::FIG45.config(s, seed),
+    run: curves::fig4_5,
+};
+static FIG46: Exp<curves::CurveConfig> = Exp {
+    id: "fig4.6",
+    title: "DVN + random rollouts, training curve (large, D = 20, 10 ms)",
+    thesis: "optimal after about 300 episodes, then catastrophic forgetting, then back towards the optimum",
+    needs: &[],
+    config: |s, seed| curves::FIG46.config(s, seed),
+    run: curves::fig4_6,
+};
+static FIG47: Exp<horizon::Config> = Exp {
+    id: "fig4.7",
+    title:
+        "Mean hits against search horizon: random rollouts vs DVN + random rollouts (small, 10 ms)",
+    thesis: "DVN + RR near-optimal by D ≈ 10, RR alone needs D ≈ 30; a clear gain at low depths",
+    needs: &["fig4.1"],
+    config: horizon::config,
+    run: horizon::run,
+};
+static FIG48: Exp<stress_frames::Config> = Exp {
+    id: "fig4.8",
+    title: "Stress test: mean hits against time budget with a simulated cost per frame (small)",
+    thesis: "DVN + RR at D = 20 best at every budget, RR alone heavily underperforming, greedy DVN weak; shallow RR best when time is scarce",
+    needs: &["fig4.1"],
+    config: stress_frames::config,
+    run: stress_frames::run,
+};
+static STRESS: Exp<stress::Config> = Exp {
+    id: "stress",
+    title: "Stress test on the real clock: time budgets and simulated costs a frame (small)",
+    thesis: "with about 200 simulated frames a decision (1 ms at 5 µs a frame, what a Python search gets), RR alone collapses while DVN + RR at D = 20 holds on",
+    needs: &["fig4.1"],
+    config: stress::config,
+    run: stress::run,
+};
+static FIG49: Exp<curves::CurveConfig> = Exp {
+    id: "fig4.9",
+    title: "DVN trained with MCTS, 60 simulations a move (small)",
+    thesis: "trend upwards, with a lot of catastrophic forgetting",
+    needs: &[],
+    config: |s, seed| curves::FIG49.config(s, seed),
+    run: curves::fig4_9,
+};
+static FNET: Exp<fnet::Config> = Exp {
+    id: "fnet",
+    title: "Fail-state network: ROC against exact labels, search with and without pruning (small)",
+    thesis: "not successful enough to make an impact: it learns that states near the floor fail, not where the racket is",
+    needs: &["fig4.1"],
+    config: fnet::config,
+    run: fnet::run,
+};
+static APPA: Exp<app_a::Config> = Exp {
+    id: "appA",
+    title: "Hyperparameter search: total hits in training over learning rate × batch × hidden neurons (small)",
+    thesis: "hidden neurons matter most, batch size less; best lr 0.001, batch 500, 64 hidden",
+    needs: &[],
+    config: app_a::config,
+    run: app_a::run,
+};
+static PLAY: Exp<play::Config> = Exp {
+    id: "play",
+    title: "Pictures of play",
+    thesis: "(no figure in the thesis)",
+    needs: &["fig4.1"],
+    config: play::config,
+    run: play::run,
+};
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every setting a run reads comes from its config, and the runner hands the run the JSON
+    /// it hashed: so that JSON must hold the whole config (no field skipped or defaulted on the
+    /// way), at every scale.
+    #[test]
+    fn every_config_round_trips_through_its_hashed_json() {
+        for exp in all() {
+            for scale in [Scale::Smoke, Scale::Quick, Scale::Full] {
+                let json = exp.config(scale, 7).unwrap();
+                let text = json.to_string();
+                let back: serde_json::Value = serde_json::from_str(&text).unwrap();
+                assert_eq!(back, json, "{} at {scale:?}", exp.id());
+                // A different seed changes every config (its episodes or training seeds).
+                let other = exp.config(scale, 8).unwrap();
+                assert_ne!(other, json, "{} ignores the seed", exp.id());
+            }
+        }
+    }
+
+    /// The experiments that read a network name it in their config (so its hash covers it).
+    #[test]
+    fn readers_of_networks_name_them() {
+        let named = |id: &str| {
+            let exp = all().into_iter().find(|e| e.id() == id).unwrap();
+            experiment::models_named(&exp.config(Scale::Full, 1).unwrap())
+        };
+        assert_eq!(named("fig4.7"), vec!["models/dvn-moderate.safetensors"]);
+        assert_eq!(named("fig4.8"), vec!["models/dvn-moderate.safetensors"]);
+        assert_eq!(named("stress"), vec!["models/dvn-moderate.safetensors"]);
+        assert_eq!(named("fnet"), vec!["models/dvn-best.safetensors"]);
+        assert!(named("fig4.3").is_empty());
+    }
+
+    #[test]
+    fn ids_are_unique_and_needs_come_first() {
+        let ids: Vec<&str> = all().iter().map(|e| e.id()).collect();
+        for (i, exp) in all().iter().enumerate() {
+            assert!(!ids[..i].contains(&exp.id()), "{} twice", exp.id());
+            for need in exp.needs() {
+                let at = ids.iter().position(|id| id == need).unwrap();
+                assert!(at < i, "{} needs {need}, which runs later", exp.id());
+            }
+        }
+    }
+}

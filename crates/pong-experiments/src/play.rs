@@ -1,0 +1,65 @@
+//! Pictures of play: GIFs of single pong (the greedy best DVN) and double pong (RR).
+
+use crate::common::{budget, env};
+use crate::experiment::{Agreement, Io, ModelRef, Outcome, Scale};
+use pong_agents::AgentSpec;
+use pong_env::Game;
+use serde::{Deserialize, Serialize};
+
+/// Everything the pictures' run reads.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Config {
+    /// Frames a GIF.
+    pub frames: usize,
+    /// The DVN of single pong.
+    pub dvn: ModelRef,
+    /// The agent of double pong.
+    pub double: String,
+    /// The first episode's seed.
+    pub seed: u64,
+}
+
+/// The config at `scale`.
+pub fn config(scale: Scale, seed: u64) -> Config {
+    Config {
+        frames: scale.pick(30, 300, 300),
+        dvn: ModelRef::new("dvn-best.safetensors"),
+        double: budget(scale, "rollout:horizon=30,budget=5600frames"),
+        seed,
+    }
+}
+
+/// Draws both GIFs.
+pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
+    io.bar.set_length(2);
+    let mut facts = Vec::new();
+    let mut files = Vec::new();
+    for (file, env_name, agent, model) in [
+        ("play-single.gif", "small", "greedy", Some(&c.dvn)),
+        ("play-double.gif", "double", c.double.as_str(), None),
+    ] {
+        let game = Game::new(env(env_name)?)?;
+        let spec = AgentSpec::parse(agent)?;
+        let models = io.models(model, None)?;
+        let factory = spec.factory(&game, &models.inputs())?;
+        pong_run::gif::render_gif(&game, factory().as_mut(), c.seed, c.frames, &io.path(file))?;
+        facts.push((
+            file.to_string(),
+            format!("`{agent}` on {env_name}, {} frames", c.frames),
+        ));
+        files.push(file.to_string());
+        io.bar.inc(1);
+    }
+    Ok(Outcome {
+        csv: None,
+        chart: None,
+        extra_files: files,
+        facts,
+        agrees: Agreement::Agrees,
+        verdict: format!(
+            "{} frames of single pong (greedy best DVN) and of double pong (RR)",
+            c.frames
+        ),
+        notes: vec![],
+    })
+}

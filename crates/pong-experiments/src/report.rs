@@ -1,0 +1,150 @@
+//! `DIR/report.md`: every experiment's figure beside the thesis's number or claim.
+
+use crate::experiment::{Agreement, Scale};
+use crate::runner::Record;
+use pong_run::files::write_text;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// The CPU's model name (Linux), else the architecture.
+fn cpu() -> String {
+    std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|t| {
+            t.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split(':').nth(1))
+                .map(|s| s.trim().to_string())
+        })
+        .unwrap_or_else(|| std::env::consts::ARCH.to_string())
+}
+
+fn verdict_word(a: Agreement) -> &'static str {
+    match a {
+        Agreement::Agrees => "✅ agrees",
+        Agreement::Partly => "🟡 partly",
+        Agreement::Differs => "❌ differs",
+    }
+}
+
+/// Writes `DIR/report.md` from the records found in `dir` (experiments not run yet are listed
+/// as such) and returns its path.
+pub fn write(
+    dir: &Path,
+    scale: Scale,
+    seed: u64,
+    revision: &str,
+    command: &str,
+    wall_s: f64,
+) -> anyhow::Result<PathBuf> {
+    let all = crate::all();
+    let records: Vec<(&str, Option<Record>)> = all
+        .iter()
+        .map(|e| {
+            let rec = std::fs::read_to_string(dir.join(format!("{}.json", e.id())))
+                .ok()
+                .and_then(|t| serde_json::from_str::<Record>(&t).ok());
+            (e.id(), rec)
+        })
+        .collect();
+    let mut md = String::new();
+    writeln!(md, "# pongsearch: the thesis reproduced\n")?;
+    writeln!(
+        md,
+        "Every experiment of the thesis (figures 4.1–4.9, the F-network, appendix A), each \
+         beside the thesis's number or claim, with a one-line verdict computed from the data. \
+         Data: `<id>.csv`; pictures: `<id>.svg`, `<id>.png`; records with every setting: \
+         `<id>.json`; networks: `models/`.\n"
+    )?;
+    writeln!(md, "| | |\n|---|---|")?;
+    writeln!(md, "| command | `{command}` |")?;
+    writeln!(md, "| scale | {scale:?} |")?;
+    writeln!(
+        md,
+        "| seeds | training seeds {seed}, {}, …; evaluation episode i uses seed {seed} + i |",
+        seed + 1
+    )?;
+    writeln!(md, "| git revision | `{revision}` |")?;
+    writeln!(
+        md,
+        "| machine | {} ({} threads), {} |",
+        cpu(),
+        std::thread::available_parallelism().map_or(1, |n| n.get()),
+        std::env::consts::OS
+    )?;
+    let total: f64 = records
+        .iter()
+        .filter_map(|(_, r)| r.as_ref())
+        .map(|r| r.wall_s)
+        .sum();
+    writeln!(
+        md,
+        "| wall time | {total:.0} s for the experiments below, each when it ran ({:.1} min); this invocation {wall_s:.0} s (experiments already up to date are not rerun) |",
+        total / 60.0
+    )?;
+    writeln!(
+        md,
+        "| budgets | simulated frames or MCTS iterations (10 ms of the thesis's Python ≈ 5 600 frames), so reruns with the same seed give the same CSVs apart from wall-time columns |\n"
+    )?;
+
+    writeln!(md, "## Summary\n")?;
+    writeln!(md, "| id | thesis | ours | verdict | wall s |")?;
+    writeln!(md, "|---|---|---|---|---|")?;
+    for (exp, (id, rec)) in all.iter().zip(&records) {
+        match rec {
+            Some(r) => writeln!(
+                md,
+                "| [{id}](#{anchor}) | {} | {} | {} | {:.0} |",
+                exp.thesis(),
+                r.verdict,
+                verdict_word(r.agrees),
+                r.wall_s,
+                anchor = id.to_lowercase().replace('.', "")
+            )?,
+            None => writeln!(
+                md,
+                "| {id} | {} | not run yet (`reproduce --only {id}`) | | |",
+                exp.thesis()
+            )?,
+        }
+    }
+    writeln!(md)?;
+
+    for (exp, (id, rec)) in all.iter().zip(&records) {
+        let Some(r) = rec else { continue };
+        writeln!(md, "## {id}\n")?;
+        writeln!(md, "**{}**\n", exp.title())?;
+        writeln!(md, "- Thesis: {}", exp.thesis())?;
+        writeln!(md, "- Ours: {} — {}", verdict_word(r.agrees), r.verdict)?;
+        writeln!(
+            md,
+            "- Wall time {:.1} s (revision `{}`)\n",
+            r.wall_s, r.revision
+        )?;
+        for f in &r.files {
+            if f.ends_with(".png") || f.ends_with(".gif") {
+                writeln!(md, "![{id}]({f})\n")?;
+            }
+        }
+        let links: Vec<String> = r
+            .files
+            .iter()
+            .filter(|f| !f.starts_with("models/"))
+            .map(|f| format!("[{f}]({f})"))
+            .collect();
+        writeln!(md, "Files: {}\n", links.join(" · "))?;
+        if !r.facts.is_empty() {
+            writeln!(md, "| figure | value |\n|---|---|")?;
+            for (k, v) in &r.facts {
+                writeln!(md, "| {k} | {v} |")?;
+            }
+            writeln!(md)?;
+        }
+        for n in &r.notes {
+            writeln!(md, "{n}\n")?;
+        }
+    }
+    let path = dir.join("report.md");
+    write_text(&path, &md)?;
+    Ok(path)
+}

@@ -1,0 +1,312 @@
+//! Running the experiments into a directory, resumably.
+//!
+//! Each experiment's config is serialised to JSON together with the scale, the seed, a format
+//! number and the hashes of the network files it names. When an experiment finishes,
+//! `DIR/<id>.json` records that JSON's hash, the files written, the figures and the verdict; a
+//! rerun skips every experiment whose record matches and whose files are all there, so an
+//! interrupted run resumes where it stopped. Trained networks live in `DIR/models/`.
+
+use crate::experiment::{models_named, Agreement, Experiment, Io, Scale};
+use crate::stats::fnv1a;
+use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
+use pong_run::files::write_text;
+use pong_run::plot::write_chart;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Bumped when an experiment's code changes what it computes: old outputs then rerun.
+const FORMAT: u32 = 2;
+
+/// The record `DIR/<id>.json` of a finished experiment.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Record {
+    /// The experiment's id.
+    pub id: String,
+    /// What it shows.
+    pub title: String,
+    /// The thesis's claim.
+    pub thesis: String,
+    /// Hash of `config`.
+    pub config_hash: String,
+    /// Everything it was run with.
+    pub config: serde_json::Value,
+    /// The files it wrote, relative to DIR.
+    pub files: Vec<String>,
+    /// Key figures.
+    pub facts: Vec<(String, String)>,
+    /// The verdict.
+    pub agrees: Agreement,
+    /// Why.
+    pub verdict: String,
+    /// Remarks.
+    pub notes: Vec<String>,
+    /// Wall-clock seconds.
+    pub wall_s: f64,
+    /// The git revision it ran at.
+    pub revision: String,
+    /// The command line.
+    pub command: String,
+}
+
+/// What to run.
+#[derive(Clone, Debug)]
+pub struct Options {
+    /// How much work.
+    pub scale: Scale,
+    /// The output directory.
+    pub out: PathBuf,
+    /// Only these experiments (and what they need); all when empty.
+    pub only: Vec<String>,
+    /// Base seed.
+    pub seed: u64,
+    /// Rerun experiments even when they are up to date.
+    pub force: bool,
+    /// Progress bars on stderr (else one line per experiment on stdout).
+    pub progress: bool,
+    /// The command line, for the records.
+    pub command: String,
+}
+
+/// What was run.
+#[derive(Clone, Debug, Serialize)]
+pub struct Summary {
+    /// The output directory.
+    pub out: String,
+    /// `DIR/report.md`.
+    pub report: String,
+    /// How much work.
+    pub scale: Scale,
+    /// Wall-clock seconds of this invocation.
+    pub wall_s: f64,
+    /// Each experiment selected.
+    pub experiments: Vec<ExperimentSummary>,
+}
+
+/// One experiment of a [`Summary`].
+#[derive(Clone, Debug, Serialize)]
+pub struct ExperimentSummary {
+    /// Its id.
+    pub id: String,
+    /// Its verdict.
+    pub agrees: Agreement,
+    /// Up to date, not rerun.
+    pub skipped: bool,
+    /// Wall-clock seconds when it ran.
+    pub wall_s: f64,
+}
+
+fn style(template: &str) -> ProgressStyle {
+    ProgressStyle::with_template(template)
+        .unwrap_or_else(|_| ProgressStyle::default_bar())
+        .progress_chars("=> ")
+}
+
+/// The git revision of the working tree the binary runs in (`+dirty` with local changes).
+pub fn revision() -> String {
+    let git = |args: &[&str]| {
+        std::process::Command::new("git")
+            .args(args)
+            .output()
+            .ok()
+            .filter(|o| o.status.success())
+            .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
+    };
+    match git(&["rev-parse", "--short=12", "HEAD"]) {
+        Some(rev) => {
+            let dirty = git(&["status", "--porcelain", "--untracked-files=no"])
+                .is_some_and(|s| !s.is_empty());
+            if dirty {
+                format!("{rev}+dirty")
+            } else {
+                rev
+            }
+        }
+        None => format!("unknown (pongsearch {})", env!("CARGO_PKG_VERSION")),
+    }
+}
+
+/// Whether `DIR/<id>.json` says the experiment is done with this config and its files exist.
+fn finished(dir: &Path, id: &str, hash: &str) -> Option<Record> {
+    let text = std::fs::read_to_string(dir.join(format!("{id}.json"))).ok()?;
+    let rec: Record = serde_json::from_str(&text).ok()?;
+    (rec.config_hash == hash && rec.files.iter().all(|f| dir.join(f).is_file())).then_some(rec)
+}
+
+/// The experiments to run: those named (all when none), with what they need, in order.
+pub fn selection(only: &[String]) -> Result<Vec<&'static dyn Experiment>, String> {
+    let all = crate::all();
+    if only.is_empty() {
+        return Ok(all.to_vec());
+    }
+    let mut wanted: Vec<&str> = Vec::new();
+    for id in only {
+        let e = all.iter().find(|e| e.id() == id.as_str()).ok_or_else(|| {
+            let ids: Vec<&str> = all.iter().map(|e| e.id()).collect();
+            format!("--only: no experiment `{id}` (ids: {})", ids.join(", "))
+        })?;
+        wanted.push(e.id());
+        wanted.extend(e.needs());
+    }
+    Ok(all
+        .into_iter()
+        .filter(|e| wanted.contains(&e.id()))
+        .collect())
+}
+
+/// The JSON an experiment's hash is taken of: format, scale, seed, its config, and the hashes
+/// of the network files the config names (they exist once its `needs` have run).
+fn hashed_config(
+    dir: &Path,
+    exp: &dyn Experiment,
+    scale: Scale,
+    seed: u64,
+) -> anyhow::Result<(serde_json::Value, serde_json::Value, Vec<String>)> {
+    let config = exp.config(scale, seed)?;
+    let models = models_named(&config);
+    let mut inputs = serde_json::Map::new();
+    for m in &models {
+        let path = dir.join(m);
+        let bytes =
+            std::fs::read(&path).map_err(|e| anyhow::anyhow!("reading {}: {e}", path.display()))?;
+        inputs.insert(m.clone(), format!("{:016x}", fnv1a(&bytes)).into());
+    }
+    let hashed = serde_json::json!({
+        "format": FORMAT,
+        "scale": scale,
+        "seed": seed,
+        "experiment": config,
+        "inputs": inputs,
+    });
+    Ok((hashed, config, models))
+}
+
+/// Runs the selected experiments into `opts.out` (skipping those up to date), then writes
+/// `report.md`; `say` gets a line per experiment.
+pub fn reproduce(opts: &Options, say: &dyn Fn(&str)) -> anyhow::Result<Summary> {
+    let selected = selection(&opts.only).map_err(|e| anyhow::anyhow!(e))?;
+    let dir = &opts.out;
+    std::fs::create_dir_all(dir.join("models"))
+        .map_err(|e| anyhow::anyhow!("{}: {e}", dir.display()))?;
+    let revision = revision();
+    let start = Instant::now();
+    let multi = MultiProgress::with_draw_target(if opts.progress {
+        ProgressDrawTarget::stderr()
+    } else {
+        ProgressDrawTarget::hidden()
+    });
+    let line = |text: String| {
+        if opts.progress {
+            let _ = multi.println(&text);
+        } else {
+            say(&text);
+        }
+    };
+    let overall = multi.add(ProgressBar::new(selected.len() as u64));
+    overall.set_style(style(
+        "{prefix:>9} [{bar:30}] {pos}/{len} experiments {elapsed_precise}",
+    ));
+    overall.set_prefix("reproduce");
+    line(format!(
+        "pongsearch reproduce ({:?} scale, seed {}) → {}/report.md",
+        opts.scale,
+        opts.seed,
+        dir.display()
+    ));
+    let mut summary = Vec::new();
+    for exp in &selected {
+        let bar = multi.add(ProgressBar::new(1));
+        bar.set_style(style(
+            "{prefix:>9} [{bar:30}] {pos}/{len} {msg} {elapsed}<{eta}",
+        ));
+        bar.set_prefix(exp.id());
+        let (hashed, config, models) = hashed_config(dir, *exp, opts.scale, opts.seed)?;
+        let hash = format!("{:016x}", fnv1a(hashed.to_string().as_bytes()));
+        if !opts.force {
+            if let Some(rec) = finished(dir, exp.id(), &hash) {
+                line(format!(
+                    "{:<7} up to date ({:.0} s when run): {}",
+                    exp.id(),
+                    rec.wall_s,
+                    rec.verdict
+                ));
+                summary.push(ExperimentSummary {
+                    id: exp.id().into(),
+                    agrees: rec.agrees,
+                    skipped: true,
+                    wall_s: rec.wall_s,
+                });
+                bar.finish_and_clear();
+                overall.inc(1);
+                continue;
+            }
+        }
+        let t0 = Instant::now();
+        let io = Io::new(dir, models, &bar);
+        let out = exp
+            .run(config, &io)
+            .map_err(|e| anyhow::anyhow!("{}: {e:#}", exp.id()))?;
+        let mut files = Vec::new();
+        if let Some(csv) = &out.csv {
+            write_text(&dir.join(format!("{}.csv", exp.id())), csv)?;
+            files.push(format!("{}.csv", exp.id()));
+        }
+        if let Some(chart) = &out.chart {
+            write_chart(&dir.join(exp.id()), chart)?;
+            files.push(format!("{}.svg", exp.id()));
+            files.push(format!("{}.png", exp.id()));
+        }
+        files.extend(out.extra_files.iter().cloned());
+        let rec = Record {
+            id: exp.id().to_string(),
+            title: exp.title().to_string(),
+            thesis: exp.thesis().to_string(),
+            config_hash: hash,
+            config: hashed,
+            files,
+            facts: out.facts,
+            agrees: out.agrees,
+            verdict: out.verdict,
+            notes: out.notes,
+            wall_s: t0.elapsed().as_secs_f64(),
+            revision: revision.clone(),
+            command: opts.command.clone(),
+        };
+        write_text(
+            &dir.join(format!("{}.json", exp.id())),
+            &serde_json::to_string_pretty(&rec)?,
+        )?;
+        bar.finish_and_clear();
+        overall.inc(1);
+        line(format!(
+            "{:<7} {:>6.1} s  {}: {}",
+            exp.id(),
+            rec.wall_s,
+            rec.agrees.word(),
+            rec.verdict
+        ));
+        summary.push(ExperimentSummary {
+            id: exp.id().into(),
+            agrees: rec.agrees,
+            skipped: false,
+            wall_s: rec.wall_s,
+        });
+    }
+    overall.finish_and_clear();
+    let wall_s = start.elapsed().as_secs_f64();
+    let report =
+        crate::report::write(dir, opts.scale, opts.seed, &revision, &opts.command, wall_s)?;
+    line(format!(
+        "wrote {} ({} experiments, {:.0} s)",
+        report.display(),
+        summary.len(),
+        wall_s
+    ));
+    Ok(Summary {
+        out: dir.display().to_string(),
+        report: report.display().to_string(),
+        scale: opts.scale,
+        wall_s,
+        experiments: summary,
+    })
+}

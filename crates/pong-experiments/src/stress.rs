@@ -1,0 +1,154 @@
+//! The stress table on the real clock (ours, not the thesis's): every agent at every time
+//! budget and simulated cost a frame, its DVN's own cost charged to the budget.
+
+use crate::common::{env, eval};
+use crate::experiment::{Agreement, Io, ModelRef, Outcome, Scale};
+use pong_env::Game;
+use pong_run::plot::{Chart, Series};
+use serde::{Deserialize, Serialize};
+use std::fmt::Write as _;
+
+/// Everything the stress table's run reads.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Config {
+    /// Time budgets a decision, ms.
+    pub budgets_ms: Vec<f64>,
+    /// Simulated costs a frame, µs.
+    pub costs_us: Vec<u32>,
+    /// Episodes a point.
+    pub episodes: u64,
+    /// The agents, `budget` and `cost` appended: RR, RR + DVN, RR + DVN with common random
+    /// numbers across root actions.
+    pub agents: Vec<String>,
+    /// The DVN of the `-dvn` agents.
+    pub dvn: ModelRef,
+    /// Episode i uses seed `seed + i`.
+    pub seed: u64,
+}
+
+/// The config at `scale`.
+pub fn config(scale: Scale, seed: u64) -> Config {
+    Config {
+        budgets_ms: scale.pick(vec![0.1], vec![1.0], vec![0.5, 1.0, 2.0, 5.0, 10.0, 20.0]),
+        costs_us: vec![0, 5, 50],
+        episodes: scale.pick(1, 4, 4),
+        agents: [
+            "rollout:horizon=20",
+            "rollout-dvn:horizon=20",
+            "rollout-dvn:horizon=20,crn=true",
+        ]
+        .map(String::from)
+        .to_vec(),
+        dvn: ModelRef::new("dvn-moderate.safetensors"),
+        seed,
+    }
+}
+
+/// Per agent and cost: (budget ms, hits, frames a decision) at each budget.
+type Row = (usize, u32, Vec<(f64, f64, f64)>);
+
+/// Plays every cell against the clock. The numbers depend on the machine and its load, so every
+/// result column is named `wall_…`.
+pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
+    let game = Game::new(env("small")?)?;
+    let n = c.episodes;
+    let dvn = io.models(Some(&c.dvn), None)?;
+    io.bar
+        .set_length(n * (c.agents.len() * c.costs_us.len() * c.budgets_ms.len()) as u64);
+    let mut csv = String::from(
+        "budget_ms,cost_us,agent,wall_mean_hits,wall_se,wall_sim_frames_per_decision,wall_decisions_per_s\n",
+    );
+    let mut series = Vec::new();
+    let mut at: Vec<Row> = Vec::new();
+    let names = ["RR", "RR + DVN", "RR + DVN, CRN"];
+    for (k, agent) in c.agents.iter().enumerate() {
+        for (j, &cost) in c.costs_us.iter().enumerate() {
+            let mut pts = Vec::new();
+            for &ms in &c.budgets_ms {
+                io.bar
+                    .set_message(format!("{agent} at {ms} ms, {cost} µs a frame"));
+                let spec = format!("{agent},budget={ms}ms,cost={cost}us");
+                let r = eval(io, &game, &spec, &dvn, n, c.seed)?;
+                writeln!(
+                    csv,
+                    "{ms},{cost},\"{agent}\",{:.4},{:.4},{:.1},{:.0}",
+                    r.mean_hits,
+                    r.stderr_hits(),
+                    r.sim_frames_per_decision,
+                    r.decisions_per_s
+                )?;
+                pts.push((ms, r.mean_hits, r.sim_frames_per_decision));
+            }
+            let name = names.get(k).copied().unwrap_or(agent.as_str());
+            let line = Series::line(
+                &format!("{name}, D = 20, {cost} µs a frame"),
+                pts.iter().map(|p| (p.0, p.1)).collect(),
+                j + 3 * k,
+                k > 0,
+            );
+            series.push(if k == 0 { line.dashed() } else { line });
+            at.push((k, cost, pts));
+        }
+    }
+    let chart = Chart {
+        title: format!("Stress test on the real clock ({n} episodes a point)"),
+        x_label: "time budget per decision (ms)".into(),
+        y_label: "mean hits".into(),
+        series,
+        marks: vec![],
+        log_x: true,
+    };
+    let pick = |agent: usize, cost: u32, ms: f64| {
+        at.iter()
+            .find(|(k, c, _)| *k == agent && *c == cost)
+            .and_then(|(_, _, pts)| pts.iter().find(|p| p.0 == ms).copied())
+    };
+    let mut facts = vec![("episodes a point".into(), n.to_string())];
+    for (k, cost, pts) in &at {
+        facts.push((
+            format!("{}, {cost} µs a frame", c.agents[*k]),
+            pts.iter()
+                .map(|(ms, h, f)| format!("{ms} ms: {h:.2} ({f:.0} frames)"))
+                .collect::<Vec<_>>()
+                .join("; "),
+        ));
+    }
+    let (agrees, verdict) = match (pick(0, 5, 1.0), pick(1, 5, 1.0), pick(2, 5, 1.0)) {
+        (Some(rr), Some(dvn), Some(crn)) => {
+            let collapses = rr.1 < 3.0;
+            let holds = dvn.1 >= 14.0 || crn.1 >= 14.0;
+            (
+                match (collapses, holds) {
+                    (true, true) => Agreement::Agrees,
+                    (false, false) => Agreement::Differs,
+                    _ => Agreement::Partly,
+                },
+                format!(
+                    "at 1 ms and 5 µs a frame ({:.0} frames a decision): RR {:.2} hits ({}), RR + DVN (D = 20) {:.2}, with common random numbers {:.2} ({})",
+                    dvn.2,
+                    rr.1,
+                    if collapses { "collapses" } else { "does not collapse" },
+                    dvn.1,
+                    crn.1,
+                    if holds { "holds ≥ 14" } else { "below 14" }
+                ),
+            )
+        }
+        _ => (
+            Agreement::Partly,
+            "the 1 ms, 5 µs point is not in this scale's table".to_string(),
+        ),
+    };
+    Ok(Outcome {
+        csv: Some(csv),
+        chart: Some(chart),
+        extra_files: vec![],
+        facts,
+        agrees,
+        verdict,
+        notes: vec![format!(
+            "Against the real clock: `budget=T ms,cost=C us`, the busy loop calibrated once per process; episodes run on all cores at once, one per core. Results depend on the machine and on its load, so the table's result columns are named `wall_…`. The DVN is `{}`, as in fig. 4.8 (which models time as frames); here its forward pass is charged to the budget. `crn=true` (common random numbers): the j-th playout of every root action continues with the same random actions, so the actions are compared on the same futures.",
+            c.dvn.0
+        )],
+    })
+}

@@ -1,0 +1,224 @@
+//! Figure 4.8: the stress test — mean hits against the time budget with a simulated cost a
+//! frame, RR and RR + DVN at three horizons, and the greedy DVN. Time is modelled as frames, so
+//! the figure is reproducible to the bit.
+
+use crate::common::{env, eval, pm, FRAMES_PER_MS};
+use crate::experiment::{Agreement, Io, ModelRef, Outcome, Scale};
+use crate::stats::mean;
+use pong_env::Game;
+use pong_run::plot::{moving_average, Chart, Series};
+use serde::{Deserialize, Serialize};
+use std::fmt::Write as _;
+
+/// Simulated cost a frame in the stress test, µs.
+const COST_US: f64 = 5.0;
+
+/// Everything figure 4.8's run reads.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Config {
+    /// Time budgets a decision, ms.
+    pub budgets_ms: Vec<f64>,
+    /// Episodes a point.
+    pub episodes: u64,
+    /// Simulated cost a frame, µs.
+    pub cost_us: f64,
+    /// Frames the thesis's search got through a millisecond without the cost.
+    pub frames_per_ms: f64,
+    /// Horizons D of RR and RR + DVN.
+    pub horizons: Vec<u32>,
+    /// The DVN (of moderate strength, from fig. 4.1).
+    pub dvn: ModelRef,
+    /// Episode i uses seed `seed + i`.
+    pub seed: u64,
+}
+
+/// The config at `scale`.
+pub fn config(scale: Scale, seed: u64) -> Config {
+    Config {
+        budgets_ms: scale.pick(
+            vec![0.5, 2.0],
+            vec![0.25, 0.5, 1.0, 2.0, 3.0, 5.0, 8.0, 12.0, 20.0],
+            vec![
+                0.25, 0.5, 0.75, 1.0, 1.5, 2.0, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0, 12.0, 15.0, 20.0,
+            ],
+        ),
+        episodes: scale.pick(2, 15, 15),
+        cost_us: COST_US,
+        frames_per_ms: FRAMES_PER_MS,
+        horizons: vec![20, 50, 100],
+        dvn: ModelRef::new("dvn-moderate.safetensors"),
+        seed,
+    }
+}
+
+/// Frames a time budget of `ms` buys: `T / (1/frames_per_ms + cost)`.
+fn frames(c: &Config, ms: f64) -> u64 {
+    (ms * 1000.0 / (1000.0 / c.frames_per_ms + c.cost_us)).floor() as u64
+}
+
+/// (legend, moving-average points, colour, mean over budgets) of one agent's line.
+type Line = (String, Vec<(f64, f64)>, usize, f64);
+
+/// Sweeps the budgets for every agent and horizon.
+pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
+    let game = Game::new(env("small")?)?;
+    let budgets = &c.budgets_ms;
+    let n = c.episodes;
+    let hs = &c.horizons;
+    io.bar
+        .set_length(n * (2 * hs.len() * budgets.len()) as u64 + n);
+    let dvn = io.models(Some(&c.dvn), None)?;
+    let greedy = eval(io, &game, "greedy", &dvn, n, c.seed)?;
+    let mut csv = String::from("budget_ms,frames,agent,horizon,mean_hits,se,ma5\n");
+    let mut lines: Vec<Line> = Vec::new();
+    // Mean hits over the three smallest budgets, per line.
+    let mut first3 = Vec::new();
+    for (k, name) in ["rollout", "rollout-dvn"].iter().enumerate() {
+        for (j, &h) in hs.iter().enumerate() {
+            let mut pts = Vec::new();
+            let mut ses = Vec::new();
+            for &ms in budgets {
+                let spec = format!("{name}:horizon={h},budget={}frames", frames(c, ms));
+                let r = eval(io, &game, &spec, &dvn, n, c.seed)?;
+                pts.push((ms, r.mean_hits));
+                ses.push(r.stderr_hits());
+            }
+            let ys: Vec<f64> = pts.iter().map(|p| p.1).collect();
+            let ma = moving_average(&ys, 5);
+            for (i, &(ms, y)) in pts.iter().enumerate() {
+                writeln!(
+                    csv,
+                    "{ms},{},{name},{h},{y:.4},{:.4},{:.4}",
+                    frames(c, ms),
+                    ses[i],
+                    ma[i]
+                )?;
+            }
+            let label = if k == 0 { "search" } else { "DVN + search" };
+            lines.push((
+                format!("{label}, D = {h}"),
+                budgets.iter().copied().zip(ma).collect(),
+                [3, 0, 2][j % 3],
+                mean(&ys),
+            ));
+            first3.push(mean(&ys[..ys.len().min(3)]));
+        }
+    }
+    for &ms in budgets {
+        writeln!(
+            csv,
+            "{ms},0,greedy,0,{:.4},{:.4},{:.4}",
+            greedy.mean_hits,
+            greedy.stderr_hits(),
+            greedy.mean_hits
+        )?;
+    }
+    let n_rr = hs.len();
+    let mut series: Vec<Series> = lines
+        .iter()
+        .enumerate()
+        .map(|(i, (name, pts, color, _))| {
+            // As in the thesis: search alone dashed, DVN + search solid, a colour per D.
+            let line = Series::line(name, pts.clone(), *color, i >= n_rr);
+            if i < n_rr {
+                line.dashed()
+            } else {
+                line
+            }
+        })
+        .collect();
+    let (b0, b1) = (budgets[0], *budgets.last().unwrap_or(&1.0));
+    series.push(Series::line(
+        &format!("greedy DVN ({:.2})", greedy.mean_hits),
+        vec![(b0, greedy.mean_hits), (b1, greedy.mean_hits)],
+        7,
+        true,
+    ));
+    let chart = Chart {
+        title: format!(
+            "Stress test: {} µs simulated cost a frame, {n} episodes a point, moving average of 5 budgets",
+            c.cost_us
+        ),
+        x_label: "time budget per decision (ms)".into(),
+        y_label: "mean hits".into(),
+        series,
+        marks: vec![],
+        log_x: false,
+    };
+    let best = lines
+        .iter()
+        .max_by(|a, b| a.3.total_cmp(&b.3))
+        .map(|l| l.0.clone())
+        .unwrap_or_default();
+    let dvn20 = lines[n_rr].3;
+    let rr_best = lines[..n_rr].iter().map(|l| l.3).fold(0.0, f64::max);
+    let dvn_worst = lines[n_rr..]
+        .iter()
+        .map(|l| l.3)
+        .fold(f64::INFINITY, f64::min);
+    let d20_best = best == lines[n_rr].0;
+    let checks = [d20_best, rr_best < dvn_worst, greedy.mean_hits < dvn20];
+    let passed = checks.iter().filter(|&&c| c).count();
+    // The thesis: with little time the shallow RR (D = 20) beats the deeper ones.
+    let scarce_best = (0..n_rr)
+        .max_by(|&a, &b| first3[a].total_cmp(&first3[b]))
+        .map(|i| hs[i])
+        .unwrap_or(20);
+    let agrees = match passed {
+        3 => Agreement::Agrees,
+        0 => Agreement::Differs,
+        _ => Agreement::Partly,
+    };
+    let mut facts = vec![
+        ("episodes a point".into(), n.to_string()),
+        (
+            "frames a budget buys".into(),
+            budgets
+                .iter()
+                .map(|&ms| format!("{ms} ms → {}", frames(c, ms)))
+                .collect::<Vec<_>>()
+                .join(", "),
+        ),
+        (
+            "greedy DVN".into(),
+            pm(greedy.mean_hits, greedy.stderr_hits()),
+        ),
+    ];
+    for l in &lines {
+        facts.push((
+            format!("{} (mean over budgets)", l.0),
+            format!("{:.2}", l.3),
+        ));
+    }
+    Ok(Outcome {
+        csv: Some(csv),
+        chart: Some(chart),
+        extra_files: vec![],
+        facts,
+        agrees,
+        verdict: format!(
+            "best on average: {best} ({}); every RR below every RR + DVN: {}; greedy DVN {:.2} vs RR + DVN D = 20 {dvn20:.2}; at the 3 smallest budgets the best RR has D = {scarce_best} (thesis: 20)",
+            if d20_best { "as in the thesis" } else { "the thesis: DVN + search, D = 20" },
+            if checks[1] { "yes" } else { "no" },
+            greedy.mean_hits
+        ),
+        notes: vec![format!(
+            "Time budgets are modelled as frames: T buys T / (1/{} ms + {} µs) frames, so the figure is reproducible; the DVN leaf's own cost is not charged. `eval --agent rollout-dvn:horizon=20,budget=2ms,cost=5us` runs the same against the clock.",
+            c.frames_per_ms, c.cost_us
+        )],
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// T / (1/560 ms + 5 µs): 1 ms → 1000 / 6.7857 = 147.4, 20 ms → 2947.4 frames.
+    #[test]
+    fn stress_budgets_in_frames() {
+        let c = config(Scale::Full, 1);
+        assert_eq!(frames(&c, 1.0), 147);
+        assert_eq!(frames(&c, 20.0), 2947);
+        assert_eq!(crate::common::THESIS_10MS as f64, 10.0 * FRAMES_PER_MS);
+    }
+}

@@ -1,0 +1,46 @@
+//! What can go wrong with a run, each in one line naming the file or the setting at fault.
+
+use pong_agents::{CheckpointError, SpecError, TrainError};
+
+/// Why a run could not be done.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// Reading or writing a file failed.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// A checkpoint is damaged or does not fit.
+    #[error(transparent)]
+    Checkpoint(#[from] CheckpointError),
+    /// The env or the hyperparameters are invalid.
+    #[error(transparent)]
+    Train(#[from] TrainError),
+    /// An AGENT string is invalid.
+    #[error(transparent)]
+    Spec(#[from] SpecError),
+    /// Another input is invalid (a config file, an option).
+    #[error("{0}")]
+    Input(String),
+    /// Drawing a chart or a picture failed.
+    #[error("{0}")]
+    Draw(String),
+}
+
+impl Error {
+    /// The error of an I/O operation on `path`.
+    pub fn io(path: &std::path::Path, source: std::io::Error) -> Self {
+        Error::Io {
+            path: path.display().to_string(),
+            source,
+        }
+    }
+
+    /// Whether the user's input is at fault (a file, a setting), not the program.
+    pub fn is_bad_input(&self) -> bool {
+        !matches!(self, Error::Draw(_))
+    }
+}
