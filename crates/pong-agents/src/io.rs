@@ -33,3 +33,46 @@ pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     }
     result
 }
+
+/// One tensor of a safetensors file: name, dtype (`F32`, `F64`, `U8`, `U64`), shape, raw
+/// little-endian bytes.
+pub(crate) struct Tensor<'a> {
+    pub name: &'a str,
+    pub dtype: &'static str,
+    pub shape: Vec<usize>,
+    pub bytes: &'a [u8],
+}
+
+/// The bytes of a safetensors file with these tensors and metadata, laid out the same way
+/// every time (keys sorted, tensors in name order), so that equal contents give equal files.
+pub(crate) fn safetensors_bytes(
+    tensors: &mut [Tensor<'_>],
+    metadata: &std::collections::BTreeMap<String, String>,
+) -> Vec<u8> {
+    use serde_json::{json, Map, Value};
+    tensors.sort_by(|a, b| a.name.cmp(b.name));
+    let mut header = Map::new();
+    if !metadata.is_empty() {
+        header.insert("__metadata__".into(), json!(metadata));
+    }
+    let mut offset = 0usize;
+    for t in tensors.iter() {
+        let end = offset + t.bytes.len();
+        header.insert(
+            t.name.to_string(),
+            json!({"dtype": t.dtype, "shape": t.shape, "data_offsets": [offset, end]}),
+        );
+        offset = end;
+    }
+    let mut text = Value::Object(header).to_string().into_bytes();
+    while !(text.len()).is_multiple_of(8) {
+        text.push(b' ');
+    }
+    let mut out = Vec::with_capacity(8 + text.len() + offset);
+    out.extend((text.len() as u64).to_le_bytes());
+    out.extend(text);
+    for t in tensors.iter() {
+        out.extend_from_slice(t.bytes);
+    }
+    out
+}

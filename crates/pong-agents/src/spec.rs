@@ -2,6 +2,8 @@
 //! validated before anything is built, and turned into agents ([`AgentSpec::factory`]) or into
 //! the acting policy of a DVN trainer ([`AgentSpec::actor`]).
 
+#![deny(clippy::unwrap_used, clippy::expect_used)]
+
 use crate::learn::{Actor, DvnConfig, GreedyActor, SearchActor};
 use crate::nn::{Mlp, MlpShape, Output};
 use crate::policy::{Agent, DqnAgent, GreedyAgent, OracleAgent, RandomAgent, Ties};
@@ -53,6 +55,9 @@ pub struct AgentSpec {
 /// Why an AGENT string was rejected.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum SpecError {
+    /// Not an AGENT string at all.
+    #[error("agent: {0}")]
+    Malformed(String),
     /// Not a name of docs/algorithms.md §5.
     #[error("unknown agent `{0}` (expected one of: random, oracle, greedy, dqn, rollout, rollout-dvn, mcts, mcts-dvn)")]
     UnknownAgent(String),
@@ -81,6 +86,13 @@ pub enum SpecError {
 impl AgentSpec {
     /// Parses `NAME[:key=value,…]`.
     pub fn parse(text: &str) -> Result<Self, SpecError> {
+        if let Some(c) = text.chars().find(|c| c.is_control()) {
+            return Err(SpecError::Malformed(format!(
+                "control character {} in `{}`",
+                c.escape_unicode(),
+                pong_env::fold_line(text)
+            )));
+        }
         let (name, rest) = match text.split_once(':') {
             Some((n, r)) => (n.trim(), Some(r)),
             None => (text.trim(), None),
@@ -485,6 +497,10 @@ mod tests {
         assert!(matches!(
             AgentSpec::parse("alphazero"),
             Err(SpecError::UnknownAgent(_))
+        ));
+        assert!(matches!(
+            AgentSpec::parse("rollout:cost=5\n0us"),
+            Err(SpecError::Malformed(m)) if !m.contains('\n')
         ));
         for bad in [
             "rollout:depth=3",

@@ -102,15 +102,17 @@ pub struct TrainArgs {
     /// What to train.
     #[arg(value_enum)]
     pub kind: NetKind,
-    /// Env: a preset (small, large, double, double-2ball) or a .toml/.json config file.
-    #[arg(long, default_value = "small")]
-    pub env: String,
+    /// Env: a preset (small, large, double, double-2ball) or a .toml/.json config file
+    /// [default: small].
+    #[arg(long)]
+    pub env: Option<String>,
     /// Training episodes (default: the preset's, thesis tables 3.2/3.3).
     #[arg(long)]
     pub episodes: Option<u64>,
-    /// Seed of the run (network init, exploration; training episode i uses env seed S + i).
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
+    /// Seed of the run (network init, exploration; training episode i uses env seed S + i)
+    /// [default: 0].
+    #[arg(long)]
+    pub seed: Option<u64>,
     /// Acting policy while training a DVN (default: greedy one-step), an AGENT string.
     #[arg(long)]
     pub search: Option<String>,
@@ -124,9 +126,9 @@ pub struct TrainArgs {
     #[arg(long)]
     pub model_based: bool,
     /// fnet: what F reads: `obs` (the thesis) or `landing` (also each ball's landing point
-    /// relative to the racket and the racket's reach until then).
-    #[arg(long, default_value = "obs", value_parser = ["obs", "landing"])]
-    pub features: String,
+    /// relative to the racket and the racket's reach until then) [default: obs].
+    #[arg(long, value_parser = ["obs", "landing"])]
+    pub features: Option<String>,
     /// fnet: weight fail-state labels by the batch's ratio of safe to fail labels.
     #[arg(long)]
     pub balance: bool,
@@ -141,9 +143,32 @@ pub struct TrainArgs {
     /// Output directory (default: runs/<kind>-<env>-s<seed>).
     #[arg(long)]
     pub out: Option<String>,
+    /// Episodes between training checkpoints (DIR/train-state.safetensors), and one after the
+    /// last.
+    #[arg(long, default_value_t = pong_run::resume::DEFAULT_CHECKPOINT_EVERY)]
+    pub checkpoint_every: u64,
+    /// Continue the run whose checkpoint is in --out, with its settings (any setting given
+    /// must agree with them). Without it, a run with the same settings in --out is resumed too.
+    #[arg(long)]
+    pub resume: bool,
+    /// Progress: a bar on a terminal (`auto`), one JSON object a line on stdout (`jsonl`:
+    /// episode, env_frames, hits, eval_mean_hits, checkpoint), or `none`.
+    #[arg(long, value_enum, default_value = "auto")]
+    pub progress: ProgressMode,
     /// Make the last line of stdout one JSON object.
     #[arg(long)]
     pub json: bool,
+}
+
+/// How `train` shows its progress.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ProgressMode {
+    /// A bar on a terminal, hidden with --json and in CI.
+    Auto,
+    /// One JSON object a line on stdout.
+    Jsonl,
+    /// Nothing.
+    None,
 }
 
 #[derive(Args, Debug)]

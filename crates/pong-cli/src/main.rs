@@ -1,6 +1,9 @@
 //! `pongsearch`: the command-line surface. Glue only: arguments are parsed and validated into
 //! typed values, the work is done by the library crates, and results are printed.
 
+// Nothing a user gives may reach an unwrap or expect: bad input is an error, never a panic.
+#![deny(clippy::unwrap_used, clippy::expect_used)]
+
 mod args;
 mod commands;
 mod error;
@@ -9,7 +12,18 @@ mod progress;
 use clap::Parser;
 use std::process::ExitCode;
 
+/// Like other Unix tools, end quietly when stdout is closed early (`pongsearch … | head`)
+/// instead of failing on the broken pipe.
+fn default_sigpipe() {
+    #[cfg(unix)]
+    // SAFETY: setting a signal's disposition to its default is always sound; no handler runs.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
 fn main() -> ExitCode {
+    default_sigpipe();
     let args = match args::Cli::try_parse() {
         Ok(a) => a,
         Err(e) => {
@@ -39,13 +53,9 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            let code = if e.downcast_ref::<error::BadInput>().is_some() {
-                2
-            } else {
-                1
-            };
-            eprintln!("pongsearch: {e:#}");
-            ExitCode::from(code)
+            // One line whatever the message quotes.
+            eprintln!("pongsearch: {}", pong_env::fold_line(&format!("{e:#}")));
+            ExitCode::from(error::exit_code(&e))
         }
     }
 }

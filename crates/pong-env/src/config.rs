@@ -12,6 +12,8 @@
 //! Unknown fields are an error, and so is every invalid value of docs/game.md §1.1; each error names
 //! the field.
 
+#![deny(clippy::unwrap_used, clippy::expect_used)]
+
 use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::path::Path;
@@ -152,7 +154,7 @@ impl EnvConfig {
             "large" => Ok(Self::large()),
             "double" => Ok(Self::double()),
             "double-2ball" => Ok(Self::double_2ball()),
-            other => Err(ConfigError::UnknownPreset(other.to_string())),
+            other => Err(ConfigError::UnknownPreset(fold_line(other))),
         }
     }
 
@@ -160,7 +162,7 @@ impl EnvConfig {
     pub fn from_json_str(text: &str) -> Result<Self, ConfigError> {
         let mut de = serde_json::Deserializer::from_str(text);
         let doc: ConfigDoc = serde_path_to_error::deserialize(&mut de).map_err(path_error)?;
-        de.end().map_err(|e| ConfigError::Parse(e.to_string()))?;
+        de.end().map_err(|e| ConfigError::Parse(one_line(&e)))?;
         Self::from_doc(doc)
     }
 
@@ -185,7 +187,7 @@ impl EnvConfig {
         let path = Path::new(arg);
         let is_file_like = arg.ends_with(".toml") || arg.ends_with(".json") || path.exists();
         if !is_file_like {
-            return Err(ConfigError::UnknownPreset(arg.to_string()));
+            return Err(ConfigError::UnknownPreset(fold_line(arg)));
         }
         let text = std::fs::read_to_string(path)
             .map_err(|e| ConfigError::Parse(format!("{arg}: cannot read: {e}")))?;
@@ -254,7 +256,8 @@ impl EnvConfig {
             .max(self.vy_range[1].unsigned_abs()) as f64
     }
 
-    /// Checks every rule of docs/game.md §1.1; the error names the field at fault.
+    /// Checks every rule of docs/game.md §1.1; the error names the field at fault. (One check
+    /// after another, in the order of that list: long, but flat.)
     pub fn validate(&self) -> Result<(), ConfigError> {
         let finite_positive = |field: &'static str, v: f64| -> Result<(), ConfigError> {
             if !v.is_finite() {
@@ -380,7 +383,7 @@ impl EnvConfig {
 }
 
 fn path_error<E: fmt::Display>(e: serde_path_to_error::Error<E>) -> ConfigError {
-    let path = e.path().to_string();
+    let path = fold_line(&e.path().to_string());
     let inner = one_line(e.inner());
     if path == "?" || path == "." {
         ConfigError::Parse(inner)
@@ -389,15 +392,44 @@ fn path_error<E: fmt::Display>(e: serde_path_to_error::Error<E>) -> ConfigError 
     }
 }
 
-/// Error text folded onto one line (the `toml` crate's messages span several).
+/// A parser's error text on one line (the `toml` crate's messages span several, and quote the
+/// offending line, which may be very long: each quoted line is cut to [`QUOTE`] characters).
 fn one_line(e: &impl fmt::Display) -> String {
-    e.to_string()
+    let cut: Vec<String> = e
+        .to_string()
+        .lines()
+        .map(|l| match l.char_indices().nth(QUOTE) {
+            Some((i, _)) => format!("{}…", &l[..i]),
+            None => l.to_string(),
+        })
+        .collect();
+    fold_line(&cut.join("\n"))
+}
+
+/// Text folded onto one line: its lines trimmed and joined by spaces (blank ones and the `|`
+/// gutters of parser messages dropped), and any control character left written as `\u{…}`.
+/// Error messages that quote what a user gave go through it, so that they stay one line
+/// whatever the input holds.
+pub fn fold_line(text: &str) -> String {
+    let joined = text
         .lines()
         .map(str::trim)
         .filter(|l| !l.is_empty() && *l != "|")
         .collect::<Vec<_>>()
-        .join(" ")
+        .join(" ");
+    let mut out = String::with_capacity(joined.len());
+    for c in joined.chars() {
+        if c.is_control() {
+            out.extend(c.escape_unicode());
+        } else {
+            out.push(c);
+        }
+    }
+    out
 }
+
+/// The most characters of one line of a parser's message that an error quotes.
+const QUOTE: usize = 120;
 
 #[cfg(test)]
 mod tests {
@@ -481,6 +513,24 @@ mod tests {
             assert!(msg.contains(field) && msg.contains("finite"), "{msg}");
         }
         let msg = EnvConfig::from_toml_str("width = = 3")
+            .unwrap_err()
+            .to_string();
+        assert!(!msg.contains('\n'), "{msg}");
+        // A parser killer: deep nesting fails cleanly, its quoted line cut short.
+        let deep = format!("preset = 'small'\nwidth = {}", "[".repeat(20_000));
+        let msg = EnvConfig::from_toml_str(&deep).unwrap_err().to_string();
+        assert!(msg.len() < 1000 && !msg.contains('\n'), "{}", msg.len());
+        let deep = format!("{{\"preset\": \"small\", \"width\": {}", "[".repeat(20_000));
+        assert!(EnvConfig::from_json_str(&deep).is_err());
+        // Names with line breaks in them (escaped in JSON and TOML) are quoted on one line.
+        for doc in [
+            r#"{"preset": "a\nb"}"#,
+            r#"{"preset": "small", "wi\ndth": 1}"#,
+        ] {
+            let msg = EnvConfig::from_json_str(doc).unwrap_err().to_string();
+            assert!(!msg.contains('\n'), "{msg}");
+        }
+        let msg = EnvConfig::from_toml_str("preset = 'small'\n\"wi\\ndth\" = 1\n")
             .unwrap_err()
             .to_string();
         assert!(!msg.contains('\n'), "{msg}");

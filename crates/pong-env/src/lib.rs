@@ -6,6 +6,7 @@
 //! - [`VecEnv`]: N games in struct-of-arrays layout with auto-reset, for throughput.
 //! - [`oracle`]: exact landing points, savability and the oracle player (§1.6).
 //! - [`render`]: a state drawn as a small picture (GIFs, Gymnasium's `rgb_array`).
+//! - [`simulate`]: the JSON machine interface (`pongsearch simulate`, §1.7).
 //!
 //! ```
 //! use pong_env::{EnvConfig, Env};
@@ -26,8 +27,9 @@ mod config;
 mod game;
 pub mod oracle;
 pub mod render;
+pub mod simulate;
 mod vec_env;
 
-pub use config::{ConfigError, EnvConfig, MAX_BALLS, MAX_RACKETS, PRESETS};
+pub use config::{fold_line, ConfigError, EnvConfig, MAX_BALLS, MAX_RACKETS, PRESETS};
 pub use game::{Ball, Env, Game, State, Step, MAX_ACTIONS};
 pub use vec_env::VecEnv;

@@ -197,7 +197,8 @@ struct Layer {
 /// one nearest the middles of the rackets' zones (the floor split in `m` equal parts), which
 /// leaves most room for the balls yet to come; past the first contact a player replans, since
 /// the hit ball has a new path. [`Plan::TooLarge`] when a step's set outgrows `max_states`
-/// (slow balls with two rackets can need 10⁵ joint positions).
+/// (slow balls with two rackets can need 10⁵ joint positions). One function: the forward sweep
+/// and the backward pass share their per-step sets, which a split would have to hand around.
 pub fn plan_exhaustive(game: &Game, s: &State, max_states: usize) -> Plan {
     let (m, nb) = (game.n_rackets(), game.n_balls());
     let mut lands = [None; crate::MAX_BALLS];

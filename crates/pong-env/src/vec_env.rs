@@ -491,7 +491,9 @@ impl VecEnv {
         }
     }
 
-    /// docs/game.md §1.4 over all envs, one simple loop per phase so that each vectorises.
+    /// docs/game.md §1.4 over all envs, one simple loop per phase so that each vectorises. The
+    /// phases stay in one function so that the compiler keeps their constants in registers
+    /// across them.
     #[inline(always)]
     fn physics_phases(&mut self, actions: &[u32]) {
         let n = self.n;

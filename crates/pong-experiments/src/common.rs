@@ -28,6 +28,7 @@ pub fn eval(
     episodes: u64,
     seed: u64,
 ) -> anyhow::Result<EvalReport> {
+    pong_run::interrupt::check()?;
     let spec = AgentSpec::parse(agent)?;
     let factory = spec.factory(game, &models.inputs())?;
     Ok(evaluate(game, factory, episodes, seed, &|| io.bar.inc(1)))

@@ -152,8 +152,9 @@ pub fn train_seeds(
         };
         io.bar.set_message(format!("seed {seed}"));
         let dir = io.model_out(&format!("{}-s{seed}", c.id));
-        let run =
-            pong_run::train::dvn(&c.env, &env_cfg, &cfg, &spec, &dir, &mut |_| io.bar.inc(1))?;
+        let opts = io.run_options();
+        let on_progress = &mut |_: &pong_run::resume::Progress| io.bar.inc(1);
+        let run = pong_run::train::dvn(&c.env, &env_cfg, &cfg, &spec, &dir, &opts, on_progress)?;
         for f in ["model.safetensors", "last.safetensors", "metrics.csv"] {
             files.push(io.rel(&dir.join(f)));
         }

@@ -98,6 +98,10 @@ pub struct Io<'a> {
     opened: RefCell<Vec<String>>,
     /// The experiment's progress bar (its length set by the experiment).
     pub bar: &'a ProgressBar,
+    /// The hash of the experiment's config: its training runs resume only runs of that hash.
+    hash: String,
+    /// Train afresh even where an identical run was saved (`--force`).
+    force: bool,
 }
 
 impl<'a> Io<'a> {
@@ -108,6 +112,27 @@ impl<'a> Io<'a> {
             declared,
             opened: RefCell::new(Vec::new()),
             bar,
+            hash: String::new(),
+            force: false,
+        }
+    }
+
+    /// The same, for the experiment whose config hashes to `hash`, training afresh if `force`.
+    pub fn for_run(mut self, hash: &str, force: bool) -> Self {
+        self.hash = hash.to_string();
+        self.force = force;
+        self
+    }
+
+    /// How the experiment's training runs checkpoint and resume: in their own directories under
+    /// `models/`, resuming a run of this very experiment config (an interrupted `reproduce`
+    /// goes on where it stopped), else starting afresh.
+    pub fn run_options(&self) -> pong_run::resume::Options {
+        pong_run::resume::Options {
+            on_mismatch: pong_run::resume::Mismatch::Restart,
+            fresh: self.force,
+            tag: Some(self.hash.clone()),
+            ..Default::default()
         }
     }
 

@@ -6,6 +6,8 @@
 //! whether a finished experiment is up to date — and the network files that config names, so a
 //! changed setting can never leave stale output.
 
+#![deny(clippy::unwrap_used, clippy::expect_used)]
+
 mod app_a;
 mod common;
 mod curves;

@@ -154,14 +154,21 @@ pub fn selection(only: &[String]) -> Result<Vec<&'static dyn Experiment>, String
         .collect())
 }
 
-/// The JSON an experiment's hash is taken of: format, scale, seed, its config, and the hashes
-/// of the network files the config names (they exist once its `needs` have run).
-fn hashed_config(
-    dir: &Path,
-    exp: &dyn Experiment,
-    scale: Scale,
-    seed: u64,
-) -> anyhow::Result<(serde_json::Value, serde_json::Value, Vec<String>)> {
+/// An experiment ready to run: its config, and what its hash covers.
+struct Prepared {
+    /// What the hash is taken of: format, scale, seed, the config, the named files' hashes.
+    hashed: serde_json::Value,
+    /// The config alone, as the run gets it.
+    config: serde_json::Value,
+    /// The network files the config names.
+    models: Vec<String>,
+    /// The hash of `hashed`.
+    hash: String,
+}
+
+/// Builds an experiment's config at `scale` and `seed` and hashes it with the network files it
+/// names (they exist once its `needs` have run).
+fn prepare(dir: &Path, exp: &dyn Experiment, scale: Scale, seed: u64) -> anyhow::Result<Prepared> {
     let config = exp.config(scale, seed)?;
     let models = models_named(&config);
     let mut inputs = serde_json::Map::new();
@@ -178,7 +185,58 @@ fn hashed_config(
         "experiment": config,
         "inputs": inputs,
     });
-    Ok((hashed, config, models))
+    let hash = format!("{:016x}", fnv1a(hashed.to_string().as_bytes()));
+    Ok(Prepared {
+        hashed,
+        config,
+        models,
+        hash,
+    })
+}
+
+/// Runs one experiment on its config and writes its outputs and its record.
+fn run_one(
+    exp: &dyn Experiment,
+    opts: &Options,
+    revision: &str,
+    bar: &ProgressBar,
+    p: Prepared,
+) -> anyhow::Result<Record> {
+    let dir = &opts.out;
+    let t0 = Instant::now();
+    let io = Io::new(dir, p.models, bar).for_run(&p.hash, opts.force);
+    let out = exp.run(p.config, &io).map_err(|e| e.context(exp.id()))?;
+    let mut files = Vec::new();
+    if let Some(csv) = &out.csv {
+        write_text(&dir.join(format!("{}.csv", exp.id())), csv)?;
+        files.push(format!("{}.csv", exp.id()));
+    }
+    if let Some(chart) = &out.chart {
+        write_chart(&dir.join(exp.id()), chart)?;
+        files.push(format!("{}.svg", exp.id()));
+        files.push(format!("{}.png", exp.id()));
+    }
+    files.extend(out.extra_files.iter().cloned());
+    let rec = Record {
+        id: exp.id().to_string(),
+        title: exp.title().to_string(),
+        thesis: exp.thesis().to_string(),
+        config_hash: p.hash,
+        config: p.hashed,
+        files,
+        facts: out.facts,
+        agrees: out.agrees,
+        verdict: out.verdict,
+        notes: out.notes,
+        wall_s: t0.elapsed().as_secs_f64(),
+        revision: revision.to_string(),
+        command: opts.command.clone(),
+    };
+    write_text(
+        &dir.join(format!("{}.json", exp.id())),
+        &serde_json::to_string_pretty(&rec)?,
+    )?;
+    Ok(rec)
 }
 
 /// Runs the selected experiments into `opts.out` (skipping those up to date), then writes
@@ -220,10 +278,9 @@ pub fn reproduce(opts: &Options, say: &dyn Fn(&str)) -> anyhow::Result<Summary> 
             "{prefix:>9} [{bar:30}] {pos}/{len} {msg} {elapsed}<{eta}",
         ));
         bar.set_prefix(exp.id());
-        let (hashed, config, models) = hashed_config(dir, *exp, opts.scale, opts.seed)?;
-        let hash = format!("{:016x}", fnv1a(hashed.to_string().as_bytes()));
+        let prepared = prepare(dir, *exp, opts.scale, opts.seed)?;
         if !opts.force {
-            if let Some(rec) = finished(dir, exp.id(), &hash) {
+            if let Some(rec) = finished(dir, exp.id(), &prepared.hash) {
                 line(format!(
                     "{:<7} up to date ({:.0} s when run): {}",
                     exp.id(),
@@ -241,41 +298,7 @@ pub fn reproduce(opts: &Options, say: &dyn Fn(&str)) -> anyhow::Result<Summary> 
                 continue;
             }
         }
-        let t0 = Instant::now();
-        let io = Io::new(dir, models, &bar);
-        let out = exp
-            .run(config, &io)
-            .map_err(|e| anyhow::anyhow!("{}: {e:#}", exp.id()))?;
-        let mut files = Vec::new();
-        if let Some(csv) = &out.csv {
-            write_text(&dir.join(format!("{}.csv", exp.id())), csv)?;
-            files.push(format!("{}.csv", exp.id()));
-        }
-        if let Some(chart) = &out.chart {
-            write_chart(&dir.join(exp.id()), chart)?;
-            files.push(format!("{}.svg", exp.id()));
-            files.push(format!("{}.png", exp.id()));
-        }
-        files.extend(out.extra_files.iter().cloned());
-        let rec = Record {
-            id: exp.id().to_string(),
-            title: exp.title().to_string(),
-            thesis: exp.thesis().to_string(),
-            config_hash: hash,
-            config: hashed,
-            files,
-            facts: out.facts,
-            agrees: out.agrees,
-            verdict: out.verdict,
-            notes: out.notes,
-            wall_s: t0.elapsed().as_secs_f64(),
-            revision: revision.clone(),
-            command: opts.command.clone(),
-        };
-        write_text(
-            &dir.join(format!("{}.json", exp.id())),
-            &serde_json::to_string_pretty(&rec)?,
-        )?;
+        let rec = run_one(*exp, opts, &revision, &bar, prepared)?;
         bar.finish_and_clear();
         overall.inc(1);
         line(format!(

@@ -59,6 +59,41 @@ fn frames(c: &Config, ms: f64) -> u64 {
 /// (legend, moving-average points, colour, mean over budgets) of one agent's line.
 type Line = (String, Vec<(f64, f64)>, usize, f64);
 
+/// The figure: search alone dashed, DVN + search solid, a colour per D, as in the thesis.
+fn chart(c: &Config, lines: &[Line], n_rr: usize, greedy_hits: f64) -> Chart {
+    let mut series: Vec<Series> = lines
+        .iter()
+        .enumerate()
+        .map(|(i, (name, pts, color, _))| {
+            let line = Series::line(name, pts.clone(), *color, i >= n_rr);
+            if i < n_rr {
+                line.dashed()
+            } else {
+                line
+            }
+        })
+        .collect();
+    let budgets = &c.budgets_ms;
+    let (b0, b1) = (budgets[0], *budgets.last().unwrap_or(&1.0));
+    series.push(Series::line(
+        &format!("greedy DVN ({greedy_hits:.2})"),
+        vec![(b0, greedy_hits), (b1, greedy_hits)],
+        7,
+        true,
+    ));
+    Chart {
+        title: format!(
+            "Stress test: {} µs simulated cost a frame, {} episodes a point, moving average of 5 budgets",
+            c.cost_us, c.episodes
+        ),
+        x_label: "time budget per decision (ms)".into(),
+        y_label: "mean hits".into(),
+        series,
+        marks: vec![],
+        log_x: false,
+    }
+}
+
 /// Sweeps the budgets for every agent and horizon.
 pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     let game = Game::new(env("small")?)?;
@@ -114,37 +149,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         )?;
     }
     let n_rr = hs.len();
-    let mut series: Vec<Series> = lines
-        .iter()
-        .enumerate()
-        .map(|(i, (name, pts, color, _))| {
-            // As in the thesis: search alone dashed, DVN + search solid, a colour per D.
-            let line = Series::line(name, pts.clone(), *color, i >= n_rr);
-            if i < n_rr {
-                line.dashed()
-            } else {
-                line
-            }
-        })
-        .collect();
-    let (b0, b1) = (budgets[0], *budgets.last().unwrap_or(&1.0));
-    series.push(Series::line(
-        &format!("greedy DVN ({:.2})", greedy.mean_hits),
-        vec![(b0, greedy.mean_hits), (b1, greedy.mean_hits)],
-        7,
-        true,
-    ));
-    let chart = Chart {
-        title: format!(
-            "Stress test: {} µs simulated cost a frame, {n} episodes a point, moving average of 5 budgets",
-            c.cost_us
-        ),
-        x_label: "time budget per decision (ms)".into(),
-        y_label: "mean hits".into(),
-        series,
-        marks: vec![],
-        log_x: false,
-    };
+    let chart = chart(c, &lines, n_rr, greedy.mean_hits);
     let best = lines
         .iter()
         .max_by(|a, b| a.3.total_cmp(&b.3))

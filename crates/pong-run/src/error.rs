@@ -28,6 +28,24 @@ pub enum Error {
     /// Drawing a chart or a picture failed.
     #[error("{0}")]
     Draw(String),
+    /// A signal asked the program to stop between two steps of work.
+    #[error("stopped by {}", signal.name())]
+    Stopped {
+        /// The signal.
+        signal: crate::interrupt::Signal,
+    },
+    /// A signal asked the run to stop; its checkpoint is written.
+    #[error("stopped by {} after episode {episode} of {of}; its checkpoint is in {dir}", signal.name())]
+    Interrupted {
+        /// The signal.
+        signal: crate::interrupt::Signal,
+        /// Episodes trained.
+        episode: u64,
+        /// Episodes in the run.
+        of: u64,
+        /// The run directory.
+        dir: String,
+    },
 }
 
 impl Error {
@@ -41,6 +59,9 @@ impl Error {
 
     /// Whether the user's input is at fault (a file, a setting), not the program.
     pub fn is_bad_input(&self) -> bool {
-        !matches!(self, Error::Draw(_))
+        !matches!(
+            self,
+            Error::Draw(_) | Error::Interrupted { .. } | Error::Stopped { .. }
+        )
     }
 }

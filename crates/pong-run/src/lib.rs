@@ -1,14 +1,19 @@
 //! pongsearch runs on disk, shared by the command line and the Python package: training run
-//! directories ([`train`]), the checkpoints named by `--model` / `--fnet` ([`Models`]), charts
+//! directories ([`train`]) that survive being stopped ([`resume`], [`interrupt`]), the
+//! checkpoints named by `--model` / `--fnet` ([`Models`]), charts
 //! as SVG and PNG ([`plot`]), GIFs of play ([`gif`]), and files written atomically
 //! ([`files`]).
 #![deny(missing_docs)]
+// Runs read files users give: no unwrap or expect on them.
+#![deny(clippy::unwrap_used, clippy::expect_used)]
 
 mod error;
 pub mod files;
 pub mod gif;
+pub mod interrupt;
 mod models;
 pub mod plot;
+pub mod resume;
 pub mod train;
 
 pub use error::Error;

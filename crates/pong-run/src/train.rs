@@ -16,10 +16,13 @@
 
 use crate::files::write_text;
 use crate::plot::{moving_average, write_chart, Chart, Series};
+use crate::resume::{self, Job, Options, Progress, CHECKPOINT};
 use crate::Error;
 use pong_agents::learn::fnet::{self, FnetOutcome, Measured, ThresholdRule};
-use pong_agents::learn::{dqn, dvn, DqnConfig, EpisodeMetrics, EvalPoint, FnetConfig};
-use pong_agents::{AgentSpec, Checkpoint, DvnConfig, Mlp, TrainOutcome, ValueNet};
+use pong_agents::learn::{DqnConfig, DqnTrainer, EpisodeMetrics, EvalPoint, FnetConfig};
+use pong_agents::learn::{FnetTrainer, StateError, TrainState};
+use pong_agents::ValueNet;
+use pong_agents::{Actor, AgentSpec, Checkpoint, DvnConfig, DvnTrainer, Mlp, TrainOutcome};
 use pong_env::{EnvConfig, Game};
 use serde::de::DeserializeOwned;
 use serde::Serialize;
@@ -205,51 +208,160 @@ fn write_value_run<H: Serialize>(
     Ok(TrainedRun { outcome, model })
 }
 
+/// A DVN run for the driver: the trainer and its acting policy.
+struct DvnJob {
+    trainer: DvnTrainer,
+    actor: Box<dyn Actor>,
+    search: String,
+}
+
+impl Job for DvnJob {
+    fn episodes_done(&self) -> u64 {
+        self.trainer.episodes_done()
+    }
+    fn episodes(&self) -> u64 {
+        self.trainer.config().episodes
+    }
+    fn step(&mut self) -> EpisodeMetrics {
+        self.trainer.train_episode(self.actor.as_mut()).clone()
+    }
+    fn frames(&self) -> u64 {
+        self.trainer.frames()
+    }
+    fn evals(&self) -> &[EvalPoint] {
+        self.trainer.evals()
+    }
+    fn metrics(&self) -> &[EpisodeMetrics] {
+        self.trainer.metrics()
+    }
+    fn state(&self) -> Result<TrainState, StateError> {
+        let mut st = self.trainer.save(self.actor.as_ref())?;
+        st.put("search", &self.search)?;
+        Ok(st)
+    }
+}
+
+/// A DQN run for the driver.
+struct DqnJob(DqnTrainer);
+
+impl Job for DqnJob {
+    fn episodes_done(&self) -> u64 {
+        self.0.episodes_done()
+    }
+    fn episodes(&self) -> u64 {
+        self.0.config().episodes
+    }
+    fn step(&mut self) -> EpisodeMetrics {
+        self.0.train_episode().clone()
+    }
+    fn frames(&self) -> u64 {
+        self.0.frames()
+    }
+    fn evals(&self) -> &[EvalPoint] {
+        self.0.evals()
+    }
+    fn metrics(&self) -> &[EpisodeMetrics] {
+        self.0.metrics()
+    }
+    fn state(&self) -> Result<TrainState, StateError> {
+        self.0.save()
+    }
+}
+
+/// Bytes a checkpoint of a run with this replay memory and net takes, roughly.
+fn checkpoint_bytes(replay: usize, row_bytes: usize, params: usize, episodes: u64) -> u64 {
+    (replay * row_bytes + 5 * 4 * params) as u64 + 160 * episodes
+}
+
+/// The number of parameters of a net with these widths.
+fn n_params(widths: &[usize]) -> usize {
+    widths.windows(2).map(|w| (w[0] + 1) * w[1]).sum()
+}
+
+fn state_error(dir: &Path, e: pong_agents::TrainError) -> Error {
+    match e {
+        pong_agents::TrainError::State(s) => Error::Input(format!(
+            "{}: not a usable training state: {s}",
+            dir.join(CHECKPOINT).display()
+        )),
+        other => Error::Train(other),
+    }
+}
+
 /// Trains a DVN on `env` with `cfg`, acting with `search` (`greedy`, `rollout-dvn:…`,
-/// `mcts-dvn:…`), and writes the run into `dir`; `on_episode` sees every episode as it ends.
+/// `mcts-dvn:…`), and writes the run into `dir`, checkpointing and resuming per `opts`;
+/// `on_progress` sees every episode as it ends.
 pub fn dvn(
     env_name: &str,
     env: &EnvConfig,
     cfg: &DvnConfig,
     search: &AgentSpec,
     dir: &Path,
-    on_episode: &mut dyn FnMut(&EpisodeMetrics),
+    opts: &Options,
+    on_progress: &mut dyn FnMut(&Progress),
 ) -> Result<TrainedRun, Error> {
     let mut actor = search.actor(env, cfg)?;
-    let outcome = dvn::train(env, cfg, actor.as_mut(), on_episode)?;
+    let game = capped(env, cfg.hit_cap)?;
+    let settings =
+        opts.tagged(serde_json::json!({"env": env, "config": cfg, "search": search.to_string()}));
+    let row = (2 * game.obs_len() + 3) * 4 + if cfg.model_based { 176 } else { 0 };
+    let params = n_params(&[&[game.obs_len()][..], &cfg.hidden, &[1]].concat());
+    resume::preflight(dir, checkpoint_bytes(cfg.replay, row, params, cfg.episodes))?;
+    let trainer = match resume::open(dir, "dvn", &settings, opts)? {
+        Some(st) => DvnTrainer::restore(&st, actor.as_mut()).map_err(|e| state_error(dir, e))?,
+        None => DvnTrainer::new(env, cfg)?,
+    };
+    let mut job = DvnJob {
+        trainer,
+        actor,
+        search: search.to_string(),
+    };
+    resume::drive(&mut job, dir, opts, on_progress)?;
     let run = ValueRun {
         kind: "dvn",
         env_name,
         env,
-        game: capped(env, cfg.hit_cap)?,
+        game,
         cfg,
         seed: cfg.seed,
         search: Some(search.to_string()),
         floor: cfg.schedule().floor_episode(cfg.episodes),
     };
-    write_value_run(dir, run, outcome)
+    write_value_run(dir, run, job.trainer.finish())
 }
 
-/// Trains a DQN on `env` with `cfg` and writes the run into `dir`.
+/// Trains a DQN on `env` with `cfg` and writes the run into `dir`, checkpointing and resuming
+/// per `opts`.
 pub fn dqn(
     env_name: &str,
     env: &EnvConfig,
     cfg: &DqnConfig,
     dir: &Path,
-    on_episode: &mut dyn FnMut(&EpisodeMetrics),
+    opts: &Options,
+    on_progress: &mut dyn FnMut(&Progress),
 ) -> Result<TrainedRun, Error> {
-    let outcome = dqn::train(env, cfg, on_episode)?;
+    let game = capped(env, cfg.hit_cap)?;
+    let settings = opts.tagged(serde_json::json!({"env": env, "config": cfg}));
+    let row = (2 * game.obs_len() + 3) * 4;
+    let params = n_params(&[&[game.obs_len()][..], &cfg.hidden, &[game.n_actions()]].concat());
+    resume::preflight(dir, checkpoint_bytes(cfg.replay, row, params, cfg.episodes))?;
+    let trainer = match resume::open(dir, "dqn", &settings, opts)? {
+        Some(st) => DqnTrainer::restore(&st).map_err(|e| state_error(dir, e))?,
+        None => DqnTrainer::new(env, cfg)?,
+    };
+    let mut job = DqnJob(trainer);
+    resume::drive(&mut job, dir, opts, on_progress)?;
     let run = ValueRun {
         kind: "dqn",
         env_name,
         env,
-        game: capped(env, cfg.hit_cap)?,
+        game,
         cfg,
         seed: cfg.seed,
         search: None,
         floor: cfg.schedule().floor_episode(cfg.episodes),
     };
-    write_value_run(dir, run, outcome)
+    write_value_run(dir, run, job.0.finish())
 }
 
 fn capped(env: &EnvConfig, hit_cap: u64) -> Result<Game, Error> {
@@ -289,6 +401,27 @@ pub struct TrainedFnet {
     pub checkpoint: Checkpoint,
 }
 
+/// Measures a trained F against exact labels on `states` held-out states (validation, test)
+/// with threshold rule `rule`, and makes its checkpoint.
+fn measured(
+    env: &EnvConfig,
+    cfg: &FnetConfig,
+    dvn: Option<&ValueNet>,
+    rule: ThresholdRule,
+    states: [usize; 2],
+    outcome: FnetOutcome,
+) -> Result<TrainedFnet, Error> {
+    let game = Game::new(env.clone()).map_err(pong_agents::TrainError::from)?;
+    let f = ValueNet::with_features(outcome.net.clone(), &game, outcome.features, 1);
+    let measured = fnet::measure(&game, dvn, &f, states[0], states[1], rule);
+    let checkpoint = fnet::checkpoint(&game, cfg, &outcome, &measured);
+    Ok(TrainedFnet {
+        outcome,
+        measured,
+        checkpoint,
+    })
+}
+
 /// Trains F on `env` with `cfg` (its 20% greedy moves from `dvn`), measures it against exact
 /// labels on `states` held-out states (validation, test) with threshold rule `rule`, and
 /// returns it, writing nothing.
@@ -301,29 +434,74 @@ pub fn fnet_measured(
     on_episode: &mut dyn FnMut(&EpisodeMetrics),
 ) -> Result<TrainedFnet, Error> {
     let outcome = fnet::train(env, cfg, dvn, on_episode)?;
-    let game = Game::new(env.clone()).map_err(pong_agents::TrainError::from)?;
-    let f = ValueNet::with_features(outcome.net.clone(), &game, outcome.features, 1);
-    let measured = fnet::measure(&game, dvn, &f, states[0], states[1], rule);
-    let checkpoint = fnet::checkpoint(&game, cfg, &outcome, &measured);
-    Ok(TrainedFnet {
-        outcome,
-        measured,
-        checkpoint,
-    })
+    measured(env, cfg, dvn, rule, states, outcome)
 }
 
-/// Trains and measures F ([`fnet_measured`], on [`held_out_states`]) and writes the run into
-/// `dir`.
+/// A fail-state run for the driver.
+struct FnetJob {
+    trainer: FnetTrainer,
+    rule: String,
+}
+
+impl Job for FnetJob {
+    fn episodes_done(&self) -> u64 {
+        self.trainer.episodes_done()
+    }
+    fn episodes(&self) -> u64 {
+        self.trainer.config().episodes
+    }
+    fn step(&mut self) -> EpisodeMetrics {
+        self.trainer.train_episode().clone()
+    }
+    fn frames(&self) -> u64 {
+        self.trainer.frames()
+    }
+    fn evals(&self) -> &[EvalPoint] {
+        &[]
+    }
+    fn metrics(&self) -> &[EpisodeMetrics] {
+        self.trainer.metrics()
+    }
+    fn state(&self) -> Result<TrainState, StateError> {
+        let mut st = self.trainer.save()?;
+        st.put("threshold", &self.rule)?;
+        Ok(st)
+    }
+}
+
+/// Trains F (checkpointing and resuming per `opts`), measures it ([`fnet_measured`], on
+/// [`held_out_states`]) and writes the run into `dir`.
 pub fn fnet(
     env: &EnvConfig,
     cfg: &FnetConfig,
     dvn: Option<&ValueNet>,
     rule: ThresholdRule,
     dir: &Path,
-    on_episode: &mut dyn FnMut(&EpisodeMetrics),
+    opts: &Options,
+    on_progress: &mut dyn FnMut(&Progress),
 ) -> Result<TrainedFnet, Error> {
     let game = Game::new(env.clone()).map_err(pong_agents::TrainError::from)?;
-    let run = fnet_measured(env, cfg, dvn, rule, held_out_states(&game), on_episode)?;
+    let settings =
+        opts.tagged(serde_json::json!({"env": env, "config": cfg, "threshold": rule_name(rule)}));
+    let params = n_params(&[&[cfg.features.len(&game)][..], &cfg.hidden, &[1]].concat());
+    resume::preflight(dir, checkpoint_bytes(cfg.replay, 186, params, cfg.episodes))?;
+    let trainer = match resume::open(dir, "fnet", &settings, opts)? {
+        Some(st) => FnetTrainer::restore(&st, dvn).map_err(|e| state_error(dir, e))?,
+        None => FnetTrainer::new(env, cfg, dvn)?,
+    };
+    let mut job = FnetJob {
+        trainer,
+        rule: rule_name(rule),
+    };
+    resume::drive(&mut job, dir, opts, on_progress)?;
+    let run = measured(
+        env,
+        cfg,
+        dvn,
+        rule,
+        held_out_states(&game),
+        job.trainer.finish(),
+    )?;
     let m = &run.measured;
     run.checkpoint.save(&dir.join("model.safetensors"))?;
     write_text(&dir.join("metrics.csv"), &metrics_csv(&run.outcome.metrics))?;

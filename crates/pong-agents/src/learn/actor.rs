@@ -1,7 +1,8 @@
 //! The acting policy of a DVN trainer: what it plays when it does not explore.
 
+use super::StateError;
 use crate::policy::{Agent, Greedy, Ties};
-use crate::search::{Leaf, MctsAgent, RolloutAgent};
+use crate::search::{Carry, Leaf, MctsAgent, RolloutAgent};
 use crate::value::ValueNet;
 use pong_env::{Game, State};
 use rand_pcg::Pcg64Mcg;
@@ -18,6 +19,20 @@ pub trait Actor: Send {
         online: &mut ValueNet,
         rng: &mut Pcg64Mcg,
     ) -> (usize, u64);
+
+    /// Called before every training episode: what the actor keeps across episodes is then only
+    /// what [`Actor::save`] saves.
+    fn start_episode(&mut self) {}
+
+    /// The actor's own state between episodes, as text (none for actors without any).
+    fn save(&self) -> Result<Option<String>, StateError> {
+        Ok(None)
+    }
+
+    /// Goes on from what [`Actor::save`] saved.
+    fn restore(&mut self, _saved: Option<&str>) -> Result<(), StateError> {
+        Ok(())
+    }
 }
 
 /// The greedy one-step actor (thesis algorithm 7), drawing its ties from the trainer's RNG.
@@ -47,17 +62,33 @@ impl Actor for GreedyActor {
 pub trait LeafSearch: Agent {
     /// The leaf value.
     fn leaf_mut(&mut self) -> &mut Leaf;
+    /// Its generator and simulated frames.
+    fn carry(&self) -> Carry;
+    /// Goes on from `c` with nothing else kept from earlier decisions.
+    fn set_carry(&mut self, c: Carry);
 }
 
 impl LeafSearch for RolloutAgent {
     fn leaf_mut(&mut self) -> &mut Leaf {
         RolloutAgent::leaf_mut(self)
     }
+    fn carry(&self) -> Carry {
+        RolloutAgent::carry(self)
+    }
+    fn set_carry(&mut self, c: Carry) {
+        RolloutAgent::set_carry(self, c)
+    }
 }
 
 impl LeafSearch for MctsAgent {
     fn leaf_mut(&mut self) -> &mut Leaf {
         MctsAgent::leaf_mut(self)
+    }
+    fn carry(&self) -> Carry {
+        MctsAgent::carry(self)
+    }
+    fn set_carry(&mut self, c: Carry) {
+        MctsAgent::set_carry(self, c)
     }
 }
 
@@ -91,5 +122,23 @@ impl<A: LeafSearch> Actor for SearchActor<A> {
         let before = self.agent.sim_frames();
         let a = self.agent.act(game, s);
         (a, self.agent.sim_frames() - before)
+    }
+
+    fn start_episode(&mut self) {
+        let c = self.agent.carry();
+        self.agent.set_carry(c);
+    }
+
+    fn save(&self) -> Result<Option<String>, StateError> {
+        serde_json::to_string(&self.agent.carry())
+            .map(Some)
+            .map_err(|e| StateError(format!("actor: {e}")))
+    }
+
+    fn restore(&mut self, saved: Option<&str>) -> Result<(), StateError> {
+        let text = saved.ok_or_else(|| StateError("lacks the search actor's state".into()))?;
+        let c = serde_json::from_str(text).map_err(|e| StateError(format!("actor: {e}")))?;
+        self.agent.set_carry(c);
+        Ok(())
     }
 }

@@ -7,8 +7,8 @@ use super::error::check;
 use super::nets::{Nets, NetsConfig};
 use super::replay::{Batch, ReplayBuffer};
 use super::run_log::RunLog;
-use super::{capped_game, EpisodeMetrics, EpsilonSchedule, HyperparameterError};
-use super::{TrainError, TrainOutcome};
+use super::{capped_game, rng_from_text, rng_text, EpisodeMetrics, EpsilonSchedule};
+use super::{HyperparameterError, StateError, TrainError, TrainOutcome, TrainState};
 use crate::eval::evaluate;
 use crate::nn::{loss, Mlp, Output, Workspace};
 use crate::policy::{argmax, DqnAgent, Ties};
@@ -220,6 +220,64 @@ impl DqnTrainer {
     /// Whether every episode of the run has been trained.
     pub fn is_done(&self) -> bool {
         self.episode >= self.cfg.episodes
+    }
+
+    /// The whole state between episodes, to resume from.
+    pub fn save(&self) -> Result<TrainState, StateError> {
+        let mut st = TrainState::default();
+        st.put("kind", "dqn")?;
+        st.put("env", &self.env)?;
+        st.put("config", &self.cfg)?;
+        st.put("episode", self.episode)?;
+        st.put("rng", rng_text(&self.rng)?)?;
+        self.nets.save(&mut st)?;
+        self.replay.save(&mut st, "replay")?;
+        self.log.save(&mut st)?;
+        Ok(st)
+    }
+
+    /// The run saved in `st`: it continues exactly as the run that was saved would have.
+    pub fn restore(st: &TrainState) -> Result<Self, TrainError> {
+        let kind: String = st.get("kind")?;
+        if kind != "dqn" {
+            return Err(StateError(format!("holds a `{kind}` run, not a DQN run")).into());
+        }
+        let mut t = Self::new(&st.get("env")?, &st.get("config")?)?;
+        t.episode = st.get("episode")?;
+        t.rng = rng_from_text(&st.get::<String>("rng")?)?;
+        t.nets.restore(st)?;
+        t.replay.restore(st, "replay")?;
+        t.log.restore(st)?;
+        if t.episode > t.cfg.episodes || t.log.metrics.len() as u64 != t.episode {
+            return Err(StateError(format!(
+                "episode {} does not fit its {} metrics rows and {} episodes",
+                t.episode,
+                t.log.metrics.len(),
+                t.cfg.episodes
+            ))
+            .into());
+        }
+        Ok(t)
+    }
+
+    /// The run's config.
+    pub fn config(&self) -> &DqnConfig {
+        &self.cfg
+    }
+
+    /// Metrics of the episodes trained so far.
+    pub fn metrics(&self) -> &[EpisodeMetrics] {
+        &self.log.metrics
+    }
+
+    /// Frames played so far.
+    pub fn frames(&self) -> u64 {
+        self.log.frames
+    }
+
+    /// The periodic greedy evaluations so far.
+    pub fn evals(&self) -> &[super::EvalPoint] {
+        &self.log.evals
     }
 
     /// Plays and learns the next episode (ε-greedy on Q); returns its metrics row.

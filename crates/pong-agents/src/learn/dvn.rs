@@ -16,8 +16,8 @@ use super::error::check;
 use super::nets::{Nets, NetsConfig};
 use super::replay::{Batch, ReplayBuffer};
 use super::run_log::RunLog;
-use super::{capped_game, Actor, EpisodeMetrics, EpsilonSchedule, HyperparameterError};
-use super::{TrainError, TrainOutcome};
+use super::{capped_game, rng_from_text, rng_text, Actor, EpisodeMetrics, EpsilonSchedule};
+use super::{HyperparameterError, StateError, TrainError, TrainOutcome, TrainState};
 use crate::eval::evaluate;
 use crate::nn::{loss, Mlp, Output, Pair, SplitWorkspace};
 use crate::policy::{GreedyAgent, Ties};
@@ -291,8 +291,70 @@ impl DvnTrainer {
         &self.nets.online
     }
 
+    /// The whole state between episodes, `actor`'s included, to resume from.
+    pub fn save(&self, actor: &dyn Actor) -> Result<TrainState, StateError> {
+        let mut st = TrainState::default();
+        st.put("kind", "dvn")?;
+        st.put("env", &self.env)?;
+        st.put("config", &self.cfg)?;
+        st.put("episode", self.episode)?;
+        st.put("rng", rng_text(&self.rng)?)?;
+        st.put("actor", actor.save()?)?;
+        self.nets.save(&mut st)?;
+        self.replay.save(&mut st, "replay")?;
+        self.log.save(&mut st)?;
+        Ok(st)
+    }
+
+    /// The run saved in `st`, `actor` going on from its saved state: it continues exactly as
+    /// the run that was saved would have.
+    pub fn restore(st: &TrainState, actor: &mut dyn Actor) -> Result<Self, TrainError> {
+        let kind: String = st.get("kind")?;
+        if kind != "dvn" {
+            return Err(StateError(format!("holds a `{kind}` run, not a DVN run")).into());
+        }
+        let mut t = Self::new(&st.get("env")?, &st.get("config")?)?;
+        t.episode = st.get("episode")?;
+        t.rng = rng_from_text(&st.get::<String>("rng")?)?;
+        actor.restore(st.get::<Option<String>>("actor")?.as_deref())?;
+        t.nets.restore(st)?;
+        t.replay.restore(st, "replay")?;
+        t.log.restore(st)?;
+        if t.episode > t.cfg.episodes || t.log.metrics.len() as u64 != t.episode {
+            return Err(StateError(format!(
+                "episode {} does not fit its {} metrics rows and {} episodes",
+                t.episode,
+                t.log.metrics.len(),
+                t.cfg.episodes
+            ))
+            .into());
+        }
+        Ok(t)
+    }
+
+    /// The run's config.
+    pub fn config(&self) -> &DvnConfig {
+        &self.cfg
+    }
+
+    /// Metrics of the episodes trained so far.
+    pub fn metrics(&self) -> &[EpisodeMetrics] {
+        &self.log.metrics
+    }
+
+    /// Frames played so far.
+    pub fn frames(&self) -> u64 {
+        self.log.frames
+    }
+
+    /// The periodic greedy evaluations so far.
+    pub fn evals(&self) -> &[super::EvalPoint] {
+        &self.log.evals
+    }
+
     /// Plays and learns the next episode, acting with `actor`; returns its metrics row.
     pub fn train_episode(&mut self, actor: &mut dyn Actor) -> &EpisodeMetrics {
+        actor.start_episode();
         let ep = self.episode;
         let eps = self.cfg.schedule().epsilon(ep, self.cfg.episodes);
         let n_actions = self.game.n_actions();

@@ -19,6 +19,9 @@ pub enum TrainError {
     /// A hyperparameter is invalid.
     #[error(transparent)]
     Hyperparameter(#[from] HyperparameterError),
+    /// A saved training state is damaged or does not fit.
+    #[error("training state: {0}")]
+    State(#[from] super::StateError),
 }
 
 /// Checks of hyperparameter values, each naming its field.

@@ -14,6 +14,7 @@ mod nets;
 pub mod replay;
 mod run_log;
 pub mod schedule;
+pub mod state;
 pub mod tabular;
 
 pub use actor::{Actor, GreedyActor, LeafSearch, SearchActor};
@@ -24,6 +25,17 @@ pub use fnet::{FnetConfig, FnetTrainer};
 pub use replay::ReplayBuffer;
 pub use run_log::{EpisodeMetrics, EvalPoint, TrainOutcome};
 pub use schedule::EpsilonSchedule;
+pub use state::{StateError, TrainState};
+
+/// A generator's state as text (its 128-bit state does not fit a JSON number).
+pub(crate) fn rng_text(rng: &rand_pcg::Pcg64Mcg) -> Result<String, StateError> {
+    serde_json::to_string(rng).map_err(|e| StateError(format!("rng: {e}")))
+}
+
+/// The inverse of [`rng_text`].
+pub(crate) fn rng_from_text(text: &str) -> Result<rand_pcg::Pcg64Mcg, StateError> {
+    serde_json::from_str(text).map_err(|e| StateError(format!("rng: {e}")))
+}
 
 /// `env` with hit cap `hit_cap`: the game a trainer plays, or evaluates on.
 pub(crate) fn capped_game(

@@ -2,6 +2,7 @@
 //! Adam — built and stepped the same way by the DVN, DQN and fail-state trainers.
 
 use super::run_log::RunLog;
+use super::state::{Array, StateError, TrainState};
 use crate::nn::{Adam, AdamConfig, Mlp, MlpShape, Output};
 use crate::value::{Features, ValueNet};
 use pong_env::Game;
@@ -57,6 +58,34 @@ impl Nets {
             online,
             adam,
             target_sync: cfg.target_sync,
+        }
+    }
+
+    /// Saves the weights and the optimiser into `st`.
+    pub fn save(&self, st: &mut TrainState) -> Result<(), StateError> {
+        let (m, v, t) = self.adam.moments();
+        st.put("adam.t", t)?;
+        st.put_array("online", Array::F32(self.online.net.params().to_vec()));
+        st.put_array("target", Array::F32(self.target.params().to_vec()));
+        st.put_array("adam.m", Array::F32(m.to_vec()));
+        st.put_array("adam.v", Array::F32(v.to_vec()));
+        Ok(())
+    }
+
+    /// Restores what [`Nets::save`] saved into nets of the same shape.
+    pub fn restore(&mut self, st: &TrainState) -> Result<(), StateError> {
+        let n = self.online.net.params().len();
+        let ok = self.online.net.set_params(st.f32s("online", n)?)
+            && self.target.set_params(st.f32s("target", n)?)
+            && self.adam.restore(
+                st.f32s("adam.m", n)?,
+                st.f32s("adam.v", n)?,
+                st.get("adam.t")?,
+            );
+        if ok {
+            Ok(())
+        } else {
+            Err(StateError("weights of the wrong shape".into()))
         }
     }
 

@@ -4,6 +4,7 @@
 //! measured faster than five separate arrays on the 400-episode `small` DVN run). Optionally
 //! keeps the full game state of `s` (for model-based targets).
 
+use super::state::{states_from_f64, states_to_f64, Array, StateError, TrainState, STATE_WIDTH};
 use pong_env::State;
 use rand::Rng;
 
@@ -59,6 +60,48 @@ impl ReplayBuffer {
     /// Whether nothing is stored.
     pub fn is_empty(&self) -> bool {
         self.len == 0
+    }
+
+    /// Saves the stored transitions into `st` under `name.*`.
+    pub(crate) fn save(&self, st: &mut TrainState, name: &str) -> Result<(), StateError> {
+        let w = 2 * self.obs_len + 3;
+        st.put(&format!("{name}.len"), self.len)?;
+        st.put(&format!("{name}.next"), self.next)?;
+        st.put_array(
+            &format!("{name}.rows"),
+            Array::F32(self.rows[..self.len * w].to_vec()),
+        );
+        if let Some(states) = &self.states {
+            st.put_array(
+                &format!("{name}.states"),
+                Array::F64(states_to_f64(&states[..self.len])),
+            );
+        }
+        Ok(())
+    }
+
+    /// Restores what [`ReplayBuffer::save`] saved into this (empty, same-shaped) buffer.
+    pub(crate) fn restore(&mut self, st: &TrainState, name: &str) -> Result<(), StateError> {
+        let w = 2 * self.obs_len + 3;
+        let len: usize = st.get(&format!("{name}.len"))?;
+        let next: usize = st.get(&format!("{name}.next"))?;
+        if len > self.capacity
+            || next >= self.capacity.max(1)
+            || (len < self.capacity && next != len % self.capacity)
+        {
+            return Err(StateError(format!(
+                "{name}: {len} rows (next {next}) do not fit a memory of {}",
+                self.capacity
+            )));
+        }
+        let rows = st.f32s(&format!("{name}.rows"), len * w)?;
+        self.rows[..len * w].copy_from_slice(rows);
+        if let Some(states) = &mut self.states {
+            let saved = states_from_f64(st.f64s(&format!("{name}.states"), len * STATE_WIDTH)?)?;
+            states[..len].copy_from_slice(&saved);
+        }
+        (self.len, self.next) = (len, next);
+        Ok(())
     }
 
     /// Stores one transition, overwriting the oldest when full.
@@ -141,5 +184,32 @@ mod tests {
             assert_eq!(b.terminated[i], (k == 4) as u8 as f32);
         }
         assert!(seen[2] && seen[3] && seen[4]);
+    }
+
+    #[test]
+    fn save_and_restore_keep_rows_states_and_position() {
+        let game = pong_env::Game::new(pong_env::EnvConfig::small()).unwrap();
+        let mut r = ReplayBuffer::new(4, 2, true);
+        for k in 0..6 {
+            let v = k as f32;
+            r.push(&[v, v], k % 3, v, &[v, v], false, &game.reset(k as u64));
+        }
+        let mut st = TrainState::default();
+        r.save(&mut st, "replay").unwrap();
+        let mut back = ReplayBuffer::new(4, 2, true);
+        back.restore(&st, "replay").unwrap();
+        assert_eq!((back.len, back.next), (r.len, r.next));
+        assert_eq!(back.rows, r.rows);
+        assert_eq!(back.states, r.states);
+        // The same draws sample the same rows.
+        let (mut a, mut b) = (Batch::default(), Batch::default());
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(5);
+        let mut rng2 = rng.clone();
+        r.sample(16, &mut rng, &mut a);
+        back.sample(16, &mut rng2, &mut b);
+        assert_eq!(a.obs, b.obs);
+        assert!(ReplayBuffer::new(3, 2, true)
+            .restore(&st, "replay")
+            .is_err());
     }
 }

@@ -1,6 +1,7 @@
 //! What a training run records: a row per episode, the periodic greedy evaluations, and the
 //! weights of the best evaluation kept beside the last.
 
+use super::state::{Array, StateError, TrainState};
 use crate::nn::Mlp;
 use pong_env::State;
 use serde::{Deserialize, Serialize};
@@ -99,6 +100,46 @@ impl RunLog {
             grad_steps: 0,
             sim_frames: 0,
         }
+    }
+
+    /// Saves the log (between episodes) into `st`.
+    pub(crate) fn save(&self, st: &mut TrainState) -> Result<(), StateError> {
+        st.put("log.metrics", &self.metrics)?;
+        st.put("log.evals", &self.evals)?;
+        st.put(
+            "log.best_hits",
+            self.best_hits.is_finite().then_some(self.best_hits),
+        )?;
+        st.put("log.best_episode", self.best_episode)?;
+        st.put("log.frames", self.frames)?;
+        st.put("log.grad_steps", self.grad_steps)?;
+        st.put("log.sim_frames", self.sim_frames)?;
+        st.put("log.wall_s", self.start.elapsed().as_secs_f64())?;
+        st.put_array("log.best", Array::F32(self.best.params().to_vec()));
+        Ok(())
+    }
+
+    /// Restores what [`RunLog::save`] saved; the clock goes on from the saved wall time.
+    pub(crate) fn restore(&mut self, st: &TrainState) -> Result<(), StateError> {
+        self.metrics = st.get("log.metrics")?;
+        self.evals = st.get("log.evals")?;
+        self.best_hits = st
+            .get::<Option<f64>>("log.best_hits")?
+            .unwrap_or(f64::NEG_INFINITY);
+        self.best_episode = st.get("log.best_episode")?;
+        self.frames = st.get("log.frames")?;
+        self.grad_steps = st.get("log.grad_steps")?;
+        self.sim_frames = st.get("log.sim_frames")?;
+        let wall: f64 = st.get("log.wall_s")?;
+        self.start = Instant::now()
+            .checked_sub(std::time::Duration::from_secs_f64(wall.clamp(0.0, 1e9)))
+            .unwrap_or_else(Instant::now);
+        let n = self.best.params().len();
+        if !self.best.set_params(st.f32s("log.best", n)?) {
+            return Err(StateError("log.best: wrong length".into()));
+        }
+        (self.loss_sum, self.loss_n) = (0.0, 0);
+        Ok(())
     }
 
     /// Records one gradient step's loss.

@@ -59,6 +59,23 @@ impl Adam {
         self.t
     }
 
+    /// The first and second moments and the step count, for saving a training state.
+    pub fn moments(&self) -> (&[f32], &[f32], u64) {
+        (&self.m, &self.v, self.t)
+    }
+
+    /// Restores moments and step count saved by [`Adam::moments`]; false if their lengths do
+    /// not match this optimiser's.
+    pub fn restore(&mut self, m: &[f32], v: &[f32], t: u64) -> bool {
+        if m.len() != self.m.len() || v.len() != self.v.len() {
+            return false;
+        }
+        self.m.copy_from_slice(m);
+        self.v.copy_from_slice(v);
+        self.t = t;
+        true
+    }
+
     /// One update of `params` with gradient `grads`.
     pub fn step(&mut self, params: &mut [f32], grads: &[f32]) {
         self.t += 1;

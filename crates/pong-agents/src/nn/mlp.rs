@@ -251,6 +251,16 @@ impl Mlp {
         self.refresh_tiled();
     }
 
+    /// Sets every parameter from `params` (laid out as [`Mlp::params`]); false if the length
+    /// does not match.
+    pub fn set_params(&mut self, params: &[f32]) -> bool {
+        if params.len() != self.params.len() {
+            return false;
+        }
+        self.update(|p| p.copy_from_slice(params));
+        true
+    }
+
     /// Copies every parameter of `other`, a net of the same shape (target-network sync).
     pub fn copy_params_from(&mut self, other: &Mlp) {
         assert_eq!(

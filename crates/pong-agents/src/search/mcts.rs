@@ -15,7 +15,7 @@
 //! that `c` need not match the reward scale (±100). Nothing allocates per iteration once the
 //! arrays have grown to the budget.
 
-use super::{Budget, Leaf, Meter, Pruner, SimCost};
+use super::{Budget, Carry, Leaf, Meter, Pruner, SimCost};
 use crate::policy::{agent_seed, argmax, Agent, Ties};
 use pong_env::{Game, State, MAX_ACTIONS};
 use rand::SeedableRng;
@@ -197,6 +197,22 @@ impl MctsAgent {
         self.pruner = Some(pruner);
         self.prune_everywhere = everywhere;
         self
+    }
+
+    /// Its generator and simulated frames.
+    pub fn carry(&self) -> Carry {
+        Carry {
+            rng: self.rng.clone(),
+            sim: self.sim,
+        }
+    }
+
+    /// Goes on from `c` (as saved by [`MctsAgent::carry`]) with an empty tree: the next
+    /// decision searches afresh.
+    pub fn set_carry(&mut self, c: Carry) {
+        (self.rng, self.sim) = (c.rng, c.sim);
+        self.chosen = None;
+        self.tree.clear();
     }
 
     /// The leaf value (to refresh a DVN leaf while it trains).

@@ -21,6 +21,16 @@ pub use mcts::{FinalMove, MctsAgent, MctsConfig};
 pub use prune::Pruner;
 pub use rollout::{RolloutAgent, RolloutConfig};
 
+/// What a search agent carries from one decision to the next besides its settings and its
+/// tree: its random generator and the frames it has simulated.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Carry {
+    /// The agent's own generator.
+    pub rng: rand_pcg::Pcg64Mcg,
+    /// Frames simulated since the last reset.
+    pub sim: u64,
+}
+
 /// `small` with its ball at `(x, y)` falling straight down at 5 px a frame and the racket at
 /// 190: the hand-checkable states of the search tests.
 #[cfg(test)]

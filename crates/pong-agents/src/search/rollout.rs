@@ -9,7 +9,7 @@
 //! `hit_cap` and `max_steps`. RR + DVN evaluates the leaves of up to [`LEAF_BATCH`] playouts in
 //! one batched forward pass.
 
-use super::{Budget, Leaf, Meter, Pruner, SimCost};
+use super::{Budget, Carry, Leaf, Meter, Pruner, SimCost};
 use crate::policy::{agent_seed, argmax, Agent, Ties};
 use pong_env::{Game, State, MAX_ACTIONS};
 use rand::{Rng, SeedableRng};
@@ -184,6 +184,19 @@ impl RolloutAgent {
             }
         }
         unreachable!("the last action is always taken")
+    }
+
+    /// Its generator and simulated frames.
+    pub fn carry(&self) -> Carry {
+        Carry {
+            rng: self.rng.clone(),
+            sim: self.sim,
+        }
+    }
+
+    /// Goes on from `c` (as saved by [`RolloutAgent::carry`]).
+    pub fn set_carry(&mut self, c: Carry) {
+        (self.rng, self.sim) = (c.rng, c.sim);
     }
 
     /// The leaf value (to refresh a DVN leaf while it trains).

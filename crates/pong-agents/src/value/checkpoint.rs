@@ -8,16 +8,45 @@
 //! In Python: `safetensors.torch.load_file(path)` gives the tensors and
 //! `safetensors.safe_open(path, "pt").metadata()` the metadata.
 
+#![deny(clippy::unwrap_used, clippy::expect_used)]
+
 use super::Features;
-use crate::io::write_atomic;
+use crate::io::{safetensors_bytes, write_atomic, Tensor};
 use crate::nn::{Mlp, MlpShape};
 use pong_env::{EnvConfig, Game};
-use safetensors::tensor::{Dtype, SafeTensors, TensorView};
-use std::collections::{BTreeMap, HashMap};
+use safetensors::tensor::{Dtype, SafeTensors};
+use std::collections::BTreeMap;
 use std::path::Path;
 
 /// The `format` entry of every checkpoint this version writes.
 pub const FORMAT: &str = "pongsearch-mlp/1";
+
+/// The largest checkpoint file read, bytes.
+pub const MAX_BYTES: u64 = 1 << 30;
+
+/// Widest layer (input, hidden or output) a checkpoint may have.
+pub const MAX_WIDTH: usize = 4096;
+
+/// Most hidden layers a checkpoint may have.
+pub const MAX_DEPTH: usize = 8;
+
+/// Refuses shapes no trainer makes: an empty or oversized layer, too many layers.
+fn check_shape(shape: &MlpShape) -> Result<(), String> {
+    let widths = shape.widths();
+    if widths.contains(&0) {
+        return Err("empty layer in shape".into());
+    }
+    if let Some(w) = widths.iter().find(|&&w| w > MAX_WIDTH) {
+        return Err(format!("a layer of {w} units, more than {MAX_WIDTH}"));
+    }
+    if shape.hidden.len() > MAX_DEPTH {
+        return Err(format!(
+            "{} hidden layers, more than {MAX_DEPTH}",
+            shape.hidden.len()
+        ));
+    }
+    Ok(())
+}
 
 /// A net with everything needed to use it on a game.
 #[derive(Clone, Debug, PartialEq)]
@@ -82,7 +111,7 @@ impl Checkpoint {
         }
     }
 
-    /// The safetensors bytes.
+    /// The safetensors bytes (the same bytes for the same checkpoint).
     pub fn to_bytes(&self) -> Vec<u8> {
         let mut data: Vec<(String, Vec<usize>, Vec<u8>)> = Vec::new();
         for l in 0..self.net.n_layers() {
@@ -102,11 +131,7 @@ impl Checkpoint {
             data.push((format!("layers.{l}.weight"), vec![n_out, n_in], w));
             data.push((format!("layers.{l}.bias"), vec![n_out], b));
         }
-        let mut meta: HashMap<String, String> = self
-            .extra
-            .iter()
-            .map(|(k, v)| (k.clone(), v.clone()))
-            .collect();
+        let mut meta = self.extra.clone();
         let json = |v: &dyn erased::Json| v.to_json();
         meta.insert("format".into(), FORMAT.into());
         meta.insert("kind".into(), self.kind.clone());
@@ -115,15 +140,16 @@ impl Checkpoint {
         meta.insert("obs_lo".into(), json(&self.obs_lo));
         meta.insert("obs_hi".into(), json(&self.obs_hi));
         meta.insert("hyperparameters".into(), self.hyperparameters.clone());
-        let views: Vec<(String, TensorView<'_>)> = data
+        let mut tensors: Vec<Tensor<'_>> = data
             .iter()
-            .map(|(name, shape, bytes)| {
-                let view = TensorView::new(Dtype::F32, shape.clone(), bytes)
-                    .expect("shape and byte length agree by construction");
-                (name.clone(), view)
+            .map(|(name, shape, bytes)| Tensor {
+                name,
+                dtype: "F32",
+                shape: shape.clone(),
+                bytes,
             })
             .collect();
-        safetensors::serialize(views, Some(meta)).expect("tensors are valid by construction")
+        safetensors_bytes(&mut tensors, &meta)
     }
 
     /// Writes the checkpoint atomically (a temporary file, then a rename).
@@ -134,13 +160,21 @@ impl Checkpoint {
         })
     }
 
-    /// Reads a checkpoint.
+    /// Reads a checkpoint (at most [`MAX_BYTES`]).
     pub fn load(path: &Path) -> Result<Self, CheckpointError> {
         let p = path.display().to_string();
-        let bytes = std::fs::read(path).map_err(|source| CheckpointError::Io {
+        let io = |source| CheckpointError::Io {
             path: p.clone(),
             source,
-        })?;
+        };
+        let size = std::fs::metadata(path).map_err(io)?.len();
+        if size > MAX_BYTES {
+            return Err(CheckpointError::Format {
+                path: p,
+                reason: format!("{size} bytes, more than a checkpoint can be ({MAX_BYTES})"),
+            });
+        }
+        let bytes = std::fs::read(path).map_err(io)?;
         Self::from_bytes(&bytes).map_err(|reason| CheckpointError::Format { path: p, reason })
     }
 
@@ -167,10 +201,31 @@ impl Checkpoint {
         if obs_lo.len() != shape.input || obs_hi.len() != shape.input {
             return Err("observation bounds do not match the input width".into());
         }
-        if shape.input == 0 || shape.output == 0 || shape.hidden.contains(&0) {
-            return Err("empty layer in shape".into());
+        if obs_lo.iter().chain(&obs_hi).any(|v| !v.is_finite()) {
+            return Err("observation bounds contain NaN or infinity".into());
         }
+        check_shape(&shape)?;
         let tensors = SafeTensors::deserialize(bytes).map_err(|e| e.to_string())?;
+        // Every tensor the shape implies is there with its size before anything is allocated
+        // for the net, so that a header lying about the shape cannot make us allocate more
+        // than the file holds.
+        let widths = shape.widths();
+        for (l, w) in widths.windows(2).enumerate() {
+            let (n_in, n_out) = (w[0], w[1]);
+            for (name, want) in [
+                (format!("layers.{l}.weight"), vec![n_out, n_in]),
+                (format!("layers.{l}.bias"), vec![n_out]),
+            ] {
+                let t = tensors.tensor(&name).map_err(|e| format!("{name}: {e}"))?;
+                if t.dtype() != Dtype::F32 || t.shape() != want.as_slice() {
+                    return Err(format!(
+                        "{name}: expected f32 {want:?}, found {:?} {:?}",
+                        t.dtype(),
+                        t.shape()
+                    ));
+                }
+            }
+        }
         let mut net = Mlp::new(shape, 0);
         for l in 0..net.n_layers() {
             let (n_out, n_in) = net.layer_dims(l);
@@ -253,6 +308,14 @@ impl Checkpoint {
                 return Err(mismatch(format!("has unknown features `{f}`")));
             }
         }
+        let here = game.config();
+        if (self.env.width, self.env.height) != (here.width, here.height) {
+            return Err(mismatch(format!(
+                "does not fit the env: it was trained on a {}×{} box, this env is {}×{} (its \
+                 scaled inputs would mean other positions)",
+                self.env.width, self.env.height, here.width, here.height
+            )));
+        }
         let inputs = self.features().len(game);
         if self.net.shape().input != inputs {
             return Err(mismatch(format!(
@@ -281,7 +344,8 @@ mod erased {
     }
     impl<T: serde::Serialize> Json for T {
         fn to_json(&self) -> String {
-            serde_json::to_string(self).expect("plain data serialises")
+            // Plain data (numbers, strings, vectors of them) always serialises.
+            serde_json::to_string(self).unwrap_or_default()
         }
     }
 }
@@ -304,12 +368,33 @@ mod tests {
         assert_eq!(Checkpoint::from_bytes(&c.to_bytes()).unwrap(), c);
     }
 
+    /// Equal checkpoints are equal files (their hashes name them in `reproduce`), whatever the
+    /// order their metadata was built in.
+    #[test]
+    fn equal_checkpoints_are_equal_bytes() {
+        let mut a = checkpoint();
+        let mut b = checkpoint();
+        for k in ["z", "a", "m", "q", "c"] {
+            a.extra.insert(k.into(), k.into());
+        }
+        for k in ["c", "q", "m", "a", "z"] {
+            b.extra.insert(k.into(), k.into());
+        }
+        let bytes: Vec<Vec<u8>> = (0..8).map(|_| a.to_bytes()).collect();
+        assert!(bytes.iter().all(|x| *x == bytes[0]));
+        assert_eq!(a.to_bytes(), b.to_bytes());
+    }
+
     #[test]
     fn rejects_damaged_and_foreign_files() {
         let bytes = checkpoint().to_bytes();
         assert!(Checkpoint::from_bytes(&bytes[..bytes.len() - 8]).is_err());
         assert!(Checkpoint::from_bytes(b"not a checkpoint").is_err());
-        let other = safetensors::serialize(Vec::<(String, TensorView<'_>)>::new(), None).unwrap();
+        let other = safetensors::serialize(
+            Vec::<(String, safetensors::tensor::TensorView<'_>)>::new(),
+            None,
+        )
+        .unwrap();
         assert!(Checkpoint::from_bytes(&other)
             .unwrap_err()
             .contains("metadata"));
@@ -318,7 +403,14 @@ mod tests {
     #[test]
     fn check_fits_names_the_mismatch() {
         let c = checkpoint();
-        let double = Game::new(EnvConfig::double()).unwrap();
+        let large = Game::new(EnvConfig::large()).unwrap();
+        let e = c.check_fits("m", &large, "dvn", 1).unwrap_err().to_string();
+        assert!(e.contains("380×180") && e.contains("1000×800"), "{e}");
+        let double = Game::new(EnvConfig {
+            width: 380.0,
+            ..EnvConfig::double()
+        })
+        .unwrap();
         let small = Game::new(EnvConfig::small()).unwrap();
         let e = c
             .check_fits("m.safetensors", &double, "dvn", 1)

@@ -1,5 +1,8 @@
 //! `pongsearch bench`: speed of the hot paths, on one core (the calling thread).
 
+// Builds fixed presets and AGENT strings only: nothing a user gives reaches these.
+#![allow(clippy::expect_used)]
+
 use crate::args::BenchArgs;
 use pong_agents::nn::{loss, Adam, AdamConfig};
 use pong_agents::{Agent, AgentSpec, Leaf, MctsAgent, Mlp, MlpShape, RolloutAgent, ValueNet};

@@ -26,7 +26,14 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<()> {
         progress: crate::progress::visible(args.json),
         command: std::env::args().collect::<Vec<_>>().join(" "),
     };
-    let summary = reproduce(&opts, &|line| println!("{line}"))?;
+    pong_run::interrupt::install()
+        .map_err(|e| anyhow::anyhow!("installing signal handlers: {e}"))?;
+    let summary = reproduce(&opts, &|line| println!("{line}")).map_err(|e| {
+        crate::error::stopped(
+            e,
+            "finished experiments and training checkpoints are kept: run the same command again to resume",
+        )
+    })?;
     if args.json {
         println!("{}", serde_json::to_string(&summary)?);
     }

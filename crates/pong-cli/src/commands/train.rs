@@ -1,12 +1,14 @@
 //! `pongsearch train dvn|dqn|fnet`: a training run into a directory (see `pong_run::train` for
-//! the files it writes).
+//! the files it writes), checkpointed every `--checkpoint-every` episodes and resumable
+//! (`--resume`, or the same command again).
 
-use crate::args::{NetKind, TrainArgs};
+use crate::args::{NetKind, ProgressMode, TrainArgs};
 use crate::error::{bad, from_run, load_env};
 use pong_agents::learn::fnet::ThresholdRule;
-use pong_agents::learn::{DqnConfig, EpisodeMetrics};
+use pong_agents::learn::DqnConfig;
 use pong_agents::{AgentSpec, Checkpoint, DvnConfig, Features, FnetConfig, ValueNet};
-use pong_env::{EnvConfig, Game};
+use pong_env::{EnvConfig, Game, PRESETS};
+use pong_run::resume::{self, Options, Progress, Saved};
 use pong_run::train::{self as runs, TrainedRun};
 use serde::de::DeserializeOwned;
 use serde::Serialize;
@@ -44,25 +46,69 @@ fn with_config_file<H: Serialize + DeserializeOwned>(
     runs::overlay(&base, &text).map_err(|e| bad(format!("--config {path}: {e}")))
 }
 
-/// The file stem of `--env` (a preset name stays as it is), for titles and directory names.
-fn env_name(arg: &str) -> String {
-    Path::new(arg)
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default()
+/// The name of an env for titles and directory names: the file stem of `--env`, or the preset
+/// a resumed run's env is.
+fn env_name(arg: Option<&str>, env: &EnvConfig) -> String {
+    match arg {
+        Some(a) => Path::new(a)
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default(),
+        None => PRESETS
+            .iter()
+            .find(|p| EnvConfig::preset(p).is_ok_and(|c| c == *env))
+            .map_or("custom".to_string(), |p| p.to_string()),
+    }
 }
 
-/// A progress bar whose message is the moving average of the last 50 episodes' hits.
-fn episode_progress(
+/// Where a run's settings start from: the resumed checkpoint's, or the defaults.
+struct Base<'a> {
+    saved: Option<&'a Saved>,
+}
+
+impl Base<'_> {
+    /// A saved setting (`env`, `config`, `search`, `threshold`), if resuming.
+    fn get<T: DeserializeOwned>(&self, key: &str) -> anyhow::Result<Option<T>> {
+        let Some(saved) = self.saved else {
+            return Ok(None);
+        };
+        match saved.settings.get(key) {
+            Some(v) => Ok(Some(serde_json::from_value(v.clone()).map_err(|e| {
+                bad(format!("the checkpoint's {key} cannot be read: {e}"))
+            })?)),
+            None => Ok(None),
+        }
+    }
+
+    /// `--env`, else the checkpoint's env, else `small`.
+    fn env(&self, arg: Option<&str>) -> anyhow::Result<EnvConfig> {
+        match (arg, self.get::<EnvConfig>("env")?) {
+            (Some(a), _) => load_env(a),
+            (None, Some(env)) => Ok(env),
+            (None, None) => Ok(EnvConfig::small()),
+        }
+    }
+}
+
+/// A progress reporter: a bar whose message is the moving average of the last 50 episodes'
+/// hits, or one JSON line an episode.
+fn progress(
     len: u64,
-    quiet: bool,
+    args: &TrainArgs,
     kind: &'static str,
-) -> (indicatif::ProgressBar, impl FnMut(&EpisodeMetrics)) {
+) -> (indicatif::ProgressBar, impl FnMut(&Progress)) {
+    let quiet = args.json || args.progress != ProgressMode::Auto;
     let bar = crate::progress::bar(len, quiet, kind);
     let shown = bar.clone();
+    let jsonl = args.progress == ProgressMode::Jsonl;
     let mut recent = VecDeque::new();
-    let on_episode = move |m: &EpisodeMetrics| {
-        recent.push_back(m.hits as f64);
+    let on_progress = move |p: &Progress| {
+        if jsonl {
+            if let Ok(line) = serde_json::to_string(p) {
+                println!("{line}");
+            }
+        }
+        recent.push_back(p.hits as f64);
         if recent.len() > 50 {
             recent.pop_front();
         }
@@ -70,36 +116,38 @@ fn episode_progress(
             "{kind} {:.1} hits",
             recent.iter().sum::<f64>() / recent.len() as f64
         ));
-        shown.inc(1);
+        shown.set_position(p.episode);
     };
-    (bar, on_episode)
+    (bar, on_progress)
 }
 
 pub fn run(args: TrainArgs) -> anyhow::Result<()> {
-    let env = load_env(&args.env)?;
-    if args.model.is_some() && args.kind != NetKind::Fnet {
-        return Err(bad(
-            "--model applies to train fnet only (the DVN of its 20% greedy actions)",
-        ));
+    let dvn_only = [
+        (args.search.is_some(), "--search"),
+        (args.model_based, "--model-based"),
+    ];
+    let fnet_only = [
+        (args.model.is_some(), "--model"),
+        (args.features.is_some(), "--features"),
+        (args.balance, "--balance"),
+        (args.hindsight, "--hindsight"),
+        (args.min_precision.is_some(), "--min-precision"),
+    ];
+    for (given, flag) in dvn_only {
+        if given && args.kind != NetKind::Dvn {
+            return Err(bad(format!("{flag} applies to train dvn only")));
+        }
     }
-    if args.search.is_some() && args.kind != NetKind::Dvn {
-        return Err(bad("--search applies to train dvn only"));
-    }
-    if args.model_based && args.kind != NetKind::Dvn {
-        return Err(bad("--model-based applies to train dvn only"));
-    }
-    if args.kind != NetKind::Fnet
-        && (args.balance
-            || args.hindsight
-            || args.min_precision.is_some()
-            || args.features != "obs")
-    {
-        return Err(bad(
-            "--features, --balance, --hindsight and --min-precision apply to train fnet only",
-        ));
+    for (given, flag) in fnet_only {
+        if given && args.kind != NetKind::Fnet {
+            return Err(bad(format!("{flag} applies to train fnet only")));
+        }
     }
     if let Some(p) = args.min_precision.filter(|p| !(0.0..=1.0).contains(p)) {
         return Err(bad(format!("--min-precision {p}: must be in [0, 1]")));
+    }
+    if args.checkpoint_every == 0 {
+        return Err(bad("--checkpoint-every must be at least 1"));
     }
     let kind = match args.kind {
         NetKind::Dvn => "dvn",
@@ -107,90 +155,158 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
         NetKind::Fnet => "fnet",
     };
     let out: PathBuf = args.out.clone().map(PathBuf::from).unwrap_or_else(|| {
-        PathBuf::from(format!(
-            "runs/{kind}-{}-s{}",
-            env_name(&args.env),
-            args.seed
-        ))
+        let env = args.env.as_deref().unwrap_or("small");
+        let name = env_name(Some(env), &EnvConfig::small());
+        PathBuf::from(format!("runs/{kind}-{name}-s{}", args.seed.unwrap_or(0)))
     });
+    let saved = if args.resume {
+        let saved = resume::saved(&out).map_err(from_run)?.ok_or_else(|| {
+            bad(format!(
+                "--resume: no training state in {} ({})",
+                out.display(),
+                resume::CHECKPOINT
+            ))
+        })?;
+        if saved.kind != kind {
+            return Err(bad(format!(
+                "--resume: {} holds a `{}` run, not `{kind}`",
+                out.display(),
+                saved.kind
+            )));
+        }
+        Some(saved)
+    } else {
+        None
+    };
+    let base = Base {
+        saved: saved.as_ref(),
+    };
+    let opts = Options {
+        checkpoint_every: args.checkpoint_every,
+        require_checkpoint: args.resume,
+        ..Options::default()
+    };
+    pong_run::interrupt::install()
+        .map_err(|e| anyhow::anyhow!("installing signal handlers: {e}"))?;
     match args.kind {
-        NetKind::Dvn => train_dvn(&args, &env, &out),
-        NetKind::Dqn => train_dqn(&args, &env, &out),
-        NetKind::Fnet => train_fnet(&args, &env, &out),
+        NetKind::Dvn => train_dvn(&args, &base, &opts, &out),
+        NetKind::Dqn => train_dqn(&args, &base, &opts, &out),
+        NetKind::Fnet => train_fnet(&args, &base, &opts, &out),
     }
 }
 
-fn make_out(out: &Path) -> anyhow::Result<()> {
-    std::fs::create_dir_all(out).map_err(|e| bad(format!("--out {}: {e}", out.display())))
+/// Says so when the run goes on from a checkpoint already in `out`.
+fn announce_resume(out: &Path, json: bool) -> anyhow::Result<()> {
+    if let Some(s) = resume::saved(out).map_err(from_run)? {
+        if !json {
+            println!(
+                "resuming the run in {} after episode {}",
+                out.display(),
+                s.episode
+            );
+        }
+    }
+    Ok(())
 }
 
-fn train_dvn(args: &TrainArgs, env: &EnvConfig, out: &Path) -> anyhow::Result<()> {
-    let mut cfg = with_config_file(DvnConfig::for_env(&args.env), args.config.as_deref())?;
+fn train_dvn(args: &TrainArgs, base: &Base, opts: &Options, out: &Path) -> anyhow::Result<()> {
+    let env = base.env(args.env.as_deref())?;
+    let start = match base.get::<DvnConfig>("config")? {
+        Some(c) => c,
+        None => DvnConfig::for_env(args.env.as_deref().unwrap_or("small")),
+    };
+    let mut cfg = with_config_file(start, args.config.as_deref())?;
     if let Some(e) = args.episodes {
         cfg.episodes = e;
     }
-    cfg.seed = args.seed;
+    if let Some(s) = args.seed {
+        cfg.seed = s;
+    }
     cfg.model_based |= args.model_based;
     cfg.validate().map_err(bad)?;
-    let search = AgentSpec::parse(args.search.as_deref().unwrap_or("greedy"))
-        .map_err(|e| bad(format!("--search: {e}")))?;
+    let search_text = match (&args.search, base.get::<String>("search")?) {
+        (Some(s), _) => s.clone(),
+        (None, Some(s)) => s,
+        (None, None) => "greedy".into(),
+    };
+    let search = AgentSpec::parse(&search_text).map_err(|e| bad(format!("--search: {e}")))?;
     search
-        .actor(env, &cfg)
+        .actor(&env, &cfg)
         .map_err(|e| bad(format!("--search: {e}")))?;
-    make_out(out)?;
-    let (bar, mut on_episode) = episode_progress(cfg.episodes, args.json, "dvn");
-    let run = runs::dvn(
-        &env_name(&args.env),
-        env,
-        &cfg,
-        &search,
-        out,
-        &mut on_episode,
-    )
-    .map_err(from_run)?;
+    announce_resume(out, args.json)?;
+    let name = env_name(args.env.as_deref(), &env);
+    let (bar, mut on_progress) = progress(cfg.episodes, args, "dvn");
+    let run = runs::dvn(&name, &env, &cfg, &search, out, opts, &mut on_progress);
     bar.finish_and_clear();
-    report_value_run(
-        args,
-        "dvn",
-        cfg.episodes,
-        cfg.eval_hit_cap,
-        cfg.eval_episodes,
-        &run,
-        out,
-    )?;
-    Ok(())
+    let run = run.map_err(|e| interrupted(e, "dvn", out))?;
+    let summary = ValueSummary {
+        kind: "dvn",
+        env: &name,
+        seed: cfg.seed,
+        episodes: cfg.episodes,
+        eval_hit_cap: cfg.eval_hit_cap,
+        eval_episodes: cfg.eval_episodes,
+        search: Some(&search_text),
+    };
+    report_value_run(args, &summary, &run, out)
 }
 
-fn train_dqn(args: &TrainArgs, env: &EnvConfig, out: &Path) -> anyhow::Result<()> {
-    let mut cfg = with_config_file(DqnConfig::for_env(&args.env), args.config.as_deref())?;
+fn train_dqn(args: &TrainArgs, base: &Base, opts: &Options, out: &Path) -> anyhow::Result<()> {
+    let env = base.env(args.env.as_deref())?;
+    let start = match base.get::<DqnConfig>("config")? {
+        Some(c) => c,
+        None => DqnConfig::for_env(args.env.as_deref().unwrap_or("small")),
+    };
+    let mut cfg = with_config_file(start, args.config.as_deref())?;
     if let Some(e) = args.episodes {
         cfg.episodes = e;
     }
-    cfg.seed = args.seed;
+    if let Some(s) = args.seed {
+        cfg.seed = s;
+    }
     cfg.validate().map_err(bad)?;
-    make_out(out)?;
-    let (bar, mut on_episode) = episode_progress(cfg.episodes, args.json, "dqn");
-    let run = runs::dqn(&env_name(&args.env), env, &cfg, out, &mut on_episode).map_err(from_run)?;
+    announce_resume(out, args.json)?;
+    let name = env_name(args.env.as_deref(), &env);
+    let (bar, mut on_progress) = progress(cfg.episodes, args, "dqn");
+    let run = runs::dqn(&name, &env, &cfg, out, opts, &mut on_progress);
     bar.finish_and_clear();
-    report_value_run(
-        args,
-        "dqn",
-        cfg.episodes,
-        cfg.eval_hit_cap,
-        cfg.eval_episodes,
-        &run,
-        out,
-    )?;
-    Ok(())
+    let run = run.map_err(|e| interrupted(e, "dqn", out))?;
+    let summary = ValueSummary {
+        kind: "dqn",
+        env: &name,
+        seed: cfg.seed,
+        episodes: cfg.episodes,
+        eval_hit_cap: cfg.eval_hit_cap,
+        eval_episodes: cfg.eval_episodes,
+        search: None,
+    };
+    report_value_run(args, &summary, &run, out)
+}
+
+/// A run error, with how to resume when a signal stopped it.
+fn interrupted(e: pong_run::Error, kind: &str, out: &Path) -> anyhow::Error {
+    let how = format!(
+        "resume with: pongsearch train {kind} --resume --out {}",
+        out.display()
+    );
+    crate::error::stopped(from_run(e), &how)
+}
+
+/// What a DVN or DQN run was, for its summary.
+struct ValueSummary<'a> {
+    kind: &'a str,
+    env: &'a str,
+    seed: u64,
+    episodes: u64,
+    eval_hit_cap: u64,
+    eval_episodes: u64,
+    search: Option<&'a str>,
 }
 
 /// Prints a finished DVN or DQN run (and its JSON line with `--json`).
 fn report_value_run(
     args: &TrainArgs,
-    kind: &str,
-    episodes: u64,
-    eval_hit_cap: u64,
-    eval_episodes: u64,
+    s: &ValueSummary,
     run: &TrainedRun,
     out: &Path,
 ) -> anyhow::Result<()> {
@@ -198,7 +314,7 @@ fn report_value_run(
     let tail = &o.metrics[o.metrics.len().saturating_sub(50)..];
     let last50 = tail.iter().map(|m| m.hits as f64).sum::<f64>() / tail.len().max(1) as f64;
     let j = TrainJson {
-        episodes,
+        episodes: s.episodes,
         wall_s: o.wall_s,
         mean_hits_last50: last50,
         model: run.model.display().to_string(),
@@ -208,13 +324,12 @@ fn report_value_run(
         frames_per_s: o.frames as f64 / o.wall_s.max(1e-9),
     };
     println!(
-        "trained {kind} on {} for {episodes} episodes (seed {}) in {:.1} s",
-        args.env, args.seed, o.wall_s
+        "trained {} on {} for {} episodes (seed {}) in {:.1} s",
+        s.kind, s.env, s.episodes, s.seed, o.wall_s
     );
-    if kind == "dvn" {
+    if let Some(search) = s.search {
         println!(
-            "acting        {}, {:.1} simulated frames per decision",
-            args.search.as_deref().unwrap_or("greedy"),
+            "acting        {search}, {:.1} simulated frames per decision",
             o.sim_frames as f64 / o.frames.max(1) as f64
         );
     }
@@ -224,12 +339,13 @@ fn report_value_run(
     );
     println!("hits, last 50 episodes   {last50:.2}");
     println!(
-        "best greedy evaluation   {:.2} hits (cap {eval_hit_cap}, {eval_episodes} episodes) after episode {}",
-        o.best_hits, o.best_episode
+        "best greedy evaluation   {:.2} hits (cap {}, {} episodes) after episode {}",
+        o.best_hits, s.eval_hit_cap, s.eval_episodes, o.best_episode
     );
     println!(
-        "wrote {}/{{model,last}}.safetensors, metrics.csv, evals.csv, curve.svg, curve.png, config.toml",
-        out.display()
+        "wrote {}/{{model,last}}.safetensors, metrics.csv, evals.csv, curve.svg, curve.png, config.toml, {}",
+        out.display(),
+        resume::CHECKPOINT
     );
     if args.json {
         println!("{}", serde_json::to_string(&j)?);
@@ -237,14 +353,22 @@ fn report_value_run(
     Ok(())
 }
 
-fn train_fnet(args: &TrainArgs, env: &EnvConfig, out: &Path) -> anyhow::Result<()> {
-    let mut cfg = with_config_file(FnetConfig::default(), args.config.as_deref())?;
+fn train_fnet(args: &TrainArgs, base: &Base, opts: &Options, out: &Path) -> anyhow::Result<()> {
+    let env = base.env(args.env.as_deref())?;
+    let mut cfg = with_config_file(
+        base.get::<FnetConfig>("config")?.unwrap_or_default(),
+        args.config.as_deref(),
+    )?;
     if let Some(e) = args.episodes {
         cfg.episodes = e;
     }
-    cfg.seed = args.seed;
-    cfg.features = Features::parse(&args.features)
-        .ok_or_else(|| bad(format!("--features {}: obs or landing", args.features)))?;
+    if let Some(s) = args.seed {
+        cfg.seed = s;
+    }
+    if let Some(f) = &args.features {
+        cfg.features =
+            Features::parse(f).ok_or_else(|| bad(format!("--features {f}: obs or landing")))?;
+    }
     cfg.balance |= args.balance;
     cfg.hindsight |= args.hindsight;
     cfg.validate().map_err(bad)?;
@@ -257,19 +381,30 @@ fn train_fnet(args: &TrainArgs, env: &EnvConfig, out: &Path) -> anyhow::Result<(
         }
         None => None,
     };
-    let rule = match args.min_precision {
-        Some(p) => ThresholdRule::MinPrecision(p),
-        None => ThresholdRule::Youden,
+    let rule = match (args.min_precision, base.get::<String>("threshold")?) {
+        (Some(p), _) => ThresholdRule::MinPrecision(p),
+        (None, Some(saved)) => match saved.strip_prefix("min-precision=") {
+            Some(p) => ThresholdRule::MinPrecision(
+                p.parse()
+                    .map_err(|_| bad(format!("the checkpoint's threshold rule `{saved}`")))?,
+            ),
+            None => ThresholdRule::Youden,
+        },
+        (None, None) => ThresholdRule::Youden,
     };
-    make_out(out)?;
-    let bar = crate::progress::bar(cfg.episodes, args.json, "fnet");
-    let run =
-        runs::fnet(env, &cfg, dvn.as_ref(), rule, out, &mut |_| bar.inc(1)).map_err(from_run)?;
+    announce_resume(out, args.json)?;
+    let (bar, mut on_progress) = progress(cfg.episodes, args, "fnet");
+    let run = runs::fnet(&env, &cfg, dvn.as_ref(), rule, out, opts, &mut on_progress);
     bar.finish_and_clear();
+    let run = run.map_err(|e| interrupted(e, "fnet", out))?;
     let m = &run.measured;
     println!(
         "trained fnet on {} for {} episodes (seed {}) in {:.1} s, {} frames",
-        args.env, cfg.episodes, args.seed, run.outcome.wall_s, run.outcome.frames
+        env_name(args.env.as_deref(), &env),
+        cfg.episodes,
+        cfg.seed,
+        run.outcome.wall_s,
+        run.outcome.frames
     );
     println!(
         "against exact labels on {} held-out states ({} fail states): AUC {:.4}, threshold {:.4} (chosen on {} validation states), precision {:.4}, recall {:.4}",
@@ -283,8 +418,9 @@ fn train_fnet(args: &TrainArgs, env: &EnvConfig, out: &Path) -> anyhow::Result<(
         );
     }
     println!(
-        "wrote {}/{{model.safetensors,metrics.csv,roc.csv,roc.svg,roc.png,config.toml}}",
-        out.display()
+        "wrote {}/{{model.safetensors,metrics.csv,roc.csv,roc.svg,roc.png,config.toml,{}}}",
+        out.display(),
+        resume::CHECKPOINT
     );
     if args.json {
         let j = FnetJson {

@@ -7,13 +7,25 @@ use crate::learn::dvn::{MAX_EPISODES, MAX_REPLAY};
 use crate::learn::error::check;
 use crate::learn::nets::{Nets, NetsConfig};
 use crate::learn::run_log::RunLog;
-use crate::learn::{capped_game, EpisodeMetrics, HyperparameterError, TrainError};
+use crate::learn::state::{states_from_f64, states_to_f64, Array, STATE_WIDTH};
+use crate::learn::{capped_game, rng_from_text, rng_text, EpisodeMetrics, HyperparameterError};
+use crate::learn::{StateError, TrainError, TrainState};
 use crate::nn::{loss, Mlp, Output, Workspace};
 use crate::value::{Checkpoint, Features, ValueNet};
 use pong_env::{EnvConfig, Game, State};
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 use serde::{Deserialize, Serialize};
+
+/// FNV-1a of a net's parameters (which DVN a run collected with).
+fn params_hash(params: &[f32]) -> u64 {
+    params
+        .iter()
+        .flat_map(|p| p.to_le_bytes())
+        .fold(0xcbf2_9ce4_8422_2325, |h, b| {
+            (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3)
+        })
+}
 
 /// Decision threshold of the target net inside eq. 3.3 while training.
 const TRAINING_THRESHOLD: f32 = 0.5;
@@ -156,7 +168,10 @@ impl Memory {
 
 /// A fail-state training run, one episode per [`FnetTrainer::train_episode`].
 pub struct FnetTrainer {
+    env: EnvConfig,
     cfg: FnetConfig,
+    /// Hash of the collection policy's DVN weights (0: none), to refuse resuming with another.
+    dvn_hash: u64,
     game: Game,
     nets: Nets,
     ws: Workspace,
@@ -205,6 +220,8 @@ impl FnetTrainer {
             cfg.features,
         );
         Ok(FnetTrainer {
+            env: env.clone(),
+            dvn_hash: dvn.map_or(0, |v| params_hash(v.net.params())),
             ws: nets.online.net.workspace(n),
             target_ws: nets.target.workspace(n * k),
             memory: Memory::new(cfg.replay),
@@ -236,6 +253,91 @@ impl FnetTrainer {
     /// Whether every episode of the run has been trained.
     pub fn is_done(&self) -> bool {
         self.episode >= self.cfg.episodes
+    }
+
+    /// The whole state between episodes, to resume from.
+    pub fn save(&self) -> Result<TrainState, StateError> {
+        let mut st = TrainState::default();
+        st.put("kind", "fnet")?;
+        st.put("env", &self.env)?;
+        st.put("config", &self.cfg)?;
+        st.put("episode", self.episode)?;
+        st.put("rng", rng_text(&self.rng)?)?;
+        st.put("dvn_hash", format!("{:016x}", self.dvn_hash))?;
+        let m = &self.memory;
+        st.put("memory.next", m.next)?;
+        st.put("memory.len", m.states.len())?;
+        st.put_array("memory.states", Array::F64(states_to_f64(&m.states)));
+        st.put_array(
+            "memory.proven",
+            Array::U8(m.proven.iter().map(|&p| p as u8).collect()),
+        );
+        st.put_array("memory.stored_at", Array::U64(m.stored_at.clone()));
+        self.nets.save(&mut st)?;
+        self.log.save(&mut st)?;
+        Ok(st)
+    }
+
+    /// The run saved in `st`, its 20% greedy moves from `dvn` (the DVN it was started with):
+    /// it continues exactly as the run that was saved would have.
+    pub fn restore(st: &TrainState, dvn: Option<&ValueNet>) -> Result<Self, TrainError> {
+        let kind: String = st.get("kind")?;
+        if kind != "fnet" {
+            return Err(StateError(format!("holds a `{kind}` run, not a fail-state run")).into());
+        }
+        let mut t = Self::new(&st.get("env")?, &st.get("config")?, dvn)?;
+        let saved: String = st.get("dvn_hash")?;
+        if saved != format!("{:016x}", t.dvn_hash) {
+            return Err(StateError(
+                "was collected with another DVN (--model) than the one given".into(),
+            )
+            .into());
+        }
+        t.episode = st.get("episode")?;
+        t.rng = rng_from_text(&st.get::<String>("rng")?)?;
+        let len: usize = st.get("memory.len")?;
+        let next: usize = st.get("memory.next")?;
+        if len > t.cfg.replay || (next != 0 && next >= len) {
+            return Err(
+                StateError(format!("memory: {len} states (next {next}) do not fit")).into(),
+            );
+        }
+        let m = &mut t.memory;
+        m.states = states_from_f64(st.f64s("memory.states", len * STATE_WIDTH)?)?;
+        m.proven = st
+            .u8s("memory.proven", len)?
+            .iter()
+            .map(|&p| p != 0)
+            .collect();
+        m.stored_at = st.u64s("memory.stored_at", len)?.to_vec();
+        m.next = next;
+        t.nets.restore(st)?;
+        t.log.restore(st)?;
+        if t.episode > t.cfg.episodes || t.log.metrics.len() as u64 != t.episode {
+            return Err(StateError(format!(
+                "episode {} does not fit its {} metrics rows and {} episodes",
+                t.episode,
+                t.log.metrics.len(),
+                t.cfg.episodes
+            ))
+            .into());
+        }
+        Ok(t)
+    }
+
+    /// The run's config.
+    pub fn config(&self) -> &FnetConfig {
+        &self.cfg
+    }
+
+    /// Metrics of the episodes trained so far.
+    pub fn metrics(&self) -> &[EpisodeMetrics] {
+        &self.log.metrics
+    }
+
+    /// Frames played so far.
+    pub fn frames(&self) -> u64 {
+        self.log.frames
     }
 
     /// Plays and learns the next episode; returns its metrics row.

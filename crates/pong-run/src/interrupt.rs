@@ -1,0 +1,71 @@
+//! Ctrl-C (SIGINT) and SIGTERM as requests: a long run sees them between two episodes, writes
+//! its checkpoint and stops with a message saying how to resume. A second signal of the same
+//! kind ends the process at once.
+
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Arc, OnceLock};
+
+/// The signal received (0: none).
+fn received() -> &'static Arc<AtomicUsize> {
+    static RECEIVED: OnceLock<Arc<AtomicUsize>> = OnceLock::new();
+    RECEIVED.get_or_init(|| Arc::new(AtomicUsize::new(0)))
+}
+
+/// Turns SIGINT and SIGTERM into requests (see [`requested`]); call once, early.
+pub fn install() -> std::io::Result<()> {
+    #[cfg(unix)]
+    {
+        use signal_hook::consts::{SIGINT, SIGTERM};
+        use std::sync::atomic::AtomicBool;
+        for sig in [SIGINT, SIGTERM] {
+            let seen = Arc::new(AtomicBool::new(false));
+            // A second signal ends the process with the shell's code for it, 128 + signal.
+            signal_hook::flag::register_conditional_shutdown(sig, 128 + sig, seen.clone())?;
+            signal_hook::flag::register(sig, seen)?;
+            signal_hook::flag::register_usize(sig, received().clone(), sig as usize)?;
+        }
+    }
+    Ok(())
+}
+
+/// The signal that asked the program to stop, if one did.
+pub fn requested() -> Option<Signal> {
+    match received().load(Ordering::SeqCst) {
+        0 => None,
+        n => Some(Signal(n as i32)),
+    }
+}
+
+/// [`crate::Error::Stopped`] if a stop was requested: for work between two steps.
+pub fn check() -> Result<(), crate::Error> {
+    match requested() {
+        Some(signal) => Err(crate::Error::Stopped { signal }),
+        None => Ok(()),
+    }
+}
+
+/// A stop request for tests: as if `signal` had arrived.
+#[doc(hidden)]
+pub fn request(signal: i32) {
+    received().store(signal as usize, Ordering::SeqCst);
+}
+
+/// A signal number.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Signal(pub i32);
+
+impl Signal {
+    /// Its name (`SIGINT`, `SIGTERM`).
+    pub fn name(self) -> String {
+        match self.0 {
+            2 => "SIGINT".into(),
+            15 => "SIGTERM".into(),
+            n => format!("signal {n}"),
+        }
+    }
+
+    /// The exit code a shell reports for it, 128 + signal.
+    pub fn exit_code(self) -> u8 {
+        (128 + self.0).clamp(0, 255) as u8
+    }
+}
