@@ -121,6 +121,20 @@ fn from_doc(game: &Game, d: &StateDoc) -> Result<State, SimulateError> {
     Ok(s)
 }
 
+/// A state as the JSON object of the machine interface
+/// (`{"balls": [{"x", "y", "vx", "vy"}, …], "rackets": […], "hits", "steps"}`).
+pub fn state_to_json(game: &Game, s: &State) -> String {
+    serde_json::to_string(&to_doc(game, s)).unwrap_or_default()
+}
+
+/// The inverse of [`state_to_json`], checked against `game` (its numbers of balls and rackets,
+/// counters that cannot overflow).
+pub fn state_from_json(game: &Game, text: &str) -> Result<State, SimulateError> {
+    let doc: StateDoc = serde_json::from_str(text).map_err(|e| bad(format!("state: {e}")))?;
+    check_state(game, &doc)?;
+    from_doc(game, &doc)
+}
+
 /// Parses and validates a whole `simulate` input, then plays it; returns the output lines.
 /// Nothing is played unless everything is valid.
 pub fn simulate_str(text: &str) -> Result<String, SimulateError> {

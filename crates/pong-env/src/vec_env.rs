@@ -117,7 +117,10 @@ impl Physics {
 pub struct VecEnv {
     game: Game,
     n: usize,
-    seed: u64,
+    /// Base seed of each env: its `j`-th episode uses `base[e] + j · stride`.
+    base: Vec<u64>,
+    /// Seed distance between an env's consecutive episodes.
+    stride: u64,
     /// Ball centre x, `[ball · n + env]`, px.
     x: Lanes<f64>,
     /// Ball centre y, `[ball · n + env]`, px.
@@ -154,8 +157,23 @@ pub struct VecEnv {
 }
 
 impl VecEnv {
-    /// `n` envs of one config; env `e` starts with episode seed `seed + e`.
+    /// `n` envs of one config; env `e` starts with episode seed `seed + e`, and its `j`-th
+    /// episode uses `seed + e + j·n`: the envs play the episodes `seed, seed + 1, …` of a
+    /// scalar env between them.
     pub fn new(cfg: EnvConfig, n: usize, seed: u64) -> Result<Self, crate::ConfigError> {
+        let base: Vec<u64> = (0..n as u64).map(|e| seed.wrapping_add(e)).collect();
+        Self::with_seeds(cfg, &base, n as u64)
+    }
+
+    /// One env per seed in `seeds`: env `e`'s `j`-th episode uses seed `seeds[e] + j·stride`
+    /// (wrapping), so each env's episodes depend on its own seed only, however the envs are
+    /// split among vector envs.
+    pub fn with_seeds(
+        cfg: EnvConfig,
+        seeds: &[u64],
+        stride: u64,
+    ) -> Result<Self, crate::ConfigError> {
+        let n = seeds.len();
         let game = Game::new(cfg)?;
         let (k, m) = (game.n_balls(), game.n_rackets());
         let mut moves = vec![0.0; MAX_RACKETS * crate::game::MAX_ACTIONS];
@@ -173,7 +191,8 @@ impl VecEnv {
         }
         let mut v = VecEnv {
             n,
-            seed,
+            base: seeds.to_vec(),
+            stride,
             x: Lanes::new(k * n, 0),
             y: Lanes::new(k * n, 1),
             vx: Lanes::new(k * n, 2),
@@ -225,11 +244,32 @@ impl VecEnv {
 
     /// The seed of env `e`'s current episode.
     pub fn episode_seed(&self, e: usize) -> u64 {
-        self.seed + e as u64 + (self.episodes[e] - 1) * self.n as u64
+        self.seed_of(e, self.episodes[e] - 1)
+    }
+
+    /// The seed of env `e`'s `j`-th episode.
+    fn seed_of(&self, e: usize, j: u64) -> u64 {
+        self.base[e].wrapping_add(j.wrapping_mul(self.stride))
+    }
+
+    /// Starts env `e`'s next episode now (as the step after an episode's end would), with
+    /// reward 0 and both flags false.
+    pub fn restart(&mut self, e: usize) {
+        self.reset_env(e);
+        self.reward[e] = 0.0;
+        self.terminated[e] = 0;
+        self.truncated[e] = 0;
+    }
+
+    /// Starts env `e` afresh from base seed `seed`: its next episodes use `seed + j·stride`.
+    pub fn reseed(&mut self, e: usize, seed: u64) {
+        self.base[e] = seed;
+        self.episodes[e] = 0;
+        self.restart(e);
     }
 
     fn reset_env(&mut self, e: usize) {
-        let seed = self.seed + e as u64 + self.episodes[e] * self.n as u64;
+        let seed = self.seed_of(e, self.episodes[e]);
         self.episodes[e] += 1;
         let n = self.n;
         let (x, y, vx, vy) = (&mut self.x, &mut self.y, &mut self.vx, &mut self.vy);
@@ -289,14 +329,36 @@ impl VecEnv {
         }
     }
 
-    /// Writes every env's raw observation (docs/game.md §1.5) into `out`, `[env · obs_len + j]`.
+    /// Writes every env's raw observation (docs/game.md §1.5) into `out`, `[env · obs_len + j]`,
+    /// exactly as [`Game::observe`] would.
+    ///
+    /// # Panics
+    /// If `out` holds fewer than `len() · obs_len` values.
     pub fn observe(&self, out: &mut [f32]) {
-        let len = self.game.obs_len();
-        let mut s_buf = [0.0f32; 4 * crate::MAX_BALLS + MAX_RACKETS];
-        for (e, o) in out.chunks_exact_mut(len).enumerate().take(self.n) {
-            self.game.observe(&self.state(e), &mut s_buf[..len]);
-            o.copy_from_slice(&s_buf[..len]);
+        let (n, k, m) = (self.n, self.game.n_balls(), self.game.n_rackets());
+        let len = 4 * k + m;
+        let out = &mut out[..n * len];
+        for b in 0..k {
+            let (x, y) = (&self.x[b * n..(b + 1) * n], &self.y[b * n..(b + 1) * n]);
+            let (vx, vy) = (&self.vx[b * n..(b + 1) * n], &self.vy[b * n..(b + 1) * n]);
+            for (e, o) in out.chunks_exact_mut(len).enumerate() {
+                o[4 * b] = x[e] as f32;
+                o[4 * b + 1] = y[e] as f32;
+                o[4 * b + 2] = vx[e] as f32;
+                o[4 * b + 3] = vy[e] as f32;
+            }
         }
+        for i in 0..m {
+            let c = &self.c[i * n..(i + 1) * n];
+            for (e, o) in out.chunks_exact_mut(len).enumerate() {
+                o[4 * k + i] = c[e] as f32;
+            }
+        }
+    }
+
+    /// Writes env `e`'s raw observation into `out` (`obs_len` values).
+    pub fn observe_env(&self, e: usize, out: &mut [f32]) {
+        self.game.observe(&self.state(e), out);
     }
 
     /// Steps every env with its joint action, `actions[e] < n_actions` (one per env). Envs
@@ -733,6 +795,15 @@ mod tests {
                 }
             }
             assert!(episodes_ended > n, "the test must cover auto-resets");
+            // The batched observation is each env's scalar one.
+            let d = game.obs_len();
+            let mut all = vec![0.0f32; n * d];
+            v.observe(&mut all);
+            let mut one = vec![0.0f32; d];
+            for e in 0..n {
+                game.observe(&states[e], &mut one);
+                assert_eq!(&all[e * d..(e + 1) * d], &one[..], "env {e}");
+            }
             // A clone (its arrays placed anew) plays on exactly as the original.
             let mut w = v.clone();
             for _ in 0..500 {
@@ -747,5 +818,43 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// With seeds of their own, each env's episodes depend on its own seed only: the same
+    /// envs split over two vector envs play what one vector env of all of them plays. A
+    /// restart starts the next episode at once; a reseed starts anew from the seed given.
+    #[test]
+    fn own_seeds_do_not_depend_on_chunking() {
+        let cfg = EnvConfig {
+            hit_cap: 2,
+            ..EnvConfig::double_2ball()
+        };
+        let seeds: Vec<u64> = (0..6).map(|e| 40 + 3 * e).collect();
+        let stride = 1 << 32;
+        let mut all = VecEnv::with_seeds(cfg.clone(), &seeds, stride).unwrap();
+        let mut a = VecEnv::with_seeds(cfg.clone(), &seeds[..2], stride).unwrap();
+        let mut b = VecEnv::with_seeds(cfg.clone(), &seeds[2..], stride).unwrap();
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(3);
+        let mut ended = 0;
+        for _ in 0..2000 {
+            let actions: Vec<u32> = (0..6).map(|_| rng.next_u32() % 9).collect();
+            all.step(&actions);
+            a.step(&actions[..2]);
+            b.step(&actions[2..]);
+            for e in 0..6 {
+                let (v, i) = if e < 2 { (&a, e) } else { (&b, e - 2) };
+                assert_eq!(all.state(e), v.state(i));
+                assert_eq!(all.last_step(e), v.last_step(i));
+                ended += all.last_step(e).done() as usize;
+            }
+        }
+        assert!(ended > 6);
+        let game = Game::new(cfg).unwrap();
+        let j = all.episodes[0];
+        all.restart(0);
+        assert_eq!(all.state(0), game.reset(40 + j * stride));
+        assert_eq!(all.last_step(0), Step::default());
+        all.reseed(1, 7);
+        assert_eq!((all.state(1), all.episode_seed(1)), (game.reset(7), 7));
     }
 }

@@ -1,0 +1,78 @@
+"""Agents from Python: any AGENT string of the command line (``random``, ``oracle``,
+``greedy``, ``dqn``, ``rollout``, ``rollout-dvn``, ``mcts``, ``mcts-dvn`` with their options),
+searching in Rust."""
+
+from __future__ import annotations
+
+import json
+import os
+from typing import Any, Optional, Union
+
+import numpy as np
+
+from . import _native
+from ._config import ConfigLike, config_text
+
+
+def _env_config(env: Any, model: Optional[str]) -> str:
+    """The config the agent plays: given, taken from an env, or the model's own."""
+    if env is None:
+        if model is None:
+            return "small"
+        info = json.loads(_native.checkpoint_info(model))
+        return json.dumps(info["env"])
+    inner = getattr(env, "unwrapped", env)
+    if hasattr(inner, "_core") and hasattr(inner, "config"):
+        return json.dumps(inner.config)
+    return config_text(env)
+
+
+class Agent:
+    """An agent of an AGENT string, e.g. ``Agent("mcts-dvn:budget=60iters", model="model.safetensors")``.
+
+    ``env`` is the game it plays: a preset name, a config dict, a ``PongEnv`` (or a wrapper of
+    one), or ``None`` for the model's own env (``small`` without a model). ``model`` is a value
+    or Q network checkpoint, ``fnet`` a fail-state network (for ``prune=…``).
+    """
+
+    def __init__(
+        self,
+        spec: str,
+        model: Optional[Union[str, os.PathLike]] = None,
+        env: Any = None,
+        fnet: Optional[Union[str, os.PathLike]] = None,
+        seed: int = 0,
+    ):
+        model = None if model is None else os.fspath(model)
+        fnet = None if fnet is None else os.fspath(fnet)
+        self._config = _env_config(env, model)
+        self._core = _native.NativeAgent(spec, self._config, model, fnet)
+        self._core.reset(int(seed))
+
+    @property
+    def spec(self) -> str:
+        """The AGENT string, normalised."""
+        return self._core.spec
+
+    @property
+    def sim_frames(self) -> int:
+        """Frames its search simulated since the last ``reset``."""
+        return self._core.sim_frames
+
+    def reset(self, seed: int) -> None:
+        """Starts an episode: the agent's own randomness reseeded from ``seed`` (as in Rust)."""
+        self._core.reset(int(seed))
+
+    def act(self, obs_or_state: Any) -> int:
+        """The joint action for an observation (a numpy array), an exact state (a dict, as
+        ``PongEnv.state`` gives it) or a ``PongEnv`` (its exact state)."""
+        x = obs_or_state
+        inner = getattr(x, "unwrapped", None)
+        if inner is not None and hasattr(inner, "_core") and hasattr(inner, "state"):
+            return self._core.act_state_json(json.dumps(inner.state))
+        if isinstance(x, dict):
+            return self._core.act_state_json(json.dumps(x))
+        obs = np.ascontiguousarray(x, dtype=np.float32)
+        if obs.ndim != 1:
+            raise ValueError(f"an observation is one row of values, got shape {obs.shape}")
+        return self._core.act_obs(obs)

@@ -1,0 +1,218 @@
+"""The native vector env: ``num_envs`` games stepped in Rust in one call, with Gymnasium's three
+autoreset modes.
+
+Observations, rewards and flags are numpy arrays allocated once and written in place by
+Rust: with ``copy=False`` (the default) every ``step`` and ``reset`` returns the **same**
+arrays, so copy whatever you keep past the next call (``obs.copy()``). ``copy=True`` returns
+fresh copies, as ``gymnasium.vector.SyncVectorEnv`` does by default.
+
+Seeds: ``reset(seed=s)`` gives env ``i`` the Rust episode ``s + i``; a list gives each env its
+own. Env ``i``'s ``j``-th episode after that is the Rust episode ``seed_i + j * 2**32``, so every
+env's episodes depend on its own seed only, however the envs are split among vector envs, and
+a single ``PongEnv`` replays any of them with ``reset(seed=seed_i + j * 2**32)``.
+
+Autoreset (``autoreset_mode``):
+
+* ``NEXT_STEP`` (default): the step after an env's episode ended resets it — its action is
+  ignored, its reward is 0 and its flags are false — and returns the new episode's first
+  observation.
+* ``SAME_STEP``: an env whose episode ends is reset in that same step; the returned
+  observation is the new episode's first, and ``info["final_obs"]`` (an object array, ``None``
+  where no episode ended) and ``info["final_info"]`` hold the ended episode's last, with the
+  masks ``info["_final_obs"]`` and ``info["_final_info"]``.
+* ``DISABLED``: nothing is reset by ``step``; reset ended envs with
+  ``reset(options={"reset_mask": mask})`` (stepping an ended env raises ``RuntimeError``).
+"""
+
+from __future__ import annotations
+
+from typing import Any, List, Optional, Sequence, Union
+
+import numpy as np
+from gymnasium import spaces
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from . import _native
+from ._config import ConfigLike, config_text
+from .envs import PongEnv, _seed
+
+
+class PongVecEnv(VectorEnv):
+    """``num_envs`` games of one config (see the module docs)."""
+
+    metadata = {"render_modes": ["rgb_array"], "autoreset_mode": AutoresetMode.NEXT_STEP}
+
+    def __init__(
+        self,
+        num_envs: int = 1,
+        config: ConfigLike = "small",
+        autoreset_mode: Union[str, AutoresetMode] = AutoresetMode.NEXT_STEP,
+        copy: bool = False,
+        render_mode: Optional[str] = None,
+        **overrides: Any,
+    ):
+        if not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
+            raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
+        self.num_envs = int(num_envs)
+        self._config = config_text(config, overrides)
+        self._core = _native.NativeVecEnv(self._config, list(range(self.num_envs)))
+        self.autoreset_mode = (
+            autoreset_mode if isinstance(autoreset_mode, AutoresetMode) else AutoresetMode(autoreset_mode)
+        )
+        self.metadata = {**self.metadata, "autoreset_mode": self.autoreset_mode}
+        self.copy = copy
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode {render_mode!r}: expected 'rgb_array' or None")
+        self.render_mode = render_mode
+        probe = PongEnv(self._config)
+        self.config = probe.config
+        self.single_observation_space = probe.observation_space
+        self.single_action_space = probe.action_space
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        n, d = self.num_envs, self._core.obs_len
+        self._observations = np.zeros((n, d), dtype=np.float32)
+        self._rewards = np.zeros((n,), dtype=np.float64)
+        self._terminations = np.zeros((n,), dtype=np.bool_)
+        self._truncations = np.zeros((n,), dtype=np.bool_)
+        self._actions = np.zeros((n,), dtype=np.int64)
+        self._core.observe(self._observations)
+
+    # ---------------------------------------------------------------- reset
+
+    def _seeds(self, seed: Union[int, Sequence[Optional[int]], None]) -> List[Optional[int]]:
+        if seed is None:
+            return [None] * self.num_envs
+        if isinstance(seed, (int, np.integer)):
+            base = _seed(seed)
+            return [_seed(base + i) for i in range(self.num_envs)]
+        seeds = list(seed)
+        if len(seeds) != self.num_envs:
+            raise ValueError(
+                f"If seeds are passed as a list the length must match num_envs={self.num_envs} "
+                f"but got length={len(seeds)}."
+            )
+        return [None if s is None else _seed(s) for s in seeds]
+
+    def reset(
+        self,
+        *,
+        seed: Union[int, Sequence[Optional[int]], None] = None,
+        options: Optional[dict] = None,
+    ):
+        super().reset(seed=seed if isinstance(seed, (int, np.integer)) or seed is None else None)
+        seeds = self._seeds(seed)
+        options = dict(options or {})
+        mask = options.pop("reset_mask", None)
+        if mask is not None:
+            mask = _check_mask(mask, self.num_envs)
+            for e in np.flatnonzero(mask):
+                if seeds[e] is None:
+                    self._core.restart(int(e))
+                else:
+                    self._core.reseed(int(e), seeds[e])
+            self._terminations[mask] = False
+            self._truncations[mask] = False
+            self._rewards[mask] = 0.0
+        else:
+            for e, s in enumerate(seeds):
+                if s is None:
+                    s = int(self.np_random.integers(0, 2**63))
+                self._core.reseed(e, s)
+            self._terminations[:] = False
+            self._truncations[:] = False
+            self._rewards[:] = 0.0
+        self._core.observe(self._observations)
+        obs = self._observations.copy() if self.copy else self._observations
+        return obs, {}
+
+    # ---------------------------------------------------------------- step
+
+    def step(self, actions):
+        a = np.asarray(actions)
+        if a.shape != (self.num_envs,):
+            raise ValueError(f"actions of shape {a.shape}, expected ({self.num_envs},)")
+        if a.dtype != np.int64:
+            if not np.issubdtype(a.dtype, np.integer):
+                raise TypeError(f"actions must be integers, got dtype {a.dtype}")
+            np.copyto(self._actions, a, casting="unsafe")
+            a = self._actions
+        elif not a.flags.c_contiguous:
+            np.copyto(self._actions, a)
+            a = self._actions
+        self._core.step(
+            a,
+            self._observations,
+            self._rewards,
+            self._terminations,
+            self._truncations,
+            self.autoreset_mode == AutoresetMode.DISABLED,
+        )
+        infos: dict = {}
+        if self.autoreset_mode == AutoresetMode.SAME_STEP:
+            ended = np.flatnonzero(self._terminations | self._truncations)
+            if ended.size:
+                infos = self._reset_ended(ended)
+        if self.copy:
+            return (
+                self._observations.copy(),
+                self._rewards.copy(),
+                self._terminations.copy(),
+                self._truncations.copy(),
+                infos,
+            )
+        return self._observations, self._rewards, self._terminations, self._truncations, infos
+
+    def _reset_ended(self, ended: np.ndarray) -> dict:
+        """SAME_STEP: keeps the ended envs' last observations, then starts their next episodes."""
+        final_obs = np.full(self.num_envs, None, dtype=object)
+        mask = np.zeros(self.num_envs, dtype=np.bool_)
+        for e in ended:
+            final_obs[e] = self._observations[e].copy()
+            self._core.restart(int(e))
+        mask[ended] = True
+        self._core.observe(self._observations)
+        return {
+            "final_obs": final_obs,
+            "_final_obs": mask,
+            "final_info": {},
+            "_final_info": mask.copy(),
+        }
+
+    # ---------------------------------------------------------------- the rest
+
+    def episode_seed(self, env: int) -> int:
+        """The Rust episode seed env ``env`` is playing."""
+        return self._core.episode_seed(env)
+
+    def state(self, env: int) -> dict:
+        """Env ``env``'s exact state (as ``PongEnv.state``)."""
+        import json
+
+        return json.loads(self._core.state_json(env))
+
+    def render(self):
+        if self.render_mode != "rgb_array":
+            return None
+        frames = []
+        single = PongEnv(self._config, render_mode="rgb_array")
+        for e in range(self.num_envs):
+            single.state = self.state(e)
+            frames.append(single.render())
+        return tuple(frames)
+
+
+def _check_mask(mask: Any, n: int) -> np.ndarray:
+    if not isinstance(mask, np.ndarray):
+        raise TypeError(f"`options['reset_mask']` must be a numpy array, got {type(mask)}")
+    if mask.shape != (n,):
+        raise ValueError(f"`options['reset_mask']` must have shape `({n},)`, got {mask.shape}")
+    if mask.dtype != np.bool_:
+        raise TypeError(f"`options['reset_mask']` must have `dtype=np.bool_`, got {mask.dtype}")
+    if not np.any(mask):
+        raise ValueError(
+            "`options['reset_mask']` must contain a boolean array with at least one True value, "
+            f"got reset_mask={mask}"
+        )
+    return mask

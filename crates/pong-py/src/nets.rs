@@ -1,0 +1,122 @@
+//! Value networks from Python: a checkpoint's outputs on observations (to check a PyTorch copy
+//! against), the input features it reads, its metadata.
+
+use crate::{env_config, value_error};
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
+use pong_agents::{Checkpoint, Features, ValueNet};
+use pong_env::{Ball, Game, State};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use std::path::Path;
+
+/// The states that the rows of `obs` (`[n, obs_len]` raw observations of `game`) describe.
+fn states_of(game: &Game, obs: &PyReadonlyArray2<'_, f32>) -> PyResult<Vec<State>> {
+    let (k, m) = (game.n_balls(), game.n_rackets());
+    let d = 4 * k + m;
+    if obs.shape()[1] != d {
+        return Err(PyValueError::new_err(format!(
+            "observations of {} values, this game's have {d}",
+            obs.shape()[1]
+        )));
+    }
+    let a = obs.as_array();
+    Ok(a.rows()
+        .into_iter()
+        .map(|row| {
+            let mut s = State::default();
+            for (b, ball) in s.balls.iter_mut().enumerate().take(k) {
+                *ball = Ball {
+                    x: row[4 * b] as f64,
+                    y: row[4 * b + 1] as f64,
+                    vx: row[4 * b + 2] as f64,
+                    vy: row[4 * b + 3] as f64,
+                };
+            }
+            for (i, c) in s.rackets.iter_mut().enumerate().take(m) {
+                *c = row[4 * k + i] as f64;
+            }
+            s
+        })
+        .collect())
+}
+
+/// Every output of the checkpoint at `path` on the states of `obs` (rows of raw observations
+/// of `config`), `[n, outputs]`: what the Rust agents see.
+#[pyfunction]
+pub fn values<'py>(
+    py: Python<'py>,
+    path: &str,
+    config: &str,
+    obs: PyReadonlyArray2<'py, f32>,
+) -> PyResult<Bound<'py, PyArray2<f32>>> {
+    let game = Game::new(env_config(config)?).map_err(value_error)?;
+    let c = Checkpoint::load(Path::new(path)).map_err(value_error)?;
+    c.check_fits(path, &game, &c.kind, c.net.shape().output)
+        .map_err(value_error)?;
+    let mut v = ValueNet::from_checkpoint(&c);
+    let k = c.net.shape().output;
+    let states = states_of(&game, &obs)?;
+    let mut out = vec![0.0f32; states.len() * k];
+    for (s, o) in states.iter().zip(out.chunks_exact_mut(k)) {
+        v.outputs(&game, s, o);
+    }
+    PyArray1::from_vec(py, out)
+        .reshape([states.len(), k])
+        .map_err(value_error)
+}
+
+/// The raw (unscaled) input features `name` (`obs`, `landing`) of the states of `obs`.
+#[pyfunction]
+pub fn features<'py>(
+    py: Python<'py>,
+    config: &str,
+    obs: PyReadonlyArray2<'py, f32>,
+    name: &str,
+) -> PyResult<Bound<'py, PyArray2<f32>>> {
+    let game = Game::new(env_config(config)?).map_err(value_error)?;
+    let f = Features::parse(name)
+        .ok_or_else(|| PyValueError::new_err(format!("features `{name}`: obs or landing")))?;
+    let states = states_of(&game, &obs)?;
+    let d = f.len(&game);
+    let mut out = vec![0.0f32; states.len() * d];
+    for (s, o) in states.iter().zip(out.chunks_exact_mut(d)) {
+        f.write(&game, s, o);
+    }
+    PyArray1::from_vec(py, out)
+        .reshape([states.len(), d])
+        .map_err(value_error)
+}
+
+/// The bounds networks scale features `name` of `config` with (min-max to [0, 1]).
+#[pyfunction]
+pub fn feature_bounds(config: &str, name: &str) -> PyResult<(Vec<f32>, Vec<f32>)> {
+    let game = Game::new(env_config(config)?).map_err(value_error)?;
+    let f = Features::parse(name)
+        .ok_or_else(|| PyValueError::new_err(format!("features `{name}`: obs or landing")))?;
+    Ok(f.bounds(&game))
+}
+
+/// A checkpoint's metadata as a JSON object (kind, shape, env, obs_lo, obs_hi, features, …),
+/// after the same checks the Rust loader makes.
+#[pyfunction]
+pub fn checkpoint_info(path: &str) -> PyResult<String> {
+    let c = Checkpoint::load(Path::new(path)).map_err(value_error)?;
+    let mut m = serde_json::Map::new();
+    m.insert("kind".into(), c.kind.clone().into());
+    m.insert(
+        "shape".into(),
+        serde_json::to_value(c.net.shape()).map_err(value_error)?,
+    );
+    m.insert(
+        "env".into(),
+        serde_json::to_value(&c.env).map_err(value_error)?,
+    );
+    m.insert("obs_lo".into(), c.obs_lo.clone().into());
+    m.insert("obs_hi".into(), c.obs_hi.clone().into());
+    m.insert("features".into(), c.features().name().into());
+    m.insert("hyperparameters".into(), c.hyperparameters.clone().into());
+    for (k, v) in &c.extra {
+        m.entry(k.clone()).or_insert_with(|| v.clone().into());
+    }
+    Ok(serde_json::Value::Object(m).to_string())
+}

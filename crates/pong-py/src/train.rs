@@ -1,0 +1,42 @@
+//! DVN training from Python: the same run directory as `pongsearch train dvn`.
+
+use crate::{env_config, value_error};
+use pong_agents::{AgentSpec, DvnConfig};
+use pong_run::resume::Options;
+use pyo3::prelude::*;
+use std::path::Path;
+
+/// Trains a DVN on `config` into `out` (resuming a run with the same settings found there);
+/// `hyperparameters` is a JSON object of `DvnConfig` fields over the env's preset (thesis
+/// tables 3.2/3.3). Returns the run directory.
+#[pyfunction]
+#[pyo3(signature = (config, out, hyperparameters, search="greedy", checkpoint_every=20, env_name="custom"))]
+pub fn train_dvn(
+    py: Python<'_>,
+    config: &str,
+    out: &str,
+    hyperparameters: &str,
+    search: &str,
+    checkpoint_every: u64,
+    env_name: &str,
+) -> PyResult<String> {
+    let env = env_config(config)?;
+    let base = DvnConfig::for_env(env_name);
+    let mut merged = serde_json::to_value(&base).map_err(value_error)?;
+    let over: serde_json::Value = serde_json::from_str(hyperparameters).map_err(value_error)?;
+    match (&mut merged, over) {
+        (serde_json::Value::Object(m), serde_json::Value::Object(o)) => m.extend(o),
+        _ => return Err(value_error("hyperparameters must be a JSON object")),
+    }
+    let cfg: DvnConfig = serde_json::from_value(merged).map_err(value_error)?;
+    cfg.validate().map_err(value_error)?;
+    let spec = AgentSpec::parse(search).map_err(value_error)?;
+    let opts = Options {
+        checkpoint_every: checkpoint_every.max(1),
+        ..Options::default()
+    };
+    let dir = Path::new(out).to_path_buf();
+    py.detach(|| pong_run::train::dvn(env_name, &env, &cfg, &spec, &dir, &opts, &mut |_| {}))
+        .map_err(value_error)?;
+    Ok(dir.display().to_string())
+}

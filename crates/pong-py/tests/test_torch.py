@@ -1,0 +1,58 @@
+"""Checkpoints between Rust and PyTorch: a Rust checkpoint in a torch Sequential gives the
+Rust values on 1 000 states, and a Sequential written from torch loads back into Rust."""
+
+import numpy as np
+import pytest
+
+torch = pytest.importorskip("torch")
+
+import pongsearch  # noqa: E402
+from pongsearch import torch_io  # noqa: E402
+
+
+def _states(env_name, n, seed=0):
+    env = pongsearch.PongEnv(env_name)
+    rng = np.random.default_rng(seed)
+    rows = []
+    obs, _ = env.reset(seed=seed)
+    while len(rows) < n:
+        rows.append(obs)
+        obs, _, term, trunc, _ = env.step(int(rng.integers(0, env.action_space.n)))
+        if term or trunc:
+            obs, _ = env.reset(seed=int(rng.integers(0, 2**32)))
+    return np.stack(rows)
+
+
+@pytest.fixture(scope="module")
+def rust_dvn(tmp_path_factory):
+    out = tmp_path_factory.mktemp("dvn")
+    run = pongsearch.train_dvn("small", out, episodes=4, batch=32, replay=1000, eval_episodes=1)
+    return f"{run}/model.safetensors"
+
+
+def test_a_rust_checkpoint_in_torch_gives_the_rust_values(rust_dvn):
+    obs = _states("small", 1000)
+    model = torch_io.to_torch(rust_dvn)
+    with torch.no_grad():
+        got = model(torch.from_numpy(obs)).numpy()
+    want = pongsearch.values(rust_dvn, obs)
+    assert got.shape == want.shape == (1000, 1)
+    np.testing.assert_allclose(got, want, rtol=0, atol=1e-6)
+
+
+def test_a_torch_sequential_loads_back_into_rust(tmp_path):
+    torch.manual_seed(0)
+    seq = torch.nn.Sequential(
+        torch.nn.Linear(6, 32), torch.nn.ReLU(), torch.nn.Linear(32, 16), torch.nn.ReLU(), torch.nn.Linear(16, 1)
+    )
+    path = tmp_path / "from_torch.safetensors"
+    torch_io.from_torch(seq, path, env="double", kind="dvn")
+    obs = _states("double", 200)
+    back = torch_io.to_torch(path)
+    with torch.no_grad():
+        got = back(torch.from_numpy(obs)).numpy()
+    want = pongsearch.values(path, obs)
+    np.testing.assert_allclose(got, want, rtol=0, atol=1e-6)
+    # The Rust agents search with it.
+    agent = pongsearch.Agent("mcts-dvn:budget=30iters", model=path, env="double")
+    assert 0 <= agent.act(obs[0]) < 9
