@@ -26,7 +26,7 @@ fn single(c: &mut Criterion) {
             black_box(&s);
         })
     });
-    for n in [64usize, 1024] {
+    for n in [64usize, 1024, 4096] {
         let mut v = VecEnv::new(EnvConfig::small(), n, 0).unwrap();
         let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(2);
         let actions: Vec<Vec<u32>> = (0..64)
@@ -40,6 +40,17 @@ fn single(c: &mut Criterion) {
                     v.step(&actions[t % actions.len()]);
                 }
                 black_box(v.rewards());
+            })
+        });
+        // What a Python step of the vector env asks of Rust: the step and the observations.
+        let mut obs = vec![0.0f32; n * 5];
+        g.bench_function(format!("vec_step_observe_small_random_{n}"), |b| {
+            b.iter(|| {
+                for t in 0..steps as usize {
+                    v.step(&actions[t % actions.len()]);
+                    v.observe(&mut obs);
+                }
+                black_box(&obs);
             })
         });
     }

@@ -338,20 +338,36 @@ impl VecEnv {
         let (n, k, m) = (self.n, self.game.n_balls(), self.game.n_rackets());
         let len = 4 * k + m;
         let out = &mut out[..n * len];
-        for b in 0..k {
-            let (x, y) = (&self.x[b * n..(b + 1) * n], &self.y[b * n..(b + 1) * n]);
-            let (vx, vy) = (&self.vx[b * n..(b + 1) * n], &self.vy[b * n..(b + 1) * n]);
-            for (e, o) in out.chunks_exact_mut(len).enumerate() {
-                o[4 * b] = x[e] as f32;
-                o[4 * b + 1] = y[e] as f32;
-                o[4 * b + 2] = vx[e] as f32;
-                o[4 * b + 3] = vy[e] as f32;
+        if (k, m) == (1, 1) {
+            // Single pong, one pass: each env's five values written together.
+            let (x, y, vx, vy, c) = (
+                &self.x[..n],
+                &self.y[..n],
+                &self.vx[..n],
+                &self.vy[..n],
+                &self.c[..n],
+            );
+            for (e, o) in out.chunks_exact_mut(5).enumerate() {
+                o.copy_from_slice(&[
+                    x[e] as f32,
+                    y[e] as f32,
+                    vx[e] as f32,
+                    vy[e] as f32,
+                    c[e] as f32,
+                ]);
             }
+            return;
         }
-        for i in 0..m {
-            let c = &self.c[i * n..(i + 1) * n];
-            for (e, o) in out.chunks_exact_mut(len).enumerate() {
-                o[4 * k + i] = c[e] as f32;
+        for (e, o) in out.chunks_exact_mut(len).enumerate() {
+            for b in 0..k {
+                let i = b * n + e;
+                o[4 * b] = self.x[i] as f32;
+                o[4 * b + 1] = self.y[i] as f32;
+                o[4 * b + 2] = self.vx[i] as f32;
+                o[4 * b + 3] = self.vy[i] as f32;
+            }
+            for r in 0..m {
+                o[4 * k + r] = self.c[r * n + e] as f32;
             }
         }
     }

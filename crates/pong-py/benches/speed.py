@@ -38,10 +38,9 @@ def vector_rate(n, seconds):
         k[0] += 1
 
     core = envs._core
-    buffers = (envs._observations, envs._rewards, envs._terminations, envs._truncations)
 
     def core_step():
-        core.step(acts[k[0] % 16], *buffers, False)
+        core.step(acts[k[0] % 16], False)
         k[0] += 1
 
     return rate(seconds, n, step), rate(seconds, n, core_step)

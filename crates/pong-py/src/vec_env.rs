@@ -1,8 +1,8 @@
-//! N games stepped at once, writing observations, rewards and flags into numpy arrays that
-//! the caller allocated once: what `pongsearch.PongVecEnv` steps.
+//! N games stepped at once, writing observations, rewards and flags into numpy arrays it
+//! allocated once: what `pongsearch.PongVecEnv` steps.
 
 use crate::{env_config, value_error};
-use numpy::{PyReadonlyArray1, PyReadwriteArray1, PyReadwriteArray2, PyUntypedArrayMethods};
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1};
 use pong_env::VecEnv;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -11,26 +11,73 @@ use pyo3::prelude::*;
 /// `j`-th episode is the Rust episode `s + e + j·STRIDE`.
 pub const STRIDE: u64 = 1 << 32;
 
-/// The vector env core (`num_envs` games of one config).
+/// The vector env core (`num_envs` games of one config) and the arrays it writes into.
 #[pyclass(module = "pongsearch._native")]
 pub struct NativeVecEnv {
     envs: VecEnv,
     /// The actions as the core takes them, one per env.
     actions: Vec<u32>,
+    /// Observations, `[num_envs, obs_len]` float32.
+    obs: Py<PyArray2<f32>>,
+    /// Rewards, `[num_envs]` float64.
+    rewards: Py<PyArray1<f64>>,
+    /// Terminated flags, `[num_envs]` bool.
+    terminated: Py<PyArray1<bool>>,
+    /// Truncated flags, `[num_envs]` bool.
+    truncated: Py<PyArray1<bool>>,
 }
 
 fn contiguous<T>(r: Result<T, numpy::AsSliceError>, what: &str) -> PyResult<T> {
     r.map_err(|_| PyValueError::new_err(format!("{what} must be a contiguous numpy array")))
 }
 
+/// The output arrays as Python sees them.
+type Buffers<'py> = (
+    Bound<'py, PyArray2<f32>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<bool>>,
+    Bound<'py, PyArray1<bool>>,
+);
+
+/// Where the core writes a step's results.
+struct Out<'a> {
+    obs: &'a mut [f32],
+    rewards: &'a mut [f64],
+    terminated: &'a mut [bool],
+    truncated: &'a mut [bool],
+}
+
 impl NativeVecEnv {
-    fn check_obs(&self, obs: &PyReadwriteArray2<'_, f32>) -> PyResult<()> {
-        let want = [self.envs.len(), self.envs.game().obs_len()];
-        if obs.shape() != want {
-            return Err(PyValueError::new_err(format!(
-                "observation buffer of shape {:?}, expected {want:?}",
-                obs.shape()
-            )));
+    /// The output arrays as slices.
+    ///
+    /// # Safety
+    /// The GIL must be held (by `py`) until the slices are dropped, and the call must not run
+    /// Python code meanwhile: the arrays are private to this object (Python sees them, but
+    /// only while it holds the GIL), so nothing else reads or writes them while we do.
+    unsafe fn out<'a>(&'a self, py: Python<'a>) -> PyResult<Out<'a>> {
+        // SAFETY: per this function's contract; the arrays were created contiguous by `new`
+        // and are never resized.
+        unsafe {
+            Ok(Out {
+                obs: contiguous(self.obs.bind(py).as_slice_mut(), "observations")?,
+                rewards: contiguous(self.rewards.bind(py).as_slice_mut(), "rewards")?,
+                terminated: contiguous(self.terminated.bind(py).as_slice_mut(), "terminated")?,
+                truncated: contiguous(self.truncated.bind(py).as_slice_mut(), "truncated")?,
+            })
+        }
+    }
+
+    /// Writes the observations, rewards and flags of every env.
+    fn publish(&self, py: Python<'_>) -> PyResult<()> {
+        // SAFETY: `py` holds the GIL for this whole call, which runs no Python code.
+        let out = unsafe { self.out(py)? };
+        self.envs.observe(out.obs);
+        out.rewards.copy_from_slice(self.envs.rewards());
+        for (f, &t) in out.terminated.iter_mut().zip(self.envs.terminated()) {
+            *f = t != 0;
+        }
+        for (f, &t) in out.truncated.iter_mut().zip(self.envs.truncated()) {
+            *f = t != 0;
         }
         Ok(())
     }
@@ -40,12 +87,29 @@ impl NativeVecEnv {
 impl NativeVecEnv {
     /// `num_envs` envs of `config`, env `e` on base seed `seeds[e]`.
     #[new]
-    fn new(config: &str, seeds: Vec<u64>) -> PyResult<Self> {
+    fn new(py: Python<'_>, config: &str, seeds: Vec<u64>) -> PyResult<Self> {
         let envs = VecEnv::with_seeds(env_config(config)?, &seeds, STRIDE).map_err(value_error)?;
-        Ok(NativeVecEnv {
-            actions: vec![0; envs.len()],
+        let (n, d) = (envs.len(), envs.game().obs_len());
+        let v = NativeVecEnv {
+            actions: vec![0; n],
+            obs: PyArray2::zeros(py, [n, d], false).unbind(),
+            rewards: PyArray1::zeros(py, n, false).unbind(),
+            terminated: PyArray1::zeros(py, n, false).unbind(),
+            truncated: PyArray1::zeros(py, n, false).unbind(),
             envs,
-        })
+        };
+        v.publish(py)?;
+        Ok(v)
+    }
+
+    /// The arrays every call writes into: `(observations, rewards, terminated, truncated)`.
+    fn buffers<'py>(&self, py: Python<'py>) -> Buffers<'py> {
+        (
+            self.obs.bind(py).clone(),
+            self.rewards.bind(py).clone(),
+            self.terminated.bind(py).clone(),
+            self.truncated.bind(py).clone(),
+        )
     }
 
     /// Number of envs.
@@ -80,33 +144,35 @@ impl NativeVecEnv {
         Ok(())
     }
 
-    /// Writes every env's observation into `obs` (`[num_envs, obs_len]` float32).
-    fn observe(&self, mut obs: PyReadwriteArray2<'_, f32>) -> PyResult<()> {
-        self.check_obs(&obs)?;
-        self.envs
-            .observe(contiguous(obs.as_slice_mut(), "the observation buffer")?);
+    /// Writes every env's observation, reward and flags into the buffers (after resets).
+    fn publish_all(&self, py: Python<'_>) -> PyResult<()> {
+        self.publish(py)
+    }
+
+    /// Writes every env's observation into the buffer, leaving rewards and flags as they are
+    /// (SAME_STEP: the ended envs' flags stay true while their observations are the next
+    /// episodes' first).
+    fn publish_obs(&self, py: Python<'_>) -> PyResult<()> {
+        // SAFETY: `py` holds the GIL for this whole call, which runs no Python code.
+        let out = unsafe { self.out(py)? };
+        self.envs.observe(out.obs);
         Ok(())
     }
 
     /// Steps every env (envs whose episode ended on the previous step are reset instead,
-    /// unless `disabled`: then stepping such an env is an error) and writes the results in
-    /// place.
-    #[allow(clippy::too_many_arguments)]
+    /// unless `disabled`: then stepping such an env is an error) and writes the results into
+    /// the buffers.
     fn step(
         &mut self,
         py: Python<'_>,
         actions: PyReadonlyArray1<'_, i64>,
-        mut obs: PyReadwriteArray2<'_, f32>,
-        mut rewards: PyReadwriteArray1<'_, f64>,
-        mut terminated: PyReadwriteArray1<'_, bool>,
-        mut truncated: PyReadwriteArray1<'_, bool>,
         disabled: bool,
     ) -> PyResult<()> {
         let n = self.envs.len();
         let acts = contiguous(actions.as_slice(), "the actions")?;
         if acts.len() != n {
             return Err(PyValueError::new_err(format!(
-                "{} actions for {n} envs",
+                "actions of shape ({},), expected ({n},)",
                 acts.len()
             )));
         }
@@ -134,32 +200,11 @@ impl NativeVecEnv {
                 )));
             }
         }
-        self.check_obs(&obs)?;
-        let obs = contiguous(obs.as_slice_mut(), "the observation buffer")?;
-        let rewards = contiguous(rewards.as_slice_mut(), "the reward buffer")?;
-        let terminated = contiguous(terminated.as_slice_mut(), "the terminated buffer")?;
-        let truncated = contiguous(truncated.as_slice_mut(), "the truncated buffer")?;
-        if rewards.len() != n || terminated.len() != n || truncated.len() != n {
-            return Err(PyValueError::new_err(format!(
-                "reward and flag buffers must hold {n} values"
-            )));
-        }
         for (a, &x) in self.actions.iter_mut().zip(acts) {
             *a = x as u32;
         }
-        let (envs, actions) = (&mut self.envs, &self.actions);
-        py.detach(|| {
-            envs.step(actions);
-            envs.observe(obs);
-            rewards.copy_from_slice(envs.rewards());
-            for (f, &t) in terminated.iter_mut().zip(envs.terminated()) {
-                *f = t != 0;
-            }
-            for (f, &t) in truncated.iter_mut().zip(envs.truncated()) {
-                *f = t != 0;
-            }
-        });
-        Ok(())
+        self.envs.step(&self.actions);
+        self.publish(py)
     }
 
     /// The seed of env `e`'s current episode.

@@ -61,6 +61,8 @@ class PongVecEnv(VectorEnv):
             autoreset_mode if isinstance(autoreset_mode, AutoresetMode) else AutoresetMode(autoreset_mode)
         )
         self.metadata = {**self.metadata, "autoreset_mode": self.autoreset_mode}
+        self._disabled = self.autoreset_mode == AutoresetMode.DISABLED
+        self._same_step = self.autoreset_mode == AutoresetMode.SAME_STEP
         self.copy = copy
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode {render_mode!r}: expected 'rgb_array' or None")
@@ -71,13 +73,9 @@ class PongVecEnv(VectorEnv):
         self.single_action_space = probe.action_space
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
-        n, d = self.num_envs, self._core.obs_len
-        self._observations = np.zeros((n, d), dtype=np.float32)
-        self._rewards = np.zeros((n,), dtype=np.float64)
-        self._terminations = np.zeros((n,), dtype=np.bool_)
-        self._truncations = np.zeros((n,), dtype=np.bool_)
-        self._actions = np.zeros((n,), dtype=np.int64)
-        self._core.observe(self._observations)
+        # The arrays Rust writes every step into (allocated once, by the core).
+        self._observations, self._rewards, self._terminations, self._truncations = self._core.buffers()
+        self._actions = np.zeros((self.num_envs,), dtype=np.int64)
 
     # ---------------------------------------------------------------- reset
 
@@ -112,45 +110,24 @@ class PongVecEnv(VectorEnv):
                     self._core.restart(int(e))
                 else:
                     self._core.reseed(int(e), seeds[e])
-            self._terminations[mask] = False
-            self._truncations[mask] = False
-            self._rewards[mask] = 0.0
         else:
             for e, s in enumerate(seeds):
                 if s is None:
                     s = int(self.np_random.integers(0, 2**63))
                 self._core.reseed(e, s)
-            self._terminations[:] = False
-            self._truncations[:] = False
-            self._rewards[:] = 0.0
-        self._core.observe(self._observations)
+        self._core.publish_all()
         obs = self._observations.copy() if self.copy else self._observations
         return obs, {}
 
     # ---------------------------------------------------------------- step
 
     def step(self, actions):
-        a = np.asarray(actions)
-        if a.shape != (self.num_envs,):
-            raise ValueError(f"actions of shape {a.shape}, expected ({self.num_envs},)")
-        if a.dtype != np.int64:
-            if not np.issubdtype(a.dtype, np.integer):
-                raise TypeError(f"actions must be integers, got dtype {a.dtype}")
-            np.copyto(self._actions, a, casting="unsafe")
-            a = self._actions
-        elif not a.flags.c_contiguous:
-            np.copyto(self._actions, a)
-            a = self._actions
-        self._core.step(
-            a,
-            self._observations,
-            self._rewards,
-            self._terminations,
-            self._truncations,
-            self.autoreset_mode == AutoresetMode.DISABLED,
-        )
+        a = actions
+        if not (a.__class__ is np.ndarray and a.dtype == np.int64 and a.flags.c_contiguous):
+            a = self._as_actions(actions)
+        self._core.step(a, self._disabled)
         infos: dict = {}
-        if self.autoreset_mode == AutoresetMode.SAME_STEP:
+        if self._same_step:
             ended = np.flatnonzero(self._terminations | self._truncations)
             if ended.size:
                 infos = self._reset_ended(ended)
@@ -164,6 +141,16 @@ class PongVecEnv(VectorEnv):
             )
         return self._observations, self._rewards, self._terminations, self._truncations, infos
 
+    def _as_actions(self, actions) -> np.ndarray:
+        """`actions` as a contiguous int64 array of one action an env (checked)."""
+        a = np.asarray(actions)
+        if a.shape != (self.num_envs,):
+            raise ValueError(f"actions of shape {a.shape}, expected ({self.num_envs},)")
+        if not np.issubdtype(a.dtype, np.integer):
+            raise TypeError(f"actions must be integers, got dtype {a.dtype}")
+        np.copyto(self._actions, a, casting="unsafe")
+        return self._actions
+
     def _reset_ended(self, ended: np.ndarray) -> dict:
         """SAME_STEP: keeps the ended envs' last observations, then starts their next episodes."""
         final_obs = np.full(self.num_envs, None, dtype=object)
@@ -172,7 +159,7 @@ class PongVecEnv(VectorEnv):
             final_obs[e] = self._observations[e].copy()
             self._core.restart(int(e))
         mask[ended] = True
-        self._core.observe(self._observations)
+        self._core.publish_obs()
         return {
             "final_obs": final_obs,
             "_final_obs": mask,
