@@ -24,6 +24,8 @@ pub struct EpisodeResult {
     pub terminated: bool,
     /// Ended by `hit_cap` or `max_steps`.
     pub truncated: bool,
+    /// Ended by `hit_cap`: the agent made every hit the episode allows.
+    pub at_cap: bool,
     /// Frames the agent's search simulated.
     pub sim_frames: u64,
     /// Wall-clock seconds the episode took on its thread (acting and stepping).
@@ -45,6 +47,8 @@ pub struct EvalReport {
     pub decisions_per_s: f64,
     /// Simulated frames per decision (0 for agents that do not search).
     pub sim_frames_per_decision: f64,
+    /// Fraction of the episodes ended by the hit cap.
+    pub at_cap: f64,
 }
 
 impl EvalReport {
@@ -70,6 +74,7 @@ impl EvalReport {
                 0.0
             },
             sim_frames_per_decision: sim as f64 / decisions.max(1) as f64,
+            at_cap: episodes.iter().filter(|e| e.at_cap).count() as f64 / n,
             episodes,
         }
     }
@@ -98,6 +103,7 @@ pub fn play_episode(game: &Game, agent: &mut dyn Agent, seed: u64) -> EpisodeRes
                 reward,
                 terminated: st.terminated,
                 truncated: st.truncated,
+                at_cap: !st.terminated && s.hits >= game.config().hit_cap,
                 sim_frames: agent.sim_frames(),
                 wall_s: start.elapsed().as_secs_f64(),
             };

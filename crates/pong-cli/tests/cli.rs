@@ -53,6 +53,8 @@ fn eval_json_summary() {
     for key in ["mean_steps", "decisions_per_s", "sim_frames_per_decision"] {
         assert!(j[key].is_number(), "{key}");
     }
+    // The oracle makes every hit: every episode ends at the cap.
+    assert_eq!(j["at_cap"], 1.0);
 }
 
 #[test]
@@ -114,6 +116,30 @@ fn eval_bad_input() {
     assert_bad_input(&["eval", "--episodes", "0"], "", "episodes");
     assert_bad_input(&["eval", "--hit-cap", "0"], "", "hit_cap");
     assert_bad_input(&["eval", "--episodes", "x"], "", "episodes");
+    assert_bad_input(&["eval", "--episodes", "1000000000000"], "", "at most");
+}
+
+#[test]
+fn numbers_too_large_to_ever_finish() {
+    assert_bad_input(&["bench", "--seconds", "1e9"], "", "--seconds");
+    assert_bad_input(&["bench", "--seconds", "NaN"], "", "--seconds");
+    assert_bad_input(
+        &["render", "--frames", "100000000", "--out", "x.gif"],
+        "",
+        "--frames",
+    );
+    assert_bad_input(
+        &[
+            "reproduce",
+            "--seed",
+            "18446744073709551615",
+            "--out",
+            "unused",
+        ],
+        "",
+        "--seed",
+    );
+    assert!(!std::path::Path::new("x.gif").exists());
 }
 
 #[test]

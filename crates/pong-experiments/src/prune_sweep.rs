@@ -211,6 +211,7 @@ mod tests {
                         reward: 0.0,
                         terminated: true,
                         truncated: false,
+                        at_cap: false,
                         sim_frames: 0,
                         wall_s: 0.0,
                     })

@@ -102,30 +102,6 @@ fn style(template: &str) -> ProgressStyle {
         .progress_chars("=> ")
 }
 
-/// The git revision of the working tree the binary runs in (`+dirty` with local changes).
-pub fn revision() -> String {
-    let git = |args: &[&str]| {
-        std::process::Command::new("git")
-            .args(args)
-            .output()
-            .ok()
-            .filter(|o| o.status.success())
-            .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
-    };
-    match git(&["rev-parse", "--short=12", "HEAD"]) {
-        Some(rev) => {
-            let dirty = git(&["status", "--porcelain", "--untracked-files=no"])
-                .is_some_and(|s| !s.is_empty());
-            if dirty {
-                format!("{rev}+dirty")
-            } else {
-                rev
-            }
-        }
-        None => format!("unknown (pongsearch {})", env!("CARGO_PKG_VERSION")),
-    }
-}
-
 /// Whether `DIR/<id>.json` says the experiment is done with this config and its files exist.
 fn finished(dir: &Path, id: &str, hash: &str) -> Option<Record> {
     let text = std::fs::read_to_string(dir.join(format!("{id}.json"))).ok()?;
@@ -246,7 +222,7 @@ pub fn reproduce(opts: &Options, say: &dyn Fn(&str)) -> anyhow::Result<Summary> 
     let dir = &opts.out;
     std::fs::create_dir_all(dir.join("models"))
         .map_err(|e| anyhow::anyhow!("{}: {e}", dir.display()))?;
-    let revision = revision();
+    let revision = pong_run::revision();
     let start = Instant::now();
     let multi = MultiProgress::with_draw_target(if opts.progress {
         ProgressDrawTarget::stderr()

@@ -14,7 +14,9 @@ pub mod interrupt;
 mod models;
 pub mod plot;
 pub mod resume;
+mod revision;
 pub mod train;
 
 pub use error::Error;
 pub use models::Models;
+pub use revision::revision;

@@ -33,6 +33,8 @@ use std::path::{Path, PathBuf};
 #[derive(Serialize)]
 struct RunConfig<'a, H> {
     kind: &'a str,
+    /// The git revision of the code that ran (see [`crate::revision`]).
+    revision: String,
     /// The acting policy (DVN runs).
     #[serde(skip_serializing_if = "Option::is_none")]
     search: Option<String>,
@@ -188,6 +190,7 @@ fn write_value_run<H: Serialize>(
     write_text(&dir.join("evals.csv"), &evals_csv(&outcome.evals))?;
     let run_cfg = RunConfig {
         kind,
+        revision: crate::revision(),
         search: run.search,
         threshold: None,
         env: run.env,
@@ -512,6 +515,7 @@ pub fn fnet(
     write_text(&dir.join("roc.csv"), &csv)?;
     let run_cfg = RunConfig {
         kind: "fnet",
+        revision: crate::revision(),
         search: None,
         threshold: Some(rule_name(rule)),
         env,

@@ -174,8 +174,11 @@ pub fn train_step_us(secs: f64) -> f64 {
 }
 
 pub fn run(args: BenchArgs) -> anyhow::Result<()> {
-    if !(args.seconds > 0.0 && args.seconds.is_finite()) {
-        return Err(crate::error::bad("--seconds must be a positive number"));
+    if !(args.seconds > 0.0 && args.seconds <= 3600.0) {
+        return Err(crate::error::bad(format!(
+            "--seconds must be a number of seconds above 0 and at most 3600, got {}",
+            args.seconds
+        )));
     }
     let j = BenchJson {
         env_steps_per_s: env_steps_per_s(args.seconds),

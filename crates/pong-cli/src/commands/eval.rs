@@ -8,6 +8,9 @@ use pong_run::Models;
 use serde::Serialize;
 use std::path::Path;
 
+/// The most episodes one `eval` runs: every episode's result is kept in memory.
+const MAX_EPISODES: u64 = 10_000_000;
+
 /// The `--json` summary.
 #[derive(Serialize)]
 struct EvalJson {
@@ -17,6 +20,8 @@ struct EvalJson {
     mean_steps: f64,
     decisions_per_s: f64,
     sim_frames_per_decision: f64,
+    /// Fraction of the episodes truncated by the hit cap.
+    at_cap: f64,
 }
 
 pub fn run(args: EvalArgs) -> anyhow::Result<()> {
@@ -32,6 +37,12 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
     let game = Game::new(cfg).map_err(|e| bad(format!("--hit-cap: {e}")))?;
     if args.episodes == 0 {
         return Err(bad("--episodes must be at least 1"));
+    }
+    if args.episodes > MAX_EPISODES {
+        return Err(bad(format!(
+            "--episodes must be at most {MAX_EPISODES}, got {} (every episode's result is kept)",
+            args.episodes
+        )));
     }
     if args.seed.checked_add(args.episodes).is_none() {
         return Err(bad("--seed + --episodes overflows a 64-bit seed"));
@@ -70,8 +81,16 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
         .unwrap_or(0)
         .max(20);
     println!(
-        "{:<width$} {:>16} {:>7} {:>5} {:>5} {:>10} {:>14} {:>11}",
-        "agent", "mean hits ± se", "std", "min", "max", "mean steps", "decisions/s", "sim frames"
+        "{:<width$} {:>16} {:>7} {:>5} {:>5} {:>7} {:>10} {:>14} {:>11}",
+        "agent",
+        "mean hits ± se",
+        "std",
+        "min",
+        "max",
+        "at cap",
+        "mean steps",
+        "decisions/s",
+        "sim frames"
     );
     let mut summaries = Vec::new();
     for (spec, factory) in specs.iter().zip(factories) {
@@ -80,12 +99,13 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
         bar.finish_and_clear();
         let hits = report.episodes.iter().map(|e| e.hits);
         println!(
-            "{:<width$} {:>16} {:>7.3} {:>5} {:>5} {:>10.1} {:>14.0} {:>11.1}",
+            "{:<width$} {:>16} {:>7.3} {:>5} {:>5} {:>6.1}% {:>10.1} {:>14.0} {:>11.1}",
             spec.to_string(),
             format!("{:.3} ± {:.3}", report.mean_hits, report.stderr_hits()),
             report.std_hits,
             hits.clone().min().unwrap_or(0),
             hits.max().unwrap_or(0),
+            100.0 * report.at_cap,
             report.mean_steps,
             report.decisions_per_s,
             report.sim_frames_per_decision,
@@ -97,6 +117,7 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
             mean_steps: report.mean_steps,
             decisions_per_s: report.decisions_per_s,
             sim_frames_per_decision: report.sim_frames_per_decision,
+            at_cap: report.at_cap,
         });
     }
     println!("(decisions/s per core; sim frames per decision; se = standard error of the mean)");

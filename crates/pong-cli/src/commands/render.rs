@@ -9,11 +9,17 @@ use pong_env::Game;
 use pong_run::Models;
 use std::path::Path;
 
+/// The most frames one GIF holds (about 5 minutes at 30 frames a second).
+const MAX_FRAMES: usize = 10_000;
+
 pub fn run(args: RenderArgs) -> anyhow::Result<()> {
     let spec = AgentSpec::parse(&args.agent).map_err(|e| bad(format!("--agent: {e}")))?;
     let game = Game::new(load_env(&args.env)?).map_err(bad)?;
-    if args.frames == 0 {
-        return Err(bad("--frames must be at least 1"));
+    if args.frames == 0 || args.frames > MAX_FRAMES {
+        return Err(bad(format!(
+            "--frames must be from 1 to {MAX_FRAMES} (every frame is held in memory), got {}",
+            args.frames
+        )));
     }
     let models = Models::load(
         args.model.as_deref().map(Path::new),

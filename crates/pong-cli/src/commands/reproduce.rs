@@ -1,9 +1,13 @@
 //! `pongsearch reproduce`: every experiment, resumably, into a directory with its report.
 
 use crate::args::ReproduceArgs;
-use crate::error::bad;
+use crate::error::{bad, from_run};
 use pong_experiments::{reproduce, Options, Scale};
 use std::path::PathBuf;
+
+/// The largest base seed: experiments add training-seed and episode offsets to it, and the
+/// training runs add their evaluation seeds (2^40 + j).
+const MAX_SEED: u64 = 1 << 62;
 
 pub fn run(args: ReproduceArgs) -> anyhow::Result<()> {
     let scale = if args.smoke {
@@ -14,9 +18,16 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<()> {
         Scale::Full
     };
     pong_experiments::selection(&args.only).map_err(bad)?;
+    if args.seed > MAX_SEED {
+        return Err(bad(format!(
+            "--seed must be at most {MAX_SEED} (experiments use seeds S + k), got {}",
+            args.seed
+        )));
+    }
     let out = PathBuf::from(&args.out);
     std::fs::create_dir_all(out.join("models"))
         .map_err(|e| bad(format!("--out {}: {e}", out.display())))?;
+    pong_run::resume::preflight(&out, 0).map_err(from_run)?;
     let opts = Options {
         scale,
         out,
