@@ -251,12 +251,32 @@ impl AgentSpec {
         )))
     }
 
+    /// This spec with `gamma` set to the discount its value network was trained with, when the
+    /// network records one (the general recipe's discount per time unit) and the spec does not
+    /// give `gamma` itself: a leaf value is only meaningful under its own discount.
+    fn with_model_gamma(&self, game: &Game, inputs: &AgentInputs<'_>) -> AgentSpec {
+        let uses_value_net = matches!(self.name.as_str(), "greedy" | "rollout-dvn" | "mcts-dvn");
+        let model_gamma = inputs.model.and_then(|(_, c)| c.gamma_for(game));
+        match model_gamma {
+            Some(g) if uses_value_net && !self.options.contains_key("gamma") => {
+                let mut spec = self.clone();
+                spec.options.insert("gamma".into(), g.to_string());
+                spec
+            }
+            _ => self.clone(),
+        }
+    }
+
     /// A factory for this agent, after checking its options and inputs.
     pub fn factory(
         &self,
         game: &Game,
         inputs: &AgentInputs<'_>,
     ) -> Result<AgentFactory, SpecError> {
+        self.with_model_gamma(game, inputs).build(game, inputs)
+    }
+
+    fn build(&self, game: &Game, inputs: &AgentInputs<'_>) -> Result<AgentFactory, SpecError> {
         match self.name.as_str() {
             "random" => {
                 self.allow_only(&[])?;

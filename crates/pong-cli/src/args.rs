@@ -64,8 +64,8 @@ pub struct ReproduceArgs {
     /// Output directory.
     #[arg(long, default_value = "reproduce")]
     pub out: String,
-    /// Only these experiments (comma-separated ids: fig4.1,…,fig4.9,stress,fnet,appA,play),
-    /// and what they need.
+    /// Only these experiments (comma-separated ids: fig4.1,…,fig4.9,stress,fnet,appA,play,
+    /// beyond.small,…; beyond for every beyond.*), and what they need.
     #[arg(long, value_delimiter = ',')]
     pub only: Vec<String>,
     /// Base seed: training seeds S, S + 1, …; evaluation episode i uses seed S + i.
@@ -113,6 +113,19 @@ pub struct TrainArgs {
     /// [default: 0].
     #[arg(long)]
     pub seed: Option<u64>,
+    /// dvn: the training recipe: `thesis` (algorithm 4 with tables 3.2/3.3) or `general` (one
+    /// set of defaults for every game: features in units of the box and of one fall, discount
+    /// per fall, model-based targets, many episodes at once; see docs/algorithms.md §3.5)
+    /// [default: thesis].
+    #[arg(long, value_enum)]
+    pub recipe: Option<Recipe>,
+    /// --recipe general: env frames of experience [default: 300000].
+    #[arg(long)]
+    pub frames: Option<u64>,
+    /// --recipe general: train one network on a family of games, `default` (widths 300–1000,
+    /// heights 150–800, 1–3 balls, 1–2 rackets, …) or a TOML file of ranges.
+    #[arg(long, conflicts_with = "env")]
+    pub env_family: Option<String>,
     /// Acting policy while training a DVN (default: greedy one-step), an AGENT string.
     #[arg(long)]
     pub search: Option<String>,
@@ -158,6 +171,15 @@ pub struct TrainArgs {
     /// Make the last line of stdout one JSON object.
     #[arg(long)]
     pub json: bool,
+}
+
+/// How `train dvn` learns.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Recipe {
+    /// Thesis algorithm 4 with the settings of tables 3.2/3.3.
+    Thesis,
+    /// The general recipe (docs/algorithms.md §3.5).
+    General,
 }
 
 /// How `train` shows its progress.

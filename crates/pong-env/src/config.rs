@@ -382,7 +382,7 @@ impl EnvConfig {
     }
 }
 
-fn path_error<E: fmt::Display>(e: serde_path_to_error::Error<E>) -> ConfigError {
+pub(crate) fn path_error<E: fmt::Display>(e: serde_path_to_error::Error<E>) -> ConfigError {
     let path = fold_line(&e.path().to_string());
     let inner = one_line(e.inner());
     if path == "?" || path == "." {
@@ -394,7 +394,7 @@ fn path_error<E: fmt::Display>(e: serde_path_to_error::Error<E>) -> ConfigError 
 
 /// A parser's error text on one line (the `toml` crate's messages span several, and quote the
 /// offending line, which may be very long: each quoted line is cut to [`QUOTE`] characters).
-fn one_line(e: &impl fmt::Display) -> String {
+pub(crate) fn one_line(e: &impl fmt::Display) -> String {
     let cut: Vec<String> = e
         .to_string()
         .lines()

@@ -2,6 +2,7 @@
 //! bottom of a box and one or more balls, exact to the bit, cheap to copy and fast to step.
 //!
 //! - [`EnvConfig`]: the parameters, presets, TOML/JSON loading and validation (§1.1).
+//! - [`family::EnvFamily`]: ranges of parameters from which configs are drawn.
 //! - [`Game`] and [`State`]: reset, one step, observation (§1.2–§1.5); [`Env`] bundles them.
 //! - [`VecEnv`]: N games in struct-of-arrays layout with auto-reset, for throughput.
 //! - [`oracle`]: exact landing points, savability and the oracle player (§1.6).
@@ -24,6 +25,7 @@
 #![deny(missing_docs)]
 
 mod config;
+pub mod family;
 mod game;
 pub mod oracle;
 pub mod render;

@@ -376,7 +376,7 @@ pub fn fig4_2(c: &CurveConfig, io: &Io) -> anyhow::Result<Outcome> {
         match out.agrees {
             Agreement::Agrees => "increasing but limited, as in the thesis",
             Agreement::Partly => "increasing and not limited",
-            Agreement::Differs => "no steady increase: on the large box our DVN learns little in 500 episodes",
+            Agreement::Differs | Agreement::NoClaim => "no steady increase: on the large box our DVN learns little in 500 episodes",
         }
     );
     Ok(out)

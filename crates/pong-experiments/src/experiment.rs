@@ -43,6 +43,10 @@ pub enum Agreement {
     Partly,
     /// It does not hold.
     Differs,
+    /// The thesis makes no claim: the experiment is ours (an extension), judged by its own
+    /// target, stated in the verdict.
+    #[serde(rename = "no claim")]
+    NoClaim,
 }
 
 impl Agreement {
@@ -52,6 +56,7 @@ impl Agreement {
             Agreement::Agrees => "agrees",
             Agreement::Partly => "partly agrees",
             Agreement::Differs => "differs",
+            Agreement::NoClaim => "no claim (ours)",
         }
     }
 }

@@ -1,5 +1,5 @@
 //! pongsearch experiments: every figure of the thesis (ids `fig4.1` … `fig4.9`, `fnet`, `appA`)
-//! and ours (`stress`, `play`), each one file with one typed config, run and resumed by
+//! and ours (`stress`, `play`, and `beyond.*`: the general recipe on every game), each one file with one typed config, run and resumed by
 //! [`reproduce`], reported in `report.md` ([`report`]).
 //!
 //! An experiment's run reads only its config — deserialised from the JSON whose hash decides
@@ -9,6 +9,7 @@
 #![deny(clippy::unwrap_used, clippy::expect_used)]
 
 mod app_a;
+mod beyond;
 mod common;
 mod curves;
 pub mod experiment;
@@ -30,10 +31,27 @@ pub use runner::{reproduce, selection, Options, Record, Summary};
 use experiment::Exp;
 
 /// Every experiment, in the order they run (later ones read earlier checkpoints).
-pub fn all() -> [&'static dyn Experiment; 13] {
+pub fn all() -> [&'static dyn Experiment; 19] {
     [
-        &FIG41, &FIG42, &FIG43, &FIG44, &FIG45, &FIG46, &FIG47, &FIG48, &STRESS, &FIG49, &FNET,
-        &APPA, &PLAY,
+        &FIG41,
+        &FIG42,
+        &FIG43,
+        &FIG44,
+        &FIG45,
+        &FIG46,
+        &FIG47,
+        &FIG48,
+        &STRESS,
+        &FIG49,
+        &FNET,
+        &APPA,
+        &PLAY,
+        &B_SMALL,
+        &B_LARGE,
+        &B_DOUBLE,
+        &B_DOUBLE2,
+        &B_FAMILY,
+        &B_ABLATION,
     ]
 }
 
@@ -141,6 +159,55 @@ static PLAY: Exp<play::Config> = Exp {
     needs: &["fig4.1"],
     config: play::config,
     run: play::run,
+};
+
+static B_SMALL: Exp<beyond::mastery::Config> = Exp {
+    id: "beyond.small",
+    title: "General recipe on small: perfect play from ≤ 50 000 frames, final weights included",
+    thesis: "(ours) the thesis's DVN needs ~560 000 frames, and its final weights forget",
+    needs: &[],
+    config: |s, seed| beyond::mastery::SMALL.config(s, seed),
+    run: beyond::mastery::run,
+};
+static B_LARGE: Exp<beyond::mastery::Config> = Exp {
+    id: "beyond.large",
+    title: "General recipe on large: every training seed masters the field",
+    thesis: "(ours) on large the thesis's DVN was \"steadily increasing but limited\"",
+    needs: &[],
+    config: |s, seed| beyond::mastery::LARGE.config(s, seed),
+    run: beyond::mastery::run,
+};
+static B_DOUBLE: Exp<beyond::mastery::Config> = Exp {
+    id: "beyond.double",
+    title: "General recipe on double pong (two rackets, one ball), greedy and with search at 1 ms",
+    thesis: "(ours) the thesis never trained a DVN for double pong",
+    needs: &[],
+    config: |s, seed| beyond::mastery::DOUBLE.config(s, seed),
+    run: beyond::mastery::run,
+};
+static B_DOUBLE2: Exp<beyond::mastery::Config> = Exp {
+    id: "beyond.double-2ball",
+    title: "General recipe on double pong with two balls, greedy and with search at 1 ms",
+    thesis: "(ours) not studied in the thesis",
+    needs: &[],
+    config: |s, seed| beyond::mastery::DOUBLE_2BALL.config(s, seed),
+    run: beyond::mastery::run,
+};
+static B_FAMILY: Exp<beyond::family::Config> = Exp {
+    id: "beyond.family",
+    title: "One network for a family of games, played on configs it never saw",
+    thesis: "(ours) not studied in the thesis",
+    needs: &[],
+    config: beyond::family::config,
+    run: beyond::family::run,
+};
+static B_ABLATION: Exp<beyond::ablation::Config> = Exp {
+    id: "beyond.ablation",
+    title: "Ablation of the general recipe on large: time scale, inputs, targets, width",
+    thesis: "(ours) not studied in the thesis",
+    needs: &[],
+    config: beyond::ablation::config,
+    run: beyond::ablation::run,
 };
 
 #[cfg(test)]

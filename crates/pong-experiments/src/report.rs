@@ -24,6 +24,7 @@ fn verdict_word(a: Agreement) -> &'static str {
         Agreement::Agrees => "✅ agrees",
         Agreement::Partly => "🟡 partly",
         Agreement::Differs => "❌ differs",
+        Agreement::NoClaim => "➖ no claim (ours)",
     }
 }
 

@@ -117,12 +117,23 @@ pub fn selection(only: &[String]) -> Result<Vec<&'static dyn Experiment>, String
     }
     let mut wanted: Vec<&str> = Vec::new();
     for id in only {
-        let e = all.iter().find(|e| e.id() == id.as_str()).ok_or_else(|| {
+        // `beyond` names every `beyond.*` experiment.
+        let family = format!("{id}.");
+        let matched: Vec<_> = all
+            .iter()
+            .filter(|e| e.id() == id.as_str() || e.id().starts_with(&family))
+            .collect();
+        if matched.is_empty() {
             let ids: Vec<&str> = all.iter().map(|e| e.id()).collect();
-            format!("--only: no experiment `{id}` (ids: {})", ids.join(", "))
-        })?;
-        wanted.push(e.id());
-        wanted.extend(e.needs());
+            return Err(format!(
+                "--only: no experiment `{id}` (ids: {}, or beyond for every beyond.*)",
+                ids.join(", ")
+            ));
+        }
+        for e in matched {
+            wanted.push(e.id());
+            wanted.extend(e.needs());
+        }
     }
     Ok(all
         .into_iter()

@@ -35,14 +35,12 @@ pub enum Error {
         signal: crate::interrupt::Signal,
     },
     /// A signal asked the run to stop; its checkpoint is written.
-    #[error("stopped by {} after episode {episode} of {of}; its checkpoint is in {dir}", signal.name())]
+    #[error("stopped by {} after {at}; its checkpoint is in {dir}", signal.name())]
     Interrupted {
         /// The signal.
         signal: crate::interrupt::Signal,
-        /// Episodes trained.
-        episode: u64,
-        /// Episodes in the run.
-        of: u64,
+        /// How far the run got (`episode 40 of 400`).
+        at: String,
         /// The run directory.
         dir: String,
     },

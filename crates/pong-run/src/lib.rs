@@ -9,6 +9,7 @@
 
 mod error;
 pub mod files;
+pub mod general;
 pub mod gif;
 pub mod interrupt;
 mod models;

@@ -97,7 +97,15 @@ pub struct Saved {
 
 /// The settings a checkpoint records, as they are compared.
 pub fn settings_of(st: &TrainState) -> Value {
-    let keys = ["env", "config", "search", "threshold", "tag"];
+    let keys = [
+        "env",
+        "source",
+        "recipe",
+        "config",
+        "search",
+        "threshold",
+        "tag",
+    ];
     Value::Object(
         keys.iter()
             .filter_map(|k| st.meta.get(*k).map(|v| (k.to_string(), v.clone())))
@@ -267,12 +275,21 @@ fn zeroed_statvfs() -> libc::statvfs {
 pub(crate) trait Job {
     fn episodes_done(&self) -> u64;
     fn episodes(&self) -> u64;
-    fn step(&mut self) -> EpisodeMetrics;
+    /// Trains until the next episode ends (its metrics), or to the end of the run.
+    fn step(&mut self) -> Option<EpisodeMetrics>;
     fn frames(&self) -> u64;
     fn evals(&self) -> &[EvalPoint];
     fn metrics(&self) -> &[EpisodeMetrics];
     /// The state to checkpoint, with the run's settings in it.
     fn state(&self) -> Result<TrainState, StateError>;
+    /// Whether the run is complete.
+    fn finished(&self) -> bool {
+        self.episodes_done() >= self.episodes()
+    }
+    /// How far the run is, for messages.
+    fn position(&self) -> String {
+        format!("episode {} of {}", self.episodes_done(), self.episodes())
+    }
 }
 
 /// Writes the checkpoint (and the metrics so far) into `dir`; returns its path.
@@ -306,32 +323,34 @@ pub(crate) fn drive(
     on_progress: &mut dyn FnMut(&Progress),
 ) -> Result<(), Error> {
     let every = opts.checkpoint_every.max(1);
-    while job.episodes_done() < job.episodes() {
+    while !job.finished() {
         let m = job.step();
         let episode = job.episodes_done();
         let stop = interrupt::requested();
-        let done = episode >= job.episodes();
-        let written = if episode.is_multiple_of(every) || done || stop.is_some() {
+        let done = job.finished();
+        let due = m.is_some() && episode.is_multiple_of(every);
+        let written = if due || done || stop.is_some() {
             Some(checkpoint(job, dir, opts.tag.as_deref())?)
         } else {
             None
         };
-        on_progress(&Progress {
-            episode,
-            env_frames: job.frames(),
-            hits: m.hits,
-            eval_mean_hits: job
-                .evals()
-                .last()
-                .filter(|e| e.episode == episode)
-                .map(|e| e.mean_hits),
-            checkpoint: written.map(|p| p.display().to_string()),
-        });
+        if let Some(m) = m {
+            on_progress(&Progress {
+                episode,
+                env_frames: job.frames(),
+                hits: m.hits,
+                eval_mean_hits: job
+                    .evals()
+                    .last()
+                    .filter(|e| e.episode == episode)
+                    .map(|e| e.mean_hits),
+                checkpoint: written.map(|p| p.display().to_string()),
+            });
+        }
         if let (Some(signal), false) = (stop, done) {
             return Err(Error::Interrupted {
                 signal,
-                episode,
-                of: job.episodes(),
+                at: job.position(),
                 dir: dir.display().to_string(),
             });
         }

@@ -225,8 +225,8 @@ impl Job for DvnJob {
     fn episodes(&self) -> u64 {
         self.trainer.config().episodes
     }
-    fn step(&mut self) -> EpisodeMetrics {
-        self.trainer.train_episode(self.actor.as_mut()).clone()
+    fn step(&mut self) -> Option<EpisodeMetrics> {
+        Some(self.trainer.train_episode(self.actor.as_mut()).clone())
     }
     fn frames(&self) -> u64 {
         self.trainer.frames()
@@ -254,8 +254,8 @@ impl Job for DqnJob {
     fn episodes(&self) -> u64 {
         self.0.config().episodes
     }
-    fn step(&mut self) -> EpisodeMetrics {
-        self.0.train_episode().clone()
+    fn step(&mut self) -> Option<EpisodeMetrics> {
+        Some(self.0.train_episode().clone())
     }
     fn frames(&self) -> u64 {
         self.0.frames()
@@ -453,8 +453,8 @@ impl Job for FnetJob {
     fn episodes(&self) -> u64 {
         self.trainer.config().episodes
     }
-    fn step(&mut self) -> EpisodeMetrics {
-        self.trainer.train_episode().clone()
+    fn step(&mut self) -> Option<EpisodeMetrics> {
+        Some(self.trainer.train_episode().clone())
     }
     fn frames(&self) -> u64 {
         self.trainer.frames()

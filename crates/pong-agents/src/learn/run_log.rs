@@ -31,6 +31,9 @@ pub struct EvalPoint {
     pub episode: u64,
     /// Mean hits of the greedy policy on the fixed evaluation seeds.
     pub mean_hits: f64,
+    /// Env frames played when it ran.
+    #[serde(default)]
+    pub frames: u64,
 }
 
 /// What a training run produced.
@@ -115,6 +118,8 @@ impl RunLog {
         st.put("log.grad_steps", self.grad_steps)?;
         st.put("log.sim_frames", self.sim_frames)?;
         st.put("log.wall_s", self.start.elapsed().as_secs_f64())?;
+        // As bits: a JSON float may not parse back to the same f64.
+        st.put("log.loss", (self.loss_sum.to_bits(), self.loss_n))?;
         st.put_array("log.best", Array::F32(self.best.params().to_vec()));
         Ok(())
     }
@@ -138,7 +143,10 @@ impl RunLog {
         if !self.best.set_params(st.f32s("log.best", n)?) {
             return Err(StateError("log.best: wrong length".into()));
         }
-        (self.loss_sum, self.loss_n) = (0.0, 0);
+        // The losses since the last finished episode (none when a trainer saves between
+        // episodes; a checkpoint written before they were kept has none either).
+        let (bits, n): (u64, u64) = st.get("log.loss").unwrap_or((0, 0));
+        (self.loss_sum, self.loss_n) = (f64::from_bits(bits), n);
         Ok(())
     }
 
@@ -180,12 +188,41 @@ impl RunLog {
             self.evals.push(EvalPoint {
                 episode: ep + 1,
                 mean_hits: hits,
+                frames: self.frames,
             });
             if hits >= self.best_hits {
                 (self.best, self.best_hits, self.best_episode) = (net.clone(), hits, ep + 1);
             }
         }
         self.metrics.last().expect("just pushed")
+    }
+
+    /// Records a finished episode `ep` (final state `s`, exploration `eps`) of a trainer that
+    /// evaluates on its own schedule.
+    pub(crate) fn push_episode(&mut self, ep: u64, s: &State, eps: f64) {
+        let m = EpisodeMetrics {
+            episode: ep,
+            hits: s.hits,
+            steps: s.steps,
+            epsilon: eps,
+            mean_loss: if self.loss_n > 0 {
+                self.loss_sum / self.loss_n as f64
+            } else {
+                0.0
+            },
+            wall_s: self.start.elapsed().as_secs_f64(),
+        };
+        (self.loss_sum, self.loss_n) = (0.0, 0);
+        self.metrics.push(m);
+    }
+
+    /// Records an evaluation of `net`, keeping it as the best if it is (ties: the later one).
+    pub(crate) fn push_eval(&mut self, point: EvalPoint, net: &Mlp) {
+        if point.mean_hits >= self.best_hits {
+            (self.best, self.best_hits, self.best_episode) =
+                (net.clone(), point.mean_hits, point.episode);
+        }
+        self.evals.push(point);
     }
 
     /// The outcome, with `last` as the final weights.

@@ -417,6 +417,10 @@ impl MctsAgent {
             }
             if !self.tree.node[node as usize].leaf {
                 self.expand(game, node, &mut meter);
+            } else {
+                // A leaf simulates nothing; charged one frame, so that a frame budget ends
+                // even when every path of the tree ends in hits and misses.
+                meter.frames += 1;
             }
             self.backup(node);
             iterations += 1;
@@ -492,6 +496,20 @@ mod tests {
         assert_eq!(m.tree.len(), 4, "leaves are never expanded");
         assert!((m.tree.q(first as u32) - (-45.0 * 100.0 / 380.0)).abs() < 1e-4);
         assert_eq!(m.tree.q(first as u32 + 2), 100.0);
+    }
+
+    /// A frame budget ends even when every root child is a leaf (nothing left to expand): each
+    /// iteration that ends on a leaf costs one frame.
+    #[test]
+    fn a_frame_budget_ends_when_every_path_is_a_leaf() {
+        let (game, s) = crate::search::falling_ball(225.0, 172.0);
+        let mut m = agent(0, false);
+        m.cfg.budget = Budget::Frames(40);
+        m.reset(&game, 1);
+        assert_eq!(m.search(&game, &s), 2);
+        // 3 frames expanding the root, then one a leaf-bound iteration.
+        assert_eq!(m.iterations, 37);
+        assert_eq!(m.tree.len(), 4);
     }
 
     /// Two levels, worked by hand: the ball lands in two frames at x = 250 with the racket at

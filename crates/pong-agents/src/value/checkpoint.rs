@@ -111,6 +111,42 @@ impl Checkpoint {
         }
     }
 
+    /// A checkpoint of `net`, reading `features` of `game`: their bounds and name go with it,
+    /// and for general features the recipe's discount per time unit `gamma_unit`.
+    pub fn with_features(
+        kind: &str,
+        net: Mlp,
+        game: &Game,
+        features: Features,
+        hyperparameters: String,
+    ) -> Self {
+        let (obs_lo, obs_hi) = features.bounds(game);
+        let mut c = Checkpoint {
+            obs_lo,
+            obs_hi,
+            ..Self::new(kind, net, game, hyperparameters)
+        };
+        if features != Features::Obs {
+            c.extra.insert("features".into(), features.name());
+        }
+        c
+    }
+
+    /// The discount per frame this net's values are in, on `game`: from the general recipe's
+    /// discount per time unit (metadata `gamma_unit`) or its fixed one per frame
+    /// (`gamma_frame`), or `None` (the thesis's per-frame discount then applies).
+    pub fn gamma_for(&self, game: &Game) -> Option<f32> {
+        let frame = self
+            .extra
+            .get("gamma_frame")
+            .and_then(|g| g.parse::<f32>().ok());
+        if let Some(g) = frame.filter(|g| *g > 0.0 && *g <= 1.0) {
+            return Some(g);
+        }
+        let unit: f64 = self.extra.get("gamma_unit")?.parse().ok()?;
+        (unit > 0.0 && unit <= 1.0).then(|| super::general::gamma_per_frame(game.config(), unit))
+    }
+
     /// The safetensors bytes (the same bytes for the same checkpoint).
     pub fn to_bytes(&self) -> Vec<u8> {
         let mut data: Vec<(String, Vec<usize>, Vec<u8>)> = Vec::new();
@@ -309,7 +345,17 @@ impl Checkpoint {
             }
         }
         let here = game.config();
-        if (self.env.width, self.env.height) != (here.width, here.height) {
+        if let Features::General(slots) = self.features() {
+            // General inputs are in units of the box: any box will do, but not more balls or
+            // rackets than the net has slots for.
+            if !slots.fit(here) {
+                return Err(mismatch(format!(
+                    "does not fit the env: the net reads at most {} ball(s) and {} racket(s), \
+                     this env has {} and {}",
+                    slots.balls, slots.rackets, here.balls, here.rackets
+                )));
+            }
+        } else if (self.env.width, self.env.height) != (here.width, here.height) {
             return Err(mismatch(format!(
                 "does not fit the env: it was trained on a {}×{} box, this env is {}×{} (its \
                  scaled inputs would mean other positions)",

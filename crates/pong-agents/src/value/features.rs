@@ -1,6 +1,8 @@
-//! What a network reads from a game state: the observation of docs/game.md §1.5, or the observation
-//! with each ball's next floor contact computed from it.
+//! What a network reads from a game state: the observation of docs/game.md §1.5, the observation
+//! with each ball's next floor contact computed from it, or the general recipe's inputs for any
+//! game of the family ([`super::general`]).
 
+use super::general::{self, Slots};
 use pong_env::{Game, State};
 use serde::{Deserialize, Serialize};
 
@@ -15,14 +17,19 @@ pub enum Features {
     /// (`x_land − c_i`, px) and how far a racket can travel until then (`steps · racket_speed`,
     /// px, at most `W`): the improved fail-state network's inputs.
     Landing,
+    /// The general recipe's inputs ([`super::general`]), for games with at most these many
+    /// balls and rackets; already scaled (their bounds are [0, 1]).
+    General(Slots),
 }
 
 impl Features {
-    /// The name kept in checkpoint metadata (`features`).
-    pub fn name(self) -> &'static str {
+    /// The name kept in checkpoint metadata (`features`): `obs`, `landing`, or `general-bBrM`
+    /// (B ball slots, M racket slots).
+    pub fn name(self) -> String {
         match self {
-            Features::Obs => "obs",
-            Features::Landing => "landing",
+            Features::Obs => "obs".into(),
+            Features::Landing => "landing".into(),
+            Features::General(s) => format!("general-b{}r{}", s.balls, s.rackets),
         }
     }
 
@@ -31,21 +38,42 @@ impl Features {
         match text {
             "obs" => Some(Features::Obs),
             "landing" => Some(Features::Landing),
-            _ => None,
+            _ => {
+                let (b, m) = text.strip_prefix("general-b")?.split_once('r')?;
+                let slots = Slots {
+                    balls: b.parse().ok()?,
+                    rackets: m.parse().ok()?,
+                };
+                let ok = (1..=pong_env::MAX_BALLS).contains(&slots.balls)
+                    && (1..=pong_env::MAX_RACKETS).contains(&slots.rackets);
+                ok.then_some(Features::General(slots))
+            }
+        }
+    }
+
+    /// Whether these features can describe `game` (general features: it has no more balls and
+    /// rackets than their slots).
+    pub fn serves(self, game: &Game) -> bool {
+        match self {
+            Features::General(s) => s.fit(game.config()),
+            _ => true,
         }
     }
 
     /// Inputs a net reading these features of `game` takes.
     pub fn len(self, game: &Game) -> usize {
-        game.obs_len()
-            + match self {
-                Features::Obs => 0,
-                Features::Landing => game.n_balls() * (game.n_rackets() + 1),
-            }
+        match self {
+            Features::Obs => game.obs_len(),
+            Features::Landing => game.obs_len() + game.n_balls() * (game.n_rackets() + 1),
+            Features::General(s) => s.len(),
+        }
     }
 
     /// Bounds of every input, for min-max scaling.
     pub fn bounds(self, game: &Game) -> (Vec<f32>, Vec<f32>) {
+        if let Features::General(s) = self {
+            return (vec![0.0; s.len()], vec![1.0; s.len()]);
+        }
         let (mut lo, mut hi) = game.obs_bounds();
         if self == Features::Landing {
             let w = game.config().width as f32;
@@ -64,6 +92,10 @@ impl Features {
     /// Writes the raw (unscaled) features of `s` into `out` (`len(game)` values).
     #[inline]
     pub fn write(self, game: &Game, s: &State, out: &mut [f32]) {
+        if let Features::General(slots) = self {
+            general::write(game, slots, s, out);
+            return;
+        }
         let o = game.obs_len();
         game.observe(s, &mut out[..o]);
         if self == Features::Landing {
@@ -120,8 +152,16 @@ mod tests {
         assert_eq!((lo.len(), hi.len()), (o + 2, o + 2));
         assert!(lo.iter().zip(&hi).all(|(l, h)| l < h));
         // Names round-trip; a plain net reads the observation only.
-        for f in [Features::Obs, Features::Landing] {
-            assert_eq!(Features::parse(f.name()), Some(f));
+        let general = Features::General(Slots {
+            balls: 3,
+            rackets: 2,
+        });
+        assert_eq!(general.name(), "general-b3r2");
+        for bad in ["general-b0r1", "general-b3", "general-bxr1", "general-b9r1"] {
+            assert_eq!(Features::parse(bad), None, "{bad}");
+        }
+        for f in [Features::Obs, Features::Landing, general] {
+            assert_eq!(Features::parse(&f.name()), Some(f));
         }
         assert_eq!(Features::Obs.len(&game), o);
     }

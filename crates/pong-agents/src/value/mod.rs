@@ -4,6 +4,7 @@
 
 mod checkpoint;
 mod features;
+pub mod general;
 
 pub use checkpoint::{Checkpoint, CheckpointError, FORMAT};
 pub use features::Features;

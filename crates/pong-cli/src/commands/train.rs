@@ -2,12 +2,15 @@
 //! the files it writes), checkpointed every `--checkpoint-every` episodes and resumable
 //! (`--resume`, or the same command again).
 
-use crate::args::{NetKind, ProgressMode, TrainArgs};
+use crate::args::{NetKind, ProgressMode, Recipe, TrainArgs};
 use crate::error::{bad, from_run, load_env};
 use pong_agents::learn::fnet::ThresholdRule;
+use pong_agents::learn::general::{GeneralConfig, Source};
 use pong_agents::learn::DqnConfig;
 use pong_agents::{AgentSpec, Checkpoint, DvnConfig, Features, FnetConfig, ValueNet};
+use pong_env::family::EnvFamily;
 use pong_env::{EnvConfig, Game, PRESETS};
+use pong_run::general;
 use pong_run::resume::{self, Options, Progress, Saved};
 use pong_run::train::{self as runs, TrainedRun};
 use serde::de::DeserializeOwned;
@@ -125,7 +128,36 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
     let dvn_only = [
         (args.search.is_some(), "--search"),
         (args.model_based, "--model-based"),
+        (args.recipe.is_some(), "--recipe"),
     ];
+    let general = args.recipe == Some(Recipe::General);
+    let general_only = [
+        (args.frames.is_some(), "--frames"),
+        (args.env_family.is_some(), "--env-family"),
+    ];
+    let not_general = [
+        (
+            args.episodes.is_some(),
+            "--episodes (its budget is --frames)",
+        ),
+        (args.search.is_some(), "--search"),
+        (
+            args.model_based,
+            "--model-based (its targets are model-based)",
+        ),
+    ];
+    for (given, flag) in general_only {
+        if given && !general {
+            return Err(bad(format!(
+                "{flag} applies to train dvn --recipe general only"
+            )));
+        }
+    }
+    for (given, flag) in not_general {
+        if given && general {
+            return Err(bad(format!("{flag} does not apply to --recipe general")));
+        }
+    }
     let fnet_only = [
         (args.model.is_some(), "--model"),
         (args.features.is_some(), "--features"),
@@ -189,6 +221,9 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
     pong_run::interrupt::install()
         .map_err(|e| anyhow::anyhow!("installing signal handlers: {e}"))?;
     match args.kind {
+        NetKind::Dvn if general || base_is_general(&base) => {
+            train_general(&args, &base, &opts, &out)
+        }
         NetKind::Dvn => train_dvn(&args, &base, &opts, &out),
         NetKind::Dqn => train_dqn(&args, &base, &opts, &out),
         NetKind::Fnet => train_fnet(&args, &base, &opts, &out),
@@ -249,6 +284,107 @@ fn train_dvn(args: &TrainArgs, base: &Base, opts: &Options, out: &Path) -> anyho
         search: Some(&search_text),
     };
     report_value_run(args, &summary, &run, out)
+}
+
+/// Whether the run being resumed is a general-recipe run.
+fn base_is_general(base: &Base) -> bool {
+    base.saved.is_some_and(|s| {
+        s.settings.get("recipe").and_then(|r| r.as_str())
+            == Some(pong_agents::learn::general::RECIPE)
+    })
+}
+
+fn train_general(args: &TrainArgs, base: &Base, opts: &Options, out: &Path) -> anyhow::Result<()> {
+    if args.recipe == Some(Recipe::Thesis) {
+        return Err(bad(format!(
+            "--recipe thesis: {} holds a general-recipe run",
+            out.display()
+        )));
+    }
+    let source = match (
+        &args.env_family,
+        args.env.as_deref(),
+        base.get::<Source>("source")?,
+    ) {
+        (Some(f), _, _) => Source::Family(
+            EnvFamily::from_arg(f).map_err(|e| bad(format!("--env-family {f}: {e}")))?,
+        ),
+        (None, Some(e), _) => Source::Env(load_env(e)?),
+        (None, None, Some(saved)) => saved,
+        (None, None, None) => Source::Env(EnvConfig::small()),
+    };
+    let start = base.get::<GeneralConfig>("config")?.unwrap_or_default();
+    let mut cfg = with_config_file(start, args.config.as_deref())?;
+    if let Some(f) = args.frames {
+        cfg.frames = f;
+    }
+    if let Some(s) = args.seed {
+        cfg.seed = s;
+    }
+    cfg.validate().map_err(bad)?;
+    announce_resume(out, args.json)?;
+    let name = match &args.env_family {
+        Some(f) => format!("family {f}"),
+        None => match &source {
+            Source::Env(env) => env_name(args.env.as_deref(), env),
+            Source::Family(_) => "family".to_string(),
+        },
+    };
+    let quiet = args.json || args.progress != ProgressMode::Auto;
+    let bar = crate::progress::bar(cfg.frames, quiet, "dvn");
+    let shown = bar.clone();
+    let jsonl = args.progress == ProgressMode::Jsonl;
+    let mut on_progress = move |p: &Progress| {
+        if jsonl {
+            if let Ok(line) = serde_json::to_string(p) {
+                println!("{line}");
+            }
+        }
+        shown.set_message(format!("dvn episode {}, {} hits", p.episode, p.hits));
+        shown.set_position(p.env_frames);
+    };
+    let run = general::train(&name, &source, &cfg, out, opts, &mut on_progress);
+    bar.finish_and_clear();
+    let run = run.map_err(|e| interrupted(e, "dvn", out))?;
+    let o = &run.outcome;
+    let tail = &o.metrics[o.metrics.len().saturating_sub(50)..];
+    let last50 = tail.iter().map(|m| m.hits as f64).sum::<f64>() / tail.len().max(1) as f64;
+    let j = TrainJson {
+        episodes: o.metrics.len() as u64,
+        wall_s: o.wall_s,
+        mean_hits_last50: last50,
+        model: run.model.display().to_string(),
+        best_episode: o.best_episode,
+        best_eval_hits: o.best_hits,
+        frames: o.frames,
+        frames_per_s: o.frames as f64 / o.wall_s.max(1e-9),
+    };
+    println!(
+        "trained dvn (general recipe) on {name} ({}) for {} frames, {} episodes (seed {}) in {:.1} s",
+        general::describe(&source),
+        o.frames,
+        o.metrics.len(),
+        cfg.seed,
+        o.wall_s
+    );
+    println!(
+        "frames        {} ({:.0} per second, {} gradient steps)",
+        o.frames, j.frames_per_s, o.grad_steps
+    );
+    println!("hits, last 50 episodes   {last50:.2}");
+    println!(
+        "best greedy validation   {:.2} hits (cap {}, {} episodes on validation seeds) after {} episodes",
+        o.best_hits, cfg.eval_hit_cap, cfg.eval_episodes, o.best_episode
+    );
+    println!(
+        "wrote {}/{{model,last}}.safetensors, metrics.csv, evals.csv, curve.svg, curve.png, config.toml, {}",
+        out.display(),
+        resume::CHECKPOINT
+    );
+    if args.json {
+        println!("{}", serde_json::to_string(&j)?);
+    }
+    Ok(())
 }
 
 fn train_dqn(args: &TrainArgs, base: &Base, opts: &Options, out: &Path) -> anyhow::Result<()> {

@@ -485,7 +485,7 @@ pub fn checkpoint(
     let meta = [
         ("threshold", m.threshold.to_string()),
         ("auc", m.auc.to_string()),
-        ("features", outcome.features.name().to_string()),
+        ("features", outcome.features.name()),
         ("balance", cfg.balance.to_string()),
         ("hindsight", cfg.hindsight.to_string()),
     ];

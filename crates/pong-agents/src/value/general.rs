@@ -1,0 +1,268 @@
+//! The general recipe's inputs: one vector layout for every game of the family, so that one
+//! network can read games of any size with up to `balls` balls and `rackets` rackets.
+//!
+//! Everything is measured in units of the box (px / W, px / H) and of the game's **time unit**
+//! τ = (H − 2r) / mean(vy_range), the frames of one average fall from the ceiling to the floor.
+//! The features are formulas of one observation (no history), computed exactly from the rules:
+//!
+//! - the game: W / 1000, H / 1000, w / W, racket travel in one time unit `speed·τ / W`, the
+//!   reach `(w/2 + r) / W`, the balls' drift in one time unit `max|vx|·τ / W`, and the fraction
+//!   of ball and racket slots in use;
+//! - each racket slot: present, `c / W`; between neighbouring rackets the free gap
+//!   `(c₂ − c₁ − w) / W` (a collision is a loss);
+//! - each ball slot, balls in the order of their next floor contact (the soonest first):
+//!   present, `x / W`, `y / H`, `vx·τ / W`, `vy / mean(vy)`, the landing point `x_T / W` and
+//!   the time to it `T / τ` (docs/game.md §1.6), for each racket the offset `(x_T − c) / W`
+//!   and the slack `(speed·T + w/2 + r − |x_T − c|) / W` (≥ 0: that racket can still save the
+//!   ball), then where and when the ball lands next if it is hit;
+//! - between balls landing one after the other: the slack of one racket taking both,
+//!   `(speed·(T₂ − T₁) + 2(w/2 + r) − |x₂ − x₁|) / W`.
+//!
+//! Absent slots are zeros. Times are capped at 4 τ and slacks to [−1, 1].
+
+use pong_env::oracle::landing;
+use pong_env::{Ball, EnvConfig, Game, State, MAX_BALLS};
+
+/// Inputs describing the game itself.
+const GAME_INPUTS: usize = 8;
+/// Inputs of one ball slot besides its per-racket ones.
+const BALL_INPUTS: usize = 9;
+/// Times are capped at this many time units.
+const MAX_TIME_UNITS: f64 = 4.0;
+
+/// The slot counts of a general feature vector.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct Slots {
+    /// Ball slots.
+    pub balls: usize,
+    /// Racket slots.
+    pub rackets: usize,
+}
+
+impl Slots {
+    /// Slots for exactly the balls and rackets of `cfg`.
+    pub fn of(cfg: &EnvConfig) -> Self {
+        Slots {
+            balls: cfg.balls,
+            rackets: cfg.rackets,
+        }
+    }
+
+    /// Whether a game with `cfg`'s balls and rackets fits in these slots.
+    pub fn fit(&self, cfg: &EnvConfig) -> bool {
+        cfg.balls <= self.balls && cfg.rackets <= self.rackets
+    }
+
+    /// The length of the feature vector.
+    pub fn len(&self) -> usize {
+        let (b, m) = (self.balls, self.rackets);
+        GAME_INPUTS + 2 * m + m.saturating_sub(1) + b * (BALL_INPUTS + 2 * m) + b.saturating_sub(1)
+    }
+
+    /// Never empty (the game's own inputs are always there).
+    pub fn is_empty(&self) -> bool {
+        false
+    }
+}
+
+/// The time unit τ of `cfg`: frames of one average fall, `(H − 2r) / mean(vy_range)`.
+pub fn time_unit(cfg: &EnvConfig) -> f64 {
+    let mean_vy = (cfg.vy_range[0].unsigned_abs() + cfg.vy_range[1].unsigned_abs()) as f64 / 2.0;
+    ((cfg.height - 2.0 * cfg.ball_radius) / mean_vy.max(1.0)).max(1.0)
+}
+
+/// The discount per frame that discounts by `per_unit` over one time unit of `cfg`.
+pub fn gamma_per_frame(cfg: &EnvConfig, per_unit: f64) -> f32 {
+    per_unit.powf(1.0 / time_unit(cfg)) as f32
+}
+
+/// Where a ball lands after the landing `(x_t, t)` if the racket hits it there: the closed
+/// form of docs/game.md §1.6 on the reflected ball (an estimate for games that are not
+/// integral: it is an input, not a rule).
+fn next_landing(cfg: &EnvConfig, b: &Ball, x_t: f64, t: f64) -> (f64, f64) {
+    let r = cfg.ball_radius;
+    let span = cfg.width - 2.0 * r;
+    let vy = b.vy.abs().max(1e-9);
+    // The ball's x-direction at the contact: folding the unfolded path flips it once per wall.
+    let u = (b.x - r + b.vx * t).rem_euclid(2.0 * span);
+    let vx_t = if u <= span { b.vx } else { -b.vx };
+    // Hit: up from about the floor line to the ceiling and back.
+    let rise = ((cfg.height - 2.0 * r) * 2.0 / vy).ceil().max(1.0);
+    let u2 = (x_t - r + vx_t * rise).rem_euclid(2.0 * span);
+    let x2 = r + if u2 <= span { u2 } else { 2.0 * span - u2 };
+    (x2, t + rise)
+}
+
+/// Writes the general features of `s` into `out` (`slots.len()` values).
+pub fn write(game: &Game, slots: Slots, s: &State, out: &mut [f32]) {
+    let cfg = game.config();
+    let w = cfg.width;
+    let h = cfg.height;
+    let tau = time_unit(cfg);
+    let reach = game.reach();
+    let speed = cfg.racket_speed;
+    let mean_vy = tau.recip() * (h - 2.0 * cfg.ball_radius);
+    let (nb, nm) = (game.n_balls(), game.n_rackets());
+    out[..slots.len()].fill(0.0);
+    out[0] = (w / 1000.0) as f32;
+    out[1] = (h / 1000.0) as f32;
+    out[2] = (cfg.racket_width / w) as f32;
+    out[3] = (speed * tau / w).min(MAX_TIME_UNITS) as f32;
+    out[4] = (reach / w) as f32;
+    out[5] = (cfg.max_abs_vx() * tau / w).min(MAX_TIME_UNITS) as f32;
+    out[6] = (nb as f64 / slots.balls as f64) as f32;
+    out[7] = (nm as f64 / slots.rackets as f64) as f32;
+    let mut k = GAME_INPUTS;
+    for i in 0..slots.rackets {
+        if i < nm {
+            out[k] = 1.0;
+            out[k + 1] = (s.rackets[i] / w) as f32;
+        }
+        k += 2;
+    }
+    for i in 0..slots.rackets.saturating_sub(1) {
+        if i + 1 < nm {
+            out[k] = ((s.rackets[i + 1] - s.rackets[i] - cfg.racket_width) / w) as f32;
+        }
+        k += 1;
+    }
+    // Balls in the order of their next floor contact.
+    let mut order = [(0.0f64, 0.0f64, 0usize); MAX_BALLS];
+    for (j, b) in s.balls[..nb].iter().enumerate() {
+        let (x_t, t) = landing(game, b).map_or((b.x, f64::INFINITY), |l| (l.x, l.steps as f64));
+        order[j] = (t, x_t, j);
+    }
+    let order = &mut order[..nb];
+    order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.2.cmp(&b.2)));
+    let per_ball = BALL_INPUTS + 2 * slots.rackets;
+    for (slot, &(t, x_t, j)) in order.iter().enumerate() {
+        let b = &s.balls[j];
+        let o = &mut out[k + slot * per_ball..k + (slot + 1) * per_ball];
+        let t_units = (t / tau).min(MAX_TIME_UNITS);
+        o[0] = 1.0;
+        o[1] = (b.x / w) as f32;
+        o[2] = (b.y / h) as f32;
+        o[3] = (b.vx * tau / w) as f32;
+        o[4] = (b.vy / mean_vy) as f32;
+        o[5] = (x_t / w) as f32;
+        o[6] = t_units as f32;
+        let (x2, t2) = if t.is_finite() {
+            next_landing(cfg, b, x_t, t)
+        } else {
+            (b.x, f64::INFINITY)
+        };
+        o[7] = (x2 / w) as f32;
+        o[8] = ((t2 - t.min(t2)) / tau).min(MAX_TIME_UNITS) as f32;
+        for i in 0..nm {
+            let c = s.rackets[i];
+            let travel = if t.is_finite() { speed * t } else { w };
+            o[BALL_INPUTS + 2 * i] = ((x_t - c) / w) as f32;
+            o[BALL_INPUTS + 2 * i + 1] =
+                ((travel + reach - (x_t - c).abs()) / w).clamp(-1.0, 1.0) as f32;
+        }
+    }
+    k += slots.balls * per_ball;
+    for pair in order.windows(2) {
+        let (t1, x1, _) = pair[0];
+        let (t2, x2, _) = pair[1];
+        let dt = if t2.is_finite() { t2 - t1 } else { w / speed };
+        out[k] = ((speed * dt + 2.0 * reach - (x2 - x1).abs()) / w).clamp(-1.0, 1.0) as f32;
+        k += 1;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A ball falling straight down at x = 350 from y = 162 (vy = 5) on `small` meets the
+    /// floor in 3 steps (docs/game.md §1.6); the racket at 190 can travel 30 px by then, its
+    /// reach is 30 px, so its slack is (30 + 30 − 160) / 380.
+    #[test]
+    fn one_ball_by_hand() {
+        let game = Game::new(EnvConfig::small()).unwrap();
+        let slots = Slots::of(game.config());
+        assert_eq!(slots.len(), 8 + 2 + 11);
+        let mut s = game.reset(0);
+        s.balls[0] = Ball {
+            x: 350.0,
+            y: 162.0,
+            vx: 0.0,
+            vy: 5.0,
+        };
+        s.rackets[0] = 190.0;
+        let mut f = vec![f32::NAN; slots.len()];
+        write(&game, slots, &s, &mut f);
+        let tau = 170.0 / 3.0;
+        assert_eq!(time_unit(game.config()), tau);
+        let near = |a: f32, b: f64| (a as f64 - b).abs() < 1e-6;
+        assert!(near(f[0], 0.38) && near(f[1], 0.18) && near(f[2], 50.0 / 380.0));
+        assert!(near(f[3], (10.0 * tau / 380.0).min(4.0)) && near(f[4], 30.0 / 380.0));
+        assert!(near(f[6], 1.0) && near(f[7], 1.0));
+        assert!(near(f[8], 1.0) && near(f[9], 190.0 / 380.0));
+        let b = &f[10..];
+        assert!(near(b[0], 1.0) && near(b[1], 350.0 / 380.0) && near(b[2], 162.0 / 180.0));
+        assert!(near(b[5], 350.0 / 380.0) && near(b[6], 3.0 / tau));
+        // Straight up and down again: it lands at the same x, 2·170/5 = 68 frames later.
+        assert!(near(b[7], 350.0 / 380.0) && near(b[8], 68.0 / tau), "{b:?}");
+        assert!(near(b[9], 160.0 / 380.0));
+        assert!(near(b[10], (30.0 + 30.0 - 160.0) / 380.0));
+        assert!(f.iter().all(|v| v.is_finite()));
+    }
+
+    /// Two balls and two rackets in three ball slots: the soonest ball comes first, the empty
+    /// slot is zeros, and the pair slack is that of one racket taking both.
+    #[test]
+    fn balls_in_landing_order_and_empty_slots() {
+        let game = Game::new(EnvConfig::double_2ball()).unwrap();
+        let slots = Slots {
+            balls: 3,
+            rackets: 2,
+        };
+        let len = slots.len();
+        assert_eq!(len, 8 + 4 + 1 + 3 * 13 + 2);
+        let mut s = game.reset(3);
+        s.balls[0] = Ball {
+            x: 100.0,
+            y: 20.0,
+            vx: 0.0,
+            vy: 2.0,
+        };
+        s.balls[1] = Ball {
+            x: 300.0,
+            y: 160.0,
+            vx: 0.0,
+            vy: 5.0,
+        };
+        let mut f = vec![0.0; len];
+        write(&game, slots, &s, &mut f);
+        let first = 8 + 4 + 1;
+        let per = 9 + 4;
+        assert_eq!(f[first + 1], 300.0 / 480.0, "the soonest ball first");
+        assert_eq!(f[first + per + 1], 100.0 / 480.0);
+        assert!(f[first + 2 * per..first + 3 * per]
+            .iter()
+            .all(|&v| v == 0.0));
+        assert!((f[6] - 2.0 / 3.0).abs() < 1e-6 && f[7] == 1.0);
+        // The ball at y = 160 lands in 3 steps, the one at y = 20 in (175 − 20) / 2 → 78.
+        let pair = f[len - 2];
+        let want = (10.0 * 75.0 + 2.0 * 30.0 - 200.0) / 480.0f64;
+        assert!((pair as f64 - want.clamp(-1.0, 1.0)).abs() < 1e-6, "{pair}");
+        assert_eq!(f[len - 1], 0.0, "no third ball");
+        // The racket gap: the rackets start at 160 and 320, 50 px wide.
+        assert!((f[12] - 110.0 / 480.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn slots_fit_and_discount_spans_one_fall() {
+        let slots = Slots {
+            balls: 2,
+            rackets: 1,
+        };
+        assert!(slots.fit(&EnvConfig::small()));
+        assert!(!slots.fit(&EnvConfig::double()));
+        let g = gamma_per_frame(&EnvConfig::large(), 0.5);
+        let tau = time_unit(&EnvConfig::large());
+        assert!(((g as f64).powf(tau) - 0.5).abs() < 1e-4);
+    }
+}

@@ -1,0 +1,217 @@
+//! `train dvn --recipe general` with tiny budgets: the run writes a checkpoint that records its
+//! recipe, features and discount; `eval` plays it on any game its slots can read and refuses
+//! the others with exit 2; misused flags are one-line errors.
+
+mod common;
+
+use common::{pongsearch, TempDir};
+use serde_json::Value;
+
+const TINY: &str = "envs = 4\nbatch = 32\nwarmup = 200\neval_every = 1000\neval_episodes = 2\n";
+
+fn last_json(stdout: &str) -> Value {
+    serde_json::from_str(stdout.lines().last().unwrap()).unwrap()
+}
+
+fn metadata(path: &str) -> serde_json::Map<String, Value> {
+    let bytes = std::fs::read(path).unwrap();
+    let n = u64::from_le_bytes(bytes[..8].try_into().unwrap()) as usize;
+    let header: Value = serde_json::from_slice(&bytes[8..8 + n]).unwrap();
+    header["__metadata__"].as_object().unwrap().clone()
+}
+
+#[test]
+fn a_general_net_plays_every_game_its_slots_read() {
+    let dir = TempDir::new("general");
+    let cfg = dir.path("tiny.toml");
+    std::fs::write(&cfg, TINY).unwrap();
+    let out = dir.path("run");
+    let o = pongsearch(
+        &[
+            "train", "dvn", "--recipe", "general", "--env", "double", "--frames", "3000", "--seed",
+            "2", "--config", &cfg, "--out", &out, "--json",
+        ],
+        "",
+    );
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    let j = last_json(&o.stdout);
+    assert_eq!(j["frames"], 3000);
+    let model = format!("{out}/model.safetensors");
+    let meta = metadata(&model);
+    assert_eq!(meta["recipe"], "general");
+    assert_eq!(meta["features"], "general-b1r2");
+    assert_eq!(meta["gamma_unit"], "0.5");
+    for f in [
+        "last.safetensors",
+        "metrics.csv",
+        "evals.csv",
+        "config.toml",
+        "curve.svg",
+    ] {
+        assert!(std::path::Path::new(&format!("{out}/{f}")).exists(), "{f}");
+    }
+    let evals = std::fs::read_to_string(format!("{out}/evals.csv")).unwrap();
+    assert!(evals.starts_with("episode,frames,mean_hits\n"), "{evals}");
+    // The net reads games of other sizes with at most one ball and two rackets.
+    for env in ["double", "small", "large"] {
+        for agent in [
+            "greedy",
+            "rollout-dvn:horizon=5,budget=50frames",
+            "mcts-dvn:budget=8iters",
+        ] {
+            let o = pongsearch(
+                &[
+                    "eval",
+                    "--model",
+                    &model,
+                    "--agent",
+                    agent,
+                    "--env",
+                    env,
+                    "--episodes",
+                    "2",
+                    "--json",
+                ],
+                "",
+            );
+            assert_eq!(o.code, 0, "{agent} on {env}: {}", o.stderr);
+            let r = last_json(&o.stdout);
+            assert!(r["at_cap"].as_f64().unwrap() <= 1.0);
+        }
+    }
+    // Two balls do not fit in one ball slot.
+    let o = pongsearch(
+        &[
+            "eval",
+            "--model",
+            &model,
+            "--agent",
+            "greedy",
+            "--env",
+            "double-2ball",
+        ],
+        "",
+    );
+    assert_eq!(o.code, 2, "{}", o.stderr);
+    assert_eq!(o.stderr.trim().lines().count(), 1, "{}", o.stderr);
+    assert!(o.stderr.contains("ball"), "{}", o.stderr);
+}
+
+#[test]
+fn a_family_net_has_slots_for_the_whole_family() {
+    let dir = TempDir::new("general-family");
+    let cfg = dir.path("tiny.toml");
+    std::fs::write(&cfg, TINY).unwrap();
+    let out = dir.path("fam");
+    let o = pongsearch(
+        &[
+            "train",
+            "dvn",
+            "--recipe",
+            "general",
+            "--env-family",
+            "default",
+            "--frames",
+            "2000",
+            "--seed",
+            "1",
+            "--config",
+            &cfg,
+            "--out",
+            &out,
+            "--json",
+        ],
+        "",
+    );
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    let model = format!("{out}/model.safetensors");
+    assert_eq!(metadata(&model)["features"], "general-b3r2");
+    let o = pongsearch(
+        &[
+            "eval",
+            "--model",
+            &model,
+            "--agent",
+            "greedy",
+            "--env",
+            "double-2ball",
+            "--episodes",
+            "2",
+            "--json",
+        ],
+        "",
+    );
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    // A family file with an empty range is refused before any work.
+    let fam = dir.path("bad-family.toml");
+    std::fs::write(&fam, "width = [900, 300]\n").unwrap();
+    let o = pongsearch(
+        &[
+            "train",
+            "dvn",
+            "--recipe",
+            "general",
+            "--env-family",
+            &fam,
+            "--out",
+            &dir.path("never"),
+        ],
+        "",
+    );
+    assert_eq!(o.code, 2, "{}", o.stderr);
+    assert!(o.stderr.contains("width"), "{}", o.stderr);
+    assert!(!std::path::Path::new(&dir.path("never")).exists());
+}
+
+#[test]
+fn misused_recipe_flags_are_one_line_errors() {
+    let dir = TempDir::new("general-flags");
+    let out = dir.path("x");
+    let cases: &[(&[&str], &str)] = &[
+        (&["train", "dvn", "--frames", "1000"], "--frames"),
+        (&["train", "dvn", "--env-family", "default"], "--env-family"),
+        (
+            &["train", "dvn", "--recipe", "general", "--episodes", "5"],
+            "--episodes",
+        ),
+        (
+            &[
+                "train",
+                "dvn",
+                "--recipe",
+                "general",
+                "--search",
+                "rollout-dvn",
+            ],
+            "--search",
+        ),
+        (
+            &[
+                "train",
+                "dvn",
+                "--recipe",
+                "general",
+                "--env",
+                "small",
+                "--env-family",
+                "default",
+            ],
+            "--env",
+        ),
+        (&["train", "dqn", "--recipe", "general"], "--recipe"),
+        (&["train", "dvn", "--recipe", "magic"], "magic"),
+        (
+            &["train", "dvn", "--recipe", "general", "--frames", "0"],
+            "frames",
+        ),
+    ];
+    for (args, word) in cases {
+        let mut all: Vec<&str> = args.to_vec();
+        all.extend(["--out", &out]);
+        let o = pongsearch(&all, "");
+        assert_eq!(o.code, 2, "{args:?}: {}", o.stderr);
+        assert!(o.stderr.contains(word), "{args:?}: {}", o.stderr);
+        assert!(!o.stderr.contains("panicked"), "{args:?}: {}", o.stderr);
+        assert!(!std::path::Path::new(&out).exists(), "{args:?} wrote {out}");
+    }
+}

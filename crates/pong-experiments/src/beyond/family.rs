@@ -1,0 +1,189 @@
+//! `beyond.family`: one network trained by the general recipe on a family of games (sizes,
+//! racket sizes and speeds, ball speeds, 1–3 balls, 1–2 rackets), evaluated on configs drawn
+//! from the same ranges with seeds no training episode used, beside the oracle.
+
+use super::{eval_with, pct, per_seed, train_seeds, validation_chart, EVAL_SEED};
+use crate::experiment::{Agreement, Io, Outcome, Scale};
+use crate::stats::mean;
+use pong_agents::learn::general::{GeneralConfig, Source};
+use pong_env::family::EnvFamily;
+use pong_env::Game;
+use serde::{Deserialize, Serialize};
+use std::fmt::Write as _;
+
+/// Configs drawn for evaluation use seeds from here on (training draws
+/// `family_seed(seed, j)`, validation `2^40 + j`).
+pub const CONFIG_SEED: u64 = 1 << 50;
+
+/// Everything the family run reads.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Config {
+    /// The ranges.
+    pub family: EnvFamily,
+    /// The training seed.
+    pub seed: u64,
+    /// The recipe's settings (its defaults but for `frames`).
+    pub recipe: GeneralConfig,
+    /// Unseen configs to evaluate on: `family.sample(config_seed + i)`.
+    pub configs: u64,
+    /// See `configs`.
+    pub config_seed: u64,
+    /// Greedy (and oracle) episodes per config.
+    pub episodes: u64,
+    /// The first evaluation episode's seed.
+    pub eval_seed: u64,
+    /// Search agents guided by the kept net.
+    pub search: Vec<String>,
+    /// Episodes per search agent and config.
+    pub search_episodes: u64,
+    /// Target: greedy mean over the configs, at least…
+    pub greedy_target: f64,
+    /// …or the best search agent's, at least.
+    pub search_target: f64,
+}
+
+/// Training frames of the family's net (full and quick runs).
+const FRAMES: u64 = 1_000_000;
+
+/// The config at `scale`, training seed `seed`.
+pub fn config(scale: Scale, seed: u64) -> Config {
+    let smoke = scale == Scale::Smoke;
+    let mut recipe = GeneralConfig {
+        frames: scale.pick(3_000, FRAMES, FRAMES),
+        ..GeneralConfig::default()
+    };
+    if smoke {
+        recipe.envs = 4;
+        recipe.batch = 32;
+        recipe.warmup = 500;
+        recipe.eval_every = 1_500;
+        recipe.eval_episodes = 2;
+    }
+    Config {
+        family: EnvFamily::default(),
+        seed,
+        recipe,
+        configs: scale.pick(2, 10, 10),
+        config_seed: CONFIG_SEED + seed,
+        episodes: scale.pick(2, 30, 100),
+        eval_seed: EVAL_SEED + seed,
+        search: vec![if smoke {
+            "rollout-dvn:horizon=20,budget=40frames".into()
+        } else {
+            "rollout-dvn:horizon=20,budget=1ms".into()
+        }],
+        search_episodes: scale.pick(2, 10, 30),
+        greedy_target: 14.0,
+        search_target: 14.9,
+    }
+}
+
+/// Trains one net on the family and plays every unseen config.
+pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
+    let source = Source::Family(c.family.clone());
+    let per_config = 2 * c.episodes + c.search.len() as u64 * c.search_episodes;
+    io.bar
+        .set_length(c.recipe.frames / 1000 + c.configs * per_config);
+    let mut files = Vec::new();
+    let runs = train_seeds(
+        io,
+        "beyond.family",
+        "family",
+        &source,
+        &c.recipe,
+        &[c.seed],
+        &mut files,
+    )?;
+    let Some(net) = runs.first() else {
+        anyhow::bail!("no training run");
+    };
+    let mut csv = String::from(
+        "config,width,height,rackets,racket_width,racket_speed,balls,vx_max,vy_max,agent,episodes,mean_hits,at_cap\n",
+    );
+    let mut by_agent: Vec<(String, Vec<f64>)> = Vec::new();
+    let mut greedy_at_cap = Vec::new();
+    for i in 0..c.configs {
+        let cfg = c.family.sample(c.config_seed + i);
+        let game = Game::new(cfg.clone())?;
+        let agents = ["oracle".to_string(), "greedy".to_string()]
+            .into_iter()
+            .chain(c.search.iter().cloned());
+        for agent in agents {
+            let episodes = if agent.contains("budget") {
+                c.search_episodes
+            } else {
+                c.episodes
+            };
+            let model = (agent != "oracle").then_some(net.kept.as_path());
+            let r = eval_with(io, &game, &agent, model, episodes, c.eval_seed)?;
+            let _ = writeln!(
+                csv,
+                "{i},{},{},{},{},{},{},{},{},{agent},{episodes},{},{}",
+                cfg.width,
+                cfg.height,
+                cfg.rackets,
+                cfg.racket_width,
+                cfg.racket_speed,
+                cfg.balls,
+                cfg.vx_range[1],
+                cfg.vy_range[1],
+                r.mean_hits,
+                r.at_cap
+            );
+            if agent == "greedy" {
+                greedy_at_cap.push(r.at_cap);
+            }
+            match by_agent.iter_mut().find(|(a, _)| *a == agent) {
+                Some((_, v)) => v.push(r.mean_hits),
+                None => by_agent.push((agent, vec![r.mean_hits])),
+            }
+        }
+    }
+    let score = |name: &str| {
+        by_agent
+            .iter()
+            .find(|(a, _)| a == name)
+            .map_or(0.0, |(_, v)| mean(v))
+    };
+    let greedy = score("greedy");
+    let search = c.search.iter().map(|a| score(a)).fold(0.0, f64::max);
+    let met = greedy >= c.greedy_target || search >= c.search_target;
+    let facts = by_agent
+        .iter()
+        .map(|(a, v)| {
+            let min = v.iter().copied().fold(f64::INFINITY, f64::min);
+            (
+                format!("`{a}` over {} unseen configs", v.len()),
+                format!("mean {:.2} hits (worst config {min:.2})", mean(v)),
+            )
+        })
+        .chain(std::iter::once((
+            "training".to_string(),
+            format!(
+                "{} frames, {} episodes, {:.0} s",
+                c.recipe.frames, net.episodes, net.wall_s
+            ),
+        )))
+        .collect();
+    Ok(Outcome {
+        csv: Some(csv),
+        chart: Some(validation_chart("General recipe on a family of games: greedy validation on drawn configs", &per_seed(&runs))),
+        extra_files: files,
+        facts,
+        agrees: Agreement::NoClaim,
+        verdict: format!(
+            "target {}: greedy {greedy:.2} (target ≥ {}) or search {search:.2} (target ≥ {}), mean over {} configs never trained on",
+            if met { "met" } else { "missed" },
+            c.greedy_target,
+            c.search_target,
+            c.configs
+        ),
+        notes: vec![format!(
+            "Ours: one net for every game of the family ({}). Evaluation configs are drawn with seeds {}+i, episodes with seeds {}+i; the oracle's score shows what each config allows. Greedy episodes at the cap: {} on average over the configs (per config in the CSV).",
+            pong_run::general::describe(&source),
+            c.config_seed,
+            c.eval_seed,
+            pct(mean(&greedy_at_cap))
+        )],
+    })
+}

@@ -1,0 +1,361 @@
+//! `beyond.small`, `beyond.large`, `beyond.double`, `beyond.double-2ball`: the general recipe on
+//! one game, several training seeds, the kept and the final nets played greedily and the kept
+//! net guiding search at a real-time budget, against targets fixed before the runs.
+
+use super::{eval_with, pct, per_seed, train_seeds, validation_chart, Trained, EVAL_SEED};
+use crate::common::env;
+use crate::experiment::{Agreement, Io, Outcome, Scale};
+use crate::stats::ci95;
+use pong_agents::learn::general::{GeneralConfig, Source};
+use pong_env::Game;
+use serde::{Deserialize, Serialize};
+use std::fmt::Write as _;
+
+/// What must hold, each for every training seed (None: not asked).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Target {
+    /// Greedy mean hits of the kept net, at least.
+    pub kept_greedy: Option<f64>,
+    /// Share of greedy episodes of the kept net that reach the cap, at least.
+    pub kept_at_cap: Option<f64>,
+    /// Greedy mean hits of the final weights, at least.
+    pub last_greedy: Option<f64>,
+    /// Mean hits of the best search agent with the kept net, at least.
+    pub search_mean: Option<f64>,
+    /// Share of that agent's episodes at the cap, at least.
+    pub search_at_cap: Option<f64>,
+}
+
+/// Everything a mastery run reads.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Config {
+    /// The experiment's id (and its models' directory prefix).
+    pub id: String,
+    /// The env preset.
+    pub env: String,
+    /// Training seeds, one run each.
+    pub seeds: Vec<u64>,
+    /// The recipe's settings (its defaults but for `frames`; the seed replaced per run).
+    pub recipe: GeneralConfig,
+    /// Greedy evaluation episodes per net.
+    pub episodes: u64,
+    /// The first evaluation episode's seed.
+    pub eval_seed: u64,
+    /// Search agents guided by each kept net.
+    pub search: Vec<String>,
+    /// Episodes per search agent.
+    pub search_episodes: u64,
+    /// The target, fixed before the runs.
+    pub target: Target,
+}
+
+/// One game's experiment before it is scaled.
+pub struct Mastery {
+    /// Id.
+    pub id: &'static str,
+    /// Env preset.
+    pub env: &'static str,
+    /// Training frames (full and quick runs).
+    pub frames: u64,
+    /// Training seeds at the smoke, quick and full scales.
+    pub seeds: [u64; 3],
+    /// Search agents (full and quick runs), real-time budgets.
+    pub search: &'static [&'static str],
+    /// The target.
+    pub target: fn() -> Target,
+}
+
+/// The search agents every mastery experiment tries at 1 ms a decision.
+const SEARCH_1MS: &[&str] = &[
+    "rollout-dvn:horizon=20,budget=1ms",
+    "mcts-dvn:budget=1ms,norm=true",
+];
+
+/// `small`: perfect after ≤ 50 000 frames, and the final weights too (no forgetting).
+pub const SMALL: Mastery = Mastery {
+    id: "beyond.small",
+    env: "small",
+    frames: 50_000,
+    seeds: [1, 3, 5],
+    search: &[],
+    target: || Target {
+        kept_greedy: Some(15.0),
+        last_greedy: Some(14.5),
+        ..Target::default()
+    },
+};
+/// `large`: the thesis's "limited" field, mastered by every seed.
+pub const LARGE: Mastery = Mastery {
+    id: "beyond.large",
+    env: "large",
+    frames: 300_000,
+    seeds: [1, 1, 3],
+    search: SEARCH_1MS,
+    target: || Target {
+        kept_greedy: Some(14.5),
+        kept_at_cap: Some(0.95),
+        ..Target::default()
+    },
+};
+/// `double`: two rackets, one ball, nine joint actions.
+pub const DOUBLE: Mastery = Mastery {
+    id: "beyond.double",
+    env: "double",
+    frames: 300_000,
+    seeds: [1, 1, 3],
+    search: SEARCH_1MS,
+    target: || Target {
+        kept_greedy: Some(14.5),
+        search_mean: Some(14.9),
+        ..Target::default()
+    },
+};
+/// `double-2ball`: two rackets, two balls.
+pub const DOUBLE_2BALL: Mastery = Mastery {
+    id: "beyond.double-2ball",
+    env: "double-2ball",
+    frames: 300_000,
+    seeds: [1, 1, 3],
+    search: SEARCH_1MS,
+    target: || Target {
+        search_at_cap: Some(0.9),
+        ..Target::default()
+    },
+};
+
+impl Mastery {
+    /// The config at `scale`, training seeds `seed, seed + 1, …`.
+    pub fn config(&self, scale: Scale, seed: u64) -> Config {
+        let [s, q, f] = self.seeds;
+        let smoke = scale == Scale::Smoke;
+        let recipe = GeneralConfig {
+            frames: if smoke { 3_000 } else { self.frames },
+            ..GeneralConfig::default()
+        };
+        let recipe = if smoke {
+            GeneralConfig {
+                envs: 4,
+                batch: 32,
+                warmup: 500,
+                eval_every: 1_500,
+                eval_episodes: 2,
+                ..recipe
+            }
+        } else {
+            recipe
+        };
+        Config {
+            id: self.id.to_string(),
+            env: self.env.to_string(),
+            seeds: (0..scale.pick(s, q, f)).map(|k| seed + k).collect(),
+            recipe,
+            episodes: scale.pick(3, 100, 100),
+            eval_seed: EVAL_SEED + seed,
+            search: self
+                .search
+                .iter()
+                .map(|a| {
+                    if smoke {
+                        a.replace("budget=1ms", "budget=40frames")
+                    } else {
+                        a.to_string()
+                    }
+                })
+                .collect(),
+            search_episodes: scale.pick(2, 20, 100),
+            target: (self.target)(),
+        }
+    }
+}
+
+/// One evaluated row.
+struct Row {
+    seed: u64,
+    net: &'static str,
+    agent: String,
+    report: pong_agents::EvalReport,
+}
+
+/// Trains, evaluates and judges.
+pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
+    let game = Game::new(env(&c.env)?)?;
+    let source = Source::Env(game.config().clone());
+    let work = c.recipe.frames / 1000 + 2 * c.episodes + c.search.len() as u64 * c.search_episodes;
+    io.bar.set_length(work * c.seeds.len() as u64);
+    let mut files = Vec::new();
+    let runs = train_seeds(io, &c.id, &c.env, &source, &c.recipe, &c.seeds, &mut files)?;
+    let mut rows = Vec::new();
+    for r in &runs {
+        for (net, path) in [("kept", &r.kept), ("last", &r.last)] {
+            let report = eval_with(io, &game, "greedy", Some(path), c.episodes, c.eval_seed)?;
+            rows.push(Row {
+                seed: r.seed,
+                net,
+                agent: "greedy".into(),
+                report,
+            });
+        }
+        for agent in &c.search {
+            let report = eval_with(
+                io,
+                &game,
+                agent,
+                Some(&r.kept),
+                c.search_episodes,
+                c.eval_seed,
+            )?;
+            rows.push(Row {
+                seed: r.seed,
+                net: "kept",
+                agent: agent.clone(),
+                report,
+            });
+        }
+    }
+    let (met, misses) = judge(&c.target, &runs, &rows);
+    let mut csv = String::from(
+        "seed,net,agent,episodes,mean_hits,ci95,at_cap,sim_frames_per_decision,decisions_per_s\n",
+    );
+    for row in &rows {
+        let hits: Vec<f64> = row.report.episodes.iter().map(|e| e.hits as f64).collect();
+        let _ = writeln!(
+            csv,
+            "{},{},{},{},{},{},{},{},{}",
+            row.seed,
+            row.net,
+            row.agent,
+            hits.len(),
+            row.report.mean_hits,
+            ci95(&hits),
+            row.report.at_cap,
+            row.report.sim_frames_per_decision,
+            row.report.decisions_per_s
+        );
+    }
+    let facts = rows
+        .iter()
+        .map(|row| {
+            (
+                format!("seed {}, {} net, `{}`", row.seed, row.net, row.agent),
+                format!(
+                    "{:.2} hits, {} at the cap ({} episodes{})",
+                    row.report.mean_hits,
+                    pct(row.report.at_cap),
+                    row.report.episodes.len(),
+                    if row.report.sim_frames_per_decision > 0.0 {
+                        format!(
+                            ", {:.0} simulated frames a decision",
+                            row.report.sim_frames_per_decision
+                        )
+                    } else {
+                        String::new()
+                    }
+                ),
+            )
+        })
+        .chain(runs.iter().map(|r| {
+            (
+                format!("training, seed {}", r.seed),
+                format!(
+                    "{} frames, {} episodes, {:.0} s",
+                    c.recipe.frames, r.episodes, r.wall_s
+                ),
+            )
+        }))
+        .collect();
+    let title = format!(
+        "General recipe on {}: greedy validation while training",
+        c.env
+    );
+    Ok(Outcome {
+        csv: Some(csv),
+        chart: Some(validation_chart(&title, &per_seed(&runs))),
+        extra_files: files,
+        facts,
+        agrees: Agreement::NoClaim,
+        verdict: if met {
+            format!("target met ({})", describe(&c.target))
+        } else {
+            format!("target missed: {}", misses.join("; "))
+        },
+        notes: vec![format!(
+            "Ours: the thesis never trained a DVN on {}{}. Evaluation episodes use seeds {}+i, never seen in training or selection; the kept net is the best greedy validation on seeds 2^40+j. Time budgets depend on the machine and its load; the CSV gives the simulated frames each decision bought.",
+            c.env,
+            if c.env == "large" { " that was more than \"limited\"" } else { "" },
+            c.eval_seed
+        )],
+    })
+}
+
+/// The target in words.
+fn describe(t: &Target) -> String {
+    let mut parts = Vec::new();
+    if let Some(v) = t.kept_greedy {
+        parts.push(format!("kept net greedy ≥ {v}"));
+    }
+    if let Some(v) = t.kept_at_cap {
+        parts.push(format!("≥ {} of its episodes at the cap", pct(v)));
+    }
+    if let Some(v) = t.last_greedy {
+        parts.push(format!("final weights greedy ≥ {v}"));
+    }
+    if let Some(v) = t.search_mean {
+        parts.push(format!("search at 1 ms ≥ {v}"));
+    }
+    if let Some(v) = t.search_at_cap {
+        parts.push(format!(
+            "search at 1 ms at the cap in ≥ {} of episodes",
+            pct(v)
+        ));
+    }
+    format!("{}, for every seed", parts.join(", "))
+}
+
+/// Whether every seed meets the target, and the misses in words.
+fn judge(t: &Target, runs: &[Trained], rows: &[Row]) -> (bool, Vec<String>) {
+    let mut misses = Vec::new();
+    for r in runs {
+        let of = |net: &str, greedy: bool| {
+            rows.iter()
+                .filter(|x| x.seed == r.seed && x.net == net && (x.agent == "greedy") == greedy)
+                .map(|x| &x.report)
+                .max_by(|a, b| a.mean_hits.total_cmp(&b.mean_hits))
+        };
+        let mut check = |what: &str, got: Option<f64>, want: Option<f64>| {
+            if let Some(want) = want {
+                match got {
+                    Some(g) if g >= want - 1e-9 => {}
+                    Some(g) => misses.push(format!("seed {}: {what} {g:.3} < {want}", r.seed)),
+                    None => misses.push(format!("seed {}: {what} not measured", r.seed)),
+                }
+            }
+        };
+        check(
+            "kept greedy",
+            of("kept", true).map(|x| x.mean_hits),
+            t.kept_greedy,
+        );
+        check(
+            "kept greedy at cap",
+            of("kept", true).map(|x| x.at_cap),
+            t.kept_at_cap,
+        );
+        check(
+            "final greedy",
+            of("last", true).map(|x| x.mean_hits),
+            t.last_greedy,
+        );
+        check(
+            "best search",
+            of("kept", false).map(|x| x.mean_hits),
+            t.search_mean,
+        );
+        let best_cap = rows
+            .iter()
+            .filter(|x| x.seed == r.seed && x.agent != "greedy")
+            .map(|x| x.report.at_cap)
+            .fold(None, |m: Option<f64>, v| Some(m.map_or(v, |m| m.max(v))));
+        check("best search at cap", best_cap, t.search_at_cap);
+    }
+    (misses.is_empty(), misses)
+}

@@ -1,0 +1,129 @@
+//! Beyond the thesis (ids `beyond.*`, ours): the general recipe of docs/algorithms.md §3.5
+//! trained on every game of the family and judged by targets set before the runs (the
+//! thesis's large-field DVN stayed "limited"; it never trained on double pong or several
+//! balls).
+//!
+//! Evaluation episodes use seeds `EVAL_SEED + S + i` (S the reproduce seed): far from every
+//! training episode (`seed + j`, j < 10⁶) and from the validation seeds `2^40 + j` that pick
+//! the kept network.
+
+pub mod ablation;
+pub mod family;
+pub mod mastery;
+
+use crate::experiment::Io;
+use pong_agents::learn::general::{GeneralConfig, Source};
+use pong_agents::learn::EvalPoint;
+use pong_agents::EvalReport;
+use pong_env::Game;
+use pong_run::plot::{Chart, Series};
+use pong_run::Models;
+use std::path::PathBuf;
+
+/// The first evaluation seed, before the reproduce seed is added.
+pub const EVAL_SEED: u64 = 1_000_000;
+
+/// One general-recipe training run, as the experiments read it back.
+pub struct Trained {
+    /// The training seed.
+    pub seed: u64,
+    /// `model.safetensors`: the net the recipe keeps (best validation).
+    pub kept: PathBuf,
+    /// `last.safetensors`: the final weights.
+    pub last: PathBuf,
+    /// Every validation.
+    pub evals: Vec<EvalPoint>,
+    /// Wall-clock seconds of the run (the original run's, when resumed from a finished one).
+    pub wall_s: f64,
+    /// Training episodes.
+    pub episodes: usize,
+}
+
+/// Trains `recipe` on `source` once per seed into `models/<prefix>-s<seed>/`, ticking the
+/// progress bar once per 1 000 frames, and lists the files it wrote.
+pub fn train_seeds(
+    io: &Io,
+    prefix: &str,
+    name: &str,
+    source: &Source,
+    recipe: &GeneralConfig,
+    seeds: &[u64],
+    files: &mut Vec<String>,
+) -> anyhow::Result<Vec<Trained>> {
+    let mut out = Vec::new();
+    for &seed in seeds {
+        let cfg = GeneralConfig {
+            seed,
+            ..recipe.clone()
+        };
+        io.bar.set_message(format!("{prefix} seed {seed}"));
+        let dir = io.model_out(&format!("{prefix}-s{seed}"));
+        let start = io.bar.position();
+        let on_progress =
+            &mut |p: &pong_run::resume::Progress| io.bar.set_position(start + p.env_frames / 1000);
+        let run =
+            pong_run::general::train(name, source, &cfg, &dir, &io.run_options(), on_progress)?;
+        io.bar.set_position(start + cfg.frames / 1000);
+        for f in ["model.safetensors", "last.safetensors", "evals.csv"] {
+            files.push(io.rel(&dir.join(f)));
+        }
+        out.push(Trained {
+            seed,
+            kept: run.model,
+            last: dir.join("last.safetensors"),
+            evals: run.outcome.evals,
+            wall_s: run.outcome.wall_s,
+            episodes: run.outcome.metrics.len(),
+        });
+    }
+    Ok(out)
+}
+
+/// `agent` with the net at `model` (none for agents without one) on `game`, episodes
+/// `seed, seed + 1, …`.
+pub fn eval_with(
+    io: &Io,
+    game: &Game,
+    agent: &str,
+    model: Option<&std::path::Path>,
+    episodes: u64,
+    seed: u64,
+) -> anyhow::Result<EvalReport> {
+    let needs_model = agent.starts_with("greedy") || agent.contains("-dvn");
+    let models = Models::load(model.filter(|_| needs_model), None)?;
+    crate::common::eval(io, game, agent, &models, episodes, seed)
+}
+
+/// Validation hits against frames, one line per `(label, evaluations)`.
+pub fn validation_chart(title: &str, lines: &[(String, &[EvalPoint])]) -> Chart {
+    Chart {
+        title: title.to_string(),
+        x_label: "env frames of training".into(),
+        y_label: "greedy validation hits (validation seeds)".into(),
+        series: lines
+            .iter()
+            .enumerate()
+            .map(|(i, (label, evals))| {
+                let pts = evals
+                    .iter()
+                    .map(|e| (e.frames as f64, e.mean_hits))
+                    .collect();
+                Series::line(label, pts, i, true)
+            })
+            .collect(),
+        marks: Vec::new(),
+        log_x: false,
+    }
+}
+
+/// One chart line per training seed.
+pub fn per_seed(runs: &[Trained]) -> Vec<(String, &[EvalPoint])> {
+    runs.iter()
+        .map(|r| (format!("seed {}", r.seed), &r.evals[..]))
+        .collect()
+}
+
+/// `at_cap` as a percentage.
+pub fn pct(x: f64) -> String {
+    format!("{:.0}%", 100.0 * x)
+}

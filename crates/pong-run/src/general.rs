@@ -1,0 +1,218 @@
+//! A general-recipe run in a directory (`train dvn --recipe general`), resumable like the
+//! others. It writes:
+//! - `model.safetensors`: the weights of the best greedy validation (validation seeds
+//!   `2^40 + j`, never the evaluation seeds), `last.safetensors`: the final weights; both carry
+//!   `recipe = general`, their features (`general-bBrM`) and `gamma_unit` (or `gamma_frame`,
+//!   a fixed discount per frame), so that
+//!   `eval --model` uses the discount they were trained with on any game they can read;
+//! - `metrics.csv` (one row per finished episode, in the order they finished), `evals.csv`
+//!   (`episode, frames, mean_hits` of every validation), `curve.svg` / `curve.png`;
+//! - `config.toml`: what it trained on (an env or a family), the recipe and every setting.
+
+use crate::files::write_text;
+use crate::plot::{moving_average, write_chart, Chart, Series};
+use crate::resume::{self, Job, Options, Progress};
+use crate::train::{metrics_csv, TrainedRun};
+use crate::Error;
+use pong_agents::learn::general::{self, GeneralConfig, GeneralTrainer, Source};
+use pong_agents::learn::{EpisodeMetrics, EvalPoint, StateError, TrainState};
+use pong_agents::{Checkpoint, Features, Mlp};
+use pong_env::Game;
+use serde::Serialize;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// `config.toml` of a general run.
+#[derive(Serialize)]
+struct RunConfig<'a> {
+    kind: &'static str,
+    recipe: &'static str,
+    revision: String,
+    features: String,
+    source: &'a Source,
+    hyperparameters: &'a GeneralConfig,
+}
+
+struct GeneralJob(GeneralTrainer);
+
+impl Job for GeneralJob {
+    fn episodes_done(&self) -> u64 {
+        self.0.episodes_done()
+    }
+    fn episodes(&self) -> u64 {
+        u64::MAX
+    }
+    fn step(&mut self) -> Option<EpisodeMetrics> {
+        self.0.train_until_episode()
+    }
+    fn frames(&self) -> u64 {
+        self.0.frames()
+    }
+    fn evals(&self) -> &[EvalPoint] {
+        self.0.evals()
+    }
+    fn metrics(&self) -> &[EpisodeMetrics] {
+        self.0.metrics()
+    }
+    fn state(&self) -> Result<TrainState, StateError> {
+        self.0.save()
+    }
+    fn finished(&self) -> bool {
+        self.0.is_done()
+    }
+    fn position(&self) -> String {
+        format!(
+            "{} of {} frames ({} episodes)",
+            self.0.frames(),
+            self.0.config().frames,
+            self.0.episodes_done()
+        )
+    }
+}
+
+/// `evals.csv` of a general run.
+pub fn evals_csv(evals: &[EvalPoint]) -> String {
+    let mut s = String::from("episode,frames,mean_hits\n");
+    for e in evals {
+        let _ = writeln!(s, "{},{},{}", e.episode, e.frames, e.mean_hits);
+    }
+    s
+}
+
+/// The checkpoint of a general-recipe net (in reward units) trained on `source`.
+pub fn checkpoint(
+    net: &Mlp,
+    source: &Source,
+    cfg: &GeneralConfig,
+    features: Features,
+    which: &str,
+    frames: u64,
+) -> Result<Checkpoint, Error> {
+    let env = match source {
+        Source::Env(c) => c.clone(),
+        Source::Family(f) => f.sample(0),
+    };
+    let game = Game::new(env).map_err(pong_agents::TrainError::from)?;
+    let json = serde_json::to_string(cfg).map_err(|e| Error::Input(e.to_string()))?;
+    let mut c = Checkpoint::with_features("dvn", net.clone(), &game, features, json);
+    c.extra.insert("recipe".into(), general::RECIPE.into());
+    match cfg.gamma_frame {
+        Some(g) => c.extra.insert("gamma_frame".into(), g.to_string()),
+        None => c
+            .extra
+            .insert("gamma_unit".into(), cfg.gamma_unit.to_string()),
+    };
+    c.extra.insert("which".into(), which.into());
+    c.extra.insert("frames".into(), frames.to_string());
+    if let Source::Family(f) = source {
+        let family = serde_json::to_string(f).map_err(|e| Error::Input(e.to_string()))?;
+        c.extra.insert("family".into(), family);
+    }
+    Ok(c)
+}
+
+/// Trains with the general recipe on `source` and writes the run into `dir`, checkpointing and
+/// resuming per `opts`; `on_progress` sees every finished episode.
+pub fn train(
+    name: &str,
+    source: &Source,
+    cfg: &GeneralConfig,
+    dir: &Path,
+    opts: &Options,
+    on_progress: &mut dyn FnMut(&Progress),
+) -> Result<TrainedRun, Error> {
+    cfg.validate().map_err(pong_agents::TrainError::from)?;
+    let settings = opts.tagged(serde_json::json!({
+        "source": source,
+        "config": cfg,
+        "recipe": general::RECIPE,
+    }));
+    // The replay memory holds game states (f64) and their game's index.
+    let state_bytes = (pong_agents::learn::state::STATE_WIDTH * 8 + 8) as u64;
+    let params: u64 = 1 << 20;
+    resume::preflight(dir, cfg.replay as u64 * state_bytes + params)?;
+    let trainer = match resume::open(dir, "dvn", &settings, opts)? {
+        Some(st) => GeneralTrainer::restore(&st).map_err(|e| match e {
+            pong_agents::TrainError::State(s) => Error::Input(format!(
+                "{}: not a usable training state: {s}",
+                dir.join(resume::CHECKPOINT).display()
+            )),
+            other => Error::Train(other),
+        })?,
+        None => GeneralTrainer::new(source.clone(), cfg)?,
+    };
+    let features = trainer.features();
+    let mut job = GeneralJob(trainer);
+    resume::drive(&mut job, dir, opts, on_progress)?;
+    let outcome = job.0.finish();
+    let model = dir.join("model.safetensors");
+    let best_frames = outcome
+        .evals
+        .iter()
+        .rev()
+        .find(|e| e.mean_hits == outcome.best_hits)
+        .map_or(outcome.frames, |e| e.frames);
+    checkpoint(&outcome.best, source, cfg, features, "best", best_frames)?.save(&model)?;
+    checkpoint(&outcome.last, source, cfg, features, "last", outcome.frames)?
+        .save(&dir.join("last.safetensors"))?;
+    write_text(&dir.join("metrics.csv"), &metrics_csv(&outcome.metrics))?;
+    write_text(&dir.join("evals.csv"), &evals_csv(&outcome.evals))?;
+    let run_cfg = RunConfig {
+        kind: "dvn",
+        recipe: general::RECIPE,
+        revision: crate::revision(),
+        features: features.name(),
+        source,
+        hyperparameters: cfg,
+    };
+    let text = toml::to_string(&run_cfg).map_err(|e| Error::Input(e.to_string()))?;
+    write_text(&dir.join("config.toml"), &text)?;
+    let title = format!(
+        "DVN, general recipe, on {name}: seed {}, {} frames, {:.0} s",
+        cfg.seed, outcome.frames, outcome.wall_s
+    );
+    write_chart(&dir.join("curve"), &curve(&title, &outcome.metrics))?;
+    Ok(TrainedRun { outcome, model })
+}
+
+/// Hits per episode in the order the episodes ended, with a moving average of 50.
+fn curve(title: &str, metrics: &[EpisodeMetrics]) -> Chart {
+    let xs: Vec<f64> = (1..=metrics.len()).map(|i| i as f64).collect();
+    let hits: Vec<f64> = metrics.iter().map(|m| m.hits as f64).collect();
+    let ma = moving_average(&hits, 50);
+    Chart {
+        title: title.to_string(),
+        x_label: "episodes, in the order they ended".into(),
+        y_label: "hits".into(),
+        series: vec![
+            Series::line(
+                "hits per episode",
+                xs.iter().copied().zip(hits.iter().copied()).collect(),
+                0,
+                false,
+            ),
+            Series::line(
+                "moving average (50 episodes)",
+                xs.into_iter().zip(ma).collect(),
+                1,
+                true,
+            ),
+        ],
+        marks: Vec::new(),
+        log_x: false,
+    }
+}
+
+/// The env a general run of `source` names in messages.
+pub fn describe(source: &Source) -> String {
+    match source {
+        Source::Env(c) => format!(
+            "{}×{} box, {} racket(s), {} ball(s)",
+            c.width, c.height, c.rackets, c.balls
+        ),
+        Source::Family(f) => {
+            let (b, m) = f.max_counts();
+            format!("a family of games (up to {b} balls and {m} rackets)")
+        }
+    }
+}
