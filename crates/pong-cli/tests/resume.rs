@@ -16,28 +16,32 @@ use std::time::Duration;
 const TINY_DVN: &str =
     "batch = 32\nreplay = 2000\neval_every = 2\neval_episodes = 2\neval_hit_cap = 5\n";
 const TINY_FNET: &str = "batch = 32\nreplay = 2000\n";
+const TINY_GENERAL: &str =
+    "envs = 4\nbatch = 32\nwarmup = 200\neval_every = 1500\neval_episodes = 2\n";
 
 /// The arguments of a tiny run of `kind` into `out`.
 fn args(kind: &str, cfg: &str, out: &str, extra: &[&str]) -> Vec<String> {
-    let mut a: Vec<String> = [
-        "train",
-        kind,
-        "--episodes",
-        "14",
-        "--seed",
-        "5",
-        "--config",
-        cfg,
-        "--out",
-        out,
-        "--checkpoint-every",
-        "2",
-        "--progress",
-        "jsonl",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .collect();
+    let mut a: Vec<String> = ["train", kind].iter().map(|s| s.to_string()).collect();
+    // The general recipe's budget is --frames (in `extra`), not episodes.
+    if !extra.contains(&"--recipe") {
+        a.extend(["--episodes".to_string(), "14".to_string()]);
+    }
+    a.extend(
+        [
+            "--seed",
+            "5",
+            "--config",
+            cfg,
+            "--out",
+            out,
+            "--checkpoint-every",
+            "2",
+            "--progress",
+            "jsonl",
+        ]
+        .iter()
+        .map(|s| s.to_string()),
+    );
     a.extend(extra.iter().map(|s| s.to_string()));
     a
 }
@@ -162,6 +166,16 @@ fn dvn_acting_by_search_resumes_bitwise_after_sigkill() {
         "dvn",
         TINY_DVN,
         &["--search", "rollout-dvn:horizon=4,budget=40frames"],
+        &VALUE_FILES,
+    );
+}
+
+#[test]
+fn general_recipe_resumes_bitwise_after_sigkill() {
+    killed_runs_resume_bitwise(
+        "dvn",
+        TINY_GENERAL,
+        &["--recipe", "general", "--frames", "6000"],
         &VALUE_FILES,
     );
 }

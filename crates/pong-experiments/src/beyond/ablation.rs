@@ -39,7 +39,7 @@ pub struct Config {
 /// The config at `scale`, training seeds `seed, seed + 1, …`.
 pub fn config(scale: Scale, seed: u64) -> Config {
     let mut base = GeneralConfig {
-        frames: scale.pick(3_000, 60_000, 150_000),
+        frames: scale.pick(3_000, 30_000, 150_000),
         ..GeneralConfig::default()
     };
     if scale == Scale::Smoke {
@@ -87,7 +87,7 @@ pub fn config(scale: Scale, seed: u64) -> Config {
                 },
             ),
         ],
-        episodes: scale.pick(3, 50, 100),
+        episodes: scale.pick(3, 30, 100),
         eval_seed: EVAL_SEED + seed,
     }
 }

@@ -28,8 +28,11 @@ pub struct Config {
     pub configs: u64,
     /// See `configs`.
     pub config_seed: u64,
-    /// Greedy (and oracle) episodes per config.
+    /// Greedy episodes per config.
     pub episodes: u64,
+    /// Oracle episodes per config (its planner costs up to ~40 ms a decision with three
+    /// balls and two rackets).
+    pub oracle_episodes: u64,
     /// The first evaluation episode's seed.
     pub eval_seed: u64,
     /// Search agents guided by the kept net.
@@ -42,14 +45,15 @@ pub struct Config {
     pub search_target: f64,
 }
 
-/// Training frames of the family's net (full and quick runs).
-const FRAMES: u64 = 1_000_000;
+/// Training frames of the family's net (full and quick runs): its validation peaked after
+/// 75 000–150 000 frames in our runs and did not rise again by 600 000.
+const FRAMES: u64 = 600_000;
 
 /// The config at `scale`, training seed `seed`.
 pub fn config(scale: Scale, seed: u64) -> Config {
     let smoke = scale == Scale::Smoke;
     let mut recipe = GeneralConfig {
-        frames: scale.pick(3_000, FRAMES, FRAMES),
+        frames: scale.pick(3_000, 100_000, FRAMES),
         ..GeneralConfig::default()
     };
     if smoke {
@@ -63,16 +67,17 @@ pub fn config(scale: Scale, seed: u64) -> Config {
         family: EnvFamily::default(),
         seed,
         recipe,
-        configs: scale.pick(2, 10, 10),
+        configs: scale.pick(2, 5, 10),
         config_seed: CONFIG_SEED + seed,
-        episodes: scale.pick(2, 30, 100),
+        episodes: scale.pick(2, 20, 100),
+        oracle_episodes: scale.pick(1, 1, 5),
         eval_seed: EVAL_SEED + seed,
         search: vec![if smoke {
             "rollout-dvn:horizon=20,budget=40frames".into()
         } else {
             "rollout-dvn:horizon=20,budget=1ms".into()
         }],
-        search_episodes: scale.pick(2, 10, 30),
+        search_episodes: scale.pick(2, 5, 30),
         greedy_target: 14.0,
         search_target: 14.9,
     }
@@ -81,7 +86,7 @@ pub fn config(scale: Scale, seed: u64) -> Config {
 /// Trains one net on the family and plays every unseen config.
 pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     let source = Source::Family(c.family.clone());
-    let per_config = 2 * c.episodes + c.search.len() as u64 * c.search_episodes;
+    let per_config = c.oracle_episodes + c.episodes + c.search.len() as u64 * c.search_episodes;
     io.bar
         .set_length(c.recipe.frames / 1000 + c.configs * per_config);
     let mut files = Vec::new();

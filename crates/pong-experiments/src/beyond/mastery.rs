@@ -55,8 +55,8 @@ pub struct Mastery {
     pub id: &'static str,
     /// Env preset.
     pub env: &'static str,
-    /// Training frames (full and quick runs).
-    pub frames: u64,
+    /// Training frames at the quick and full scales (the target is for the full run).
+    pub frames: [u64; 2],
     /// Training seeds at the smoke, quick and full scales.
     pub seeds: [u64; 3],
     /// Search agents (full and quick runs), real-time budgets.
@@ -75,8 +75,8 @@ const SEARCH_1MS: &[&str] = &[
 pub const SMALL: Mastery = Mastery {
     id: "beyond.small",
     env: "small",
-    frames: 50_000,
-    seeds: [1, 3, 5],
+    frames: [50_000, 50_000],
+    seeds: [1, 1, 5],
     search: &[],
     target: || Target {
         kept_greedy: Some(15.0),
@@ -88,7 +88,7 @@ pub const SMALL: Mastery = Mastery {
 pub const LARGE: Mastery = Mastery {
     id: "beyond.large",
     env: "large",
-    frames: 300_000,
+    frames: [150_000, 300_000],
     seeds: [1, 1, 3],
     search: SEARCH_1MS,
     target: || Target {
@@ -101,7 +101,7 @@ pub const LARGE: Mastery = Mastery {
 pub const DOUBLE: Mastery = Mastery {
     id: "beyond.double",
     env: "double",
-    frames: 300_000,
+    frames: [150_000, 300_000],
     seeds: [1, 1, 3],
     search: SEARCH_1MS,
     target: || Target {
@@ -114,7 +114,7 @@ pub const DOUBLE: Mastery = Mastery {
 pub const DOUBLE_2BALL: Mastery = Mastery {
     id: "beyond.double-2ball",
     env: "double-2ball",
-    frames: 300_000,
+    frames: [150_000, 300_000],
     seeds: [1, 1, 3],
     search: SEARCH_1MS,
     target: || Target {
@@ -129,7 +129,7 @@ impl Mastery {
         let [s, q, f] = self.seeds;
         let smoke = scale == Scale::Smoke;
         let recipe = GeneralConfig {
-            frames: if smoke { 3_000 } else { self.frames },
+            frames: scale.pick(3_000, self.frames[0], self.frames[1]),
             ..GeneralConfig::default()
         };
         let recipe = if smoke {
@@ -149,7 +149,7 @@ impl Mastery {
             env: self.env.to_string(),
             seeds: (0..scale.pick(s, q, f)).map(|k| seed + k).collect(),
             recipe,
-            episodes: scale.pick(3, 100, 100),
+            episodes: scale.pick(3, 30, 100),
             eval_seed: EVAL_SEED + seed,
             search: self
                 .search
@@ -162,7 +162,7 @@ impl Mastery {
                     }
                 })
                 .collect(),
-            search_episodes: scale.pick(2, 20, 100),
+            search_episodes: scale.pick(2, 10, 100),
             target: (self.target)(),
         }
     }
@@ -279,10 +279,11 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
             format!("target missed: {}", misses.join("; "))
         },
         notes: vec![format!(
-            "Ours: the thesis never trained a DVN on {}{}. Evaluation episodes use seeds {}+i, never seen in training or selection; the kept net is the best greedy validation on seeds 2^40+j. Time budgets depend on the machine and its load; the CSV gives the simulated frames each decision bought.",
+            "Ours: the thesis never trained a DVN on {}{}. Evaluation episodes use seeds {}+i, never seen in training or selection; the kept net is the best greedy validation on seeds 2^40+j. Time budgets depend on the machine and its load; the CSV gives the simulated frames each decision bought. The target is set for the full run ({} frames a seed here).",
             c.env,
             if c.env == "large" { " that was more than \"limited\"" } else { "" },
-            c.eval_seed
+            c.eval_seed,
+            c.recipe.frames
         )],
     })
 }
