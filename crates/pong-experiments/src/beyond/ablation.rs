@@ -100,7 +100,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     io.bar
         .set_length(c.variants.iter().map(per_run).sum::<u64>() * c.seeds.len() as u64);
     let mut files = Vec::new();
-    let mut csv = String::from("variant,seed,net,episodes,mean_hits,ci95,at_cap,train_s\n");
+    let mut csv = String::from("variant,seed,net,episodes,mean_hits,ci95,at_cap,wall_train_s\n");
     let mut facts = Vec::new();
     let mut scores: Vec<(String, f64)> = Vec::new();
     let mut all_runs = Vec::new();

@@ -123,7 +123,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
             let r = eval_with(io, &game, &agent, model, episodes, c.eval_seed)?;
             let _ = writeln!(
                 csv,
-                "{i},{},{},{},{},{},{},{},{},{agent},{episodes},{},{}",
+                "{i},{},{},{},{},{},{},{},{},\"{agent}\",{episodes},{},{}",
                 cfg.width,
                 cfg.height,
                 cfg.rackets,

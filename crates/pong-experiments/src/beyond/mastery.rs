@@ -214,13 +214,13 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     }
     let (met, misses) = judge(&c.target, &runs, &rows);
     let mut csv = String::from(
-        "seed,net,agent,episodes,mean_hits,ci95,at_cap,sim_frames_per_decision,decisions_per_s\n",
+        "seed,net,agent,episodes,mean_hits,ci95,at_cap,sim_frames_per_decision,wall_decisions_per_s\n",
     );
     for row in &rows {
         let hits: Vec<f64> = row.report.episodes.iter().map(|e| e.hits as f64).collect();
         let _ = writeln!(
             csv,
-            "{},{},{},{},{},{},{},{},{}",
+            "{},{},\"{}\",{},{},{},{},{},{}",
             row.seed,
             row.net,
             row.agent,
@@ -359,4 +359,94 @@ fn judge(t: &Target, runs: &[Trained], rows: &[Row]) -> (bool, Vec<String>) {
         check("best search at cap", best_cap, t.search_at_cap);
     }
     (misses.is_empty(), misses)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use pong_agents::eval::EpisodeResult;
+    use pong_agents::EvalReport;
+
+    /// A report whose episodes scored `hits` (cap 15).
+    fn report(hits: &[u64]) -> EvalReport {
+        EvalReport::from_episodes(
+            hits.iter()
+                .enumerate()
+                .map(|(i, &h)| EpisodeResult {
+                    seed: i as u64,
+                    hits: h,
+                    steps: 100,
+                    reward: 0.0,
+                    terminated: h < 15,
+                    truncated: h >= 15,
+                    at_cap: h >= 15,
+                    sim_frames: 0,
+                    wall_s: 0.0,
+                })
+                .collect(),
+        )
+    }
+
+    fn run(seed: u64) -> Trained {
+        Trained {
+            seed,
+            kept: "k".into(),
+            last: "l".into(),
+            evals: Vec::new(),
+            wall_s: 0.0,
+            episodes: 0,
+        }
+    }
+
+    fn row(seed: u64, net: &'static str, agent: &str, hits: &[u64]) -> Row {
+        Row {
+            seed,
+            net,
+            agent: agent.into(),
+            report: report(hits),
+        }
+    }
+
+    #[test]
+    fn every_seed_must_meet_every_rule() {
+        let t = Target {
+            kept_greedy: Some(14.5),
+            kept_at_cap: Some(0.95),
+            search_at_cap: Some(0.9),
+            ..Target::default()
+        };
+        let perfect = [15u64; 20];
+        let mut one_miss = [15u64; 20];
+        one_miss[0] = 3; // mean 14.4, 95% at the cap
+        let rows = |kept: &[u64]| {
+            vec![
+                row(1, "kept", "greedy", &perfect),
+                row(1, "kept", "rr", &perfect),
+                row(2, "kept", "greedy", kept),
+                row(2, "kept", "mcts", &[15, 15, 15, 15, 15, 15, 15, 15, 15, 0]),
+                row(2, "kept", "rr", &perfect),
+            ]
+        };
+        let runs = [run(1), run(2)];
+        assert_eq!(judge(&t, &runs, &rows(&perfect)), (true, vec![]));
+        // Seed 2's greedy mean falls below 14.5: the whole target is missed, and says where.
+        let (met, misses) = judge(&t, &runs, &rows(&one_miss));
+        assert!(!met);
+        assert_eq!(misses.len(), 1, "{misses:?}");
+        assert!(
+            misses[0].starts_with("seed 2: kept greedy 14.400"),
+            "{misses:?}"
+        );
+        // A rule nobody measured is a miss, not a pass.
+        let t = Target {
+            last_greedy: Some(14.5),
+            ..Target::default()
+        };
+        let (met, misses) = judge(&t, &runs, &rows(&perfect));
+        assert!(!met);
+        assert!(
+            misses.iter().all(|m| m.contains("not measured")),
+            "{misses:?}"
+        );
+    }
 }
