@@ -167,32 +167,16 @@ impl RunLog {
         net: &Mlp,
         eval: impl Fn(&Mlp) -> f64,
     ) -> &EpisodeMetrics {
-        let m = EpisodeMetrics {
-            episode: ep,
-            hits: s.hits,
-            steps: s.steps,
-            epsilon: eps,
-            mean_loss: if self.loss_n > 0 {
-                self.loss_sum / self.loss_n as f64
-            } else {
-                0.0
-            },
-            wall_s: self.start.elapsed().as_secs_f64(),
-        };
-        (self.loss_sum, self.loss_n) = (0.0, 0);
-        self.metrics.push(m);
+        self.push_episode(ep, s, eps);
         if (self.eval_every > 0 && (ep + 1).is_multiple_of(self.eval_every))
             || ep + 1 == self.episodes
         {
-            let hits = eval(net);
-            self.evals.push(EvalPoint {
+            let point = EvalPoint {
                 episode: ep + 1,
-                mean_hits: hits,
+                mean_hits: eval(net),
                 frames: self.frames,
-            });
-            if hits >= self.best_hits {
-                (self.best, self.best_hits, self.best_episode) = (net.clone(), hits, ep + 1);
-            }
+            };
+            self.push_eval(point, net);
         }
         self.metrics.last().expect("just pushed")
     }

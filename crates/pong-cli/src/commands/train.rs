@@ -7,7 +7,7 @@ use crate::error::{bad, from_run, load_env};
 use pong_agents::learn::fnet::ThresholdRule;
 use pong_agents::learn::general::{GeneralConfig, Source};
 use pong_agents::learn::DqnConfig;
-use pong_agents::{AgentSpec, Checkpoint, DvnConfig, Features, FnetConfig, ValueNet};
+use pong_agents::{AgentSpec, Checkpoint, DvnConfig, Features, FnetConfig, TrainOutcome, ValueNet};
 use pong_env::family::EnvFamily;
 use pong_env::{EnvConfig, Game, PRESETS};
 use pong_run::general;
@@ -367,22 +367,35 @@ fn train_general(args: &TrainArgs, base: &Base, opts: &Options, out: &Path) -> a
         cfg.seed,
         o.wall_s
     );
+    let best = format!(
+        "best greedy validation   {:.2} hits (cap {}, {} episodes on validation seeds) after {} episodes",
+        o.best_hits, cfg.eval_hit_cap, cfg.eval_episodes, o.best_episode
+    );
+    print_value_run(o, &j, last50, &best, out, args.json)
+}
+
+/// The lines every DVN or DQN run ends with, and its JSON with `--json`.
+fn print_value_run(
+    o: &TrainOutcome,
+    j: &TrainJson,
+    last50: f64,
+    best: &str,
+    out: &Path,
+    json: bool,
+) -> anyhow::Result<()> {
     println!(
         "frames        {} ({:.0} per second, {} gradient steps)",
         o.frames, j.frames_per_s, o.grad_steps
     );
     println!("hits, last 50 episodes   {last50:.2}");
-    println!(
-        "best greedy validation   {:.2} hits (cap {}, {} episodes on validation seeds) after {} episodes",
-        o.best_hits, cfg.eval_hit_cap, cfg.eval_episodes, o.best_episode
-    );
+    println!("{best}");
     println!(
         "wrote {}/{{model,last}}.safetensors, metrics.csv, evals.csv, curve.svg, curve.png, config.toml, {}",
         out.display(),
         resume::CHECKPOINT
     );
-    if args.json {
-        println!("{}", serde_json::to_string(&j)?);
+    if json {
+        println!("{}", serde_json::to_string(j)?);
     }
     Ok(())
 }
@@ -469,24 +482,11 @@ fn report_value_run(
             o.sim_frames as f64 / o.frames.max(1) as f64
         );
     }
-    println!(
-        "frames        {} ({:.0} per second, {} gradient steps)",
-        o.frames, j.frames_per_s, o.grad_steps
-    );
-    println!("hits, last 50 episodes   {last50:.2}");
-    println!(
+    let best = format!(
         "best greedy evaluation   {:.2} hits (cap {}, {} episodes) after episode {}",
         o.best_hits, s.eval_hit_cap, s.eval_episodes, o.best_episode
     );
-    println!(
-        "wrote {}/{{model,last}}.safetensors, metrics.csv, evals.csv, curve.svg, curve.png, config.toml, {}",
-        out.display(),
-        resume::CHECKPOINT
-    );
-    if args.json {
-        println!("{}", serde_json::to_string(&j)?);
-    }
-    Ok(())
+    print_value_run(o, &j, last50, &best, out, args.json)
 }
 
 fn train_fnet(args: &TrainArgs, base: &Base, opts: &Options, out: &Path) -> anyhow::Result<()> {
