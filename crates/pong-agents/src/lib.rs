@@ -53,8 +53,8 @@ pub use learn::{
 pub use nn::{Mlp, MlpShape, Output};
 pub use policy::{agent_seed, Agent, DqnAgent, GreedyAgent, OracleAgent, RandomAgent, Ties};
 pub use search::{
-    Budget, BudgetError, FinalMove, Leaf, MctsAgent, MctsConfig, Pruner, RolloutAgent,
-    RolloutConfig, SimCost,
+    Budget, BudgetError, FinalMove, GumbelAgent, GumbelConfig, GumbelFinal, Leaf, MctsAgent,
+    MctsConfig, Pruner, RolloutAgent, RolloutConfig, SimCost,
 };
 pub use spec::{AgentFactory, AgentInputs, AgentSpec, SpecError};
 pub use value::{Checkpoint, CheckpointError, Features, ValueNet};

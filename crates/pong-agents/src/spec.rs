@@ -4,18 +4,18 @@
 
 #![deny(clippy::unwrap_used, clippy::expect_used)]
 
-use crate::learn::{Actor, DvnConfig, GreedyActor, SearchActor};
+use crate::learn::{Actor, DvnConfig, GreedyActor, SearchActor, ThesisMctsActor};
 use crate::nn::{Mlp, MlpShape, Output};
 use crate::policy::{Agent, DqnAgent, GreedyAgent, OracleAgent, RandomAgent, Ties};
 use crate::search::{Budget, Leaf, MctsAgent, MctsConfig, Pruner, RolloutAgent, RolloutConfig};
-use crate::search::{FinalMove, SimCost};
+use crate::search::{FinalMove, GumbelAgent, GumbelConfig, GumbelFinal, SimCost};
 use crate::value::{Checkpoint, Features, ValueNet};
 use pong_env::{EnvConfig, Game};
 use std::collections::BTreeMap;
 use std::fmt;
 
 /// Every agent name of docs/algorithms.md §5.
-pub const AGENT_NAMES: [&str; 8] = [
+pub const AGENT_NAMES: [&str; 10] = [
     "random",
     "oracle",
     "greedy",
@@ -24,11 +24,15 @@ pub const AGENT_NAMES: [&str; 8] = [
     "rollout-dvn",
     "mcts",
     "mcts-dvn",
+    "gumbel",
+    "gumbel-dvn",
 ];
 
 /// Every key of docs/algorithms.md §5, `fthreshold` (the fail-state threshold, overriding the
-/// checkpoint's) and `crn` (common random numbers across root actions in RR).
-pub const AGENT_KEYS: [&str; 12] = [
+/// checkpoint's), `crn` (common random numbers across root actions in RR), and the Gumbel
+/// root's `k` and `gumbel_scale`; `explore` (`train dvn --search mcts-dvn:…` only) chooses how
+/// its exploration moves are made.
+pub const AGENT_KEYS: [&str; 15] = [
     "horizon",
     "budget",
     "cost",
@@ -41,6 +45,9 @@ pub const AGENT_KEYS: [&str; 12] = [
     "norm",
     "fthreshold",
     "crn",
+    "k",
+    "gumbel_scale",
+    "explore",
 ];
 
 /// A parsed AGENT string.
@@ -59,7 +66,7 @@ pub enum SpecError {
     #[error("agent: {0}")]
     Malformed(String),
     /// Not a name of docs/algorithms.md §5.
-    #[error("unknown agent `{0}` (expected one of: random, oracle, greedy, dqn, rollout, rollout-dvn, mcts, mcts-dvn)")]
+    #[error("unknown agent `{0}` (expected one of: random, oracle, greedy, dqn, rollout, rollout-dvn, mcts, mcts-dvn, gumbel, gumbel-dvn)")]
     UnknownAgent(String),
     /// Not a key of docs/algorithms.md §5, or malformed.
     #[error("agent `{agent}`: {reason}")]
@@ -255,7 +262,10 @@ impl AgentSpec {
     /// network records one (the general recipe's discount per time unit) and the spec does not
     /// give `gamma` itself: a leaf value is only meaningful under its own discount.
     fn with_model_gamma(&self, game: &Game, inputs: &AgentInputs<'_>) -> AgentSpec {
-        let uses_value_net = matches!(self.name.as_str(), "greedy" | "rollout-dvn" | "mcts-dvn");
+        let uses_value_net = matches!(
+            self.name.as_str(),
+            "greedy" | "rollout-dvn" | "mcts-dvn" | "gumbel-dvn"
+        );
         let model_gamma = inputs.model.and_then(|(_, c)| c.gamma_for(game));
         match model_gamma {
             Some(g) if uses_value_net && !self.options.contains_key("gamma") => {
@@ -347,6 +357,24 @@ impl AgentSpec {
                 }
                 Ok(Box::new(move || Box::new(agent.clone())))
             }
+            "gumbel" | "gumbel-dvn" => {
+                self.allow_only(&[
+                    "budget",
+                    "k",
+                    "gumbel_scale",
+                    "horizon",
+                    "cost",
+                    "gamma",
+                    "final",
+                ])?;
+                let leaf = if self.name == "gumbel" {
+                    Leaf::Zero
+                } else {
+                    Leaf::Dvn(Box::new(self.net(game, inputs, "dvn", 1)?))
+                };
+                let agent = GumbelAgent::new(self.gumbel_config()?, leaf);
+                Ok(Box::new(move || Box::new(agent.clone())))
+            }
             other => Err(SpecError::NotAvailable(other.to_string())),
         }
     }
@@ -371,13 +399,28 @@ impl AgentSpec {
                 self.allow_only(&[])?;
                 Ok(Box::new(GreedyActor::new(cfg.gamma)))
             }
+            _ if self.name != "mcts-dvn" && self.options.contains_key("explore") => {
+                Err(SpecError::BadOption {
+                    agent: self.name.clone(),
+                    reason: "`explore` applies to train dvn --search mcts-dvn only".into(),
+                })
+            }
             "rollout-dvn" => {
                 let agent = RolloutAgent::new(self.rollout_config()?, leaf());
                 Ok(Box::new(SearchActor::new(agent, &game, cfg.seed)))
             }
             "mcts-dvn" => {
                 let agent = MctsAgent::new(self.mcts_config()?, leaf());
-                Ok(Box::new(SearchActor::new(agent, &game, cfg.seed)))
+                match self.options.get("explore").map(String::as_str) {
+                    None | Some("epsilon") => {
+                        Ok(Box::new(SearchActor::new(agent, &game, cfg.seed)))
+                    }
+                    Some("thesis") => Ok(Box::new(ThesisMctsActor::new(agent, &game, cfg.seed))),
+                    Some(v) => Err(SpecError::BadOption {
+                        agent: self.name.clone(),
+                        reason: format!("`explore={v}`: expected epsilon (uniformly random exploration moves) or thesis (exploration moves by MCTS with c = 100 and visit counts, the others by Q)"),
+                    }),
+                }
             }
             other => Err(SpecError::BadOption {
                 agent: other.to_string(),
@@ -469,6 +512,41 @@ impl AgentSpec {
         })
     }
 
+    /// The settings of a `gumbel` / `gumbel-dvn` spec (defaults: budget 10ms, every action
+    /// considered, Gumbel scale 1, horizon 20, gamma 0.95, no cost, the move by Q).
+    pub fn gumbel_config(&self) -> Result<GumbelConfig, SpecError> {
+        let bad = |reason: String| SpecError::BadOption {
+            agent: self.name.clone(),
+            reason,
+        };
+        let k: usize = self.take("k", pong_env::MAX_ACTIONS)?;
+        if k == 0 {
+            return Err(bad("k must be at least 1".into()));
+        }
+        let gumbel_scale: f32 = self.take("gumbel_scale", 1.0)?;
+        if !(gumbel_scale >= 0.0 && gumbel_scale.is_finite()) {
+            return Err(bad("gumbel_scale must be a non-negative number".into()));
+        }
+        let horizon: u32 = self.take("horizon", 20)?;
+        if horizon == 0 {
+            return Err(bad("horizon must be at least 1".into()));
+        }
+        let final_move = match self.options.get("final").map(String::as_str) {
+            None | Some("q") => GumbelFinal::Q,
+            Some("score") => GumbelFinal::Score,
+            Some(v) => return Err(bad(format!("`final={v}`: expected q or score"))),
+        };
+        Ok(GumbelConfig {
+            budget: self.budget()?,
+            k,
+            gumbel_scale,
+            horizon,
+            gamma: self.gamma()?,
+            cost: self.cost()?,
+            final_move,
+        })
+    }
+
     fn gamma(&self) -> Result<f32, SpecError> {
         let g: f32 = self.take("gamma", 0.95)?;
         if !(0.0..=1.0).contains(&g) {
@@ -532,5 +610,32 @@ mod tests {
                 "{bad}"
             );
         }
+    }
+
+    #[test]
+    fn gumbel_options_are_checked() {
+        let game = pong_env::Game::new(pong_env::EnvConfig::small()).unwrap();
+        let err = |text: &str| {
+            AgentSpec::parse(text)
+                .and_then(|s| s.factory(&game, &AgentInputs::default()).map(|_| ()))
+                .err()
+                .map(|e| e.to_string())
+                .unwrap_or_default()
+        };
+        assert_eq!(
+            err("gumbel:budget=60iters,k=2,gumbel_scale=0.5,final=score"),
+            ""
+        );
+        assert!(err("gumbel:k=0").contains("k must be at least 1"));
+        assert!(err("gumbel:gumbel_scale=-1").contains("non-negative"));
+        assert!(err("gumbel:final=visits").contains("q or score"));
+        assert!(err("gumbel:c=2").contains("does not take `c`"));
+        assert!(err("gumbel-dvn:budget=60iters").contains("--model"));
+        let c = AgentSpec::parse("gumbel:budget=500frames,k=4")
+            .unwrap()
+            .gumbel_config()
+            .unwrap();
+        assert_eq!((c.k, c.budget, c.horizon), (4, Budget::Frames(500), 20));
+        assert_eq!(c.final_move, GumbelFinal::Q);
     }
 }

@@ -79,6 +79,7 @@ fn dvn_resumes_bit_for_bit() {
 fn dvn_acting_by_search_resumes_bit_for_bit() {
     dvn_resumes("rollout-dvn:horizon=4,budget=60frames", &dvn_cfg());
     dvn_resumes("mcts-dvn:budget=10iters,reuse=true", &dvn_cfg());
+    dvn_resumes("mcts-dvn:budget=10iters,explore=thesis", &dvn_cfg());
 }
 
 #[test]

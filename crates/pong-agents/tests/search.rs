@@ -4,7 +4,7 @@
 use pong_agents::eval::{evaluate, EpisodeResult};
 use pong_agents::ValueNet;
 use pong_agents::{Agent, AgentSpec};
-use pong_agents::{Leaf, MctsAgent, RolloutAgent};
+use pong_agents::{GumbelAgent, Leaf, MctsAgent, RolloutAgent};
 use pong_agents::{Mlp, MlpShape, Output};
 use pong_env::{EnvConfig, Game};
 
@@ -28,6 +28,11 @@ fn episodes(game: &Game, spec: &str, dvn: bool, threads: usize) -> Vec<EpisodeRe
         if spec.name.starts_with("rollout") {
             Box::new(RolloutAgent::new(
                 spec.rollout_config().unwrap(),
+                leaf(game, dvn),
+            ))
+        } else if spec.name.starts_with("gumbel") {
+            Box::new(GumbelAgent::new(
+                spec.gumbel_config().unwrap(),
                 leaf(game, dvn),
             ))
         } else {
@@ -63,6 +68,8 @@ fn frame_and_iteration_budgets_are_thread_independent() {
             ("rollout-dvn:horizon=4,budget=200frames", true),
             ("mcts:budget=30iters", false),
             ("mcts-dvn:budget=30iters,reuse=true,norm=true", true),
+            ("gumbel:horizon=10,budget=300frames", false),
+            ("gumbel-dvn:horizon=4,budget=40iters,k=4", true),
         ] {
             let one = episodes(&game, spec, dvn, 1);
             let two = episodes(&game, spec, dvn, 2);

@@ -5,6 +5,8 @@
 //!   `recipe = general`, their features (`general-bBrM`) and `gamma_unit` (or `gamma_frame`,
 //!   a fixed discount per frame), so that
 //!   `eval --model` uses the discount they were trained with on any game they can read;
+//! - `snapshots/frames-<N>.safetensors`: the weights every validation judged, after N frames,
+//!   with its score (`validation_hits`): the same net at every strength it went through;
 //! - `metrics.csv` (one row per finished episode, in the order they finished), `evals.csv`
 //!   (`episode, frames, mean_hits` of every validation), `curve.svg` / `curve.png`;
 //! - `config.toml`: what it trained on (an env or a family), the recipe and every setting.
@@ -33,39 +35,78 @@ struct RunConfig<'a> {
     hyperparameters: &'a GeneralConfig,
 }
 
-struct GeneralJob(GeneralTrainer);
+struct GeneralJob<'a> {
+    trainer: GeneralTrainer,
+    dir: &'a Path,
+    /// The first error writing a snapshot (reported when the run ends).
+    failed: Option<Error>,
+}
 
-impl Job for GeneralJob {
+impl GeneralJob<'_> {
+    /// Writes the nets of the validations since the last call into `snapshots/`, before the
+    /// run's state is saved (so a resumed run has every snapshot of the validations it holds).
+    fn write_snapshots(&mut self) {
+        let t = &mut self.trainer;
+        for (point, net) in t.take_validated() {
+            let path = self
+                .dir
+                .join("snapshots")
+                .join(format!("frames-{}.safetensors", point.frames));
+            let written = checkpoint(
+                &net,
+                t.source(),
+                t.config(),
+                t.features(),
+                "snapshot",
+                point.frames,
+            )
+            .and_then(|mut c| {
+                c.extra
+                    .insert("validation_hits".into(), point.mean_hits.to_string());
+                std::fs::create_dir_all(self.dir.join("snapshots"))
+                    .map_err(|e| Error::Input(format!("{}: {e}", self.dir.display())))?;
+                Ok(c.save(&path)?)
+            });
+            if let (Err(e), None) = (written, &self.failed) {
+                self.failed = Some(e);
+            }
+        }
+    }
+}
+
+impl Job for GeneralJob<'_> {
     fn episodes_done(&self) -> u64 {
-        self.0.episodes_done()
+        self.trainer.episodes_done()
     }
     fn episodes(&self) -> u64 {
         u64::MAX
     }
     fn step(&mut self) -> Option<EpisodeMetrics> {
-        self.0.train_until_episode()
+        let m = self.trainer.train_until_episode();
+        self.write_snapshots();
+        m
     }
     fn frames(&self) -> u64 {
-        self.0.frames()
+        self.trainer.frames()
     }
     fn evals(&self) -> &[EvalPoint] {
-        self.0.evals()
+        self.trainer.evals()
     }
     fn metrics(&self) -> &[EpisodeMetrics] {
-        self.0.metrics()
+        self.trainer.metrics()
     }
     fn state(&self) -> Result<TrainState, StateError> {
-        self.0.save()
+        self.trainer.save()
     }
     fn finished(&self) -> bool {
-        self.0.is_done()
+        self.trainer.is_done()
     }
     fn position(&self) -> String {
         format!(
             "{} of {} frames ({} episodes)",
-            self.0.frames(),
-            self.0.config().frames,
-            self.0.episodes_done()
+            self.trainer.frames(),
+            self.trainer.config().frames,
+            self.trainer.episodes_done()
         )
     }
 }
@@ -142,9 +183,16 @@ pub fn train(
         None => GeneralTrainer::new(source.clone(), cfg)?,
     };
     let features = trainer.features();
-    let mut job = GeneralJob(trainer);
+    let mut job = GeneralJob {
+        trainer,
+        dir,
+        failed: None,
+    };
     resume::drive(&mut job, dir, opts, on_progress)?;
-    let outcome = job.0.finish();
+    if let Some(e) = job.failed {
+        return Err(e);
+    }
+    let outcome = job.trainer.finish();
     let model = dir.join("model.safetensors");
     let best_frames = outcome
         .evals

@@ -2,7 +2,7 @@
 
 use super::StateError;
 use crate::policy::{Agent, Greedy, Ties};
-use crate::search::{Carry, Leaf, MctsAgent, RolloutAgent};
+use crate::search::{Carry, FinalMove, Leaf, MctsAgent, RolloutAgent};
 use crate::value::ValueNet;
 use pong_env::{Game, State};
 use rand_pcg::Pcg64Mcg;
@@ -19,6 +19,18 @@ pub trait Actor: Send {
         online: &mut ValueNet,
         rng: &mut Pcg64Mcg,
     ) -> (usize, u64);
+
+    /// An exploration move (the trainer explores with probability ε): `None` for a uniformly
+    /// random action, drawn by the trainer; an actor with its own way to explore returns the
+    /// action and its simulated frames.
+    fn explore(
+        &mut self,
+        _game: &Game,
+        _s: &State,
+        _online: &mut ValueNet,
+    ) -> Option<(usize, u64)> {
+        None
+    }
 
     /// Called before every training episode: what the actor keeps across episodes is then only
     /// what [`Actor::save`] saves.
@@ -140,5 +152,129 @@ impl<A: LeafSearch> Actor for SearchActor<A> {
         let c = serde_json::from_str(text).map_err(|e| StateError(format!("actor: {e}")))?;
         self.agent.set_carry(c);
         Ok(())
+    }
+}
+
+/// The exploration constant of the thesis's exploration moves (§3.6.3: "increased temporarily
+/// to 100, in order to properly match the exploitation term").
+pub const THESIS_EXPLORATION_C: f32 = 100.0;
+
+/// MCTS + DVN while training as the thesis ran it (algorithm 9, fig. 4.9): an exploration move
+/// (probability ε) searches with c = 100 and plays the most visited root child; every other
+/// move searches with the agent's own c and plays the best Q. There are no uniformly random
+/// moves.
+#[derive(Clone, Debug)]
+pub struct ThesisMctsActor {
+    inner: SearchActor<MctsAgent>,
+    c: f32,
+}
+
+impl ThesisMctsActor {
+    /// Acting with `agent` (its `c` used on the exploiting moves), seeded from `seed`.
+    pub fn new(mut agent: MctsAgent, game: &Game, seed: u64) -> Self {
+        let c = agent.config_mut().c;
+        ThesisMctsActor {
+            inner: SearchActor::new(agent, game, seed),
+            c,
+        }
+    }
+
+    fn search(
+        &mut self,
+        game: &Game,
+        s: &State,
+        online: &mut ValueNet,
+        c: f32,
+        final_move: FinalMove,
+    ) -> (usize, u64) {
+        let cfg = self.inner.agent.config_mut();
+        (cfg.c, cfg.final_move) = (c, final_move);
+        let mut unused = rand::SeedableRng::seed_from_u64(0);
+        self.inner.act(game, s, online, &mut unused)
+    }
+}
+
+impl Actor for ThesisMctsActor {
+    fn act(
+        &mut self,
+        game: &Game,
+        s: &State,
+        online: &mut ValueNet,
+        _rng: &mut Pcg64Mcg,
+    ) -> (usize, u64) {
+        let c = self.c;
+        self.search(game, s, online, c, FinalMove::Q)
+    }
+
+    fn explore(&mut self, game: &Game, s: &State, online: &mut ValueNet) -> Option<(usize, u64)> {
+        Some(self.search(game, s, online, THESIS_EXPLORATION_C, FinalMove::Visits))
+    }
+
+    fn start_episode(&mut self) {
+        self.inner.start_episode();
+    }
+
+    fn save(&self) -> Result<Option<String>, StateError> {
+        self.inner.save()
+    }
+
+    fn restore(&mut self, saved: Option<&str>) -> Result<(), StateError> {
+        self.inner.restore(saved)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::nn::{Mlp, MlpShape, Output};
+    use crate::search::{Budget, MctsConfig};
+    use crate::value::Features;
+
+    /// One frame from a miss (a hit to the right, misses elsewhere, each a leaf): with the
+    /// agent's c = √2 the hit soaks up the visits and the move is the best Q; an exploration
+    /// move's c = 100 matches the ±100 rewards, so the visits spread over the three children.
+    #[test]
+    fn thesis_exploration_moves_search_with_c_100_and_play_by_visits() {
+        let (game, s) = crate::search::falling_ball(225.0, 172.0);
+        let shape = MlpShape {
+            input: game.obs_len(),
+            hidden: vec![4],
+            output: 1,
+            out: Output::Linear,
+        };
+        let mut online = ValueNet::with_features(Mlp::new(shape, 0), &game, Features::Obs, 1);
+        let agent = MctsAgent::new(
+            MctsConfig::new(Budget::Count(60)),
+            Leaf::Dvn(Box::new(online.clone())),
+        );
+        let mut actor = ThesisMctsActor::new(agent, &game, 3);
+        let visits = |a: &mut ThesisMctsActor| {
+            let t = &a.inner.agent.tree;
+            let first = t.node[0].first_child as usize;
+            (0..3)
+                .map(|i| t.node[first + i].visits)
+                .collect::<Vec<u32>>()
+        };
+        let mut rng = rand::SeedableRng::seed_from_u64(0);
+        let (a, sim) = actor.act(&game, &s, &mut online, &mut rng);
+        assert_eq!(a, 2);
+        assert!(sim > 0);
+        let exploit = visits(&mut actor);
+        assert_eq!(actor.inner.agent.config_mut().final_move, FinalMove::Q);
+        let (_, sim) = actor
+            .explore(&game, &s, &mut online)
+            .expect("MCTS explores");
+        assert!(sim > 0);
+        let explore = visits(&mut actor);
+        assert_eq!(actor.inner.agent.config_mut().c, THESIS_EXPLORATION_C);
+        assert_eq!(actor.inner.agent.config_mut().final_move, FinalMove::Visits);
+        let spread = |v: &[u32]| v.iter().max().unwrap() - v.iter().min().unwrap();
+        assert!(
+            spread(&explore) < spread(&exploit),
+            "{explore:?} vs {exploit:?}"
+        );
+        // The default actors leave exploration to the trainer's random move.
+        let mut greedy = GreedyActor::new(0.95);
+        assert!(greedy.explore(&game, &s, &mut online).is_none());
     }
 }

@@ -361,7 +361,13 @@ impl DvnTrainer {
         let mut s = self.game.reset(self.cfg.seed.wrapping_add(ep));
         loop {
             let a = if self.rng.random::<f64>() < eps {
-                self.rng.random_range(0..n_actions)
+                match actor.explore(&self.game, &s, &mut self.nets.online) {
+                    Some((a, sim)) => {
+                        self.log.sim_frames += sim;
+                        a
+                    }
+                    None => self.rng.random_range(0..n_actions),
+                }
             } else {
                 let (a, sim) = actor.act(&self.game, &s, &mut self.nets.online, &mut self.rng);
                 self.log.sim_frames += sim;

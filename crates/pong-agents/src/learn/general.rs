@@ -330,6 +330,9 @@ pub struct GeneralTrainer {
     frames: u64,
     log: RunLog,
     next_eval: u64,
+    /// The validations since the last [`GeneralTrainer::take_validated`], with the weights they
+    /// judged (not part of the saved state: a run writes them out before it saves).
+    validated: Vec<(EvalPoint, Mlp)>,
     scratch: Scratch,
 }
 
@@ -398,6 +401,7 @@ impl GeneralTrainer {
             frames: 0,
             log: RunLog::new(&nets.online.net, u64::MAX, 0),
             next_eval: cfg.eval_every,
+            validated: Vec::new(),
             games: Vec::new(),
             nets,
             features,
@@ -682,14 +686,19 @@ impl GeneralTrainer {
             self.cfg.eval_episodes,
         );
         let episodes = self.episodes_done();
-        self.log.push_eval(
-            EvalPoint {
-                episode: episodes,
-                mean_hits: hits,
-                frames: self.frames,
-            },
-            &net,
-        );
+        let point = EvalPoint {
+            episode: episodes,
+            mean_hits: hits,
+            frames: self.frames,
+        };
+        self.log.push_eval(point.clone(), &net);
+        self.validated.push((point, net));
+    }
+
+    /// The validations since the last call, each with the weights it judged (in reward units):
+    /// snapshots of the net at every strength it went through.
+    pub fn take_validated(&mut self) -> Vec<(EvalPoint, Mlp)> {
+        std::mem::take(&mut self.validated)
     }
 
     /// The whole state between episodes, to resume from.

@@ -18,7 +18,7 @@ pub mod schedule;
 pub mod state;
 pub mod tabular;
 
-pub use actor::{Actor, GreedyActor, LeafSearch, SearchActor};
+pub use actor::{Actor, GreedyActor, LeafSearch, SearchActor, ThesisMctsActor};
 pub use dqn::{DqnConfig, DqnTrainer};
 pub use dvn::{DvnConfig, DvnTrainer, EVAL_SEED_BASE};
 pub use error::{HyperparameterError, TrainError};

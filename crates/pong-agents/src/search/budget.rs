@@ -106,6 +106,10 @@ impl Meter {
             frames: 0,
         }
     }
+    /// Time since the decision began.
+    pub fn elapsed(&self) -> Duration {
+        self.start.elapsed()
+    }
     /// Whether the budget allows another playout or iteration.
     #[inline]
     pub fn more(&self) -> bool {

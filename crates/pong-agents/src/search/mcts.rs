@@ -191,6 +191,12 @@ impl MctsAgent {
         }
     }
 
+    /// Its settings, to change between decisions (the thesis's training switches `c` and the
+    /// final move on exploration moves).
+    pub fn config_mut(&mut self) -> &mut MctsConfig {
+        &mut self.cfg
+    }
+
     /// Prunes children with a fail-state network at every expansion (`everywhere`,
     /// `prune=true`) or at the root's only (`prune=root`).
     pub fn with_pruner(mut self, pruner: Pruner, everywhere: bool) -> Self {

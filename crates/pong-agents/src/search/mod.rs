@@ -1,7 +1,7 @@
 //! The search layer (docs/algorithms.md §4): one core over two small interfaces — the game model
 //! ([`pong_env::Game`] stepping a `Copy` [`pong_env::State`]) and a [`Leaf`] value — with
-//! random rollout ([`RolloutAgent`]) and Monte Carlo tree search ([`MctsAgent`]) as thin
-//! policies on it.
+//! random rollout ([`RolloutAgent`]), Monte Carlo tree search ([`MctsAgent`]) and a Gumbel root
+//! with sequential halving over playouts ([`GumbelAgent`]) as thin policies on it.
 //!
 //! Budgets per decision ([`Budget`]): wall-clock time, rollouts, simulated frames, or MCTS
 //! iterations. Frame and iteration budgets are bit-for-bit reproducible; time budgets are
@@ -10,12 +10,14 @@
 //! (the thesis's stress-test dummy loop), calibrated once per process.
 
 mod budget;
+pub mod gumbel;
 mod leaf;
 pub mod mcts;
 mod prune;
 pub mod rollout;
 
 pub use budget::{Budget, BudgetError, Meter, SimCost};
+pub use gumbel::{GumbelAgent, GumbelConfig, GumbelFinal};
 pub use leaf::Leaf;
 pub use mcts::{FinalMove, MctsAgent, MctsConfig};
 pub use prune::Pruner;

@@ -52,6 +52,42 @@ impl RolloutConfig {
     }
 }
 
+/// One playout from `root`: first action `a0`, then uniformly random joint actions from `rng`
+/// until `horizon` frames or termination, each frame paying `cost` and counted in `meter`.
+/// Returns the discounted return `Σ_t γ^t r_t`, the last state and whether it is alive at the
+/// horizon (then the caller adds `γ^horizon·V(last)`).
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub(crate) fn random_playout(
+    game: &Game,
+    root: &State,
+    a0: usize,
+    horizon: u32,
+    gamma: f32,
+    cost: &SimCost,
+    rng: &mut Pcg64Mcg,
+    meter: &mut Meter,
+) -> (f32, State, bool) {
+    let n = game.n_actions() as u64;
+    let mut s = *root;
+    let (mut ret, mut disc) = (0.0f32, 1.0f32);
+    let mut a = a0;
+    for step in 0..horizon {
+        if step > 0 {
+            a = ((rng.next_u32() as u64 * n) >> 32) as usize;
+        }
+        let st = game.step(&mut s, a);
+        cost.pay();
+        meter.frames += 1;
+        ret += disc * st.reward as f32;
+        disc *= gamma;
+        if st.terminated {
+            return (ret, s, false);
+        }
+    }
+    (ret, s, true)
+}
+
 /// The RR / RR + DVN player.
 #[derive(Clone, Debug)]
 pub struct RolloutAgent {
@@ -130,18 +166,17 @@ impl RolloutAgent {
         a0: usize,
         meter: &mut Meter,
     ) -> (f32, State, bool) {
-        let n = game.n_actions() as u64;
+        if !(self.prune_playouts && self.pruner.is_some()) {
+            let (h, g, cost) = (self.cfg.horizon, self.cfg.gamma, self.cfg.cost);
+            return random_playout(game, root, a0, h, g, &cost, &mut self.rng, meter);
+        }
         let mut s = *root;
         let (mut ret, mut disc) = (0.0f32, 1.0f32);
-        let mut a = a0;
         for step in 0..self.cfg.horizon {
-            let st = if step > 0 && self.prune_playouts && self.pruner.is_some() {
+            let st = if step > 0 {
                 self.pruned_step(game, &mut s, meter)
             } else {
-                if step > 0 {
-                    a = ((self.rng.next_u32() as u64 * n) >> 32) as usize;
-                }
-                let st = game.step(&mut s, a);
+                let st = game.step(&mut s, a0);
                 self.cfg.cost.pay();
                 meter.frames += 1;
                 st
