@@ -152,6 +152,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
             ("spread of marginal means: lr / batch / hidden".into(), format!("{s_lr:.0} / {s_batch:.0} / {s_hidden:.0} hits")),
         ],
         agrees: both(winner, hidden_over_batch),
+        rule: crate::rules::AD_HOC,
         verdict: format!(
             "best: lr {}, batch {}, {} hidden ({}); hidden neurons {} batch size (spread {s_hidden:.0} vs {s_batch:.0} total hits)",
             best.0,

@@ -1,9 +1,9 @@
 //! Training curves (thesis figures 4.1, 4.2, 4.5, 4.6, 4.9): a DVN trained once per seed,
 //! acting greedily or by search, its hits per episode and their moving average over seeds.
 
-use crate::common::{both, budget, pm, scaled_dvn};
+use crate::common::{both, budget, scaled_dvn};
 use crate::experiment::{Agreement, Io, Outcome, Scale};
-use crate::stats::{ci95, mean, sd, slope};
+use crate::stats::{bootstrap_mean_ci, mean, sd};
 use pong_agents::learn::EpisodeMetrics;
 use pong_agents::{AgentSpec, DvnConfig, Mlp};
 use pong_run::plot::{moving_average, Chart, Series};
@@ -25,6 +25,8 @@ pub struct Curve {
     pub seeds: [u64; 3],
     /// The thesis's wall time, seconds.
     pub thesis_s: Option<f64>,
+    /// The rule its verdict applies.
+    pub rule: crate::rules::Rule,
 }
 
 /// Everything a training-curve run reads.
@@ -46,6 +48,13 @@ pub struct CurveConfig {
     pub thesis_s: Option<f64>,
     /// The thesis's episode count on this env.
     pub thesis_episodes: u64,
+    /// The verdict rule (part of the config, so that a changed rule reruns the experiment).
+    pub rule: String,
+    /// Greedy evaluation episodes of each seed's best and final weights (seeds
+    /// `1 000 000 + S + i`).
+    pub greedy_episodes: u64,
+    /// The first of those episodes' seeds.
+    pub greedy_seed: u64,
 }
 
 impl Curve {
@@ -69,6 +78,9 @@ impl Curve {
             ),
             thesis_s: self.thesis_s,
             thesis_episodes: DvnConfig::for_env(self.env).episodes,
+            rule: self.rule.id.to_string(),
+            greedy_episodes: scale.pick(2, 20, 50),
+            greedy_seed: crate::beyond::EVAL_SEED + seed,
         }
     }
 }
@@ -81,6 +93,7 @@ pub const FIG41: Curve = Curve {
     episodes: [30, 400, 400],
     seeds: [2, 2, 5],
     thesis_s: Some(1848.0),
+    rule: crate::rules::AD_HOC,
 };
 /// Figure 4.2: greedy on `large`.
 pub const FIG42: Curve = Curve {
@@ -90,6 +103,7 @@ pub const FIG42: Curve = Curve {
     episodes: [20, 250, 500],
     seeds: [2, 2, 3],
     thesis_s: None,
+    rule: crate::rules::STEADY_LIMITED,
 };
 /// Figure 4.5: RR + DVN (D = 5) on `small`.
 pub const FIG45: Curve = Curve {
@@ -99,6 +113,7 @@ pub const FIG45: Curve = Curve {
     episodes: [15, 100, 400],
     seeds: [2, 2, 3],
     thesis_s: Some(8800.0),
+    rule: crate::rules::AD_HOC,
 };
 /// Figure 4.6: RR + DVN (D = 20) on `large`.
 pub const FIG46: Curve = Curve {
@@ -108,15 +123,19 @@ pub const FIG46: Curve = Curve {
     episodes: [10, 60, 500],
     seeds: [2, 2, 2],
     thesis_s: None,
+    rule: crate::rules::FORGETTING,
 };
-/// Figure 4.9: MCTS + DVN, 60 iterations a move, on `small`.
+/// Figure 4.9: MCTS + DVN, 60 iterations a move, on `small`, trained as the thesis did
+/// (§3.6.3): exploration moves by MCTS with c = 100 and visit counts, the others with c = √2
+/// and the best Q.
 pub const FIG49: Curve = Curve {
     id: "fig4.9",
     env: "small",
-    search: "mcts-dvn:budget=60iters",
+    search: "mcts-dvn:budget=60iters,explore=thesis",
     episodes: [15, 150, 400],
     seeds: [2, 2, 3],
     thesis_s: None,
+    rule: crate::rules::FORGETTING,
 };
 
 /// One seed's training run.
@@ -171,14 +190,18 @@ pub fn train_seeds(
     Ok(runs)
 }
 
-/// Per-episode moving averages (50) of every seed, and their mean and 95% CI.
+/// Per-episode moving averages (50) of every seed, and their mean with its bootstrap 95%
+/// interval over seeds (which stays inside the range the seeds' values span, so inside
+/// `[0, cap]`).
 pub struct Bands {
     /// Each seed's moving average.
     pub ma: Vec<Vec<f64>>,
     /// Their mean, episode by episode.
     pub mean: Vec<f64>,
-    /// Half-width of the 95% CI of that mean.
-    pub half: Vec<f64>,
+    /// Lower end of the bootstrap 95% interval of that mean.
+    pub lo: Vec<f64>,
+    /// Upper end.
+    pub hi: Vec<f64>,
 }
 
 fn bands(runs: &[SeedRun]) -> Bands {
@@ -191,9 +214,13 @@ fn bands(runs: &[SeedRun]) -> Bands {
         .collect();
     let n = ma.iter().map(Vec::len).min().unwrap_or(0);
     let at = |i: usize| ma.iter().map(|m| m[i]).collect::<Vec<f64>>();
+    let ci: Vec<(f64, f64)> = (0..n)
+        .map(|i| bootstrap_mean_ci(&at(i), 1000, i as u64))
+        .collect();
     Bands {
         mean: (0..n).map(|i| mean(&at(i))).collect(),
-        half: (0..n).map(|i| ci95(&at(i))).collect(),
+        lo: ci.iter().map(|c| c.0).collect(),
+        hi: ci.iter().map(|c| c.1).collect(),
         ma,
     }
 }
@@ -204,19 +231,13 @@ fn curve_csv(runs: &[SeedRun], b: &Bands) -> String {
     for r in runs {
         let _ = write!(csv, ",hits_s{}", r.seed);
     }
-    csv.push_str(",ma50_mean,ma50_ci95_lo,ma50_ci95_hi\n");
+    csv.push_str(",ma50_mean,ma50_boot95_lo,ma50_boot95_hi\n");
     for i in 0..b.mean.len() {
         let _ = write!(csv, "{},{}", i, runs[0].metrics[i].epsilon);
         for r in runs {
             let _ = write!(csv, ",{}", r.metrics[i].hits);
         }
-        let _ = writeln!(
-            csv,
-            ",{:.4},{:.4},{:.4}",
-            b.mean[i],
-            b.mean[i] - b.half[i],
-            b.mean[i] + b.half[i]
-        );
+        let _ = writeln!(csv, ",{:.4},{:.4},{:.4}", b.mean[i], b.lo[i], b.hi[i]);
     }
     csv
 }
@@ -233,15 +254,18 @@ fn curve_chart(c: &CurveConfig, runs: &[SeedRun], b: &Bands, floor: u64) -> Char
         false,
     )];
     let mut band = Series::line(
-        &format!("moving average (50), mean of {} seeds, 95% CI", runs.len()),
+        &format!(
+            "moving average (50), mean of {} seeds, bootstrap 95% band",
+            runs.len()
+        ),
         xs().zip(b.mean.iter().copied()).collect(),
         1,
         true,
     );
     if runs.len() > 1 {
         band.band = xs()
-            .zip(b.mean.iter().zip(&b.half))
-            .map(|(x, (m, h))| (x, m - h, m + h))
+            .zip(b.lo.iter().zip(&b.hi))
+            .map(|(x, (lo, hi))| (x, *lo, *hi))
             .collect();
     }
     series.push(band);
@@ -270,7 +294,10 @@ pub fn curve_outcome(c: &CurveConfig, runs: &[SeedRun], files: Vec<String>) -> (
     let floor = c.hyperparameters.schedule().floor_episode(c.episodes);
     let walls: Vec<f64> = runs.iter().map(|r| r.wall_s).collect();
     let last = b.mean.last().copied().unwrap_or(0.0);
-    let last_half = b.half.last().copied().unwrap_or(0.0);
+    let (last_lo, last_hi) = (
+        b.lo.last().copied().unwrap_or(0.0),
+        b.hi.last().copied().unwrap_or(0.0),
+    );
     let mut facts = vec![
         (
             "seeds × episodes".into(),
@@ -289,7 +316,7 @@ pub fn curve_outcome(c: &CurveConfig, runs: &[SeedRun], files: Vec<String>) -> (
         ),
         (
             "moving average (50) at the end".into(),
-            format!("{} (95% CI over seeds)", pm(last, last_half)),
+            format!("{last:.2} [{last_lo:.2}, {last_hi:.2}] (bootstrap 95% over seeds)"),
         ),
         ("ε reaches 0.05 at episode".into(), floor.to_string()),
         (
@@ -315,6 +342,7 @@ pub fn curve_outcome(c: &CurveConfig, runs: &[SeedRun], files: Vec<String>) -> (
         extra_files: files,
         facts,
         agrees: Agreement::Agrees,
+        rule: crate::rules::AD_HOC,
         verdict: String::new(),
         notes: vec![format!(
             "Per-seed metrics (with wall time) and checkpoints: `models/{}-s<seed>/`.",
@@ -322,6 +350,53 @@ pub fn curve_outcome(c: &CurveConfig, runs: &[SeedRun], files: Vec<String>) -> (
         )],
     };
     (outcome, b)
+}
+
+/// Adds each seed's greedy score of its best and its final weights (`c.greedy_episodes`
+/// episodes from `c.greedy_seed`, cap 15) to `out`'s facts, and returns their means.
+pub fn greedy_scores(
+    c: &CurveConfig,
+    io: &Io,
+    runs: &[SeedRun],
+    out: &mut Outcome,
+) -> anyhow::Result<(f64, f64)> {
+    if c.greedy_episodes == 0 {
+        return Ok((f64::NAN, f64::NAN));
+    }
+    let game = pong_env::Game::new(crate::common::env(&c.env)?)?;
+    let (mut best, mut last) = (Vec::new(), Vec::new());
+    for r in runs {
+        let dir = io.model_out(&format!("{}-s{}", c.id, r.seed));
+        for (file, into) in [
+            ("model.safetensors", &mut best),
+            ("last.safetensors", &mut last),
+        ] {
+            let path = dir.join(file);
+            let rep = crate::beyond::eval_with(
+                io,
+                &game,
+                "greedy",
+                Some(&path),
+                c.greedy_episodes,
+                c.greedy_seed,
+            )?;
+            into.push(rep.mean_hits);
+        }
+    }
+    let (bm, lm) = (mean(&best), mean(&last));
+    out.facts.push((
+        format!(
+            "greedy score of each seed's best / final weights ({} episodes from seed {}, cap 15)",
+            c.greedy_episodes, c.greedy_seed
+        ),
+        runs.iter()
+            .zip(best.iter().zip(&last))
+            .map(|(r, (b, l))| format!("s{}: {b:.2} / {l:.2}", r.seed))
+            .collect::<Vec<_>>()
+            .join(", ")
+            + &format!("; mean {bm:.2} / {lm:.2}"),
+    ));
+    Ok((bm, lm))
 }
 
 /// Mean over seeds of the hits in the first and in the last 50 episodes.
@@ -358,26 +433,20 @@ pub fn largest_drop(ma: &[f64]) -> f64 {
     drop
 }
 
-/// Figure 4.2's run: greedy on `large`.
+/// Figure 4.2's run: greedy on `large`, judged by [`crate::rules::STEADY_LIMITED`].
 pub fn fig4_2(c: &CurveConfig, io: &Io) -> anyhow::Result<Outcome> {
     let mut files = Vec::new();
     let runs = train_seeds(c, io, &mut files)?;
     let (first, last) = first_last(&runs);
     let (mut out, b) = curve_outcome(c, &runs, files);
-    let trend = mean(&b.ma.iter().map(|m| slope(m)).collect::<Vec<_>>()) * 100.0;
-    let increasing = last > first && trend > 0.0;
-    out.agrees = match (increasing, last < 13.0) {
-        (true, true) => Agreement::Agrees,
-        (true, false) => Agreement::Partly,
-        _ => Agreement::Differs,
-    };
+    greedy_scores(c, io, &runs, &mut out)?;
+    let cap = crate::common::env(&c.env)?.hit_cap as f64;
+    let j = crate::rules::steady_limited(&b.ma, cap, c.seeds.first().copied().unwrap_or(0));
+    out.agrees = j.agrees;
+    out.rule = j.rule;
     out.verdict = format!(
-        "mean hits {first:.2} in the first 50 episodes → {last:.2} in the last 50, moving average rising {trend:.2} hits per 100 episodes: {}",
-        match out.agrees {
-            Agreement::Agrees => "increasing but limited, as in the thesis",
-            Agreement::Partly => "increasing and not limited",
-            Agreement::Differs | Agreement::NoClaim => "no steady increase: on the large box our DVN learns little in 500 episodes",
-        }
+        "mean hits {first:.2} in the first 50 episodes → {last:.2} in the last 50; {}",
+        j.detail
     );
     Ok(out)
 }
@@ -388,8 +457,9 @@ pub struct Trend {
     first: f64,
     last: f64,
     peak: f64,
-    drop: f64,
     wall: f64,
+    /// Every seed's moving average.
+    mas: Vec<Vec<f64>>,
 }
 
 fn curve_trend_verdict(
@@ -401,6 +471,7 @@ fn curve_trend_verdict(
     let runs = train_seeds(c, io, &mut files)?;
     let (first, last) = first_last(&runs);
     let (mut out, b) = curve_outcome(c, &runs, files);
+    greedy_scores(c, io, &runs, &mut out)?;
     let peak = b.mean.iter().copied().fold(0.0, f64::max);
     let drop = mean(&b.ma.iter().map(|m| largest_drop(m)).collect::<Vec<_>>());
     out.facts.push((
@@ -416,10 +487,11 @@ fn curve_trend_verdict(
         first,
         last,
         peak,
-        drop,
         wall,
+        mas: b.ma.clone(),
     });
     out.agrees = agrees;
+    out.rule = crate::rules::by_id(&c.rule);
     out.verdict = verdict;
     Ok(out)
 }
@@ -450,18 +522,16 @@ pub fn fig4_5(c: &CurveConfig, io: &Io) -> anyhow::Result<Outcome> {
 }
 
 /// A curve judged on a first claim (`claim`, described by `said`) and on catastrophic
-/// forgetting (a fall of ≥ 3 hits below a peak of the moving average).
+/// forgetting by [`crate::rules::FORGETTING`]: agrees when both hold (forgetting in at least
+/// half of the seeds), differs when neither does.
 fn with_forgetting(t: Trend, claim: bool, said: &str) -> (Agreement, String) {
-    let forgets = t.drop >= 3.0;
+    let j = crate::rules::forgetting(&t.mas);
+    let forgets = j.agrees == Agreement::Agrees;
     (
         both(claim, forgets),
         format!(
-            "first/last 50 episodes {:.2} → {:.2} hits, moving average peaks at {:.2} ({said}) and falls {:.2} below a peak (catastrophic forgetting {})",
-            t.first,
-            t.last,
-            t.peak,
-            t.drop,
-            if forgets { "seen" } else { "not seen" }
+            "first/last 50 episodes {:.2} → {:.2} hits, moving average peaks at {:.2} ({said}); {}",
+            t.first, t.last, t.peak, j.detail
         ),
     )
 }

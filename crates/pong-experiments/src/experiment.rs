@@ -87,6 +87,8 @@ pub struct Outcome {
     pub facts: Vec<(String, String)>,
     /// Our result against the thesis's claim.
     pub agrees: Agreement,
+    /// The rule that decided it.
+    pub rule: crate::rules::Rule,
     /// One line: why it agrees or not.
     pub verdict: String,
     /// Remarks for the report (settings, calibration, caveats).

@@ -123,10 +123,15 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     } else {
         Agreement::Differs
     };
+    let ma = format!(
+        "{:.2} [{:.2}, {:.2}]",
+        b.mean.last().unwrap_or(&0.0),
+        b.lo.last().unwrap_or(&0.0),
+        b.hi.last().unwrap_or(&0.0)
+    );
     out.verdict = format!(
-        "{}: mean hits {first:.2} in the first 50 episodes → {last:.2} in the last 50 (moving average {}); {fierce} episodes with ≤ 2 hits among the last 100 of each seed{}; {:.0} s a run vs the thesis's 1848 s",
+        "{}: mean hits {first:.2} in the first 50 episodes → {last:.2} in the last 50 (moving average {ma}); {fierce} episodes with ≤ 2 hits among the last 100 of each seed{}; {:.0} s a run vs the thesis's 1848 s",
         if learns { "learns" } else { "does not learn" },
-        crate::common::pm(*b.mean.last().unwrap_or(&0.0), *b.half.last().unwrap_or(&0.0)),
         if fierce == 0 { " (the thesis still saw fierce misses)" } else { " (fierce misses, as in the thesis)" },
         mean(&runs.iter().map(|r| r.wall_s).collect::<Vec<_>>())
     );

@@ -354,6 +354,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         extra_files,
         facts,
         agrees,
+        rule: crate::rules::AD_HOC,
         verdict: format!(
             "the faithful F has AUC {:.4} but precision {:.2} at its threshold ({}); with the balls' landing points as inputs and hindsight labels: AUC {:.4}, precision {:.2}; pruning pays on the slow racket: {}",
             fa.auc,

@@ -114,6 +114,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
             ("mean gain of the DVN at D ≤ 10".into(), format!("{gain:+.2} hits")),
         ],
         agrees: both(near10 && sooner, gain > 1.0),
+        rule: crate::rules::AD_HOC,
         verdict: format!(
             "RR + DVN reaches 14 hits at D = {}, RR alone at D = {} (thesis ≈ 10 and ≈ 30); the DVN adds {gain:+.2} hits on average at D ≤ 10",
             show(d_dvn),

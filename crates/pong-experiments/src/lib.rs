@@ -16,10 +16,12 @@ pub mod experiment;
 mod fig4_1;
 mod fnet;
 mod horizon;
+mod planners;
 mod play;
 mod prune_sweep;
 pub mod report;
 mod rr_alone;
+pub mod rules;
 mod runner;
 pub mod stats;
 mod stress;
@@ -31,7 +33,7 @@ pub use runner::{reproduce, selection, Options, Record, Summary};
 use experiment::Exp;
 
 /// Every experiment, in the order they run (later ones read earlier checkpoints).
-pub fn all() -> [&'static dyn Experiment; 19] {
+pub fn all() -> [&'static dyn Experiment; 20] {
     [
         &FIG41,
         &FIG42,
@@ -52,6 +54,7 @@ pub fn all() -> [&'static dyn Experiment; 19] {
         &B_DOUBLE2,
         &B_FAMILY,
         &B_ABLATION,
+        &PLANNERS,
     ]
 }
 
@@ -123,7 +126,7 @@ static FIG48: Exp<stress_frames::Config> = Exp {
 static STRESS: Exp<stress::Config> = Exp {
     id: "stress",
     title: "Stress test on the real clock: time budgets and simulated costs a frame (small)",
-    thesis: "with about 200 simulated frames a decision (1 ms at 5 µs a frame, what a Python search gets), RR alone collapses while DVN + RR at D = 20 holds on",
+    thesis: "(ours, no claim in the thesis) target: with about 200 simulated frames a decision (1 ms at 5 µs a frame), RR alone collapses below 3 hits while DVN + RR at D = 20 holds on at ≥ 14",
     needs: &["fig4.1"],
     config: stress::config,
     run: stress::run,
@@ -159,6 +162,15 @@ static PLAY: Exp<play::Config> = Exp {
     needs: &["fig4.1"],
     config: play::config,
     run: play::run,
+};
+
+static PLANNERS: Exp<planners::Config> = Exp {
+    id: "planners",
+    title: "Every planner at matched compute (frames and real time), nets of three strengths, on small, double and double-2ball",
+    thesis: "(ours) the thesis compared RR with RR + DVN only, and MCTS at one budget",
+    needs: &[],
+    config: planners::config,
+    run: planners::run,
 };
 
 static B_SMALL: Exp<beyond::mastery::Config> = Exp {

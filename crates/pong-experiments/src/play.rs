@@ -55,7 +55,8 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         chart: None,
         extra_files: files,
         facts,
-        agrees: Agreement::Agrees,
+        agrees: Agreement::NoClaim,
+        rule: crate::rules::NONE,
         verdict: format!(
             "{} frames of single pong (greedy best DVN) and of double pong (RR)",
             c.frames

@@ -89,22 +89,23 @@ pub fn write(
     )?;
 
     writeln!(md, "## Summary\n")?;
-    writeln!(md, "| id | thesis | ours | verdict | wall s |")?;
-    writeln!(md, "|---|---|---|---|---|")?;
+    writeln!(md, "| id | thesis | ours | verdict | rule | wall s |")?;
+    writeln!(md, "|---|---|---|---|---|---|")?;
     for (exp, (id, rec)) in all.iter().zip(&records) {
         match rec {
             Some(r) => writeln!(
                 md,
-                "| [{id}](#{anchor}) | {} | {} | {} | {:.0} |",
+                "| [{id}](#{anchor}) | {} | {} | {} | {} | {:.0} |",
                 exp.thesis(),
                 r.verdict,
                 verdict_word(r.agrees),
+                if r.rule.is_empty() { "ad hoc" } else { &r.rule },
                 r.wall_s,
                 anchor = id.to_lowercase().replace('.', "")
             )?,
             None => writeln!(
                 md,
-                "| {id} | {} | not run yet (`reproduce --only {id}`) | | |",
+                "| {id} | {} | not run yet (`reproduce --only {id}`) | | | |",
                 exp.thesis()
             )?,
         }
@@ -117,6 +118,9 @@ pub fn write(
         writeln!(md, "**{}**\n", exp.title())?;
         writeln!(md, "- Thesis: {}", exp.thesis())?;
         writeln!(md, "- Ours: {} — {}", verdict_word(r.agrees), r.verdict)?;
+        if !r.rule.is_empty() {
+            writeln!(md, "- Rule `{}`: {}", r.rule, r.rule_statistic)?;
+        }
         writeln!(
             md,
             "- Wall time {:.1} s (revision `{}`)\n",

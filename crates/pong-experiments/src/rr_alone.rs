@@ -113,6 +113,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
             ),
         ],
         agrees: both(near_one, flat),
+        rule: crate::rules::AD_HOC,
         verdict: format!(
             "{m:.2} ± {err:.2} hits per episode (thesis ≈ 1), first/second half {a:.2}/{b:.2} ({})",
             if flat {

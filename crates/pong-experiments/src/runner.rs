@@ -39,6 +39,12 @@ pub struct Record {
     pub agrees: Agreement,
     /// Why.
     pub verdict: String,
+    /// The id of the rule that decided the verdict (`rules.rs`).
+    #[serde(default)]
+    pub rule: String,
+    /// The claim it tests and its statistic.
+    #[serde(default)]
+    pub rule_statistic: String,
     /// Remarks.
     pub notes: Vec<String>,
     /// Wall-clock seconds.
@@ -214,6 +220,12 @@ fn run_one(
         facts: out.facts,
         agrees: out.agrees,
         verdict: out.verdict,
+        rule: out.rule.id.to_string(),
+        rule_statistic: if out.rule.claim.is_empty() {
+            out.rule.statistic.to_string()
+        } else {
+            format!("{} — {}", out.rule.claim, out.rule.statistic)
+        },
         notes: out.notes,
         wall_s: t0.elapsed().as_secs_f64(),
         revision: revision.to_string(),

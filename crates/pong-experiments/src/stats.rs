@@ -48,6 +48,33 @@ pub fn ci95(xs: &[f64]) -> f64 {
     }
 }
 
+/// The percentile-bootstrap 95% interval of the mean of `xs` (`reps` resamples drawn with a
+/// generator seeded by `seed`): the 2.5% and 97.5% quantiles of the resampled means. Means of
+/// resamples lie between the smallest and the largest value, so the interval never leaves the
+/// range the data can take. `(x, x)` for a single value, `(NaN, NaN)` for none.
+pub fn bootstrap_mean_ci(xs: &[f64], reps: usize, seed: u64) -> (f64, f64) {
+    use rand::{Rng, SeedableRng};
+    let n = xs.len();
+    match n {
+        0 => return (f64::NAN, f64::NAN),
+        1 => return (xs[0], xs[0]),
+        _ => {}
+    }
+    let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(seed);
+    let mut means: Vec<f64> = (0..reps.max(1))
+        .map(|_| {
+            let mut s = 0.0;
+            for _ in 0..n {
+                s += xs[((rng.next_u32() as u64 * n as u64) >> 32) as usize];
+            }
+            s / n as f64
+        })
+        .collect();
+    means.sort_by(f64::total_cmp);
+    let at = |q: f64| means[((q * (means.len() - 1) as f64).round() as usize).min(means.len() - 1)];
+    (at(0.025), at(0.975))
+}
+
 /// FNV-1a, 64 bits: a hash that stays the same across Rust versions and machines.
 pub fn fnv1a(bytes: &[u8]) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
@@ -99,6 +126,27 @@ mod tests {
         assert!((t975(60) - 2.0003).abs() < 0.002);
         assert!((t975(120) - 1.9799).abs() < 0.002);
         assert!(t975(0).is_nan());
+    }
+
+    #[test]
+    fn bootstrap_intervals_cover_the_mean_and_stay_in_range() {
+        let xs = [0.0, 15.0, 15.0, 15.0, 14.0, 0.0, 15.0, 15.0];
+        let (lo, hi) = bootstrap_mean_ci(&xs, 2000, 1);
+        assert!(lo < mean(&xs) && mean(&xs) < hi, "{lo} {hi}");
+        assert!(lo >= 0.0 && hi <= 15.0);
+        assert_eq!(bootstrap_mean_ci(&[3.0, 3.0, 3.0], 500, 1), (3.0, 3.0));
+        assert_eq!(bootstrap_mean_ci(&[4.0], 500, 1), (4.0, 4.0));
+        assert!(bootstrap_mean_ci(&[], 500, 1).0.is_nan());
+        // Same seed, same interval.
+        assert_eq!(bootstrap_mean_ci(&xs, 2000, 1), (lo, hi));
+        // For many values it approaches the normal interval mean ± 1.96·sd/√n: 400 values
+        // alternating 0 and 10 (sd 5.006), so ± 0.4906.
+        let ys: Vec<f64> = (0..400)
+            .map(|i| if i % 2 == 0 { 0.0 } else { 10.0 })
+            .collect();
+        let (lo, hi) = bootstrap_mean_ci(&ys, 4000, 2);
+        let half = (hi - lo) / 2.0;
+        assert!((half - 1.96 * sd(&ys) / 20.0).abs() < 0.06, "{half}");
     }
 
     #[test]

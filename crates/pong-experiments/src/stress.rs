@@ -24,6 +24,8 @@ pub struct Config {
     pub dvn: ModelRef,
     /// Episode i uses seed `seed + i`.
     pub seed: u64,
+    /// The verdict rule (part of the config, so that a changed rule reruns the experiment).
+    pub rule: String,
 }
 
 /// The config at `scale`.
@@ -41,6 +43,7 @@ pub fn config(scale: Scale, seed: u64) -> Config {
         .to_vec(),
         dvn: ModelRef::new("dvn-moderate.safetensors"),
         seed,
+        rule: crate::rules::TARGET.id.to_string(),
     }
 }
 
@@ -113,38 +116,32 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
                 .join("; "),
         ));
     }
-    let (agrees, verdict) = match (pick(0, 5, 1.0), pick(1, 5, 1.0), pick(2, 5, 1.0)) {
+    // Ours, not the thesis's: the target (RR collapses, RR + DVN holds on at 1 ms and 5 µs a
+    // frame) is judged, the verdict is "no claim".
+    let verdict = match (pick(0, 5, 1.0), pick(1, 5, 1.0), pick(2, 5, 1.0)) {
         (Some(rr), Some(dvn), Some(crn)) => {
             let collapses = rr.1 < 3.0;
             let holds = dvn.1 >= 14.0 || crn.1 >= 14.0;
-            (
-                match (collapses, holds) {
-                    (true, true) => Agreement::Agrees,
-                    (false, false) => Agreement::Differs,
-                    _ => Agreement::Partly,
-                },
-                format!(
-                    "at 1 ms and 5 µs a frame ({:.0} frames a decision): RR {:.2} hits ({}), RR + DVN (D = 20) {:.2}, with common random numbers {:.2} ({})",
-                    dvn.2,
-                    rr.1,
-                    if collapses { "collapses" } else { "does not collapse" },
-                    dvn.1,
-                    crn.1,
-                    if holds { "holds ≥ 14" } else { "below 14" }
-                ),
+            format!(
+                "target {}: at 1 ms and 5 µs a frame ({:.0} frames a decision): RR {:.2} hits ({}), RR + DVN (D = 20) {:.2}, with common random numbers {:.2} ({})",
+                if collapses && holds { "met" } else { "missed" },
+                dvn.2,
+                rr.1,
+                if collapses { "collapses below 3" } else { "does not collapse" },
+                dvn.1,
+                crn.1,
+                if holds { "holds ≥ 14" } else { "below 14" }
             )
         }
-        _ => (
-            Agreement::Partly,
-            "the 1 ms, 5 µs point is not in this scale's table".to_string(),
-        ),
+        _ => "the 1 ms, 5 µs point is not in this scale's table".to_string(),
     };
     Ok(Outcome {
         csv: Some(csv),
         chart: Some(chart),
         extra_files: vec![],
         facts,
-        agrees,
+        agrees: Agreement::NoClaim,
+        rule: crate::rules::TARGET,
         verdict,
         notes: vec![format!(
             "Against the real clock: `budget=T ms,cost=C us`, the busy loop calibrated once per process; episodes run on all cores at once, one per core. Results depend on the machine and on its load, so the table's result columns are named `wall_…`. The DVN is `{}`, as in fig. 4.8 (which models time as frames); here its forward pass is charged to the budget. `crn=true` (common random numbers): the j-th playout of every root action continues with the same random actions, so the actions are compared on the same futures.",

@@ -3,7 +3,7 @@
 //! the figure is reproducible to the bit.
 
 use crate::common::{env, eval, pm, FRAMES_PER_MS};
-use crate::experiment::{Agreement, Io, ModelRef, Outcome, Scale};
+use crate::experiment::{Io, ModelRef, Outcome, Scale};
 use crate::stats::mean;
 use pong_env::Game;
 use pong_run::plot::{moving_average, Chart, Series};
@@ -30,6 +30,8 @@ pub struct Config {
     pub dvn: ModelRef,
     /// Episode i uses seed `seed + i`.
     pub seed: u64,
+    /// The verdict rule (part of the config, so that a changed rule reruns the experiment).
+    pub rule: String,
 }
 
 /// The config at `scale`.
@@ -48,6 +50,7 @@ pub fn config(scale: Scale, seed: u64) -> Config {
         horizons: vec![20, 50, 100],
         dvn: ModelRef::new("dvn-moderate.safetensors"),
         seed,
+        rule: crate::rules::BEST_AT_EVERY_BUDGET.id.to_string(),
     }
 }
 
@@ -108,15 +111,24 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     let mut lines: Vec<Line> = Vec::new();
     // Mean hits over the three smallest budgets, per line.
     let mut first3 = Vec::new();
+    // Hits per episode at every budget, per line (the rule pairs them by episode).
+    let mut per_episode: Vec<(String, Vec<Vec<f64>>)> = Vec::new();
     for (k, name) in ["rollout", "rollout-dvn"].iter().enumerate() {
         for (j, &h) in hs.iter().enumerate() {
             let mut pts = Vec::new();
             let mut ses = Vec::new();
+            let mut hits = Vec::new();
             for &ms in budgets {
                 let spec = format!("{name}:horizon={h},budget={}frames", frames(c, ms));
                 let r = eval(io, &game, &spec, &dvn, n, c.seed)?;
                 pts.push((ms, r.mean_hits));
                 ses.push(r.stderr_hits());
+                hits.push(
+                    r.episodes
+                        .iter()
+                        .map(|e| e.hits as f64)
+                        .collect::<Vec<f64>>(),
+                );
             }
             let ys: Vec<f64> = pts.iter().map(|p| p.1).collect();
             let ma = moving_average(&ys, 5);
@@ -130,6 +142,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
                 )?;
             }
             let label = if k == 0 { "search" } else { "DVN + search" };
+            per_episode.push((format!("{label}, D = {h}"), hits));
             lines.push((
                 format!("{label}, D = {h}"),
                 budgets.iter().copied().zip(ma).collect(),
@@ -161,19 +174,25 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         .iter()
         .map(|l| l.3)
         .fold(f64::INFINITY, f64::min);
-    let d20_best = best == lines[n_rr].0;
-    let checks = [d20_best, rr_best < dvn_worst, greedy.mean_hits < dvn20];
-    let passed = checks.iter().filter(|&&c| c).count();
+    let rr_below = rr_best < dvn_worst;
     // The thesis: with little time the shallow RR (D = 20) beats the deeper ones.
     let scarce_best = (0..n_rr)
         .max_by(|&a, &b| first3[a].total_cmp(&first3[b]))
         .map(|i| hs[i])
         .unwrap_or(20);
-    let agrees = match passed {
-        3 => Agreement::Agrees,
-        0 => Agreement::Differs,
-        _ => Agreement::Partly,
-    };
+    // The rule: DVN + search at D = 20 against every other line and the greedy DVN, per budget.
+    let greedy_hits: Vec<f64> = greedy.episodes.iter().map(|e| e.hits as f64).collect();
+    let target = per_episode[n_rr].1.clone();
+    let mut others: Vec<(String, Vec<Vec<f64>>)> = per_episode
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| *i != n_rr)
+        .map(|(_, l)| l.clone())
+        .collect();
+    others.push(("greedy DVN".into(), vec![greedy_hits; budgets.len()]));
+    let labels: Vec<String> = budgets.iter().map(|ms| format!("{ms} ms")).collect();
+    let judged = crate::rules::best_at_every_budget(&labels, &target, &others, c.seed);
+    let agrees = judged.agrees;
     let mut facts = vec![
         ("episodes a point".into(), n.to_string()),
         (
@@ -201,10 +220,11 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         extra_files: vec![],
         facts,
         agrees,
+        rule: judged.rule,
         verdict: format!(
-            "best on average: {best} ({}); every RR below every RR + DVN: {}; greedy DVN {:.2} vs RR + DVN D = 20 {dvn20:.2}; at the 3 smallest budgets the best RR has D = {scarce_best} (thesis: 20)",
-            if d20_best { "as in the thesis" } else { "the thesis: DVN + search, D = 20" },
-            if checks[1] { "yes" } else { "no" },
+            "DVN + search D = 20 {}; best on average over budgets: {best}; every RR below every RR + DVN on average: {}; greedy DVN {:.2} vs RR + DVN D = 20 {dvn20:.2}; at the 3 smallest budgets the best RR has D = {scarce_best} (thesis: 20)",
+            judged.detail,
+            if rr_below { "yes" } else { "no" },
             greedy.mean_hits
         ),
         notes: vec![format!(

@@ -95,7 +95,11 @@ fn tick(v: &f64) -> String {
     }
 }
 
-const SIZE: (u32, u32) = (900, 540);
+const SIZE: (u32, u32) = (1120, 540);
+/// Width of the legend panel to the right of the plot (so that no legend covers data).
+const LEGEND_W: u32 = 250;
+/// Series with at most this many points get a marker at each.
+const MARKERS_UP_TO: usize = 25;
 
 fn bounds(chart: &Chart) -> (f64, f64, f64, f64) {
     let pts = chart.series.iter().flat_map(|s| {
@@ -138,8 +142,10 @@ where
 {
     let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
     root.fill(&WHITE).map_err(e)?;
+    let (plot, legend) = root.split_horizontally(SIZE.0 - LEGEND_W);
+    draw_legend(&legend, chart).map_err(e)?;
     let (x0, x1, y0, y1) = bounds(chart);
-    let mut builder = ChartBuilder::on(&root);
+    let mut builder = ChartBuilder::on(&plot);
     builder
         .caption(&chart.title, ("sans-serif", 22))
         .margin(16)
@@ -175,31 +181,30 @@ where
                 } else {
                     ctx.draw_series(LineSeries::new(s.points.iter().copied(), style))
                 };
-                drawn
-                    .map_err(e)?
-                    .label(s.name.as_str())
-                    .legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(3))
-                    });
+                drawn.map_err(e)?;
+                if s.points.len() <= MARKERS_UP_TO {
+                    let marker = if s.thick {
+                        color.filled()
+                    } else {
+                        color.mix(0.8).filled()
+                    };
+                    ctx.draw_series(
+                        s.points
+                            .iter()
+                            .map(|&p| Circle::new(p, if s.thick { 4 } else { 3 }, marker)),
+                    )
+                    .map_err(e)?;
+                }
             }
-            for (x, label) in &chart.marks {
+            for (x, _) in &chart.marks {
                 ctx.draw_series(DashedLineSeries::new(
                     vec![(*x, y0), (*x, y1)],
                     6,
                     4,
                     BLACK.mix(0.6).stroke_width(1),
                 ))
-                .map_err(e)?
-                .label(label.as_str())
-                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.mix(0.6)));
-            }
-            ctx.configure_series_labels()
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK.mix(0.3))
-                .label_font(("sans-serif", 14))
-                .position(SeriesLabelPosition::UpperLeft)
-                .draw()
                 .map_err(e)?;
+            }
         }};
     }
     if chart.log_x && x0 > 0.0 {
@@ -210,6 +215,48 @@ where
         body!(builder.build_cartesian_2d(x0..x1, y0..y1).map_err(e)?);
     }
     root.present().map_err(e)?;
+    Ok(())
+}
+
+/// The legend, in its own panel: one swatch per series drawn as its line is (colour, width,
+/// dashes, markers), then the vertical marks.
+fn draw_legend<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    chart: &Chart,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let font = ("sans-serif", 14).into_font().color(&BLACK);
+    let (x, mut y) = (8i32, 56i32);
+    let row = 20i32;
+    let swatch = |area: &DrawingArea<DB, _>, y: i32, color: RGBColor, thick: bool, dashed: bool| {
+        let style = if thick {
+            color.stroke_width(3)
+        } else {
+            color.mix(0.55).stroke_width(1)
+        };
+        let segments: Vec<(i32, i32)> = if dashed {
+            vec![(x, x + 8), (x + 13, x + 21), (x + 26, x + 30)]
+        } else {
+            vec![(x, x + 30)]
+        };
+        for (a, b) in segments {
+            area.draw(&PathElement::new(vec![(a, y), (b, y)], style))?;
+        }
+        Ok(())
+    };
+    for s in &chart.series {
+        let color = PALETTE[s.color % PALETTE.len()];
+        swatch(area, y, color, s.thick, s.dashed)?;
+        if s.points.len() <= MARKERS_UP_TO {
+            area.draw(&Circle::new((x + 15, y), 3, color.filled()))?;
+        }
+        area.draw(&Text::new(s.name.clone(), (x + 38, y - 8), font.clone()))?;
+        y += row;
+    }
+    for (_, label) in &chart.marks {
+        swatch(area, y, RGBColor(90, 90, 90), false, true)?;
+        area.draw(&Text::new(label.clone(), (x + 38, y - 8), font.clone()))?;
+        y += row;
+    }
     Ok(())
 }
 

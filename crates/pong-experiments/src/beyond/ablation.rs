@@ -161,6 +161,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         extra_files: files,
         facts,
         agrees: Agreement::NoClaim,
+        rule: crate::rules::TARGET,
         verdict: format!(
             "kept nets, greedy mean over seeds: recipe {recipe:.2}; more than one hit worse: {}",
             if worse.is_empty() { "none".to_string() } else { worse.join(", ") }

@@ -176,6 +176,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         extra_files: files,
         facts,
         agrees: Agreement::NoClaim,
+        rule: crate::rules::TARGET,
         verdict: format!(
             "target {}: greedy {greedy:.2} (target ≥ {}) or search {search:.2} (target ≥ {}), mean over {} configs never trained on",
             if met { "met" } else { "missed" },

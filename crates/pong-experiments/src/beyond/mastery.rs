@@ -273,6 +273,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         extra_files: files,
         facts,
         agrees: Agreement::NoClaim,
+        rule: crate::rules::TARGET,
         verdict: if met {
             format!("target met ({})", describe(&c.target))
         } else {

@@ -1,0 +1,541 @@
+//! `planners` (ours): every planner at matched compute — greedy DVN, RR, RR + DVN, MCTS, MCTS +
+//! DVN (with and without tree reuse and Q normalisation), and the Gumbel root with and without
+//! a DVN — on `small`, `double` and `double-2ball`, at frame budgets and at real-time budgets
+//! (the network's forward passes run inside the timed decision, so their cost is charged), each
+//! guided by value networks of three strengths.
+//!
+//! The networks: one general-recipe run per game (`models/planners.<env>-s<seed>/`), validated
+//! often; its snapshots are the same net at every strength it went through. The weak and the
+//! middle net are the snapshots whose validation score (validation seeds, never the evaluation
+//! seeds) is nearest to 10% and 35% of the validation cap of 30 (≈ 3 and ≈ 8 of 15 hits at the
+//! evaluation cap), the strong one the kept net (best validation). Each net's greedy score on the evaluation episodes is in
+//! the table, so a cell says what search added to which net.
+//!
+//! Every planner plays the same episodes (seeds `EVAL_SEED + S + i`); differences between two
+//! planners are paired by episode, with a bootstrap 95% interval of the mean difference.
+
+use crate::beyond::{eval_with, train_seeds, EVAL_SEED};
+use crate::common::env;
+use crate::experiment::{Agreement, Io, Outcome, Scale};
+use crate::stats::{bootstrap_mean_ci, mean};
+use pong_agents::learn::general::{GeneralConfig, Source};
+use pong_agents::Checkpoint;
+use pong_env::Game;
+use pong_run::plot::{Chart, Series};
+use serde::{Deserialize, Serialize};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// One game of the table and how its networks are trained.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PlannerGame {
+    /// The env preset.
+    pub env: String,
+    /// The general recipe's settings for its networks.
+    pub recipe: GeneralConfig,
+}
+
+/// Everything the planners table's run reads.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Config {
+    /// The games.
+    pub games: Vec<PlannerGame>,
+    /// The strengths of net to guide search, as fractions of the validation cap (1: the kept
+    /// net, the best validation).
+    pub strengths: Vec<f64>,
+    /// Planners without a budget (`greedy` needs none). Planners without a network are compared
+    /// with RR + DVN on the strong net.
+    pub planners: Vec<String>,
+    /// Frame budgets a decision (`budget=Nframes`).
+    pub frames: Vec<u64>,
+    /// Real-time budgets a decision, ms.
+    pub time_ms: Vec<f64>,
+    /// Episodes per cell, the same for every planner.
+    pub episodes: u64,
+    /// The first evaluation episode's seed.
+    pub eval_seed: u64,
+    /// The training seed of the networks.
+    pub train_seed: u64,
+    /// Bootstrap resamples of each interval.
+    pub bootstrap: usize,
+}
+
+/// The planners, in the table's order; `-dvn` ones and `greedy` are played with every net.
+pub const PLANNERS: [&str; 10] = [
+    "greedy",
+    "rollout:horizon=20",
+    "rollout-dvn:horizon=20",
+    "mcts",
+    "mcts-dvn",
+    "mcts-dvn:reuse=true",
+    "mcts-dvn:norm=true",
+    "mcts-dvn:reuse=true,norm=true",
+    "gumbel:horizon=20",
+    "gumbel-dvn:horizon=20",
+];
+
+/// The config at `scale`.
+pub fn config(scale: Scale, seed: u64) -> Config {
+    let recipe = |frames: u64, every: u64| {
+        let r = GeneralConfig {
+            frames,
+            eval_every: every,
+            seed,
+            ..GeneralConfig::default()
+        };
+        match scale {
+            Scale::Smoke => GeneralConfig {
+                frames: 3_000,
+                envs: 4,
+                batch: 32,
+                warmup: 500,
+                eval_every: 1_000,
+                eval_episodes: 2,
+                ..r
+            },
+            _ => r,
+        }
+    };
+    let game = |env: &str, frames: [u64; 2], every: [u64; 2]| PlannerGame {
+        env: env.into(),
+        recipe: recipe(
+            scale.pick(0, frames[0], frames[1]),
+            scale.pick(0, every[0], every[1]),
+        ),
+    };
+    Config {
+        games: vec![
+            game("small", [30_000, 50_000], [1_000, 1_000]),
+            game("double", [60_000, 300_000], [3_000, 5_000]),
+            game("double-2ball", [60_000, 300_000], [3_000, 5_000]),
+        ],
+        // Validation scores (cap 30) of 3 and 10.6: what a player missing each ball with a
+        // fixed chance scores at cap 30 when it averages 3 and 8 at cap 15.
+        strengths: scale.pick(vec![1.0], vec![0.35, 1.0], vec![0.1, 0.35, 1.0]),
+        planners: PLANNERS.map(String::from).to_vec(),
+        frames: scale.pick(vec![20], vec![20, 1000], vec![2, 20, 200, 1000, 5600]),
+        time_ms: scale.pick(vec![], vec![1.0], vec![0.25, 1.0, 10.0]),
+        episodes: scale.pick(2, 3, 10),
+        eval_seed: EVAL_SEED + seed,
+        train_seed: seed,
+        bootstrap: 2000,
+    }
+}
+
+/// A budget of the table.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Budget {
+    None,
+    Frames(u64),
+    Ms(f64),
+}
+
+impl Budget {
+    fn key(self) -> String {
+        match self {
+            Budget::None => String::new(),
+            Budget::Frames(f) => format!("budget={f}frames"),
+            Budget::Ms(ms) => format!("budget={ms}ms"),
+        }
+    }
+    fn label(self) -> String {
+        match self {
+            Budget::None => "none".into(),
+            Budget::Frames(f) => format!("{f} frames"),
+            Budget::Ms(ms) => format!("{ms} ms"),
+        }
+    }
+}
+
+/// One network guiding search.
+struct Net {
+    label: String,
+    path: PathBuf,
+    validation: f64,
+    frames: u64,
+}
+
+/// The snapshot nearest to each strength (the kept net for 1.0), by validation score.
+fn pick_nets(dir: &Path, kept: &Path, strengths: &[f64], cap: f64) -> anyhow::Result<Vec<Net>> {
+    let mut snaps = Vec::new();
+    if let Ok(entries) = std::fs::read_dir(dir.join("snapshots")) {
+        for e in entries.flatten() {
+            let path = e.path();
+            if path.extension().is_some_and(|x| x == "safetensors") {
+                let c = Checkpoint::load(&path)?;
+                let hits = c
+                    .extra
+                    .get("validation_hits")
+                    .and_then(|v| v.parse::<f64>().ok());
+                let frames = c.extra.get("frames").and_then(|v| v.parse::<u64>().ok());
+                if let (Some(h), Some(f)) = (hits, frames) {
+                    snaps.push((f, h, path));
+                }
+            }
+        }
+    }
+    // The earliest snapshot wins a tie: an order that does not depend on the directory's.
+    snaps.sort_by_key(|s| s.0);
+    let kept_ck = Checkpoint::load(kept)?;
+    let kept_frames = kept_ck
+        .extra
+        .get("frames")
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(0);
+    let kept_hits = snaps
+        .iter()
+        .find(|s| s.0 == kept_frames)
+        .map_or(f64::NAN, |s| s.1);
+    let mut out = Vec::new();
+    for &s in strengths {
+        if s >= 1.0 || snaps.is_empty() {
+            out.push(Net {
+                label: "strong".into(),
+                path: kept.to_path_buf(),
+                validation: kept_hits,
+                frames: kept_frames,
+            });
+            continue;
+        }
+        let target = s * cap;
+        let best = snaps
+            .iter()
+            .min_by(|a, b| (a.1 - target).abs().total_cmp(&(b.1 - target).abs()))
+            .map(|x| (x.0, x.1, x.2.clone()));
+        if let Some((frames, validation, path)) = best {
+            out.push(Net {
+                label: if s < 0.2 { "weak" } else { "middle" }.into(),
+                path,
+                validation,
+                frames,
+            });
+        }
+    }
+    Ok(out)
+}
+
+/// One cell's episodes.
+struct Cell {
+    env: String,
+    net: String,
+    planner: String,
+    budget: Budget,
+    hits: Vec<f64>,
+    report: pong_agents::EvalReport,
+}
+
+/// Trains the networks, plays every cell and writes the table.
+pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
+    let budgets: Vec<Budget> = c
+        .frames
+        .iter()
+        .map(|&f| Budget::Frames(f))
+        .chain(c.time_ms.iter().map(|&ms| Budget::Ms(ms)))
+        .collect();
+    let with_net = |p: &str| p == "greedy" || p.contains("-dvn");
+    let per_game: u64 = c
+        .planners
+        .iter()
+        .map(|p| {
+            let nets = if with_net(p) { c.strengths.len() } else { 1 } as u64;
+            let b = if p == "greedy" { 1 } else { budgets.len() } as u64;
+            nets * b * c.episodes
+        })
+        .sum();
+    let train: u64 = c.games.iter().map(|g| g.recipe.frames / 1000).sum();
+    io.bar.set_length(train + per_game * c.games.len() as u64);
+    let mut files = Vec::new();
+    let mut cells: Vec<Cell> = Vec::new();
+    let mut facts = vec![("episodes a cell".to_string(), c.episodes.to_string())];
+    for g in &c.games {
+        let game = Game::new(env(&g.env)?)?;
+        let source = Source::Env(game.config().clone());
+        let prefix = format!("planners.{}", g.env);
+        let run = train_seeds(
+            io,
+            &prefix,
+            &g.env,
+            &source,
+            &g.recipe,
+            &[c.train_seed],
+            &mut files,
+        )?;
+        let Some(run) = run.first() else {
+            anyhow::bail!("no network trained for {}", g.env);
+        };
+        let dir = io.model_out(&format!("{prefix}-s{}", c.train_seed));
+        let cap = g.recipe.eval_hit_cap as f64;
+        let nets = pick_nets(&dir, &run.kept, &c.strengths, cap)?;
+        for n in &nets {
+            facts.push((
+                format!("{} {} net", g.env, n.label),
+                format!(
+                    "`{}` (after {} frames, validation {:.2} of {cap})",
+                    io.rel(&n.path),
+                    n.frames,
+                    n.validation
+                ),
+            ));
+            files.push(io.rel(&n.path));
+        }
+        for p in &c.planners {
+            let nets_for: Vec<Option<&Net>> = if with_net(p) {
+                nets.iter().map(Some).collect()
+            } else {
+                vec![None]
+            };
+            for net in nets_for {
+                let bs: &[Budget] = if p == "greedy" {
+                    &[Budget::None]
+                } else {
+                    &budgets
+                };
+                for &b in bs {
+                    let spec = match (p.contains(':'), b) {
+                        (_, Budget::None) => p.clone(),
+                        (true, b) => format!("{p},{}", b.key()),
+                        (false, b) => format!("{p}:{}", b.key()),
+                    };
+                    io.bar.set_message(format!("{} {spec}", g.env));
+                    let report = eval_with(
+                        io,
+                        &game,
+                        &spec,
+                        net.map(|n| n.path.as_path()),
+                        c.episodes,
+                        c.eval_seed,
+                    )?;
+                    cells.push(Cell {
+                        env: g.env.clone(),
+                        net: net.map_or("none".into(), |n| n.label.clone()),
+                        planner: p.clone(),
+                        budget: b,
+                        hits: report.episodes.iter().map(|e| e.hits as f64).collect(),
+                        report,
+                    });
+                }
+            }
+        }
+    }
+    let csv = table_csv(&cells, c)?;
+    let (headline, wins) = headlines(&cells, &budgets, c);
+    facts.extend(wins);
+    let mut games = c.games.iter();
+    let first = games.next().map_or("small", |g| g.env.as_str());
+    let main = chart(&cells, &budgets, first);
+    for g in games {
+        let base = format!("planners-{}", g.env);
+        pong_run::plot::write_chart(&io.path(&base), &chart(&cells, &budgets, &g.env))?;
+        files.push(format!("{base}.svg"));
+        files.push(format!("{base}.png"));
+    }
+    let chart = main;
+    Ok(Outcome {
+        csv: Some(csv),
+        chart: Some(chart),
+        extra_files: files,
+        facts,
+        agrees: Agreement::NoClaim,
+        rule: crate::rules::NONE,
+        verdict: headline,
+        notes: vec![format!(
+            "Every planner plays the same {} episodes a cell (seeds from {}). Frame budgets count simulated frames (a playout's frames, an expansion's children); RR and the Gumbel root give every root action its first playout even past a tiny budget, so `sim_frames_per_decision` says what each really used. Real-time cells (`wall_` columns) charge everything a decision does, the network's forward passes included. `diff_vs_rr_dvn` is the mean of the per-episode differences against RR + DVN at the same net and budget, with a bootstrap 95% interval ({} resamples). The nets: one general-recipe run per game; weak and middle are the snapshots whose validation score is nearest 20% and 53% of the validation cap, strong the kept net.",
+            c.episodes, c.eval_seed, c.bootstrap
+        )],
+    })
+}
+
+/// The reference planner of the paired differences.
+const REFERENCE: &str = "rollout-dvn:horizon=20";
+
+/// The CSV: one row per cell, with the paired difference against RR + DVN where it exists.
+fn table_csv(cells: &[Cell], c: &Config) -> anyhow::Result<String> {
+    let mut s = String::from(
+        "env,net,planner,budget,mean_hits,ci_lo,ci_hi,at_cap,sim_frames_per_decision,diff_vs_rr_dvn,diff_lo,diff_hi,wall_decisions_per_s\n",
+    );
+    for (i, cell) in cells.iter().enumerate() {
+        let (lo, hi) = bootstrap_mean_ci(&cell.hits, c.bootstrap, c.eval_seed ^ i as u64);
+        let reference = cells.iter().find(|r| {
+            r.env == cell.env
+                && r.planner == REFERENCE
+                && r.budget == cell.budget
+                && if cell.net == "none" {
+                    r.net == "strong"
+                } else {
+                    r.net == cell.net
+                }
+        });
+        let diff = match reference {
+            Some(r) if cell.planner != REFERENCE && r.hits.len() == cell.hits.len() => {
+                let d: Vec<f64> = cell.hits.iter().zip(&r.hits).map(|(a, b)| a - b).collect();
+                let (dlo, dhi) = bootstrap_mean_ci(&d, c.bootstrap, c.eval_seed ^ (i as u64) << 1);
+                format!("{:.3},{dlo:.3},{dhi:.3}", mean(&d))
+            }
+            _ => ",,".into(),
+        };
+        let budget = if cell.budget.key().is_empty() {
+            "none".to_string()
+        } else {
+            cell.budget.key().trim_start_matches("budget=").to_string()
+        };
+        let wall = matches!(cell.budget, Budget::Ms(_));
+        writeln!(
+            s,
+            "{},{},\"{}\",{},{:.3},{lo:.3},{hi:.3},{:.3},{:.1},{diff},{}",
+            cell.env,
+            cell.net,
+            cell.planner,
+            budget,
+            cell.report.mean_hits,
+            cell.report.at_cap,
+            cell.report.sim_frames_per_decision,
+            if wall {
+                format!("{:.0}", cell.report.decisions_per_s)
+            } else {
+                String::new()
+            }
+        )?;
+    }
+    Ok(s)
+}
+
+/// Which planner wins each env × net × budget, by how much over the runner-up (paired), as
+/// facts, and one line for the verdict.
+fn headlines(cells: &[Cell], budgets: &[Budget], c: &Config) -> (String, Vec<(String, String)>) {
+    let mut facts = Vec::new();
+    let mut wins: std::collections::BTreeMap<String, usize> = Default::default();
+    let mut total = 0;
+    for g in &c.games {
+        let nets: Vec<String> = {
+            let mut v: Vec<String> = Vec::new();
+            for x in cells.iter().filter(|x| x.env == g.env && x.net != "none") {
+                if !v.contains(&x.net) {
+                    v.push(x.net.clone());
+                }
+            }
+            v
+        };
+        for net in &nets {
+            let greedy = cells
+                .iter()
+                .find(|x| x.env == g.env && x.net == *net && x.planner == "greedy");
+            let mut line = Vec::new();
+            for &b in budgets {
+                let mut here: Vec<&Cell> = cells
+                    .iter()
+                    .filter(|x| {
+                        x.env == g.env && x.budget == b && (x.net == *net || x.net == "none")
+                    })
+                    .collect();
+                here.extend(greedy);
+                here.sort_by(|a, b| b.report.mean_hits.total_cmp(&a.report.mean_hits));
+                let Some(top) = here.first().map(|x| x.report.mean_hits) else {
+                    continue;
+                };
+                let tied: Vec<&str> = here
+                    .iter()
+                    .filter(|x| x.report.mean_hits == top)
+                    .map(|x| x.planner.as_str())
+                    .collect();
+                total += 1;
+                if tied.len() > 1 {
+                    *wins.entry("(tie)".into()).or_default() += 1;
+                    line.push(format!(
+                        "{}: {} tie at {top:.2} ({})",
+                        b.label(),
+                        tied.len(),
+                        tied.join(", ")
+                    ));
+                } else if let [first, second, ..] = here[..] {
+                    let d: Vec<f64> = first
+                        .hits
+                        .iter()
+                        .zip(&second.hits)
+                        .map(|(a, b)| a - b)
+                        .collect();
+                    let (lo, hi) = bootstrap_mean_ci(&d, c.bootstrap, c.eval_seed);
+                    *wins.entry(first.planner.clone()).or_default() += 1;
+                    line.push(format!(
+                        "{}: {} {top:.2} (+{:.2} [{lo:.2}, {hi:.2}] over {})",
+                        b.label(),
+                        first.planner,
+                        mean(&d),
+                        second.planner
+                    ));
+                }
+            }
+            let g_hits = greedy.map_or(f64::NAN, |x| x.report.mean_hits);
+            facts.push((
+                format!("{} {net} net (greedy {g_hits:.2}): best per budget", g.env),
+                line.join("; "),
+            ));
+        }
+    }
+    let mut ranked: Vec<(String, usize)> = wins.into_iter().collect();
+    ranked.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
+    let head = ranked
+        .iter()
+        .map(|(p, n)| format!("{p} {n}"))
+        .collect::<Vec<_>>()
+        .join(", ");
+    (
+        format!("best planner per env × net × budget cell ({total} cells; \"(tie)\": several share the best mean): {head}"),
+        facts,
+    )
+}
+
+/// Mean hits of `env` against the frame budget, one line per planner (the strong net where one
+/// is used; greedy, which does not search, as a flat line), log-scaled.
+fn chart(cells: &[Cell], budgets: &[Budget], env: &str) -> Chart {
+    let frames: Vec<f64> = budgets
+        .iter()
+        .filter_map(|b| match b {
+            Budget::Frames(f) => Some(*f as f64),
+            _ => None,
+        })
+        .collect();
+    let mut series = Vec::new();
+    let strong = |x: &Cell| x.net == "strong" || x.net == "none";
+    let mut planners: Vec<&str> = Vec::new();
+    for x in cells.iter().filter(|x| x.env == env) {
+        if !planners.contains(&x.planner.as_str()) {
+            planners.push(&x.planner);
+        }
+    }
+    for (i, planner) in planners.iter().enumerate() {
+        let here = |b: Budget| {
+            cells
+                .iter()
+                .find(|x| x.env == env && x.planner == *planner && x.budget == b && strong(x))
+                .map(|x| x.report.mean_hits)
+        };
+        let pts: Vec<(f64, f64)> = if *planner == "greedy" {
+            match here(Budget::None) {
+                Some(h) => frames.iter().map(|&f| (f, h)).collect(),
+                None => vec![],
+            }
+        } else {
+            frames
+                .iter()
+                .filter_map(|&f| here(Budget::Frames(f as u64)).map(|h| (f, h)))
+                .collect()
+        };
+        if pts.is_empty() {
+            continue;
+        }
+        let line = Series::line(planner, pts, i, !planner.contains("-dvn"));
+        series.push(if *planner == "greedy" {
+            line.dashed()
+        } else {
+            line
+        });
+    }
+    Chart {
+        title: format!("Planners at matched frame budgets on {env} (strong net)"),
+        x_label: "simulated frames a decision (log scale)".into(),
+        y_label: "mean hits".into(),
+        series,
+        marks: vec![],
+        log_x: true,
+    }
+}
