@@ -2,7 +2,7 @@
 //! acting greedily or by search, its hits per episode and their moving average over seeds.
 
 use crate::common::{both, budget, scaled_dvn};
-use crate::experiment::{Agreement, Io, Outcome, Scale};
+use crate::experiment::{Agreement, Io, ModelRef, Outcome, Scale};
 use crate::stats::{bootstrap_mean_ci, mean, sd};
 use pong_agents::learn::EpisodeMetrics;
 use pong_agents::{AgentSpec, DvnConfig, Mlp};
@@ -27,6 +27,8 @@ pub struct Curve {
     pub thesis_s: Option<f64>,
     /// The rule its verdict applies.
     pub rule: crate::rules::Rule,
+    /// The curve experiment whose seeds it is compared with (their `metrics.csv`).
+    pub baseline: Option<&'static str>,
 }
 
 /// Everything a training-curve run reads.
@@ -55,6 +57,9 @@ pub struct CurveConfig {
     pub greedy_episodes: u64,
     /// The first of those episodes' seeds.
     pub greedy_seed: u64,
+    /// Per-seed `metrics.csv` of the curve it is compared with, seed for seed (none: no
+    /// comparison).
+    pub baseline: Vec<ModelRef>,
 }
 
 impl Curve {
@@ -81,6 +86,12 @@ impl Curve {
             rule: self.rule.id.to_string(),
             greedy_episodes: scale.pick(2, 20, 50),
             greedy_seed: crate::beyond::EVAL_SEED + seed,
+            baseline: match self.baseline {
+                Some(id) => (0..scale.pick(s, q, f))
+                    .map(|k| ModelRef::new(&format!("{id}-s{}/metrics.csv", seed + k)))
+                    .collect(),
+                None => vec![],
+            },
         }
     }
 }
@@ -94,6 +105,7 @@ pub const FIG41: Curve = Curve {
     seeds: [2, 2, 5],
     thesis_s: Some(1848.0),
     rule: crate::rules::AD_HOC,
+    baseline: None,
 };
 /// Figure 4.2: greedy on `large`.
 pub const FIG42: Curve = Curve {
@@ -104,6 +116,7 @@ pub const FIG42: Curve = Curve {
     seeds: [2, 2, 3],
     thesis_s: None,
     rule: crate::rules::STEADY_LIMITED,
+    baseline: None,
 };
 /// Figure 4.5: RR + DVN (D = 5) on `small`.
 pub const FIG45: Curve = Curve {
@@ -113,7 +126,8 @@ pub const FIG45: Curve = Curve {
     episodes: [15, 100, 400],
     seeds: [2, 2, 3],
     thesis_s: Some(8800.0),
-    rule: crate::rules::AD_HOC,
+    rule: crate::rules::SEARCH_HELPS_TRAINING,
+    baseline: Some("fig4.1"),
 };
 /// Figure 4.6: RR + DVN (D = 20) on `large`.
 pub const FIG46: Curve = Curve {
@@ -124,6 +138,7 @@ pub const FIG46: Curve = Curve {
     seeds: [2, 2, 2],
     thesis_s: None,
     rule: crate::rules::FORGETTING,
+    baseline: None,
 };
 /// Figure 4.9: MCTS + DVN, 60 iterations a move, on `small`, trained as the thesis did
 /// (§3.6.3): exploration moves by MCTS with c = 100 and visit counts, the others with c = √2
@@ -136,6 +151,7 @@ pub const FIG49: Curve = Curve {
     seeds: [2, 2, 3],
     thesis_s: None,
     rule: crate::rules::FORGETTING,
+    baseline: None,
 };
 
 /// One seed's training run.
@@ -452,12 +468,11 @@ pub fn fig4_2(c: &CurveConfig, io: &Io) -> anyhow::Result<Outcome> {
 }
 
 /// A training curve in numbers: mean hits in the first and last 50 episodes, the peak of the
-/// mean moving average, the mean largest fall below a peak, the mean wall time a run.
+/// mean moving average, every seed's moving average.
 pub struct Trend {
     first: f64,
     last: f64,
     peak: f64,
-    wall: f64,
     /// Every seed's moving average.
     mas: Vec<Vec<f64>>,
 }
@@ -482,12 +497,10 @@ fn curve_trend_verdict(
         "largest fall of a seed's moving average below its peak (mean over seeds)".into(),
         format!("{drop:.2} hits"),
     ));
-    let wall = mean(&runs.iter().map(|r| r.wall_s).collect::<Vec<_>>());
     let (agrees, verdict) = judge(Trend {
         first,
         last,
         peak,
-        wall,
         mas: b.ma.clone(),
     });
     out.agrees = agrees;
@@ -496,29 +509,53 @@ fn curve_trend_verdict(
     Ok(out)
 }
 
-/// Figure 4.5's run: RR + DVN acting on `small`.
+/// Hits per episode from a `metrics.csv` (its `hits` column).
+fn hits_of(path: &std::path::Path) -> anyhow::Result<Vec<f64>> {
+    let text = std::fs::read_to_string(path)?;
+    let mut lines = text.lines();
+    let header = lines.next().unwrap_or_default();
+    let Some(col) = header.split(',').position(|h| h == "hits") else {
+        anyhow::bail!("{}: no hits column", path.display());
+    };
+    lines
+        .filter(|l| !l.is_empty())
+        .map(|l| {
+            l.split(',')
+                .nth(col)
+                .and_then(|v| v.parse::<f64>().ok())
+                .ok_or_else(|| anyhow::anyhow!("{}: bad row `{l}`", path.display()))
+        })
+        .collect()
+}
+
+/// Figure 4.5's run: RR + DVN acting on `small`, judged by
+/// [`crate::rules::SEARCH_HELPS_TRAINING`] against fig. 4.1's seeds.
 pub fn fig4_5(c: &CurveConfig, io: &Io) -> anyhow::Result<Outcome> {
-    curve_trend_verdict(c, io, |t| {
-        let Trend {
-            first,
-            last,
-            peak,
-            wall,
-            ..
-        } = t;
-        let learns = last > first + 1.0;
-        (
-            if learns {
-                Agreement::Agrees
-            } else {
-                Agreement::Differs
-            },
-            format!(
-                "mean hits {first:.2} in the first 50 episodes → {last:.2} in the last 50 (peak moving average {peak:.2}): {}; {wall:.0} s a run vs the thesis's 8800 s",
-                if learns { "learns with RR acting, as in the thesis" } else { "does not learn" }
-            ),
-        )
-    })
+    let mut files = Vec::new();
+    let runs = train_seeds(c, io, &mut files)?;
+    let (first, last) = first_last(&runs);
+    let (mut out, b) = curve_outcome(c, &runs, files);
+    greedy_scores(c, io, &runs, &mut out)?;
+    let with: Vec<Vec<f64>> = runs
+        .iter()
+        .map(|r| r.metrics.iter().map(|m| m.hits as f64).collect())
+        .collect();
+    let without = c
+        .baseline
+        .iter()
+        .map(|m| hits_of(&io.model_path(m)?))
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    let j =
+        crate::rules::search_helps_training(&with, &without, c.seeds.first().copied().unwrap_or(0));
+    let peak = b.mean.iter().copied().fold(0.0, f64::max);
+    let wall = mean(&runs.iter().map(|r| r.wall_s).collect::<Vec<_>>());
+    out.agrees = j.agrees;
+    out.rule = j.rule;
+    out.verdict = format!(
+        "mean hits {first:.2} in the first 50 episodes → {last:.2} in the last 50 (peak moving average {peak:.2}); against fig. 4.1, {}; {wall:.0} s a run vs the thesis's 8800 s",
+        j.detail
+    );
+    Ok(out)
 }
 
 /// A curve judged on a first claim (`claim`, described by `said`) and on catastrophic

@@ -93,8 +93,8 @@ static FIG44: Exp<rr_alone::Config> = Exp {
 static FIG45: Exp<curves::CurveConfig> = Exp {
     id: "fig4.5",
     title: "DVN + random rollouts, training curve (small, D = 5, 10 ms)",
-    thesis: "400 episodes in 8800 s, learns like fig. 4.1 with search on top",
-    needs: &[],
+    thesis: "400 episodes in 8800 s; against fig. 4.1 the episodes needed and the performance are greatly improved, zero-hit episodes almost completely gone",
+    needs: &["fig4.1"],
     config: |s, seed| curves::FIG45.config(s, seed),
     run: curves::fig4_5,
 };

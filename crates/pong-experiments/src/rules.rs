@@ -75,14 +75,94 @@ pub const FORGETTING: Rule = Rule {
 };
 
 /// Every rule, by id.
-pub const ALL: [Rule; 6] = [
+pub const ALL: [Rule; 7] = [
     AD_HOC,
     TARGET,
     NONE,
     STEADY_LIMITED,
     FORGETTING,
     BEST_AT_EVERY_BUDGET,
+    SEARCH_HELPS_TRAINING,
 ];
+
+/// Fig. 4.5's claim, against fig. 4.1.
+pub const SEARCH_HELPS_TRAINING: Rule = Rule {
+    id: "search-helps-training",
+    claim: "\"both the amount of training episodes required and training performance is greatly improved. The sequences with zero hits are almost completely gone\" (thesis §5, fig. 4.5 against fig. 4.1)",
+    statistic: "paired by training seed against fig. 4.1 over the episodes both ran: (a) fewer episodes until the MA50 first reaches 10 hits (a seed that never does counts all its episodes; bootstrap 95% CI of the paired difference below 0), (b) more hits in the last 50 of those episodes (CI above 0), (c) zero-hit episodes after episode 150 (after the first half, for shorter runs) at most 1% of them and at most a quarter of fig. 4.1's share. Agrees: all three; partly: one or two; differs: none",
+};
+
+/// Episodes until a moving average (50) of `hits` first reaches `level` (all of them if never).
+fn episodes_to(hits: &[f64], level: f64) -> f64 {
+    let w = 50usize;
+    let mut sum = 0.0;
+    for (i, &h) in hits.iter().enumerate() {
+        sum += h;
+        if i >= w {
+            sum -= hits[i - w];
+        }
+        if sum / (i + 1).min(w) as f64 >= level {
+            return (i + 1) as f64;
+        }
+    }
+    hits.len() as f64
+}
+
+/// [`SEARCH_HELPS_TRAINING`]: hits per episode of each training seed with search (`with`) and
+/// of the same seeds without (`without`, fig. 4.1).
+pub fn search_helps_training(with: &[Vec<f64>], without: &[Vec<f64>], seed: u64) -> Judged {
+    let pairs: Vec<(&[f64], &[f64])> = with
+        .iter()
+        .zip(without)
+        .map(|(a, b)| {
+            let n = a.len().min(b.len());
+            (&a[..n], &b[..n])
+        })
+        .filter(|(a, _)| !a.is_empty())
+        .collect();
+    let diff = |f: &dyn Fn(&[f64]) -> f64| -> Vec<f64> {
+        pairs.iter().map(|(a, b)| f(a) - f(b)).collect()
+    };
+    let sooner = diff(&|h| episodes_to(h, 10.0));
+    let tail = |h: &[f64]| mean(&h[h.len().saturating_sub(50)..]);
+    let better = diff(&tail);
+    let zeros = |h: &[f64]| {
+        let from = 150.min(h.len() / 2);
+        let rest = &h[from..];
+        rest.iter().filter(|&&x| x == 0.0).count() as f64 / rest.len().max(1) as f64
+    };
+    let z_with = mean(&pairs.iter().map(|(a, _)| zeros(a)).collect::<Vec<_>>());
+    let z_without = mean(&pairs.iter().map(|(_, b)| zeros(b)).collect::<Vec<_>>());
+    let (s_lo, s_hi) = bootstrap_mean_ci(&sooner, 2000, seed);
+    let (b_lo, b_hi) = bootstrap_mean_ci(&better, 2000, seed ^ 1);
+    let checks = [
+        s_hi < 0.0,
+        b_lo > 0.0,
+        z_with <= 0.01 && z_with <= 0.25 * z_without,
+    ];
+    let held = checks.iter().filter(|&&c| c).count();
+    let agrees = match held {
+        3 => Agreement::Agrees,
+        0 => Agreement::Differs,
+        _ => Agreement::Partly,
+    };
+    let yes = |c: bool| if c { "yes" } else { "no" };
+    Judged {
+        rule: SEARCH_HELPS_TRAINING,
+        agrees,
+        detail: format!(
+            "{} seeds: episodes to MA50 ≥ 10 {:+.0} [{s_lo:.0}, {s_hi:.0}] ({}); last-50 hits {:+.2} [{b_lo:.2}, {b_hi:.2}] ({}); zero-hit episodes after episode 150 {:.1}% vs {:.1}% ({})",
+            pairs.len(),
+            mean(&sooner),
+            yes(checks[0]),
+            mean(&better),
+            yes(checks[1]),
+            100.0 * z_with,
+            100.0 * z_without,
+            yes(checks[2])
+        ),
+    }
+}
 
 /// The rule named `id` (ad hoc for an unknown id).
 pub fn by_id(id: &str) -> Rule {
@@ -309,6 +389,53 @@ mod tests {
             steady_limited(&flat_high, 15.0, 1).agrees,
             Agreement::Differs
         );
+    }
+
+    /// Hits per episode that rise linearly to 14 by episode `at`, with a zero every `zero_every`
+    /// episodes (0: none).
+    fn learner(at: usize, n: usize, zero_every: usize) -> Vec<f64> {
+        (0..n)
+            .map(|i| {
+                if zero_every > 0 && i % zero_every == 0 {
+                    0.0
+                } else {
+                    (14.0 * i as f64 / at as f64).min(14.0).max(1.0).round()
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn search_helps_training_needs_sooner_better_and_no_zeros() {
+        let thesis41 = vec![
+            learner(300, 400, 12),
+            learner(280, 400, 10),
+            learner(320, 400, 15),
+        ];
+        let good = vec![
+            learner(100, 400, 0),
+            learner(120, 400, 0),
+            learner(90, 400, 0),
+        ];
+        let j = search_helps_training(&good, &thesis41, 1);
+        assert_eq!(j.agrees, Agreement::Agrees, "{}", j.detail);
+        // Sooner, but as many zero-hit episodes and no better at the end: partly.
+        let zeros = vec![
+            learner(100, 400, 12),
+            learner(120, 400, 10),
+            learner(90, 400, 15),
+        ];
+        let j = search_helps_training(&zeros, &thesis41, 1);
+        assert_eq!(j.agrees, Agreement::Partly, "{}", j.detail);
+        // The same curves: differs.
+        assert_eq!(
+            search_helps_training(&thesis41, &thesis41, 1).agrees,
+            Agreement::Differs
+        );
+        // Runs of different lengths are compared over the episodes both ran.
+        let short: Vec<Vec<f64>> = good.iter().map(|h| h[..100].to_vec()).collect();
+        let j = search_helps_training(&short, &thesis41, 1);
+        assert!(j.detail.starts_with("3 seeds"), "{}", j.detail);
     }
 
     #[test]
