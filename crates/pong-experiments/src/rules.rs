@@ -173,8 +173,11 @@ pub fn by_id(id: &str) -> Rule {
 pub const BEST_AT_EVERY_BUDGET: Rule = Rule {
     id: "best-at-every-budget",
     claim: "\"DVN + RR at D = 20 best at every budget\" (thesis §4.3, fig. 4.8)",
-    statistic: "at each budget, the paired per-episode differences (other − DVN + RR D = 20) of every other line, with a bootstrap 95% interval; DVN + RR D = 20 holds at a budget when no interval lies above 0. Agrees: holds at every budget; partly: at half of them or more; differs: fewer",
+    statistic: "at each budget, the paired per-episode differences (other − DVN + RR D = 20) of every other line and of the greedy DVN, with a bootstrap 95% interval; DVN + RR D = 20 holds at a budget when no line is ahead by more than 0.5 hits on average and no interval lies above 0. Agrees: holds at every budget; partly: at half of them or more; differs: fewer",
 };
+
+/// How far ahead on average another line may be and the claimed best still count as best.
+const MARGIN: f64 = 0.5;
 
 /// [`BEST_AT_EVERY_BUDGET`]: `target[b]` are the claimed best line's hits per episode at budget
 /// `b`, `others` every other line's (name, hits per episode at each budget), episodes paired.
@@ -191,7 +194,7 @@ pub fn best_at_every_budget(
         for (name, hits) in others {
             let d: Vec<f64> = hits[b].iter().zip(&target[b]).map(|(o, t)| o - t).collect();
             let (lo, hi) = bootstrap_mean_ci(&d, 2000, seed ^ b as u64);
-            if lo > 0.0 {
+            if lo > 0.0 || mean(&d) > MARGIN {
                 by.push(format!("{name} +{:.2} [{lo:.2}, {hi:.2}]", mean(&d)));
             }
         }
@@ -459,6 +462,16 @@ mod tests {
         let j = best_at_every_budget(&budgets, &target, &greedy_early, 1);
         assert_eq!(j.agrees, Agreement::Partly, "{}", j.detail);
         assert!(j.detail.contains("1 ms: greedy"), "{}", j.detail);
+        // Ahead by more than half a hit on average at one budget, though not significantly.
+        // Differences of +3 and −2 by turns: a mean of +0.67, its interval across 0.
+        let swing: Vec<f64> = (0..15)
+            .map(|i| 6.0 + if i % 2 == 0 { 3.0 } else { -2.0 })
+            .collect();
+        let slightly = vec![("RR".to_string(), vec![swing, eps(7.0), eps(11.0)])];
+        let flat = vec![vec![6.0; 15], eps(8.0), eps(12.0)];
+        let j = best_at_every_budget(&budgets, &flat, &slightly, 1);
+        assert_eq!(j.agrees, Agreement::Partly, "{}", j.detail);
+        assert!(j.detail.contains("RR +0.67 [-"), "{}", j.detail);
         // Beaten everywhere.
         let ahead = vec![("RR".to_string(), vec![eps(7.0), eps(10.0), eps(14.0)])];
         assert_eq!(
