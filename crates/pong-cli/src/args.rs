@@ -149,8 +149,9 @@ pub struct TrainArgs {
     /// miss (hindsight), the others by the thesis's eq. 3.3.
     #[arg(long)]
     pub hindsight: bool,
-    /// fnet: choose the threshold as the lowest with at least this precision on the
-    /// validation states (default: the thesis's max TPR − FPR).
+    /// fnet: choose the threshold as the lowest whose precision on the validation states is
+    /// at least this with 95% confidence (Wilson lower bound), so that it holds on new states
+    /// (default: the thesis's max TPR − FPR).
     #[arg(long)]
     pub min_precision: Option<f64>,
     /// Output directory (default: runs/<kind>-<env>-s<seed>).

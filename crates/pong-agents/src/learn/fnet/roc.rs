@@ -63,8 +63,10 @@ pub fn best_threshold(points: &[RocPoint]) -> f32 {
 pub enum ThresholdRule {
     /// Maximise TPR − FPR (the thesis's choice on the ROC curve).
     Youden,
-    /// The lowest threshold whose precision is at least this (the most recall for that
-    /// precision): pruning a savable ball is the costly mistake.
+    /// The lowest threshold (the most recall) whose precision on the validation states is at
+    /// least this with 95% confidence — the Wilson score lower bound of `tp / (tp + fp)` — so
+    /// that the precision holds on states it has not seen: pruning a savable ball is the costly
+    /// mistake.
     MinPrecision(f64),
 }
 
@@ -80,7 +82,7 @@ impl ThresholdRule {
                     .filter(|q| q.threshold.is_finite() && q.tpr > 0.0)
                     .filter(|q| {
                         let (tp, fp) = (q.tpr * pos, q.fpr * neg);
-                        tp / (tp + fp) >= p
+                        wilson_lower(tp, tp + fp) >= p
                     })
                     .map(|q| q.threshold)
                     .fold(None, |m: Option<f32>, t| Some(m.map_or(t, |m| m.min(t))))
@@ -94,6 +96,16 @@ impl ThresholdRule {
             }
         }
     }
+}
+
+/// The Wilson score lower bound (95%, z = 1.96) of a proportion of `k` successes in `n` trials.
+pub fn wilson_lower(k: f64, n: f64) -> f64 {
+    if n <= 0.0 {
+        return 0.0;
+    }
+    let z2 = 1.96f64 * 1.96;
+    let p = k / n;
+    (p + z2 / (2.0 * n) - 1.96 * (p * (1.0 - p) / n + z2 / (4.0 * n * n)).sqrt()) / (1.0 + z2 / n)
 }
 
 /// Precision and recall of "score ≥ threshold" against labels.
@@ -122,10 +134,38 @@ mod tests {
     fn threshold_rules_by_hand() {
         let (pts, _) = roc(&[0.9, 0.8, 0.7, 0.6, 0.1], &[1.0, 1.0, 0.0, 1.0, 0.0]);
         assert_eq!(ThresholdRule::Youden.pick(&pts, 3, 5), 0.8);
-        assert_eq!(ThresholdRule::MinPrecision(0.95).pick(&pts, 3, 5), 0.8);
-        assert_eq!(ThresholdRule::MinPrecision(0.7).pick(&pts, 3, 5), 0.6);
-        // Nothing is that precise: only the top score is flagged.
+        // Five states prove no precision of 0.7 with 95% confidence (Wilson lower bounds from
+        // the top: 1/1 0.207, 2/2 0.342, 2/3 0.208, 3/4 0.301, 3/5 0.231): only the top score
+        // is flagged; a precision of 0.3 is proven down to 0.6.
+        assert_eq!(ThresholdRule::MinPrecision(0.7).pick(&pts, 3, 5), 0.9);
+        assert_eq!(ThresholdRule::MinPrecision(0.3).pick(&pts, 3, 5), 0.6);
         assert_eq!(ThresholdRule::MinPrecision(1.01).pick(&pts, 3, 5), 0.9);
+    }
+
+    /// 200 states scored 1 − i/200; fail states: i < 120 but every 25th, and every 10th
+    /// beyond. Plain precision ≥ 0.9 holds down to 0.35 (118 of 131); its Wilson lower bound
+    /// only down to 0.395 (117 of 122, bound 0.9076) — numbers from a Python transcription of
+    /// the Wilson formula.
+    #[test]
+    fn min_precision_holds_with_confidence() {
+        let scores: Vec<f32> = (0..200).map(|i| 1.0 - i as f32 / 200.0).collect();
+        let labels: Vec<f32> = (0..200)
+            .map(|i| {
+                let fail = (i < 120 && i % 25 != 24) || (i >= 120 && i % 10 == 0);
+                if fail {
+                    1.0
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        let (pts, _) = roc(&scores, &labels);
+        let th = ThresholdRule::MinPrecision(0.9).pick(&pts, 124, 200);
+        assert!((th - 0.395).abs() < 1e-6, "{th}");
+        let th = ThresholdRule::MinPrecision(0.85).pick(&pts, 124, 200);
+        assert!((th - 0.365).abs() < 1e-6, "{th}");
+        assert!((wilson_lower(117.0, 122.0) - 0.9076).abs() < 1e-4);
+        assert!((wilson_lower(24.0, 24.0) - 0.8620).abs() < 1e-4);
     }
 
     #[test]
