@@ -20,8 +20,10 @@
 //! The move: by default (`final=q`) the best mean Q among the most visited actions, ties broken
 //! by the halving score; `final=score` takes mctx's rule, the best `g + logits + σ(q̂)` among
 //! them, which samples from an improved policy (what training wants) rather than acting on the
-//! estimates (what play wants). With exact values and a budget that covers every root action
-//! once, `final=q` plays the best action; below that, the best of the actions it considered.
+//! estimates (what play wants). With exact values, `final=q` plays the best of the actions it
+//! simulated: with every action considered (the default `k`) and a budget of at least one
+//! simulation each, the best action. Past the first round the Gumbel noise takes part in the
+//! halving, as in mctx, so a nearly-best action can be dropped.
 //!
 //! Budgets: `N` is the simulation count of a count budget; for frame and time budgets, every
 //! considered action gets its first simulation, `N` is then projected from what that first
@@ -234,7 +236,9 @@ pub(crate) fn sequential_halving(
         let mut sweep = 0;
         while sweep < per {
             for &a in &order[..m] {
-                let allowed = total.is_none_or(|t| done < t) && sims.more(done);
+                // A frame or time budget's first sweep always runs (its total is not known
+                // yet), as RR gives every root action its first playout.
+                let allowed = total.is_none_or(|t| done < t && sims.more(done));
                 if done > 0 && !allowed {
                     break 'rounds;
                 }
