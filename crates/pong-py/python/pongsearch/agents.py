@@ -1,6 +1,6 @@
 """Agents from Python: any AGENT string of the command line (``random``, ``oracle``,
-``greedy``, ``dqn``, ``rollout``, ``rollout-dvn``, ``mcts``, ``mcts-dvn`` with their options),
-searching in Rust."""
+``greedy``, ``dqn``, ``rollout``, ``rollout-dvn``, ``mcts``, ``mcts-dvn``, ``gumbel``,
+``gumbel-dvn`` with their options), searching in Rust."""
 
 from __future__ import annotations
 
