@@ -463,15 +463,8 @@ impl AgentSpec {
     /// The settings of a `rollout` / `rollout-dvn` spec (defaults: horizon 20, budget 10ms,
     /// gamma 0.95, no cost, random ties).
     pub fn rollout_config(&self) -> Result<RolloutConfig, SpecError> {
-        let horizon: u32 = self.take("horizon", 20)?;
-        if horizon == 0 {
-            return Err(SpecError::BadOption {
-                agent: self.name.clone(),
-                reason: "horizon must be at least 1".into(),
-            });
-        }
         Ok(RolloutConfig {
-            horizon,
+            horizon: self.horizon()?,
             budget: self.budget()?,
             gamma: self.gamma()?,
             cost: self.cost()?,
@@ -527,10 +520,6 @@ impl AgentSpec {
         if !(gumbel_scale >= 0.0 && gumbel_scale.is_finite()) {
             return Err(bad("gumbel_scale must be a non-negative number".into()));
         }
-        let horizon: u32 = self.take("horizon", 20)?;
-        if horizon == 0 {
-            return Err(bad("horizon must be at least 1".into()));
-        }
         let final_move = match self.options.get("final").map(String::as_str) {
             None | Some("q") => GumbelFinal::Q,
             Some("score") => GumbelFinal::Score,
@@ -540,11 +529,23 @@ impl AgentSpec {
             budget: self.budget()?,
             k,
             gumbel_scale,
-            horizon,
+            horizon: self.horizon()?,
             gamma: self.gamma()?,
             cost: self.cost()?,
             final_move,
         })
+    }
+
+    /// `horizon=D` of a playout (default 20, at least 1).
+    fn horizon(&self) -> Result<u32, SpecError> {
+        let horizon: u32 = self.take("horizon", 20)?;
+        if horizon == 0 {
+            return Err(SpecError::BadOption {
+                agent: self.name.clone(),
+                reason: "horizon must be at least 1".into(),
+            });
+        }
+        Ok(horizon)
     }
 
     fn gamma(&self) -> Result<f32, SpecError> {

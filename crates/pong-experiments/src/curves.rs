@@ -449,13 +449,41 @@ pub fn largest_drop(ma: &[f64]) -> f64 {
     drop
 }
 
-/// Figure 4.2's run: greedy on `large`, judged by [`crate::rules::STEADY_LIMITED`].
-pub fn fig4_2(c: &CurveConfig, io: &Io) -> anyhow::Result<Outcome> {
+/// A curve experiment's seeds trained, with the common outcome (CSV, chart, facts, each seed's
+/// greedy best/final scores) that its verdict is then added to.
+struct Trained {
+    runs: Vec<SeedRun>,
+    /// Mean hits in the first and the last 50 episodes.
+    first: f64,
+    last: f64,
+    out: Outcome,
+    b: Bands,
+}
+
+fn trained(c: &CurveConfig, io: &Io) -> anyhow::Result<Trained> {
     let mut files = Vec::new();
     let runs = train_seeds(c, io, &mut files)?;
     let (first, last) = first_last(&runs);
     let (mut out, b) = curve_outcome(c, &runs, files);
     greedy_scores(c, io, &runs, &mut out)?;
+    Ok(Trained {
+        runs,
+        first,
+        last,
+        out,
+        b,
+    })
+}
+
+/// Figure 4.2's run: greedy on `large`, judged by [`crate::rules::STEADY_LIMITED`].
+pub fn fig4_2(c: &CurveConfig, io: &Io) -> anyhow::Result<Outcome> {
+    let Trained {
+        runs: _,
+        first,
+        last,
+        mut out,
+        b,
+    } = trained(c, io)?;
     let cap = crate::common::env(&c.env)?.hit_cap as f64;
     let j = crate::rules::steady_limited(&b.ma, cap, c.seeds.first().copied().unwrap_or(0));
     out.agrees = j.agrees;
@@ -482,11 +510,13 @@ fn curve_trend_verdict(
     io: &Io,
     judge: fn(Trend) -> (Agreement, String),
 ) -> anyhow::Result<Outcome> {
-    let mut files = Vec::new();
-    let runs = train_seeds(c, io, &mut files)?;
-    let (first, last) = first_last(&runs);
-    let (mut out, b) = curve_outcome(c, &runs, files);
-    greedy_scores(c, io, &runs, &mut out)?;
+    let Trained {
+        runs: _,
+        first,
+        last,
+        mut out,
+        b,
+    } = trained(c, io)?;
     let peak = b.mean.iter().copied().fold(0.0, f64::max);
     let drop = mean(&b.ma.iter().map(|m| largest_drop(m)).collect::<Vec<_>>());
     out.facts.push((
@@ -501,7 +531,7 @@ fn curve_trend_verdict(
         first,
         last,
         peak,
-        mas: b.ma.clone(),
+        mas: b.ma,
     });
     out.agrees = agrees;
     out.rule = crate::rules::by_id(&c.rule);
@@ -531,11 +561,13 @@ fn hits_of(path: &std::path::Path) -> anyhow::Result<Vec<f64>> {
 /// Figure 4.5's run: RR + DVN acting on `small`, judged by
 /// [`crate::rules::SEARCH_HELPS_TRAINING`] against fig. 4.1's seeds.
 pub fn fig4_5(c: &CurveConfig, io: &Io) -> anyhow::Result<Outcome> {
-    let mut files = Vec::new();
-    let runs = train_seeds(c, io, &mut files)?;
-    let (first, last) = first_last(&runs);
-    let (mut out, b) = curve_outcome(c, &runs, files);
-    greedy_scores(c, io, &runs, &mut out)?;
+    let Trained {
+        runs,
+        first,
+        last,
+        mut out,
+        b,
+    } = trained(c, io)?;
     let with: Vec<Vec<f64>> = runs
         .iter()
         .map(|r| r.metrics.iter().map(|m| m.hits as f64).collect())

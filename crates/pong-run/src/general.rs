@@ -47,24 +47,25 @@ impl GeneralJob<'_> {
     /// run's state is saved (so a resumed run has every snapshot of the validations it holds).
     fn write_snapshots(&mut self) {
         let t = &mut self.trainer;
+        let dir = self.dir.join("snapshots");
         for (point, net) in t.take_validated() {
-            let path = self
-                .dir
-                .join("snapshots")
-                .join(format!("frames-{}.safetensors", point.frames));
+            let path = dir.join(format!("frames-{}.safetensors", point.frames));
+            let frames = point.frames;
             let written = checkpoint(
                 &net,
                 t.source(),
                 t.config(),
                 t.features(),
                 "snapshot",
-                point.frames,
+                frames,
             )
             .and_then(|mut c| {
                 c.extra
                     .insert("validation_hits".into(), point.mean_hits.to_string());
-                std::fs::create_dir_all(self.dir.join("snapshots"))
-                    .map_err(|e| Error::Input(format!("{}: {e}", self.dir.display())))?;
+                std::fs::create_dir_all(&dir).map_err(|source| Error::Io {
+                    path: dir.display().to_string(),
+                    source,
+                })?;
                 Ok(c.save(&path)?)
             });
             if let (Err(e), None) = (written, &self.failed) {

@@ -118,6 +118,17 @@ impl<A: LeafSearch> SearchActor<A> {
         agent.reset(game, seed);
         SearchActor { agent }
     }
+
+    /// One search from `s` with the online net's weights in the leaf: the move and the frames
+    /// it simulated.
+    fn search(&mut self, game: &Game, s: &State, online: &ValueNet) -> (usize, u64) {
+        if let Leaf::Dvn(v) = self.agent.leaf_mut() {
+            v.net.copy_params_from(&online.net);
+        }
+        let before = self.agent.sim_frames();
+        let a = self.agent.act(game, s);
+        (a, self.agent.sim_frames() - before)
+    }
 }
 
 impl<A: LeafSearch> Actor for SearchActor<A> {
@@ -128,12 +139,7 @@ impl<A: LeafSearch> Actor for SearchActor<A> {
         online: &mut ValueNet,
         _rng: &mut Pcg64Mcg,
     ) -> (usize, u64) {
-        if let Leaf::Dvn(v) = self.agent.leaf_mut() {
-            v.net.copy_params_from(&online.net);
-        }
-        let before = self.agent.sim_frames();
-        let a = self.agent.act(game, s);
-        (a, self.agent.sim_frames() - before)
+        self.search(game, s, online)
     }
 
     fn start_episode(&mut self) {
@@ -183,14 +189,13 @@ impl ThesisMctsActor {
         &mut self,
         game: &Game,
         s: &State,
-        online: &mut ValueNet,
+        online: &ValueNet,
         c: f32,
         final_move: FinalMove,
     ) -> (usize, u64) {
         let cfg = self.inner.agent.config_mut();
         (cfg.c, cfg.final_move) = (c, final_move);
-        let mut unused = rand::SeedableRng::seed_from_u64(0);
-        self.inner.act(game, s, online, &mut unused)
+        self.inner.search(game, s, online)
     }
 }
 
