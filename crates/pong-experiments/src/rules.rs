@@ -402,7 +402,7 @@ mod tests {
                 if zero_every > 0 && i % zero_every == 0 {
                     0.0
                 } else {
-                    (14.0 * i as f64 / at as f64).min(14.0).max(1.0).round()
+                    (14.0 * i as f64 / at as f64).clamp(1.0, 14.0).round()
                 }
             })
             .collect()
