@@ -1,7 +1,8 @@
 //! Appendix A: total hits in training over learning rate × batch × hidden neurons (`small`).
 
-use crate::common::{both, env, scaled_dvn};
+use crate::common::{env, scaled_dvn};
 use crate::experiment::{Io, Outcome, Scale};
+use crate::rules::{spread, Cell};
 use crate::stats::mean;
 use pong_agents::learn::dvn;
 use pong_agents::{DvnConfig, GreedyActor};
@@ -47,9 +48,6 @@ pub fn config(scale: Scale, seed: u64) -> Config {
         ),
     }
 }
-
-/// One cell: (lr, batch, hidden, total hits).
-type Cell = (f32, usize, usize, f64);
 
 /// Trains every cell of the grid.
 pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
@@ -116,32 +114,12 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         .copied()
         .unwrap_or((0.0, 0, 0, 0.0));
     // Spread of the marginal means over each factor: which matters most.
-    let spread = |key: &dyn Fn(&Cell) -> f64| {
-        let mut levels: Vec<f64> = cells.iter().map(key).collect();
-        levels.sort_by(f64::total_cmp);
-        levels.dedup();
-        let means: Vec<f64> = levels
-            .iter()
-            .map(|&l| {
-                mean(
-                    &cells
-                        .iter()
-                        .filter(|cell| key(cell) == l)
-                        .map(|cell| cell.3)
-                        .collect::<Vec<_>>(),
-                )
-            })
-            .collect();
-        means.iter().copied().fold(f64::NEG_INFINITY, f64::max)
-            - means.iter().copied().fold(f64::INFINITY, f64::min)
-    };
     let (s_lr, s_batch, s_hidden) = (
-        spread(&|cell| cell.0 as f64),
-        spread(&|cell| cell.1 as f64),
-        spread(&|cell| cell.2 as f64),
+        spread(&cells, &|cell| cell.0 as f64),
+        spread(&cells, &|cell| cell.1 as f64),
+        spread(&cells, &|cell| cell.2 as f64),
     );
-    let winner = best.0 == 0.001 && best.1 == 500 && best.2 == 64;
-    let hidden_over_batch = c.batch.len() < 2 || s_hidden > s_batch;
+    let judged = crate::rules::hyperparameters(&cells);
     Ok(Outcome {
         csv: Some(csv),
         chart: Some(chart),
@@ -151,16 +129,9 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
             ("best cell".into(), format!("lr {}, batch {}, hidden {}: {} hits", best.0, best.1, best.2, best.3)),
             ("spread of marginal means: lr / batch / hidden".into(), format!("{s_lr:.0} / {s_batch:.0} / {s_hidden:.0} hits")),
         ],
-        agrees: both(winner, hidden_over_batch),
-        rule: crate::rules::AD_HOC,
-        verdict: format!(
-            "best: lr {}, batch {}, {} hidden ({}); hidden neurons {} batch size (spread {s_hidden:.0} vs {s_batch:.0} total hits)",
-            best.0,
-            best.1,
-            best.2,
-            if winner { "the thesis's winner" } else { "the thesis: lr 0.001, batch 500, 64 hidden" },
-            if s_hidden > s_batch { "matter more than" } else { "matter less than" },
-        ),
+        agrees: judged.agrees,
+        rule: judged.rule,
+        verdict: judged.detail,
         notes: vec!["One training seed per cell, as in the thesis; the thesis's batch and hidden levels are not stated in its text, these are ours.".into()],
     })
 }

@@ -102,9 +102,9 @@ pub const FIG41: Curve = Curve {
     env: "small",
     search: "greedy",
     episodes: [30, 400, 400],
-    seeds: [2, 2, 5],
+    seeds: [2, 3, 10],
     thesis_s: Some(1848.0),
-    rule: crate::rules::AD_HOC,
+    rule: crate::rules::LEARNS,
     baseline: None,
 };
 /// Figure 4.2: greedy on `large`.
@@ -113,7 +113,7 @@ pub const FIG42: Curve = Curve {
     env: "large",
     search: "greedy",
     episodes: [20, 250, 500],
-    seeds: [2, 2, 3],
+    seeds: [2, 3, 5],
     thesis_s: None,
     rule: crate::rules::STEADY_LIMITED,
     baseline: None,
@@ -124,7 +124,7 @@ pub const FIG45: Curve = Curve {
     env: "small",
     search: "rollout-dvn:horizon=5,budget=5600frames",
     episodes: [15, 100, 400],
-    seeds: [2, 2, 3],
+    seeds: [2, 3, 5],
     thesis_s: Some(8800.0),
     rule: crate::rules::SEARCH_HELPS_TRAINING,
     baseline: Some("fig4.1"),
@@ -135,7 +135,7 @@ pub const FIG46: Curve = Curve {
     env: "large",
     search: "rollout-dvn:horizon=20,budget=5600frames",
     episodes: [10, 60, 500],
-    seeds: [2, 2, 2],
+    seeds: [2, 3, 5],
     thesis_s: None,
     rule: crate::rules::FORGETTING,
     baseline: None,
@@ -148,7 +148,7 @@ pub const FIG49: Curve = Curve {
     env: "small",
     search: "mcts-dvn:budget=60iters,explore=thesis",
     episodes: [15, 150, 400],
-    seeds: [2, 2, 3],
+    seeds: [2, 3, 5],
     thesis_s: None,
     rule: crate::rules::FORGETTING,
     baseline: None,
@@ -170,38 +170,52 @@ pub struct SeedRun {
     pub last: Mlp,
 }
 
-/// Trains a DVN once per seed; each run's directory is `models/<id>-s<seed>/`.
+/// Trains a DVN once per seed, the seeds in parallel (each run is independent and seeded, so
+/// its result does not depend on the thread count); each run's directory is
+/// `models/<id>-s<seed>/`.
 pub fn train_seeds(
     c: &CurveConfig,
     io: &Io,
     files: &mut Vec<String>,
 ) -> anyhow::Result<Vec<SeedRun>> {
+    use rayon::prelude::*;
     let env_cfg = crate::common::env(&c.env)?;
     let spec = AgentSpec::parse(&c.search)?;
     io.bar.set_length(c.episodes * c.seeds.len() as u64);
-    let mut runs = Vec::new();
-    for &seed in &c.seeds {
-        let cfg = DvnConfig {
-            seed,
-            ..c.hyperparameters.clone()
-        };
-        io.bar.set_message(format!("seed {seed}"));
-        let dir = io.model_out(&format!("{}-s{seed}", c.id));
-        let opts = io.run_options();
-        let on_progress = &mut |_: &pong_run::resume::Progress| io.bar.inc(1);
-        let run = pong_run::train::dvn(&c.env, &env_cfg, &cfg, &spec, &dir, &opts, on_progress)?;
+    io.bar.set_message(format!("{} seeds", c.seeds.len()));
+    let opts = io.run_options();
+    let dirs: Vec<std::path::PathBuf> = c
+        .seeds
+        .iter()
+        .map(|seed| io.model_out(&format!("{}-s{seed}", c.id)))
+        .collect();
+    let bar = io.bar;
+    let runs = c
+        .seeds
+        .par_iter()
+        .zip(&dirs)
+        .map(|(&seed, dir)| -> anyhow::Result<SeedRun> {
+            let cfg = DvnConfig {
+                seed,
+                ..c.hyperparameters.clone()
+            };
+            let on_progress = &mut |_: &pong_run::resume::Progress| bar.inc(1);
+            let run = pong_run::train::dvn(&c.env, &env_cfg, &cfg, &spec, dir, &opts, on_progress)?;
+            let out = run.outcome;
+            Ok(SeedRun {
+                seed,
+                metrics: out.metrics,
+                wall_s: out.wall_s,
+                best_hits: out.best_hits,
+                best_episode: out.best_episode,
+                last: out.last,
+            })
+        })
+        .collect::<anyhow::Result<Vec<SeedRun>>>()?;
+    for dir in &dirs {
         for f in ["model.safetensors", "last.safetensors", "metrics.csv"] {
             files.push(io.rel(&dir.join(f)));
         }
-        let out = run.outcome;
-        runs.push(SeedRun {
-            seed,
-            metrics: out.metrics,
-            wall_s: out.wall_s,
-            best_hits: out.best_hits,
-            best_episode: out.best_episode,
-            last: out.last,
-        });
     }
     Ok(runs)
 }

@@ -2,7 +2,7 @@
 //! experiments read — one of moderate strength (figs. 4.7, 4.8) and the best one.
 
 use crate::curves::{curve_outcome, first_last, train_seeds, CurveConfig, FIG41};
-use crate::experiment::{Agreement, Io, Outcome, Scale};
+use crate::experiment::{Io, Outcome, Scale};
 use crate::stats::mean;
 use pong_agents::learn::dvn::greedy_eval;
 use pong_run::files::write_atomic;
@@ -115,14 +115,13 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
             runs[best].seed, runs[best].best_hits
         ),
     ));
-    let learns = last > 3.0 * first.max(0.5);
-    out.agrees = if learns && fierce > 0 {
-        Agreement::Agrees
-    } else if learns {
-        Agreement::Partly
-    } else {
-        Agreement::Differs
-    };
+    let hits: Vec<Vec<f64>> = runs
+        .iter()
+        .map(|r| r.metrics.iter().map(|m| m.hits as f64).collect())
+        .collect();
+    let judged = crate::rules::learns(&hits, c.curve.seeds.first().copied().unwrap_or(0));
+    out.agrees = judged.agrees;
+    out.rule = judged.rule;
     let ma = format!(
         "{:.2} [{:.2}, {:.2}]",
         b.mean.last().unwrap_or(&0.0),
@@ -130,9 +129,8 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         b.hi.last().unwrap_or(&0.0)
     );
     out.verdict = format!(
-        "{}: mean hits {first:.2} in the first 50 episodes → {last:.2} in the last 50 (moving average {ma}); {fierce} episodes with ≤ 2 hits among the last 100 of each seed{}; {:.0} s a run vs the thesis's 1848 s",
-        if learns { "learns" } else { "does not learn" },
-        if fierce == 0 { " (the thesis still saw fierce misses)" } else { " (fierce misses, as in the thesis)" },
+        "{}; mean hits {first:.2} in the first 50 episodes → {last:.2} in the last 50 (moving average {ma}); {fierce} episodes with ≤ 2 hits among the last 100 of each seed; {:.0} s a run vs the thesis's 1848 s",
+        judged.detail,
         mean(&runs.iter().map(|r| r.wall_s).collect::<Vec<_>>())
     );
     Ok(out)

@@ -3,7 +3,7 @@
 //! pruning by them; and whether pruning pays ([`crate::prune_sweep`]).
 
 use crate::common::{budget, env, eval, pm, scaled_dvn};
-use crate::experiment::{Agreement, Io, ModelRef, Outcome, Scale};
+use crate::experiment::{Io, ModelRef, Outcome, Scale};
 use crate::prune_sweep::{self, Sweep};
 use pong_agents::learn::fnet::{Measured, RocPoint, ThresholdRule};
 use pong_agents::{DvnConfig, Features, FnetConfig, ValueNet};
@@ -183,14 +183,17 @@ fn train_variants(c: &Config, io: &Io, dvn: &ValueNet) -> anyhow::Result<Vec<Var
     Ok(variants)
 }
 
+/// Per search agent: its spec, its hits per episode pruned by the faithful F and unpruned.
+type PrunedHits = Vec<(String, Vec<f64>, Vec<f64>)>;
+
 /// Search on `small` with and without pruning inside playouts by each `small` F; writes
-/// `fnet-search.csv` and returns a fact line per agent.
+/// `fnet-search.csv` and returns a fact line per agent and the faithful F's paired hits.
 fn search_with_pruning(
     c: &Config,
     io: &Io,
     dvn_path: &std::path::Path,
     variants: &[Variant],
-) -> anyhow::Result<Vec<(String, String)>> {
+) -> anyhow::Result<(Vec<(String, String)>, PrunedHits)> {
     let small = Game::new(env("small")?)?;
     let n = c.search_episodes;
     let mut search =
@@ -201,8 +204,10 @@ fn search_with_pruning(
         Models::load(Some(dvn_path), Some(&variants[1].path))?,
     ];
     let mut facts = Vec::new();
+    let mut faithful = Vec::new();
     for a in &c.search_agents {
         let mut cells = Vec::new();
+        let mut hits: Vec<Vec<f64>> = Vec::new();
         for (f, models) in [None, Some(&variants[0]), Some(&variants[1])]
             .into_iter()
             .zip(&by_f)
@@ -212,6 +217,7 @@ fn search_with_pruning(
                 None => a.clone(),
             };
             let r = eval(io, &small, &spec, models, n, c.seed)?;
+            hits.push(r.episodes.iter().map(|e| e.hits as f64).collect());
             let name = f.map_or("none", |v| v.name.as_str());
             writeln!(
                 search,
@@ -229,9 +235,62 @@ fn search_with_pruning(
             ));
         }
         facts.push((format!("small, `{a}`, pruning by"), cells.join("; ")));
+        faithful.push((format!("`{a}`"), hits[1].clone(), hits[0].clone()));
     }
     write_text(&io.path("fnet-search.csv"), &search)?;
-    Ok(facts)
+    Ok((facts, faithful))
+}
+
+/// The ROC point at a variant's chosen threshold (the first point at or below it).
+fn chosen(v: &Variant) -> Option<RocPoint> {
+    v.m.test_roc
+        .iter()
+        .find(|p| p.threshold <= v.m.threshold)
+        .copied()
+}
+
+/// Precision and recall along a variant's ROC curve on the test states.
+fn pr_points(v: &Variant) -> Vec<(f64, f64)> {
+    let pos = v.m.test_positives as f64;
+    let neg = (v.m.test_states - v.m.test_positives) as f64;
+    thin(&v.m.test_roc)
+        .iter()
+        .filter(|p| p.tpr > 0.0)
+        .map(|p| (p.tpr, p.tpr * pos / (p.tpr * pos + p.fpr * neg)))
+        .collect()
+}
+
+/// The precision–recall chart of every variant, its chosen threshold marked.
+fn pr_chart(variants: &[Variant]) -> Chart {
+    let mut series = Vec::new();
+    for (i, v) in variants.iter().enumerate() {
+        let line = Series::line(
+            &format!("{} F on {}", v.name, v.env),
+            pr_points(v),
+            i,
+            v.name == "improved",
+        );
+        series.push(if v.env == "slow" { line.dashed() } else { line });
+    }
+    for (i, v) in variants.iter().enumerate() {
+        series.push(Series::line(
+            &format!(
+                "its threshold {:.3}: recall {:.2}, precision {:.2}",
+                v.m.threshold, v.m.recall, v.m.precision
+            ),
+            vec![(v.m.recall, v.m.precision)],
+            i,
+            true,
+        ));
+    }
+    Chart {
+        title: "Fail-state networks: precision against recall (held-out states)".into(),
+        x_label: "recall (true-positive rate)".into(),
+        y_label: "precision".into(),
+        series,
+        marks: vec![],
+        log_x: false,
+    }
 }
 
 /// The ROC chart of every variant.
@@ -256,6 +315,16 @@ fn roc_chart(variants: &[Variant]) -> Chart {
             }
         })
         .collect();
+    for (i, v) in variants.iter().enumerate() {
+        if let Some(p) = chosen(v) {
+            series.push(Series::line(
+                &format!("threshold {:.3} ({} F on {})", v.m.threshold, v.name, v.env),
+                vec![(p.fpr, p.tpr)],
+                i,
+                true,
+            ));
+        }
+    }
     series.push(Series::line(
         "chance",
         vec![(0.0, 0.0), (1.0, 1.0)],
@@ -312,7 +381,10 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
             ),
         ));
     }
-    facts.extend(search_with_pruning(c, io, &dvn_path, &variants)?);
+    let (search_facts, faithful) = search_with_pruning(c, io, &dvn_path, &variants)?;
+    facts.extend(search_facts);
+    let judged = crate::rules::no_impact(&faithful, c.seed);
+    pong_run::plot::write_chart(&io.path("fnet-pr"), &pr_chart(&variants))?;
 
     // Pruning pays? RR + DVN on the slow racket with the improved F of the slow racket.
     let slow = Game::new(EnvConfig {
@@ -334,16 +406,13 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     facts.extend(sweep_facts);
 
     let (fa, im) = (&variants[0].m, &variants[1].m);
-    let agrees = if fa.precision < 0.5 {
-        Agreement::Agrees
-    } else {
-        Agreement::Partly
-    };
     let mut extra_files: Vec<String> = [
         "fnet-search.csv",
         "fnet-pruning.csv",
         "fnet-pruning.svg",
         "fnet-pruning.png",
+        "fnet-pr.svg",
+        "fnet-pr.png",
     ]
     .map(String::from)
     .to_vec();
@@ -353,17 +422,13 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         chart: Some(roc_chart(&variants)),
         extra_files,
         facts,
-        agrees,
-        rule: crate::rules::AD_HOC,
+        agrees: judged.agrees,
+        rule: judged.rule,
         verdict: format!(
-            "the faithful F has AUC {:.4} but precision {:.2} at its threshold ({}); with the balls' landing points as inputs and hindsight labels: AUC {:.4}, precision {:.2}; pruning pays on the slow racket: {}",
+            "faithful F pruning RR's playouts on small: {}. The faithful F: AUC {:.4}, precision {:.2} at its threshold; with the balls' landing points as inputs and hindsight labels (ours): AUC {:.4}, precision {:.2}; pruning pays on the slow racket (ours): {}",
+            judged.detail,
             fa.auc,
             fa.precision,
-            if fa.precision < 0.5 {
-                "most flagged states can still be saved: pruning with it cuts good actions, as the thesis found"
-            } else {
-                "better than the thesis found"
-            },
             im.auc,
             im.precision,
             if pays { "yes" } else { "no" }

@@ -87,7 +87,7 @@ static FIG44: Exp<rr_alone::Config> = Exp {
     title: "Random rollouts alone, hits per episode (large, D = 20, 10 ms)",
     thesis: "D = 20 on large gives about the average of D = 5 on small (≈ 1 hit)",
     needs: &[],
-    config: |s, seed| rr_alone::config("large", 20, s, seed),
+    config: rr_alone::config_against_small,
     run: rr_alone::run,
 };
 static FIG45: Exp<curves::CurveConfig> = Exp {

@@ -1,6 +1,6 @@
 //! Figures 4.3 and 4.4: random rollouts alone, hits per episode (no learning).
 
-use crate::common::{both, budget, env, eval, pm, THESIS_10MS};
+use crate::common::{budget, env, eval, pm, THESIS_10MS};
 use crate::experiment::{Io, Outcome, Scale};
 use crate::stats::{mean, se};
 use pong_env::Game;
@@ -22,6 +22,9 @@ pub struct Config {
     pub episodes: u64,
     /// Episode i uses seed `seed + i`.
     pub seed: u64,
+    /// The run whose average this one is claimed to match (fig. 4.4 against fig. 4.3): played
+    /// here again from its own config, so its episodes are fig. 4.3's, hit for hit.
+    pub reference: Option<Box<Config>>,
 }
 
 /// The config of RR alone on `env_name` at horizon `horizon`.
@@ -39,15 +42,31 @@ pub fn config(env_name: &str, horizon: u32, scale: Scale, seed: u64) -> Config {
         ),
         episodes,
         seed,
+        reference: None,
     }
 }
 
-/// Plays the episodes and judges "about one hit, flat".
-pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
+/// Fig. 4.4's config: RR alone on `large` at D = 20, judged against fig. 4.3's run.
+pub fn config_against_small(scale: Scale, seed: u64) -> Config {
+    Config {
+        reference: Some(Box::new(config("small", 5, scale, seed))),
+        ..config("large", 20, scale, seed)
+    }
+}
+
+/// Hits per episode of `c`'s agent on its env.
+fn play(c: &Config, io: &Io) -> anyhow::Result<pong_agents::EvalReport> {
     let game = Game::new(env(&c.env)?)?;
+    eval(io, &game, &c.agent, &Models::default(), c.episodes, c.seed)
+}
+
+/// Plays the episodes and judges them: "flat, about one hit" alone, or "a similar average" to
+/// the reference run.
+pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     let n = c.episodes;
-    io.bar.set_length(n);
-    let r = eval(io, &game, &c.agent, &Models::default(), n, c.seed)?;
+    io.bar
+        .set_length(n + c.reference.as_ref().map_or(0, |r| r.episodes));
+    let r = play(c, io)?;
     let hits: Vec<f64> = r.episodes.iter().map(|e| e.hits as f64).collect();
     let ma = moving_average(&hits, 50);
     let mut csv = String::from("episode,seed,hits,steps,sim_frames,ma50\n");
@@ -91,36 +110,44 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         marks: vec![],
         log_x: false,
     };
-    let near_one = (0.4..=2.0).contains(&m);
-    // Flat: the halves differ by less than two standard errors of their difference.
-    let se_diff = (se(&hits[..half]).powi(2) + se(&hits[half..]).powi(2)).sqrt();
-    let flat = (a - b).abs() <= 2.0 * se_diff.max(0.05);
+    let mut facts = vec![
+        ("agent".into(), format!("`{}`", c.agent)),
+        ("episodes".into(), n.to_string()),
+        ("mean hits ± se".into(), pm(m, err)),
+        (
+            "first half / second half".into(),
+            format!("{a:.2} / {b:.2}"),
+        ),
+        (
+            "simulated frames per decision".into(),
+            format!("{:.0}", r.sim_frames_per_decision),
+        ),
+    ];
+    let judged = match &c.reference {
+        None => crate::rules::flat_about_one(&hits, c.seed),
+        Some(reference) => {
+            let rr = play(reference, io)?;
+            let ref_hits: Vec<f64> = rr.episodes.iter().map(|e| e.hits as f64).collect();
+            facts.push((
+                format!(
+                    "reference: `{}` on {}, {} episodes (fig. 4.3's run)",
+                    reference.agent, reference.env, reference.episodes
+                ),
+                pm(mean(&ref_hits), se(&ref_hits)),
+            ));
+            crate::rules::similar_average(&hits, &ref_hits, c.seed)
+        }
+    };
     Ok(Outcome {
         csv: Some(csv),
         chart: Some(chart),
         extra_files: vec![],
-        facts: vec![
-            ("agent".into(), format!("`{}`", c.agent)),
-            ("episodes".into(), n.to_string()),
-            ("mean hits ± se".into(), pm(m, err)),
-            (
-                "first half / second half".into(),
-                format!("{a:.2} / {b:.2}"),
-            ),
-            (
-                "simulated frames per decision".into(),
-                format!("{:.0}", r.sim_frames_per_decision),
-            ),
-        ],
-        agrees: both(near_one, flat),
-        rule: crate::rules::AD_HOC,
+        facts,
+        agrees: judged.agrees,
+        rule: judged.rule,
         verdict: format!(
-            "{m:.2} ± {err:.2} hits per episode (thesis ≈ 1), first/second half {a:.2}/{b:.2} ({})",
-            if flat {
-                "flat: no learning"
-            } else {
-                "not flat"
-            }
+            "{m:.2} ± {err:.2} hits per episode, first/second half {a:.2}/{b:.2}; {}",
+            judged.detail
         ),
         notes: vec![],
     })

@@ -75,6 +75,29 @@ pub fn bootstrap_mean_ci(xs: &[f64], reps: usize, seed: u64) -> (f64, f64) {
     (at(0.025), at(0.975))
 }
 
+/// The percentile-bootstrap 95% interval of `mean(a) − mean(b)` for two independent samples
+/// (each resampled on its own, `reps` times, from a generator seeded by `seed`). `(NaN, NaN)`
+/// when either is empty.
+pub fn bootstrap_diff_ci(a: &[f64], b: &[f64], reps: usize, seed: u64) -> (f64, f64) {
+    use rand::{Rng, SeedableRng};
+    if a.is_empty() || b.is_empty() {
+        return (f64::NAN, f64::NAN);
+    }
+    let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(seed);
+    let mut draw = |xs: &[f64]| {
+        let n = xs.len();
+        let mut s = 0.0;
+        for _ in 0..n {
+            s += xs[((rng.next_u32() as u64 * n as u64) >> 32) as usize];
+        }
+        s / n as f64
+    };
+    let mut diffs: Vec<f64> = (0..reps.max(1)).map(|_| draw(a) - draw(b)).collect();
+    diffs.sort_by(f64::total_cmp);
+    let at = |q: f64| diffs[((q * (diffs.len() - 1) as f64).round() as usize).min(diffs.len() - 1)];
+    (at(0.025), at(0.975))
+}
+
 /// FNV-1a, 64 bits: a hash that stays the same across Rust versions and machines.
 pub fn fnv1a(bytes: &[u8]) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
@@ -147,6 +170,20 @@ mod tests {
         let (lo, hi) = bootstrap_mean_ci(&ys, 4000, 2);
         let half = (hi - lo) / 2.0;
         assert!((half - 1.96 * sd(&ys) / 20.0).abs() < 0.06, "{half}");
+    }
+
+    #[test]
+    fn bootstrap_difference_of_independent_samples() {
+        let a: Vec<f64> = (0..200).map(|i| (i % 3) as f64 + 1.0).collect(); // mean 2
+        let b: Vec<f64> = (0..100).map(|i| (i % 3) as f64).collect(); // mean ~0.99
+        let (lo, hi) = bootstrap_diff_ci(&a, &b, 2000, 3);
+        let d = mean(&a) - mean(&b);
+        assert!(lo < d && d < hi && lo > 0.5 && hi < 1.5, "{lo} {hi}");
+        // Normal approximation: sd of each ≈ 0.82, se of the difference
+        // √(0.818²/200 + 0.823²/100) = 0.1005 (Python statistics.stdev), so a half-width near 0.197.
+        assert!(((hi - lo) / 2.0 - 0.197).abs() < 0.03, "{lo} {hi}");
+        assert_eq!(bootstrap_diff_ci(&[2.0; 5], &[1.0; 7], 100, 1), (1.0, 1.0));
+        assert!(bootstrap_diff_ci(&[], &[1.0], 100, 1).0.is_nan());
     }
 
     #[test]

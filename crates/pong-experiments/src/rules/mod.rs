@@ -12,6 +12,15 @@
 //! - *limited*: the bootstrap 95% interval of the seeds' final moving average lies below 80% of
 //!   the hit cap.
 
+mod learning;
+mod search;
+
+pub use learning::{hyperparameters, learns, spread, Cell, HYPERPARAMETERS, LEARNS};
+pub use search::{
+    dvn_shortens_horizon, flat_about_one, no_impact, similar_average, HorizonPoint,
+    DVN_SHORTENS_HORIZON, FLAT_ABOUT_ONE, NO_IMPACT, SIMILAR_AVERAGE,
+};
+
 use crate::experiment::Agreement;
 use crate::stats::{bootstrap_mean_ci, mean};
 
@@ -75,14 +84,20 @@ pub const FORGETTING: Rule = Rule {
 };
 
 /// Every rule, by id.
-pub const ALL: [Rule; 7] = [
+pub const ALL: [Rule; 13] = [
     AD_HOC,
     TARGET,
     NONE,
+    LEARNS,
     STEADY_LIMITED,
-    FORGETTING,
-    BEST_AT_EVERY_BUDGET,
+    FLAT_ABOUT_ONE,
+    SIMILAR_AVERAGE,
     SEARCH_HELPS_TRAINING,
+    FORGETTING,
+    DVN_SHORTENS_HORIZON,
+    BEST_AT_EVERY_BUDGET,
+    NO_IMPACT,
+    HYPERPARAMETERS,
 ];
 
 /// Fig. 4.5's claim, against fig. 4.1.
@@ -271,7 +286,7 @@ impl CurveStats {
 }
 
 /// Three outcomes from two parts of a claim.
-fn of_two(a: bool, b: bool) -> Agreement {
+pub(crate) fn of_two(a: bool, b: bool) -> Agreement {
     match (a, b) {
         (true, true) => Agreement::Agrees,
         (false, false) => Agreement::Differs,
