@@ -64,7 +64,7 @@ pub struct ReproduceArgs {
     /// Output directory.
     #[arg(long, default_value = "reproduce")]
     pub out: String,
-    /// Only these experiments (comma-separated ids: fig4.1,…,fig4.9,stress,fnet,appA,play,
+    /// Only these experiments (comma-separated ids: fig4.1,…,fig4.9,stress,fnet,appA,baselines,play,planners,
     /// beyond.small,…; beyond for every beyond.*), and what they need.
     #[arg(long, value_delimiter = ',')]
     pub only: Vec<String>,

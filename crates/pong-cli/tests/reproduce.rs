@@ -123,6 +123,25 @@ fn smoke_run_writes_every_output_deterministically_and_resumes() {
         assert!(report.contains(&format!("({gif})")), "report lacks {gif}");
     }
     assert!(report.contains("git revision") && report.contains("machine"));
+    // Every file the report links to exists beside it.
+    for link in report.split("](").skip(1) {
+        let target = &link[..link.find(')').unwrap()];
+        if !target.starts_with('#') {
+            assert!(
+                a.0.join(target).exists(),
+                "report links to missing {target}"
+            );
+        }
+    }
+    // Every verdict names a fixed rule.
+    for e in summary["experiments"].as_array().unwrap() {
+        let id = e["id"].as_str().unwrap();
+        let rec: Value =
+            serde_json::from_str(&std::fs::read_to_string(a.0.join(format!("{id}.json"))).unwrap())
+                .unwrap();
+        let rule = rec["rule"].as_str().unwrap();
+        assert!(!rule.is_empty() && rule != "ad hoc", "{id}: rule `{rule}`");
+    }
 
     // The same seed elsewhere: the same tables, apart from wall-time columns.
     smoke(&b.0, &[]);

@@ -29,6 +29,9 @@ pub struct Curve {
     pub rule: crate::rules::Rule,
     /// The curve experiment whose seeds it is compared with (their `metrics.csv`).
     pub baseline: Option<&'static str>,
+    /// The curve experiment whose networks its networks are compared with greedily, seed for
+    /// seed (the thesis's open question: does training with search give a better network?).
+    pub greedy_baseline: Option<&'static str>,
 }
 
 /// Everything a training-curve run reads.
@@ -60,6 +63,21 @@ pub struct CurveConfig {
     /// Per-seed `metrics.csv` of the curve it is compared with, seed for seed (none: no
     /// comparison).
     pub baseline: Vec<ModelRef>,
+    /// Per seed, the best and the final weights (`[model, last]`) of the curve whose networks
+    /// are compared greedily with this one's (none: no comparison).
+    pub greedy_baseline: Vec<[ModelRef; 2]>,
+}
+
+impl CurveConfig {
+    /// The experiment id of the greedy comparison's networks (`fig4.1` from
+    /// `models/fig4.1-s1/…`).
+    fn greedy_baseline_id(&self) -> String {
+        self.greedy_baseline
+            .first()
+            .and_then(|[m, _]| m.0.strip_prefix("models/"))
+            .and_then(|p| p.rsplit_once("-s"))
+            .map_or(String::new(), |(id, _)| id.to_string())
+    }
 }
 
 impl Curve {
@@ -92,6 +110,18 @@ impl Curve {
                     .collect(),
                 None => vec![],
             },
+            greedy_baseline: match self.greedy_baseline {
+                Some(id) => (0..scale.pick(s, q, f))
+                    .map(|k| {
+                        let dir = format!("{id}-s{}", seed + k);
+                        [
+                            ModelRef::new(&format!("{dir}/model.safetensors")),
+                            ModelRef::new(&format!("{dir}/last.safetensors")),
+                        ]
+                    })
+                    .collect(),
+                None => vec![],
+            },
         }
     }
 }
@@ -106,6 +136,7 @@ pub const FIG41: Curve = Curve {
     thesis_s: Some(1848.0),
     rule: crate::rules::LEARNS,
     baseline: None,
+    greedy_baseline: None,
 };
 /// Figure 4.2: greedy on `large`.
 pub const FIG42: Curve = Curve {
@@ -117,6 +148,7 @@ pub const FIG42: Curve = Curve {
     thesis_s: None,
     rule: crate::rules::STEADY_LIMITED,
     baseline: None,
+    greedy_baseline: None,
 };
 /// Figure 4.5: RR + DVN (D = 5) on `small`.
 pub const FIG45: Curve = Curve {
@@ -128,6 +160,7 @@ pub const FIG45: Curve = Curve {
     thesis_s: Some(8800.0),
     rule: crate::rules::SEARCH_HELPS_TRAINING,
     baseline: Some("fig4.1"),
+    greedy_baseline: Some("fig4.1"),
 };
 /// Figure 4.6: RR + DVN (D = 20) on `large`.
 pub const FIG46: Curve = Curve {
@@ -139,6 +172,7 @@ pub const FIG46: Curve = Curve {
     thesis_s: None,
     rule: crate::rules::FORGETTING,
     baseline: None,
+    greedy_baseline: None,
 };
 /// Figure 4.9: MCTS + DVN, 60 iterations a move, on `small`, trained as the thesis did
 /// (§3.6.3): exploration moves by MCTS with c = 100 and visit counts, the others with c = √2
@@ -152,6 +186,7 @@ pub const FIG49: Curve = Curve {
     thesis_s: None,
     rule: crate::rules::FORGETTING,
     baseline: None,
+    greedy_baseline: Some("fig4.1"),
 };
 
 /// One seed's training run.
@@ -372,7 +407,7 @@ pub fn curve_outcome(c: &CurveConfig, runs: &[SeedRun], files: Vec<String>) -> (
         extra_files: files,
         facts,
         agrees: Agreement::Agrees,
-        rule: crate::rules::AD_HOC,
+        rule: crate::rules::by_id(&c.rule),
         verdict: String::new(),
         notes: vec![format!(
             "Per-seed metrics (with wall time) and checkpoints: `models/{}-s<seed>/`.",
@@ -414,6 +449,46 @@ pub fn greedy_scores(
         }
     }
     let (bm, lm) = (mean(&best), mean(&last));
+    if !c.greedy_baseline.is_empty() {
+        let mut base: [Vec<f64>; 2] = [Vec::new(), Vec::new()];
+        for pair in c.greedy_baseline.iter().take(runs.len()) {
+            for (m, into) in pair.iter().zip(base.iter_mut()) {
+                let path = io.model_path(m)?;
+                let rep = crate::beyond::eval_with(
+                    io,
+                    &game,
+                    "greedy",
+                    Some(&path),
+                    c.greedy_episodes,
+                    c.greedy_seed,
+                )?;
+                into.push(rep.mean_hits);
+            }
+        }
+        let cells: Vec<String> = [("best", &best), ("final", &last)]
+            .iter()
+            .zip(&base)
+            .enumerate()
+            .map(|(k, ((what, ours), theirs))| {
+                let d: Vec<f64> = ours.iter().zip(theirs.iter()).map(|(a, b)| a - b).collect();
+                let (lo, hi) = bootstrap_mean_ci(&d, 2000, c.greedy_seed ^ k as u64);
+                format!(
+                    "{what} weights {:.2} vs {:.2}, paired difference {:+.2} [{lo:.2}, {hi:.2}]",
+                    mean(&ours[..d.len()]),
+                    mean(theirs),
+                    mean(&d)
+                )
+            })
+            .collect();
+        out.facts.push((
+            format!(
+                "greedy play of these networks against the same seeds' networks of {} (ours: the thesis's open question, bootstrap 95% CI over {} seeds)",
+                c.greedy_baseline_id(),
+                base[0].len()
+            ),
+            cells.join("; "),
+        ));
+    }
     out.facts.push((
         format!(
             "greedy score of each seed's best / final weights ({} episodes from seed {}, cap 15)",

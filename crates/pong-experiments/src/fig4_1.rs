@@ -1,7 +1,7 @@
 //! Figure 4.1: DVN + greedy one-step search on `small`, and the two networks later
 //! experiments read — one of moderate strength (figs. 4.7, 4.8) and the best one.
 
-use crate::curves::{curve_outcome, first_last, train_seeds, CurveConfig, FIG41};
+use crate::curves::{curve_outcome, first_last, greedy_scores, train_seeds, CurveConfig, FIG41};
 use crate::experiment::{Io, Outcome, Scale};
 use crate::stats::mean;
 use pong_agents::learn::dvn::greedy_eval;
@@ -81,15 +81,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     )?;
     let (first, last) = first_last(&runs);
     let (mut out, b) = curve_outcome(&c.curve, &runs, files);
-    let fierce = runs
-        .iter()
-        .map(|r| {
-            r.metrics[r.metrics.len().saturating_sub(100)..]
-                .iter()
-                .filter(|m| m.hits <= 2)
-                .count()
-        })
-        .sum::<usize>();
+    greedy_scores(&c.curve, io, &runs, &mut out)?;
     out.facts.push((
         format!(
             "greedy score of the final weights ({} episodes, cap 15)",
@@ -129,7 +121,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         b.hi.last().unwrap_or(&0.0)
     );
     out.verdict = format!(
-        "{}; mean hits {first:.2} in the first 50 episodes → {last:.2} in the last 50 (moving average {ma}); {fierce} episodes with ≤ 2 hits among the last 100 of each seed; {:.0} s a run vs the thesis's 1848 s",
+        "{}; mean hits {first:.2} in the first 50 episodes → {last:.2} in the last 50 (moving average {ma}); {:.0} s a run vs the thesis's 1848 s",
         judged.detail,
         mean(&runs.iter().map(|r| r.wall_s).collect::<Vec<_>>())
     );

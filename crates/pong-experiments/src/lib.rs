@@ -9,6 +9,7 @@
 #![deny(clippy::unwrap_used, clippy::expect_used)]
 
 mod app_a;
+mod baselines;
 mod beyond;
 mod common;
 mod curves;
@@ -33,7 +34,7 @@ pub use runner::{reproduce, selection, Options, Record, Summary};
 use experiment::Exp;
 
 /// Every experiment, in the order they run (later ones read earlier checkpoints).
-pub fn all() -> [&'static dyn Experiment; 20] {
+pub fn all() -> [&'static dyn Experiment; 21] {
     [
         &FIG41,
         &FIG42,
@@ -47,6 +48,7 @@ pub fn all() -> [&'static dyn Experiment; 20] {
         &FIG49,
         &FNET,
         &APPA,
+        &BASELINES,
         &PLAY,
         &B_SMALL,
         &B_LARGE,
@@ -135,7 +137,7 @@ static FIG49: Exp<curves::CurveConfig> = Exp {
     id: "fig4.9",
     title: "DVN trained with MCTS, 60 simulations a move (small)",
     thesis: "trend upwards, with a lot of catastrophic forgetting",
-    needs: &[],
+    needs: &["fig4.1"],
     config: |s, seed| curves::FIG49.config(s, seed),
     run: curves::fig4_9,
 };
@@ -154,6 +156,14 @@ static APPA: Exp<app_a::Config> = Exp {
     needs: &[],
     config: app_a::config,
     run: app_a::run,
+};
+static BASELINES: Exp<baselines::Config> = Exp {
+    id: "baselines",
+    title: "Baselines: tabular tables 2.3 and 2.5, oracle and random agent, DQN on small",
+    thesis: "tables 2.3 and 2.5 (the 9-state node problem by Q- and V-learning); the oracle, the random agent and a DQN are ours",
+    needs: &["fig4.1"],
+    config: baselines::config,
+    run: baselines::run,
 };
 static PLAY: Exp<play::Config> = Exp {
     id: "play",

@@ -55,7 +55,8 @@ pub fn write(
         "Every experiment of the thesis (figures 4.1–4.9, the F-network, appendix A), each \
          beside the thesis's number or claim, with a one-line verdict computed from the data. \
          Data: `<id>.csv`; pictures: `<id>.svg`, `<id>.png`; records with every setting: \
-         `<id>.json`; networks: `models/`.\n"
+         `<id>.json`; networks: `models/` in the output directory, each named in the sections \
+         below by its path and a content id (the same id wherever it is the same file).\n"
     )?;
     writeln!(md, "| | |\n|---|---|")?;
     writeln!(md, "| command | `{command}` |")?;
@@ -65,7 +66,33 @@ pub fn write(
         "| seeds | training seeds {seed}, {}, …; evaluation episode i uses seed {seed} + i |",
         seed + 1
     )?;
-    writeln!(md, "| git revision | `{revision}` |")?;
+    let mut revisions: Vec<&str> = records
+        .iter()
+        .filter_map(|(_, r)| r.as_ref().map(|r| r.revision.as_str()))
+        .collect();
+    revisions.sort_unstable();
+    revisions.dedup();
+    let mixed = revisions.len() > 1;
+    match revisions.as_slice() {
+        [one] if *one == revision => writeln!(
+            md,
+            "| git revision | `{revision}` (every experiment below ran at it) |"
+        )?,
+        [one] => writeln!(
+            md,
+            "| git revision | every experiment below ran at `{one}` (this invocation: `{revision}`) |"
+        )?,
+        _ => writeln!(
+            md,
+            "| git revision | the experiments below ran at {} revisions ({}; the summary names each row's); this invocation: `{revision}` |",
+            revisions.len(),
+            revisions
+                .iter()
+                .map(|r| format!("`{r}`"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        )?,
+    }
     writeln!(
         md,
         "| machine | {} ({} threads), {} |",
@@ -89,24 +116,38 @@ pub fn write(
     )?;
 
     writeln!(md, "## Summary\n")?;
-    writeln!(md, "| id | thesis | ours | verdict | rule | wall s |")?;
-    writeln!(md, "|---|---|---|---|---|---|")?;
+    let (rev_head, rev_sep) = if mixed {
+        (" revision |", "---|")
+    } else {
+        ("", "")
+    };
+    writeln!(
+        md,
+        "| id | thesis | ours | verdict | rule | wall s |{rev_head}"
+    )?;
+    writeln!(md, "|---|---|---|---|---|---|{rev_sep}")?;
     for (exp, (id, rec)) in all.iter().zip(&records) {
         match rec {
             Some(r) => writeln!(
                 md,
-                "| [{id}](#{anchor}) | {} | {} | {} | {} | {:.0} |",
+                "| [{id}](#{anchor}) | {} | {} | {} | {} | {:.0} |{}",
                 exp.thesis(),
                 r.verdict,
                 verdict_word(r.agrees),
                 if r.rule.is_empty() { "ad hoc" } else { &r.rule },
                 r.wall_s,
+                if mixed {
+                    format!(" `{}` |", r.revision)
+                } else {
+                    String::new()
+                },
                 anchor = id.to_lowercase().replace('.', "")
             )?,
             None => writeln!(
                 md,
-                "| {id} | {} | not run yet (`reproduce --only {id}`) | | | |",
-                exp.thesis()
+                "| {id} | {} | not run yet (`reproduce --only {id}`) | | | |{}",
+                exp.thesis(),
+                if mixed { " |" } else { "" }
             )?,
         }
     }
@@ -120,6 +161,15 @@ pub fn write(
         writeln!(md, "- Ours: {} — {}", verdict_word(r.agrees), r.verdict)?;
         if !r.rule.is_empty() {
             writeln!(md, "- Rule `{}`: {}", r.rule, r.rule_statistic)?;
+        }
+        if let Some(inputs) = r.config.get("inputs").and_then(|v| v.as_object()) {
+            if !inputs.is_empty() {
+                let named: Vec<String> = inputs
+                    .iter()
+                    .map(|(path, id)| format!("`{path}` (id `{}`)", id.as_str().unwrap_or("?")))
+                    .collect();
+                writeln!(md, "- Networks and files read: {}", named.join(", "))?;
+            }
         }
         writeln!(
             md,
