@@ -119,23 +119,10 @@ fn tables(csv: &mut String) -> anyhow::Result<(String, String)> {
     ))
 }
 
-/// Plays the oracle and the random agent, trains the DQNs and compares them with fig. 4.1's
-/// DVNs.
-pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
-    io.bar.set_length(
-        2 * c.episodes * c.envs.len() as u64
-            + c.dqn.episodes * c.dqn_seeds.len() as u64
-            + 4 * c.greedy_episodes * c.dqn_seeds.len() as u64,
-    );
-    let mut csv = String::from("what,row,source,s1,s2,s3,s4,s5,s6,s7,s8,s9\n");
-    let (q_line, v_line) = tables(&mut csv)?;
-    let mut facts = vec![
-        (
-            "table 2.3 (Q-learning, 9-state node problem)".to_string(),
-            q_line,
-        ),
-        ("table 2.5 (V-learning)".to_string(), v_line),
-    ];
+/// The oracle and the random agent on every env of `c`: writes `baselines-agents.csv`, returns
+/// one fact an env.
+fn oracle_and_random(c: &Config, io: &Io) -> anyhow::Result<Vec<(String, String)>> {
+    let mut facts = Vec::new();
     let mut agents = String::from("env,agent,episodes,mean_hits,se,ci_lo,ci_hi\n");
     for name in &c.envs {
         let game = Game::new(env(name)?)?;
@@ -163,6 +150,27 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         ));
     }
     pong_run::files::write_text(&io.path("baselines-agents.csv"), &agents)?;
+    Ok(facts)
+}
+
+/// Plays the oracle and the random agent, trains the DQNs and compares them with fig. 4.1's
+/// DVNs.
+pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
+    io.bar.set_length(
+        2 * c.episodes * c.envs.len() as u64
+            + c.dqn.episodes * c.dqn_seeds.len() as u64
+            + 4 * c.greedy_episodes * c.dqn_seeds.len() as u64,
+    );
+    let mut csv = String::from("what,row,source,s1,s2,s3,s4,s5,s6,s7,s8,s9\n");
+    let (q_line, v_line) = tables(&mut csv)?;
+    let mut facts = vec![
+        (
+            "table 2.3 (Q-learning, 9-state node problem)".to_string(),
+            q_line,
+        ),
+        ("table 2.5 (V-learning)".to_string(), v_line),
+    ];
+    facts.extend(oracle_and_random(c, io)?);
 
     // DQN on small, each seed against fig. 4.1's DVN of the same seed, greedily.
     let small_env = env("small")?;

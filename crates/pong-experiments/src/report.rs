@@ -1,6 +1,6 @@
 //! `DIR/report.md`: every experiment's figure beside the thesis's number or claim.
 
-use crate::experiment::{Agreement, Scale};
+use crate::experiment::{Agreement, Experiment, Scale};
 use crate::runner::Record;
 use pong_run::files::write_text;
 use std::fmt::Write as _;
@@ -28,6 +28,18 @@ fn verdict_word(a: Agreement) -> &'static str {
     }
 }
 
+/// The invocation a report is written for.
+struct Invocation<'a> {
+    scale: Scale,
+    seed: u64,
+    revision: &'a str,
+    command: &'a str,
+    wall_s: f64,
+}
+
+/// One experiment id with its record, if it has run.
+type Entry<'a> = (&'a str, Option<Record>);
+
 /// Writes `DIR/report.md` from the records found in `dir` (experiments not run yet are listed
 /// as such) and returns its path.
 pub fn write(
@@ -39,7 +51,7 @@ pub fn write(
     wall_s: f64,
 ) -> anyhow::Result<PathBuf> {
     let all = crate::all();
-    let records: Vec<(&str, Option<Record>)> = all
+    let records: Vec<Entry> = all
         .iter()
         .map(|e| {
             let rec = std::fs::read_to_string(dir.join(format!("{}.json", e.id())))
@@ -48,7 +60,36 @@ pub fn write(
             (e.id(), rec)
         })
         .collect();
+    let run = Invocation {
+        scale,
+        seed,
+        revision,
+        command,
+        wall_s,
+    };
     let mut md = String::new();
+    let mixed = header(&mut md, &run, &records)?;
+    summary(&mut md, &all, &records, mixed)?;
+    for (exp, (id, rec)) in all.iter().zip(&records) {
+        if let Some(r) = rec {
+            section(&mut md, *exp, id, r)?;
+        }
+    }
+    let path = dir.join("report.md");
+    write_text(&path, &md)?;
+    Ok(path)
+}
+
+/// The title, the introduction and the table of how the report was made; returns whether the
+/// experiments ran at more than one revision.
+fn header(md: &mut String, run: &Invocation, records: &[Entry]) -> anyhow::Result<bool> {
+    let Invocation {
+        scale,
+        seed,
+        revision,
+        command,
+        wall_s,
+    } = *run;
     writeln!(md, "# pongsearch: the thesis reproduced\n")?;
     writeln!(
         md,
@@ -72,7 +113,6 @@ pub fn write(
         .collect();
     revisions.sort_unstable();
     revisions.dedup();
-    let mixed = revisions.len() > 1;
     match revisions.as_slice() {
         [one] if *one == revision => writeln!(
             md,
@@ -114,7 +154,16 @@ pub fn write(
         md,
         "| budgets | simulated frames or MCTS iterations (10 ms of the thesis's Python ≈ 5 600 frames), so reruns with the same seed give the same CSVs apart from wall-time columns |\n"
     )?;
+    Ok(revisions.len() > 1)
+}
 
+/// The summary table: one row an experiment, with a revision column when they differ.
+fn summary(
+    md: &mut String,
+    all: &[&'static dyn Experiment],
+    records: &[Entry],
+    mixed: bool,
+) -> anyhow::Result<()> {
     writeln!(md, "## Summary\n")?;
     let (rev_head, rev_sep) = if mixed {
         (" revision |", "---|")
@@ -126,7 +175,7 @@ pub fn write(
         "| id | thesis | ours | verdict | rule | wall s |{rev_head}"
     )?;
     writeln!(md, "|---|---|---|---|---|---|{rev_sep}")?;
-    for (exp, (id, rec)) in all.iter().zip(&records) {
+    for (exp, (id, rec)) in all.iter().zip(records) {
         match rec {
             Some(r) => writeln!(
                 md,
@@ -152,54 +201,53 @@ pub fn write(
         }
     }
     writeln!(md)?;
+    Ok(())
+}
 
-    for (exp, (id, rec)) in all.iter().zip(&records) {
-        let Some(r) = rec else { continue };
-        writeln!(md, "## {id}\n")?;
-        writeln!(md, "**{}**\n", exp.title())?;
-        writeln!(md, "- Thesis: {}", exp.thesis())?;
-        writeln!(md, "- Ours: {} — {}", verdict_word(r.agrees), r.verdict)?;
-        if !r.rule.is_empty() {
-            writeln!(md, "- Rule `{}`: {}", r.rule, r.rule_statistic)?;
-        }
-        if let Some(inputs) = r.config.get("inputs").and_then(|v| v.as_object()) {
-            if !inputs.is_empty() {
-                let named: Vec<String> = inputs
-                    .iter()
-                    .map(|(path, id)| format!("`{path}` (id `{}`)", id.as_str().unwrap_or("?")))
-                    .collect();
-                writeln!(md, "- Networks and files read: {}", named.join(", "))?;
-            }
-        }
-        writeln!(
-            md,
-            "- Wall time {:.1} s (revision `{}`)\n",
-            r.wall_s, r.revision
-        )?;
-        for f in &r.files {
-            if f.ends_with(".png") || f.ends_with(".gif") {
-                writeln!(md, "![{id}]({f})\n")?;
-            }
-        }
-        let links: Vec<String> = r
-            .files
-            .iter()
-            .filter(|f| !f.starts_with("models/"))
-            .map(|f| format!("[{f}]({f})"))
-            .collect();
-        writeln!(md, "Files: {}\n", links.join(" · "))?;
-        if !r.facts.is_empty() {
-            writeln!(md, "| figure | value |\n|---|---|")?;
-            for (k, v) in &r.facts {
-                writeln!(md, "| {k} | {v} |")?;
-            }
-            writeln!(md)?;
-        }
-        for n in &r.notes {
-            writeln!(md, "{n}\n")?;
+/// One experiment's section: claim, verdict, rule, inputs, pictures, files, facts and notes.
+fn section(md: &mut String, exp: &dyn Experiment, id: &str, r: &Record) -> anyhow::Result<()> {
+    writeln!(md, "## {id}\n")?;
+    writeln!(md, "**{}**\n", exp.title())?;
+    writeln!(md, "- Thesis: {}", exp.thesis())?;
+    writeln!(md, "- Ours: {} — {}", verdict_word(r.agrees), r.verdict)?;
+    if !r.rule.is_empty() {
+        writeln!(md, "- Rule `{}`: {}", r.rule, r.rule_statistic)?;
+    }
+    if let Some(inputs) = r.config.get("inputs").and_then(|v| v.as_object()) {
+        if !inputs.is_empty() {
+            let named: Vec<String> = inputs
+                .iter()
+                .map(|(path, id)| format!("`{path}` (id `{}`)", id.as_str().unwrap_or("?")))
+                .collect();
+            writeln!(md, "- Networks and files read: {}", named.join(", "))?;
         }
     }
-    let path = dir.join("report.md");
-    write_text(&path, &md)?;
-    Ok(path)
+    writeln!(
+        md,
+        "- Wall time {:.1} s (revision `{}`)\n",
+        r.wall_s, r.revision
+    )?;
+    for f in &r.files {
+        if f.ends_with(".png") || f.ends_with(".gif") {
+            writeln!(md, "![{id}]({f})\n")?;
+        }
+    }
+    let links: Vec<String> = r
+        .files
+        .iter()
+        .filter(|f| !f.starts_with("models/"))
+        .map(|f| format!("[{f}]({f})"))
+        .collect();
+    writeln!(md, "Files: {}\n", links.join(" · "))?;
+    if !r.facts.is_empty() {
+        writeln!(md, "| figure | value |\n|---|---|")?;
+        for (k, v) in &r.facts {
+            writeln!(md, "| {k} | {v} |")?;
+        }
+        writeln!(md)?;
+    }
+    for n in &r.notes {
+        writeln!(md, "{n}\n")?;
+    }
+    Ok(())
 }

@@ -7,6 +7,7 @@ use crate::experiment::{Io, ModelRef, Outcome, Scale};
 use crate::stats::mean;
 use pong_env::Game;
 use pong_run::plot::{moving_average, Chart, Series};
+use pong_run::Models;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 
@@ -97,21 +98,25 @@ fn chart(c: &Config, lines: &[Line], n_rr: usize, greedy_hits: f64) -> Chart {
     }
 }
 
-/// Sweeps the budgets for every agent and horizon.
-pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
-    let game = Game::new(env("small")?)?;
+/// RR and RR + DVN at every horizon and budget.
+struct Swept {
+    /// The CSV's rows so far (with its header).
+    csv: String,
+    /// One drawn line a search and horizon (moving average of 5).
+    lines: Vec<Line>,
+    /// Mean hits over the three smallest budgets, per line.
+    first3: Vec<f64>,
+    /// Hits per episode at every budget, per line (the rule pairs them by episode).
+    per_episode: Vec<(String, Vec<Vec<f64>>)>,
+}
+
+/// Plays RR and RR + DVN at every horizon and budget of `c`.
+fn sweep(c: &Config, io: &Io, game: &Game, dvn: &Models) -> anyhow::Result<Swept> {
     let budgets = &c.budgets_ms;
-    let n = c.episodes;
-    let hs = &c.horizons;
-    io.bar
-        .set_length(n * (2 * hs.len() * budgets.len()) as u64 + n);
-    let dvn = io.models(Some(&c.dvn), None)?;
-    let greedy = eval(io, &game, "greedy", &dvn, n, c.seed)?;
+    let (n, hs) = (c.episodes, &c.horizons);
     let mut csv = String::from("budget_ms,frames,agent,horizon,mean_hits,se,ma5\n");
     let mut lines: Vec<Line> = Vec::new();
-    // Mean hits over the three smallest budgets, per line.
     let mut first3 = Vec::new();
-    // Hits per episode at every budget, per line (the rule pairs them by episode).
     let mut per_episode: Vec<(String, Vec<Vec<f64>>)> = Vec::new();
     for (k, name) in ["rollout", "rollout-dvn"].iter().enumerate() {
         for (j, &h) in hs.iter().enumerate() {
@@ -120,7 +125,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
             let mut hits = Vec::new();
             for &ms in budgets {
                 let spec = format!("{name}:horizon={h},budget={}frames", frames(c, ms));
-                let r = eval(io, &game, &spec, &dvn, n, c.seed)?;
+                let r = eval(io, game, &spec, dvn, n, c.seed)?;
                 pts.push((ms, r.mean_hits));
                 ses.push(r.stderr_hits());
                 hits.push(
@@ -152,6 +157,30 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
             first3.push(mean(&ys[..ys.len().min(3)]));
         }
     }
+    Ok(Swept {
+        csv,
+        lines,
+        first3,
+        per_episode,
+    })
+}
+
+/// Sweeps the budgets for every agent and horizon.
+pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
+    let game = Game::new(env("small")?)?;
+    let budgets = &c.budgets_ms;
+    let n = c.episodes;
+    let hs = &c.horizons;
+    io.bar
+        .set_length(n * (2 * hs.len() * budgets.len()) as u64 + n);
+    let dvn = io.models(Some(&c.dvn), None)?;
+    let greedy = eval(io, &game, "greedy", &dvn, n, c.seed)?;
+    let Swept {
+        mut csv,
+        lines,
+        first3,
+        per_episode,
+    } = sweep(c, io, &game, &dvn)?;
     for &ms in budgets {
         writeln!(
             csv,
