@@ -418,51 +418,41 @@ pub fn curve_outcome(c: &CurveConfig, runs: &[SeedRun], files: Vec<String>) -> (
 }
 
 /// Adds each seed's greedy score of its best and its final weights (`c.greedy_episodes`
-/// episodes from `c.greedy_seed`, cap 15) to `out`'s facts, and returns their means.
+/// episodes from `c.greedy_seed`, cap 15) to `out`'s facts, and returns the final weights'
+/// scores, one a seed (none when `c.greedy_episodes` is 0).
 pub fn greedy_scores(
     c: &CurveConfig,
     io: &Io,
     runs: &[SeedRun],
     out: &mut Outcome,
-) -> anyhow::Result<(f64, f64)> {
+) -> anyhow::Result<Vec<f64>> {
     if c.greedy_episodes == 0 {
-        return Ok((f64::NAN, f64::NAN));
+        return Ok(Vec::new());
     }
     let game = pong_env::Game::new(crate::common::env(&c.env)?)?;
+    let greedy = |path: &std::path::Path| -> anyhow::Result<f64> {
+        let rep = crate::beyond::eval_with(
+            io,
+            &game,
+            "greedy",
+            Some(path),
+            c.greedy_episodes,
+            c.greedy_seed,
+        )?;
+        Ok(rep.mean_hits)
+    };
     let (mut best, mut last) = (Vec::new(), Vec::new());
     for r in runs {
         let dir = io.model_out(&format!("{}-s{}", c.id, r.seed));
-        for (file, into) in [
-            ("model.safetensors", &mut best),
-            ("last.safetensors", &mut last),
-        ] {
-            let path = dir.join(file);
-            let rep = crate::beyond::eval_with(
-                io,
-                &game,
-                "greedy",
-                Some(&path),
-                c.greedy_episodes,
-                c.greedy_seed,
-            )?;
-            into.push(rep.mean_hits);
-        }
+        best.push(greedy(&dir.join("model.safetensors"))?);
+        last.push(greedy(&dir.join("last.safetensors"))?);
     }
     let (bm, lm) = (mean(&best), mean(&last));
     if !c.greedy_baseline.is_empty() {
         let mut base: [Vec<f64>; 2] = [Vec::new(), Vec::new()];
         for pair in c.greedy_baseline.iter().take(runs.len()) {
             for (m, into) in pair.iter().zip(base.iter_mut()) {
-                let path = io.model_path(m)?;
-                let rep = crate::beyond::eval_with(
-                    io,
-                    &game,
-                    "greedy",
-                    Some(&path),
-                    c.greedy_episodes,
-                    c.greedy_seed,
-                )?;
-                into.push(rep.mean_hits);
+                into.push(greedy(&io.model_path(m)?)?);
             }
         }
         let cells: Vec<String> = [("best", &best), ("final", &last)]
@@ -501,7 +491,7 @@ pub fn greedy_scores(
             .join(", ")
             + &format!("; mean {bm:.2} / {lm:.2}"),
     ));
-    Ok((bm, lm))
+    Ok(last)
 }
 
 /// Mean over seeds of the hits in the first and in the last 50 episodes.

@@ -48,54 +48,56 @@ pub fn ci95(xs: &[f64]) -> f64 {
     }
 }
 
+/// The mean of one resample of `xs` (with replacement, `xs.len()` draws from `rng`).
+fn resampled_mean(xs: &[f64], rng: &mut impl rand::Rng) -> f64 {
+    let n = xs.len();
+    let mut s = 0.0;
+    for _ in 0..n {
+        s += xs[((rng.next_u32() as u64 * n as u64) >> 32) as usize];
+    }
+    s / n as f64
+}
+
+/// The 2.5% and 97.5% quantiles of `v` (sorted here; not empty).
+fn central_95(mut v: Vec<f64>) -> (f64, f64) {
+    v.sort_by(f64::total_cmp);
+    let at = |q: f64| v[((q * (v.len() - 1) as f64).round() as usize).min(v.len() - 1)];
+    (at(0.025), at(0.975))
+}
+
 /// The percentile-bootstrap 95% interval of the mean of `xs` (`reps` resamples drawn with a
 /// generator seeded by `seed`): the 2.5% and 97.5% quantiles of the resampled means. Means of
 /// resamples lie between the smallest and the largest value, so the interval never leaves the
 /// range the data can take. `(x, x)` for a single value, `(NaN, NaN)` for none.
 pub fn bootstrap_mean_ci(xs: &[f64], reps: usize, seed: u64) -> (f64, f64) {
-    use rand::{Rng, SeedableRng};
-    let n = xs.len();
-    match n {
+    use rand::SeedableRng;
+    match xs.len() {
         0 => return (f64::NAN, f64::NAN),
         1 => return (xs[0], xs[0]),
         _ => {}
     }
     let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(seed);
-    let mut means: Vec<f64> = (0..reps.max(1))
-        .map(|_| {
-            let mut s = 0.0;
-            for _ in 0..n {
-                s += xs[((rng.next_u32() as u64 * n as u64) >> 32) as usize];
-            }
-            s / n as f64
-        })
-        .collect();
-    means.sort_by(f64::total_cmp);
-    let at = |q: f64| means[((q * (means.len() - 1) as f64).round() as usize).min(means.len() - 1)];
-    (at(0.025), at(0.975))
+    central_95(
+        (0..reps.max(1))
+            .map(|_| resampled_mean(xs, &mut rng))
+            .collect(),
+    )
 }
 
 /// The percentile-bootstrap 95% interval of `mean(a) − mean(b)` for two independent samples
 /// (each resampled on its own, `reps` times, from a generator seeded by `seed`). `(NaN, NaN)`
 /// when either is empty.
 pub fn bootstrap_diff_ci(a: &[f64], b: &[f64], reps: usize, seed: u64) -> (f64, f64) {
-    use rand::{Rng, SeedableRng};
+    use rand::SeedableRng;
     if a.is_empty() || b.is_empty() {
         return (f64::NAN, f64::NAN);
     }
     let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(seed);
-    let mut draw = |xs: &[f64]| {
-        let n = xs.len();
-        let mut s = 0.0;
-        for _ in 0..n {
-            s += xs[((rng.next_u32() as u64 * n as u64) >> 32) as usize];
-        }
-        s / n as f64
-    };
-    let mut diffs: Vec<f64> = (0..reps.max(1)).map(|_| draw(a) - draw(b)).collect();
-    diffs.sort_by(f64::total_cmp);
-    let at = |q: f64| diffs[((q * (diffs.len() - 1) as f64).round() as usize).min(diffs.len() - 1)];
-    (at(0.025), at(0.975))
+    central_95(
+        (0..reps.max(1))
+            .map(|_| resampled_mean(a, &mut rng) - resampled_mean(b, &mut rng))
+            .collect(),
+    )
 }
 
 /// FNV-1a, 64 bits: a hash that stays the same across Rust versions and machines.

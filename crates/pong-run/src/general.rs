@@ -50,14 +50,13 @@ impl GeneralJob<'_> {
         let dir = self.dir.join("snapshots");
         for (point, net) in t.take_validated() {
             let path = dir.join(format!("frames-{}.safetensors", point.frames));
-            let frames = point.frames;
             let written = checkpoint(
                 &net,
                 t.source(),
                 t.config(),
                 t.features(),
                 "snapshot",
-                frames,
+                point.frames,
             )
             .and_then(|mut c| {
                 c.extra
