@@ -5,7 +5,7 @@ use crate::common::{both, budget, scaled_dvn};
 use crate::experiment::{Agreement, Io, ModelRef, Outcome, Scale};
 use crate::stats::{bootstrap_mean_ci, mean, sd};
 use pong_agents::learn::EpisodeMetrics;
-use pong_agents::{AgentSpec, DvnConfig, Mlp};
+use pong_agents::{AgentSpec, DvnConfig};
 use pong_run::plot::{moving_average, Chart, Series};
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
@@ -201,8 +201,6 @@ pub struct SeedRun {
     pub best_hits: f64,
     /// Episodes trained when the best weights were taken.
     pub best_episode: u64,
-    /// Final weights.
-    pub last: Mlp,
 }
 
 /// Trains a DVN once per seed, the seeds in parallel (each run is independent and seeded, so
@@ -243,7 +241,6 @@ pub fn train_seeds(
                 wall_s: out.wall_s,
                 best_hits: out.best_hits,
                 best_episode: out.best_episode,
-                last: out.last,
             })
         })
         .collect::<anyhow::Result<Vec<SeedRun>>>()?;

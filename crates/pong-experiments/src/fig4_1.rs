@@ -4,7 +4,6 @@
 use crate::curves::{curve_outcome, first_last, greedy_scores, train_seeds, CurveConfig, FIG41};
 use crate::experiment::{Io, Outcome, Scale};
 use crate::stats::mean;
-use pong_agents::learn::dvn::greedy_eval;
 use pong_run::files::write_atomic;
 use serde::{Deserialize, Serialize};
 
@@ -13,10 +12,9 @@ use serde::{Deserialize, Serialize};
 pub struct Config {
     /// The training curves.
     pub curve: CurveConfig,
-    /// Episodes of the greedy score of each seed's final weights (cap 15).
-    pub greedy_episodes: u64,
-    /// A seed's final weights are "of moderate strength" when their greedy score is in this
-    /// range (else the seed closest to its middle is taken).
+    /// A seed's final weights are "of moderate strength" when their greedy score (the curve's
+    /// greedy evaluation of every seed's final weights) is in this range (else the seed closest
+    /// to its middle is taken).
     pub moderate: [f64; 2],
 }
 
@@ -24,7 +22,6 @@ pub struct Config {
 pub fn config(scale: Scale, seed: u64) -> Config {
     Config {
         curve: FIG41.config(scale, seed),
-        greedy_episodes: 25,
         moderate: [4.0, 13.0],
     }
 }
@@ -33,12 +30,13 @@ pub fn config(scale: Scale, seed: u64) -> Config {
 pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     let mut files = Vec::new();
     let runs = train_seeds(&c.curve, io, &mut files)?;
-    let env_cfg = crate::common::env(&c.curve.env)?;
-    let gamma = c.curve.hyperparameters.gamma;
-    let scores = runs
-        .iter()
-        .map(|r| greedy_eval(&env_cfg, &r.last, gamma, c.greedy_episodes, 15))
-        .collect::<Result<Vec<f64>, _>>()?;
+    let (first, last) = first_last(&runs);
+    let (mut out, b) = curve_outcome(&c.curve, &runs, files);
+    let scores = greedy_scores(&c.curve, io, &runs, &mut out)?;
+    anyhow::ensure!(
+        scores.len() == runs.len(),
+        "fig4.1 needs greedy episodes to pick the DVN of moderate strength"
+    );
     let [lo, hi] = c.moderate;
     let middle = (lo + hi) / 2.0;
     let moderate = scores
@@ -71,28 +69,14 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         "last.safetensors",
         runs[moderate].seed,
         "dvn-moderate.safetensors",
-        &mut files,
+        &mut out.extra_files,
     )?;
     copy(
         "model.safetensors",
         runs[best].seed,
         "dvn-best.safetensors",
-        &mut files,
+        &mut out.extra_files,
     )?;
-    let (first, last) = first_last(&runs);
-    let (mut out, b) = curve_outcome(&c.curve, &runs, files);
-    greedy_scores(&c.curve, io, &runs, &mut out)?;
-    out.facts.push((
-        format!(
-            "greedy score of the final weights ({} episodes, cap 15)",
-            c.greedy_episodes
-        ),
-        runs.iter()
-            .zip(&scores)
-            .map(|(r, g)| format!("s{}: {g:.2}", r.seed))
-            .collect::<Vec<_>>()
-            .join(", "),
-    ));
     out.facts.push((
         "DVN of moderate strength (figs. 4.7, 4.8)".into(),
         format!(
