@@ -83,6 +83,11 @@ impl EvalReport {
     pub fn stderr_hits(&self) -> f64 {
         self.std_hits / (self.episodes.len().max(1) as f64).sqrt()
     }
+
+    /// Hits of every episode, in episode order.
+    pub fn hits(&self) -> Vec<f64> {
+        self.episodes.iter().map(|e| e.hits as f64).collect()
+    }
 }
 
 /// Plays one episode with seed `seed`.

@@ -129,7 +129,7 @@ fn oracle_and_random(c: &Config, io: &Io) -> anyhow::Result<Vec<(String, String)
         let mut cells = Vec::new();
         for agent in ["oracle", "random"] {
             let r = eval(io, &game, agent, &Models::default(), c.episodes, c.seed)?;
-            let hits: Vec<f64> = r.episodes.iter().map(|e| e.hits as f64).collect();
+            let hits: Vec<f64> = r.hits();
             let (lo, hi) = bootstrap_mean_ci(&hits, 2000, c.seed);
             writeln!(
                 agents,

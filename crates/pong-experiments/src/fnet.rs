@@ -217,7 +217,7 @@ fn search_with_pruning(
                 None => a.clone(),
             };
             let r = eval(io, &small, &spec, models, n, c.seed)?;
-            hits.push(r.episodes.iter().map(|e| e.hits as f64).collect());
+            hits.push(r.hits());
             let name = f.map_or("none", |v| v.name.as_str());
             writeln!(
                 search,

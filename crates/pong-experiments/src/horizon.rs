@@ -68,7 +68,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
                 r.sim_frames_per_decision
             )?;
             out.push((h as f64, r.mean_hits, r.stderr_hits()));
-            both_hits[k] = r.episodes.iter().map(|e| e.hits as f64).collect();
+            both_hits[k] = r.hits();
         }
         episodes.push(both_hits);
     }

@@ -310,7 +310,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
                         net: net.map_or("none".into(), |n| n.label.clone()),
                         planner: p.clone(),
                         budget: b,
-                        hits: report.episodes.iter().map(|e| e.hits as f64).collect(),
+                        hits: report.hits(),
                         report,
                     });
                 }

@@ -67,7 +67,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     io.bar
         .set_length(n + c.reference.as_ref().map_or(0, |r| r.episodes));
     let r = play(c, io)?;
-    let hits: Vec<f64> = r.episodes.iter().map(|e| e.hits as f64).collect();
+    let hits: Vec<f64> = r.hits();
     let ma = moving_average(&hits, 50);
     let mut csv = String::from("episode,seed,hits,steps,sim_frames,ma50\n");
     for (i, e) in r.episodes.iter().enumerate() {
@@ -127,7 +127,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         None => crate::rules::flat_about_one(&hits, c.seed),
         Some(reference) => {
             let rr = play(reference, io)?;
-            let ref_hits: Vec<f64> = rr.episodes.iter().map(|e| e.hits as f64).collect();
+            let ref_hits: Vec<f64> = rr.hits();
             facts.push((
                 format!(
                     "reference: `{}` on {}, {} episodes (fig. 4.3's run)",

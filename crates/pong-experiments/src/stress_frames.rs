@@ -128,12 +128,7 @@ fn sweep(c: &Config, io: &Io, game: &Game, dvn: &Models) -> anyhow::Result<Swept
                 let r = eval(io, game, &spec, dvn, n, c.seed)?;
                 pts.push((ms, r.mean_hits));
                 ses.push(r.stderr_hits());
-                hits.push(
-                    r.episodes
-                        .iter()
-                        .map(|e| e.hits as f64)
-                        .collect::<Vec<f64>>(),
-                );
+                hits.push(r.hits());
             }
             let ys: Vec<f64> = pts.iter().map(|p| p.1).collect();
             let ma = moving_average(&ys, 5);
@@ -210,7 +205,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         .map(|i| hs[i])
         .unwrap_or(20);
     // The rule: DVN + search at D = 20 against every other line and the greedy DVN, per budget.
-    let greedy_hits: Vec<f64> = greedy.episodes.iter().map(|e| e.hits as f64).collect();
+    let greedy_hits: Vec<f64> = greedy.hits();
     let target = per_episode[n_rr].1.clone();
     let mut others: Vec<(String, Vec<Vec<f64>>)> = per_episode
         .iter()

@@ -113,7 +113,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         for r in &runs {
             for (net, path) in [("kept", &r.kept), ("last", &r.last)] {
                 let rep = eval_with(io, &game, "greedy", Some(path), c.episodes, c.eval_seed)?;
-                let hits: Vec<f64> = rep.episodes.iter().map(|e| e.hits as f64).collect();
+                let hits: Vec<f64> = rep.hits();
                 let _ = writeln!(
                     csv,
                     "{},{},{net},{},{},{},{},{}",

@@ -217,7 +217,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         "seed,net,agent,episodes,mean_hits,ci95,at_cap,sim_frames_per_decision,wall_decisions_per_s\n",
     );
     for row in &rows {
-        let hits: Vec<f64> = row.report.episodes.iter().map(|e| e.hits as f64).collect();
+        let hits: Vec<f64> = row.report.hits();
         let _ = writeln!(
             csv,
             "{},{},\"{}\",{},{},{},{},{},{}",
