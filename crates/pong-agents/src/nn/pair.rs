@@ -51,12 +51,15 @@ pub struct Pair {
 }
 
 impl Pair {
-    /// A pair, or `None` when the machine offers a single core (then run both halves here).
+    /// A pair, or `None` (then the caller runs both halves itself) when the machine offers a
+    /// single core, or when called on a rayon worker thread: there the pool's other workers are
+    /// meant to fill the cores (several seeds trained at once), and a spinning helper would
+    /// only steal their time slices (the README's speed table has the figures).
     pub fn new() -> Option<Self> {
         let cores = std::thread::available_parallelism()
             .map(|n| n.get())
             .unwrap_or(1);
-        if cores < 2 {
+        if cores < 2 || rayon::current_thread_index().is_some() {
             return None;
         }
         let shared = Arc::new(Shared {
@@ -222,5 +225,14 @@ mod tests {
         // After a pause longer than the spin, the parked helper still wakes for new work.
         std::thread::sleep(SPIN * 3);
         assert_eq!(join2(pair.as_mut(), || 2, || 3), (2, 3));
+    }
+
+    #[test]
+    fn no_helper_on_a_rayon_worker() {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap();
+        assert!(pool.install(|| Pair::new().is_none()));
     }
 }
