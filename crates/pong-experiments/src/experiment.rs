@@ -200,6 +200,9 @@ pub trait Experiment: Sync {
     fn thesis(&self) -> &'static str;
     /// Experiments whose outputs (checkpoints) it reads.
     fn needs(&self) -> &'static [&'static str];
+    /// Whether it plays against the clock (budgets in milliseconds), so that it must have the
+    /// machine to itself.
+    fn timed(&self) -> bool;
     /// Its config at `scale` and `seed`, as JSON.
     fn config(&self, scale: Scale, seed: u64) -> anyhow::Result<serde_json::Value>;
     /// Runs it on `config` (JSON of its config type).
@@ -216,6 +219,8 @@ pub struct Exp<C> {
     pub thesis: &'static str,
     /// See [`Experiment::needs`].
     pub needs: &'static [&'static str],
+    /// See [`Experiment::timed`].
+    pub timed: bool,
     /// The config at a scale and seed.
     pub config: fn(Scale, u64) -> C,
     /// The run, reading only the config and the files it names.
@@ -234,6 +239,9 @@ impl<C: Serialize + DeserializeOwned + Sync> Experiment for Exp<C> {
     }
     fn needs(&self) -> &'static [&'static str] {
         self.needs
+    }
+    fn timed(&self) -> bool {
+        self.timed
     }
     fn config(&self, scale: Scale, seed: u64) -> anyhow::Result<serde_json::Value> {
         Ok(serde_json::to_value((self.config)(scale, seed))?)

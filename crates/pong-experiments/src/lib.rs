@@ -65,6 +65,7 @@ static FIG41: Exp<fig4_1::Config> = Exp {
     title: "DVN + greedy one-step search, training curve (small)",
     thesis: "400 episodes in 1848 s; the DVN learns, its moving average rises, ε reaches 0.05 near episode 300, fierce misses remain",
     needs: &[],
+    timed: false,
     config: fig4_1::config,
     run: fig4_1::run,
 };
@@ -73,6 +74,7 @@ static FIG42: Exp<curves::CurveConfig> = Exp {
     title: "DVN + greedy one-step search, training curve (large)",
     thesis: "500 episodes, lr 1e-4: performance steadily increasing but limited",
     needs: &[],
+    timed: false,
     config: |s, seed| curves::FIG42.config(s, seed),
     run: curves::fig4_2,
 };
@@ -81,6 +83,7 @@ static FIG43: Exp<rr_alone::Config> = Exp {
     title: "Random rollouts alone, hits per episode (small, D = 5, 10 ms)",
     thesis: "flat moving average (no learning), about 1 hit per episode",
     needs: &[],
+    timed: false,
     config: |s, seed| rr_alone::config("small", 5, s, seed),
     run: rr_alone::run,
 };
@@ -89,6 +92,7 @@ static FIG44: Exp<rr_alone::Config> = Exp {
     title: "Random rollouts alone, hits per episode (large, D = 20, 10 ms)",
     thesis: "D = 20 on large gives about the average of D = 5 on small (≈ 1 hit)",
     needs: &[],
+    timed: false,
     config: rr_alone::config_against_small,
     run: rr_alone::run,
 };
@@ -97,6 +101,7 @@ static FIG45: Exp<curves::CurveConfig> = Exp {
     title: "DVN + random rollouts, training curve (small, D = 5, 10 ms)",
     thesis: "400 episodes in 8800 s; against fig. 4.1 the episodes needed and the performance are greatly improved, zero-hit episodes almost completely gone",
     needs: &["fig4.1"],
+    timed: false,
     config: |s, seed| curves::FIG45.config(s, seed),
     run: curves::fig4_5,
 };
@@ -105,6 +110,7 @@ static FIG46: Exp<curves::CurveConfig> = Exp {
     title: "DVN + random rollouts, training curve (large, D = 20, 10 ms)",
     thesis: "optimal after about 300 episodes, then catastrophic forgetting, then back towards the optimum",
     needs: &[],
+    timed: false,
     config: |s, seed| curves::FIG46.config(s, seed),
     run: curves::fig4_6,
 };
@@ -114,6 +120,7 @@ static FIG47: Exp<horizon::Config> = Exp {
         "Mean hits against search horizon: random rollouts vs DVN + random rollouts (small, 10 ms)",
     thesis: "DVN + RR near-optimal by D ≈ 10, RR alone needs D ≈ 30; a clear gain at low depths",
     needs: &["fig4.1"],
+    timed: false,
     config: horizon::config,
     run: horizon::run,
 };
@@ -122,6 +129,7 @@ static FIG48: Exp<stress_frames::Config> = Exp {
     title: "Stress test: mean hits against time budget with a simulated cost per frame (small)",
     thesis: "DVN + RR at D = 20 best at every budget, RR alone heavily underperforming, greedy DVN weak; shallow RR best when time is scarce",
     needs: &["fig4.1"],
+    timed: false,
     config: stress_frames::config,
     run: stress_frames::run,
 };
@@ -130,6 +138,7 @@ static STRESS: Exp<stress::Config> = Exp {
     title: "Stress test on the real clock: time budgets and simulated costs a frame (small)",
     thesis: "(ours, no claim in the thesis) target: with about 200 simulated frames a decision (1 ms at 5 µs a frame), RR alone collapses below 3 hits while DVN + RR at D = 20 holds on at ≥ 14",
     needs: &["fig4.1"],
+    timed: true,
     config: stress::config,
     run: stress::run,
 };
@@ -138,6 +147,7 @@ static FIG49: Exp<curves::CurveConfig> = Exp {
     title: "DVN trained with MCTS, 60 simulations a move (small)",
     thesis: "trend upwards, with a lot of catastrophic forgetting",
     needs: &["fig4.1"],
+    timed: false,
     config: |s, seed| curves::FIG49.config(s, seed),
     run: curves::fig4_9,
 };
@@ -146,6 +156,7 @@ static FNET: Exp<fnet::Config> = Exp {
     title: "Fail-state network: ROC against exact labels, search with and without pruning (small)",
     thesis: "not successful enough to make an impact: it learns that states near the floor fail, not where the racket is",
     needs: &["fig4.1"],
+    timed: false,
     config: fnet::config,
     run: fnet::run,
 };
@@ -154,6 +165,7 @@ static APPA: Exp<app_a::Config> = Exp {
     title: "Hyperparameter search: total hits in training over learning rate × batch × hidden neurons (small)",
     thesis: "hidden neurons matter most, batch size less; best lr 0.001, batch 500, 64 hidden",
     needs: &[],
+    timed: false,
     config: app_a::config,
     run: app_a::run,
 };
@@ -162,6 +174,7 @@ static BASELINES: Exp<baselines::Config> = Exp {
     title: "Baselines: tabular tables 2.3 and 2.5, oracle and random agent, DQN on small",
     thesis: "tables 2.3 and 2.5 (the 9-state node problem by Q- and V-learning); the oracle, the random agent and a DQN are ours",
     needs: &["fig4.1"],
+    timed: false,
     config: baselines::config,
     run: baselines::run,
 };
@@ -170,6 +183,7 @@ static PLAY: Exp<play::Config> = Exp {
     title: "Pictures of play",
     thesis: "(no figure in the thesis)",
     needs: &["fig4.1"],
+    timed: false,
     config: play::config,
     run: play::run,
 };
@@ -179,6 +193,7 @@ static PLANNERS: Exp<planners::Config> = Exp {
     title: "Every planner at matched compute (frames and real time), nets of three strengths, on small, double and double-2ball",
     thesis: "(ours) the thesis compared RR with RR + DVN only, and MCTS at one budget",
     needs: &[],
+    timed: true,
     config: planners::config,
     run: planners::run,
 };
@@ -188,6 +203,7 @@ static B_SMALL: Exp<beyond::mastery::Config> = Exp {
     title: "General recipe on small: perfect play from ≤ 50 000 frames, final weights included",
     thesis: "(ours) the thesis's DVN needs ~560 000 frames, and its final weights forget",
     needs: &[],
+    timed: false,
     config: |s, seed| beyond::mastery::SMALL.config(s, seed),
     run: beyond::mastery::run,
 };
@@ -196,6 +212,7 @@ static B_LARGE: Exp<beyond::mastery::Config> = Exp {
     title: "General recipe on large: every training seed masters the field",
     thesis: "(ours) on large the thesis's DVN was \"steadily increasing but limited\"",
     needs: &[],
+    timed: true,
     config: |s, seed| beyond::mastery::LARGE.config(s, seed),
     run: beyond::mastery::run,
 };
@@ -204,6 +221,7 @@ static B_DOUBLE: Exp<beyond::mastery::Config> = Exp {
     title: "General recipe on double pong (two rackets, one ball), greedy and with search at 1 ms",
     thesis: "(ours) the thesis never trained a DVN for double pong",
     needs: &[],
+    timed: true,
     config: |s, seed| beyond::mastery::DOUBLE.config(s, seed),
     run: beyond::mastery::run,
 };
@@ -212,6 +230,7 @@ static B_DOUBLE2: Exp<beyond::mastery::Config> = Exp {
     title: "General recipe on double pong with two balls, greedy and with search at 1 ms",
     thesis: "(ours) not studied in the thesis",
     needs: &[],
+    timed: true,
     config: |s, seed| beyond::mastery::DOUBLE_2BALL.config(s, seed),
     run: beyond::mastery::run,
 };
@@ -220,6 +239,7 @@ static B_FAMILY: Exp<beyond::family::Config> = Exp {
     title: "One network for a family of games, played on configs it never saw",
     thesis: "(ours) not studied in the thesis",
     needs: &[],
+    timed: true,
     config: beyond::family::config,
     run: beyond::family::run,
 };
@@ -228,6 +248,7 @@ static B_ABLATION: Exp<beyond::ablation::Config> = Exp {
     title: "Ablation of the general recipe on large: time scale, inputs, targets, width",
     thesis: "(ours) not studied in the thesis",
     needs: &[],
+    timed: false,
     config: beyond::ablation::config,
     run: beyond::ablation::run,
 };
@@ -252,6 +273,44 @@ mod tests {
                 assert_ne!(other, json, "{} ignores the seed", exp.id());
             }
         }
+    }
+
+    /// Whether a config plays against the clock: a `…_ms` list that is not empty (unless
+    /// `frames_per_ms` turns its milliseconds into frames, as fig. 4.8 does), or an agent with
+    /// a `budget=<x>ms`.
+    fn plays_against_the_clock(v: &serde_json::Value) -> bool {
+        use serde_json::Value;
+        match v {
+            Value::String(s) => s.split([',', ':']).any(|kv| {
+                kv.strip_prefix("budget=")
+                    .and_then(|b| b.strip_suffix("ms"))
+                    .is_some_and(|x| x.parse::<f64>().is_ok())
+            }),
+            Value::Array(a) => a.iter().any(plays_against_the_clock),
+            Value::Object(o) => o.iter().any(|(k, x)| {
+                let modelled = o.contains_key("frames_per_ms");
+                (k.ends_with("_ms") && !modelled && x.as_array().is_some_and(|a| !a.is_empty()))
+                    || plays_against_the_clock(x)
+            }),
+            _ => false,
+        }
+    }
+
+    /// The runner gives a timed experiment the machine to itself, so every experiment that
+    /// measures against the clock must say it is timed (and only those).
+    #[test]
+    fn experiments_that_play_against_the_clock_are_timed() {
+        for exp in all() {
+            let clock = [Scale::Quick, Scale::Full]
+                .iter()
+                .any(|&s| plays_against_the_clock(&exp.config(s, 1).unwrap()));
+            assert_eq!(exp.timed(), clock, "{}", exp.id());
+        }
+        let agent = serde_json::json!({"search": ["rollout-dvn:horizon=20,budget=1ms"]});
+        assert!(plays_against_the_clock(&agent));
+        assert!(!plays_against_the_clock(
+            &serde_json::json!({"a": "rollout:budget=5600frames", "time_ms": []})
+        ));
     }
 
     /// The experiments that read a network name it in their config (so its hash covers it).

@@ -147,8 +147,8 @@ fn header(md: &mut String, run: &Invocation, records: &[Entry]) -> anyhow::Resul
         .sum();
     writeln!(
         md,
-        "| wall time | {total:.0} s for the experiments below, each when it ran ({:.1} min); this invocation {wall_s:.0} s (experiments already up to date are not rerun) |",
-        total / 60.0
+        "| wall time | this invocation {wall_s:.0} s ({:.1} min; experiments already up to date are not rerun); the experiments below took {total:.0} s summed, each when it ran, several at a time where none plays against the clock |",
+        wall_s / 60.0
     )?;
     writeln!(
         md,

@@ -238,8 +238,58 @@ fn run_one(
     Ok(rec)
 }
 
+/// A finished experiment's index in the selection, and its record or why it failed.
+type Done = (usize, anyhow::Result<Record>);
+
+/// Where an experiment of the selection is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Stage {
+    Waiting,
+    Running,
+    Done,
+}
+
+/// The next experiment to start, if any: the first waiting one whose needs are done, untimed
+/// while fewer than `lanes` run, else — with nothing running and no untimed one ready — the
+/// first timed one; nothing while a timed one runs.
+fn next_to_start(selected: &[&dyn Experiment], stage: &[Stage], lanes: usize) -> Option<usize> {
+    let running = |k: &usize| stage[*k] == Stage::Running;
+    let busy = (0..stage.len()).filter(running).count();
+    if (0..stage.len())
+        .filter(running)
+        .any(|k| selected[k].timed())
+    {
+        return None;
+    }
+    let ready = |k: &usize| {
+        stage[*k] == Stage::Waiting
+            && selected[*k].needs().iter().all(|need| {
+                selected
+                    .iter()
+                    .zip(stage)
+                    .all(|(e, s)| e.id() != *need || *s == Stage::Done)
+            })
+    };
+    let untimed = (0..stage.len())
+        .filter(ready)
+        .find(|&k| !selected[k].timed());
+    match untimed {
+        Some(k) if busy < lanes => Some(k),
+        None if busy == 0 => (0..stage.len())
+            .filter(ready)
+            .find(|&k| selected[k].timed()),
+        _ => None,
+    }
+}
+
 /// Runs the selected experiments into `opts.out` (skipping those up to date), then writes
 /// `report.md`; `say` gets a line per experiment.
+///
+/// Experiments whose needs are done run side by side, as many at once as rayon has threads,
+/// each as a job of rayon's pool (so the trainers inside them use one thread each, see
+/// `Pair::new`). A [timed](Experiment::timed) one runs alone, once everything untimed that
+/// can run has run, because it plays against the clock. Each experiment is deterministic, so
+/// the order in which they finish changes only their `wall_*` numbers.
 pub fn reproduce(opts: &Options, say: &dyn Fn(&str)) -> anyhow::Result<Summary> {
     let selected = selection(&opts.only).map_err(|e| anyhow::anyhow!(e))?;
     let dir = &opts.out;
@@ -270,50 +320,93 @@ pub fn reproduce(opts: &Options, say: &dyn Fn(&str)) -> anyhow::Result<Summary> 
         opts.seed,
         dir.display()
     ));
-    let mut summary = Vec::new();
-    for exp in &selected {
-        let bar = multi.add(ProgressBar::new(1));
-        bar.set_style(style(
-            "{prefix:>9} [{bar:30}] {pos}/{len} {msg} {elapsed}<{eta}",
-        ));
-        bar.set_prefix(exp.id());
-        let prepared = prepare(dir, *exp, opts.scale, opts.seed)?;
-        if !opts.force {
-            if let Some(rec) = finished(dir, exp.id(), &prepared.hash) {
+    let n = selected.len();
+    let mut summary: Vec<Option<ExperimentSummary>> = vec![None; n];
+    let mut stage = vec![Stage::Waiting; n];
+    let (tx, rx) = std::sync::mpsc::channel::<Done>();
+    let lanes = rayon::current_num_threads().max(1);
+    let mut failure: Option<anyhow::Error> = None;
+    loop {
+        while failure.is_none() {
+            let Some(i) = next_to_start(&selected, &stage, lanes) else {
+                break;
+            };
+            let exp = selected[i];
+            let prepared = match prepare(dir, exp, opts.scale, opts.seed) {
+                Ok(p) => p,
+                Err(e) => {
+                    failure = Some(e);
+                    break;
+                }
+            };
+            if !opts.force {
+                if let Some(rec) = finished(dir, exp.id(), &prepared.hash) {
+                    line(format!(
+                        "{:<7} up to date ({:.0} s when run): {}",
+                        exp.id(),
+                        rec.wall_s,
+                        rec.verdict
+                    ));
+                    summary[i] = Some(ExperimentSummary {
+                        id: exp.id().into(),
+                        agrees: rec.agrees,
+                        skipped: true,
+                        wall_s: rec.wall_s,
+                    });
+                    stage[i] = Stage::Done;
+                    overall.inc(1);
+                    continue;
+                }
+            }
+            let bar = multi.add(ProgressBar::new(1));
+            bar.set_style(style(
+                "{prefix:>9} [{bar:30}] {pos}/{len} {msg} {elapsed}<{eta}",
+            ));
+            bar.set_prefix(exp.id());
+            let (tx, opts, revision) = (tx.clone(), opts.clone(), revision.clone());
+            stage[i] = Stage::Running;
+            rayon::spawn(move || {
+                let run = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    run_one(exp, &opts, &revision, &bar, prepared)
+                }))
+                .unwrap_or_else(|_| Err(anyhow::anyhow!("{}: the run panicked", exp.id())));
+                bar.finish_and_clear();
+                let _ = tx.send((i, run));
+            });
+        }
+        if !stage.contains(&Stage::Running) {
+            break;
+        }
+        let Ok((k, run)) = rx.recv() else { break };
+        stage[k] = Stage::Done;
+        overall.inc(1);
+        match run {
+            Ok(rec) => {
                 line(format!(
-                    "{:<7} up to date ({:.0} s when run): {}",
-                    exp.id(),
+                    "{:<7} {:>6.1} s  {}: {}",
+                    rec.id,
                     rec.wall_s,
+                    rec.agrees.word(),
                     rec.verdict
                 ));
-                summary.push(ExperimentSummary {
-                    id: exp.id().into(),
+                summary[k] = Some(ExperimentSummary {
+                    id: rec.id.clone(),
                     agrees: rec.agrees,
-                    skipped: true,
+                    skipped: false,
                     wall_s: rec.wall_s,
                 });
-                bar.finish_and_clear();
-                overall.inc(1);
-                continue;
             }
+            // The others still running finish first, so that their outputs stay whole.
+            Err(e) => failure = failure.or(Some(e)),
         }
-        let rec = run_one(*exp, opts, &revision, &bar, prepared)?;
-        bar.finish_and_clear();
-        overall.inc(1);
-        line(format!(
-            "{:<7} {:>6.1} s  {}: {}",
-            exp.id(),
-            rec.wall_s,
-            rec.agrees.word(),
-            rec.verdict
-        ));
-        summary.push(ExperimentSummary {
-            id: exp.id().into(),
-            agrees: rec.agrees,
-            skipped: false,
-            wall_s: rec.wall_s,
-        });
     }
+    if let Some(e) = failure {
+        return Err(e);
+    }
+    let summary: Vec<ExperimentSummary> = match summary.into_iter().collect::<Option<_>>() {
+        Some(s) => s,
+        None => anyhow::bail!("an experiment's needs are not in the selection"),
+    };
     overall.finish_and_clear();
     let wall_s = start.elapsed().as_secs_f64();
     let report =
@@ -331,4 +424,63 @@ pub fn reproduce(opts: &Options, say: &dyn Fn(&str)) -> anyhow::Result<Summary> 
         wall_s,
         experiments: summary,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::experiment::Outcome;
+
+    /// An experiment that only has a place in the schedule.
+    struct Fake(&'static str, &'static [&'static str], bool);
+
+    impl Experiment for Fake {
+        fn id(&self) -> &'static str {
+            self.0
+        }
+        fn title(&self) -> &'static str {
+            ""
+        }
+        fn thesis(&self) -> &'static str {
+            ""
+        }
+        fn needs(&self) -> &'static [&'static str] {
+            self.1
+        }
+        fn timed(&self) -> bool {
+            self.2
+        }
+        fn config(&self, _: Scale, _: u64) -> anyhow::Result<serde_json::Value> {
+            anyhow::bail!("not runnable")
+        }
+        fn run(&self, _: serde_json::Value, _: &Io) -> anyhow::Result<Outcome> {
+            anyhow::bail!("not runnable")
+        }
+    }
+
+    #[test]
+    fn untimed_run_side_by_side_and_timed_ones_alone_after_their_needs() {
+        use Stage::{Done as D, Running as R, Waiting as W};
+        let (a, b, t, c) = (
+            Fake("a", &[], false),
+            Fake("b", &["a"], false),
+            Fake("t", &["a"], true),
+            Fake("c", &[], false),
+        );
+        let sel: [&dyn Experiment; 4] = [&a, &b, &t, &c];
+        let next = |stage: [Stage; 4], lanes| next_to_start(&sel, &stage, lanes);
+        assert_eq!(next([W, W, W, W], 2), Some(0));
+        // b waits for a; t is timed; c fills the second lane.
+        assert_eq!(next([R, W, W, W], 2), Some(3));
+        assert_eq!(next([R, W, W, W], 1), None);
+        assert_eq!(next([R, W, W, R], 2), None);
+        assert_eq!(next([D, W, W, R], 2), Some(1));
+        // t waits while anything runs, and while an untimed experiment is ready.
+        assert_eq!(next([D, R, W, D], 2), None);
+        assert_eq!(next([D, W, W, D], 1), Some(1));
+        assert_eq!(next([D, D, W, D], 2), Some(2));
+        // Nothing starts beside a timed experiment.
+        assert_eq!(next([D, W, R, W], 2), None);
+        assert_eq!(next([D, D, D, D], 2), None);
+    }
 }
