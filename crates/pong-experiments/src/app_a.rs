@@ -7,6 +7,7 @@ use crate::stats::mean;
 use pong_agents::learn::dvn;
 use pong_agents::{DvnConfig, GreedyActor};
 use pong_run::plot::{Chart, Series};
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 
@@ -30,7 +31,7 @@ pub fn config(scale: Scale, seed: u64) -> Config {
     let lr = vec![0.01, 0.001, 0.0001];
     let (batch, hidden, episodes) = match scale {
         Scale::Smoke => (vec![32], vec![8, 64], 6),
-        Scale::Quick => (vec![500], vec![16, 64], 200),
+        Scale::Quick => (vec![500], vec![16, 64], 150),
         Scale::Full => (vec![100, 250, 500], vec![16, 32, 64], 500),
     };
     Config {
@@ -54,32 +55,41 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     let env_cfg = env("small")?;
     io.bar
         .set_length((c.lr.len() * c.batch.len() * c.hidden.len()) as u64 * c.episodes);
+    let grid: Vec<(f32, usize, usize)> =
+        c.lr.iter()
+            .flat_map(|&lr| {
+                c.batch
+                    .iter()
+                    .flat_map(move |&batch| c.hidden.iter().map(move |&h| (lr, batch, h)))
+            })
+            .collect();
+    // The cells are independent seeded runs: trained side by side, their results do not
+    // depend on the thread count.
+    let runs = grid
+        .par_iter()
+        .map(|&(lr, batch, h)| {
+            let cfg = DvnConfig {
+                lr,
+                batch,
+                hidden: vec![h],
+                ..c.base.clone()
+            };
+            let mut actor = GreedyActor::new(cfg.gamma);
+            dvn::train(&env_cfg, &cfg, &mut actor, &mut |_| io.bar.inc(1))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
     let mut csv = String::from("lr,batch,hidden,total_hits,mean_hits_last50,wall_s\n");
     let mut cells: Vec<Cell> = Vec::new();
-    for &lr in &c.lr {
-        for &batch in &c.batch {
-            for &h in &c.hidden {
-                let cfg = DvnConfig {
-                    lr,
-                    batch,
-                    hidden: vec![h],
-                    ..c.base.clone()
-                };
-                io.bar
-                    .set_message(format!("lr {lr} batch {batch} hidden {h}"));
-                let mut actor = GreedyActor::new(cfg.gamma);
-                let out = dvn::train(&env_cfg, &cfg, &mut actor, &mut |_| io.bar.inc(1))?;
-                let total: u64 = out.metrics.iter().map(|m| m.hits).sum();
-                let tail = &out.metrics[out.metrics.len().saturating_sub(50)..];
-                let last50 = mean(&tail.iter().map(|m| m.hits as f64).collect::<Vec<_>>());
-                writeln!(
-                    csv,
-                    "{lr},{batch},{h},{total},{last50:.3},{:.2}",
-                    out.wall_s
-                )?;
-                cells.push((lr, batch, h, total as f64));
-            }
-        }
+    for (&(lr, batch, h), out) in grid.iter().zip(&runs) {
+        let total: u64 = out.metrics.iter().map(|m| m.hits).sum();
+        let tail = &out.metrics[out.metrics.len().saturating_sub(50)..];
+        let last50 = mean(&tail.iter().map(|m| m.hits as f64).collect::<Vec<_>>());
+        writeln!(
+            csv,
+            "{lr},{batch},{h},{total},{last50:.3},{:.2}",
+            out.wall_s
+        )?;
+        cells.push((lr, batch, h, total as f64));
     }
     let mut series = Vec::new();
     for (i, &lr) in c.lr.iter().enumerate() {

@@ -9,6 +9,7 @@ use pong_agents::learn::tabular;
 use pong_agents::DqnConfig;
 use pong_env::Game;
 use pong_run::Models;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 
@@ -44,7 +45,15 @@ pub fn config(scale: Scale, seed: u64) -> Config {
             eval_episodes: 2,
             ..small
         },
-        _ => small,
+        // As many episodes as the fig. 4.1 DVNs it is compared with.
+        _ => DqnConfig {
+            episodes: scale.pick(
+                0,
+                crate::curves::FIG41.episodes[1],
+                crate::curves::FIG41.episodes[2],
+            ),
+            ..small
+        },
     };
     let seeds: Vec<u64> = (0..scale.pick(1, 3, 5)).map(|k| seed + k).collect();
     Config {
@@ -181,22 +190,29 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         "baselines-agents.csv".to_string(),
         "baselines-dqn.csv".to_string(),
     ];
-    for (&seed, dvn) in c.dqn_seeds.iter().zip(&c.dvn) {
-        let dir = io.model_out(&format!("baselines-dqn-s{seed}"));
-        let cfg = DqnConfig {
-            seed,
-            ..c.dqn.clone()
-        };
-        io.bar.set_message(format!("DQN seed {seed}"));
-        let on_progress = &mut |_: &pong_run::resume::Progress| io.bar.inc(1);
-        pong_run::train::dqn(
-            "small",
-            &small_env,
-            &cfg,
-            &dir,
-            &io.run_options(),
-            on_progress,
-        )?;
+    let dirs: Vec<std::path::PathBuf> = c
+        .dqn_seeds
+        .iter()
+        .map(|seed| io.model_out(&format!("baselines-dqn-s{seed}")))
+        .collect();
+    // Independent seeded runs, trained side by side (the results do not depend on the thread
+    // count).
+    io.bar
+        .set_message(format!("DQN, {} seeds", c.dqn_seeds.len()));
+    let (opts, bar) = (io.run_options(), io.bar);
+    c.dqn_seeds
+        .par_iter()
+        .zip(&dirs)
+        .map(|(&seed, dir)| {
+            let cfg = DqnConfig {
+                seed,
+                ..c.dqn.clone()
+            };
+            let on_progress = &mut |_: &pong_run::resume::Progress| bar.inc(1);
+            pong_run::train::dqn("small", &small_env, &cfg, dir, &opts, on_progress).map(|_| ())
+        })
+        .collect::<Result<Vec<()>, _>>()?;
+    for ((&seed, dvn), dir) in c.dqn_seeds.iter().zip(&c.dvn).zip(&dirs) {
         let nets = [
             ("dqn", "best", dir.join("model.safetensors")),
             ("dqn", "final", dir.join("last.safetensors")),

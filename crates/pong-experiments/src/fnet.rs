@@ -72,7 +72,7 @@ pub fn config(scale: Scale, seed: u64) -> Config {
     let batch = scaled_dvn(scale, DvnConfig::small()).batch;
     Config {
         training: FnetConfig {
-            episodes: scale.pick(10, 200, 400),
+            episodes: scale.pick(10, 100, 400),
             seed,
             batch,
             ..FnetConfig::default()
@@ -93,7 +93,7 @@ pub fn config(scale: Scale, seed: u64) -> Config {
                 min_precision: Some(0.97),
             },
         ],
-        states: scale.pick([2_000, 4_000], [20_000, 40_000], [20_000, 40_000]),
+        states: scale.pick([2_000, 4_000], [10_000, 20_000], [20_000, 40_000]),
         slow_racket_speed: 6.0,
         dvn: ModelRef::new("dvn-best.safetensors"),
         search_agents: [
@@ -104,7 +104,7 @@ pub fn config(scale: Scale, seed: u64) -> Config {
         .iter()
         .map(|a| budget(scale, a))
         .collect(),
-        search_episodes: scale.pick(2, 25, 25),
+        search_episodes: scale.pick(2, 10, 25),
         prune_modes: ["false", "root", "root,fthreshold=0.5", "true"]
             .map(String::from)
             .to_vec(),
@@ -113,7 +113,7 @@ pub fn config(scale: Scale, seed: u64) -> Config {
             vec![50, 100, 200, 300, 400, 600, 800, 1600],
             vec![50, 100, 150, 200, 300, 400, 600, 800, 1200, 1600, 3200],
         ),
-        prune_episodes: scale.pick(2, 50, 100),
+        prune_episodes: scale.pick(2, 20, 100),
         seed,
     }
 }

@@ -29,10 +29,10 @@ pub fn config(scale: Scale, seed: u64) -> Config {
     Config {
         horizons: scale.pick(
             vec![1, 5],
-            vec![1, 2, 3, 5, 8, 10, 15, 20, 30, 40, 50, 60],
+            vec![1, 2, 3, 5, 10, 20, 30, 50],
             (1..=60).collect(),
         ),
-        episodes: scale.pick(2, 25, 25),
+        episodes: scale.pick(2, 10, 25),
         budget_frames: scale.pick(200, THESIS_10MS, THESIS_10MS),
         dvn: ModelRef::new("dvn-moderate.safetensors"),
         seed,

@@ -114,7 +114,7 @@ pub fn config(scale: Scale, seed: u64) -> Config {
         strengths: scale.pick(vec![1.0], vec![0.35, 1.0], vec![0.1, 0.35, 1.0]),
         planners: PLANNERS.map(String::from).to_vec(),
         frames: scale.pick(vec![20], vec![20, 1000], vec![2, 20, 200, 1000, 5600]),
-        time_ms: scale.pick(vec![], vec![1.0], vec![0.25, 1.0, 10.0]),
+        time_ms: scale.pick(vec![], vec![0.25], vec![0.25, 1.0, 10.0]),
         episodes: scale.pick(2, 3, 10),
         eval_seed: EVAL_SEED + seed,
         train_seed: seed,

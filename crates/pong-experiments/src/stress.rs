@@ -33,7 +33,7 @@ pub fn config(scale: Scale, seed: u64) -> Config {
     Config {
         budgets_ms: scale.pick(vec![0.1], vec![1.0], vec![0.5, 1.0, 2.0, 5.0, 10.0, 20.0]),
         costs_us: vec![0, 5, 50],
-        episodes: scale.pick(1, 4, 4),
+        episodes: scale.pick(1, 2, 4),
         agents: [
             "rollout:horizon=20",
             "rollout-dvn:horizon=20",

@@ -67,7 +67,7 @@ pub fn config(scale: Scale, seed: u64) -> Config {
         family: EnvFamily::default(),
         seed,
         recipe,
-        configs: scale.pick(2, 5, 10),
+        configs: scale.pick(2, 4, 10),
         config_seed: CONFIG_SEED + seed,
         episodes: scale.pick(2, 20, 100),
         oracle_episodes: scale.pick(1, 1, 5),
@@ -77,7 +77,7 @@ pub fn config(scale: Scale, seed: u64) -> Config {
         } else {
             "rollout-dvn:horizon=20,budget=1ms".into()
         }],
-        search_episodes: scale.pick(2, 5, 30),
+        search_episodes: scale.pick(2, 2, 30),
         greedy_target: 14.0,
         search_target: 14.9,
     }
