@@ -282,14 +282,36 @@ fn next_to_start(selected: &[&dyn Experiment], stage: &[Stage], lanes: usize) ->
     }
 }
 
+/// The terminal: progress bars and a line per experiment, or (without bars) `say`.
+struct Screen<'a> {
+    multi: MultiProgress,
+    overall: ProgressBar,
+    progress: bool,
+    say: &'a dyn Fn(&str),
+}
+
+impl Screen<'_> {
+    fn line(&self, text: String) {
+        if self.progress {
+            let _ = self.multi.println(&text);
+        } else {
+            (self.say)(&text);
+        }
+    }
+
+    /// A progress bar for experiment `id`.
+    fn bar(&self, id: &str) -> ProgressBar {
+        let bar = self.multi.add(ProgressBar::new(1));
+        bar.set_style(style(
+            "{prefix:>9} [{bar:30}] {pos}/{len} {msg} {elapsed}<{eta}",
+        ));
+        bar.set_prefix(id.to_string());
+        bar
+    }
+}
+
 /// Runs the selected experiments into `opts.out` (skipping those up to date), then writes
 /// `report.md`; `say` gets a line per experiment.
-///
-/// Experiments whose needs are done run side by side, as many at once as rayon has threads,
-/// each as a job of rayon's pool (so the trainers inside them use one thread each, see
-/// `Pair::new`). A [timed](Experiment::timed) one runs alone, once everything untimed that
-/// can run has run, because it plays against the clock. Each experiment is deterministic, so
-/// the order in which they finish changes only their `wall_*` numbers.
 pub fn reproduce(opts: &Options, say: &dyn Fn(&str)) -> anyhow::Result<Summary> {
     let selected = selection(&opts.only).map_err(|e| anyhow::anyhow!(e))?;
     let dir = &opts.out;
@@ -302,24 +324,59 @@ pub fn reproduce(opts: &Options, say: &dyn Fn(&str)) -> anyhow::Result<Summary> 
     } else {
         ProgressDrawTarget::hidden()
     });
-    let line = |text: String| {
-        if opts.progress {
-            let _ = multi.println(&text);
-        } else {
-            say(&text);
-        }
-    };
     let overall = multi.add(ProgressBar::new(selected.len() as u64));
     overall.set_style(style(
         "{prefix:>9} [{bar:30}] {pos}/{len} experiments {elapsed_precise}",
     ));
     overall.set_prefix("reproduce");
-    line(format!(
+    let screen = Screen {
+        multi,
+        overall,
+        progress: opts.progress,
+        say,
+    };
+    screen.line(format!(
         "pongsearch reproduce ({:?} scale, seed {}) → {}/report.md",
         opts.scale,
         opts.seed,
         dir.display()
     ));
+    let summary = run_selection(&selected, opts, &revision, &screen)?;
+    screen.overall.finish_and_clear();
+    let wall_s = start.elapsed().as_secs_f64();
+    let report =
+        crate::report::write(dir, opts.scale, opts.seed, &revision, &opts.command, wall_s)?;
+    screen.line(format!(
+        "wrote {} ({} experiments, {:.0} s)",
+        report.display(),
+        summary.len(),
+        wall_s
+    ));
+    Ok(Summary {
+        out: dir.display().to_string(),
+        report: report.display().to_string(),
+        scale: opts.scale,
+        wall_s,
+        experiments: summary,
+    })
+}
+
+/// Runs `selected`, each once its needs are done.
+///
+/// Experiments run side by side, as many at once as rayon has threads, each as a job of
+/// rayon's pool (so that the trainers inside them use one thread each, see `Pair::new`, and
+/// the machine runs no more compute threads than it has cores). A [timed](Experiment::timed)
+/// one runs alone on this thread, once everything untimed that can run has run, because it
+/// plays against the clock. Each experiment is deterministic, so the order in which they finish changes only
+/// their `wall_*` numbers. After a failure nothing new starts, and the experiments still
+/// running finish, so that their outputs stay whole.
+fn run_selection(
+    selected: &[&'static dyn Experiment],
+    opts: &Options,
+    revision: &str,
+    screen: &Screen,
+) -> anyhow::Result<Vec<ExperimentSummary>> {
+    let dir = &opts.out;
     let n = selected.len();
     let mut summary: Vec<Option<ExperimentSummary>> = vec![None; n];
     let mut stage = vec![Stage::Waiting; n];
@@ -328,7 +385,7 @@ pub fn reproduce(opts: &Options, say: &dyn Fn(&str)) -> anyhow::Result<Summary> 
     let mut failure: Option<anyhow::Error> = None;
     loop {
         while failure.is_none() {
-            let Some(i) = next_to_start(&selected, &stage, lanes) else {
+            let Some(i) = next_to_start(selected, &stage, lanes) else {
                 break;
             };
             let exp = selected[i];
@@ -339,50 +396,51 @@ pub fn reproduce(opts: &Options, say: &dyn Fn(&str)) -> anyhow::Result<Summary> 
                     break;
                 }
             };
-            if !opts.force {
-                if let Some(rec) = finished(dir, exp.id(), &prepared.hash) {
-                    line(format!(
-                        "{:<7} up to date ({:.0} s when run): {}",
-                        exp.id(),
-                        rec.wall_s,
-                        rec.verdict
-                    ));
-                    summary[i] = Some(ExperimentSummary {
-                        id: exp.id().into(),
-                        agrees: rec.agrees,
-                        skipped: true,
-                        wall_s: rec.wall_s,
-                    });
-                    stage[i] = Stage::Done;
-                    overall.inc(1);
-                    continue;
-                }
+            if let Some(rec) = finished(dir, exp.id(), &prepared.hash).filter(|_| !opts.force) {
+                screen.line(format!(
+                    "{:<7} up to date ({:.0} s when run): {}",
+                    exp.id(),
+                    rec.wall_s,
+                    rec.verdict
+                ));
+                summary[i] = Some(ExperimentSummary {
+                    id: exp.id().into(),
+                    agrees: rec.agrees,
+                    skipped: true,
+                    wall_s: rec.wall_s,
+                });
+                stage[i] = Stage::Done;
+                screen.overall.inc(1);
+                continue;
             }
-            let bar = multi.add(ProgressBar::new(1));
-            bar.set_style(style(
-                "{prefix:>9} [{bar:30}] {pos}/{len} {msg} {elapsed}<{eta}",
-            ));
-            bar.set_prefix(exp.id());
-            let (tx, opts, revision) = (tx.clone(), opts.clone(), revision.clone());
+            let bar = screen.bar(exp.id());
+            let (tx, opts, revision) = (tx.clone(), opts.clone(), revision.to_string());
             stage[i] = Stage::Running;
-            rayon::spawn(move || {
+            let job = move || {
                 let run = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
                     run_one(exp, &opts, &revision, &bar, prepared)
                 }))
                 .unwrap_or_else(|_| Err(anyhow::anyhow!("{}: the run panicked", exp.id())));
                 bar.finish_and_clear();
                 let _ = tx.send((i, run));
-            });
+            };
+            if exp.timed() {
+                // Alone on the machine: run here, off rayon's workers, so that its training
+                // may use a helper thread.
+                job();
+            } else {
+                rayon::spawn(job);
+            }
         }
         if !stage.contains(&Stage::Running) {
             break;
         }
         let Ok((k, run)) = rx.recv() else { break };
         stage[k] = Stage::Done;
-        overall.inc(1);
+        screen.overall.inc(1);
         match run {
             Ok(rec) => {
-                line(format!(
+                screen.line(format!(
                     "{:<7} {:>6.1} s  {}: {}",
                     rec.id,
                     rec.wall_s,
@@ -396,34 +454,18 @@ pub fn reproduce(opts: &Options, say: &dyn Fn(&str)) -> anyhow::Result<Summary> 
                     wall_s: rec.wall_s,
                 });
             }
-            // The others still running finish first, so that their outputs stay whole.
-            Err(e) => failure = failure.or(Some(e)),
+            Err(e) => {
+                failure.get_or_insert(e);
+            }
         }
     }
     if let Some(e) = failure {
         return Err(e);
     }
-    let summary: Vec<ExperimentSummary> = match summary.into_iter().collect::<Option<_>>() {
-        Some(s) => s,
-        None => anyhow::bail!("an experiment's needs are not in the selection"),
-    };
-    overall.finish_and_clear();
-    let wall_s = start.elapsed().as_secs_f64();
-    let report =
-        crate::report::write(dir, opts.scale, opts.seed, &revision, &opts.command, wall_s)?;
-    line(format!(
-        "wrote {} ({} experiments, {:.0} s)",
-        report.display(),
-        summary.len(),
-        wall_s
-    ));
-    Ok(Summary {
-        out: dir.display().to_string(),
-        report: report.display().to_string(),
-        scale: opts.scale,
-        wall_s,
-        experiments: summary,
-    })
+    summary
+        .into_iter()
+        .collect::<Option<_>>()
+        .ok_or_else(|| anyhow::anyhow!("an experiment's needs are not in the selection"))
 }
 
 #[cfg(test)]

@@ -162,7 +162,7 @@ impl Mastery {
                     }
                 })
                 .collect(),
-            search_episodes: scale.pick(2, 3, 100),
+            search_episodes: scale.pick(2, 2, 100),
             target: (self.target)(),
         }
     }
