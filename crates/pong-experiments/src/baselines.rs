@@ -46,12 +46,12 @@ pub fn config(scale: Scale, seed: u64) -> Config {
             ..small
         },
         // As many episodes as the fig. 4.1 DVNs it is compared with.
-        _ => DqnConfig {
-            episodes: scale.pick(
-                0,
-                crate::curves::FIG41.episodes[1],
-                crate::curves::FIG41.episodes[2],
-            ),
+        Scale::Quick => DqnConfig {
+            episodes: crate::curves::FIG41.episodes[1],
+            ..small
+        },
+        Scale::Full => DqnConfig {
+            episodes: crate::curves::FIG41.episodes[2],
             ..small
         },
     };
