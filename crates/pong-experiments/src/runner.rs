@@ -253,12 +253,10 @@ enum Stage {
 /// while fewer than `lanes` run, else — with nothing running and no untimed one ready — the
 /// first timed one; nothing while a timed one runs.
 fn next_to_start(selected: &[&dyn Experiment], stage: &[Stage], lanes: usize) -> Option<usize> {
-    let running = |k: &usize| stage[*k] == Stage::Running;
-    let busy = (0..stage.len()).filter(running).count();
-    if (0..stage.len())
-        .filter(running)
-        .any(|k| selected[k].timed())
-    {
+    let running: Vec<usize> = (0..stage.len())
+        .filter(|&k| stage[k] == Stage::Running)
+        .collect();
+    if running.iter().any(|&k| selected[k].timed()) {
         return None;
     }
     let ready = |k: &usize| {
@@ -270,14 +268,14 @@ fn next_to_start(selected: &[&dyn Experiment], stage: &[Stage], lanes: usize) ->
                     .all(|(e, s)| e.id() != *need || *s == Stage::Done)
             })
     };
-    let untimed = (0..stage.len())
-        .filter(ready)
-        .find(|&k| !selected[k].timed());
-    match untimed {
-        Some(k) if busy < lanes => Some(k),
-        None if busy == 0 => (0..stage.len())
+    let first = |timed: bool| {
+        (0..stage.len())
             .filter(ready)
-            .find(|&k| selected[k].timed()),
+            .find(|&k| selected[k].timed() == timed)
+    };
+    match first(false) {
+        Some(k) if running.len() < lanes => Some(k),
+        None if running.is_empty() => first(true),
         _ => None,
     }
 }
@@ -367,9 +365,9 @@ pub fn reproduce(opts: &Options, say: &dyn Fn(&str)) -> anyhow::Result<Summary> 
 /// rayon's pool (so that the trainers inside them use one thread each, see `Pair::new`, and
 /// the machine runs no more compute threads than it has cores). A [timed](Experiment::timed)
 /// one runs alone on this thread, once everything untimed that can run has run, because it
-/// plays against the clock. Each experiment is deterministic, so the order in which they finish changes only
-/// their `wall_*` numbers. After a failure nothing new starts, and the experiments still
-/// running finish, so that their outputs stay whole.
+/// plays against the clock. Each experiment is deterministic, so the order in which they
+/// finish changes only their `wall_*` numbers. After a failure nothing new starts, and the
+/// experiments still running finish, so that their outputs stay whole.
 fn run_selection(
     selected: &[&'static dyn Experiment],
     opts: &Options,
