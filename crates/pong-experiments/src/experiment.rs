@@ -205,6 +205,16 @@ pub trait Experiment: Sync {
     fn timed(&self) -> bool;
     /// Its config at `scale` and `seed`, as JSON.
     fn config(&self, scale: Scale, seed: u64) -> anyhow::Result<serde_json::Value>;
+    /// Whether it has a [pretrain](Experiment::pretrain) step.
+    fn pretrains(&self) -> bool {
+        false
+    }
+    /// The training a timed experiment does before it plays against the clock, run beside
+    /// other experiments. Its runs are saved resumably, so [`Experiment::run`] then finds them
+    /// finished and reads them back.
+    fn pretrain(&self, _config: serde_json::Value, _io: &Io) -> anyhow::Result<()> {
+        Ok(())
+    }
     /// Runs it on `config` (JSON of its config type).
     fn run(&self, config: serde_json::Value, io: &Io) -> anyhow::Result<Outcome>;
 }
@@ -223,6 +233,8 @@ pub struct Exp<C> {
     pub timed: bool,
     /// The config at a scale and seed.
     pub config: fn(Scale, u64) -> C,
+    /// See [`Experiment::pretrain`] (None: nothing to train first).
+    pub pretrain: Option<fn(&C, &Io) -> anyhow::Result<()>>,
     /// The run, reading only the config and the files it names.
     pub run: fn(&C, &Io) -> anyhow::Result<Outcome>,
 }
@@ -245,6 +257,16 @@ impl<C: Serialize + DeserializeOwned + Sync> Experiment for Exp<C> {
     }
     fn config(&self, scale: Scale, seed: u64) -> anyhow::Result<serde_json::Value> {
         Ok(serde_json::to_value((self.config)(scale, seed))?)
+    }
+    fn pretrains(&self) -> bool {
+        self.pretrain.is_some()
+    }
+    fn pretrain(&self, config: serde_json::Value, io: &Io) -> anyhow::Result<()> {
+        let Some(pretrain) = self.pretrain else {
+            return Ok(());
+        };
+        let c: C = serde_json::from_value(config)?;
+        pretrain(&c, io)
     }
     fn run(&self, config: serde_json::Value, io: &Io) -> anyhow::Result<Outcome> {
         let c: C = serde_json::from_value(config)?;

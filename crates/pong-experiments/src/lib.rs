@@ -67,6 +67,7 @@ static FIG41: Exp<fig4_1::Config> = Exp {
     needs: &[],
     timed: false,
     config: fig4_1::config,
+    pretrain: None,
     run: fig4_1::run,
 };
 static FIG42: Exp<curves::CurveConfig> = Exp {
@@ -76,6 +77,7 @@ static FIG42: Exp<curves::CurveConfig> = Exp {
     needs: &[],
     timed: false,
     config: |s, seed| curves::FIG42.config(s, seed),
+    pretrain: None,
     run: curves::fig4_2,
 };
 static FIG43: Exp<rr_alone::Config> = Exp {
@@ -85,6 +87,7 @@ static FIG43: Exp<rr_alone::Config> = Exp {
     needs: &[],
     timed: false,
     config: |s, seed| rr_alone::config("small", 5, s, seed),
+    pretrain: None,
     run: rr_alone::run,
 };
 static FIG44: Exp<rr_alone::Config> = Exp {
@@ -94,6 +97,7 @@ static FIG44: Exp<rr_alone::Config> = Exp {
     needs: &[],
     timed: false,
     config: rr_alone::config_against_small,
+    pretrain: None,
     run: rr_alone::run,
 };
 static FIG45: Exp<curves::CurveConfig> = Exp {
@@ -103,6 +107,7 @@ static FIG45: Exp<curves::CurveConfig> = Exp {
     needs: &["fig4.1"],
     timed: false,
     config: |s, seed| curves::FIG45.config(s, seed),
+    pretrain: None,
     run: curves::fig4_5,
 };
 static FIG46: Exp<curves::CurveConfig> = Exp {
@@ -112,6 +117,7 @@ static FIG46: Exp<curves::CurveConfig> = Exp {
     needs: &[],
     timed: false,
     config: |s, seed| curves::FIG46.config(s, seed),
+    pretrain: None,
     run: curves::fig4_6,
 };
 static FIG47: Exp<horizon::Config> = Exp {
@@ -122,6 +128,7 @@ static FIG47: Exp<horizon::Config> = Exp {
     needs: &["fig4.1"],
     timed: false,
     config: horizon::config,
+    pretrain: None,
     run: horizon::run,
 };
 static FIG48: Exp<stress_frames::Config> = Exp {
@@ -131,6 +138,7 @@ static FIG48: Exp<stress_frames::Config> = Exp {
     needs: &["fig4.1"],
     timed: false,
     config: stress_frames::config,
+    pretrain: None,
     run: stress_frames::run,
 };
 static STRESS: Exp<stress::Config> = Exp {
@@ -140,6 +148,7 @@ static STRESS: Exp<stress::Config> = Exp {
     needs: &["fig4.1"],
     timed: true,
     config: stress::config,
+    pretrain: None,
     run: stress::run,
 };
 static FIG49: Exp<curves::CurveConfig> = Exp {
@@ -149,6 +158,7 @@ static FIG49: Exp<curves::CurveConfig> = Exp {
     needs: &["fig4.1"],
     timed: false,
     config: |s, seed| curves::FIG49.config(s, seed),
+    pretrain: None,
     run: curves::fig4_9,
 };
 static FNET: Exp<fnet::Config> = Exp {
@@ -158,6 +168,7 @@ static FNET: Exp<fnet::Config> = Exp {
     needs: &["fig4.1"],
     timed: false,
     config: fnet::config,
+    pretrain: None,
     run: fnet::run,
 };
 static APPA: Exp<app_a::Config> = Exp {
@@ -167,6 +178,7 @@ static APPA: Exp<app_a::Config> = Exp {
     needs: &[],
     timed: false,
     config: app_a::config,
+    pretrain: None,
     run: app_a::run,
 };
 static BASELINES: Exp<baselines::Config> = Exp {
@@ -176,6 +188,7 @@ static BASELINES: Exp<baselines::Config> = Exp {
     needs: &["fig4.1"],
     timed: false,
     config: baselines::config,
+    pretrain: None,
     run: baselines::run,
 };
 static PLAY: Exp<play::Config> = Exp {
@@ -185,6 +198,7 @@ static PLAY: Exp<play::Config> = Exp {
     needs: &["fig4.1"],
     timed: false,
     config: play::config,
+    pretrain: None,
     run: play::run,
 };
 
@@ -195,6 +209,7 @@ static PLANNERS: Exp<planners::Config> = Exp {
     needs: &[],
     timed: true,
     config: planners::config,
+    pretrain: Some(planners::pretrain),
     run: planners::run,
 };
 
@@ -205,6 +220,7 @@ static B_SMALL: Exp<beyond::mastery::Config> = Exp {
     needs: &[],
     timed: false,
     config: |s, seed| beyond::mastery::SMALL.config(s, seed),
+    pretrain: None,
     run: beyond::mastery::run,
 };
 static B_LARGE: Exp<beyond::mastery::Config> = Exp {
@@ -214,6 +230,7 @@ static B_LARGE: Exp<beyond::mastery::Config> = Exp {
     needs: &[],
     timed: true,
     config: |s, seed| beyond::mastery::LARGE.config(s, seed),
+    pretrain: Some(beyond::mastery::pretrain),
     run: beyond::mastery::run,
 };
 static B_DOUBLE: Exp<beyond::mastery::Config> = Exp {
@@ -223,6 +240,7 @@ static B_DOUBLE: Exp<beyond::mastery::Config> = Exp {
     needs: &[],
     timed: true,
     config: |s, seed| beyond::mastery::DOUBLE.config(s, seed),
+    pretrain: Some(beyond::mastery::pretrain),
     run: beyond::mastery::run,
 };
 static B_DOUBLE2: Exp<beyond::mastery::Config> = Exp {
@@ -232,6 +250,7 @@ static B_DOUBLE2: Exp<beyond::mastery::Config> = Exp {
     needs: &[],
     timed: true,
     config: |s, seed| beyond::mastery::DOUBLE_2BALL.config(s, seed),
+    pretrain: Some(beyond::mastery::pretrain),
     run: beyond::mastery::run,
 };
 static B_FAMILY: Exp<beyond::family::Config> = Exp {
@@ -241,6 +260,7 @@ static B_FAMILY: Exp<beyond::family::Config> = Exp {
     needs: &[],
     timed: true,
     config: beyond::family::config,
+    pretrain: Some(beyond::family::pretrain),
     run: beyond::family::run,
 };
 static B_ABLATION: Exp<beyond::ablation::Config> = Exp {
@@ -250,6 +270,7 @@ static B_ABLATION: Exp<beyond::ablation::Config> = Exp {
     needs: &[],
     timed: false,
     config: beyond::ablation::config,
+    pretrain: None,
     run: beyond::ablation::run,
 };
 
@@ -314,6 +335,32 @@ mod tests {
     }
 
     /// The experiments that read a network name it in their config (so its hash covers it).
+    /// Whether a config trains general-recipe networks (it has a `recipe` with frames).
+    fn trains(v: &serde_json::Value) -> bool {
+        match v {
+            serde_json::Value::Object(o) => o.iter().any(|(k, x)| {
+                (k == "recipe" && x.get("frames").and_then(|f| f.as_u64()) > Some(0)) || trains(x)
+            }),
+            serde_json::Value::Array(a) => a.iter().any(trains),
+            _ => false,
+        }
+    }
+
+    /// A timed experiment that trains must do it in its pretrain step, beside the other
+    /// experiments, not while it has the machine to itself.
+    #[test]
+    fn timed_experiments_train_in_their_pretrain_step() {
+        for exp in all() {
+            let quick = exp.config(Scale::Quick, 1).unwrap();
+            if exp.timed() && trains(&quick) {
+                assert!(exp.pretrains(), "{} trains while timed", exp.id());
+            }
+            if exp.pretrains() {
+                assert!(exp.timed() && trains(&quick), "{}", exp.id());
+            }
+        }
+    }
+
     #[test]
     fn readers_of_networks_name_them() {
         let named = |id: &str| {

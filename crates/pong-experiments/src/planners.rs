@@ -14,7 +14,7 @@
 //! Every planner plays the same episodes (seeds `EVAL_SEED + S + i`); differences between two
 //! planners are paired by episode, with a bootstrap 95% interval of the mean difference.
 
-use crate::beyond::{eval_with, train_seeds, EVAL_SEED};
+use crate::beyond::{eval_with, train_seeds, Trained, EVAL_SEED};
 use crate::common::env;
 use crate::experiment::{Agreement, Io, Outcome, Scale};
 use crate::stats::{bootstrap_mean_ci, mean};
@@ -224,6 +224,31 @@ struct Cell {
     report: pong_agents::EvalReport,
 }
 
+/// The network run of game `g` (models/planners.<env>-s<seed>/), listing the files written.
+fn train_game(
+    c: &Config,
+    g: &PlannerGame,
+    game: &Game,
+    io: &Io,
+    files: &mut Vec<String>,
+) -> anyhow::Result<Vec<Trained>> {
+    let source = Source::Env(game.config().clone());
+    let prefix = format!("planners.{}", g.env);
+    let seeds = [c.train_seed];
+    train_seeds(io, &prefix, &g.env, &source, &g.recipe, &seeds, files)
+}
+
+/// The networks' training alone (the runner's pretrain step).
+pub fn pretrain(c: &Config, io: &Io) -> anyhow::Result<()> {
+    io.bar
+        .set_length(c.games.iter().map(|g| g.recipe.frames / 1000).sum());
+    for g in &c.games {
+        let game = Game::new(env(&g.env)?)?;
+        train_game(c, g, &game, io, &mut Vec::new())?;
+    }
+    Ok(())
+}
+
 /// Trains the networks, plays every cell and writes the table.
 pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     let budgets: Vec<Budget> = c
@@ -249,17 +274,8 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     let mut facts = vec![("episodes a cell".to_string(), c.episodes.to_string())];
     for g in &c.games {
         let game = Game::new(env(&g.env)?)?;
-        let source = Source::Env(game.config().clone());
         let prefix = format!("planners.{}", g.env);
-        let run = train_seeds(
-            io,
-            &prefix,
-            &g.env,
-            &source,
-            &g.recipe,
-            &[c.train_seed],
-            &mut files,
-        )?;
+        let run = train_game(c, g, &game, io, &mut files)?;
         let Some(run) = run.first() else {
             anyhow::bail!("no network trained for {}", g.env);
         };

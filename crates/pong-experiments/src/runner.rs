@@ -187,17 +187,21 @@ fn prepare(dir: &Path, exp: &dyn Experiment, scale: Scale, seed: u64) -> anyhow:
     })
 }
 
-/// Runs one experiment on its config and writes its outputs and its record.
+/// Runs one experiment on its config and writes its outputs and its record; `pretrain_s` is
+/// the wall-clock time of its pretrain step, if it had one (counted in the record's).
 fn run_one(
     exp: &dyn Experiment,
     opts: &Options,
     revision: &str,
     bar: &ProgressBar,
     p: Prepared,
+    pretrain_s: Option<f64>,
 ) -> anyhow::Result<Record> {
     let dir = &opts.out;
     let t0 = Instant::now();
-    let io = Io::new(dir, p.models, bar).for_run(&p.hash, opts.force);
+    // After a pretrain step (which honoured `--force`), the run reads its training back.
+    let force = opts.force && pretrain_s.is_none();
+    let io = Io::new(dir, p.models, bar).for_run(&p.hash, force);
     let out = exp.run(p.config, &io).map_err(|e| e.context(exp.id()))?;
     let mut files = Vec::new();
     if let Some(csv) = &out.csv {
@@ -227,7 +231,7 @@ fn run_one(
             format!("{} — {}", out.rule.claim, out.rule.statistic)
         },
         notes: out.notes,
-        wall_s: t0.elapsed().as_secs_f64(),
+        wall_s: pretrain_s.unwrap_or(0.0) + t0.elapsed().as_secs_f64(),
         revision: revision.to_string(),
         command: opts.command.clone(),
     };
@@ -238,46 +242,93 @@ fn run_one(
     Ok(rec)
 }
 
-/// A finished experiment's index in the selection, and its record or why it failed.
-type Done = (usize, anyhow::Result<Record>);
+/// A finished job: its experiment's index in the selection, and what came of it.
+type Done = (usize, Ended);
+
+/// What a finished job gives back.
+enum Ended {
+    /// A pretrain step, with its wall-clock seconds.
+    Pretrained(anyhow::Result<f64>),
+    /// A run, with its record.
+    Ran(anyhow::Result<Box<Record>>),
+}
 
 /// Where an experiment of the selection is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Stage {
     Waiting,
+    /// Its [pretrain](Experiment::pretrain) step runs.
+    Training,
+    /// Its pretrain step is done; the run waits for the machine.
+    Trained,
     Running,
     Done,
 }
 
-/// The next experiment to start, if any: the first waiting one whose needs are done, untimed
-/// while fewer than `lanes` run, else — with nothing running and no untimed one ready — the
-/// first timed one; nothing while a timed one runs.
-fn next_to_start(selected: &[&dyn Experiment], stage: &[Stage], lanes: usize) -> Option<usize> {
-    let running: Vec<usize> = (0..stage.len())
-        .filter(|&k| stage[k] == Stage::Running)
-        .collect();
-    if running.iter().any(|&k| selected[k].timed()) {
+/// What a job of the runner does.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Step {
+    /// An experiment's pretrain step: untimed, beside others.
+    Pretrain,
+    /// An experiment's run.
+    Run,
+}
+
+/// The next job to start, if any. While fewer than `lanes` jobs run: the first waiting
+/// experiment whose needs are done, untimed (its run) or timed with a pretrain step (that
+/// step). Else — with nothing running and none of those ready — the first timed run whose
+/// training is done (or that has none); nothing beside a timed run.
+fn next_to_start(
+    selected: &[&dyn Experiment],
+    stage: &[Stage],
+    lanes: usize,
+) -> Option<(usize, Step)> {
+    use Stage::{Running, Training, Waiting};
+    let busy = |k: &usize| matches!(stage[*k], Running | Training);
+    let running: Vec<usize> = (0..stage.len()).filter(busy).collect();
+    if running
+        .iter()
+        .any(|&k| stage[k] == Running && selected[k].timed())
+    {
         return None;
     }
-    let ready = |k: &usize| {
-        stage[*k] == Stage::Waiting
-            && selected[*k].needs().iter().all(|need| {
-                selected
-                    .iter()
-                    .zip(stage)
-                    .all(|(e, s)| e.id() != *need || *s == Stage::Done)
+    let needs_done = |k: usize| {
+        selected[k].needs().iter().all(|need| {
+            selected
+                .iter()
+                .zip(stage)
+                .all(|(e, s)| e.id() != *need || *s == Stage::Done)
+        })
+    };
+    let untimed = (0..stage.len()).find(|&k| {
+        let e = selected[k];
+        stage[k] == Waiting && (!e.timed() || e.pretrains()) && needs_done(k)
+    });
+    match untimed {
+        Some(k) if running.len() < lanes => {
+            let step = if selected[k].timed() {
+                Step::Pretrain
+            } else {
+                Step::Run
+            };
+            Some((k, step))
+        }
+        None if running.is_empty() => (0..stage.len())
+            .find(|&k| {
+                let e = selected[k];
+                e.timed()
+                    && (stage[k] == Stage::Trained
+                        || (stage[k] == Waiting && !e.pretrains() && needs_done(k)))
             })
-    };
-    let first = |timed: bool| {
-        (0..stage.len())
-            .filter(ready)
-            .find(|&k| selected[k].timed() == timed)
-    };
-    match first(false) {
-        Some(k) if running.len() < lanes => Some(k),
-        None if running.is_empty() => first(true),
+            .map(|k| (k, Step::Run)),
         _ => None,
     }
+}
+
+/// `f()`, with a panic turned into an error naming the experiment.
+fn guarded<T>(id: &str, what: &str, f: impl FnOnce() -> anyhow::Result<T>) -> anyhow::Result<T> {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(f))
+        .unwrap_or_else(|_| Err(anyhow::anyhow!("{id}: the {what} panicked")))
 }
 
 /// The terminal: progress bars and a line per experiment, or (without bars) `say`.
@@ -364,8 +415,10 @@ pub fn reproduce(opts: &Options, say: &dyn Fn(&str)) -> anyhow::Result<Summary> 
 /// Experiments run side by side, as many at once as rayon has threads, each as a job of
 /// rayon's pool (so that the trainers inside them use one thread each, see `Pair::new`, and
 /// the machine runs no more compute threads than it has cores). A [timed](Experiment::timed)
-/// one runs alone on this thread, once everything untimed that can run has run, because it
-/// plays against the clock. Each experiment is deterministic, so the order in which they
+/// one plays against the clock, so its run has the machine to itself: it runs on this thread,
+/// once everything untimed that can run has run. Its [pretrain](Experiment::pretrain) step
+/// (training, no clock) runs earlier, beside the others, like an untimed experiment; its run
+/// then reads the finished training back. Each experiment is deterministic, so the order in which they
 /// finish changes only their `wall_*` numbers. After a failure nothing new starts, and the
 /// experiments still running finish, so that their outputs stay whole.
 fn run_selection(
@@ -381,9 +434,10 @@ fn run_selection(
     let (tx, rx) = std::sync::mpsc::channel::<Done>();
     let lanes = rayon::current_num_threads().max(1);
     let mut failure: Option<anyhow::Error> = None;
+    let mut pretrain_s: Vec<Option<f64>> = vec![None; n];
     loop {
         while failure.is_none() {
-            let Some(i) = next_to_start(selected, &stage, lanes) else {
+            let Some((i, step)) = next_to_start(selected, &stage, lanes) else {
                 break;
             };
             let exp = selected[i];
@@ -411,16 +465,34 @@ fn run_selection(
                 screen.overall.inc(1);
                 continue;
             }
-            let bar = screen.bar(exp.id());
             let (tx, opts, revision) = (tx.clone(), opts.clone(), revision.to_string());
+            let trained = pretrain_s[i];
+            if step == Step::Pretrain {
+                let bar = screen.bar(exp.id());
+                bar.set_message("training");
+                stage[i] = Stage::Training;
+                rayon::spawn(move || {
+                    let ended = Ended::Pretrained(guarded(exp.id(), "training", || {
+                        let t0 = Instant::now();
+                        let io = Io::new(&opts.out, prepared.models, &bar)
+                            .for_run(&prepared.hash, opts.force);
+                        exp.pretrain(prepared.config, &io)
+                            .map_err(|e| e.context(exp.id()))?;
+                        Ok(t0.elapsed().as_secs_f64())
+                    }));
+                    bar.finish_and_clear();
+                    let _ = tx.send((i, ended));
+                });
+                continue;
+            }
+            let bar = screen.bar(exp.id());
             stage[i] = Stage::Running;
             let job = move || {
-                let run = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                    run_one(exp, &opts, &revision, &bar, prepared)
-                }))
-                .unwrap_or_else(|_| Err(anyhow::anyhow!("{}: the run panicked", exp.id())));
+                let ended = Ended::Ran(guarded(exp.id(), "run", || {
+                    run_one(exp, &opts, &revision, &bar, prepared, trained).map(Box::new)
+                }));
                 bar.finish_and_clear();
-                let _ = tx.send((i, run));
+                let _ = tx.send((i, ended));
             };
             if exp.timed() {
                 // Alone on the machine: run here, off rayon's workers, so that its training
@@ -430,14 +502,21 @@ fn run_selection(
                 rayon::spawn(job);
             }
         }
-        if !stage.contains(&Stage::Running) {
+        if !stage
+            .iter()
+            .any(|s| matches!(s, Stage::Running | Stage::Training))
+        {
             break;
         }
-        let Ok((k, run)) = rx.recv() else { break };
-        stage[k] = Stage::Done;
-        screen.overall.inc(1);
-        match run {
-            Ok(rec) => {
+        let Ok((k, ended)) = rx.recv() else { break };
+        match ended {
+            Ended::Pretrained(Ok(wall_s)) => {
+                pretrain_s[k] = Some(wall_s);
+                stage[k] = Stage::Trained;
+            }
+            Ended::Ran(Ok(rec)) => {
+                stage[k] = Stage::Done;
+                screen.overall.inc(1);
                 screen.line(format!(
                     "{:<7} {:>6.1} s  {}: {}",
                     rec.id,
@@ -452,7 +531,9 @@ fn run_selection(
                     wall_s: rec.wall_s,
                 });
             }
-            Err(e) => {
+            Ended::Pretrained(Err(e)) | Ended::Ran(Err(e)) => {
+                stage[k] = Stage::Done;
+                screen.overall.inc(1);
                 failure.get_or_insert(e);
             }
         }
@@ -471,8 +552,8 @@ mod tests {
     use super::*;
     use crate::experiment::Outcome;
 
-    /// An experiment that only has a place in the schedule.
-    struct Fake(&'static str, &'static [&'static str], bool);
+    /// An experiment that only has a place in the schedule: id, needs, timed, pretrains.
+    struct Fake(&'static str, &'static [&'static str], bool, bool);
 
     impl Experiment for Fake {
         fn id(&self) -> &'static str {
@@ -490,6 +571,9 @@ mod tests {
         fn timed(&self) -> bool {
             self.2
         }
+        fn pretrains(&self) -> bool {
+            self.3
+        }
         fn config(&self, _: Scale, _: u64) -> anyhow::Result<serde_json::Value> {
             anyhow::bail!("not runnable")
         }
@@ -502,25 +586,51 @@ mod tests {
     fn untimed_run_side_by_side_and_timed_ones_alone_after_their_needs() {
         use Stage::{Done as D, Running as R, Waiting as W};
         let (a, b, t, c) = (
-            Fake("a", &[], false),
-            Fake("b", &["a"], false),
-            Fake("t", &["a"], true),
-            Fake("c", &[], false),
+            Fake("a", &[], false, false),
+            Fake("b", &["a"], false, false),
+            Fake("t", &["a"], true, false),
+            Fake("c", &[], false, false),
         );
         let sel: [&dyn Experiment; 4] = [&a, &b, &t, &c];
         let next = |stage: [Stage; 4], lanes| next_to_start(&sel, &stage, lanes);
-        assert_eq!(next([W, W, W, W], 2), Some(0));
+        let run = |k| Some((k, Step::Run));
+        assert_eq!(next([W, W, W, W], 2), run(0));
         // b waits for a; t is timed; c fills the second lane.
-        assert_eq!(next([R, W, W, W], 2), Some(3));
+        assert_eq!(next([R, W, W, W], 2), run(3));
         assert_eq!(next([R, W, W, W], 1), None);
         assert_eq!(next([R, W, W, R], 2), None);
-        assert_eq!(next([D, W, W, R], 2), Some(1));
+        assert_eq!(next([D, W, W, R], 2), run(1));
         // t waits while anything runs, and while an untimed experiment is ready.
         assert_eq!(next([D, R, W, D], 2), None);
-        assert_eq!(next([D, W, W, D], 1), Some(1));
-        assert_eq!(next([D, D, W, D], 2), Some(2));
+        assert_eq!(next([D, W, W, D], 1), run(1));
+        assert_eq!(next([D, D, W, D], 2), run(2));
         // Nothing starts beside a timed experiment.
         assert_eq!(next([D, W, R, W], 2), None);
         assert_eq!(next([D, D, D, D], 2), None);
+    }
+
+    #[test]
+    fn a_timed_experiments_training_runs_beside_others_and_its_run_alone() {
+        use Stage::{Done as D, Running as R, Trained as T, Training as G, Waiting as W};
+        let (a, t, u, c) = (
+            Fake("a", &[], false, false),
+            Fake("t", &[], true, true),
+            Fake("u", &["a"], true, true),
+            Fake("c", &[], false, false),
+        );
+        let sel: [&dyn Experiment; 4] = [&a, &t, &u, &c];
+        let next = |stage: [Stage; 4], lanes| next_to_start(&sel, &stage, lanes);
+        // t's training takes the second lane, before c (selection order); u's waits for a.
+        assert_eq!(next([R, W, W, W], 2), Some((1, Step::Pretrain)));
+        assert_eq!(next([R, G, W, W], 2), None);
+        assert_eq!(next([R, T, W, W], 2), Some((3, Step::Run)));
+        assert_eq!(next([D, T, W, R], 2), Some((2, Step::Pretrain)));
+        // A trained run waits for every job, training ones included, and for untimed work.
+        assert_eq!(next([D, T, G, D], 2), None);
+        assert_eq!(next([D, T, W, D], 2), Some((2, Step::Pretrain)));
+        assert_eq!(next([D, T, T, D], 2), Some((1, Step::Run)));
+        // Nothing starts beside a timed run, not even training.
+        assert_eq!(next([D, R, T, W], 2), None);
+        assert_eq!(next([W, R, W, W], 2), None);
     }
 }
