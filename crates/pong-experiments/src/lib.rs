@@ -228,9 +228,9 @@ static B_LARGE: Exp<beyond::mastery::Config> = Exp {
     title: "General recipe on large: every training seed masters the field",
     thesis: "(ours) on large the thesis's DVN was \"steadily increasing but limited\"",
     needs: &[],
-    timed: true,
+    timed: false,
     config: |s, seed| beyond::mastery::LARGE.config(s, seed),
-    pretrain: Some(beyond::mastery::pretrain),
+    pretrain: None,
     run: beyond::mastery::run,
 };
 static B_DOUBLE: Exp<beyond::mastery::Config> = Exp {

@@ -14,7 +14,7 @@
 //! Every planner plays the same episodes (seeds `EVAL_SEED + S + i`); differences between two
 //! planners are paired by episode, with a bootstrap 95% interval of the mean difference.
 
-use crate::beyond::{eval_with, train_seeds, Trained, EVAL_SEED};
+use crate::beyond::{eval_with, train_all, train_seeds, Job, Trained, EVAL_SEED};
 use crate::common::env;
 use crate::experiment::{Agreement, Io, Outcome, Scale};
 use crate::stats::{bootstrap_mean_ci, mean};
@@ -238,15 +238,30 @@ fn train_game(
     train_seeds(io, &prefix, &g.env, &source, &g.recipe, &seeds, files)
 }
 
-/// The networks' training alone (the runner's pretrain step).
+/// The networks' training alone, every game's side by side (the runner's pretrain step).
 pub fn pretrain(c: &Config, io: &Io) -> anyhow::Result<()> {
     io.bar
         .set_length(c.games.iter().map(|g| g.recipe.frames / 1000).sum());
+    let mut sources = Vec::new();
     for g in &c.games {
-        let game = Game::new(env(&g.env)?)?;
-        train_game(c, g, &game, io, &mut Vec::new())?;
+        sources.push((
+            Source::Env(Game::new(env(&g.env)?)?.config().clone()),
+            format!("planners.{}", g.env),
+        ));
     }
-    Ok(())
+    let jobs: Vec<Job> = c
+        .games
+        .iter()
+        .zip(&sources)
+        .map(|(g, (source, prefix))| Job {
+            prefix,
+            name: &g.env,
+            source,
+            recipe: &g.recipe,
+            seed: c.train_seed,
+        })
+        .collect();
+    train_all(io, &jobs, &mut Vec::new()).map(drop)
 }
 
 /// Trains the networks, plays every cell and writes the table.

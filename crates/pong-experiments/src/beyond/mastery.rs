@@ -84,13 +84,15 @@ pub const SMALL: Mastery = Mastery {
         ..Target::default()
     },
 };
-/// `large`: the thesis's "limited" field, mastered by every seed.
+/// `large`: the thesis's "limited" field, mastered by every seed. Greedy play alone is asked;
+/// no search is played: an episode to the cap lasts ~23 000 decisions here, so 100 episodes
+/// at 1 ms a decision would take over an hour of the full run a seed and agent.
 pub const LARGE: Mastery = Mastery {
     id: "beyond.large",
     env: "large",
     frames: [150_000, 300_000],
     seeds: [1, 1, 3],
-    search: SEARCH_1MS,
+    search: &[],
     target: || Target {
         kept_greedy: Some(14.5),
         kept_at_cap: Some(0.95),

@@ -39,8 +39,72 @@ pub struct Trained {
     pub episodes: usize,
 }
 
-/// Trains `recipe` on `source` once per seed into `models/<prefix>-s<seed>/`, ticking the
-/// progress bar once per 1 000 frames, and lists the files it wrote.
+/// One general-recipe training run to make: `models/<prefix>-s<seed>/`, on `source` (called
+/// `name` in its files).
+pub struct Job<'a> {
+    /// The run directory's prefix.
+    pub prefix: &'a str,
+    /// The env's or family's name.
+    pub name: &'a str,
+    /// What it trains on.
+    pub source: &'a Source,
+    /// The recipe (its seed replaced by `seed`).
+    pub recipe: &'a GeneralConfig,
+    /// The training seed.
+    pub seed: u64,
+}
+
+/// Trains every job, side by side (each run is seeded and independent, so its result does
+/// not depend on the thread count), ticking the progress bar once per 1 000 frames, and lists
+/// the files written.
+pub fn train_all(io: &Io, jobs: &[Job], files: &mut Vec<String>) -> anyhow::Result<Vec<Trained>> {
+    use rayon::prelude::*;
+    let opts = io.run_options();
+    let dirs: Vec<PathBuf> = jobs
+        .iter()
+        .map(|j| io.model_out(&format!("{}-s{}", j.prefix, j.seed)))
+        .collect();
+    if let [only] = jobs {
+        io.bar
+            .set_message(format!("{} seed {}", only.prefix, only.seed));
+    }
+    let bar = io.bar;
+    let out = jobs
+        .par_iter()
+        .zip(&dirs)
+        .map(|(j, dir)| -> anyhow::Result<Trained> {
+            let cfg = GeneralConfig {
+                seed: j.seed,
+                ..j.recipe.clone()
+            };
+            let mut ticks = 0;
+            let on_progress = &mut |p: &pong_run::resume::Progress| {
+                let now = p.env_frames / 1000;
+                bar.inc(now.saturating_sub(ticks));
+                ticks = ticks.max(now);
+            };
+            let run = pong_run::general::train(j.name, j.source, &cfg, dir, &opts, on_progress)?;
+            bar.inc((cfg.frames / 1000).saturating_sub(ticks));
+            Ok(Trained {
+                seed: j.seed,
+                kept: run.model,
+                last: dir.join("last.safetensors"),
+                evals: run.outcome.evals,
+                wall_s: run.outcome.wall_s,
+                episodes: run.outcome.metrics.len(),
+            })
+        })
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    for dir in &dirs {
+        for f in ["model.safetensors", "last.safetensors", "evals.csv"] {
+            files.push(io.rel(&dir.join(f)));
+        }
+    }
+    Ok(out)
+}
+
+/// Trains `recipe` on `source` once per seed into `models/<prefix>-s<seed>/` (see
+/// [`train_all`]).
 pub fn train_seeds(
     io: &Io,
     prefix: &str,
@@ -50,33 +114,17 @@ pub fn train_seeds(
     seeds: &[u64],
     files: &mut Vec<String>,
 ) -> anyhow::Result<Vec<Trained>> {
-    let mut out = Vec::new();
-    for &seed in seeds {
-        let cfg = GeneralConfig {
+    let jobs: Vec<Job> = seeds
+        .iter()
+        .map(|&seed| Job {
+            prefix,
+            name,
+            source,
+            recipe,
             seed,
-            ..recipe.clone()
-        };
-        io.bar.set_message(format!("{prefix} seed {seed}"));
-        let dir = io.model_out(&format!("{prefix}-s{seed}"));
-        let start = io.bar.position();
-        let on_progress =
-            &mut |p: &pong_run::resume::Progress| io.bar.set_position(start + p.env_frames / 1000);
-        let run =
-            pong_run::general::train(name, source, &cfg, &dir, &io.run_options(), on_progress)?;
-        io.bar.set_position(start + cfg.frames / 1000);
-        for f in ["model.safetensors", "last.safetensors", "evals.csv"] {
-            files.push(io.rel(&dir.join(f)));
-        }
-        out.push(Trained {
-            seed,
-            kept: run.model,
-            last: dir.join("last.safetensors"),
-            evals: run.outcome.evals,
-            wall_s: run.outcome.wall_s,
-            episodes: run.outcome.metrics.len(),
-        });
-    }
-    Ok(out)
+        })
+        .collect();
+    train_all(io, &jobs, files)
 }
 
 /// `agent` with the net at `model` (none for agents without one) on `game`, episodes
