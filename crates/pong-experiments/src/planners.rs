@@ -14,7 +14,7 @@
 //! Every planner plays the same episodes (seeds `EVAL_SEED + S + i`); differences between two
 //! planners are paired by episode, with a bootstrap 95% interval of the mean difference.
 
-use crate::beyond::{eval_with, train_all, train_seeds, Job, Trained, EVAL_SEED};
+use crate::beyond::{eval_cells, train_all, train_seeds, EvalCell, Job, Trained, EVAL_SEED};
 use crate::common::env;
 use crate::experiment::{Agreement, Io, Outcome, Scale};
 use crate::stats::{bootstrap_mean_ci, mean};
@@ -309,6 +309,8 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
             ));
             files.push(io.rel(&n.path));
         }
+        // Every cell of the game, then all of them played side by side.
+        let mut todo: Vec<(String, Budget, Option<&Net>, String)> = Vec::new();
         for p in &c.planners {
             let nets_for: Vec<Option<&Net>> = if with_net(p) {
                 nets.iter().map(Some).collect()
@@ -327,25 +329,31 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
                         (true, b) => format!("{p},{}", b.key()),
                         (false, b) => format!("{p}:{}", b.key()),
                     };
-                    io.bar.set_message(format!("{} {spec}", g.env));
-                    let report = eval_with(
-                        io,
-                        &game,
-                        &spec,
-                        net.map(|n| n.path.as_path()),
-                        c.episodes,
-                        c.eval_seed,
-                    )?;
-                    cells.push(Cell {
-                        env: g.env.clone(),
-                        net: net.map_or("none".into(), |n| n.label.clone()),
-                        planner: p.clone(),
-                        budget: b,
-                        hits: report.hits(),
-                        report,
-                    });
+                    todo.push((p.clone(), b, net, spec));
                 }
             }
+        }
+        io.bar
+            .set_message(format!("{}: {} cells", g.env, todo.len()));
+        let agents: Vec<EvalCell> = todo
+            .iter()
+            .map(|(_, _, net, spec)| EvalCell {
+                game: &game,
+                agent: spec.clone(),
+                model: net.map(|n| n.path.clone()),
+                episodes: c.episodes,
+            })
+            .collect();
+        let reports = eval_cells(io, &agents, c.eval_seed)?;
+        for ((planner, budget, net, _), report) in todo.into_iter().zip(reports) {
+            cells.push(Cell {
+                env: g.env.clone(),
+                net: net.map_or("none".into(), |n| n.label.clone()),
+                planner,
+                budget,
+                hits: report.hits(),
+                report,
+            });
         }
     }
     let csv = table_csv(&cells, c)?;

@@ -412,7 +412,7 @@ pub fn reproduce(opts: &Options, say: &dyn Fn(&str)) -> anyhow::Result<Summary> 
 
 /// Runs `selected`, each once its needs are done.
 ///
-/// Experiments run side by side, as many at once as rayon has threads, each as a job of
+/// Experiments run side by side, twice as many at once as rayon has threads, each as a job of
 /// rayon's pool (so that the trainers inside them use one thread each, see `Pair::new`, and
 /// the machine runs no more compute threads than it has cores). A [timed](Experiment::timed)
 /// one plays against the clock, so its run has the machine to itself: it runs on this thread,
@@ -432,7 +432,9 @@ fn run_selection(
     let mut summary: Vec<Option<ExperimentSummary>> = vec![None; n];
     let mut stage = vec![Stage::Waiting; n];
     let (tx, rx) = std::sync::mpsc::channel::<Done>();
-    let lanes = rayon::current_num_threads().max(1);
+    // Twice as many untimed jobs as threads: a thread whose job waits on its own parallel
+    // parts (a straggling seed) then finds another job to work on.
+    let lanes = 2 * rayon::current_num_threads().max(1);
     let mut failure: Option<anyhow::Error> = None;
     let mut pretrain_s: Vec<Option<f64>> = vec![None; n];
     loop {

@@ -2,7 +2,9 @@
 //! racket sizes and speeds, ball speeds, 1–3 balls, 1–2 rackets), evaluated on configs drawn
 //! from the same ranges with seeds no training episode used, beside the oracle.
 
-use super::{eval_with, pct, per_seed, train_seeds, validation_chart, Trained, EVAL_SEED};
+use super::{
+    eval_cells, pct, per_seed, train_seeds, validation_chart, EvalCell, Trained, EVAL_SEED,
+};
 use crate::experiment::{Agreement, Io, Outcome, Scale};
 use crate::stats::mean;
 use pong_agents::learn::general::{GeneralConfig, Source};
@@ -117,41 +119,54 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     );
     let mut by_agent: Vec<(String, Vec<f64>)> = Vec::new();
     let mut greedy_at_cap = Vec::new();
-    for i in 0..c.configs {
-        let cfg = c.family.sample(c.config_seed + i);
-        let game = Game::new(cfg.clone())?;
-        let agents = ["oracle".to_string(), "greedy".to_string()]
-            .into_iter()
-            .chain(c.search.iter().cloned());
-        for agent in agents {
-            let episodes = if agent.contains("budget") {
-                c.search_episodes
-            } else {
-                c.episodes
-            };
-            let model = (agent != "oracle").then_some(net.kept.as_path());
-            let r = eval_with(io, &game, &agent, model, episodes, c.eval_seed)?;
-            let _ = writeln!(
-                csv,
-                "{i},{},{},{},{},{},{},{},{},\"{agent}\",{episodes},{},{}",
-                cfg.width,
-                cfg.height,
-                cfg.rackets,
-                cfg.racket_width,
-                cfg.racket_speed,
-                cfg.balls,
-                cfg.vx_range[1],
-                cfg.vy_range[1],
-                r.mean_hits,
-                r.at_cap
-            );
-            if agent == "greedy" {
-                greedy_at_cap.push(r.at_cap);
-            }
-            match by_agent.iter_mut().find(|(a, _)| *a == agent) {
-                Some((_, v)) => v.push(r.mean_hits),
-                None => by_agent.push((agent, vec![r.mean_hits])),
-            }
+    // Every config's every agent, then all of them played side by side.
+    let games = (0..c.configs)
+        .map(|i| Ok(Game::new(c.family.sample(c.config_seed + i))?))
+        .collect::<anyhow::Result<Vec<Game>>>()?;
+    let agents: Vec<String> = ["oracle".to_string(), "greedy".to_string()]
+        .into_iter()
+        .chain(c.search.iter().cloned())
+        .collect();
+    let cells: Vec<EvalCell> = games
+        .iter()
+        .flat_map(|game| {
+            agents.iter().map(move |agent| EvalCell {
+                game,
+                agent: agent.clone(),
+                model: (agent != "oracle").then(|| net.kept.clone()),
+                episodes: if agent.contains("budget") {
+                    c.search_episodes
+                } else {
+                    c.episodes
+                },
+            })
+        })
+        .collect();
+    io.bar.set_message(format!("{} configs", c.configs));
+    let reports = eval_cells(io, &cells, c.eval_seed)?;
+    for (k, (cell, r)) in cells.iter().zip(&reports).enumerate() {
+        let (i, cfg, agent) = (k / agents.len(), cell.game.config(), &cell.agent);
+        let episodes = cell.episodes;
+        let _ = writeln!(
+            csv,
+            "{i},{},{},{},{},{},{},{},{},\"{agent}\",{episodes},{},{}",
+            cfg.width,
+            cfg.height,
+            cfg.rackets,
+            cfg.racket_width,
+            cfg.racket_speed,
+            cfg.balls,
+            cfg.vx_range[1],
+            cfg.vy_range[1],
+            r.mean_hits,
+            r.at_cap
+        );
+        if agent == "greedy" {
+            greedy_at_cap.push(r.at_cap);
+        }
+        match by_agent.iter_mut().find(|(a, _)| a == agent) {
+            Some((_, v)) => v.push(r.mean_hits),
+            None => by_agent.push((agent.clone(), vec![r.mean_hits])),
         }
     }
     let score = |name: &str| {

@@ -14,7 +14,7 @@ pub mod mastery;
 use crate::experiment::Io;
 use pong_agents::learn::general::{GeneralConfig, Source};
 use pong_agents::learn::EvalPoint;
-use pong_agents::EvalReport;
+use pong_agents::{evaluate, AgentSpec, EvalReport};
 use pong_env::Game;
 use pong_run::plot::{Chart, Series};
 use pong_run::Models;
@@ -140,6 +140,43 @@ pub fn eval_with(
     let needs_model = agent.starts_with("greedy") || agent.contains("-dvn");
     let models = Models::load(model.filter(|_| needs_model), None)?;
     crate::common::eval(io, game, agent, &models, episodes, seed)
+}
+
+/// One evaluation of [`eval_cells`]: `agent` (with the net at `model`, for agents that take
+/// one) on `game`, `episodes` episodes.
+pub struct EvalCell<'a> {
+    /// The game.
+    pub game: &'a Game,
+    /// The agent spec.
+    pub agent: String,
+    /// The network, for `greedy` and `-dvn` agents.
+    pub model: Option<PathBuf>,
+    /// Episodes, seeds `seed, seed + 1, …`.
+    pub episodes: u64,
+}
+
+/// Plays every cell, episodes `seed, seed + 1, …` each, the cells side by side: the machine's
+/// threads take one episode at a time from every cell, so a real-time budget still gets one
+/// core, and no core waits while another plays a cell's last episode.
+pub fn eval_cells(io: &Io, cells: &[EvalCell], seed: u64) -> anyhow::Result<Vec<EvalReport>> {
+    use rayon::prelude::*;
+    let factories = cells
+        .iter()
+        .map(|c| {
+            let needs_model = c.agent.starts_with("greedy") || c.agent.contains("-dvn");
+            let models = Models::load(c.model.as_deref().filter(|_| needs_model), None)?;
+            Ok(AgentSpec::parse(&c.agent)?.factory(c.game, &models.inputs())?)
+        })
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    let bar = io.bar;
+    cells
+        .par_iter()
+        .zip(&factories)
+        .map(|(c, make)| {
+            pong_run::interrupt::check()?;
+            Ok(evaluate(c.game, make, c.episodes, seed, &|| bar.inc(1)))
+        })
+        .collect()
 }
 
 /// Validation hits against frames, one line per `(label, evaluations)`.
