@@ -55,7 +55,7 @@ pub struct RenderArgs {
 
 #[derive(Args, Debug)]
 pub struct ReproduceArgs {
-    /// The short run (15–20 minutes on 2 cores): fewer seeds, episodes and points, same code paths.
+    /// The short run (about 10 minutes on 2 cores): fewer seeds, episodes and points, same code paths.
     #[arg(long)]
     pub quick: bool,
     /// A few-second run with tiny budgets that checks the whole pipeline (CI smoke test).

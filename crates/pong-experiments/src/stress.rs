@@ -31,7 +31,8 @@ pub struct Config {
 /// The config at `scale`.
 pub fn config(scale: Scale, seed: u64) -> Config {
     Config {
-        budgets_ms: scale.pick(vec![0.1], vec![1.0], vec![0.5, 1.0, 2.0, 5.0, 10.0, 20.0]),
+        // Up to 5 ms: 10 and 20 ms would make the run 4.5 times longer (~3 000 decisions an episode).
+        budgets_ms: scale.pick(vec![0.1], vec![1.0], vec![0.5, 1.0, 2.0, 5.0]),
         costs_us: vec![0, 5, 50],
         episodes: scale.pick(1, 2, 4),
         agents: [

@@ -79,7 +79,8 @@ pub fn config(scale: Scale, seed: u64) -> Config {
         } else {
             "rollout-dvn:horizon=20,budget=1ms".into()
         }],
-        search_episodes: scale.pick(2, 2, 30),
+        // 5 a config: an episode on a drawn config lasts ~20 000 decisions, 20 s at 1 ms.
+        search_episodes: scale.pick(2, 2, 5),
         greedy_target: 14.0,
         search_target: 14.9,
     }

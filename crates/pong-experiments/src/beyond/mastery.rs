@@ -61,6 +61,8 @@ pub struct Mastery {
     pub seeds: [u64; 3],
     /// Search agents (full and quick runs), real-time budgets.
     pub search: &'static [&'static str],
+    /// Episodes per search agent and training seed in the full run (quick: 2).
+    pub search_episodes: u64,
     /// The target.
     pub target: fn() -> Target,
 }
@@ -78,6 +80,7 @@ pub const SMALL: Mastery = Mastery {
     frames: [50_000, 50_000],
     seeds: [1, 1, 5],
     search: &[],
+    search_episodes: 0,
     target: || Target {
         kept_greedy: Some(15.0),
         last_greedy: Some(14.5),
@@ -93,6 +96,7 @@ pub const LARGE: Mastery = Mastery {
     frames: [150_000, 300_000],
     seeds: [1, 1, 3],
     search: &[],
+    search_episodes: 0,
     target: || Target {
         kept_greedy: Some(14.5),
         kept_at_cap: Some(0.95),
@@ -106,6 +110,9 @@ pub const DOUBLE: Mastery = Mastery {
     frames: [150_000, 300_000],
     seeds: [1, 1, 3],
     search: SEARCH_1MS,
+    // 30 per agent and seed (180 in all, ~4 500 decisions each): the mean, not a share of
+    // 100 episodes, is asked.
+    search_episodes: 30,
     target: || Target {
         kept_greedy: Some(14.5),
         search_mean: Some(14.9),
@@ -119,6 +126,8 @@ pub const DOUBLE_2BALL: Mastery = Mastery {
     frames: [150_000, 300_000],
     seeds: [1, 1, 3],
     search: SEARCH_1MS,
+    // The target is a share of 100 episodes.
+    search_episodes: 100,
     target: || Target {
         search_at_cap: Some(0.9),
         ..Target::default()
@@ -164,7 +173,7 @@ impl Mastery {
                     }
                 })
                 .collect(),
-            search_episodes: scale.pick(2, 2, 100),
+            search_episodes: scale.pick(2, 2, self.search_episodes),
             target: (self.target)(),
         }
     }
