@@ -226,6 +226,11 @@ struct Cell {
     report: pong_agents::EvalReport,
 }
 
+/// The prefix of game `g`'s network run: `models/planners.<env>-s<seed>/`.
+fn net_prefix(g: &PlannerGame) -> String {
+    format!("planners.{}", g.env)
+}
+
 /// The network run of game `g` (models/planners.<env>-s<seed>/), listing the files written.
 fn train_game(
     c: &Config,
@@ -235,7 +240,7 @@ fn train_game(
     files: &mut Vec<String>,
 ) -> anyhow::Result<Vec<Trained>> {
     let source = Source::Env(game.config().clone());
-    let prefix = format!("planners.{}", g.env);
+    let prefix = net_prefix(g);
     let seeds = [c.train_seed];
     train_seeds(io, &prefix, &g.env, &source, &g.recipe, &seeds, files)
 }
@@ -248,7 +253,7 @@ pub fn pretrain(c: &Config, io: &Io) -> anyhow::Result<()> {
     for g in &c.games {
         sources.push((
             Source::Env(Game::new(env(&g.env)?)?.config().clone()),
-            format!("planners.{}", g.env),
+            net_prefix(g),
         ));
     }
     let jobs: Vec<Job> = c
@@ -291,7 +296,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     let mut facts = vec![("episodes a cell".to_string(), c.episodes.to_string())];
     for g in &c.games {
         let game = Game::new(env(&g.env)?)?;
-        let prefix = format!("planners.{}", g.env);
+        let prefix = net_prefix(g);
         let run = train_game(c, g, &game, io, &mut files)?;
         let Some(run) = run.first() else {
             anyhow::bail!("no network trained for {}", g.env);

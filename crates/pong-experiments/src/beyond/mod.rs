@@ -137,9 +137,14 @@ pub fn eval_with(
     episodes: u64,
     seed: u64,
 ) -> anyhow::Result<EvalReport> {
-    let needs_model = agent.starts_with("greedy") || agent.contains("-dvn");
-    let models = Models::load(model.filter(|_| needs_model), None)?;
+    let models = models_for(agent, model)?;
     crate::common::eval(io, game, agent, &models, episodes, seed)
+}
+
+/// The net at `model` loaded for `agent`, or none for agents that take no net.
+fn models_for(agent: &str, model: Option<&std::path::Path>) -> anyhow::Result<Models> {
+    let needs_model = agent.starts_with("greedy") || agent.contains("-dvn");
+    Ok(Models::load(model.filter(|_| needs_model), None)?)
 }
 
 /// One evaluation of [`eval_cells`]: `agent` (with the net at `model`, for agents that take
@@ -163,8 +168,7 @@ pub fn eval_cells(io: &Io, cells: &[EvalCell], seed: u64) -> anyhow::Result<Vec<
     let factories = cells
         .iter()
         .map(|c| {
-            let needs_model = c.agent.starts_with("greedy") || c.agent.contains("-dvn");
-            let models = Models::load(c.model.as_deref().filter(|_| needs_model), None)?;
+            let models = models_for(&c.agent, c.model.as_deref())?;
             Ok(AgentSpec::parse(&c.agent)?.factory(c.game, &models.inputs())?)
         })
         .collect::<anyhow::Result<Vec<_>>>()?;
