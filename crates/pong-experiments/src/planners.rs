@@ -114,8 +114,9 @@ pub fn config(scale: Scale, seed: u64) -> Config {
         strengths: scale.pick(vec![1.0], vec![0.35, 1.0], vec![0.1, 0.35, 1.0]),
         planners: PLANNERS.map(String::from).to_vec(),
         frames: scale.pick(vec![20], vec![20, 1000], vec![2, 20, 200, 1000, 5600]),
-        // No 10 ms: its cells alone would take the full run ~2 hours, and 1 ms already buys RR
-        // ~29 000 frames, five times the thesis's 10 ms in Python (5 600 frames, a budget above).
+        // No 10 ms: its cells alone would take the full run ~2 hours, and 1 ms already buys
+        // RR + DVN 30 000–40 000 frames, over five times the thesis's 10 ms in Python (5 600
+        // frames, a budget above).
         time_ms: scale.pick(vec![], vec![0.25], vec![0.25, 1.0]),
         episodes: scale.pick(2, 3, 10),
         eval_seed: EVAL_SEED + seed,
