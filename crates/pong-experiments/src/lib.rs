@@ -204,7 +204,7 @@ static PLAY: Exp<play::Config> = Exp {
 
 static PLANNERS: Exp<planners::Config> = Exp {
     id: "planners",
-    title: "Every planner at matched compute (frames and real time), nets of three strengths, on small, double and double-2ball",
+    title: "Every planner at matched compute (frames and real time), nets of up to three strengths, on small, double and double-2ball",
     thesis: "(ours) the thesis compared RR with RR + DVN only, and MCTS at one budget",
     needs: &[],
     timed: true,

@@ -6,10 +6,13 @@
 //!
 //! The networks: one general-recipe run per game (`models/planners.<env>-s<seed>/`), validated
 //! often; its snapshots are the same net at every strength it went through. The weak and the
-//! middle net are the snapshots whose validation score (validation seeds, never the evaluation
-//! seeds) is nearest to 10% and 35% of the validation cap of 30 (≈ 3 and ≈ 8 of 15 hits at the
-//! evaluation cap), the strong one the kept net (best validation). Each net's greedy score on the evaluation episodes is in
-//! the table, so a cell says what search added to which net.
+//! middle net are the snapshots taken after the warmup (nets that have learnt from something)
+//! whose validation score (validation seeds, never the evaluation seeds) is nearest to 10% and
+//! 35% of the validation cap of 30 (≈ 3 and ≈ 8 of 15 hits at the evaluation cap), if it lies
+//! within half the target of it; otherwise the game has no net of that strength, and the report
+//! says so (on `double` even the untrained net validates at 12 of 30). The strong one is the kept
+//! net (best validation). Each net's greedy score on the evaluation episodes is in the table, so
+//! a cell says what search added to which net.
 //!
 //! Every planner plays the same episodes (seeds `EVAL_SEED + S + i`); differences between two
 //! planners are paired by episode, with a bootstrap 95% interval of the mean difference.
@@ -96,18 +99,30 @@ pub fn config(scale: Scale, seed: u64) -> Config {
             _ => r,
         }
     };
-    let game = |env: &str, frames: [u64; 2], every: [u64; 2]| PlannerGame {
+    let game = |env: &str, frames: [u64; 2], every: [u64; 2], early: [u64; 2]| PlannerGame {
         env: env.into(),
-        recipe: recipe(
-            scale.pick(0, frames[0], frames[1]),
-            scale.pick(0, every[0], every[1]),
-        ),
+        recipe: GeneralConfig {
+            eval_early_every: scale.pick(0, 0, early[0]),
+            eval_early_until: scale.pick(0, 0, early[1]),
+            ..recipe(
+                scale.pick(0, frames[0], frames[1]),
+                scale.pick(0, every[0], every[1]),
+            )
+        },
     };
     Config {
         games: vec![
-            game("small", [30_000, 50_000], [1_000, 1_000]),
-            game("double", [60_000, 300_000], [3_000, 5_000]),
-            game("double-2ball", [60_000, 300_000], [3_000, 5_000]),
+            game("small", [30_000, 50_000], [1_000, 1_000], [0, 0]),
+            // Double pong is learnt within a few thousand frames (validation 21 of 30 after
+            // 5 000 on `double`): validations every 250 frames until 15 000 catch the weak
+            // and the middle net on the way.
+            game("double", [60_000, 300_000], [3_000, 5_000], [250, 15_000]),
+            game(
+                "double-2ball",
+                [60_000, 300_000],
+                [3_000, 5_000],
+                [250, 15_000],
+            ),
         ],
         // Validation scores (cap 30) of 3 and 10.6: what a player missing each ball with a
         // fixed chance scores at cap 30 when it averages 3 and 8 at cap 15.
@@ -158,8 +173,43 @@ struct Net {
     frames: u64,
 }
 
-/// The snapshot nearest to each strength (the kept net for 1.0), by validation score.
-fn pick_nets(dir: &Path, kept: &Path, strengths: &[f64], cap: f64) -> anyhow::Result<Vec<Net>> {
+/// A line of the report's table: what, and its value.
+type Fact = (String, String);
+
+/// How far (a fraction of the target) a snapshot's validation score may lie from a strength's
+/// target and still stand for it.
+const STRENGTH_TOLERANCE: f64 = 0.5;
+
+/// The snapshot (index into `snaps`: frames, validation score; sorted by frames) that stands for
+/// validation score `target`: the nearest among those taken after `warmup` frames (a net that
+/// has learnt from something; the earliest wins a tie), if it lies within
+/// [`STRENGTH_TOLERANCE`] of the target. `Err` holds the nearest one when none does.
+fn nearest_snapshot(
+    snaps: &[(u64, f64)],
+    target: f64,
+    warmup: u64,
+) -> Result<usize, Option<usize>> {
+    let nearest = snaps
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| s.0 > warmup)
+        .min_by(|a, b| (a.1 .1 - target).abs().total_cmp(&(b.1 .1 - target).abs()))
+        .map(|(i, _)| i);
+    match nearest {
+        Some(i) if (snaps[i].1 - target).abs() <= STRENGTH_TOLERANCE * target => Ok(i),
+        other => Err(other),
+    }
+}
+
+/// The nets of a game: the snapshot standing for each strength below 1 and the kept net for
+/// 1.0, with a line for each strength no snapshot stands for.
+fn pick_nets(
+    dir: &Path,
+    kept: &Path,
+    strengths: &[f64],
+    cap: f64,
+    warmup: u64,
+) -> anyhow::Result<(Vec<Net>, Vec<Fact>)> {
     let mut snaps = Vec::new();
     if let Ok(entries) = std::fs::read_dir(dir.join("snapshots")) {
         for e in entries.flatten() {
@@ -177,8 +227,9 @@ fn pick_nets(dir: &Path, kept: &Path, strengths: &[f64], cap: f64) -> anyhow::Re
             }
         }
     }
-    // The earliest snapshot wins a tie: an order that does not depend on the directory's.
+    // An order that does not depend on the directory's.
     snaps.sort_by_key(|s| s.0);
+    let scores: Vec<(u64, f64)> = snaps.iter().map(|s| (s.0, s.1)).collect();
     let kept_ck = Checkpoint::load(kept)?;
     let kept_frames = kept_ck
         .extra
@@ -190,8 +241,9 @@ fn pick_nets(dir: &Path, kept: &Path, strengths: &[f64], cap: f64) -> anyhow::Re
         .find(|s| s.0 == kept_frames)
         .map_or(f64::NAN, |s| s.1);
     let mut out = Vec::new();
+    let mut missing = Vec::new();
     for &s in strengths {
-        if s >= 1.0 || snaps.is_empty() {
+        if s >= 1.0 {
             out.push(Net {
                 label: "strong".into(),
                 path: kept.to_path_buf(),
@@ -200,21 +252,29 @@ fn pick_nets(dir: &Path, kept: &Path, strengths: &[f64], cap: f64) -> anyhow::Re
             });
             continue;
         }
+        let label = if s < 0.2 { "weak" } else { "middle" };
         let target = s * cap;
-        let best = snaps
-            .iter()
-            .min_by(|a, b| (a.1 - target).abs().total_cmp(&(b.1 - target).abs()))
-            .map(|x| (x.0, x.1, x.2.clone()));
-        if let Some((frames, validation, path)) = best {
-            out.push(Net {
-                label: if s < 0.2 { "weak" } else { "middle" }.into(),
-                path,
-                validation,
-                frames,
-            });
+        match nearest_snapshot(&scores, target, warmup) {
+            Ok(i) => out.push(Net {
+                label: label.into(),
+                path: snaps[i].2.clone(),
+                validation: snaps[i].1,
+                frames: snaps[i].0,
+            }),
+            Err(nearest) => missing.push((
+                label.to_string(),
+                format!(
+                    "none: no snapshot after the warmup validated within {:.0}% of {target:.1} of {cap}{}",
+                    STRENGTH_TOLERANCE * 100.0,
+                    nearest.map_or(String::new(), |i| format!(
+                        " (nearest: {:.2} after {} frames)",
+                        snaps[i].1, snaps[i].0
+                    ))
+                ),
+            )),
         }
     }
-    Ok(out)
+    Ok((out, missing))
 }
 
 /// One cell's episodes.
@@ -304,7 +364,10 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         };
         let dir = io.model_out(&format!("{prefix}-s{}", c.train_seed));
         let cap = g.recipe.eval_hit_cap as f64;
-        let nets = pick_nets(&dir, &run.kept, &c.strengths, cap)?;
+        let (nets, missing) = pick_nets(&dir, &run.kept, &c.strengths, cap, g.recipe.warmup)?;
+        for (label, why) in missing {
+            facts.push((format!("{} {label} net", g.env), why));
+        }
         for n in &nets {
             facts.push((
                 format!("{} {} net", g.env, n.label),
@@ -377,6 +440,13 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         files.push(format!("{base}.png"));
     }
     let chart = main;
+    let fractions = c
+        .strengths
+        .iter()
+        .filter(|&&s| s < 1.0)
+        .map(|s| format!("{:.0}%", s * 100.0))
+        .collect::<Vec<_>>()
+        .join(" and ");
     Ok(Outcome {
         csv: Some(csv),
         chart: Some(chart),
@@ -386,8 +456,8 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         rule: crate::rules::NONE,
         verdict: headline,
         notes: vec![format!(
-            "Every planner plays the same {} episodes a cell (seeds from {}). Frame budgets count simulated frames (a playout's frames, an expansion's children); RR and the Gumbel root give every root action its first playout even past a tiny budget, so `sim_frames_per_decision` says what each really used. Real-time cells (`wall_` columns) charge everything a decision does, the network's forward passes included. `diff_vs_rr_dvn` is the mean of the per-episode differences against RR + DVN at the same net and budget, with a bootstrap 95% interval ({} resamples). The nets: one general-recipe run per game; weak and middle are the snapshots whose validation score is nearest 20% and 53% of the validation cap, strong the kept net.",
-            c.episodes, c.eval_seed, c.bootstrap
+            "Every planner plays the same {} episodes a cell (seeds from {}). Frame budgets count simulated frames (a playout's frames, an expansion's children); RR and the Gumbel root give every root action its first playout even past a tiny budget, so `sim_frames_per_decision` says what each really used. Real-time cells (`wall_` columns) charge everything a decision does, the network's forward passes included. `diff_vs_rr_dvn` is the mean of the per-episode differences against RR + DVN at the same net and budget, with a bootstrap 95% interval ({} resamples). The nets: one general-recipe run per game; the weaker nets are the snapshots whose validation score is nearest {} of the validation cap, strong the kept net (the best validation).",
+            c.episodes, c.eval_seed, c.bootstrap, fractions
         )],
     })
 }
@@ -584,5 +654,31 @@ fn chart(cells: &[Cell], budgets: &[Budget], env: &str) -> Chart {
         series,
         marks: vec![],
         log_x: true,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_strength_is_the_nearest_learnt_snapshot_within_half_its_target() {
+        // frames, validation; warmup 2 000: the first two are the untrained net.
+        let snaps = [
+            (1_000, 3.0),
+            (2_000, 3.0),
+            (3_000, 13.0),
+            (4_000, 9.0),
+            (5_000, 12.0),
+        ];
+        // 9.0 and 12.0 are as near: the earlier wins.
+        assert_eq!(nearest_snapshot(&snaps, 10.5, 2_000), Ok(3));
+        // 3.0 only before the warmup; the nearest learnt one (9.0) is too far.
+        assert_eq!(nearest_snapshot(&snaps, 3.0, 2_000), Err(Some(3)));
+        assert_eq!(nearest_snapshot(&snaps, 3.0, 0), Ok(0));
+        // A tie goes to the earlier snapshot.
+        assert_eq!(nearest_snapshot(&snaps, 12.5, 2_000), Ok(2));
+        assert_eq!(nearest_snapshot(&snaps, 11.0, 2_000), Ok(4));
+        assert_eq!(nearest_snapshot(&snaps, 10.5, 9_000), Err(None));
     }
 }

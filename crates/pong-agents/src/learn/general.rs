@@ -96,12 +96,24 @@ pub struct GeneralConfig {
     pub hit_cap: u64,
     /// Env frames between greedy validations (and one at the end).
     pub eval_every: u64,
+    /// Env frames between extra validations early in the run, before `eval_early_until`
+    /// frames (0: none). A net learns fastest early; these validations (and the snapshots of
+    /// what they judged) catch the strengths it passes through between two regular ones.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub eval_early_every: u64,
+    /// Env frames until which `eval_early_every` applies.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub eval_early_until: u64,
     /// Episodes per greedy validation.
     pub eval_episodes: u64,
     /// Hit cap of the validation episodes.
     pub eval_hit_cap: u64,
     /// Seed of the run: network init, exploration, sampling.
     pub seed: u64,
+}
+
+fn is_zero(v: &u64) -> bool {
+    *v == 0
 }
 
 impl Default for GeneralConfig {
@@ -127,6 +139,8 @@ impl Default for GeneralConfig {
             eps_fraction: 0.25,
             hit_cap: 15,
             eval_every: 25_000,
+            eval_early_every: 0,
+            eval_early_until: 0,
             eval_episodes: 20,
             eval_hit_cap: 30,
             seed: 0,
@@ -157,6 +171,9 @@ impl GeneralConfig {
         check::unit("eps_fraction", self.eps_fraction)?;
         check::count("hit_cap", self.hit_cap, u64::MAX)?;
         check::count("eval_every", self.eval_every, u64::MAX)?;
+        if self.eval_early_until > 0 {
+            check::count("eval_early_every", self.eval_early_every, u64::MAX)?;
+        }
         check::count(
             "eval_episodes",
             self.eval_episodes,
@@ -180,6 +197,17 @@ impl GeneralConfig {
         match self.gamma_frame {
             Some(g) => g as f32,
             None => gamma_per_frame(game, self.gamma_unit),
+        }
+    }
+
+    /// The frame count of the first validation after `frames` frames.
+    pub fn next_validation(&self, frames: u64) -> u64 {
+        let next = |every: u64| (frames / every + 1) * every;
+        let regular = next(self.eval_every);
+        if self.eval_early_every > 0 && frames < self.eval_early_until {
+            regular.min(next(self.eval_early_every))
+        } else {
+            regular
         }
     }
 
@@ -400,7 +428,7 @@ impl GeneralTrainer {
             next_episode: 0,
             frames: 0,
             log: RunLog::new(&nets.online.net, u64::MAX, 0),
-            next_eval: cfg.eval_every,
+            next_eval: cfg.next_validation(0),
             validated: Vec::new(),
             games: Vec::new(),
             nets,
@@ -505,7 +533,7 @@ impl GeneralTrainer {
             }
             if self.frames >= self.next_eval || self.is_done() {
                 self.validate();
-                self.next_eval = (self.frames / self.cfg.eval_every + 1) * self.cfg.eval_every;
+                self.next_eval = self.cfg.next_validation(self.frames);
             }
         }
         (self.log.metrics.len() > before).then(|| self.log.metrics[before].clone())
@@ -877,6 +905,32 @@ mod tests {
         };
         assert_eq!(strip(&a), strip(&b));
         assert!(!a.metrics.is_empty());
+    }
+
+    #[test]
+    fn early_validations_are_extra_points_and_leave_the_run_unchanged() {
+        let cfg = GeneralConfig {
+            eval_early_every: 250,
+            eval_early_until: 1_000,
+            ..tiny()
+        };
+        assert_eq!(
+            [0, 10, 250, 999, 1_000, 1_999].map(|f| cfg.next_validation(f)),
+            [250, 250, 500, 1_000, 2_000, 2_000]
+        );
+        let plain = run(Source::Env(EnvConfig::small()), &tiny());
+        let early = run(Source::Env(EnvConfig::small()), &cfg);
+        // Validation plays its own seeds: the weights learnt do not move.
+        assert_eq!(plain.last, early.last);
+        let frames = |o: &TrainOutcome| o.evals.iter().map(|e| e.frames).collect::<Vec<_>>();
+        assert_eq!(frames(&plain), [1_000, 2_000, 3_000]);
+        assert_eq!(frames(&early), [252, 500, 752, 1_000, 2_000, 3_000]);
+        assert!(GeneralConfig {
+            eval_early_until: 1_000,
+            ..tiny()
+        }
+        .validate()
+        .is_err());
     }
 
     #[test]
