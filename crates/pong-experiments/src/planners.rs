@@ -130,7 +130,7 @@ pub fn config(scale: Scale, seed: u64) -> Config {
         planners: PLANNERS.map(String::from).to_vec(),
         frames: scale.pick(vec![20], vec![20, 1000], vec![2, 20, 200, 1000, 5600]),
         // No 10 ms: its cells alone would take the full run ~2 hours, and 1 ms already buys
-        // RR + DVN 30 000–40 000 frames, over five times the thesis's 10 ms in Python (5 600
+        // RR + DVN 33 000–45 000 frames, over five times the thesis's 10 ms in Python (5 600
         // frames, a budget above).
         time_ms: scale.pick(vec![], vec![0.25], vec![0.25, 1.0]),
         episodes: scale.pick(2, 3, 10),
