@@ -171,8 +171,10 @@ impl GeneralConfig {
         check::unit("eps_fraction", self.eps_fraction)?;
         check::count("hit_cap", self.hit_cap, u64::MAX)?;
         check::count("eval_every", self.eval_every, u64::MAX)?;
-        if self.eval_early_until > 0 {
+        // One of the pair without the other would ask for early validations and get none.
+        if self.eval_early_until > 0 || self.eval_early_every > 0 {
             check::count("eval_early_every", self.eval_early_every, u64::MAX)?;
+            check::count("eval_early_until", self.eval_early_until, u64::MAX)?;
         }
         check::count(
             "eval_episodes",
@@ -925,12 +927,15 @@ mod tests {
         let frames = |o: &TrainOutcome| o.evals.iter().map(|e| e.frames).collect::<Vec<_>>();
         assert_eq!(frames(&plain), [1_000, 2_000, 3_000]);
         assert_eq!(frames(&early), [252, 500, 752, 1_000, 2_000, 3_000]);
-        assert!(GeneralConfig {
-            eval_early_until: 1_000,
-            ..tiny()
+        for (every, until, field) in [(0, 1_000, "eval_early_every"), (250, 0, "eval_early_until")]
+        {
+            let half = GeneralConfig {
+                eval_early_every: every,
+                eval_early_until: until,
+                ..tiny()
+            };
+            assert_eq!(half.validate().unwrap_err().field, field);
         }
-        .validate()
-        .is_err());
     }
 
     #[test]
