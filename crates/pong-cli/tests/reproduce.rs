@@ -143,6 +143,26 @@ fn smoke_run_writes_every_output_deterministically_and_resumes() {
         assert!(!rule.is_empty() && rule != "ad hoc", "{id}: rule `{rule}`");
     }
 
+    // beyond.family plays each config's greedy and oracle on the episodes its record gives.
+    let rec: Value =
+        serde_json::from_str(&std::fs::read_to_string(a.0.join("beyond.family.json")).unwrap())
+            .unwrap();
+    let episodes = rec["config"]["experiment"]["episodes"].as_u64().unwrap();
+    let (header, rows) = parse_csv(&a.0.join("beyond.family.csv"));
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let (agent, played) = (col("agent"), col("episodes"));
+    for name in ["oracle", "greedy"] {
+        let mine: Vec<&Vec<String>> = rows.iter().filter(|r| r[agent] == name).collect();
+        assert!(!mine.is_empty(), "beyond.family has no {name} rows");
+        for r in mine {
+            assert_eq!(
+                r[played],
+                episodes.to_string(),
+                "beyond.family {name}: {r:?}"
+            );
+        }
+    }
+
     // The same seed elsewhere: the same tables, apart from wall-time columns.
     smoke(&b.0, &[]);
     let (ta, tb) = (tables(&a.0), tables(&b.0));

@@ -30,11 +30,9 @@ pub struct Config {
     pub configs: u64,
     /// See `configs`.
     pub config_seed: u64,
-    /// Greedy episodes per config.
+    /// Episodes per config of the oracle and of greedy (the same episodes, so that the
+    /// oracle's score shows what those episodes allow).
     pub episodes: u64,
-    /// Oracle episodes per config (its planner costs up to ~40 ms a decision with three
-    /// balls and two rackets).
-    pub oracle_episodes: u64,
     /// The first evaluation episode's seed.
     pub eval_seed: u64,
     /// Search agents guided by the kept net.
@@ -72,7 +70,6 @@ pub fn config(scale: Scale, seed: u64) -> Config {
         configs: scale.pick(2, 4, 10),
         config_seed: CONFIG_SEED + seed,
         episodes: scale.pick(2, 20, 100),
-        oracle_episodes: scale.pick(1, 1, 5),
         eval_seed: EVAL_SEED + seed,
         search: vec![if smoke {
             "rollout-dvn:horizon=20,budget=40frames".into()
@@ -107,7 +104,7 @@ pub fn pretrain(c: &Config, io: &Io) -> anyhow::Result<()> {
 /// Trains one net on the family and plays every unseen config.
 pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     let source = Source::Family(c.family.clone());
-    let per_config = c.oracle_episodes + c.episodes + c.search.len() as u64 * c.search_episodes;
+    let per_config = 2 * c.episodes + c.search.len() as u64 * c.search_episodes;
     io.bar
         .set_length(c.recipe.frames / 1000 + c.configs * per_config);
     let mut files = Vec::new();
