@@ -125,7 +125,11 @@ fn a_family_net_has_slots_for_the_whole_family() {
     );
     assert_eq!(o.code, 0, "{}", o.stderr);
     let model = format!("{out}/model.safetensors");
-    assert_eq!(metadata(&model)["features"], "general-b3r2");
+    // A family's defaults read the plan inputs; its config records the family's settings.
+    assert_eq!(metadata(&model)["features"], "plan-b3r2");
+    let saved = std::fs::read_to_string(format!("{out}/config.toml")).unwrap();
+    assert!(saved.contains("target_eps = 0.1"), "{saved}");
+    assert!(saved.contains("racket_resample = 0.5"), "{saved}");
     let o = pongsearch(
         &[
             "eval",

@@ -80,6 +80,18 @@ pub struct GeneralConfig {
     /// Double-Q style targets: the action is the online net's argmax, its value the target
     /// net's (the max over many joint actions of a noisy V′ overestimates).
     pub double_q: bool,
+    /// Targets of an ε-greedy player: `(1 − ε)·max_a + ε·mean_a` over the joint actions, with
+    /// this ε (0: the max). A player that sometimes slips values room to spare: states one
+    /// wrong move from a loss are worth less than states with a margin, which the max alone
+    /// does not tell apart.
+    #[serde(skip_serializing_if = "is_zero_f64")]
+    pub target_eps: f64,
+    /// The share of replayed states whose rackets are moved to uniformly drawn places (apart,
+    /// in their order) before their targets are computed: the model is exact, so any state can
+    /// be valued, and a player that plays well stops visiting the states next to a loss that
+    /// its value must keep telling apart.
+    #[serde(skip_serializing_if = "is_zero_f64")]
+    pub racket_resample: f64,
     /// Replay memory capacity, states.
     pub replay: usize,
     /// Env frames per gradient step.
@@ -116,6 +128,10 @@ fn is_zero(v: &u64) -> bool {
     *v == 0
 }
 
+fn is_zero_f64(v: &f64) -> bool {
+    *v == 0.0
+}
+
 impl Default for GeneralConfig {
     fn default() -> Self {
         GeneralConfig {
@@ -131,6 +147,8 @@ impl Default for GeneralConfig {
             target_sync: 200,
             target_frames: 4,
             double_q: false,
+            target_eps: 0.0,
+            racket_resample: 0.0,
             replay: 200_000,
             frames_per_step: 4,
             warmup: 2_000,
@@ -149,6 +167,24 @@ impl Default for GeneralConfig {
 }
 
 impl GeneralConfig {
+    /// The recipe's defaults for `source`: [`GeneralConfig::default`] for one game; for a
+    /// family, three more settings that a net serving many games needs (docs/algorithms.md
+    /// §3.5): the plan inputs (which racket takes which ball), ε-greedy targets and rackets
+    /// redrawn in half the replayed states. One net on the default family kept 11.87 greedy
+    /// hits on `beyond.family`'s configs without them, 14.16 with them (seed 1, 600 000
+    /// frames); the single-game defaults stay as the single-game experiments measured them.
+    pub fn for_source(source: &Source) -> Self {
+        match source {
+            Source::Env(_) => GeneralConfig::default(),
+            Source::Family(_) => GeneralConfig {
+                inputs: Inputs::Plan,
+                target_eps: 0.1,
+                racket_resample: 0.5,
+                ..GeneralConfig::default()
+            },
+        }
+    }
+
     /// Checks every field before anything is built.
     pub fn validate(&self) -> Result<(), HyperparameterError> {
         check::count("frames", self.frames, MAX_FRAMES)?;
@@ -169,6 +205,8 @@ impl GeneralConfig {
         check::unit("eps_start", self.eps_start)?;
         check::unit("eps_end", self.eps_end)?;
         check::unit("eps_fraction", self.eps_fraction)?;
+        check::unit("target_eps", self.target_eps)?;
+        check::unit("racket_resample", self.racket_resample)?;
         check::count("hit_cap", self.hit_cap, u64::MAX)?;
         check::count("eval_every", self.eval_every, u64::MAX)?;
         // One of the pair without the other would ask for early validations and get none.
@@ -231,6 +269,9 @@ pub enum Inputs {
     /// [`crate::value::general`]: any game of the family.
     #[default]
     General,
+    /// The general inputs and the best assignment of balls to rackets
+    /// ([`crate::value::general::write_plan`]): any game of the family.
+    Plan,
     /// The observation of docs/game.md §1.5, min-max scaled: one game only.
     Obs,
 }
@@ -375,6 +416,7 @@ impl GeneralTrainer {
         }
         let features = match (cfg.inputs, &source) {
             (Inputs::General, _) => Features::General(source.slots()),
+            (Inputs::Plan, _) => Features::Plan(source.slots()),
             (Inputs::Obs, Source::Env(_)) => Features::Obs,
             (Inputs::Obs, Source::Family(_)) => {
                 return Err(HyperparameterError {
@@ -630,7 +672,11 @@ impl GeneralTrainer {
         let mut k = 0;
         for (b, &row) in sc.rows.iter().enumerate() {
             let g = &self.games[self.replay_games[row] as usize];
-            let s = self.replay_states[row];
+            let mut s = self.replay_states[row];
+            let p = self.cfg.racket_resample;
+            if p > 0.0 && self.rng.random_bool(p) {
+                resample_rackets(&g.game, &mut s, &mut self.rng);
+            }
             self.nets
                 .online
                 .scale(&g.game, &s, &mut sc.x[b * d..(b + 1) * d]);
@@ -688,6 +734,17 @@ impl GeneralTrainer {
                     best = best.max(sc.succ_r[j] + sc.succ_alive[j] * sc.vt[j]);
                 }
                 sc.t[b] = best;
+            }
+        }
+        if self.cfg.target_eps > 0.0 {
+            let eps = self.cfg.target_eps as f32;
+            for b in 0..n {
+                let succ = sc.succ_start[b]..sc.succ_start[b + 1];
+                let count = succ.len() as f32;
+                let sum: f32 = succ
+                    .map(|j| sc.succ_r[j] + sc.succ_alive[j] * sc.vt[j])
+                    .sum();
+                sc.t[b] = (1.0 - eps) * sc.t[b] + eps * sum / count;
             }
         }
         let done = (self.frames as f64 / self.cfg.frames as f64).min(1.0) as f32;
@@ -840,6 +897,25 @@ impl GeneralTrainer {
     }
 }
 
+/// Moves the rackets of `s` to places drawn uniformly over the floor, in their order and apart
+/// (unchanged if 16 draws all overlap).
+fn resample_rackets(game: &Game, s: &mut State, rng: &mut Pcg64Mcg) {
+    let (lo, hi) = game.racket_bounds();
+    let m = game.n_rackets();
+    let w = game.config().racket_width;
+    let mut c = [0.0f64; pong_env::MAX_RACKETS];
+    for _ in 0..16 {
+        for v in c[..m].iter_mut() {
+            *v = rng.random_range(lo..=hi);
+        }
+        c[..m].sort_by(f64::total_cmp);
+        if c[..m].windows(2).all(|p| p[1] - p[0] >= w) {
+            s.rackets[..m].copy_from_slice(&c[..m]);
+            return;
+        }
+    }
+}
+
 /// Mean hits of the greedy policy of `net` (reward units, general `features`) over validation
 /// episodes `0..episodes` of `source` (seeds `2^40 + j`).
 pub fn validation_hits(
@@ -958,6 +1034,58 @@ mod tests {
         for (j, g) in t.games.iter().enumerate() {
             assert!(fam.contains(g.game.config()), "{j}");
         }
+    }
+
+    #[test]
+    fn redrawn_rackets_stay_on_the_floor_in_order_and_apart() {
+        let game = Game::new(EnvConfig::double()).unwrap();
+        let (lo, hi) = game.racket_bounds();
+        let w = game.config().racket_width;
+        let mut rng = Pcg64Mcg::seed_from_u64(7);
+        let start = game.reset(1);
+        let mut moved = 0;
+        for _ in 0..200 {
+            let mut s = start;
+            resample_rackets(&game, &mut s, &mut rng);
+            let c = &s.rackets[..2];
+            assert!(c.iter().all(|&x| (lo..=hi).contains(&x)), "{c:?}");
+            assert!(c[1] - c[0] >= w, "{c:?}");
+            assert!(!game.rackets_collide(&s));
+            assert_eq!(s.balls, start.balls, "balls untouched");
+            moved += usize::from(s.rackets != start.rackets);
+        }
+        assert!(moved > 190, "{moved}");
+    }
+
+    /// The family's settings are off by default, and off they leave a run as it was: the
+    /// single-game experiments keep their nets.
+    #[test]
+    fn the_family_settings_change_family_runs_only() {
+        let fam = Source::Family(EnvFamily::default());
+        let env = Source::Env(EnvConfig::small());
+        assert_eq!(GeneralConfig::for_source(&env), GeneralConfig::default());
+        let family = GeneralConfig::for_source(&fam);
+        assert_eq!((family.target_eps, family.racket_resample), (0.1, 0.5));
+        assert_eq!(family.inputs, Inputs::Plan);
+        let explicit_off = GeneralConfig {
+            target_eps: 0.0,
+            racket_resample: 0.0,
+            ..tiny()
+        };
+        assert_eq!(run(env.clone(), &explicit_off).last, run(env, &tiny()).last);
+        let on = GeneralConfig {
+            inputs: Inputs::Plan,
+            target_eps: family.target_eps,
+            racket_resample: family.racket_resample,
+            frames: 1_500,
+            ..tiny()
+        };
+        let off = GeneralConfig {
+            target_eps: 0.0,
+            racket_resample: 0.0,
+            ..on.clone()
+        };
+        assert_ne!(run(fam.clone(), &on).last, run(fam, &off).last);
     }
 
     #[test]

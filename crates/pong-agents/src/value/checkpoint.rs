@@ -345,7 +345,7 @@ impl Checkpoint {
             }
         }
         let here = game.config();
-        if let Features::General(slots) = self.features() {
+        if let Some(slots) = self.features().slots() {
             // General inputs are in units of the box: any box will do, but not more balls or
             // rackets than the net has slots for.
             if !slots.fit(here) {

@@ -20,6 +20,9 @@ pub enum Features {
     /// The general recipe's inputs ([`super::general`]), for games with at most these many
     /// balls and rackets; already scaled (their bounds are [0, 1]).
     General(Slots),
+    /// The general inputs, then the best assignment of balls to rackets
+    /// ([`super::general::write_plan`]); already scaled.
+    Plan(Slots),
 }
 
 impl Features {
@@ -30,6 +33,15 @@ impl Features {
             Features::Obs => "obs".into(),
             Features::Landing => "landing".into(),
             Features::General(s) => format!("general-b{}r{}", s.balls, s.rackets),
+            Features::Plan(s) => format!("plan-b{}r{}", s.balls, s.rackets),
+        }
+    }
+
+    /// The ball and racket slots of general or plan features (`None`: one game's own inputs).
+    pub fn slots(self) -> Option<Slots> {
+        match self {
+            Features::General(s) | Features::Plan(s) => Some(s),
+            _ => None,
         }
     }
 
@@ -39,14 +51,20 @@ impl Features {
             "obs" => Some(Features::Obs),
             "landing" => Some(Features::Landing),
             _ => {
-                let (b, m) = text.strip_prefix("general-b")?.split_once('r')?;
+                let (make, rest): (fn(Slots) -> Features, _) =
+                    if let Some(rest) = text.strip_prefix("general-b") {
+                        (Features::General, rest)
+                    } else {
+                        (Features::Plan, text.strip_prefix("plan-b")?)
+                    };
+                let (b, m) = rest.split_once('r')?;
                 let slots = Slots {
                     balls: b.parse().ok()?,
                     rackets: m.parse().ok()?,
                 };
                 let ok = (1..=pong_env::MAX_BALLS).contains(&slots.balls)
                     && (1..=pong_env::MAX_RACKETS).contains(&slots.rackets);
-                ok.then_some(Features::General(slots))
+                ok.then_some(make(slots))
             }
         }
     }
@@ -54,10 +72,7 @@ impl Features {
     /// Whether these features can describe `game` (general features: it has no more balls and
     /// rackets than their slots).
     pub fn serves(self, game: &Game) -> bool {
-        match self {
-            Features::General(s) => s.fit(game.config()),
-            _ => true,
-        }
+        self.slots().is_none_or(|s| s.fit(game.config()))
     }
 
     /// Inputs a net reading these features of `game` takes.
@@ -66,13 +81,15 @@ impl Features {
             Features::Obs => game.obs_len(),
             Features::Landing => game.obs_len() + game.n_balls() * (game.n_rackets() + 1),
             Features::General(s) => s.len(),
+            Features::Plan(s) => s.len() + s.plan_len(),
         }
     }
 
     /// Bounds of every input, for min-max scaling.
     pub fn bounds(self, game: &Game) -> (Vec<f32>, Vec<f32>) {
-        if let Features::General(s) = self {
-            return (vec![0.0; s.len()], vec![1.0; s.len()]);
+        if self.slots().is_some() {
+            let n = self.len(game);
+            return (vec![0.0; n], vec![1.0; n]);
         }
         let (mut lo, mut hi) = game.obs_bounds();
         if self == Features::Landing {
@@ -92,9 +109,10 @@ impl Features {
     /// Writes the raw (unscaled) features of `s` into `out` (`len(game)` values).
     #[inline]
     pub fn write(self, game: &Game, s: &State, out: &mut [f32]) {
-        if let Features::General(slots) = self {
-            general::write(game, slots, s, out);
-            return;
+        match self {
+            Features::General(slots) => return general::write(game, slots, s, out),
+            Features::Plan(slots) => return general::write_plan(game, slots, s, out),
+            _ => {}
         }
         let o = game.obs_len();
         game.observe(s, &mut out[..o]);
@@ -160,7 +178,12 @@ mod tests {
         for bad in ["general-b0r1", "general-b3", "general-bxr1", "general-b9r1"] {
             assert_eq!(Features::parse(bad), None, "{bad}");
         }
-        for f in [Features::Obs, Features::Landing, general] {
+        let plan = Features::Plan(Slots {
+            balls: 2,
+            rackets: 1,
+        });
+        assert_eq!(plan.name(), "plan-b2r1");
+        for f in [Features::Obs, Features::Landing, general, plan] {
             assert_eq!(Features::parse(&f.name()), Some(f));
         }
         assert_eq!(Features::Obs.len(&game), o);

@@ -19,6 +19,17 @@
 //!   `(speed·(T₂ − T₁) + 2(w/2 + r) − |x₂ − x₁|) / W`.
 //!
 //! Absent slots are zeros. Times are capped at 4 τ and slacks to [−1, 1].
+//!
+//! The **plan** inputs ([`write_plan`], `plan-bBrM` in checkpoints) add, after these, the best
+//! assignment of the balls' next contacts to rackets: every ball (in landing order) goes to one
+//! racket, each racket takes its balls one after the other, and an assignment's slack is the
+//! least of its rackets' slacks for their first ball, the one-racket-takes-both slacks of each
+//! racket's consecutive balls, and, between two rackets, the room they leave each other
+//! (`x_k − x_j + 2(w/2 + r) − w + speed·|T_k − T_j|` for a ball j of the left racket and k of
+//! the right: rackets cannot pass each other, a collision is a loss). The inputs: the best
+//! assignment's slack, then for each ball slot a one-hot of the racket it goes to. It is the
+//! question "which racket takes which ball" answered by formula, so that two-racket games of
+//! any size look alike to the net.
 
 use pong_env::oracle::landing;
 use pong_env::{Ball, EnvConfig, Game, State, MAX_BALLS};
@@ -59,6 +70,11 @@ impl Slots {
         GAME_INPUTS + 2 * m + m.saturating_sub(1) + b * (BALL_INPUTS + 2 * m) + b.saturating_sub(1)
     }
 
+    /// The length of the plan inputs after the general ones ([`write_plan`]).
+    pub fn plan_len(&self) -> usize {
+        1 + self.balls * self.rackets
+    }
+
     /// Never empty (the game's own inputs are always there).
     pub fn is_empty(&self) -> bool {
         false
@@ -95,6 +111,16 @@ fn next_landing(cfg: &EnvConfig, b: &Ball, x_t: f64, t: f64) -> (f64, f64) {
 
 /// Writes the general features of `s` into `out` (`slots.len()` values).
 pub fn write(game: &Game, slots: Slots, s: &State, out: &mut [f32]) {
+    write_with(game, slots, s, out, false);
+}
+
+/// Writes the general features of `s`, then its plan inputs, into `out` (`slots.len() +
+/// slots.plan_len()` values).
+pub fn write_plan(game: &Game, slots: Slots, s: &State, out: &mut [f32]) {
+    write_with(game, slots, s, out, true);
+}
+
+fn write_with(game: &Game, slots: Slots, s: &State, out: &mut [f32], plan: bool) {
     let cfg = game.config();
     let w = cfg.width;
     let h = cfg.height;
@@ -168,6 +194,79 @@ pub fn write(game: &Game, slots: Slots, s: &State, out: &mut [f32]) {
         let dt = if t2.is_finite() { t2 - t1 } else { w / speed };
         out[k] = ((speed * dt + 2.0 * reach - (x2 - x1).abs()) / w).clamp(-1.0, 1.0) as f32;
         k += 1;
+    }
+    if plan {
+        k = slots.len();
+        let p = &mut out[k..k + slots.plan_len()];
+        p.fill(0.0);
+        write_assignment(cfg, reach, s, order, slots.rackets, p);
+    }
+}
+
+/// The plan inputs (module docs) of balls `order` (`(T, x_T, ball)`, landing order) into `p`.
+fn write_assignment(
+    cfg: &EnvConfig,
+    reach: f64,
+    s: &State,
+    order: &[(f64, f64, usize)],
+    racket_slots: usize,
+    p: &mut [f32],
+) {
+    let (w, speed) = (cfg.width, cfg.racket_speed);
+    let nm = cfg.rackets;
+    // Rackets left to right (they cannot pass each other).
+    let mut by_x = [0usize; pong_env::MAX_RACKETS];
+    for (i, r) in by_x.iter_mut().enumerate().take(nm) {
+        *r = i;
+    }
+    by_x[..nm].sort_by(|&a, &b| s.rackets[a].total_cmp(&s.rackets[b]));
+    // Only balls that come down take part.
+    let nb = order.iter().take_while(|o| o.0.is_finite()).count();
+    let pair = |j: usize, k: usize| {
+        let ((t1, x1, _), (t2, x2, _)) = (order[j], order[k]);
+        speed * (t2 - t1) + 2.0 * reach - (x2 - x1).abs()
+    };
+    let mut best = (f64::NEG_INFINITY, [0usize; MAX_BALLS]);
+    let mut assign = [0usize; MAX_BALLS];
+    for code in 0..nm.pow(nb as u32) {
+        // Ball j goes to the racket `assign[j]` places from the left.
+        let mut c = code;
+        for a in assign[..nb].iter_mut() {
+            *a = c % nm;
+            c /= nm;
+        }
+        let mut slack = f64::INFINITY;
+        let mut last = [usize::MAX; pong_env::MAX_RACKETS];
+        for j in 0..nb {
+            let r = assign[j];
+            let (t, x_t, _) = order[j];
+            slack = slack.min(if last[r] == usize::MAX {
+                speed * t + reach - (x_t - s.rackets[by_x[r]]).abs()
+            } else {
+                pair(last[r], j)
+            });
+            last[r] = j;
+            for (i, &other) in assign[..j].iter().enumerate() {
+                if other != r {
+                    // Ball i's racket and ball j's must leave each other room.
+                    let (left, right) = if other < r { (i, j) } else { (j, i) };
+                    let ((tl, xl, _), (tr, xr, _)) = (order[left], order[right]);
+                    let room = xr - xl + 2.0 * reach - cfg.racket_width + speed * (tr - tl).abs();
+                    slack = slack.min(room);
+                }
+            }
+        }
+        if slack > best.0 {
+            best = (slack, assign);
+        }
+    }
+    if nb == 0 {
+        p[0] = 1.0;
+        return;
+    }
+    p[0] = (best.0 / w).clamp(-1.0, 1.0) as f32;
+    for (slot, &r) in best.1[..nb].iter().enumerate() {
+        p[1 + slot * racket_slots + by_x[r]] = 1.0;
     }
 }
 
@@ -251,6 +350,53 @@ mod tests {
         assert_eq!(f[len - 1], 0.0, "no third ball");
         // The racket gap: the rackets start at 160 and 320, 50 px wide.
         assert!((f[12] - 110.0 / 480.0).abs() < 1e-6);
+    }
+
+    /// The ball at 300 lands in 3 steps, the one at 100 in 78 (as above). The left racket (160)
+    /// cannot reach 300 in time (30 + 30 − 140 < 0); the right one (320) can, with 40 px to
+    /// spare, and then the left one has ample time for 100: the best plan has slack 40 / 480,
+    /// the soonest ball to the right racket, the other to the left.
+    #[test]
+    fn plan_inputs_by_hand() {
+        let game = Game::new(EnvConfig::double_2ball()).unwrap();
+        let slots = Slots {
+            balls: 3,
+            rackets: 2,
+        };
+        assert_eq!(slots.plan_len(), 7);
+        let mut s = game.reset(3);
+        s.balls[0] = Ball {
+            x: 100.0,
+            y: 20.0,
+            vx: 0.0,
+            vy: 2.0,
+        };
+        s.balls[1] = Ball {
+            x: 300.0,
+            y: 160.0,
+            vx: 0.0,
+            vy: 5.0,
+        };
+        let n = slots.len();
+        let mut f = vec![f32::NAN; n + slots.plan_len()];
+        write_plan(&game, slots, &s, &mut f);
+        let mut g = vec![0.0; n];
+        write(&game, slots, &s, &mut g);
+        assert_eq!(&f[..n], &g[..], "the general inputs come first, unchanged");
+        let p = &f[n..];
+        assert!((p[0] - 40.0 / 480.0).abs() < 1e-6, "{p:?}");
+        assert_eq!(&p[1..], &[0.0, 1.0, 1.0, 0.0, 0.0, 0.0]);
+        // The one-hots name rackets by index, whatever their order on the floor.
+        s.rackets.swap(0, 1);
+        write_plan(&game, slots, &s, &mut f);
+        assert_eq!(&f[n + 1..], &[1.0, 0.0, 0.0, 1.0, 0.0, 0.0]);
+        // Neither racket reaches 300 in time (the right one at 455: 30 + 30 − 155): the best
+        // plan is the least bad, and its slack is negative.
+        s.rackets[0] = 160.0;
+        s.rackets[1] = 455.0;
+        write_plan(&game, slots, &s, &mut f);
+        assert!((f[n] + 80.0 / 480.0).abs() < 1e-6, "{}", f[n]);
+        assert_eq!(&f[n + 1..], &[1.0, 0.0, 1.0, 0.0, 0.0, 0.0]);
     }
 
     #[test]

@@ -313,7 +313,9 @@ fn train_general(args: &TrainArgs, base: &Base, opts: &Options, out: &Path) -> a
         (None, None, Some(saved)) => saved,
         (None, None, None) => Source::Env(EnvConfig::small()),
     };
-    let start = base.get::<GeneralConfig>("config")?.unwrap_or_default();
+    let start = base
+        .get::<GeneralConfig>("config")?
+        .unwrap_or_else(|| GeneralConfig::for_source(&source));
     let mut cfg = with_config_file(start, args.config.as_deref())?;
     if let Some(f) = args.frames {
         cfg.frames = f;

@@ -24,7 +24,7 @@ pub struct Config {
     pub family: EnvFamily,
     /// The training seed.
     pub seed: u64,
-    /// The recipe's settings (its defaults but for `frames`).
+    /// The recipe's settings (its defaults for a family but for `frames`).
     pub recipe: GeneralConfig,
     /// Unseen configs to evaluate on: `family.sample(config_seed + i)`.
     pub configs: u64,
@@ -45,8 +45,9 @@ pub struct Config {
     pub search_target: f64,
 }
 
-/// Training frames of the family's net (full and quick runs): its validation peaked after
-/// 75 000–150 000 frames in our runs and did not rise again by 600 000.
+/// Training frames of the family's net (the full run; the quick one trains 100 000): with the
+/// family's settings its validation reached 26–27 hits (cap 30) by 75 000 frames and held
+/// there to 600 000 in our run (without them it peaked by 150 000 and fell).
 const FRAMES: u64 = 600_000;
 
 /// The config at `scale`, training seed `seed`.
@@ -54,7 +55,7 @@ pub fn config(scale: Scale, seed: u64) -> Config {
     let smoke = scale == Scale::Smoke;
     let mut recipe = GeneralConfig {
         frames: scale.pick(3_000, 100_000, FRAMES),
-        ..GeneralConfig::default()
+        ..GeneralConfig::for_source(&Source::Family(EnvFamily::default()))
     };
     if smoke {
         recipe.envs = 4;
