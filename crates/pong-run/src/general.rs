@@ -2,8 +2,8 @@
 //! others. It writes:
 //! - `model.safetensors`: the weights of the best greedy validation (validation seeds
 //!   `2^40 + j`, never the evaluation seeds), `last.safetensors`: the final weights; both carry
-//!   `recipe = general`, their features (`general-bBrM`) and `gamma_unit` (or `gamma_frame`,
-//!   a fixed discount per frame), so that
+//!   `recipe = general`, their features (`general-bBrM`, `plan-bBrM` for a family) and
+//!   `gamma_unit` (or `gamma_frame`, a fixed discount per frame), so that
 //!   `eval --model` uses the discount they were trained with on any game they can read;
 //! - `snapshots/frames-<N>.safetensors`: the weights every validation judged, after N frames,
 //!   with its score (`validation_hits`): the same net at every strength it went through;

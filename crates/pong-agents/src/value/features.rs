@@ -1,6 +1,6 @@
 //! What a network reads from a game state: the observation of docs/game.md §1.5, the observation
 //! with each ball's next floor contact computed from it, or the general recipe's inputs for any
-//! game of the family ([`super::general`]).
+//! game of the family, with or without the assignment of balls to rackets ([`super::general`]).
 
 use super::general::{self, Slots};
 use pong_env::{Game, State};
