@@ -27,7 +27,8 @@
 //! racket's consecutive balls, and, between two rackets, the room they leave each other
 //! (`x_k − x_j + 2(w/2 + r) − w + speed·|T_k − T_j|` for a ball j of the left racket and k of
 //! the right: rackets cannot pass each other, a collision is a loss). The inputs: the best
-//! assignment's slack, then for each ball slot a one-hot of the racket it goes to. It is the
+//! assignment's slack (/ W, clamped to [−1, 1]; 1 when no ball comes down), then for each ball
+//! slot a one-hot of the racket it goes to. It is the
 //! question "which racket takes which ball" answered by formula, so that two-racket games of
 //! any size look alike to the net.
 
