@@ -15,7 +15,10 @@
 //!   forward pass; ε decays linearly over the first `eps_fraction` of the frame budget; the
 //!   budget is counted in env frames (`frames`), not episodes;
 //! - **selection**: greedy validation episodes every `eval_every` frames on seeds `2^40 + j`
-//!   (and, for a family, configs drawn from those seeds): never the evaluation seeds.
+//!   (and, for a family, configs drawn from those seeds): never the evaluation seeds;
+//! - **a family's defaults** ([`GeneralConfig::for_source`]): the plan inputs, targets of an
+//!   ε-greedy player and replayed states with redrawn rackets, so that one net tells apart,
+//!   on every size, the states one move from a loss from those with room to spare.
 //!
 //! Training episode j uses env seed `seed + j` (and, for a family, the config drawn with
 //! [`family_seed`]`(seed, j)`).
@@ -168,11 +171,10 @@ impl Default for GeneralConfig {
 
 impl GeneralConfig {
     /// The recipe's defaults for `source`: [`GeneralConfig::default`] for one game; for a
-    /// family, three more settings that a net serving many games needs (docs/algorithms.md
-    /// §3.5): the plan inputs (which racket takes which ball), ε-greedy targets and rackets
-    /// redrawn in half the replayed states. One net on the default family kept 11.87 greedy
-    /// hits on `beyond.family`'s configs without them, 14.16 with them (seed 1, 600 000
-    /// frames); the single-game defaults stay as the single-game experiments measured them.
+    /// family, three more settings (docs/algorithms.md §3.5): the plan inputs (which racket
+    /// takes which ball), ε-greedy targets and rackets redrawn in half the replayed states.
+    /// Without them one net did not learn the two-racket, several-ball games across sizes;
+    /// the single-game defaults stay those the single-game experiments were measured with.
     pub fn for_source(source: &Source) -> Self {
         match source {
             Source::Env(_) => GeneralConfig::default(),
