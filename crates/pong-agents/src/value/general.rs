@@ -110,6 +110,18 @@ fn next_landing(cfg: &EnvConfig, b: &Ball, x_t: f64, t: f64) -> (f64, f64) {
     (x2, t + rise)
 }
 
+/// What a racket at `c` has to spare to save a ball landing at `x_t` once it can travel
+/// `travel` px (≥ 0: it can).
+fn save_slack(travel: f64, reach: f64, x_t: f64, c: f64) -> f64 {
+    travel + reach - (x_t - c).abs()
+}
+
+/// What one racket has to spare taking a ball landing at `x1` and, `dt` frames later, one
+/// landing at `x2`.
+fn both_slack(speed: f64, reach: f64, dt: f64, x1: f64, x2: f64) -> f64 {
+    speed * dt + 2.0 * reach - (x2 - x1).abs()
+}
+
 /// Writes the general features of `s` into `out` (`slots.len()` values).
 pub fn write(game: &Game, slots: Slots, s: &State, out: &mut [f32]) {
     write_with(game, slots, s, out, false);
@@ -185,7 +197,7 @@ fn write_with(game: &Game, slots: Slots, s: &State, out: &mut [f32], plan: bool)
             let travel = if t.is_finite() { speed * t } else { w };
             o[BALL_INPUTS + 2 * i] = ((x_t - c) / w) as f32;
             o[BALL_INPUTS + 2 * i + 1] =
-                ((travel + reach - (x_t - c).abs()) / w).clamp(-1.0, 1.0) as f32;
+                (save_slack(travel, reach, x_t, c) / w).clamp(-1.0, 1.0) as f32;
         }
     }
     k += slots.balls * per_ball;
@@ -193,7 +205,7 @@ fn write_with(game: &Game, slots: Slots, s: &State, out: &mut [f32], plan: bool)
         let (t1, x1, _) = pair[0];
         let (t2, x2, _) = pair[1];
         let dt = if t2.is_finite() { t2 - t1 } else { w / speed };
-        out[k] = ((speed * dt + 2.0 * reach - (x2 - x1).abs()) / w).clamp(-1.0, 1.0) as f32;
+        out[k] = (both_slack(speed, reach, dt, x1, x2) / w).clamp(-1.0, 1.0) as f32;
         k += 1;
     }
     if plan {
@@ -215,18 +227,15 @@ fn write_assignment(
 ) {
     let (w, speed) = (cfg.width, cfg.racket_speed);
     let nm = cfg.rackets;
-    // Rackets left to right (they cannot pass each other).
-    let mut by_x = [0usize; pong_env::MAX_RACKETS];
-    for (i, r) in by_x.iter_mut().enumerate().take(nm) {
-        *r = i;
-    }
-    by_x[..nm].sort_by(|&a, &b| s.rackets[a].total_cmp(&s.rackets[b]));
     // Only balls that come down take part.
     let nb = order.iter().take_while(|o| o.0.is_finite()).count();
-    let pair = |j: usize, k: usize| {
-        let ((t1, x1, _), (t2, x2, _)) = (order[j], order[k]);
-        speed * (t2 - t1) + 2.0 * reach - (x2 - x1).abs()
-    };
+    if nb == 0 {
+        p[0] = 1.0;
+        return;
+    }
+    // Rackets left to right (they cannot pass each other).
+    let mut by_x: [usize; pong_env::MAX_RACKETS] = std::array::from_fn(|i| i);
+    by_x[..nm].sort_by(|&a, &b| s.rackets[a].total_cmp(&s.rackets[b]));
     let mut best = (f64::NEG_INFINITY, [0usize; MAX_BALLS]);
     let mut assign = [0usize; MAX_BALLS];
     for code in 0..nm.pow(nb as u32) {
@@ -237,16 +246,16 @@ fn write_assignment(
             c /= nm;
         }
         let mut slack = f64::INFINITY;
-        let mut last = [usize::MAX; pong_env::MAX_RACKETS];
+        // Each racket's latest ball so far.
+        let mut last: [Option<usize>; pong_env::MAX_RACKETS] = [None; pong_env::MAX_RACKETS];
         for j in 0..nb {
             let r = assign[j];
             let (t, x_t, _) = order[j];
-            slack = slack.min(if last[r] == usize::MAX {
-                speed * t + reach - (x_t - s.rackets[by_x[r]]).abs()
-            } else {
-                pair(last[r], j)
+            slack = slack.min(match last[r] {
+                None => save_slack(speed * t, reach, x_t, s.rackets[by_x[r]]),
+                Some(i) => both_slack(speed, reach, t - order[i].0, order[i].1, x_t),
             });
-            last[r] = j;
+            last[r] = Some(j);
             for (i, &other) in assign[..j].iter().enumerate() {
                 if other != r {
                     // Ball i's racket and ball j's must leave each other room.
@@ -260,10 +269,6 @@ fn write_assignment(
         if slack > best.0 {
             best = (slack, assign);
         }
-    }
-    if nb == 0 {
-        p[0] = 1.0;
-        return;
     }
     p[0] = (best.0 / w).clamp(-1.0, 1.0) as f32;
     for (slot, &r) in best.1[..nb].iter().enumerate() {
@@ -310,17 +315,14 @@ mod tests {
         assert!(f.iter().all(|v| v.is_finite()));
     }
 
-    /// Two balls and two rackets in three ball slots: the soonest ball comes first, the empty
-    /// slot is zeros, and the pair slack is that of one racket taking both.
-    #[test]
-    fn balls_in_landing_order_and_empty_slots() {
+    /// `double-2ball` read in three ball slots, its balls falling straight down at x = 100 from
+    /// y = 20 (vy = 2) and at x = 300 from y = 160 (vy = 5); the rackets at 160 and 320.
+    fn two_falling_balls() -> (Game, Slots, State) {
         let game = Game::new(EnvConfig::double_2ball()).unwrap();
         let slots = Slots {
             balls: 3,
             rackets: 2,
         };
-        let len = slots.len();
-        assert_eq!(len, 8 + 4 + 1 + 3 * 13 + 2);
         let mut s = game.reset(3);
         s.balls[0] = Ball {
             x: 100.0,
@@ -334,6 +336,16 @@ mod tests {
             vx: 0.0,
             vy: 5.0,
         };
+        (game, slots, s)
+    }
+
+    /// Two balls and two rackets in three ball slots: the soonest ball comes first, the empty
+    /// slot is zeros, and the pair slack is that of one racket taking both.
+    #[test]
+    fn balls_in_landing_order_and_empty_slots() {
+        let (game, slots, s) = two_falling_balls();
+        let len = slots.len();
+        assert_eq!(len, 8 + 4 + 1 + 3 * 13 + 2);
         let mut f = vec![0.0; len];
         write(&game, slots, &s, &mut f);
         let first = 8 + 4 + 1;
@@ -359,25 +371,8 @@ mod tests {
     /// the soonest ball to the right racket, the other to the left.
     #[test]
     fn plan_inputs_by_hand() {
-        let game = Game::new(EnvConfig::double_2ball()).unwrap();
-        let slots = Slots {
-            balls: 3,
-            rackets: 2,
-        };
+        let (game, slots, mut s) = two_falling_balls();
         assert_eq!(slots.plan_len(), 7);
-        let mut s = game.reset(3);
-        s.balls[0] = Ball {
-            x: 100.0,
-            y: 20.0,
-            vx: 0.0,
-            vy: 2.0,
-        };
-        s.balls[1] = Ball {
-            x: 300.0,
-            y: 160.0,
-            vx: 0.0,
-            vy: 5.0,
-        };
         let n = slots.len();
         let mut f = vec![f32::NAN; n + slots.plan_len()];
         write_plan(&game, slots, &s, &mut f);
