@@ -2,7 +2,7 @@
 //! one core from a mid-game `small` state (the README's speed table).
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use pong_agents::ValueNet;
-use pong_agents::{Agent, AgentSpec};
+use pong_agents::{Agent, Budget, MctsConfig, RolloutConfig};
 use pong_agents::{Leaf, MctsAgent, RolloutAgent};
 use pong_agents::{Mlp, MlpShape};
 use pong_env::{oracle, EnvConfig, Game, State};
@@ -28,8 +28,8 @@ fn bench(c: &mut Criterion) {
     let s = mid_game(&game);
     let mut g = c.benchmark_group("search");
     g.throughput(Throughput::Elements(20_000));
-    let spec = AgentSpec::parse("rollout:horizon=20,budget=20000frames").unwrap();
-    let mut rr = RolloutAgent::new(spec.rollout_config().unwrap(), Leaf::Zero);
+    let cfg = RolloutConfig::new(20, Budget::Frames(20_000));
+    let mut rr = RolloutAgent::new(cfg, Leaf::Zero);
     rr.reset(&game, 0);
     g.bench_function("rollout_20000_frames", |b| {
         b.iter(|| black_box(rr.search(&game, &s)))
@@ -40,8 +40,7 @@ fn bench(c: &mut Criterion) {
         ("mcts_100000_iters_trivial_leaf", 100_000, Leaf::Trivial),
     ] {
         g.throughput(Throughput::Elements(iters));
-        let spec = AgentSpec::parse(&format!("mcts:budget={iters}iters")).unwrap();
-        let mut m = MctsAgent::new(spec.mcts_config().unwrap(), leaf);
+        let mut m = MctsAgent::new(MctsConfig::new(Budget::Count(iters)), leaf);
         m.reset(&game, 0);
         g.bench_function(name, |b| b.iter(|| black_box(m.search(&game, &s))));
     }

@@ -12,7 +12,7 @@
 
 use pong_agents::Checkpoint;
 use pong_agents::ValueNet;
-use pong_agents::{Agent, AgentSpec};
+use pong_agents::{Agent, Budget, RolloutConfig};
 use pong_agents::{Leaf, Pruner, RolloutAgent};
 use pong_env::{EnvConfig, Game};
 use std::path::Path;
@@ -33,9 +33,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let fc = Checkpoint::load(Path::new(f_path))?;
     let threshold: f32 = fc.extra.get("threshold").ok_or("no threshold")?.parse()?;
     let f = ValueNet::from_checkpoint(&fc);
-    let spec = AgentSpec::parse(&format!("rollout-dvn:horizon=20,budget={budget}frames"))?;
+    let cfg = RolloutConfig::new(20, Budget::Frames(budget.into()));
     let make = |prune: Option<bool>| -> Result<RolloutAgent, Box<dyn std::error::Error>> {
-        let a = RolloutAgent::new(spec.rollout_config()?, Leaf::Dvn(Box::new(dvn.clone())));
+        let a = RolloutAgent::new(cfg.clone(), Leaf::Dvn(Box::new(dvn.clone())));
         Ok(match prune {
             Some(playouts) => a.with_pruner(Pruner::new(f.clone(), threshold), playouts),
             None => a,

@@ -56,5 +56,5 @@ pub use search::{
     Budget, BudgetError, FinalMove, GumbelAgent, GumbelConfig, GumbelFinal, Leaf, MctsAgent,
     MctsConfig, Pruner, RolloutAgent, RolloutConfig, SimCost,
 };
-pub use spec::{AgentFactory, AgentInputs, AgentSpec, SpecError};
+pub use spec::{AgentConfig, AgentFactory, AgentInputs, AgentSpec, SpecError};
 pub use value::{Checkpoint, CheckpointError, Features, ValueNet};

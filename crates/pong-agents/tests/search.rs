@@ -3,7 +3,7 @@
 
 use pong_agents::eval::{evaluate, EpisodeResult};
 use pong_agents::ValueNet;
-use pong_agents::{Agent, AgentSpec};
+use pong_agents::{Agent, AgentConfig};
 use pong_agents::{GumbelAgent, Leaf, MctsAgent, RolloutAgent};
 use pong_agents::{Mlp, MlpShape, Output};
 use pong_env::{EnvConfig, Game};
@@ -23,20 +23,19 @@ fn leaf(game: &Game, dvn: bool) -> Leaf {
 }
 
 fn episodes(game: &Game, spec: &str, dvn: bool, threads: usize) -> Vec<EpisodeResult> {
-    let spec = AgentSpec::parse(spec).unwrap();
+    let spec = AgentConfig::parse(spec).unwrap();
     let make = || -> Box<dyn Agent> {
-        if spec.name.starts_with("rollout") {
-            Box::new(RolloutAgent::new(
-                spec.rollout_config().unwrap(),
-                leaf(game, dvn),
-            ))
-        } else if spec.name.starts_with("gumbel") {
-            Box::new(GumbelAgent::new(
-                spec.gumbel_config().unwrap(),
-                leaf(game, dvn),
-            ))
-        } else {
-            Box::new(MctsAgent::new(spec.mcts_config().unwrap(), leaf(game, dvn)))
+        match &spec {
+            AgentConfig::Rollout(r) | AgentConfig::RolloutDvn(r) => {
+                Box::new(RolloutAgent::new(r.search.clone(), leaf(game, dvn)))
+            }
+            AgentConfig::Gumbel(g) | AgentConfig::GumbelDvn(g) => {
+                Box::new(GumbelAgent::new(g.clone(), leaf(game, dvn)))
+            }
+            AgentConfig::Mcts(m) | AgentConfig::MctsDvn(m) => {
+                Box::new(MctsAgent::new(m.search.clone(), leaf(game, dvn)))
+            }
+            other => panic!("not a search agent: {other}"),
         }
     };
     let pool = rayon::ThreadPoolBuilder::new()

@@ -6,6 +6,7 @@ use crate::common::{env, eval, pm};
 use crate::experiment::{Agreement, Io, ModelRef, Outcome, Scale};
 use crate::stats::{bootstrap_mean_ci, mean};
 use pong_agents::learn::tabular;
+use pong_agents::AgentConfig;
 use pong_agents::DqnConfig;
 use pong_env::Game;
 use pong_run::Models;
@@ -136,8 +137,8 @@ fn oracle_and_random(c: &Config, io: &Io) -> anyhow::Result<Vec<(String, String)
     for name in &c.envs {
         let game = Game::new(env(name)?)?;
         let mut cells = Vec::new();
-        for agent in ["oracle", "random"] {
-            let r = eval(io, &game, agent, &Models::default(), c.episodes, c.seed)?;
+        for agent in [AgentConfig::Oracle, AgentConfig::Random] {
+            let r = eval(io, &game, &agent, &Models::default(), c.episodes, c.seed)?;
             let hits: Vec<f64> = r.hits();
             let (lo, hi) = bootstrap_mean_ci(&hits, 2000, c.seed);
             writeln!(
@@ -220,9 +221,20 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
             ("dvn", "final", io.model_path(&dvn[1])?),
         ];
         for (k, (net, weights, path)) in nets.iter().enumerate() {
-            let agent = if *net == "dqn" { "dqn" } else { "greedy" };
+            let agent = if *net == "dqn" {
+                AgentConfig::Dqn(Default::default())
+            } else {
+                AgentConfig::greedy()
+            };
             let models = Models::load(Some(path), None)?;
-            let r = eval(io, &small, agent, &models, c.greedy_episodes, c.greedy_seed)?;
+            let r = eval(
+                io,
+                &small,
+                &agent,
+                &models,
+                c.greedy_episodes,
+                c.greedy_seed,
+            )?;
             writeln!(dqn_rows, "{seed},{net},{weights},{:.4}", r.mean_hits)?;
             scores[k].push(r.mean_hits);
         }

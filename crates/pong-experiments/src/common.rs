@@ -2,9 +2,10 @@
 //! helpers.
 
 use crate::experiment::{Agreement, Io, Scale};
-use pong_agents::{evaluate, AgentSpec, DvnConfig, EvalReport};
+use pong_agents::{evaluate, AgentConfig, Budget, DvnConfig, EvalReport};
 use pong_env::{EnvConfig, Game};
 use pong_run::Models;
+use serde::{Deserialize, Serialize};
 
 /// Simulated frames the thesis's Python search got through per millisecond: a plain Python
 /// step of the game (`tests/reference/pong_ref.py`, one rollout copying the state) ran
@@ -23,24 +24,62 @@ pub fn env(name: &str) -> anyhow::Result<EnvConfig> {
 pub fn eval(
     io: &Io,
     game: &Game,
-    agent: &str,
+    agent: &AgentConfig,
     models: &Models,
     episodes: u64,
     seed: u64,
 ) -> anyhow::Result<EvalReport> {
     pong_run::interrupt::check()?;
-    let spec = AgentSpec::parse(agent)?;
-    let factory = spec.factory(game, &models.inputs())?;
+    let factory = agent.factory(game, &models.inputs())?;
     Ok(evaluate(game, factory, episodes, seed, &|| io.bar.inc(1)))
 }
 
-/// A search budget: the thesis's in quick and full runs, a small one in the smoke test.
-pub fn budget(scale: Scale, spec: &str) -> String {
-    if scale != Scale::Smoke {
-        return spec.to_string();
+/// An agent written as an AGENT string in an experiment's own code. Every experiment's config
+/// is built at every scale by the tests (`every_config_round_trips_through_its_hashed_json`),
+/// so a string that does not parse fails them.
+#[allow(clippy::expect_used)]
+pub fn agent(text: &str) -> AgentConfig {
+    AgentConfig::parse(text).expect("an experiment's own agent string parses")
+}
+
+/// An agent of a config with the label its CSV rows, plots and report give it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Named {
+    /// The label.
+    pub label: String,
+    /// The agent.
+    pub agent: AgentConfig,
+}
+
+impl Named {
+    /// The agent of the AGENT string `text`, labelled with that string.
+    pub fn new(text: &str) -> Self {
+        Named {
+            label: text.to_string(),
+            agent: agent(text),
+        }
     }
-    spec.replace("5600frames", "200frames")
-        .replace("60iters", "8iters")
+}
+
+/// [`budget`] of a named agent, relabelled when the smoke test shrinks its budget.
+pub fn budget_named(scale: Scale, named: Named) -> Named {
+    let agent = budget(scale, named.agent.clone());
+    if agent == named.agent {
+        return named;
+    }
+    Named {
+        label: agent.to_string(),
+        agent,
+    }
+}
+
+/// A search budget: the thesis's in quick and full runs, a small one in the smoke test.
+pub fn budget(scale: Scale, agent: AgentConfig) -> AgentConfig {
+    match (scale, agent.budget()) {
+        (Scale::Smoke, Some(Budget::Frames(5600))) => agent.with_budget(Budget::Frames(200)),
+        (Scale::Smoke, Some(Budget::Count(60))) => agent.with_budget(Budget::Count(8)),
+        _ => agent,
+    }
 }
 
 /// The smoke test's cheap hyperparameters (small batches, one greedy evaluation at the end)

@@ -1,11 +1,11 @@
 //! Training curves (thesis figures 4.1, 4.2, 4.5, 4.6, 4.9): a DVN trained once per seed,
 //! acting greedily or by search, its hits per episode and their moving average over seeds.
 
-use crate::common::{both, budget, scaled_dvn};
+use crate::common::{both, budget_named, scaled_dvn, Named};
 use crate::experiment::{Agreement, Io, ModelRef, Outcome, Scale};
 use crate::stats::{bootstrap_mean_ci, mean, sd};
 use pong_agents::learn::EpisodeMetrics;
-use pong_agents::{AgentSpec, DvnConfig};
+use pong_agents::DvnConfig;
 use pong_run::plot::{moving_average, Chart, Series};
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
@@ -42,7 +42,7 @@ pub struct CurveConfig {
     /// The env preset.
     pub env: String,
     /// The acting policy, its budget scaled.
-    pub search: String,
+    pub search: Named,
     /// Training episodes.
     pub episodes: u64,
     /// Training seeds, one run each.
@@ -89,7 +89,7 @@ impl Curve {
         CurveConfig {
             id: self.id.to_string(),
             env: self.env.to_string(),
-            search: budget(scale, self.search),
+            search: budget_named(scale, Named::new(self.search)),
             episodes,
             seeds: (0..scale.pick(s, q, f)).map(|k| seed + k).collect(),
             hyperparameters: scaled_dvn(
@@ -213,7 +213,7 @@ pub fn train_seeds(
 ) -> anyhow::Result<Vec<SeedRun>> {
     use rayon::prelude::*;
     let env_cfg = crate::common::env(&c.env)?;
-    let spec = AgentSpec::parse(&c.search)?;
+    let spec = &c.search.agent;
     io.bar.set_length(c.episodes * c.seeds.len() as u64);
     io.bar.set_message(format!("{} seeds", c.seeds.len()));
     let opts = io.run_options();
@@ -233,7 +233,7 @@ pub fn train_seeds(
                 ..c.hyperparameters.clone()
             };
             let on_progress = &mut |_: &pong_run::resume::Progress| bar.inc(1);
-            let run = pong_run::train::dvn(&c.env, &env_cfg, &cfg, &spec, dir, &opts, on_progress)?;
+            let run = pong_run::train::dvn(&c.env, &env_cfg, &cfg, spec, dir, &opts, on_progress)?;
             let out = run.outcome;
             Ok(SeedRun {
                 seed,
@@ -335,7 +335,7 @@ fn curve_chart(c: &CurveConfig, runs: &[SeedRun], b: &Bands, floor: u64) -> Char
         title: format!(
             "{}: {} on {}, {:.0} s a run{}",
             c.id,
-            c.search,
+            c.search.label,
             c.env,
             mean(&walls),
             c.thesis_s
@@ -431,7 +431,7 @@ pub fn greedy_scores(
         let rep = crate::beyond::eval_with(
             io,
             &game,
-            "greedy",
+            &pong_agents::AgentConfig::greedy(),
             Some(path),
             c.greedy_episodes,
             c.greedy_seed,

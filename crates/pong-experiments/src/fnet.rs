@@ -2,10 +2,11 @@
 //! `small` and on a slow racket, measured against exact labels; search with and without
 //! pruning by them; and whether pruning pays ([`crate::prune_sweep`]).
 
-use crate::common::{budget, env, eval, pm, scaled_dvn};
+use crate::common::{budget_named, env, eval, pm, scaled_dvn, Named};
 use crate::experiment::{Io, ModelRef, Outcome, Scale};
-use crate::prune_sweep::{self, Sweep};
+use crate::prune_sweep::{self, PruneMode, Sweep};
 use pong_agents::learn::fnet::{Measured, RocPoint, ThresholdRule};
+use pong_agents::spec::{Prune, PruneConfig};
 use pong_agents::{DvnConfig, Features, FnetConfig, ValueNet};
 use pong_env::{EnvConfig, Game};
 use pong_run::files::write_text;
@@ -53,11 +54,11 @@ pub struct Config {
     /// The DVN of the collection policy's greedy moves and of RR + DVN.
     pub dvn: ModelRef,
     /// Agents compared with and without pruning on `small`.
-    pub search_agents: Vec<String>,
+    pub search_agents: Vec<Named>,
     /// Episodes of that comparison.
     pub search_episodes: u64,
     /// Pruning modes of the sweep (`false` first).
-    pub prune_modes: Vec<String>,
+    pub prune_modes: Vec<PruneMode>,
     /// Frame budgets of the sweep.
     pub prune_budgets: Vec<u64>,
     /// Episodes a point of the sweep.
@@ -101,13 +102,15 @@ pub fn config(scale: Scale, seed: u64) -> Config {
             "rollout-dvn:horizon=20,budget=300frames",
             "rollout:horizon=20,budget=5600frames",
         ]
-        .iter()
-        .map(|a| budget(scale, a))
-        .collect(),
+        .map(|a| budget_named(scale, Named::new(a)))
+        .to_vec(),
         search_episodes: scale.pick(2, 10, 25),
-        prune_modes: ["false", "root", "root,fthreshold=0.5", "true"]
-            .map(String::from)
-            .to_vec(),
+        prune_modes: vec![
+            PruneMode::new("false", Prune::Off, None),
+            PruneMode::new("root", Prune::Root, None),
+            PruneMode::new("root,fthreshold=0.5", Prune::Root, Some(0.5)),
+            PruneMode::new("true", Prune::Everywhere, None),
+        ],
         prune_budgets: scale.pick(
             vec![100, 400],
             vec![50, 100, 200, 300, 400, 600, 800, 1600],
@@ -205,7 +208,7 @@ fn search_with_pruning(
     ];
     let mut facts = Vec::new();
     let mut faithful = Vec::new();
-    for a in &c.search_agents {
+    for Named { label: a, agent } in &c.search_agents {
         let mut cells = Vec::new();
         let mut hits: Vec<Vec<f64>> = Vec::new();
         for (f, models) in [None, Some(&variants[0]), Some(&variants[1])]
@@ -213,8 +216,11 @@ fn search_with_pruning(
             .zip(&by_f)
         {
             let spec = match f {
-                Some(_) => format!("{a},prune=true"),
-                None => a.clone(),
+                Some(_) => agent.clone().with_prune(PruneConfig {
+                    prune: Prune::Everywhere,
+                    fthreshold: None,
+                }),
+                None => agent.clone(),
             };
             let r = eval(io, &small, &spec, models, n, c.seed)?;
             hits.push(r.hits());

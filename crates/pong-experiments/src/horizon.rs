@@ -4,6 +4,7 @@
 use crate::common::{env, eval, pm, THESIS_10MS};
 use crate::experiment::{Io, ModelRef, Outcome, Scale};
 use crate::stats::mean;
+use pong_agents::{AgentConfig, Budget, RolloutConfig};
 use pong_env::Game;
 use pong_run::plot::{Chart, Series};
 use serde::{Deserialize, Serialize};
@@ -46,7 +47,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     let n = c.episodes;
     io.bar.set_length(n * (2 * hs.len() as u64 + 1));
     let dvn = io.models(Some(&c.dvn), None)?;
-    let greedy = eval(io, &game, "greedy", &dvn, n, c.seed)?;
+    let greedy = eval(io, &game, &AgentConfig::greedy(), &dvn, n, c.seed)?;
     let mut csv = String::from("horizon,agent,mean_hits,se,episodes,sim_frames_per_decision\n");
     let mut rr = Vec::new();
     let mut dv = Vec::new();
@@ -58,8 +59,9 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
             .into_iter()
             .enumerate()
         {
-            let spec = format!("{name}:horizon={h},budget={}frames", c.budget_frames);
-            let r = eval(io, &game, &spec, &dvn, n, c.seed)?;
+            let budget = Budget::Frames(c.budget_frames);
+            let agent = AgentConfig::rollout(k == 1, RolloutConfig::new(h, budget));
+            let r = eval(io, &game, &agent, &dvn, n, c.seed)?;
             writeln!(
                 csv,
                 "{h},{name},{:.4},{:.4},{n},{:.1}",

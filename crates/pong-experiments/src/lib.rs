@@ -297,17 +297,18 @@ mod tests {
     }
 
     /// Whether a config plays against the clock: a `…_ms` list that is not empty (unless
-    /// `frames_per_ms` turns its milliseconds into frames, as fig. 4.8 does), or an agent with
-    /// a `budget=<x>ms`.
+    /// `frames_per_ms` turns its milliseconds into frames, as fig. 4.8 does), or an agent
+    /// config (an object with an `agent` field, read as a typed [`pong_agents::AgentConfig`])
+    /// whose budget is a time.
     fn plays_against_the_clock(v: &serde_json::Value) -> bool {
         use serde_json::Value;
         match v {
-            Value::String(s) => s.split([',', ':']).any(|kv| {
-                kv.strip_prefix("budget=")
-                    .and_then(|b| b.strip_suffix("ms"))
-                    .is_some_and(|x| x.parse::<f64>().is_ok())
-            }),
             Value::Array(a) => a.iter().any(plays_against_the_clock),
+            Value::Object(o) if o.contains_key("agent") && !o["agent"].is_object() => {
+                let agent: pong_agents::AgentConfig =
+                    serde_json::from_value(v.clone()).expect("an agent config reads back");
+                matches!(agent.budget(), Some(pong_agents::Budget::Time(_)))
+            }
             Value::Object(o) => o.iter().any(|(k, x)| {
                 let modelled = o.contains_key("frames_per_ms");
                 (k.ends_with("_ms") && !modelled && x.as_array().is_some_and(|a| !a.is_empty()))
@@ -327,10 +328,12 @@ mod tests {
                 .any(|&s| plays_against_the_clock(&exp.config(s, 1).unwrap()));
             assert_eq!(exp.timed(), clock, "{}", exp.id());
         }
-        let agent = serde_json::json!({"search": ["rollout-dvn:horizon=20,budget=1ms"]});
+        let timed = pong_agents::AgentConfig::parse("rollout-dvn:budget=1ms").unwrap();
+        let framed = pong_agents::AgentConfig::parse("rollout:budget=5600frames").unwrap();
+        let agent = serde_json::json!({"search": [{"label": "x", "agent": timed}]});
         assert!(plays_against_the_clock(&agent));
         assert!(!plays_against_the_clock(
-            &serde_json::json!({"a": "rollout:budget=5600frames", "time_ms": []})
+            &serde_json::json!({"a": framed, "time_ms": [], "label": "budget=1ms"})
         ));
     }
 

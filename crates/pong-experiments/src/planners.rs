@@ -19,9 +19,11 @@
 
 use crate::beyond::{eval_cells, train_all, train_seeds, EvalCell, Job, Trained, EVAL_SEED};
 use crate::common::env;
+use crate::common::Named;
 use crate::experiment::{Agreement, Io, Outcome, Scale};
 use crate::stats::{bootstrap_mean_ci, mean};
 use pong_agents::learn::general::{GeneralConfig, Source};
+use pong_agents::AgentConfig;
 use pong_agents::Checkpoint;
 use pong_env::Game;
 use pong_run::plot::{Chart, Series};
@@ -48,7 +50,7 @@ pub struct Config {
     pub strengths: Vec<f64>,
     /// Planners without a budget (`greedy` needs none). Planners without a network are compared
     /// with RR + DVN on the strong net.
-    pub planners: Vec<String>,
+    pub planners: Vec<Named>,
     /// Frame budgets a decision (`budget=Nframes`).
     pub frames: Vec<u64>,
     /// Real-time budgets a decision, ms.
@@ -127,7 +129,7 @@ pub fn config(scale: Scale, seed: u64) -> Config {
         // Validation scores (cap 30) of 3 and 10.6: what a player missing each ball with a
         // fixed chance scores at cap 30 when it averages 3 and 8 at cap 15.
         strengths: scale.pick(vec![1.0], vec![0.35, 1.0], vec![0.1, 0.35, 1.0]),
-        planners: PLANNERS.map(String::from).to_vec(),
+        planners: PLANNERS.map(Named::new).to_vec(),
         frames: scale.pick(vec![20], vec![20, 1000], vec![2, 20, 200, 1000, 5600]),
         // No 10 ms: its cells alone would take the full run ~2 hours, and 1 ms already buys
         // RR + DVN 33 000–45 000 frames, over five times the thesis's 10 ms in Python (5 600
@@ -149,11 +151,20 @@ enum Budget {
 }
 
 impl Budget {
-    fn key(self) -> String {
+    /// `agent` with this budget (`None`: as it is).
+    fn apply(self, agent: &AgentConfig) -> AgentConfig {
         match self {
-            Budget::None => String::new(),
-            Budget::Frames(f) => format!("budget={f}frames"),
-            Budget::Ms(ms) => format!("budget={ms}ms"),
+            Budget::None => agent.clone(),
+            Budget::Frames(f) => agent.clone().with_budget(pong_agents::Budget::Frames(f)),
+            Budget::Ms(ms) => agent.clone().with_budget(pong_agents::Budget::from_ms(ms)),
+        }
+    }
+    /// The budget as the CSV's `budget` column writes it.
+    fn column(self) -> String {
+        match self {
+            Budget::None => "none".into(),
+            Budget::Frames(f) => format!("{f}frames"),
+            Budget::Ms(ms) => format!("{ms}ms"),
         }
     }
     fn label(self) -> String {
@@ -340,13 +351,14 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         .map(|&f| Budget::Frames(f))
         .chain(c.time_ms.iter().map(|&ms| Budget::Ms(ms)))
         .collect();
-    let with_net = |p: &str| p == "greedy" || p.contains("-dvn");
+    let with_net = |p: &Named| p.agent.uses_net();
+    let is_greedy = |p: &Named| matches!(p.agent, AgentConfig::Greedy(_));
     let per_game: u64 = c
         .planners
         .iter()
         .map(|p| {
             let nets = if with_net(p) { c.strengths.len() } else { 1 } as u64;
-            let b = if p == "greedy" { 1 } else { budgets.len() } as u64;
+            let b = if is_greedy(p) { 1 } else { budgets.len() } as u64;
             nets * b * c.episodes
         })
         .sum();
@@ -381,7 +393,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
             files.push(io.rel(&n.path));
         }
         // Every cell of the game, then all of them played side by side.
-        let mut todo: Vec<(String, Budget, Option<&Net>, String)> = Vec::new();
+        let mut todo: Vec<(String, Budget, Option<&Net>, AgentConfig)> = Vec::new();
         for p in &c.planners {
             let nets_for: Vec<Option<&Net>> = if with_net(p) {
                 nets.iter().map(Some).collect()
@@ -389,18 +401,13 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
                 vec![None]
             };
             for net in nets_for {
-                let bs: &[Budget] = if p == "greedy" {
+                let bs: &[Budget] = if is_greedy(p) {
                     &[Budget::None]
                 } else {
                     &budgets
                 };
                 for &b in bs {
-                    let spec = match (p.contains(':'), b) {
-                        (_, Budget::None) => p.clone(),
-                        (true, b) => format!("{p},{}", b.key()),
-                        (false, b) => format!("{p}:{}", b.key()),
-                    };
-                    todo.push((p.clone(), b, net, spec));
+                    todo.push((p.label.clone(), b, net, b.apply(&p.agent)));
                 }
             }
         }
@@ -490,11 +497,7 @@ fn table_csv(cells: &[Cell], c: &Config) -> anyhow::Result<String> {
             }
             _ => ",,".into(),
         };
-        let budget = if cell.budget.key().is_empty() {
-            "none".to_string()
-        } else {
-            cell.budget.key().trim_start_matches("budget=").to_string()
-        };
+        let budget = cell.budget.column();
         let wall = matches!(cell.budget, Budget::Ms(_));
         writeln!(
             s,

@@ -1,8 +1,8 @@
 //! Pictures of play: GIFs of single pong (the greedy best DVN) and double pong (RR).
 
-use crate::common::{budget, env};
+use crate::common::{agent, budget, env};
 use crate::experiment::{Agreement, Io, ModelRef, Outcome, Scale};
-use pong_agents::AgentSpec;
+use pong_agents::AgentConfig;
 use pong_env::Game;
 use serde::{Deserialize, Serialize};
 
@@ -14,7 +14,7 @@ pub struct Config {
     /// The DVN of single pong.
     pub dvn: ModelRef,
     /// The agent of double pong.
-    pub double: String,
+    pub double: AgentConfig,
     /// The first episode's seed.
     pub seed: u64,
 }
@@ -24,7 +24,7 @@ pub fn config(scale: Scale, seed: u64) -> Config {
     Config {
         frames: scale.pick(30, 300, 300),
         dvn: ModelRef::new("dvn-best.safetensors"),
-        double: budget(scale, "rollout:horizon=30,budget=5600frames"),
+        double: budget(scale, agent("rollout:horizon=30,budget=5600frames")),
         seed,
     }
 }
@@ -35,11 +35,16 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     let mut facts = Vec::new();
     let mut files = Vec::new();
     for (file, env_name, agent, model) in [
-        ("play-single.gif", "small", "greedy", Some(&c.dvn)),
-        ("play-double.gif", "double", c.double.as_str(), None),
+        (
+            "play-single.gif",
+            "small",
+            AgentConfig::greedy(),
+            Some(&c.dvn),
+        ),
+        ("play-double.gif", "double", c.double.clone(), None),
     ] {
         let game = Game::new(env(env_name)?)?;
-        let spec = AgentSpec::parse(agent)?;
+        let spec = &agent;
         let models = io.models(model, None)?;
         let factory = spec.factory(&game, &models.inputs())?;
         pong_run::gif::render_gif(&game, factory().as_mut(), c.seed, c.frames, &io.path(file))?;

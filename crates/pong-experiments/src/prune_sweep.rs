@@ -3,11 +3,13 @@
 
 use crate::common::eval;
 use crate::experiment::Io;
-use pong_agents::EvalReport;
+use pong_agents::spec::{Prune, PruneConfig, RolloutAgentConfig};
+use pong_agents::{AgentConfig, Budget, EvalReport, RolloutConfig};
 use pong_env::Game;
 use pong_run::files::write_text;
 use pong_run::plot::{write_chart, Chart, Series};
 use pong_run::Models;
+use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 
 /// Mean and standard error of the per-episode hit differences `a − b` (same seeds).
@@ -63,11 +65,44 @@ pub struct Sweep<'a> {
     /// Frame budgets a decision.
     pub budgets: &'a [u64],
     /// Pruning modes, `false` (none) first.
-    pub modes: &'a [String],
+    pub modes: &'a [PruneMode],
     /// Episodes a point.
     pub episodes: u64,
     /// Episode i uses seed `seed + i`.
     pub seed: u64,
+}
+
+/// A pruning mode of the sweep, with the label its CSV rows and plot give it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PruneMode {
+    /// The label (the mode's options as an AGENT string writes them).
+    pub label: String,
+    /// Where and at which threshold to prune.
+    pub prune: PruneConfig,
+}
+
+impl PruneMode {
+    /// Pruning `prune`, at the checkpoint's threshold or at `fthreshold`.
+    pub fn new(label: &str, prune: Prune, fthreshold: Option<f32>) -> Self {
+        PruneMode {
+            label: label.to_string(),
+            prune: PruneConfig { prune, fthreshold },
+        }
+    }
+}
+
+impl std::fmt::Display for PruneMode {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.label)
+    }
+}
+
+/// RR + DVN at D = 20 pruning per `prune`.
+fn pruning(prune: PruneConfig) -> AgentConfig {
+    AgentConfig::RolloutDvn(RolloutAgentConfig {
+        search: RolloutConfig::default(),
+        prune,
+    })
 }
 
 /// Runs the sweep, writes `fnet-pruning.csv` / `.svg` / `.png`, and returns a fact line per
@@ -83,8 +118,8 @@ pub fn run(s: &Sweep, io: &Io) -> anyhow::Result<(Vec<(String, String)>, bool)> 
     for &b in s.budgets {
         let mut base: Option<EvalReport> = None;
         for (k, mode) in s.modes.iter().enumerate() {
-            let spec = format!("rollout-dvn:horizon=20,budget={b}frames,prune={mode}");
-            let r = eval(io, s.game, &spec, s.models, n_prune, s.seed)?;
+            let agent = pruning(mode.prune).with_budget(Budget::Frames(b));
+            let r = eval(io, s.game, &agent, s.models, n_prune, s.seed)?;
             // Paired over the same episode seeds: the difference's standard error.
             let (diff, se_diff) = match &base {
                 Some(u) => paired_diff(&r, u),
@@ -151,7 +186,7 @@ pub fn run(s: &Sweep, io: &Io) -> anyhow::Result<(Vec<(String, String)>, bool)> 
         let this = !better.is_empty() && worse == 0;
         pays |= this;
         facts.push((
-            format!("pruning pays? slow racket, `rollout-dvn:horizon=20,prune={mode}`, improved F"),
+            format!("pruning pays? slow racket, `{}`, improved F", pruning(mode.prune)),
             format!(
                 "{}: more hits than without pruning at {ahead} of {} budgets (paired over the same seeds); by > 0.5 and > 2 standard errors at {}; as much fewer at {worse}; {}; {n_prune} episodes a point (`fnet-pruning.csv`)",
                 if this { "yes" } else { "no" },

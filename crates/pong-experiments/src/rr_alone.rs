@@ -3,6 +3,7 @@
 use crate::common::{budget, env, eval, pm, THESIS_10MS};
 use crate::experiment::{Io, Outcome, Scale};
 use crate::stats::{mean, se};
+use pong_agents::{AgentConfig, Budget, RolloutConfig};
 use pong_env::Game;
 use pong_run::plot::{moving_average, Chart, Series};
 use pong_run::Models;
@@ -17,7 +18,7 @@ pub struct Config {
     /// The search horizon D.
     pub horizon: u32,
     /// The agent, its budget scaled.
-    pub agent: String,
+    pub agent: AgentConfig,
     /// Episodes.
     pub episodes: u64,
     /// Episode i uses seed `seed + i`.
@@ -38,7 +39,10 @@ pub fn config(env_name: &str, horizon: u32, scale: Scale, seed: u64) -> Config {
         horizon,
         agent: budget(
             scale,
-            &format!("rollout:horizon={horizon},budget={THESIS_10MS}frames"),
+            AgentConfig::rollout(
+                false,
+                RolloutConfig::new(horizon, Budget::Frames(THESIS_10MS)),
+            ),
         ),
         episodes,
         seed,

@@ -1,12 +1,14 @@
 //! The stress table on the real clock (ours, not the thesis's): every agent at every time
 //! budget and simulated cost a frame, its DVN's own cost charged to the budget.
 
-use crate::common::{env, eval};
+use crate::common::{env, eval, Named};
 use crate::experiment::{Agreement, Io, ModelRef, Outcome, Scale};
+use pong_agents::{Budget, SimCost};
 use pong_env::Game;
 use pong_run::plot::{Chart, Series};
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
+use std::time::Duration;
 
 /// Everything the stress table's run reads.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -19,7 +21,7 @@ pub struct Config {
     pub episodes: u64,
     /// The agents, `budget` and `cost` appended: RR, RR + DVN, RR + DVN with common random
     /// numbers across root actions.
-    pub agents: Vec<String>,
+    pub agents: Vec<Named>,
     /// The DVN of the `-dvn` agents.
     pub dvn: ModelRef,
     /// Episode i uses seed `seed + i`.
@@ -40,7 +42,7 @@ pub fn config(scale: Scale, seed: u64) -> Config {
             "rollout-dvn:horizon=20",
             "rollout-dvn:horizon=20,crn=true",
         ]
-        .map(String::from)
+        .map(Named::new)
         .to_vec(),
         dvn: ModelRef::new("dvn-moderate.safetensors"),
         seed,
@@ -65,14 +67,24 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     let mut series = Vec::new();
     let mut at: Vec<Row> = Vec::new();
     let names = ["RR", "RR + DVN", "RR + DVN, CRN"];
-    for (k, agent) in c.agents.iter().enumerate() {
+    for (
+        k,
+        Named {
+            label: agent,
+            agent: spec,
+        },
+    ) in c.agents.iter().enumerate()
+    {
         for (j, &cost) in c.costs_us.iter().enumerate() {
             let mut pts = Vec::new();
             for &ms in &c.budgets_ms {
                 io.bar
                     .set_message(format!("{agent} at {ms} ms, {cost} µs a frame"));
-                let spec = format!("{agent},budget={ms}ms,cost={cost}us");
-                let r = eval(io, &game, &spec, &dvn, n, c.seed)?;
+                let cell = spec
+                    .clone()
+                    .with_budget(Budget::from_ms(ms))
+                    .with_cost(SimCost::new(Duration::from_micros(cost.into())));
+                let r = eval(io, &game, &cell, &dvn, n, c.seed)?;
                 writeln!(
                     csv,
                     "{ms},{cost},\"{agent}\",{:.4},{:.4},{:.1},{:.0}",
@@ -110,7 +122,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     let mut facts = vec![("episodes a point".into(), n.to_string())];
     for (k, cost, pts) in &at {
         facts.push((
-            format!("{}, {cost} µs a frame", c.agents[*k]),
+            format!("{}, {cost} µs a frame", c.agents[*k].label),
             pts.iter()
                 .map(|(ms, h, f)| format!("{ms} ms: {h:.2} ({f:.0} frames)"))
                 .collect::<Vec<_>>()

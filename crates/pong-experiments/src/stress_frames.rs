@@ -5,6 +5,7 @@
 use crate::common::{env, eval, pm, FRAMES_PER_MS};
 use crate::experiment::{Io, ModelRef, Outcome, Scale};
 use crate::stats::mean;
+use pong_agents::{AgentConfig, Budget, RolloutConfig};
 use pong_env::Game;
 use pong_run::plot::{moving_average, Chart, Series};
 use pong_run::Models;
@@ -124,8 +125,9 @@ fn sweep(c: &Config, io: &Io, game: &Game, dvn: &Models) -> anyhow::Result<Swept
             let mut ses = Vec::new();
             let mut hits = Vec::new();
             for &ms in budgets {
-                let spec = format!("{name}:horizon={h},budget={}frames", frames(c, ms));
-                let r = eval(io, game, &spec, dvn, n, c.seed)?;
+                let budget = Budget::Frames(frames(c, ms));
+                let agent = AgentConfig::rollout(k == 1, RolloutConfig::new(h, budget));
+                let r = eval(io, game, &agent, dvn, n, c.seed)?;
                 pts.push((ms, r.mean_hits));
                 ses.push(r.stderr_hits());
                 hits.push(r.hits());
@@ -169,7 +171,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     io.bar
         .set_length(n * (2 * hs.len() * budgets.len()) as u64 + n);
     let dvn = io.models(Some(&c.dvn), None)?;
-    let greedy = eval(io, &game, "greedy", &dvn, n, c.seed)?;
+    let greedy = eval(io, &game, &AgentConfig::greedy(), &dvn, n, c.seed)?;
     let Swept {
         mut csv,
         lines,

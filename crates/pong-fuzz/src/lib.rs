@@ -63,12 +63,12 @@ pub fn agent(data: &[u8]) {
     let Ok(spec) = AgentSpec::parse(text) else {
         return;
     };
-    let small_budget = match spec.options.get("budget").map(|b| Budget::parse(b)) {
-        None => false,
-        Some(Ok(Budget::Count(n) | Budget::Frames(n))) => n <= 2_000,
-        Some(_) => false,
-    };
-    let cheap_cost = !spec.options.contains_key("cost");
+    // A parsed agent writes back to a string that parses to the same agent.
+    let back = AgentSpec::parse(&spec.to_string());
+    assert_eq!(back.as_ref(), Ok(&spec), "`{text}` wrote back as `{spec}`");
+    let small_budget =
+        matches!(spec.budget(), Some(Budget::Count(n) | Budget::Frames(n)) if n <= 2_000);
+    let cheap_cost = !spec.options().iter().any(|(k, _)| *k == "cost");
     for cfg in [EnvConfig::small(), EnvConfig::double()] {
         let game = Game::new(cfg).expect("preset");
         match spec.factory(&game, &AgentInputs::default()) {

@@ -3,7 +3,8 @@
 use rand::Rng;
 
 /// How ties in an argmax are broken (docs/algorithms.md §4).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Ties {
     /// Uniformly at random among the best, with the agent's RNG.
     #[default]

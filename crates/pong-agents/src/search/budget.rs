@@ -1,11 +1,13 @@
 //! Budgets per decision ([`Budget`]), how a decision's use of it is metered ([`Meter`]), and
 //! the simulated cost a frame ([`SimCost`]).
 
+use std::fmt;
 use std::hint::black_box;
 use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 
-/// How much search one decision may do.
+/// How much search one decision may do. Written and read as its text (`10ms`, `60iters`,
+/// `5600frames`; [`Budget::parse`] and `Display`), in configs too.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Budget {
     /// Wall-clock time per decision.
@@ -32,6 +34,13 @@ pub enum BudgetError {
     },
 }
 
+/// A search agent's budget when none is given.
+pub const DEFAULT_BUDGET: Budget = Budget::Time(Duration::from_millis(10));
+/// A playout's horizon D when none is given (frames, the first action included).
+pub const DEFAULT_HORIZON: u32 = 20;
+/// The discount γ a frame of a search agent without a network discount of its own.
+pub const DEFAULT_GAMMA: f32 = 0.95;
+
 /// The largest time budget a decision may have.
 pub const MAX_TIME: Duration = Duration::from_secs(60);
 /// The largest playout or iteration count a decision may have.
@@ -40,7 +49,7 @@ pub const MAX_COUNT: u64 = 10_000_000;
 pub const MAX_FRAMES: u64 = 1_000_000_000;
 
 impl Budget {
-    /// Parses `10ms`, `500us`, `0.5ms`, `1s`, `500rollouts`, `60iters`, `20000frames`.
+    /// Parses `10ms`, `500us`, `0.5ms`, `1s`, `250000ns`, `500rollouts`, `60iters`, `20000frames`.
     pub fn parse(text: &str) -> Result<Self, BudgetError> {
         let t = text.trim();
         let split = t
@@ -69,6 +78,7 @@ impl Budget {
             "s" => value,
             "ms" => value / 1e3,
             "us" | "µs" => value / 1e6,
+            "ns" => value / 1e9,
             "rollouts" | "iters" => {
                 return Ok(Budget::Count(count(
                     MAX_COUNT,
@@ -81,7 +91,70 @@ impl Budget {
         if seconds > MAX_TIME.as_secs_f64() {
             return Err(too_large("60 s"));
         }
-        Ok(Budget::Time(Duration::from_secs_f64(seconds)))
+        match duration_of(value, unit, seconds) {
+            // Below a nanosecond: no budget at all, and it would not write back.
+            d if d.is_zero() => Err(bad()),
+            d => Ok(Budget::Time(d)),
+        }
+    }
+}
+
+impl Budget {
+    /// `ms` milliseconds a decision, as `Budget::parse` reads `{ms}ms`.
+    pub fn from_ms(ms: f64) -> Budget {
+        Budget::Time(duration_of(ms, "ms", ms / 1e3))
+    }
+}
+
+/// `value` `unit`s as a duration, exact for a whole number of units (so that a budget written
+/// by `Display` reads back to the same nanosecond), else the nearest to `seconds`.
+fn duration_of(value: f64, unit: &str, seconds: f64) -> Duration {
+    let per_unit: u64 = match unit {
+        "s" => 1_000_000_000,
+        "ms" => 1_000_000,
+        "us" | "µs" => 1_000,
+        _ => 1,
+    };
+    if value.fract() == 0.0 {
+        Duration::from_nanos(value as u64 * per_unit)
+    } else {
+        Duration::from_secs_f64(seconds)
+    }
+}
+
+impl fmt::Display for Budget {
+    /// The text [`Budget::parse`] reads back to the same budget: a time in the largest of
+    /// s, ms, us and ns that it is a whole number of.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            Budget::Time(d) => write_duration(f, d),
+            Budget::Count(n) => write!(f, "{n}iters"),
+            Budget::Frames(n) => write!(f, "{n}frames"),
+        }
+    }
+}
+
+/// `d` in the largest of s, ms, us and ns that it is a whole number of.
+fn write_duration(f: &mut fmt::Formatter<'_>, d: Duration) -> fmt::Result {
+    let ns = d.as_nanos();
+    for (unit, per) in [("s", 1_000_000_000), ("ms", 1_000_000), ("us", 1_000)] {
+        if ns.is_multiple_of(per) {
+            return write!(f, "{}{unit}", ns / per);
+        }
+    }
+    write!(f, "{ns}ns")
+}
+
+impl serde::Serialize for Budget {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_str(self)
+    }
+}
+
+impl<'de> serde::Deserialize<'de> for Budget {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let text = String::deserialize(d)?;
+        Budget::parse(&text).map_err(serde::de::Error::custom)
     }
 }
 
@@ -157,6 +230,45 @@ fn burn(n: u64) {
     black_box(x);
 }
 
+impl fmt::Display for SimCost {
+    /// `0` when free, else the cost a frame as a time (`50us`), as the `cost` option reads it.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.per_frame.is_zero() {
+            write!(f, "0")
+        } else {
+            write_duration(f, self.per_frame)
+        }
+    }
+}
+
+impl std::str::FromStr for SimCost {
+    type Err = BudgetError;
+    /// `0` (with or without a unit) or a time a frame (`50us`).
+    fn from_str(text: &str) -> Result<Self, BudgetError> {
+        let num = text.trim_end_matches(|c: char| c.is_ascii_alphabetic() || c == 'µ');
+        if num.trim().parse::<f64>().is_ok_and(|x| x == 0.0) {
+            return Ok(SimCost::default());
+        }
+        match Budget::parse(text)? {
+            Budget::Time(d) => Ok(SimCost::new(d)),
+            _ => Err(BudgetError::Malformed(text.to_string())),
+        }
+    }
+}
+
+impl serde::Serialize for SimCost {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_str(self)
+    }
+}
+
+impl<'de> serde::Deserialize<'de> for SimCost {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let text = String::deserialize(d)?;
+        text.parse().map_err(serde::de::Error::custom)
+    }
+}
+
 impl SimCost {
     /// A cost of `per_frame` per simulated frame (calibrated on first use).
     pub fn new(per_frame: Duration) -> Self {
@@ -201,6 +313,7 @@ mod tests {
             "10parsecs",
             "nanms",
             "infms",
+            "0.000000001us",
         ] {
             assert!(
                 matches!(Budget::parse(bad), Err(BudgetError::Malformed(_))),

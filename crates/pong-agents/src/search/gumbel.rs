@@ -31,23 +31,27 @@
 //! reproducible, time is not); simulations stop when the budget is spent.
 
 use super::rollout::{random_playout, LEAF_BATCH};
-use super::{Budget, Carry, Leaf, Meter, SimCost};
+use super::{Budget, Carry, Leaf, Meter, SimCost, DEFAULT_BUDGET, DEFAULT_GAMMA, DEFAULT_HORIZON};
 use crate::policy::{agent_seed, Agent};
 use pong_env::{Game, State, MAX_ACTIONS};
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 
 /// How the Gumbel root picks its move once the budget is spent.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum GumbelFinal {
     /// The best mean Q among the most visited actions.
+    #[default]
     Q,
     /// mctx's rule: the best `g + logits + σ(q̂)` among the most visited actions.
     Score,
 }
 
-/// Settings of a Gumbel-root agent.
-#[derive(Clone, Debug)]
+/// Settings of a Gumbel-root agent; the fields are named as the AGENT keys of
+/// docs/algorithms.md §5.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct GumbelConfig {
     /// Budget per decision: simulations (`60iters`), frames or time.
     pub budget: Budget,
@@ -57,12 +61,20 @@ pub struct GumbelConfig {
     pub gumbel_scale: f32,
     /// Frames a simulation plays, the root action included (≥ 1).
     pub horizon: u32,
-    /// Discount γ.
-    pub gamma: f32,
+    /// Discount γ; `None`: the value network's own (general recipe), else [`DEFAULT_GAMMA`].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gamma: Option<f32>,
     /// Busy work per simulated frame.
     pub cost: SimCost,
     /// How the move is picked.
+    #[serde(rename = "final")]
     pub final_move: GumbelFinal,
+}
+
+impl Default for GumbelConfig {
+    fn default() -> Self {
+        GumbelConfig::new(DEFAULT_BUDGET)
+    }
 }
 
 impl GumbelConfig {
@@ -73,8 +85,8 @@ impl GumbelConfig {
             budget,
             k: MAX_ACTIONS,
             gumbel_scale: 1.0,
-            horizon: 20,
-            gamma: 0.95,
+            horizon: DEFAULT_HORIZON,
+            gamma: None,
             cost: SimCost::default(),
             final_move: GumbelFinal::Q,
         }
@@ -274,6 +286,8 @@ pub(crate) fn sequential_halving(
 #[derive(Clone, Debug)]
 pub struct GumbelAgent {
     cfg: GumbelConfig,
+    /// `cfg`'s discount, resolved.
+    gamma: f32,
     leaf: Leaf,
     rng: Pcg64Mcg,
     sim: u64,
@@ -284,6 +298,7 @@ pub struct GumbelAgent {
 /// One decision's simulations by the agent: playouts with batched leaves.
 struct Playouts<'a> {
     cfg: &'a GumbelConfig,
+    gamma: f32,
     leaf: &'a mut Leaf,
     rng: &'a mut Pcg64Mcg,
     game: &'a Game,
@@ -321,7 +336,7 @@ impl Simulations for Playouts<'_> {
             self.root,
             a,
             self.cfg.horizon,
-            self.cfg.gamma,
+            self.gamma,
             &self.cfg.cost,
             self.rng,
             &mut self.meter,
@@ -358,6 +373,7 @@ impl GumbelAgent {
     /// `gumbel` with `Leaf::Zero`, `gumbel-dvn` with `Leaf::Dvn`.
     pub fn new(cfg: GumbelConfig, leaf: Leaf) -> Self {
         GumbelAgent {
+            gamma: cfg.gamma.unwrap_or(DEFAULT_GAMMA),
             cfg,
             leaf,
             rng: Pcg64Mcg::seed_from_u64(0),
@@ -395,6 +411,7 @@ impl GumbelAgent {
         let mut stats = RootStats::new(na, g, raw);
         let mut sims = Playouts {
             cfg: &self.cfg,
+            gamma: self.gamma,
             leaf: &mut self.leaf,
             rng: &mut self.rng,
             game,
@@ -403,7 +420,7 @@ impl GumbelAgent {
             leaves: [State::default(); LEAF_BATCH],
             owners: [(0, 0.0); LEAF_BATCH],
             pending: 0,
-            weight: self.cfg.gamma.powi(self.cfg.horizon as i32),
+            weight: self.gamma.powi(self.cfg.horizon as i32),
         };
         let a = sequential_halving(
             &mut stats,

@@ -15,7 +15,7 @@
 //! that `c` need not match the reward scale (±100). Nothing allocates per iteration once the
 //! arrays have grown to the budget.
 
-use super::{Budget, Carry, Leaf, Meter, Pruner, SimCost};
+use super::{Budget, Carry, Leaf, Meter, Pruner, SimCost, DEFAULT_BUDGET, DEFAULT_GAMMA};
 use crate::policy::{agent_seed, argmax, Agent, Ties};
 use pong_env::{Game, State, MAX_ACTIONS};
 use rand::SeedableRng;
@@ -27,33 +27,45 @@ pub const ROOT: u32 = 0;
 pub const UNEXPANDED: u32 = u32::MAX;
 
 /// How the final move is chosen.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum FinalMove {
     /// Most visited root child.
+    #[default]
     Visits,
     /// Root child with the best mean value.
     Q,
 }
 
-/// Settings of an MCTS agent.
-#[derive(Clone, Debug)]
+/// Settings of an MCTS agent; the fields are named as the AGENT keys of docs/algorithms.md §5.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct MctsConfig {
     /// Budget per decision (iterations, frames or time).
     pub budget: Budget,
     /// UCB exploration constant c (thesis: √2; 100 on exploration moves).
     pub c: f32,
-    /// Discount γ of backed-up returns.
-    pub gamma: f32,
+    /// Discount γ of backed-up returns; `None`: the value network's own (general recipe),
+    /// else [`DEFAULT_GAMMA`].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gamma: Option<f32>,
     /// Keep the chosen child's subtree for the next decision.
     pub reuse: bool,
     /// Min-max normalise Q to [0, 1] inside UCB.
     pub norm: bool,
     /// How the move is chosen.
+    #[serde(rename = "final")]
     pub final_move: FinalMove,
     /// Busy work per simulated frame.
     pub cost: SimCost,
     /// Tie breaking (UCB and the final move).
     pub ties: Ties,
+}
+
+impl Default for MctsConfig {
+    fn default() -> Self {
+        MctsConfig::new(DEFAULT_BUDGET)
+    }
 }
 
 impl MctsConfig {
@@ -63,7 +75,7 @@ impl MctsConfig {
         MctsConfig {
             budget,
             c: std::f32::consts::SQRT_2,
-            gamma: 0.95,
+            gamma: None,
             reuse: false,
             norm: false,
             final_move: FinalMove::Visits,
@@ -152,6 +164,8 @@ impl Tree {
 #[derive(Clone, Debug)]
 pub struct MctsAgent {
     cfg: MctsConfig,
+    /// `cfg`'s discount, resolved.
+    gamma: f32,
     leaf: Leaf,
     rng: Pcg64Mcg,
     /// The tree of the current decision.
@@ -175,6 +189,7 @@ impl MctsAgent {
     /// MCTS with `leaf` as the value of expanded nodes (`Leaf::Zero`: reward only).
     pub fn new(cfg: MctsConfig, leaf: Leaf) -> Self {
         MctsAgent {
+            gamma: cfg.gamma.unwrap_or(DEFAULT_GAMMA),
             cfg,
             leaf,
             rng: Pcg64Mcg::seed_from_u64(0),
@@ -274,7 +289,7 @@ impl MctsAgent {
             rec.value = if term[a] {
                 rec.reward
             } else {
-                rec.reward + self.cfg.gamma * values[a]
+                rec.reward + self.gamma * values[a]
             };
         }
         if let Some(p) = self
@@ -350,7 +365,7 @@ impl MctsAgent {
                 return;
             }
             node = rec.parent;
-            g = self.tree.node[node as usize].reward + self.cfg.gamma * g;
+            g = self.tree.node[node as usize].reward + self.gamma * g;
         }
     }
 
@@ -475,7 +490,7 @@ mod tests {
             MctsConfig {
                 budget: Budget::Count(iters),
                 c: std::f32::consts::SQRT_2,
-                gamma: 0.95,
+                gamma: Some(0.95),
                 reuse,
                 norm: false,
                 final_move: FinalMove::Visits,
@@ -581,7 +596,7 @@ mod tests {
         let cfg = MctsConfig {
             budget: Budget::Count(10),
             c: std::f32::consts::SQRT_2,
-            gamma: 0.95,
+            gamma: Some(0.95),
             reuse: false,
             norm: false,
             final_move: FinalMove::Visits,

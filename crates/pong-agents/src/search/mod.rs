@@ -16,7 +16,9 @@ pub mod mcts;
 mod prune;
 pub mod rollout;
 
-pub use budget::{Budget, BudgetError, Meter, SimCost};
+pub use budget::{
+    Budget, BudgetError, Meter, SimCost, DEFAULT_BUDGET, DEFAULT_GAMMA, DEFAULT_HORIZON,
+};
 pub use gumbel::{GumbelAgent, GumbelConfig, GumbelFinal};
 pub use leaf::Leaf;
 pub use mcts::{FinalMove, MctsAgent, MctsConfig};

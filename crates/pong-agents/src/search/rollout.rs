@@ -9,7 +9,9 @@
 //! `hit_cap` and `max_steps`. RR + DVN evaluates the leaves of up to [`LEAF_BATCH`] playouts in
 //! one batched forward pass.
 
-use super::{Budget, Carry, Leaf, Meter, Pruner, SimCost};
+use super::{
+    Budget, Carry, Leaf, Meter, Pruner, SimCost, DEFAULT_BUDGET, DEFAULT_GAMMA, DEFAULT_HORIZON,
+};
 use crate::policy::{agent_seed, argmax, Agent, Ties};
 use pong_env::{Game, State, MAX_ACTIONS};
 use rand::{Rng, SeedableRng};
@@ -18,15 +20,17 @@ use rand_pcg::Pcg64Mcg;
 /// Playouts whose leaves are evaluated together (RR + DVN).
 pub const LEAF_BATCH: usize = 16;
 
-/// Settings of a rollout agent.
-#[derive(Clone, Debug)]
+/// Settings of a rollout agent; the fields are named as the AGENT keys of docs/algorithms.md §5.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct RolloutConfig {
     /// Horizon D: frames per playout, the first action included (≥ 1).
     pub horizon: u32,
     /// Budget per decision.
     pub budget: Budget,
-    /// Discount γ.
-    pub gamma: f32,
+    /// Discount γ; `None`: the value network's own (general recipe), else [`DEFAULT_GAMMA`].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gamma: Option<f32>,
     /// Busy work per simulated frame.
     pub cost: SimCost,
     /// Tie breaking of the final argmax.
@@ -37,6 +41,12 @@ pub struct RolloutConfig {
     pub crn: bool,
 }
 
+impl Default for RolloutConfig {
+    fn default() -> Self {
+        RolloutConfig::new(DEFAULT_HORIZON, DEFAULT_BUDGET)
+    }
+}
+
 impl RolloutConfig {
     /// docs/algorithms.md §4's defaults with `horizon` and `budget`: γ = 0.95, no simulated cost, random
     /// ties, no common random numbers.
@@ -44,7 +54,7 @@ impl RolloutConfig {
         RolloutConfig {
             horizon,
             budget,
-            gamma: 0.95,
+            gamma: None,
             cost: SimCost::default(),
             ties: Ties::Random,
             crn: false,
@@ -92,6 +102,8 @@ pub(crate) fn random_playout(
 #[derive(Clone, Debug)]
 pub struct RolloutAgent {
     cfg: RolloutConfig,
+    /// `cfg`'s discount, resolved.
+    gamma: f32,
     leaf: Leaf,
     rng: Pcg64Mcg,
     sim: u64,
@@ -108,6 +120,7 @@ impl RolloutAgent {
     /// RR with `leaf = Leaf::Zero`, RR + DVN with `Leaf::Dvn`.
     pub fn new(cfg: RolloutConfig, leaf: Leaf) -> Self {
         RolloutAgent {
+            gamma: cfg.gamma.unwrap_or(DEFAULT_GAMMA),
             cfg,
             leaf,
             rng: Pcg64Mcg::seed_from_u64(0),
@@ -167,7 +180,7 @@ impl RolloutAgent {
         meter: &mut Meter,
     ) -> (f32, State, bool) {
         if !(self.prune_playouts && self.pruner.is_some()) {
-            let (h, g, cost) = (self.cfg.horizon, self.cfg.gamma, self.cfg.cost);
+            let (h, g, cost) = (self.cfg.horizon, self.gamma, self.cfg.cost);
             return random_playout(game, root, a0, h, g, &cost, &mut self.rng, meter);
         }
         let mut s = *root;
@@ -182,7 +195,7 @@ impl RolloutAgent {
                 st
             };
             ret += disc * st.reward as f32;
-            disc *= self.cfg.gamma;
+            disc *= self.gamma;
             if st.terminated {
                 return (ret, s, false);
             }
@@ -262,7 +275,7 @@ impl RolloutAgent {
         self.q[..n_actions].fill(0.0);
         self.n[..n_actions].fill(0);
         let mut meter = Meter::start(self.cfg.budget);
-        let weight = self.cfg.gamma.powi(self.cfg.horizon as i32);
+        let weight = self.gamma.powi(self.cfg.horizon as i32);
         let mut leaves = [State::default(); LEAF_BATCH];
         let mut owners = [(0usize, 0.0f32); LEAF_BATCH];
         let mut m = 0;
@@ -371,7 +384,7 @@ mod tests {
             RolloutConfig {
                 horizon,
                 budget,
-                gamma: 0.95,
+                gamma: Some(0.95),
                 cost: SimCost::default(),
                 ties: Ties::First,
                 crn: false,

@@ -5,7 +5,8 @@
 
 use crate::args::BenchArgs;
 use pong_agents::nn::{loss, Adam, AdamConfig};
-use pong_agents::{Agent, AgentSpec, Leaf, MctsAgent, Mlp, MlpShape, RolloutAgent, ValueNet};
+use pong_agents::{Agent, Budget, Leaf, MctsAgent, MctsConfig, Mlp, MlpShape, RolloutAgent};
+use pong_agents::{RolloutConfig, ValueNet};
 use pong_env::{EnvConfig, Game, State, VecEnv};
 use rand::{Rng, RngExt, SeedableRng};
 use serde::Serialize;
@@ -41,8 +42,8 @@ fn mid_game(game: &Game) -> State {
 pub fn rollout_frames_per_s(secs: f64) -> f64 {
     let game = Game::new(EnvConfig::small()).expect("preset is valid");
     let s = mid_game(&game);
-    let spec = AgentSpec::parse("rollout:horizon=20,budget=20000frames").expect("valid spec");
-    let mut agent = RolloutAgent::new(spec.rollout_config().expect("valid spec"), Leaf::Zero);
+    let cfg = RolloutConfig::new(20, Budget::Frames(20_000));
+    let mut agent = RolloutAgent::new(cfg, Leaf::Zero);
     agent.reset(&game, 0);
     rate(secs, 20_000, || {
         black_box(agent.search(&game, &s));
@@ -53,8 +54,7 @@ pub fn rollout_frames_per_s(secs: f64) -> f64 {
 pub fn mcts_iters_per_s(secs: f64, iters: u64, leaf: Leaf) -> f64 {
     let game = Game::new(EnvConfig::small()).expect("preset is valid");
     let s = mid_game(&game);
-    let spec = AgentSpec::parse(&format!("mcts:budget={iters}iters")).expect("valid spec");
-    let mut agent = MctsAgent::new(spec.mcts_config().expect("valid spec"), leaf);
+    let mut agent = MctsAgent::new(MctsConfig::new(Budget::Count(iters)), leaf);
     agent.reset(&game, 0);
     rate(secs, iters, || {
         black_box(agent.search(&game, &s));

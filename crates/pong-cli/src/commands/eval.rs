@@ -94,7 +94,7 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
     );
     let mut summaries = Vec::new();
     for (spec, factory) in specs.iter().zip(factories) {
-        let bar = crate::progress::bar(args.episodes, args.json, &spec.name);
+        let bar = crate::progress::bar(args.episodes, args.json, spec.name());
         let report = evaluate(&game, factory, args.episodes, args.seed, &|| bar.inc(1));
         bar.finish_and_clear();
         let hits = report.episodes.iter().map(|e| e.hits);

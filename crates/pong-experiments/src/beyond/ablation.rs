@@ -8,6 +8,7 @@ use crate::common::env;
 use crate::experiment::{Agreement, Io, Outcome, Scale};
 use crate::stats::{ci95, mean};
 use pong_agents::learn::general::{GeneralConfig, Inputs, Source};
+use pong_agents::AgentConfig;
 use pong_env::Game;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
@@ -112,7 +113,14 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         let mut kept = Vec::new();
         for r in &runs {
             for (net, path) in [("kept", &r.kept), ("last", &r.last)] {
-                let rep = eval_with(io, &game, "greedy", Some(path), c.episodes, c.eval_seed)?;
+                let rep = eval_with(
+                    io,
+                    &game,
+                    &AgentConfig::greedy(),
+                    Some(path),
+                    c.episodes,
+                    c.eval_seed,
+                )?;
                 let hits: Vec<f64> = rep.hits();
                 let _ = writeln!(
                     csv,

@@ -5,6 +5,7 @@
 use super::{
     eval_cells, pct, per_seed, train_seeds, validation_chart, EvalCell, Trained, EVAL_SEED,
 };
+use crate::common::Named;
 use crate::experiment::{Agreement, Io, Outcome, Scale};
 use crate::stats::mean;
 use pong_agents::learn::general::{GeneralConfig, Source};
@@ -36,7 +37,7 @@ pub struct Config {
     /// The first evaluation episode's seed.
     pub eval_seed: u64,
     /// Search agents guided by the kept net.
-    pub search: Vec<String>,
+    pub search: Vec<Named>,
     /// Episodes per search agent and config.
     pub search_episodes: u64,
     /// Target: greedy mean over the configs, at least…
@@ -72,11 +73,11 @@ pub fn config(scale: Scale, seed: u64) -> Config {
         config_seed: CONFIG_SEED + seed,
         episodes: scale.pick(2, 20, 100),
         eval_seed: EVAL_SEED + seed,
-        search: vec![if smoke {
-            "rollout-dvn:horizon=20,budget=40frames".into()
+        search: vec![Named::new(if smoke {
+            "rollout-dvn:horizon=20,budget=40frames"
         } else {
-            "rollout-dvn:horizon=20,budget=1ms".into()
-        }],
+            "rollout-dvn:horizon=20,budget=1ms"
+        })],
         // 5 a config: an episode on a drawn config lasts ~20 000 decisions, 20 s at 1 ms.
         search_episodes: scale.pick(2, 2, 5),
         greedy_target: 14.0,
@@ -122,18 +123,18 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     let games = (0..c.configs)
         .map(|i| Ok(Game::new(c.family.sample(c.config_seed + i))?))
         .collect::<anyhow::Result<Vec<Game>>>()?;
-    let agents: Vec<String> = ["oracle".to_string(), "greedy".to_string()]
+    let agents: Vec<Named> = [Named::new("oracle"), Named::new("greedy")]
         .into_iter()
         .chain(c.search.iter().cloned())
         .collect();
     let cells: Vec<EvalCell> = games
         .iter()
         .flat_map(|game| {
-            agents.iter().map(move |agent| EvalCell {
+            agents.iter().map(move |named| EvalCell {
                 game,
-                agent: agent.clone(),
-                model: (agent != "oracle").then(|| net.kept.clone()),
-                episodes: if agent.contains("budget") {
+                agent: named.agent.clone(),
+                model: named.agent.uses_net().then(|| net.kept.clone()),
+                episodes: if named.agent.budget().is_some() {
                     c.search_episodes
                 } else {
                     c.episodes
@@ -144,7 +145,8 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     io.bar.set_message(format!("{} configs", c.configs));
     let reports = eval_cells(io, &cells, c.eval_seed)?;
     for (k, (cell, r)) in cells.iter().zip(&reports).enumerate() {
-        let (i, cfg, agent) = (k / agents.len(), cell.game.config(), &cell.agent);
+        let (i, cfg) = (k / agents.len(), cell.game.config());
+        let agent = &agents[k % agents.len()].label;
         let episodes = cell.episodes;
         let _ = writeln!(
             csv,
@@ -175,7 +177,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
             .map_or(0.0, |(_, v)| mean(v))
     };
     let greedy = score("greedy");
-    let search = c.search.iter().map(|a| score(a)).fold(0.0, f64::max);
+    let search = c.search.iter().map(|a| score(&a.label)).fold(0.0, f64::max);
     let met = greedy >= c.greedy_target || search >= c.search_target;
     let facts = by_agent
         .iter()

@@ -3,10 +3,11 @@
 //! net guiding search at a real-time budget, against targets fixed before the runs.
 
 use super::{eval_with, pct, per_seed, train_seeds, validation_chart, Trained, EVAL_SEED};
-use crate::common::env;
+use crate::common::{env, Named};
 use crate::experiment::{Agreement, Io, Outcome, Scale};
 use crate::stats::ci95;
 use pong_agents::learn::general::{GeneralConfig, Source};
+use pong_agents::{AgentConfig, Budget};
 use pong_env::Game;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
@@ -42,7 +43,7 @@ pub struct Config {
     /// The first evaluation episode's seed.
     pub eval_seed: u64,
     /// Search agents guided by each kept net.
-    pub search: Vec<String>,
+    pub search: Vec<Named>,
     /// Episodes per search agent.
     pub search_episodes: u64,
     /// The target, fixed before the runs.
@@ -166,10 +167,15 @@ impl Mastery {
                 .search
                 .iter()
                 .map(|a| {
+                    let named = Named::new(a);
                     if smoke {
-                        a.replace("budget=1ms", "budget=40frames")
+                        let agent = named.agent.with_budget(Budget::Frames(40));
+                        Named {
+                            label: agent.to_string(),
+                            agent,
+                        }
                     } else {
-                        a.to_string()
+                        named
                     }
                 })
                 .collect(),
@@ -216,7 +222,14 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     let mut rows = Vec::new();
     for r in &runs {
         for (net, path) in [("kept", &r.kept), ("last", &r.last)] {
-            let report = eval_with(io, &game, "greedy", Some(path), c.episodes, c.eval_seed)?;
+            let report = eval_with(
+                io,
+                &game,
+                &AgentConfig::greedy(),
+                Some(path),
+                c.episodes,
+                c.eval_seed,
+            )?;
             rows.push(Row {
                 seed: r.seed,
                 net,
@@ -224,7 +237,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
                 report,
             });
         }
-        for agent in &c.search {
+        for Named { label, agent } in &c.search {
             let report = eval_with(
                 io,
                 &game,
@@ -236,7 +249,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
             rows.push(Row {
                 seed: r.seed,
                 net: "kept",
-                agent: agent.clone(),
+                agent: label.clone(),
                 report,
             });
         }

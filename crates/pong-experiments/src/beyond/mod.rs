@@ -14,7 +14,7 @@ pub mod mastery;
 use crate::experiment::Io;
 use pong_agents::learn::general::{GeneralConfig, Source};
 use pong_agents::learn::EvalPoint;
-use pong_agents::{evaluate, AgentSpec, EvalReport};
+use pong_agents::{evaluate, AgentConfig, EvalReport};
 use pong_env::Game;
 use pong_run::plot::{Chart, Series};
 use pong_run::Models;
@@ -132,7 +132,7 @@ pub fn train_seeds(
 pub fn eval_with(
     io: &Io,
     game: &Game,
-    agent: &str,
+    agent: &AgentConfig,
     model: Option<&std::path::Path>,
     episodes: u64,
     seed: u64,
@@ -142,9 +142,8 @@ pub fn eval_with(
 }
 
 /// The net at `model` loaded for `agent`, or none for agents that take no net.
-fn models_for(agent: &str, model: Option<&std::path::Path>) -> anyhow::Result<Models> {
-    let needs_model = agent.starts_with("greedy") || agent.contains("-dvn");
-    Ok(Models::load(model.filter(|_| needs_model), None)?)
+fn models_for(agent: &AgentConfig, model: Option<&std::path::Path>) -> anyhow::Result<Models> {
+    Ok(Models::load(model.filter(|_| agent.uses_net()), None)?)
 }
 
 /// One evaluation of [`eval_cells`]: `agent` (with the net at `model`, for agents that take
@@ -152,8 +151,8 @@ fn models_for(agent: &str, model: Option<&std::path::Path>) -> anyhow::Result<Mo
 pub struct EvalCell<'a> {
     /// The game.
     pub game: &'a Game,
-    /// The agent spec.
-    pub agent: String,
+    /// The agent.
+    pub agent: AgentConfig,
     /// The network, for `greedy` and `-dvn` agents.
     pub model: Option<PathBuf>,
     /// Episodes, seeds `seed, seed + 1, …`.
@@ -169,7 +168,7 @@ pub fn eval_cells(io: &Io, cells: &[EvalCell], seed: u64) -> anyhow::Result<Vec<
         .iter()
         .map(|c| {
             let models = models_for(&c.agent, c.model.as_deref())?;
-            Ok(AgentSpec::parse(&c.agent)?.factory(c.game, &models.inputs())?)
+            Ok(c.agent.factory(c.game, &models.inputs())?)
         })
         .collect::<anyhow::Result<Vec<_>>>()?;
     let bar = io.bar;

@@ -1,0 +1,313 @@
+//! Agents and training actors built from an [`AgentConfig`], its network checkpoints checked
+//! against the game first.
+
+use super::{resolved_gamma, AgentConfig, Explore, MctsAgentConfig, Prune, PruneConfig, SpecError};
+use crate::learn::{Actor, DvnConfig, GreedyActor, SearchActor, ThesisMctsActor};
+use crate::nn::{Mlp, MlpShape, Output};
+use crate::policy::{Agent, DqnAgent, GreedyAgent, OracleAgent, RandomAgent};
+use crate::search::{GumbelAgent, Leaf, MctsAgent, Pruner, RolloutAgent};
+use crate::value::{Checkpoint, Features, ValueNet};
+use pong_env::{EnvConfig, Game};
+
+/// Makes fresh agents of one config (one per worker thread).
+pub type AgentFactory = Box<dyn Fn() -> Box<dyn Agent> + Sync>;
+
+/// What an agent may be built from besides its config.
+#[derive(Clone, Copy, Default)]
+pub struct AgentInputs<'a> {
+    /// The value or Q network (`--model`), with the path it came from.
+    pub model: Option<(&'a str, &'a Checkpoint)>,
+    /// The fail-state network (`--fnet`), with the path it came from.
+    pub fnet: Option<(&'a str, &'a Checkpoint)>,
+}
+
+impl AgentConfig {
+    fn bad(&self, reason: impl Into<String>) -> SpecError {
+        SpecError::BadOption {
+            agent: self.name().to_string(),
+            reason: reason.into(),
+        }
+    }
+
+    /// The checkpoint `kind` with `outputs` outputs that this agent needs, checked against the game.
+    fn net(
+        &self,
+        game: &Game,
+        inputs: &AgentInputs<'_>,
+        kind: &str,
+        outputs: usize,
+    ) -> Result<ValueNet, SpecError> {
+        let (path, c) = inputs
+            .model
+            .ok_or_else(|| SpecError::NeedsModel(self.name().to_string()))?;
+        c.check_fits(path, game, kind, outputs)
+            .map_err(|e| SpecError::Checkpoint(e.to_string()))?;
+        Ok(ValueNet::from_checkpoint(c))
+    }
+
+    /// The leaf of a search agent: zero without a network, else the DVN of `--model`.
+    fn leaf(&self, game: &Game, inputs: &AgentInputs<'_>) -> Result<Leaf, SpecError> {
+        if self.uses_net() {
+            Ok(Leaf::Dvn(Box::new(self.net(game, inputs, "dvn", 1)?)))
+        } else {
+            Ok(Leaf::Zero)
+        }
+    }
+
+    /// The pruner of `prune=true` or `prune=root` (which need `--fnet`) and whether it prunes
+    /// everywhere (`true`) or at the root only, or `None`. Its threshold is the checkpoint's
+    /// unless `fthreshold` says otherwise.
+    fn pruner(
+        &self,
+        p: &PruneConfig,
+        game: &Game,
+        inputs: &AgentInputs<'_>,
+    ) -> Result<Option<(Pruner, bool)>, SpecError> {
+        let everywhere = match p.prune {
+            Prune::Off => return Ok(None),
+            Prune::Everywhere => true,
+            Prune::Root => false,
+        };
+        let (path, c) = inputs
+            .fnet
+            .ok_or_else(|| self.bad("prune=true needs a fail-state network: give --fnet PATH"))?;
+        c.check_fits(path, game, "fnet", 1)
+            .map_err(|e| SpecError::Checkpoint(e.to_string()))?;
+        let threshold: f32 = match p.fthreshold {
+            Some(t) => t,
+            None => c
+                .extra
+                .get("threshold")
+                .and_then(|t| t.parse().ok())
+                .ok_or_else(|| {
+                    SpecError::Checkpoint(format!(
+                        "{path}: no threshold in the fail-state checkpoint"
+                    ))
+                })?,
+        };
+        Ok(Some((
+            Pruner::new(ValueNet::from_checkpoint(c), threshold),
+            everywhere,
+        )))
+    }
+
+    /// A factory for this agent, after checking its settings and inputs. An agent with a value
+    /// network and no `gamma` of its own discounts as the network was trained (the general
+    /// recipe records its discount): a leaf value is only meaningful under its own discount.
+    pub fn factory(
+        &self,
+        game: &Game,
+        inputs: &AgentInputs<'_>,
+    ) -> Result<AgentFactory, SpecError> {
+        self.validate()?;
+        let model_gamma = match self {
+            AgentConfig::Dqn(_) => None,
+            _ if self.uses_net() => inputs.model.and_then(|(_, c)| c.gamma_for(game)),
+            _ => None,
+        };
+        let gamma = |given: Option<f32>| Some(resolved_gamma(given, model_gamma));
+        match self {
+            AgentConfig::Random => Ok(Box::new(|| Box::new(RandomAgent::default()))),
+            AgentConfig::Oracle => Ok(Box::new(|| Box::new(OracleAgent::default()))),
+            AgentConfig::Greedy(g) => {
+                let v = self.net(game, inputs, "dvn", 1)?;
+                let agent = GreedyAgent::new(v, resolved_gamma(g.gamma, model_gamma), g.ties);
+                Ok(Box::new(move || Box::new(agent.clone())))
+            }
+            AgentConfig::Dqn(d) => {
+                let q = self.net(game, inputs, "dqn", game.n_actions())?;
+                let agent = DqnAgent::new(q, d.ties);
+                Ok(Box::new(move || Box::new(agent.clone())))
+            }
+            AgentConfig::Rollout(r) | AgentConfig::RolloutDvn(r) => {
+                let mut search = r.search.clone();
+                search.gamma = gamma(search.gamma);
+                let mut agent = RolloutAgent::new(search, self.leaf(game, inputs)?);
+                if let Some((p, everywhere)) = self.pruner(&r.prune, game, inputs)? {
+                    agent = agent.with_pruner(p, everywhere);
+                }
+                Ok(Box::new(move || Box::new(agent.clone())))
+            }
+            AgentConfig::Mcts(m) | AgentConfig::MctsDvn(m) => {
+                if m.explore.is_some() {
+                    return Err(self.bad("`explore` applies to train dvn --search mcts-dvn only"));
+                }
+                let mut search = m.search.clone();
+                search.gamma = gamma(search.gamma);
+                let mut agent = MctsAgent::new(search, self.leaf(game, inputs)?);
+                if let Some((p, everywhere)) = self.pruner(&m.prune, game, inputs)? {
+                    agent = agent.with_pruner(p, everywhere);
+                }
+                Ok(Box::new(move || Box::new(agent.clone())))
+            }
+            AgentConfig::Gumbel(g) | AgentConfig::GumbelDvn(g) => {
+                let mut search = g.clone();
+                search.gamma = gamma(search.gamma);
+                let agent = GumbelAgent::new(search, self.leaf(game, inputs)?);
+                Ok(Box::new(move || Box::new(agent.clone())))
+            }
+        }
+    }
+
+    /// The acting policy of a DVN trainer for this config: `greedy` (thesis algorithm 7),
+    /// `rollout-dvn` or `mcts-dvn` (algorithms 8 and 9 while training), whose DVN leaf follows
+    /// the online net being trained on `env` with `cfg`'s hidden widths.
+    pub fn actor(&self, env: &EnvConfig, cfg: &DvnConfig) -> Result<Box<dyn Actor>, SpecError> {
+        self.validate()?;
+        let game = Game::new(env.clone())?;
+        let leaf = || {
+            let shape = MlpShape {
+                input: game.obs_len(),
+                hidden: cfg.hidden.clone(),
+                output: 1,
+                out: Output::Linear,
+            };
+            let net = ValueNet::with_features(Mlp::new(shape, 0), &game, Features::Obs, 1);
+            Leaf::Dvn(Box::new(net))
+        };
+        let no_pruning = |p: &PruneConfig| {
+            if p.prune == Prune::Off {
+                Ok(())
+            } else {
+                Err(self.bad("train dvn --search does not prune"))
+            }
+        };
+        match self {
+            AgentConfig::Greedy(g) => {
+                if *g != Default::default() {
+                    return Err(self.bad("takes no options here (train dvn --search greedy)"));
+                }
+                Ok(Box::new(GreedyActor::new(cfg.gamma)))
+            }
+            AgentConfig::RolloutDvn(r) => {
+                no_pruning(&r.prune)?;
+                let agent = RolloutAgent::new(r.search.clone(), leaf());
+                Ok(Box::new(SearchActor::new(agent, &game, cfg.seed)))
+            }
+            AgentConfig::MctsDvn(MctsAgentConfig {
+                search,
+                prune,
+                explore,
+            }) => {
+                no_pruning(prune)?;
+                let agent = MctsAgent::new(search.clone(), leaf());
+                match explore.unwrap_or_default() {
+                    Explore::Epsilon => Ok(Box::new(SearchActor::new(agent, &game, cfg.seed))),
+                    Explore::Thesis => Ok(Box::new(ThesisMctsActor::new(agent, &game, cfg.seed))),
+                }
+            }
+            _ => Err(self.bad("train dvn --search takes greedy, rollout-dvn or mcts-dvn")),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::search::{Budget, GumbelFinal};
+
+    #[test]
+    fn parses_names_and_options() {
+        let s = AgentConfig::parse("rollout:horizon=30,budget=10ms").unwrap();
+        assert_eq!(s.name(), "rollout");
+        let AgentConfig::Rollout(r) = &s else {
+            panic!("{s:?}")
+        };
+        assert_eq!(r.search.horizon, 30);
+        assert_eq!(s.to_string(), "rollout:horizon=30");
+        assert_eq!(AgentConfig::parse("oracle").unwrap(), AgentConfig::Oracle);
+    }
+
+    #[test]
+    fn prune_takes_true_false_or_root() {
+        let game = pong_env::Game::new(pong_env::EnvConfig::small()).unwrap();
+        let err = |text: &str| {
+            AgentConfig::parse(text)
+                .and_then(|s| s.factory(&game, &AgentInputs::default()).map(|_| ()))
+                .err()
+                .map(|e| e.to_string())
+                .unwrap_or_default()
+        };
+        assert!(err("rollout:prune=maybe").contains("true, false or root"));
+        assert!(err("rollout:prune=root,fthreshold=2").contains("[0, 1]"));
+        assert!(err("rollout:prune=root").contains("--fnet"));
+        assert!(err("mcts:prune=true").contains("--fnet"));
+        assert_eq!(err("rollout:prune=false"), "");
+    }
+
+    #[test]
+    fn rejects_bad_strings() {
+        assert!(matches!(
+            AgentConfig::parse("alphazero"),
+            Err(SpecError::UnknownAgent(_))
+        ));
+        assert!(matches!(
+            AgentConfig::parse("rollout:cost=5\n0us"),
+            Err(SpecError::Malformed(m)) if !m.contains('\n')
+        ));
+        for bad in [
+            "rollout:depth=3",
+            "rollout:horizon",
+            "rollout:horizon=1,horizon=2",
+            "rollout:horizon=0",
+            "rollout:c=2",
+            "mcts:c=-1",
+            "greedy:gamma=1.5",
+            "oracle:ties=first",
+        ] {
+            assert!(
+                matches!(AgentConfig::parse(bad), Err(SpecError::BadOption { .. })),
+                "{bad}"
+            );
+        }
+    }
+
+    #[test]
+    fn gumbel_options_are_checked() {
+        let game = pong_env::Game::new(pong_env::EnvConfig::small()).unwrap();
+        let err = |text: &str| {
+            AgentConfig::parse(text)
+                .and_then(|s| s.factory(&game, &AgentInputs::default()).map(|_| ()))
+                .err()
+                .map(|e| e.to_string())
+                .unwrap_or_default()
+        };
+        assert_eq!(
+            err("gumbel:budget=60iters,k=2,gumbel_scale=0.5,final=score"),
+            ""
+        );
+        assert!(err("gumbel:k=0").contains("k must be at least 1"));
+        assert!(err("gumbel:gumbel_scale=-1").contains("non-negative"));
+        assert!(err("gumbel:final=visits").contains("q or score"));
+        assert!(err("gumbel:c=2").contains("does not take `c`"));
+        assert!(err("gumbel-dvn:budget=60iters").contains("--model"));
+        let AgentConfig::Gumbel(c) = AgentConfig::parse("gumbel:budget=500frames,k=4").unwrap()
+        else {
+            panic!("not gumbel")
+        };
+        assert_eq!((c.k, c.budget, c.horizon), (4, Budget::Frames(500), 20));
+        assert_eq!(c.final_move, GumbelFinal::Q);
+    }
+
+    #[test]
+    fn explore_is_for_training_mcts_dvn_only() {
+        let game = pong_env::Game::new(pong_env::EnvConfig::small()).unwrap();
+        let spec = AgentConfig::parse("mcts:explore=thesis").unwrap();
+        let e = spec.factory(&game, &AgentInputs::default()).err().unwrap();
+        assert!(
+            e.to_string().contains("train dvn --search mcts-dvn only"),
+            "{e}"
+        );
+        let env = pong_env::EnvConfig::small();
+        let cfg = DvnConfig::small();
+        assert!(AgentConfig::parse("mcts-dvn:explore=thesis,budget=60iters")
+            .unwrap()
+            .actor(&env, &cfg)
+            .is_ok());
+        assert!(AgentConfig::parse("rollout:horizon=5")
+            .unwrap()
+            .actor(&env, &cfg)
+            .is_err());
+        assert!(AgentConfig::parse("rollout-dvn:explore=thesis").is_err());
+    }
+}

@@ -1,0 +1,361 @@
+//! The top layer: agents as typed, serialisable configs ([`AgentConfig`], one variant per agent
+//! of docs/algorithms.md §5), read from and written as AGENT strings (`NAME[:key=value,…]`,
+//! [`AgentConfig::parse`] and `Display`, which read back to the same config), validated before
+//! anything is built, and turned into agents ([`AgentConfig::factory`]) or into the acting
+//! policy of a DVN trainer ([`AgentConfig::actor`]).
+
+#![deny(clippy::unwrap_used, clippy::expect_used)]
+
+mod build;
+mod text;
+
+pub use build::{AgentFactory, AgentInputs};
+
+use crate::policy::Ties;
+use crate::search::{Budget, GumbelConfig, MctsConfig, RolloutConfig, SimCost, DEFAULT_GAMMA};
+use serde::{Deserialize, Serialize};
+
+/// The name `AgentConfig` had when agents were strings inside the program; the same type.
+pub type AgentSpec = AgentConfig;
+
+/// Every agent name of docs/algorithms.md §5.
+pub const AGENT_NAMES: [&str; 10] = [
+    "random",
+    "oracle",
+    "greedy",
+    "dqn",
+    "rollout",
+    "rollout-dvn",
+    "mcts",
+    "mcts-dvn",
+    "gumbel",
+    "gumbel-dvn",
+];
+
+/// Every key of docs/algorithms.md §5, `fthreshold` (the fail-state threshold, overriding the
+/// checkpoint's), `crn` (common random numbers across root actions in RR), and the Gumbel
+/// root's `k` and `gumbel_scale`; `explore` (`train dvn --search mcts-dvn:…` only) chooses how
+/// its exploration moves are made. An AGENT string is written with its keys in this order.
+pub const AGENT_KEYS: [&str; 15] = [
+    "horizon",
+    "budget",
+    "cost",
+    "c",
+    "gamma",
+    "reuse",
+    "prune",
+    "ties",
+    "final",
+    "norm",
+    "fthreshold",
+    "crn",
+    "k",
+    "gumbel_scale",
+    "explore",
+];
+
+/// An agent of docs/algorithms.md §5 with all its settings. In JSON and TOML it is an object
+/// whose `agent` field is the name and whose other fields are the AGENT keys (any left out take
+/// their defaults): `{"agent": "mcts-dvn", "budget": "60iters", "norm": true}`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "agent", rename_all = "kebab-case")]
+pub enum AgentConfig {
+    /// Uniformly random joint actions.
+    Random,
+    /// The exhaustive planner on the true model.
+    Oracle,
+    /// One-step lookahead on a DVN (thesis algorithm 7).
+    Greedy(GreedyConfig),
+    /// argmax of a Q network.
+    Dqn(DqnPlayConfig),
+    /// Random rollout, no network (thesis algorithm 6).
+    Rollout(RolloutAgentConfig),
+    /// Random rollout with DVN leaves (thesis algorithm 8).
+    RolloutDvn(RolloutAgentConfig),
+    /// MCTS, new leaves valued at zero.
+    Mcts(MctsAgentConfig),
+    /// MCTS with DVN leaves (thesis algorithm 9).
+    MctsDvn(MctsAgentConfig),
+    /// A Gumbel root with sequential halving over playouts, no network.
+    Gumbel(GumbelConfig),
+    /// A Gumbel root over playouts with DVN leaves.
+    GumbelDvn(GumbelConfig),
+}
+
+/// Settings of `greedy`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct GreedyConfig {
+    /// Discount γ of the successor's value; `None`: the network's own, else
+    /// [`DEFAULT_GAMMA`].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gamma: Option<f32>,
+    /// Tie breaking of the argmax.
+    pub ties: Ties,
+}
+
+/// Settings of `dqn`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DqnPlayConfig {
+    /// Tie breaking of the argmax.
+    pub ties: Ties,
+}
+
+/// Where a fail-state network prunes (`prune=`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Prune {
+    /// No pruning (`false`).
+    #[default]
+    #[serde(rename = "false")]
+    Off,
+    /// At the root and inside the search (`true`).
+    #[serde(rename = "true")]
+    Everywhere,
+    /// At the root only (`root`).
+    #[serde(rename = "root")]
+    Root,
+}
+
+impl std::fmt::Display for Prune {
+    /// As the `prune` option writes it: `false`, `true` or `root`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Prune::Off => "false",
+            Prune::Everywhere => "true",
+            Prune::Root => "root",
+        })
+    }
+}
+
+/// Fail-state pruning of a search agent (needs `--fnet`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct PruneConfig {
+    /// Where to prune.
+    pub prune: Prune,
+    /// The fail-state threshold in [0, 1]; `None`: the checkpoint's.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fthreshold: Option<f32>,
+}
+
+/// How `train dvn --search mcts-dvn` makes its exploration moves (`explore=`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Explore {
+    /// Uniformly random exploration moves.
+    #[default]
+    Epsilon,
+    /// Exploration moves by MCTS with c = 100 and visit counts, the others by Q (thesis).
+    Thesis,
+}
+
+/// Settings of `rollout` and `rollout-dvn`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct RolloutAgentConfig {
+    /// The search.
+    #[serde(flatten)]
+    pub search: RolloutConfig,
+    /// Fail-state pruning.
+    #[serde(flatten)]
+    pub prune: PruneConfig,
+}
+
+/// Settings of `mcts` and `mcts-dvn`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct MctsAgentConfig {
+    /// The search.
+    #[serde(flatten)]
+    pub search: MctsConfig,
+    /// Fail-state pruning.
+    #[serde(flatten)]
+    pub prune: PruneConfig,
+    /// Exploration moves while training (`train dvn --search mcts-dvn` only); `None` there
+    /// means [`Explore::Epsilon`].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub explore: Option<Explore>,
+}
+
+/// Why an AGENT string or config was rejected.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum SpecError {
+    /// Not an AGENT string at all.
+    #[error("agent: {0}")]
+    Malformed(String),
+    /// Not a name of docs/algorithms.md §5.
+    #[error("unknown agent `{0}` (expected one of: random, oracle, greedy, dqn, rollout, rollout-dvn, mcts, mcts-dvn, gumbel, gumbel-dvn)")]
+    UnknownAgent(String),
+    /// Not a key of docs/algorithms.md §5, or malformed.
+    #[error("agent `{agent}`: {reason}")]
+    BadOption {
+        /// The agent's name.
+        agent: String,
+        /// What is wrong.
+        reason: String,
+    },
+    /// An agent this build does not provide yet.
+    #[error("agent `{0}` is not available in this version of pongsearch yet")]
+    NotAvailable(String),
+    /// The agent needs a network checkpoint (`--model`).
+    #[error("agent `{0}` needs a trained network: give --model PATH")]
+    NeedsModel(String),
+    /// The checkpoint does not fit the agent or the env.
+    #[error("{0}")]
+    Checkpoint(String),
+    /// The env config is invalid.
+    #[error(transparent)]
+    Env(#[from] pong_env::ConfigError),
+}
+
+impl AgentConfig {
+    /// `greedy` with its defaults.
+    pub fn greedy() -> Self {
+        AgentConfig::Greedy(GreedyConfig::default())
+    }
+
+    /// RR with `search` (`rollout`), or RR + DVN (`rollout-dvn`) when `dvn`; no pruning.
+    pub fn rollout(dvn: bool, search: RolloutConfig) -> Self {
+        let r = RolloutAgentConfig {
+            search,
+            prune: PruneConfig::default(),
+        };
+        if dvn {
+            AgentConfig::RolloutDvn(r)
+        } else {
+            AgentConfig::Rollout(r)
+        }
+    }
+
+    /// The agent's name, one of [`AGENT_NAMES`].
+    pub fn name(&self) -> &'static str {
+        match self {
+            AgentConfig::Random => "random",
+            AgentConfig::Oracle => "oracle",
+            AgentConfig::Greedy(_) => "greedy",
+            AgentConfig::Dqn(_) => "dqn",
+            AgentConfig::Rollout(_) => "rollout",
+            AgentConfig::RolloutDvn(_) => "rollout-dvn",
+            AgentConfig::Mcts(_) => "mcts",
+            AgentConfig::MctsDvn(_) => "mcts-dvn",
+            AgentConfig::Gumbel(_) => "gumbel",
+            AgentConfig::GumbelDvn(_) => "gumbel-dvn",
+        }
+    }
+
+    /// Whether the agent plays with a network (`--model`): greedy, dqn and the `-dvn` searches.
+    pub fn uses_net(&self) -> bool {
+        matches!(
+            self,
+            AgentConfig::Greedy(_)
+                | AgentConfig::Dqn(_)
+                | AgentConfig::RolloutDvn(_)
+                | AgentConfig::MctsDvn(_)
+                | AgentConfig::GumbelDvn(_)
+        )
+    }
+
+    /// The budget a decision of a search agent, `None` for the others.
+    pub fn budget(&self) -> Option<Budget> {
+        match self {
+            AgentConfig::Rollout(r) | AgentConfig::RolloutDvn(r) => Some(r.search.budget),
+            AgentConfig::Mcts(m) | AgentConfig::MctsDvn(m) => Some(m.search.budget),
+            AgentConfig::Gumbel(g) | AgentConfig::GumbelDvn(g) => Some(g.budget),
+            _ => None,
+        }
+    }
+
+    /// This search agent with `budget` a decision; an agent without search as it is.
+    pub fn with_budget(mut self, budget: Budget) -> Self {
+        match &mut self {
+            AgentConfig::Rollout(r) | AgentConfig::RolloutDvn(r) => r.search.budget = budget,
+            AgentConfig::Mcts(m) | AgentConfig::MctsDvn(m) => m.search.budget = budget,
+            AgentConfig::Gumbel(g) | AgentConfig::GumbelDvn(g) => g.budget = budget,
+            _ => {}
+        }
+        self
+    }
+
+    /// This search agent with `cost` of busy work a simulated frame; another agent as it is.
+    pub fn with_cost(mut self, cost: SimCost) -> Self {
+        match &mut self {
+            AgentConfig::Rollout(r) | AgentConfig::RolloutDvn(r) => r.search.cost = cost,
+            AgentConfig::Mcts(m) | AgentConfig::MctsDvn(m) => m.search.cost = cost,
+            AgentConfig::Gumbel(g) | AgentConfig::GumbelDvn(g) => g.cost = cost,
+            _ => {}
+        }
+        self
+    }
+
+    /// This RR or MCTS agent pruning per `prune`; another agent as it is.
+    pub fn with_prune(mut self, prune: PruneConfig) -> Self {
+        match &mut self {
+            AgentConfig::Rollout(r) | AgentConfig::RolloutDvn(r) => r.prune = prune,
+            AgentConfig::Mcts(m) | AgentConfig::MctsDvn(m) => m.prune = prune,
+            _ => {}
+        }
+        self
+    }
+
+    /// The discount the agent was given (`gamma=`), if it takes one and it was given.
+    fn gamma(&self) -> Option<f32> {
+        match self {
+            AgentConfig::Greedy(g) => g.gamma,
+            AgentConfig::Rollout(r) | AgentConfig::RolloutDvn(r) => r.search.gamma,
+            AgentConfig::Mcts(m) | AgentConfig::MctsDvn(m) => m.search.gamma,
+            AgentConfig::Gumbel(g) | AgentConfig::GumbelDvn(g) => g.gamma,
+            _ => None,
+        }
+    }
+
+    /// Checks every setting's range (a config read from JSON or TOML has not been through
+    /// [`AgentConfig::parse`]'s checks).
+    pub fn validate(&self) -> Result<(), SpecError> {
+        let bad = |reason: &str| {
+            Err(SpecError::BadOption {
+                agent: self.name().to_string(),
+                reason: reason.to_string(),
+            })
+        };
+        if self.gamma().is_some_and(|g| !(0.0..=1.0).contains(&g)) {
+            return bad("gamma must be in [0, 1]");
+        }
+        let fthreshold = match self {
+            AgentConfig::Rollout(r) | AgentConfig::RolloutDvn(r) => r.prune.fthreshold,
+            AgentConfig::Mcts(m) | AgentConfig::MctsDvn(m) => m.prune.fthreshold,
+            _ => None,
+        };
+        if fthreshold.is_some_and(|t| !(0.0..=1.0).contains(&t)) {
+            return bad("fthreshold must be a number in [0, 1]");
+        }
+        match self {
+            AgentConfig::Rollout(r) | AgentConfig::RolloutDvn(r) if r.search.horizon == 0 => {
+                bad("horizon must be at least 1")
+            }
+            AgentConfig::Mcts(m) | AgentConfig::MctsDvn(m)
+                if !(m.search.c >= 0.0 && m.search.c.is_finite()) =>
+            {
+                bad("c must be a non-negative number")
+            }
+            AgentConfig::Gumbel(g) | AgentConfig::GumbelDvn(g) => {
+                if g.horizon == 0 {
+                    bad("horizon must be at least 1")
+                } else if g.k == 0 {
+                    bad("k must be at least 1")
+                } else if !(g.gumbel_scale >= 0.0 && g.gumbel_scale.is_finite()) {
+                    bad("gumbel_scale must be a non-negative number")
+                } else {
+                    Ok(())
+                }
+            }
+            _ => Ok(()),
+        }
+    }
+}
+
+/// The discount of an agent given none: the network's own when it has one, else
+/// [`DEFAULT_GAMMA`].
+fn resolved_gamma(given: Option<f32>, model: Option<f32>) -> f32 {
+    given.or(model).unwrap_or(DEFAULT_GAMMA)
+}

@@ -1,0 +1,405 @@
+//! AGENT strings (`NAME[:key=value,…]`, docs/algorithms.md §5): read into an [`AgentConfig`]
+//! and written back, keys in [`AGENT_KEYS`] order and only those that differ from their
+//! defaults, so that `parse(config.to_string()) == config`.
+
+use super::{
+    AgentConfig, DqnPlayConfig, Explore, GreedyConfig, MctsAgentConfig, Prune, PruneConfig,
+    RolloutAgentConfig, SpecError, AGENT_KEYS, AGENT_NAMES,
+};
+use crate::policy::Ties;
+use crate::search::{Budget, FinalMove, GumbelConfig, GumbelFinal, MctsConfig, RolloutConfig};
+use crate::search::{SimCost, DEFAULT_BUDGET};
+use std::collections::BTreeMap;
+use std::fmt;
+use std::str::FromStr;
+
+/// The `key=value` options of one AGENT string, taken one by one as the agent reads them.
+struct Options {
+    agent: &'static str,
+    map: BTreeMap<String, String>,
+}
+
+impl Options {
+    fn bad(&self, reason: String) -> SpecError {
+        SpecError::BadOption {
+            agent: self.agent.to_string(),
+            reason,
+        }
+    }
+
+    /// Refuses any key outside `keys`.
+    fn allow_only(&self, keys: &[&str]) -> Result<(), SpecError> {
+        match self.map.keys().find(|k| !keys.contains(&k.as_str())) {
+            Some(k) => Err(self.bad(if keys.is_empty() {
+                format!("takes no options, got `{k}`")
+            } else {
+                format!("does not take `{k}` (it takes: {})", keys.join(", "))
+            })),
+            None => Ok(()),
+        }
+    }
+
+    /// `key`'s value read by `FromStr`, or `None` when not given.
+    fn get<T: FromStr>(&self, key: &str) -> Result<Option<T>, SpecError> {
+        match self.map.get(key) {
+            None => Ok(None),
+            Some(v) => v
+                .parse()
+                .map(Some)
+                .map_err(|_| self.bad(format!("`{key}={v}` is not a valid value"))),
+        }
+    }
+
+    /// `key`'s value, one of `choices` (text, value), or `None` when not given.
+    fn choice<T: Copy>(
+        &self,
+        key: &str,
+        choices: &[(&str, T)],
+        expected: &str,
+    ) -> Result<Option<T>, SpecError> {
+        match self.map.get(key) {
+            None => Ok(None),
+            Some(v) => choices
+                .iter()
+                .find(|(text, _)| text == v)
+                .map(|&(_, x)| Some(x))
+                .ok_or_else(|| self.bad(format!("`{key}={v}`: expected {expected}"))),
+        }
+    }
+
+    fn ties(&self) -> Result<Ties, SpecError> {
+        Ok(self
+            .choice("ties", &TIES, "random or first")?
+            .unwrap_or_default())
+    }
+
+    fn budget(&self) -> Result<Budget, SpecError> {
+        match self.map.get("budget") {
+            None => Ok(DEFAULT_BUDGET),
+            Some(v) => Budget::parse(v).map_err(|e| self.bad(e.to_string())),
+        }
+    }
+
+    fn cost(&self) -> Result<SimCost, SpecError> {
+        match self.map.get("cost") {
+            None => Ok(SimCost::default()),
+            Some(v) => v.parse().map_err(|_| {
+                self.bad(format!(
+                    "`cost={v}`: expected a time per simulated frame, e.g. 50us"
+                ))
+            }),
+        }
+    }
+
+    fn prune(&self) -> Result<PruneConfig, SpecError> {
+        let prune = self
+            .choice("prune", &PRUNE, "true, false or root")?
+            .unwrap_or_default();
+        let fthreshold = match self.map.get("fthreshold") {
+            None => None,
+            Some(t) => Some(
+                t.parse()
+                    .ok()
+                    .filter(|t: &f32| (0.0..=1.0).contains(t))
+                    .ok_or_else(|| {
+                        self.bad(format!("`fthreshold={t}`: expected a number in [0, 1]"))
+                    })?,
+            ),
+        };
+        Ok(PruneConfig { prune, fthreshold })
+    }
+}
+
+const TIES: [(&str, Ties); 2] = [("random", Ties::Random), ("first", Ties::First)];
+const PRUNE: [(&str, Prune); 3] = [
+    ("false", Prune::Off),
+    ("true", Prune::Everywhere),
+    ("root", Prune::Root),
+];
+const MCTS_FINAL: [(&str, FinalMove); 2] = [("visits", FinalMove::Visits), ("q", FinalMove::Q)];
+const GUMBEL_FINAL: [(&str, GumbelFinal); 2] =
+    [("q", GumbelFinal::Q), ("score", GumbelFinal::Score)];
+const EXPLORE: [(&str, Explore); 2] = [("epsilon", Explore::Epsilon), ("thesis", Explore::Thesis)];
+
+/// The text of `value` among `choices`.
+fn text_of<T: PartialEq>(choices: &[(&'static str, T)], value: &T) -> &'static str {
+    choices
+        .iter()
+        .find(|(_, x)| x == value)
+        .map_or("", |(text, _)| text)
+}
+
+const ROLLOUT_KEYS: [&str; 8] = [
+    "horizon",
+    "budget",
+    "cost",
+    "gamma",
+    "ties",
+    "prune",
+    "fthreshold",
+    "crn",
+];
+const MCTS_KEYS: [&str; 11] = [
+    "budget",
+    "cost",
+    "c",
+    "gamma",
+    "reuse",
+    "ties",
+    "final",
+    "norm",
+    "prune",
+    "fthreshold",
+    "explore",
+];
+const GUMBEL_KEYS: [&str; 7] = [
+    "budget",
+    "k",
+    "gumbel_scale",
+    "horizon",
+    "cost",
+    "gamma",
+    "final",
+];
+
+impl AgentConfig {
+    /// Parses `NAME[:key=value,…]` and checks every setting.
+    pub fn parse(text: &str) -> Result<Self, SpecError> {
+        if let Some(c) = text.chars().find(|c| c.is_control()) {
+            return Err(SpecError::Malformed(format!(
+                "control character {} in `{}`",
+                c.escape_unicode(),
+                pong_env::fold_line(text)
+            )));
+        }
+        let (name, rest) = match text.split_once(':') {
+            Some((n, r)) => (n.trim(), Some(r)),
+            None => (text.trim(), None),
+        };
+        let agent = *AGENT_NAMES
+            .iter()
+            .find(|&&n| n == name)
+            .ok_or_else(|| SpecError::UnknownAgent(name.to_string()))?;
+        let mut o = Options {
+            agent,
+            map: BTreeMap::new(),
+        };
+        for item in rest.into_iter().flat_map(|r| r.split(',')) {
+            let (k, v) = item
+                .split_once('=')
+                .ok_or_else(|| o.bad(format!("option `{item}` is not key=value")))?;
+            let (k, v) = (k.trim(), v.trim());
+            if !AGENT_KEYS.contains(&k) {
+                return Err(o.bad(format!(
+                    "unknown option `{k}` (expected one of: {})",
+                    AGENT_KEYS.join(", ")
+                )));
+            }
+            if o.map.insert(k.to_string(), v.to_string()).is_some() {
+                return Err(o.bad(format!("option `{k}` given twice")));
+            }
+        }
+        let config = Self::from_options(&o)?;
+        config.validate()?;
+        Ok(config)
+    }
+
+    fn from_options(o: &Options) -> Result<Self, SpecError> {
+        let rollout = || -> Result<RolloutAgentConfig, SpecError> {
+            o.allow_only(&ROLLOUT_KEYS)?;
+            let d = RolloutConfig::default();
+            Ok(RolloutAgentConfig {
+                search: RolloutConfig {
+                    horizon: o.get("horizon")?.unwrap_or(d.horizon),
+                    budget: o.budget()?,
+                    gamma: o.get("gamma")?,
+                    cost: o.cost()?,
+                    ties: o.ties()?,
+                    crn: o.get("crn")?.unwrap_or(d.crn),
+                },
+                prune: o.prune()?,
+            })
+        };
+        let mcts = || -> Result<MctsAgentConfig, SpecError> {
+            o.allow_only(&MCTS_KEYS)?;
+            let d = MctsConfig::default();
+            Ok(MctsAgentConfig {
+                search: MctsConfig {
+                    budget: o.budget()?,
+                    c: o.get("c")?.unwrap_or(d.c),
+                    gamma: o.get("gamma")?,
+                    reuse: o.get("reuse")?.unwrap_or(d.reuse),
+                    norm: o.get("norm")?.unwrap_or(d.norm),
+                    final_move: o
+                        .choice("final", &MCTS_FINAL, "visits or q")?
+                        .unwrap_or(d.final_move),
+                    cost: o.cost()?,
+                    ties: o.ties()?,
+                },
+                prune: o.prune()?,
+                explore: o.choice(
+                    "explore",
+                    &EXPLORE,
+                    "epsilon (uniformly random exploration moves) or thesis (exploration moves by MCTS with c = 100 and visit counts, the others by Q)",
+                )?,
+            })
+        };
+        let gumbel = || -> Result<GumbelConfig, SpecError> {
+            o.allow_only(&GUMBEL_KEYS)?;
+            let d = GumbelConfig::default();
+            Ok(GumbelConfig {
+                budget: o.budget()?,
+                k: o.get("k")?.unwrap_or(d.k),
+                gumbel_scale: o.get("gumbel_scale")?.unwrap_or(d.gumbel_scale),
+                horizon: o.get("horizon")?.unwrap_or(d.horizon),
+                gamma: o.get("gamma")?,
+                cost: o.cost()?,
+                final_move: o
+                    .choice("final", &GUMBEL_FINAL, "q or score")?
+                    .unwrap_or(d.final_move),
+            })
+        };
+        Ok(match o.agent {
+            "random" | "oracle" => {
+                o.allow_only(&[])?;
+                if o.agent == "random" {
+                    AgentConfig::Random
+                } else {
+                    AgentConfig::Oracle
+                }
+            }
+            "greedy" => {
+                o.allow_only(&["gamma", "ties"])?;
+                AgentConfig::Greedy(GreedyConfig {
+                    gamma: o.get("gamma")?,
+                    ties: o.ties()?,
+                })
+            }
+            "dqn" => {
+                o.allow_only(&["ties"])?;
+                AgentConfig::Dqn(DqnPlayConfig { ties: o.ties()? })
+            }
+            "rollout" => AgentConfig::Rollout(rollout()?),
+            "rollout-dvn" => AgentConfig::RolloutDvn(rollout()?),
+            "mcts" => AgentConfig::Mcts(mcts()?),
+            "mcts-dvn" => AgentConfig::MctsDvn(mcts()?),
+            "gumbel" => AgentConfig::Gumbel(gumbel()?),
+            "gumbel-dvn" => AgentConfig::GumbelDvn(gumbel()?),
+            other => return Err(SpecError::NotAvailable(other.to_string())),
+        })
+    }
+
+    /// The options that differ from their defaults, as `(key, value)` in [`AGENT_KEYS`] order.
+    pub fn options(&self) -> Vec<(&'static str, String)> {
+        let mut out: Vec<(&'static str, String)> = Vec::new();
+        let mut put = |key: &'static str, differs: bool, value: String| {
+            if differs {
+                out.push((key, value));
+            }
+        };
+        match self {
+            AgentConfig::Random | AgentConfig::Oracle => {}
+            AgentConfig::Greedy(g) => {
+                put(
+                    "gamma",
+                    g.gamma.is_some(),
+                    g.gamma.map(fmt_f32).unwrap_or_default(),
+                );
+                put(
+                    "ties",
+                    g.ties != Ties::default(),
+                    text_of(&TIES, &g.ties).into(),
+                );
+            }
+            AgentConfig::Dqn(d) => put(
+                "ties",
+                d.ties != Ties::default(),
+                text_of(&TIES, &d.ties).into(),
+            ),
+            AgentConfig::Rollout(r) | AgentConfig::RolloutDvn(r) => {
+                let (s, d) = (&r.search, RolloutConfig::default());
+                put("horizon", s.horizon != d.horizon, s.horizon.to_string());
+                put("budget", s.budget != d.budget, s.budget.to_string());
+                put("cost", s.cost != d.cost, s.cost.to_string());
+                put(
+                    "gamma",
+                    s.gamma.is_some(),
+                    s.gamma.map(fmt_f32).unwrap_or_default(),
+                );
+                put("ties", s.ties != d.ties, text_of(&TIES, &s.ties).into());
+                put_prune(&mut put, &r.prune);
+                put("crn", s.crn != d.crn, s.crn.to_string());
+            }
+            AgentConfig::Mcts(m) | AgentConfig::MctsDvn(m) => {
+                let (s, d) = (&m.search, MctsConfig::default());
+                put("budget", s.budget != d.budget, s.budget.to_string());
+                put("cost", s.cost != d.cost, s.cost.to_string());
+                put("c", s.c.to_bits() != d.c.to_bits(), fmt_f32(s.c));
+                put(
+                    "gamma",
+                    s.gamma.is_some(),
+                    s.gamma.map(fmt_f32).unwrap_or_default(),
+                );
+                put("reuse", s.reuse != d.reuse, s.reuse.to_string());
+                put("ties", s.ties != d.ties, text_of(&TIES, &s.ties).into());
+                let final_move = text_of(&MCTS_FINAL, &s.final_move).into();
+                put("final", s.final_move != d.final_move, final_move);
+                put("norm", s.norm != d.norm, s.norm.to_string());
+                put_prune(&mut put, &m.prune);
+                let explore = m.explore.map(|e| text_of(&EXPLORE, &e));
+                put("explore", explore.is_some(), explore.unwrap_or("").into());
+            }
+            AgentConfig::Gumbel(g) | AgentConfig::GumbelDvn(g) => {
+                let d = GumbelConfig::default();
+                put("budget", g.budget != d.budget, g.budget.to_string());
+                put("cost", g.cost != d.cost, g.cost.to_string());
+                put(
+                    "gamma",
+                    g.gamma.is_some(),
+                    g.gamma.map(fmt_f32).unwrap_or_default(),
+                );
+                put("horizon", g.horizon != d.horizon, g.horizon.to_string());
+                let final_move = text_of(&GUMBEL_FINAL, &g.final_move).into();
+                put("final", g.final_move != d.final_move, final_move);
+                put("k", g.k != d.k, g.k.to_string());
+                let scale = g.gumbel_scale.to_bits() != d.gumbel_scale.to_bits();
+                put("gumbel_scale", scale, fmt_f32(g.gumbel_scale));
+            }
+        }
+        out.sort_by_key(|(k, _)| AGENT_KEYS.iter().position(|x| x == k));
+        out
+    }
+}
+
+fn put_prune(put: &mut impl FnMut(&'static str, bool, String), p: &PruneConfig) {
+    put(
+        "prune",
+        p.prune != Prune::Off,
+        text_of(&PRUNE, &p.prune).into(),
+    );
+    let t = p.fthreshold.map(fmt_f32);
+    put("fthreshold", t.is_some(), t.unwrap_or_default());
+}
+
+/// An `f32` as the shortest text that reads back to it.
+fn fmt_f32(x: f32) -> String {
+    x.to_string()
+}
+
+impl fmt::Display for AgentConfig {
+    /// The AGENT string: the name, then the options that differ from their defaults.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.name())?;
+        for (i, (k, v)) in self.options().iter().enumerate() {
+            write!(f, "{}{k}={v}", if i == 0 { ':' } else { ',' })?;
+        }
+        Ok(())
+    }
+}
+
+impl FromStr for AgentConfig {
+    type Err = SpecError;
+    fn from_str(text: &str) -> Result<Self, SpecError> {
+        AgentConfig::parse(text)
+    }
+}
