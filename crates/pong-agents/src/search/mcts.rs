@@ -1,7 +1,8 @@
-//! Monte Carlo tree search, thesis algorithm 9 (docs/algorithms.md §4), in the shape of DeepMind's mctx: the
-//! tree is a struct of preallocated arrays indexed by node id, with [`ROOT`] and
-//! [`UNEXPANDED`] as named constants, and search is a function of the tree, the game and the
-//! leaf value.
+//! Monte Carlo tree search, thesis algorithm 9 (docs/algorithms.md §4). As in DeepMind's mctx,
+//! nodes are indexed by id, with [`ROOT`] and [`UNEXPANDED`] as named constants; unlike mctx's
+//! struct of fixed-size arrays, the [`Tree`] is two growable arrays — node records (the
+//! statistics selection and backup read together) and, apart, the game states — that keep
+//! their capacity from one decision to the next.
 //!
 //! One iteration: from the root, follow `argmax_a Q + c·√(ln N / n)` (unvisited children
 //! first) down to a node that is a leaf (a miss, a collision or a hit: hits and misses are
