@@ -1,6 +1,6 @@
 //! Agents as typed configs: an AGENT string and a JSON config read back to the same agent.
 
-use pong_agents::search::{FinalMove, GumbelFinal};
+use pong_agents::search::{Backup, FinalMove, GumbelFinal, Selection};
 use pong_agents::spec::{
     DqnPlayConfig, Explore, GreedyConfig, MctsAgentConfig, Prune, PruneConfig, RolloutAgentConfig,
 };
@@ -74,8 +74,17 @@ fn mcts() -> impl Strategy<Value = MctsAgentConfig> {
         cost(),
         ties(),
     );
-    (search, prune(), explore).prop_map(
-        |((budget, c, gamma, reuse, norm, final_move, cost, ties), prune, explore)| {
+    let pieces = (
+        prop_oneof![Just(Selection::Ucb1), Just(Selection::Puct)],
+        prop_oneof![Just(Backup::Mean), Just(Backup::Max)],
+    );
+    (search, pieces, prune(), explore).prop_map(
+        |(
+            (budget, c, gamma, reuse, norm, final_move, cost, ties),
+            (select, backup),
+            prune,
+            explore,
+        )| {
             MctsAgentConfig {
                 search: MctsConfig {
                     budget,
@@ -86,6 +95,8 @@ fn mcts() -> impl Strategy<Value = MctsAgentConfig> {
                     final_move,
                     cost,
                     ties,
+                    select,
+                    backup,
                 },
                 prune,
                 explore,
@@ -168,6 +179,11 @@ fn strings_are_written_with_their_keys_in_order_and_defaults_left_out() {
             "mcts-dvn:budget=250us,reuse=true,norm=true",
         ),
         ("mcts:c=1.4142135", "mcts"),
+        (
+            "mcts:backup=max,select=puct,c=2",
+            "mcts:c=2,select=puct,backup=max",
+        ),
+        ("mcts:select=ucb1,backup=mean", "mcts"),
         (
             "gumbel-dvn:horizon=20,k=4,final=score",
             "gumbel-dvn:final=score,k=4",

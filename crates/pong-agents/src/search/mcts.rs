@@ -38,6 +38,30 @@ pub enum FinalMove {
     Q,
 }
 
+/// The interior selection rule: which child a descent follows.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Selection {
+    /// UCB1, `Q + c·√(ln N / n)`, unvisited children first (the thesis).
+    #[default]
+    Ucb1,
+    /// PUCT with a uniform prior over the `A` joint actions, `Q + c·(1/A)·√N / (1 + n)`; an
+    /// unvisited child's `Q` is its own value estimate `r + γ·V(s)` (AlphaZero's shape, no
+    /// policy network).
+    Puct,
+}
+
+/// How a node's value is made from the returns backed up through it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Backup {
+    /// Their mean (the thesis).
+    #[default]
+    Mean,
+    /// The best of them: optimistic, as a deterministic game allows.
+    Max,
+}
+
 /// Settings of an MCTS agent; the fields are named as the AGENT keys of docs/algorithms.md §5.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -61,6 +85,10 @@ pub struct MctsConfig {
     pub cost: SimCost,
     /// Tie breaking (UCB and the final move).
     pub ties: Ties,
+    /// The interior selection rule.
+    pub select: Selection,
+    /// How returns are backed up into a node's value.
+    pub backup: Backup,
 }
 
 impl Default for MctsConfig {
@@ -82,6 +110,8 @@ impl MctsConfig {
             final_move: FinalMove::Visits,
             cost: SimCost::default(),
             ties: Ties::Random,
+            select: Selection::Ucb1,
+            backup: Backup::Mean,
         }
     }
 }
@@ -99,6 +129,8 @@ pub struct Node {
     pub visits: u32,
     /// Sum of backed-up returns.
     pub value_sum: f32,
+    /// The best backed-up return (`backup=max`'s value).
+    pub best: f32,
     /// Reward of the edge into the node.
     pub reward: f32,
     /// The node's own value estimate `r + γ·V(s)` (`r` if terminal), set at creation.
@@ -142,6 +174,7 @@ impl Tree {
             first_child: UNEXPANDED,
             visits: 0,
             value_sum: 0.0,
+            best: f32::NEG_INFINITY,
             reward,
             value,
             leaf,
@@ -307,7 +340,16 @@ impl MctsAgent {
         self.tree.node[node as usize].first_child = first;
     }
 
-    /// UCB child of an expanded node.
+    /// The value of a visited node under `backup`.
+    #[inline]
+    fn node_q(&self, rec: &Node) -> f32 {
+        match self.cfg.backup {
+            Backup::Mean => rec.value_sum / rec.visits as f32,
+            Backup::Max => rec.best,
+        }
+    }
+
+    /// The child of an expanded node that the selection rule picks.
     fn select(&mut self, game: &Game, node: u32) -> u32 {
         let n = game.n_actions();
         // Scores on the stack, sized for the common case: clearing an 81-wide array on every
@@ -326,26 +368,42 @@ impl MctsAgent {
         let n = scores.len();
         let rec = &self.tree.node[node as usize];
         let first = rec.first_child;
-        let ln_n = (rec.visits.max(1) as f32).ln();
         let span = self.q_max - self.q_min;
+        let norm = |q: f32| match (self.cfg.norm, span > 0.0) {
+            (false, _) => q,
+            (true, true) => (q - self.q_min) / span,
+            (true, false) => 0.5,
+        };
         let children = &self.tree.node[first as usize..first as usize + n];
-        for (score, child) in scores.iter_mut().zip(children) {
-            let visits = child.visits;
-            *score = if child.pruned {
-                f32::NEG_INFINITY
-            } else if visits == 0 {
-                f32::INFINITY
-            } else {
-                let mut q = child.value_sum / visits as f32;
-                if self.cfg.norm {
-                    q = if span > 0.0 {
-                        (q - self.q_min) / span
+        match self.cfg.select {
+            Selection::Ucb1 => {
+                let ln_n = (rec.visits.max(1) as f32).ln();
+                for (score, child) in scores.iter_mut().zip(children) {
+                    let visits = child.visits;
+                    *score = if child.pruned {
+                        f32::NEG_INFINITY
+                    } else if visits == 0 {
+                        f32::INFINITY
                     } else {
-                        0.5
+                        norm(self.node_q(child)) + self.cfg.c * (ln_n / visits as f32).sqrt()
                     };
                 }
-                q + self.cfg.c * (ln_n / visits as f32).sqrt()
-            };
+            }
+            Selection::Puct => {
+                let scale = self.cfg.c * (rec.visits as f32).sqrt() / n as f32;
+                for (score, child) in scores.iter_mut().zip(children) {
+                    let q = if child.visits == 0 {
+                        child.value
+                    } else {
+                        self.node_q(child)
+                    };
+                    *score = if child.pruned {
+                        f32::NEG_INFINITY
+                    } else {
+                        norm(q) + scale / (1 + child.visits) as f32
+                    };
+                }
+            }
         }
         first + argmax(scores, self.cfg.ties, &mut self.rng) as u32
     }
@@ -357,15 +415,17 @@ impl MctsAgent {
             let rec = &mut self.tree.node[node as usize];
             rec.visits += 1;
             rec.value_sum += g;
+            rec.best = rec.best.max(g);
             if self.cfg.norm && node != ROOT {
-                let q = rec.value_sum / rec.visits as f32;
+                let rec = &self.tree.node[node as usize];
+                let q = self.node_q(rec);
                 self.q_min = self.q_min.min(q);
                 self.q_max = self.q_max.max(q);
             }
             if node == ROOT {
                 return;
             }
-            node = rec.parent;
+            node = self.tree.node[node as usize].parent;
             g = self.tree.node[node as usize].reward + self.gamma * g;
         }
     }
@@ -457,7 +517,10 @@ impl MctsAgent {
             scores[a] = match self.cfg.final_move {
                 _ if self.tree.node[c as usize].pruned => f32::NEG_INFINITY,
                 FinalMove::Visits => self.tree.node[c as usize].visits as f32,
-                FinalMove::Q => self.tree.q(c),
+                FinalMove::Q => match self.cfg.backup {
+                    Backup::Mean => self.tree.q(c),
+                    Backup::Max => self.tree.node[c as usize].best,
+                },
             };
         }
         let a = argmax(&scores[..n], self.cfg.ties, &mut self.rng);
@@ -497,6 +560,8 @@ mod tests {
                 final_move: FinalMove::Visits,
                 cost: SimCost::default(),
                 ties: Ties::First,
+                select: Selection::Ucb1,
+                backup: Backup::Mean,
             },
             Leaf::Zero,
         )
@@ -591,6 +656,90 @@ mod tests {
         assert_eq!(run(), run());
     }
 
+    /// Every node keeps the best return backed up through it: the root's is `γ` times its
+    /// best child's (its own edge has no reward).
+    #[test]
+    fn the_best_return_is_kept_at_every_node() {
+        let (game, s) = crate::search::falling_ball(225.0, 120.0);
+        for backup in [Backup::Mean, Backup::Max] {
+            let cfg = MctsConfig {
+                backup,
+                ties: Ties::First,
+                ..MctsConfig::new(Budget::Count(40))
+            };
+            let mut m = MctsAgent::new(cfg, Leaf::Trivial);
+            m.reset(&game, 1);
+            m.search(&game, &s);
+            assert!(
+                m.tree.len() > 1 + game.n_actions(),
+                "the tree grew below the root"
+            );
+            let first = m.tree.node[ROOT as usize].first_child as usize;
+            let best = (0..game.n_actions())
+                .map(|a| m.tree.node[first + a].best)
+                .fold(f32::NEG_INFINITY, f32::max);
+            let root = m.tree.node[ROOT as usize].best;
+            assert!(
+                (root - 0.95 * best).abs() < 1e-4,
+                "{backup:?}: {root} vs {best}"
+            );
+            for n in &m.tree.node[1..] {
+                if n.visits > 0 {
+                    assert!(n.best >= n.value_sum / n.visits as f32 - 1e-4);
+                }
+            }
+        }
+    }
+
+    /// Each selection rule and backup finds the one move that hits the ball in time.
+    #[test]
+    fn every_selection_and_backup_finds_the_hit() {
+        let (game, s) = crate::search::falling_ball(225.0, 172.0);
+        for select in [Selection::Ucb1, Selection::Puct] {
+            for backup in [Backup::Mean, Backup::Max] {
+                for final_move in [FinalMove::Visits, FinalMove::Q] {
+                    let cfg = MctsConfig {
+                        select,
+                        backup,
+                        final_move,
+                        ties: Ties::First,
+                        ..MctsConfig::new(Budget::Count(30))
+                    };
+                    let mut m = MctsAgent::new(cfg, Leaf::Zero);
+                    m.reset(&game, 1);
+                    assert_eq!(
+                        m.search(&game, &s),
+                        2,
+                        "{select:?} {backup:?} {final_move:?}"
+                    );
+                }
+            }
+        }
+    }
+
+    /// A leaf value of one's own plugs in: a closure computing the built-in stand-in's formula
+    /// grows the same tree and makes the same moves.
+    #[test]
+    fn a_closure_leaf_searches_as_the_built_in_one() {
+        let game = Game::new(EnvConfig::double()).unwrap();
+        let trivial =
+            |g: &Game, s: &State| -((s.rackets[0] - s.balls[0].x).abs() / g.config().width) as f32;
+        let cfg = MctsConfig::new(Budget::Count(300));
+        let mut a = MctsAgent::new(cfg.clone(), Leaf::Trivial);
+        let mut b = MctsAgent::new(cfg, Leaf::from_fn(trivial));
+        a.reset(&game, 3);
+        b.reset(&game, 3);
+        let mut s = game.reset(3);
+        for _ in 0..20 {
+            let (x, y) = (a.act(&game, &s), b.act(&game, &s));
+            assert_eq!(x, y);
+            assert_eq!(a.tree.node, b.tree.node);
+            if game.step(&mut s, x).done() {
+                break;
+            }
+        }
+    }
+
     #[test]
     fn pruned_children_are_never_visited() {
         let (game, mut s) = crate::search::falling_ball(225.0, 172.0);
@@ -603,6 +752,8 @@ mod tests {
             final_move: FinalMove::Visits,
             cost: SimCost::default(),
             ties: Ties::First,
+            select: Selection::Ucb1,
+            backup: Backup::Mean,
         };
         let mut m = MctsAgent::new(cfg, Leaf::Zero)
             .with_pruner(crate::search::safe_everywhere(&game), true);

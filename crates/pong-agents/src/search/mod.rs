@@ -20,8 +20,8 @@ pub use budget::{
     Budget, BudgetError, Meter, SimCost, DEFAULT_BUDGET, DEFAULT_GAMMA, DEFAULT_HORIZON,
 };
 pub use gumbel::{GumbelAgent, GumbelConfig, GumbelFinal};
-pub use leaf::Leaf;
-pub use mcts::{FinalMove, MctsAgent, MctsConfig};
+pub use leaf::{FnLeaf, Leaf, LeafValue};
+pub use mcts::{Backup, FinalMove, MctsAgent, MctsConfig, Selection};
 pub use prune::Pruner;
 pub use rollout::{RolloutAgent, RolloutConfig};
 

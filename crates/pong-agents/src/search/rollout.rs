@@ -335,7 +335,7 @@ impl RolloutAgent {
             meter.count += 1;
             match (&self.leaf, alive) {
                 (Leaf::Zero, _) | (_, false) => self.record(a0, ret),
-                (Leaf::Dvn(_), true) => {
+                (Leaf::Dvn(_) | Leaf::Custom(_), true) => {
                     leaves[m] = s;
                     owners[m] = (a0, ret);
                     m += 1;

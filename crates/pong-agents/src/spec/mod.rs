@@ -35,8 +35,8 @@ pub const AGENT_NAMES: [&str; 10] = [
 /// Every key of docs/algorithms.md §5, `fthreshold` (the fail-state threshold, overriding the
 /// checkpoint's), `crn` (common random numbers across root actions in RR), and the Gumbel
 /// root's `k` and `gumbel_scale`; `explore` (`train dvn --search mcts-dvn:…` only) chooses how
-/// its exploration moves are made. An AGENT string is written with its keys in this order.
-pub const AGENT_KEYS: [&str; 15] = [
+/// its exploration moves are made; MCTS's interior `select` rule and its `backup`. An AGENT string is written with its keys in this order.
+pub const AGENT_KEYS: [&str; 17] = [
     "horizon",
     "budget",
     "cost",
@@ -52,6 +52,8 @@ pub const AGENT_KEYS: [&str; 15] = [
     "k",
     "gumbel_scale",
     "explore",
+    "select",
+    "backup",
 ];
 
 /// An agent of docs/algorithms.md §5 with all its settings. In JSON and TOML it is an object

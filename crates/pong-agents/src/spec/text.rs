@@ -7,7 +7,8 @@ use super::{
     RolloutAgentConfig, SpecError, AGENT_KEYS, AGENT_NAMES,
 };
 use crate::policy::Ties;
-use crate::search::{Budget, FinalMove, GumbelConfig, GumbelFinal, MctsConfig, RolloutConfig};
+use crate::search::{Backup, Budget, FinalMove, GumbelConfig, GumbelFinal, MctsConfig};
+use crate::search::{RolloutConfig, Selection};
 use crate::search::{SimCost, DEFAULT_BUDGET};
 use std::collections::BTreeMap;
 use std::fmt;
@@ -119,6 +120,8 @@ const PRUNE: [(&str, Prune); 3] = [
 const MCTS_FINAL: [(&str, FinalMove); 2] = [("visits", FinalMove::Visits), ("q", FinalMove::Q)];
 const GUMBEL_FINAL: [(&str, GumbelFinal); 2] =
     [("q", GumbelFinal::Q), ("score", GumbelFinal::Score)];
+const SELECT: [(&str, Selection); 2] = [("ucb1", Selection::Ucb1), ("puct", Selection::Puct)];
+const BACKUP: [(&str, Backup); 2] = [("mean", Backup::Mean), ("max", Backup::Max)];
 const EXPLORE: [(&str, Explore); 2] = [("epsilon", Explore::Epsilon), ("thesis", Explore::Thesis)];
 
 /// The text of `value` among `choices`.
@@ -139,7 +142,7 @@ const ROLLOUT_KEYS: [&str; 8] = [
     "fthreshold",
     "crn",
 ];
-const MCTS_KEYS: [&str; 11] = [
+const MCTS_KEYS: [&str; 13] = [
     "budget",
     "cost",
     "c",
@@ -151,6 +154,8 @@ const MCTS_KEYS: [&str; 11] = [
     "prune",
     "fthreshold",
     "explore",
+    "select",
+    "backup",
 ];
 const GUMBEL_KEYS: [&str; 7] = [
     "budget",
@@ -235,6 +240,12 @@ impl AgentConfig {
                         .unwrap_or(d.final_move),
                     cost: o.cost()?,
                     ties: o.ties()?,
+                    select: o
+                        .choice("select", &SELECT, "ucb1 or puct")?
+                        .unwrap_or(d.select),
+                    backup: o
+                        .choice("backup", &BACKUP, "mean or max")?
+                        .unwrap_or(d.backup),
                 },
                 prune: o.prune()?,
                 explore: o.choice(
@@ -345,6 +356,16 @@ impl AgentConfig {
                 let final_move = text_of(&MCTS_FINAL, &s.final_move).into();
                 put("final", s.final_move != d.final_move, final_move);
                 put("norm", s.norm != d.norm, s.norm.to_string());
+                put(
+                    "select",
+                    s.select != d.select,
+                    text_of(&SELECT, &s.select).into(),
+                );
+                put(
+                    "backup",
+                    s.backup != d.backup,
+                    text_of(&BACKUP, &s.backup).into(),
+                );
                 put_prune(&mut put, &m.prune);
                 let explore = m.explore.map(|e| text_of(&EXPLORE, &e));
                 put("explore", explore.is_some(), explore.unwrap_or("").into());
