@@ -1,5 +1,6 @@
 //! `cargo bench -p pong-env`: env frames per second on `small` with random actions, for one
-//! env through the public step API and for the vector env (the README's speed table).
+//! env through the public step API and for the vector env (the README's speed table), and for
+//! each other vector-env kernel's game shape (rackets × balls) with 1024 envs.
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use pong_env::{EnvConfig, Game, VecEnv};
 use rand::{Rng, SeedableRng};
@@ -57,5 +58,60 @@ fn single(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, single);
+/// A game of `m` rackets and `k` balls on `small`'s field, widened so that the rackets start
+/// apart.
+fn shape(m: usize, k: usize) -> EnvConfig {
+    EnvConfig {
+        rackets: m,
+        balls: k,
+        width: 380.0 + 100.0 * (m as f64 - 1.0),
+        ..EnvConfig::small()
+    }
+}
+
+/// One bench per kernel: the fused one-ball kernel for each number of rackets, and the phased
+/// kernel of games with several balls; also the scalar step of the same shapes.
+fn shapes(c: &mut Criterion) {
+    let mut g = c.benchmark_group("shapes");
+    let n = 1024;
+    let steps = FRAMES / n as u64 + 1;
+    for (m, k) in [(2, 1), (3, 1), (4, 1), (1, 2), (2, 2), (4, 4)] {
+        let cfg = shape(m, k);
+        let game = Game::new(cfg.clone()).unwrap();
+        let n_actions = game.n_actions() as u32;
+        let mut v = VecEnv::new(cfg, n, 0).unwrap();
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(2);
+        let actions: Vec<Vec<u32>> = (0..64)
+            .map(|_| (0..n).map(|_| rng.next_u32() % n_actions).collect())
+            .collect();
+        g.throughput(Throughput::Elements(steps * n as u64));
+        g.bench_function(format!("vec_step_{m}r{k}b_{n}"), |b| {
+            b.iter(|| {
+                for t in 0..steps as usize {
+                    v.step(&actions[t % actions.len()]);
+                }
+                black_box(v.rewards());
+            })
+        });
+        g.throughput(Throughput::Elements(FRAMES));
+        g.bench_function(format!("step_{m}r{k}b"), |b| {
+            let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(1);
+            let mut s = game.reset(0);
+            let mut episode = 0;
+            b.iter(|| {
+                for _ in 0..FRAMES {
+                    let a = ((rng.next_u32() as u64 * n_actions as u64) >> 32) as usize;
+                    if game.step(&mut s, a).done() {
+                        episode += 1;
+                        s = game.reset(episode);
+                    }
+                }
+                black_box(&s);
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, single, shapes);
 criterion_main!(benches);
