@@ -35,3 +35,5 @@ mod vec_env;
 pub use config::{fold_line, ConfigError, EnvConfig, MAX_BALLS, MAX_RACKETS, PRESETS};
 pub use game::{Ball, Env, Game, State, Step, MAX_ACTIONS};
 pub use vec_env::VecEnv;
+#[doc(hidden)]
+pub use vec_env::{Isa, Kernel};

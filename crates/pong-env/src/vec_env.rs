@@ -112,6 +112,61 @@ impl Physics {
     }
 }
 
+/// An instruction set the vector env's step is compiled for. [`VecEnv::step`] runs the best
+/// one the CPU has; [`VecEnv::step_with`] chooses, so that tests can check every build.
+#[doc(hidden)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Isa {
+    /// The portable build (x86-64's baseline SSE2 on x86-64).
+    Baseline,
+    /// x86-64 with AVX2.
+    Avx2,
+    /// x86-64 with AVX-512F.
+    Avx512,
+}
+
+impl Isa {
+    /// Every instruction set there is a build for.
+    pub const ALL: [Isa; 3] = [Isa::Baseline, Isa::Avx2, Isa::Avx512];
+
+    /// Whether this CPU can run the build for this instruction set.
+    pub fn is_available(self) -> bool {
+        match self {
+            Isa::Baseline => true,
+            #[cfg(target_arch = "x86_64")]
+            Isa::Avx2 => std::arch::is_x86_feature_detected!("avx2"),
+            #[cfg(target_arch = "x86_64")]
+            Isa::Avx512 => std::arch::is_x86_feature_detected!("avx512f"),
+            #[cfg(not(target_arch = "x86_64"))]
+            _ => false,
+        }
+    }
+
+    /// The best instruction set this CPU has a build for: what [`VecEnv::step`] runs.
+    pub fn best() -> Isa {
+        if Isa::Avx512.is_available() {
+            Isa::Avx512
+        } else if Isa::Avx2.is_available() {
+            Isa::Avx2
+        } else {
+            Isa::Baseline
+        }
+    }
+}
+
+/// The step kernels of the vector env: each game shape runs one (see the module doc).
+#[doc(hidden)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Kernel {
+    /// One ball: the whole step fused into one loop, compiled for each number of rackets.
+    OneBall {
+        /// Number of rackets.
+        rackets: usize,
+    },
+    /// Several balls: one loop per phase of the step.
+    Phases,
+}
+
 /// N games in struct-of-arrays layout. See the module doc for seeding and auto-reset.
 #[derive(Clone, Debug)]
 pub struct VecEnv {
@@ -383,37 +438,66 @@ impl VecEnv {
     /// # Panics
     /// If `actions.len() != len()` or an action is out of range.
     pub fn step(&mut self, actions: &[u32]) {
+        self.step_on(actions, Isa::best());
+    }
+
+    /// [`VecEnv::step`] on the build for instruction set `isa`, so that a test can run each
+    /// build the CPU supports against the scalar game. Returns false, stepping nothing, if the
+    /// CPU lacks `isa`.
+    ///
+    /// # Panics
+    /// As [`VecEnv::step`].
+    #[doc(hidden)]
+    #[must_use]
+    pub fn step_with(&mut self, actions: &[u32], isa: Isa) -> bool {
+        if !isa.is_available() {
+            return false;
+        }
+        self.step_on(actions, isa);
+        true
+    }
+
+    /// The step kernel this vector env's game shape runs.
+    #[doc(hidden)]
+    pub fn kernel(&self) -> Kernel {
+        match (self.game.n_balls(), self.game.n_rackets()) {
+            (1, m) => Kernel::OneBall { rackets: m },
+            _ => Kernel::Phases,
+        }
+    }
+
+    fn step_on(&mut self, actions: &[u32], isa: Isa) {
         assert_eq!(actions.len(), self.n, "one action per env");
         if self.n == 0 {
             return;
         }
         // One instance per game shape and instruction set, so that each loop gets the
         // registers to itself (inlined into one function, single pong ran 6% slower).
-        match (self.game.n_balls(), self.game.n_rackets()) {
-            (1, 1) => self.step_for::<1>(actions),
-            (1, 2) => self.step_for::<2>(actions),
-            (1, 3) => self.step_for::<3>(actions),
-            (1, 4) => self.step_for::<4>(actions),
-            _ => self.step_for::<0>(actions),
+        match self.kernel() {
+            Kernel::OneBall { rackets: 1 } => self.step_for::<1>(actions, isa),
+            Kernel::OneBall { rackets: 2 } => self.step_for::<2>(actions, isa),
+            Kernel::OneBall { rackets: 3 } => self.step_for::<3>(actions, isa),
+            Kernel::OneBall { rackets: 4 } => self.step_for::<4>(actions, isa),
+            _ => self.step_for::<0>(actions, isa),
         }
     }
 
-    /// [`VecEnv::step`] for games of one ball and `M` rackets (`M = 0`: any other game).
-    fn step_for<const M: usize>(&mut self, actions: &[u32]) {
-        #[cfg(target_arch = "x86_64")]
-        {
-            if std::arch::is_x86_feature_detected!("avx512f") {
+    /// [`VecEnv::step`] for games of one ball and `M` rackets (`M = 0`: any other game), on
+    /// the build for `isa` if the CPU supports it and on the portable one otherwise.
+    fn step_for<const M: usize>(&mut self, actions: &[u32], isa: Isa) {
+        match isa {
+            #[cfg(target_arch = "x86_64")]
+            Isa::Avx512 if std::arch::is_x86_feature_detected!("avx512f") => {
                 // SAFETY: the CPU supports AVX-512F, checked just above.
-                unsafe { self.step_avx512::<M>(actions) };
-            } else if std::arch::is_x86_feature_detected!("avx2") {
-                // SAFETY: the CPU supports AVX2, checked just above.
-                unsafe { self.step_avx2::<M>(actions) };
-            } else {
-                self.step_kernel::<M>(actions);
+                unsafe { self.step_avx512::<M>(actions) }
             }
+            #[cfg(target_arch = "x86_64")]
+            Isa::Avx2 if std::arch::is_x86_feature_detected!("avx2") => {
+                // SAFETY: the CPU supports AVX2, checked just above.
+                unsafe { self.step_avx2::<M>(actions) }
+            }
+            _ => self.step_kernel::<M>(actions),
         }
-        #[cfg(not(target_arch = "x86_64"))]
-        self.step_kernel::<M>(actions);
     }
 
     #[cfg(target_arch = "x86_64")]
