@@ -85,6 +85,25 @@ fn same_bits(a: &State, b: &State) -> bool {
     balls && rackets && a.hits == b.hits && a.steps == b.steps
 }
 
+/// `s` with one ball about to land at (or a half pixel either side of) the very edge of a
+/// racket's reach, where `<=` and `<` differ; `None` if that spot is outside the box.
+fn landing_at_reach(game: &Game, s: &State, rng: &mut Pcg64Mcg) -> Option<State> {
+    let cfg = game.config();
+    let (r, floor) = (cfg.ball_radius, cfg.height - cfg.ball_radius);
+    let mut s = *s;
+    let b = rng.next_u32() as usize % game.n_balls();
+    let c = s.rackets[rng.next_u32() as usize % game.n_rackets()];
+    let side = if rng.next_u32() % 2 == 0 { 1.0 } else { -1.0 };
+    let offset = [0.0, 0.0, 0.5, -0.5][rng.next_u32() as usize % 4];
+    let ball = &mut s.balls[b];
+    ball.vy = ball.vy.abs();
+    ball.x = c + side * (game.reach() + offset) - ball.vx;
+    ball.y = floor - ball.vy / 2.0;
+    let inside = |v: f64, hi: f64| v >= r && v <= hi;
+    (inside(ball.x, cfg.width - r) && inside(ball.x + ball.vx, cfg.width - r) && ball.y >= r)
+        .then_some(s)
+}
+
 /// Plays `cfg` with `n` envs on `isa` and the same episodes on scalar games, comparing every
 /// step. Actions are drawn at random, each racket staying still with probability `stay`.
 fn compare(cfg: &EnvConfig, n: usize, isa: Isa, stay: f64, rng: &mut Pcg64Mcg, seen: &mut Seen) {
@@ -113,6 +132,16 @@ fn compare(cfg: &EnvConfig, n: usize, isa: Isa, stay: f64, rng: &mut Pcg64Mcg, s
                 game.joint_action(&moves) as u32
             })
             .collect();
+        let mut actions = actions;
+        for e in 0..n {
+            if !done[e] && rng.next_u32() % 40 == 0 {
+                if let Some(s) = landing_at_reach(&game, &states[e], rng) {
+                    states[e] = s;
+                    v.set_state(e, &s);
+                    actions[e] = game.stay_action() as u32;
+                }
+            }
+        }
         assert!(v.step_with(&actions, isa), "{isa:?} is available");
         for e in 0..n {
             let before = states[e];
