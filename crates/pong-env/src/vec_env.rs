@@ -834,11 +834,11 @@ mod tests {
                 ..EnvConfig::small()
             },
         ];
-        // Random valid configs: non-integer sizes and speeds, 1–3 rackets and balls, short
-        // caps (so truncation by steps and by hits both happen).
+        // Random valid configs: non-integer sizes and speeds, any number of rackets and balls
+        // the game allows, short caps (so truncation by steps and by hits both happen).
         let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(77);
         let mut unit = || (rng.next_u32() as f64) / (u32::MAX as f64);
-        while configs.len() < 16 {
+        while configs.len() < 24 {
             let single = configs.len() % 2 == 0;
             let cfg = EnvConfig {
                 width: 100.0 + 400.0 * unit(),
@@ -846,14 +846,14 @@ mod tests {
                 rackets: if single {
                     1
                 } else {
-                    1 + (unit() * 2.99) as usize
+                    1 + (unit() * (MAX_RACKETS as f64 - 0.01)) as usize
                 },
                 racket_width: 10.0 + 50.0 * unit(),
                 racket_speed: 1.0 + 12.0 * unit(),
                 balls: if single {
                     1
                 } else {
-                    1 + (unit() * 2.99) as usize
+                    1 + (unit() * (crate::MAX_BALLS as f64 - 0.01)) as usize
                 },
                 ball_radius: 1.0 + 6.0 * unit(),
                 vx_range: [-7, 6],
@@ -865,6 +865,8 @@ mod tests {
                 configs.push(cfg);
             }
         }
+        assert!(configs.iter().any(|c| c.rackets == MAX_RACKETS));
+        assert!(configs.iter().any(|c| c.balls == crate::MAX_BALLS));
         for cfg in configs {
             let n = 37;
             let mut v = VecEnv::new(cfg.clone(), n, 100).unwrap();

@@ -1,12 +1,17 @@
 //! Invariants of the game (docs/game.md §1), checked with proptest over random valid configs, seeds
 //! and action sequences.
 
-use pong_env::{EnvConfig, Game};
+use pong_env::{EnvConfig, Game, MAX_BALLS, MAX_RACKETS};
 use proptest::prelude::*;
 
 fn config() -> impl Strategy<Value = EnvConfig> {
     (
-        (100u32..800, 40u32..600, 1usize..=3, 1usize..=4),
+        (
+            100u32..800,
+            40u32..600,
+            1usize..=MAX_RACKETS,
+            1usize..=MAX_BALLS,
+        ),
         (4u32..60, 1u32..20, 1u32..8),
         (0i64..8, 0i64..8, 1i64..8),
         (1u64..40, 20u64..3000),
