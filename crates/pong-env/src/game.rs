@@ -101,6 +101,140 @@ impl Step {
     }
 }
 
+/// Reward of a ball hit back (docs/game.md §1.4.4).
+pub(crate) const HIT_REWARD: f64 = 100.0;
+/// Reward of a frame in which rackets collide (docs/game.md §1.4.2).
+pub(crate) const COLLISION_REWARD: f64 = -100.0;
+
+/// The constants of a frame (docs/game.md §1.4) and its rules for one racket or one ball, each
+/// written once: [`Game::step`] and every kernel of the vector env are built from these, so
+/// that they cannot disagree. Each rule has no side effect beyond its arguments, so that inside
+/// the kernels' loops it becomes selects and vectorises.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Physics {
+    /// `w/2` and `W − w/2`, px: the range of racket centres.
+    pub c_min: f64,
+    pub c_max: f64,
+    /// `w/2 + r`, px: how far from a racket's centre a ball is still hit.
+    pub reach: f64,
+    /// Ball radius, px: the left wall and the ceiling for ball centres.
+    pub r: f64,
+    /// `W − r` and `H − r`, px: the right wall and the floor for ball centres.
+    pub right: f64,
+    pub floor: f64,
+    /// `W` and `w`, px.
+    pub width: f64,
+    pub w: f64,
+    /// Racket speed, px per frame.
+    pub speed: f64,
+    pub hit_cap: u64,
+    pub max_steps: u64,
+}
+
+impl Physics {
+    fn of(cfg: &EnvConfig) -> Self {
+        Physics {
+            c_min: cfg.racket_width / 2.0,
+            c_max: cfg.width - cfg.racket_width / 2.0,
+            reach: cfg.racket_width / 2.0 + cfg.ball_radius,
+            r: cfg.ball_radius,
+            right: cfg.width - cfg.ball_radius,
+            floor: cfg.height - cfg.ball_radius,
+            width: cfg.width,
+            w: cfg.racket_width,
+            speed: cfg.racket_speed,
+            hit_cap: cfg.hit_cap,
+            max_steps: cfg.max_steps,
+        }
+    }
+
+    /// §1.4.1: a racket centre `c` moved by `d` px and kept on the floor. (Compares rather
+    /// than `clamp` or `max`/`min`, which also handle NaN, which is never there: the same
+    /// result in fewer instructions.)
+    #[inline(always)]
+    pub fn move_racket(&self, c: f64, d: f64) -> f64 {
+        let c = c + d;
+        let c = if c < self.c_min { self.c_min } else { c };
+        if c > self.c_max {
+            self.c_max
+        } else {
+            c
+        }
+    }
+
+    /// §1.4.2: whether rackets centred at `a` and `b` overlap.
+    #[inline(always)]
+    pub fn collide(&self, a: f64, b: f64) -> bool {
+        (a - b).abs() < self.w
+    }
+
+    /// §1.4.3: a ball's x and x-velocity moved through a frame's flight between the side
+    /// walls, in place. (In place, so that on a state in memory the rare bounce stays a
+    /// predicted branch in the scalar step; the kernels pass locals, which become selects.)
+    #[inline(always)]
+    pub fn side_walls(&self, x: &mut f64, vx: &mut f64) {
+        *x += *vx;
+        if *x < self.r {
+            *x = 2.0 * self.r - *x;
+            *vx = -*vx;
+        } else if *x > self.right {
+            *x = 2.0 * self.right - *x;
+            *vx = -*vx;
+        }
+    }
+
+    /// §1.4.3: a ball's y and y-velocity moved through a frame's flight below the ceiling, in
+    /// place (as [`Physics::side_walls`]).
+    #[inline(always)]
+    pub fn ceiling(&self, y: &mut f64, vy: &mut f64) {
+        *y += *vy;
+        if *y < self.r {
+            *y = 2.0 * self.r - *y;
+            *vy = -*vy;
+        }
+    }
+
+    /// §1.4.4: whether a ball that has flown reaches the floor this frame.
+    #[inline(always)]
+    pub fn on_floor(&self, y: f64, vy: f64) -> bool {
+        (vy > 0.0) & (y >= self.floor)
+    }
+
+    /// §1.4.4: whether a ball on the floor `d` px from the nearest racket centre is hit.
+    #[inline(always)]
+    pub fn is_hit(&self, d: f64) -> bool {
+        d <= self.reach
+    }
+
+    /// §1.4.4: a hit ball's y and y-velocity, reflected off the floor.
+    #[inline(always)]
+    pub fn floor_bounce(&self, y: f64, vy: f64) -> (f64, f64) {
+        (2.0 * self.floor - y, -vy)
+    }
+
+    /// §1.4.4: the reward of a ball missed by `d` px.
+    #[inline(always)]
+    pub fn miss_reward(&self, d: f64) -> f64 {
+        -d * 100.0 / self.width
+    }
+
+    /// §1.4.5: whether an episode with these counts (after the frame) is cut short.
+    #[inline(always)]
+    pub fn cut(&self, hits: u64, steps: u64) -> bool {
+        (hits >= self.hit_cap) | (steps >= self.max_steps)
+    }
+}
+
+/// The smaller of two distances to rackets, as the nearest-racket search takes it (no NaN).
+#[inline(always)]
+pub(crate) fn nearer(d: f64, di: f64) -> f64 {
+    if di < d {
+        di
+    } else {
+        d
+    }
+}
+
 /// A validated config with the constants every step needs precomputed. Stepping is a method
 /// of the game on a caller-owned [`State`], so one game serves any number of states.
 #[derive(Clone, Debug)]
@@ -109,18 +243,7 @@ pub struct Game {
     n_balls: usize,
     n_rackets: usize,
     n_actions: usize,
-    /// Ball radius, px.
-    r: f64,
-    /// `W − r`, px: the right wall for ball centres.
-    right: f64,
-    /// `H − r`, px: the floor for ball centres.
-    floor: f64,
-    /// `w/2 + r`, px: how far from a racket's centre a ball is still hit.
-    reach: f64,
-    /// `w/2`, px: lowest racket centre.
-    c_min: f64,
-    /// `W − w/2`, px: highest racket centre.
-    c_max: f64,
+    phys: Physics,
     /// `racket_speed·(d_i − 1)` of each racket for each joint action, px.
     moves: [[f64; MAX_RACKETS]; MAX_ACTIONS],
     /// Inclusive integer ranges of a ball's initial x and y (§1.2), px.
@@ -170,12 +293,7 @@ impl Game {
             n_balls: cfg.balls,
             n_rackets,
             n_actions,
-            r: cfg.ball_radius,
-            right: cfg.width - cfg.ball_radius,
-            floor: cfg.height - cfg.ball_radius,
-            reach: cfg.racket_width / 2.0 + cfg.ball_radius,
-            c_min: cfg.racket_width / 2.0,
-            c_max: cfg.width - cfg.racket_width / 2.0,
+            phys: Physics::of(&cfg),
             moves,
             x_draw: (
                 cfg.ball_radius.ceil() as i64,
@@ -191,6 +309,10 @@ impl Game {
         })
     }
 
+    /// The constants and rules of one frame, which the vector env's kernels share.
+    pub(crate) fn physics(&self) -> &Physics {
+        &self.phys
+    }
     /// The config this game was built from.
     pub fn config(&self) -> &EnvConfig {
         &self.cfg
@@ -213,11 +335,11 @@ impl Game {
     }
     /// `w/2 + r`, px: a ball whose centre is this close to a racket's centre is hit.
     pub fn reach(&self) -> f64 {
-        self.reach
+        self.phys.reach
     }
     /// The range of racket centres, `[w/2, W − w/2]` in px.
     pub fn racket_bounds(&self) -> (f64, f64) {
-        (self.c_min, self.c_max)
+        (self.phys.c_min, self.phys.c_max)
     }
     /// The joint action in which racket `i` makes move `moves[i]` (0 left, 1 stay, 2 right).
     pub fn joint_action(&self, moves: &[usize]) -> usize {
@@ -258,35 +380,25 @@ impl Game {
     /// the floor. Returns whether the ball now touches the floor (§1.4.4 fires).
     #[inline(always)]
     pub fn fly(&self, b: &mut Ball) -> bool {
-        b.x += b.vx;
-        if b.x < self.r {
-            b.x = 2.0 * self.r - b.x;
-            b.vx = -b.vx;
-        } else if b.x > self.right {
-            b.x = 2.0 * self.right - b.x;
-            b.vx = -b.vx;
-        }
-        b.y += b.vy;
-        if b.y < self.r {
-            b.y = 2.0 * self.r - b.y;
-            b.vy = -b.vy;
-        }
-        b.vy > 0.0 && b.y >= self.floor
+        let p = &self.phys;
+        p.side_walls(&mut b.x, &mut b.vx);
+        p.ceiling(&mut b.y, &mut b.vy);
+        p.on_floor(b.y, b.vy)
     }
 
     /// One frame (docs/game.md §1.4) with joint action `a` (`a < n_actions`, checked in debug builds).
     #[inline]
     pub fn step(&self, s: &mut State, a: usize) -> Step {
         debug_assert!(a < self.n_actions, "action {a} out of range");
-        let m = self.n_rackets;
+        let (m, p) = (self.n_rackets, &self.phys);
         let mv = &self.moves[a];
         for (c, d) in s.rackets[..m].iter_mut().zip(&mv[..m]) {
-            *c = (*c + d).clamp(self.c_min, self.c_max);
+            *c = p.move_racket(*c, *d);
         }
         if m > 1 && self.rackets_collide(s) {
             s.steps += 1;
             return Step {
-                reward: -100.0,
+                reward: COLLISION_REWARD,
                 terminated: true,
                 truncated: false,
             };
@@ -295,24 +407,22 @@ impl Game {
         let mut terminated = false;
         for b in s.balls[..self.n_balls].iter_mut() {
             if self.fly(b) {
-                let mut nearest = f64::INFINITY;
-                for &c in &s.rackets[..m] {
-                    nearest = nearest.min((b.x - c).abs());
+                let mut nearest = (b.x - s.rackets[0]).abs();
+                for &c in &s.rackets[1..m] {
+                    nearest = nearer(nearest, (b.x - c).abs());
                 }
-                if nearest <= self.reach {
-                    b.y = 2.0 * self.floor - b.y;
-                    b.vy = -b.vy;
-                    reward += 100.0;
+                if p.is_hit(nearest) {
+                    (b.y, b.vy) = p.floor_bounce(b.y, b.vy);
+                    reward += HIT_REWARD;
                     s.hits += 1;
                 } else {
-                    reward += -nearest * 100.0 / self.cfg.width;
+                    reward += p.miss_reward(nearest);
                     terminated = true;
                 }
             }
         }
         s.steps += 1;
-        let truncated =
-            !terminated && (s.hits >= self.cfg.hit_cap || s.steps >= self.cfg.max_steps);
+        let truncated = !terminated && p.cut(s.hits, s.steps);
         Step {
             reward,
             terminated,
@@ -323,9 +433,8 @@ impl Game {
     /// Whether two rackets overlap, `|c_i − c_j| < w` (docs/game.md §1.4.2).
     #[inline]
     pub fn rackets_collide(&self, s: &State) -> bool {
-        let m = self.n_rackets;
-        let w = self.cfg.racket_width;
-        (0..m).any(|i| (i + 1..m).any(|j| (s.rackets[i] - s.rackets[j]).abs() < w))
+        let (m, p) = (self.n_rackets, &self.phys);
+        (0..m).any(|i| (i + 1..m).any(|j| p.collide(s.rackets[i], s.rackets[j])))
     }
 
     /// The raw observation (docs/game.md §1.5) into `out` (length [`Game::obs_len`]).

@@ -7,8 +7,9 @@
 //! need it. On x86-64 the step is also compiled for AVX2 and AVX-512 and picked at run time;
 //! the default build stays portable (the README's speed table gives the frame rates of each).
 //!
-//! The physics is exactly [`Game::step`]'s (same `f64` operations in the same
-//! order), which a test checks state by state.
+//! The physics is exactly [`Game::step`]'s: the kernels are built from the same rules for one
+//! racket and one ball (`game::Physics`), and differ only in how they lay the frame's phases
+//! over the envs, which a test checks state by state for every kernel and instruction set.
 //!
 //! ## Seeding and auto-reset
 //! Env `e`'s `j`-th episode uses seed `S + e + j·n`, so the episodes a vector env plays are the
@@ -16,7 +17,7 @@
 //! the step after an env's episode ended resets it (its action is ignored, its reward is 0 and
 //! both flags are false), so the final state of every episode is observable.
 
-use crate::game::{Game, State, Step};
+use crate::game::{nearer, Game, State, Step, COLLISION_REWARD, HIT_REWARD};
 use crate::{EnvConfig, MAX_RACKETS};
 
 /// An array placed so that its start sits `slot · 320` bytes into a 4 KiB page.
@@ -68,47 +69,6 @@ impl<T> std::ops::Deref for Lanes<T> {
 impl<T> std::ops::DerefMut for Lanes<T> {
     fn deref_mut(&mut self) -> &mut [T] {
         &mut self.buf[self.off..self.off + self.len]
-    }
-}
-
-/// The constants of docs/game.md §1.4 the step loops use.
-struct Physics {
-    /// Racket centre range, px.
-    c_min: f64,
-    c_max: f64,
-    /// `w/2 + r`, px.
-    reach: f64,
-    /// Ball radius, px.
-    r: f64,
-    /// `W − r` and `H − r`, px: the right wall and the floor for ball centres.
-    right: f64,
-    floor: f64,
-    /// `W` and `w`, px.
-    width: f64,
-    w: f64,
-    /// Racket speed, px per frame.
-    speed: f64,
-    hit_cap: u64,
-    max_steps: u64,
-}
-
-impl Physics {
-    fn of(game: &Game) -> Self {
-        let cfg = game.config();
-        let (c_min, c_max) = game.racket_bounds();
-        Physics {
-            c_min,
-            c_max,
-            reach: game.reach(),
-            r: cfg.ball_radius,
-            right: cfg.width - cfg.ball_radius,
-            floor: cfg.height - cfg.ball_radius,
-            width: cfg.width,
-            w: cfg.racket_width,
-            speed: cfg.racket_speed,
-            hit_cap: cfg.hit_cap,
-            max_steps: cfg.max_steps,
-        }
     }
 }
 
@@ -567,10 +527,9 @@ impl VecEnv {
             let (n, x) = (self.n, self.x[e]);
             let mut d = (x - self.c[e]).abs();
             for i in 1..self.game.n_rackets() {
-                let di = (x - self.c[i * n + e]).abs();
-                d = if di < d { di } else { d };
+                d = nearer(d, (x - self.c[i * n + e]).abs());
             }
-            self.reward[e] += -d * 100.0 / self.game.config().width;
+            self.reward[e] += self.game.physics().miss_reward(d);
         }
     }
 
@@ -579,7 +538,7 @@ impl VecEnv {
     #[inline(always)]
     fn physics_one_ball<const M: usize>(&mut self, actions: &[u32]) {
         let n = self.n;
-        let p = Physics::of(&self.game);
+        let p = *self.game.physics();
         let actions = &actions[..n];
         let (x, y) = (&mut self.x[..n], &mut self.y[..n]);
         let (vx, vy) = (&mut self.vx[..n], &mut self.vy[..n]);
@@ -592,61 +551,50 @@ impl VecEnv {
         let (term, trunc) = (&mut self.terminated[..n], &mut self.truncated[..n]);
         for e in 0..n {
             // 1. Rackets: racket i's move is `speed·(d_i − 1)`, the product `Game` tabulates.
-            // (`a < 3^m` fits an `i32`, whose conversion is one instruction. Compares rather
-            // than `max`/`min`, which would also handle NaN, which is never there: same result,
-            // fewer instructions.)
+            // (`a < 3^m` fits an `i32`, whose conversion is one instruction.)
             let mut digits = actions[e] as i32;
             let mut ce = [0.0; M];
             for (c, ci_all) in ce.iter_mut().zip(cs.iter_mut()) {
                 // (With one racket the action is the digit: no division.)
                 let d = if M == 1 { digits } else { digits % 3 };
                 digits /= 3;
-                let ci = ci_all[e] + p.speed * (d as f64 - 1.0);
-                let ci = if ci < p.c_min { p.c_min } else { ci };
-                *c = if ci > p.c_max { p.c_max } else { ci };
+                *c = p.move_racket(ci_all[e], p.speed * (d as f64 - 1.0));
                 ci_all[e] = *c;
             }
             // 2. Collision: then nothing else moves.
             let mut frozen = false;
             for i in 0..M {
                 for j in i + 1..M {
-                    frozen |= (ce[i] - ce[j]).abs() < p.w;
+                    frozen |= p.collide(ce[i], ce[j]);
                 }
             }
             // 3. The ball.
             let (x0, y0, vx0, vy0) = (x[e], y[e], vx[e], vy[e]);
-            let nx = x0 + vx0;
-            let (lo, hi) = (nx < p.r, nx > p.right);
-            // Two selects (`lo` and `hi` exclude each other), so the store is a plain one.
-            let xe = if lo { 2.0 * p.r - nx } else { nx };
-            let xe = if hi { 2.0 * p.right - nx } else { xe };
-            let ny = y0 + vy0;
-            let top = ny < p.r;
-            let ye = if top { 2.0 * p.r - ny } else { ny };
-            let vye = if top { -vy0 } else { vy0 };
+            let (mut xe, mut vxe, mut ye, mut vye) = (x0, vx0, y0, vy0);
+            p.side_walls(&mut xe, &mut vxe);
+            p.ceiling(&mut ye, &mut vye);
             // 4. The floor.
             let mut d = (xe - ce[0]).abs();
             for &c in &ce[1..] {
-                let di = (xe - c).abs();
-                d = if di < d { di } else { d };
+                d = nearer(d, (xe - c).abs());
             }
-            let on_floor = (vye > 0.0) & (ye >= p.floor) & !frozen;
-            let hit = on_floor & (d <= p.reach);
-            let miss = on_floor & (d > p.reach);
+            let on_floor = p.on_floor(ye, vye) & !frozen;
+            let hit = on_floor & p.is_hit(d);
+            let miss = on_floor & !p.is_hit(d);
+            let (yb, vyb) = p.floor_bounce(ye, vye);
+            let (ye, vye) = if hit { (yb, vyb) } else { (ye, vye) };
             x[e] = if frozen { x0 } else { xe };
-            vx[e] = if (lo | hi) & !frozen { -vx0 } else { vx0 };
-            let ye = if hit { 2.0 * p.floor - ye } else { ye };
+            vx[e] = if frozen { vx0 } else { vxe };
             y[e] = if frozen { y0 } else { ye };
-            let vye = if hit { -vye } else { vye };
             vy[e] = if frozen { vy0 } else { vye };
-            let rw = if hit { 100.0 } else { 0.0 };
-            reward[e] = if frozen { -100.0 } else { rw };
+            let rw = if hit { HIT_REWARD } else { 0.0 };
+            reward[e] = if frozen { COLLISION_REWARD } else { rw };
             // 5. Counters.
             let h = hits[e] + hit as u64;
             let st = steps[e] + 1;
             hits[e] = h;
             steps[e] = st;
-            let cut = (h >= p.hit_cap) | (st >= p.max_steps);
+            let cut = p.cut(h, st);
             let ended = miss | frozen;
             term[e] = ended as u8;
             trunc[e] = (!ended & cut) as u8;
@@ -661,31 +609,19 @@ impl VecEnv {
         let n = self.n;
 
         let (k, m) = (self.game.n_balls(), self.game.n_rackets());
-        let Physics {
-            c_min,
-            c_max,
-            reach,
-            r,
-            right,
-            floor,
-            width,
-            w,
-            speed,
-            hit_cap,
-            max_steps,
-        } = Physics::of(&self.game);
+        let p = *self.game.physics();
 
         // 1. Rackets.
         if m == 1 {
             // One racket: the move is `speed·(a − 1)`, the same product the table holds.
             for (c, &a) in self.c[..n].iter_mut().zip(actions) {
-                *c = (*c + speed * (a as f64 - 1.0)).max(c_min).min(c_max);
+                *c = p.move_racket(*c, p.speed * (a as f64 - 1.0));
             }
         } else {
             for i in 0..m {
                 let mv = &self.moves[i * crate::game::MAX_ACTIONS..][..crate::game::MAX_ACTIONS];
                 for (c, &a) in self.c[i * n..][..n].iter_mut().zip(actions) {
-                    *c = (*c + mv[a as usize]).max(c_min).min(c_max);
+                    *c = p.move_racket(*c, mv[a as usize]);
                 }
             }
         }
@@ -694,7 +630,7 @@ impl VecEnv {
         for i in 0..m {
             for j in i + 1..m {
                 for e in 0..n {
-                    if (self.c[i * n + e] - self.c[j * n + e]).abs() < w {
+                    if p.collide(self.c[i * n + e], self.c[j * n + e]) {
                         self.frozen.push(e);
                     }
                 }
@@ -717,32 +653,24 @@ impl VecEnv {
             let xs = &mut self.x[b * n..][..n];
             let vxs = &mut self.vx[b * n..][..n];
             for (x, vx) in xs.iter_mut().zip(vxs.iter_mut()) {
-                let nx = *x + *vx;
-                let (lo, hi) = (nx < r, nx > right);
-                *x = if lo {
-                    2.0 * r - nx
-                } else if hi {
-                    2.0 * right - nx
-                } else {
-                    nx
-                };
-                *vx = if lo | hi { -*vx } else { *vx };
+                // Through locals, so that the stores are unconditional and the loop vectorises.
+                let (mut xe, mut vxe) = (*x, *vx);
+                p.side_walls(&mut xe, &mut vxe);
+                (*x, *vx) = (xe, vxe);
             }
             let ys = &mut self.y[b * n..][..n];
             let vys = &mut self.vy[b * n..][..n];
             for (y, vy) in ys.iter_mut().zip(vys.iter_mut()) {
-                let ny = *y + *vy;
-                let top = ny < r;
-                *y = if top { 2.0 * r - ny } else { ny };
-                *vy = if top { -*vy } else { *vy };
+                let (mut ye, mut vye) = (*y, *vy);
+                p.ceiling(&mut ye, &mut vye);
+                (*y, *vy) = (ye, vye);
             }
             for (d, (x, c)) in near.iter_mut().zip(xs.iter().zip(&self.c[..n])) {
                 *d = (x - c).abs();
             }
             for i in 1..m {
                 for (d, (x, c)) in near.iter_mut().zip(xs.iter().zip(&self.c[i * n..][..n])) {
-                    let di = (x - c).abs();
-                    *d = if di < *d { di } else { *d };
+                    *d = nearer(*d, (x - c).abs());
                 }
             }
             let out = self
@@ -754,12 +682,12 @@ impl VecEnv {
                 .zip(ys.iter_mut().zip(vys.iter_mut()))
                 .zip(near.iter_mut())
             {
-                let on_floor = (*vy > 0.0) & (*y >= floor);
-                let hit = on_floor & (*d <= reach);
-                let miss = on_floor & (*d > reach);
-                *y = if hit { 2.0 * floor - *y } else { *y };
-                *vy = if hit { -*vy } else { *vy };
-                *rw += if hit { 100.0 } else { 0.0 };
+                let on_floor = p.on_floor(*y, *vy);
+                let hit = on_floor & p.is_hit(*d);
+                let miss = on_floor & !p.is_hit(*d);
+                let (yb, vyb) = p.floor_bounce(*y, *vy);
+                (*y, *vy) = if hit { (yb, vyb) } else { (*y, *vy) };
+                *rw += if hit { HIT_REWARD } else { 0.0 };
                 *h += hit as u64;
                 *t |= miss as u8;
                 // Marks this ball's misses for the pass below.
@@ -770,7 +698,7 @@ impl VecEnv {
             // index order, as in `Game::step`.)
             for (rw, d) in self.reward[..n].iter_mut().zip(near.iter()) {
                 if *d >= 0.0 {
-                    *rw += -*d * 100.0 / width;
+                    *rw += p.miss_reward(*d);
                 }
             }
         }
@@ -779,7 +707,7 @@ impl VecEnv {
         for idx in 0..self.frozen.len() {
             let (e, back) = (self.frozen[idx], self.saved[idx]);
             self.set_state(e, &back);
-            self.reward[e] = -100.0;
+            self.reward[e] = COLLISION_REWARD;
             self.terminated[e] = 1;
         }
         // 5. Counters and truncation.
@@ -788,8 +716,7 @@ impl VecEnv {
             counters.zip(self.truncated[..n].iter_mut().zip(&self.terminated[..n]))
         {
             *st += 1;
-            let cut = (*h >= hit_cap) | (*st >= max_steps);
-            *tr = ((*te == 0) & cut) as u8;
+            *tr = ((*te == 0) & p.cut(*h, *st)) as u8;
         }
     }
 }
