@@ -37,7 +37,11 @@ fn play(game: &Game, spec: &str, seed: u64, steps: usize) -> Vec<usize> {
     let mut actions = Vec::new();
     for _ in 0..steps {
         let a = agent.act(game, &s);
-        assert!(a < game.n_actions(), "{spec}: action {a} of {}", game.n_actions());
+        assert!(
+            a < game.n_actions(),
+            "{spec}: action {a} of {}",
+            game.n_actions()
+        );
         actions.push(a);
         if game.step(&mut s, a).done() {
             break;
@@ -54,7 +58,10 @@ fn decisions_are_legal_and_repeatable() {
             for seed in [1, 2] {
                 let first = play(&game, spec, seed, 40);
                 let again = play(&game, spec, seed, 40);
-                assert_eq!(first, again, "{spec} on {m} rackets, {k} balls, seed {seed}");
+                assert_eq!(
+                    first, again,
+                    "{spec} on {m} rackets, {k} balls, seed {seed}"
+                );
             }
         }
     }
@@ -107,7 +114,11 @@ fn finds_the_only_joint_action_that_saves_every_ball() {
             for seed in [3, 4] {
                 let mut agent = factory();
                 agent.reset(&game, seed);
-                assert_eq!(agent.act(&game, &s), save, "{spec}, {m} rackets, seed {seed}");
+                assert_eq!(
+                    agent.act(&game, &s),
+                    save,
+                    "{spec}, {m} rackets, seed {seed}"
+                );
             }
         }
     }

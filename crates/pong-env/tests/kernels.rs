@@ -93,7 +93,11 @@ fn landing_at_reach(game: &Game, s: &State, rng: &mut Pcg64Mcg) -> Option<State>
     let mut s = *s;
     let b = rng.next_u32() as usize % game.n_balls();
     let c = s.rackets[rng.next_u32() as usize % game.n_rackets()];
-    let side = if rng.next_u32() % 2 == 0 { 1.0 } else { -1.0 };
+    let side = if rng.next_u32().is_multiple_of(2) {
+        1.0
+    } else {
+        -1.0
+    };
     let offset = [0.0, 0.0, 0.5, -0.5][rng.next_u32() as usize % 4];
     let ball = &mut s.balls[b];
     ball.vy = ball.vy.abs();
@@ -134,7 +138,7 @@ fn compare(cfg: &EnvConfig, n: usize, isa: Isa, stay: f64, rng: &mut Pcg64Mcg, s
             .collect();
         let mut actions = actions;
         for e in 0..n {
-            if !done[e] && rng.next_u32() % 40 == 0 {
+            if !done[e] && rng.next_u32().is_multiple_of(40) {
                 if let Some(s) = landing_at_reach(&game, &states[e], rng) {
                     states[e] = s;
                     v.set_state(e, &s);
