@@ -102,7 +102,7 @@ mod tests {
 
     #[test]
     fn a_closure_leaf_values_each_state_and_batches_alike() {
-        let (game, s) = super::super::falling_ball(100.0, 50.0);
+        let (game, s) = crate::search::falling_ball(100.0, 50.0);
         let mut leaf = Leaf::from_fn(|_: &Game, s: &State| s.balls[0].y as f32);
         let mut t = s;
         t.balls[0].y = 70.0;
