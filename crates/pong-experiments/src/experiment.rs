@@ -10,6 +10,9 @@ use serde::{Deserialize, Serialize};
 use std::cell::RefCell;
 use std::path::{Path, PathBuf};
 
+/// Judged by the rules, so defined with them.
+pub use crate::rules::Agreement;
+
 /// How much work each experiment does.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -29,34 +32,6 @@ impl Scale {
             Scale::Smoke => smoke,
             Scale::Quick => quick,
             Scale::Full => full,
-        }
-    }
-}
-
-/// How far our result agrees with the thesis.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Agreement {
-    /// The claim holds.
-    Agrees,
-    /// Part of it holds.
-    Partly,
-    /// It does not hold.
-    Differs,
-    /// The thesis makes no claim: the experiment is ours (an extension), judged by its own
-    /// target, stated in the verdict.
-    #[serde(rename = "no claim")]
-    NoClaim,
-}
-
-impl Agreement {
-    /// The word the summary lines use.
-    pub fn word(self) -> &'static str {
-        match self {
-            Agreement::Agrees => "agrees",
-            Agreement::Partly => "partly agrees",
-            Agreement::Differs => "differs",
-            Agreement::NoClaim => "no claim (ours)",
         }
     }
 }

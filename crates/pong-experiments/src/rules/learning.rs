@@ -1,8 +1,7 @@
 //! Rules for the learning experiments that are not curve shapes of their own: the DVN learns
 //! (fig. 4.1) and the hyperparameter search (appendix A).
 
-use super::{Judged, Rule};
-use crate::experiment::Agreement;
+use super::{Agreement, Judged, Rule};
 use crate::stats::{bootstrap_mean_ci, mean};
 
 /// Fig. 4.1's claim.

@@ -21,8 +21,36 @@ pub use search::{
     DVN_SHORTENS_HORIZON, FLAT_ABOUT_ONE, NO_IMPACT, SIMILAR_AVERAGE,
 };
 
-use crate::experiment::Agreement;
 use crate::stats::{bootstrap_mean_ci, mean};
+use serde::{Deserialize, Serialize};
+
+/// How far our result agrees with the thesis.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Agreement {
+    /// The claim holds.
+    Agrees,
+    /// Part of it holds.
+    Partly,
+    /// It does not hold.
+    Differs,
+    /// The thesis makes no claim: the experiment is ours (an extension), judged by its own
+    /// target, stated in the verdict.
+    #[serde(rename = "no claim")]
+    NoClaim,
+}
+
+impl Agreement {
+    /// The word the summary lines use.
+    pub fn word(self) -> &'static str {
+        match self {
+            Agreement::Agrees => "agrees",
+            Agreement::Partly => "partly agrees",
+            Agreement::Differs => "differs",
+            Agreement::NoClaim => "no claim (ours)",
+        }
+    }
+}
 
 /// A rule: its id (the report's `rule` column), the claim it tests and its statistic.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -1,8 +1,7 @@
 //! Rules for the search experiments: random rollouts alone (figs. 4.3, 4.4), the DVN's gain
 //! over the horizon (fig. 4.7) and the fail-state network's impact (thesis §4.7).
 
-use super::{Judged, Rule};
-use crate::experiment::Agreement;
+use super::{Agreement, Judged, Rule};
 use crate::stats::{bootstrap_diff_ci, bootstrap_mean_ci, mean};
 
 /// How far two averages of hits per episode may be apart and still count as "the same": half a
