@@ -20,6 +20,7 @@ mod horizon;
 mod planners;
 mod play;
 mod prune_sweep;
+mod record;
 pub mod report;
 mod rr_alone;
 pub mod rules;
@@ -29,7 +30,8 @@ mod stress;
 mod stress_frames;
 
 pub use experiment::{Agreement, Experiment, Scale};
-pub use runner::{reproduce, selection, Options, Record, Summary};
+pub use record::Record;
+pub use runner::{reproduce, selection, Options, Summary};
 
 use experiment::Exp;
 

@@ -1,7 +1,7 @@
 //! `DIR/report.md`: every experiment's figure beside the thesis's number or claim.
 
 use crate::experiment::{Agreement, Experiment, Scale};
-use crate::runner::Record;
+use crate::record::Record;
 use pong_run::files::write_text;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -53,12 +53,7 @@ pub fn write(
     let all = crate::all();
     let records: Vec<Entry> = all
         .iter()
-        .map(|e| {
-            let rec = std::fs::read_to_string(dir.join(format!("{}.json", e.id())))
-                .ok()
-                .and_then(|t| serde_json::from_str::<Record>(&t).ok());
-            (e.id(), rec)
-        })
+        .map(|e| (e.id(), Record::read(dir, e.id())))
         .collect();
     let run = Invocation {
         scale,

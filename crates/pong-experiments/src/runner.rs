@@ -7,53 +7,17 @@
 //! interrupted run resumes where it stopped. Trained networks live in `DIR/models/`.
 
 use crate::experiment::{models_named, Agreement, Experiment, Io, Scale};
+use crate::record::Record;
 use crate::stats::fnv1a;
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
 use pong_run::files::write_text;
 use pong_run::plot::write_chart;
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// Bumped when an experiment's code changes what it computes: old outputs then rerun.
 const FORMAT: u32 = 2;
-
-/// The record `DIR/<id>.json` of a finished experiment.
-#[derive(Clone, Debug, Serialize, Deserialize)]
-pub struct Record {
-    /// The experiment's id.
-    pub id: String,
-    /// What it shows.
-    pub title: String,
-    /// The thesis's claim.
-    pub thesis: String,
-    /// Hash of `config`.
-    pub config_hash: String,
-    /// Everything it was run with.
-    pub config: serde_json::Value,
-    /// The files it wrote, relative to DIR.
-    pub files: Vec<String>,
-    /// Key figures.
-    pub facts: Vec<(String, String)>,
-    /// The verdict.
-    pub agrees: Agreement,
-    /// Why.
-    pub verdict: String,
-    /// The id of the rule that decided the verdict (`rules.rs`).
-    #[serde(default)]
-    pub rule: String,
-    /// The claim it tests and its statistic.
-    #[serde(default)]
-    pub rule_statistic: String,
-    /// Remarks.
-    pub notes: Vec<String>,
-    /// Wall-clock seconds.
-    pub wall_s: f64,
-    /// The git revision it ran at.
-    pub revision: String,
-    /// The command line.
-    pub command: String,
-}
 
 /// What to run.
 #[derive(Clone, Debug)]
@@ -110,8 +74,7 @@ fn style(template: &str) -> ProgressStyle {
 
 /// Whether `DIR/<id>.json` says the experiment is done with this config and its files exist.
 fn finished(dir: &Path, id: &str, hash: &str) -> Option<Record> {
-    let text = std::fs::read_to_string(dir.join(format!("{id}.json"))).ok()?;
-    let rec: Record = serde_json::from_str(&text).ok()?;
+    let rec = Record::read(dir, id)?;
     (rec.config_hash == hash && rec.files.iter().all(|f| dir.join(f).is_file())).then_some(rec)
 }
 
