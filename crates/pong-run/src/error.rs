@@ -32,13 +32,13 @@ pub enum Error {
     #[error("stopped by {}", signal.name())]
     Stopped {
         /// The signal.
-        signal: crate::interrupt::Signal,
+        signal: Signal,
     },
     /// A signal asked the run to stop; its checkpoint is written.
     #[error("stopped by {} after {at}; its checkpoint is in {dir}", signal.name())]
     Interrupted {
         /// The signal.
-        signal: crate::interrupt::Signal,
+        signal: Signal,
         /// How far the run got (`episode 40 of 400`).
         at: String,
         /// The run directory.
@@ -61,5 +61,25 @@ impl Error {
             self,
             Error::Draw(_) | Error::Interrupted { .. } | Error::Stopped { .. }
         )
+    }
+}
+
+/// A signal number.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Signal(pub i32);
+
+impl Signal {
+    /// Its name (`SIGINT`, `SIGTERM`).
+    pub fn name(self) -> String {
+        match self.0 {
+            2 => "SIGINT".into(),
+            15 => "SIGTERM".into(),
+            n => format!("signal {n}"),
+        }
+    }
+
+    /// The exit code a shell reports for it, 128 + signal.
+    pub fn exit_code(self) -> u8 {
+        (128 + self.0).clamp(0, 255) as u8
     }
 }

@@ -2,6 +2,8 @@
 //! its checkpoint and stops with a message saying how to resume. A second signal of the same
 //! kind ends the process at once.
 
+/// Carried by the errors a stop request becomes, so defined with them.
+pub use crate::error::Signal;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, OnceLock};
 
@@ -48,24 +50,4 @@ pub fn check() -> Result<(), crate::Error> {
 #[doc(hidden)]
 pub fn request(signal: i32) {
     received().store(signal as usize, Ordering::SeqCst);
-}
-
-/// A signal number.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Signal(pub i32);
-
-impl Signal {
-    /// Its name (`SIGINT`, `SIGTERM`).
-    pub fn name(self) -> String {
-        match self.0 {
-            2 => "SIGINT".into(),
-            15 => "SIGTERM".into(),
-            n => format!("signal {n}"),
-        }
-    }
-
-    /// The exit code a shell reports for it, 128 + signal.
-    pub fn exit_code(self) -> u8 {
-        (128 + self.0).clamp(0, 255) as u8
-    }
 }
