@@ -12,6 +12,7 @@ use crate::Error;
 use pong_agents::learn::{EpisodeMetrics, EvalPoint, StateError, TrainState};
 use serde::Serialize;
 use serde_json::Value;
+use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 /// The training checkpoint's file name in a run directory.
@@ -306,10 +307,7 @@ fn checkpoint(job: &dyn Job, dir: &Path, tag: Option<&str>) -> Result<PathBuf, E
         .to_bytes()
         .map_err(|e| Error::Input(format!("{}: {e}", path.display())))?;
     write_atomic(&path, &bytes)?;
-    crate::files::write_text(
-        &dir.join("metrics.csv"),
-        &crate::train::metrics_csv(job.metrics()),
-    )?;
+    crate::files::write_text(&dir.join("metrics.csv"), &metrics_csv(job.metrics()))?;
     Ok(path)
 }
 
@@ -356,6 +354,19 @@ pub(crate) fn drive(
         }
     }
     Ok(())
+}
+
+/// `metrics.csv`: one row per episode.
+pub fn metrics_csv(metrics: &[EpisodeMetrics]) -> String {
+    let mut s = String::from("episode,hits,steps,epsilon,mean_loss,wall_s\n");
+    for m in metrics {
+        let _ = writeln!(
+            s,
+            "{},{},{},{},{},{:.3}",
+            m.episode, m.hits, m.steps, m.epsilon, m.mean_loss, m.wall_s
+        );
+    }
+    s
 }
 
 #[cfg(test)]

@@ -16,6 +16,8 @@
 
 use crate::files::write_text;
 use crate::plot::{moving_average, write_chart, Chart, Series};
+/// Written by every checkpoint too, so defined with them.
+pub use crate::resume::metrics_csv;
 use crate::resume::{self, Job, Options, Progress, CHECKPOINT};
 use crate::Error;
 use pong_agents::learn::fnet::{self, FnetOutcome, Measured, ThresholdRule};
@@ -64,19 +66,6 @@ fn one_line(text: &str) -> String {
         .filter(|l| !l.is_empty())
         .collect::<Vec<_>>()
         .join(" ")
-}
-
-/// `metrics.csv`: one row per episode.
-pub fn metrics_csv(metrics: &[EpisodeMetrics]) -> String {
-    let mut s = String::from("episode,hits,steps,epsilon,mean_loss,wall_s\n");
-    for m in metrics {
-        let _ = writeln!(
-            s,
-            "{},{},{},{},{},{:.3}",
-            m.episode, m.hits, m.steps, m.epsilon, m.mean_loss, m.wall_s
-        );
-    }
-    s
 }
 
 /// `evals.csv`: one row per periodic greedy evaluation.
