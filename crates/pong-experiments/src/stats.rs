@@ -23,18 +23,19 @@ pub fn se(xs: &[f64]) -> f64 {
     sd(xs) / (xs.len().max(1) as f64).sqrt()
 }
 
-/// The 0.975 quantile of Student's t with `df` degrees of freedom (two-sided 95%).
+/// The 0.975 quantile of Student's t with `df` degrees of freedom (two-sided 95%), to 3
+/// decimals up to 30 degrees of freedom: the confidence intervals in `docs/` were computed
+/// with these rounded values.
 pub fn t975(df: usize) -> f64 {
-    // scipy.stats.t.ppf(0.975, df) for df = 1…30, rounded to 3 decimals.
-    const T: [f64; 30] = [
-        12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160,
-        2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056,
-        2.052, 2.048, 2.045, 2.042,
-    ];
+    use statrs::distribution::{ContinuousCDF, StudentsT};
     match df {
         0 => f64::NAN,
-        1..=30 => T[df - 1],
-        // Beyond 30 the normal quantile with the first-order correction is within 0.002.
+        // `new` fails only for df ≤ 0.
+        1..=30 => StudentsT::new(0.0, 1.0, df as f64).map_or(f64::NAN, |t| {
+            (t.inverse_cdf(0.975) * 1000.0).round() / 1000.0
+        }),
+        // Beyond 30 the normal quantile with the first-order correction is within 0.002, and
+        // the full-scale intervals in `docs/full` were computed with it.
         _ => 1.960 + 2.4 / df as f64,
     }
 }
@@ -145,8 +146,15 @@ mod tests {
 
     #[test]
     fn t_quantiles_approach_the_normal() {
-        assert!((t975(1) - 12.706).abs() < 1e-9);
-        assert!((t975(30) - 2.042).abs() < 1e-9);
+        // scipy.stats.t.ppf(0.975, df) for df = 1…30, rounded to 3 decimals.
+        const SCIPY: [f64; 30] = [
+            12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179,
+            2.160, 2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064,
+            2.060, 2.056, 2.052, 2.048, 2.045, 2.042,
+        ];
+        for (i, t) in SCIPY.iter().enumerate() {
+            assert_eq!(t975(i + 1), *t, "df = {}", i + 1);
+        }
         // scipy.stats.t.ppf(0.975, 60) = 2.000298, (0.975, 120) = 1.979930.
         assert!((t975(60) - 2.0003).abs() < 0.002);
         assert!((t975(120) - 1.9799).abs() < 0.002);
