@@ -37,7 +37,7 @@
 #![deny(missing_docs)]
 
 pub mod eval;
-mod io;
+pub mod io;
 pub mod learn;
 pub mod nn;
 pub mod policy;

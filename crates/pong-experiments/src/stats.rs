@@ -101,15 +101,7 @@ pub fn bootstrap_diff_ci(a: &[f64], b: &[f64], reps: usize, seed: u64) -> (f64, 
     )
 }
 
-/// FNV-1a, 64 bits: a hash that stays the same across Rust versions and machines.
-pub fn fnv1a(bytes: &[u8]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for &b in bytes {
-        h ^= b as u64;
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    h
-}
+pub use pong_agents::io::fnv1a;
 
 /// Least-squares slope of `ys` against `0, 1, 2, …`.
 pub fn slope(ys: &[f64]) -> f64 {
@@ -194,13 +186,6 @@ mod tests {
         assert!(((hi - lo) / 2.0 - 0.197).abs() < 0.03, "{lo} {hi}");
         assert_eq!(bootstrap_diff_ci(&[2.0; 5], &[1.0; 7], 100, 1), (1.0, 1.0));
         assert!(bootstrap_diff_ci(&[], &[1.0], 100, 1).0.is_nan());
-    }
-
-    #[test]
-    fn fnv1a_reference_values() {
-        // The FNV-1a 64 test vectors (draft-eastlake-fnv): "" and "a".
-        assert_eq!(fnv1a(b""), 0xcbf2_9ce4_8422_2325);
-        assert_eq!(fnv1a(b"a"), 0xaf63_dc4c_8601_ec8c);
     }
 
     #[test]

@@ -19,12 +19,8 @@ use serde::{Deserialize, Serialize};
 
 /// FNV-1a of a net's parameters (which DVN a run collected with).
 fn params_hash(params: &[f32]) -> u64 {
-    params
-        .iter()
-        .flat_map(|p| p.to_le_bytes())
-        .fold(0xcbf2_9ce4_8422_2325, |h, b| {
-            (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3)
-        })
+    let bytes: Vec<u8> = params.iter().flat_map(|p| p.to_le_bytes()).collect();
+    crate::io::fnv1a(&bytes)
 }
 
 /// Decision threshold of the target net inside eq. 3.3 while training.
