@@ -28,35 +28,27 @@ fn smoke(dir: &Path, extra: &[&str]) -> common::Output {
     out
 }
 
-/// The fields of one CSV line (double-quoted fields may hold commas).
-fn fields(line: &str) -> Vec<String> {
-    let (mut out, mut cur, mut quoted) = (Vec::new(), String::new(), false);
-    for c in line.chars() {
-        match c {
-            '"' => quoted = !quoted,
-            ',' if !quoted => out.push(std::mem::take(&mut cur)),
-            _ => cur.push(c),
-        }
-    }
-    out.push(cur);
-    out
-}
-
 /// A CSV as its header and rows of numbers or words; every row as long as the header.
 fn parse_csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
-    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{path:?}: {e}"));
-    let mut lines = text.lines();
-    let header: Vec<String> = lines
-        .next()
-        .expect("header")
-        .split(',')
+    let fail = |e: csv::Error| -> ! { panic!("{path:?}: {e}") };
+    let mut reader = csv::Reader::from_path(path).unwrap_or_else(|e| fail(e));
+    let header: Vec<String> = reader
+        .headers()
+        .unwrap_or_else(|e| fail(e))
+        .iter()
         .map(String::from)
         .collect();
-    let rows: Vec<Vec<String>> = lines.map(fields).collect();
+    // The reader also refuses a row of another length than the header.
+    let rows: Vec<Vec<String>> = reader
+        .records()
+        .map(|r| {
+            r.unwrap_or_else(|e| fail(e))
+                .iter()
+                .map(String::from)
+                .collect()
+        })
+        .collect();
     assert!(!rows.is_empty(), "{path:?} has no rows");
-    for r in &rows {
-        assert_eq!(r.len(), header.len(), "{path:?}: {r:?}");
-    }
     (header, rows)
 }
 

@@ -72,9 +72,34 @@ pub fn pm(mean: f64, err: f64) -> String {
     format!("{mean:.2} ± {err:.2}")
 }
 
+/// `field` as one CSV field in double quotes, any quote inside doubled: the tables quote
+/// their AGENT strings and other words always, whether or not they hold a comma.
+pub fn quoted(field: &str) -> String {
+    let mut w = csv::WriterBuilder::new()
+        .quote_style(csv::QuoteStyle::Always)
+        .terminator(csv::Terminator::Any(b'\n'))
+        .from_writer(Vec::new());
+    // Writing into memory fails only if memory runs out.
+    let _ = w.write_record([field]).and_then(|()| Ok(w.flush()?));
+    let text = String::from_utf8_lossy(w.get_ref());
+    text.strip_suffix('\n').unwrap_or(&text).to_string()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn quoted_fields() {
+        assert_eq!(quoted("greedy"), "\"greedy\"");
+        assert_eq!(
+            quoted("rollout:horizon=20,budget=300frames"),
+            "\"rollout:horizon=20,budget=300frames\""
+        );
+        assert_eq!(quoted("say \"hi\""), "\"say \"\"hi\"\"\"");
+        assert_eq!(quoted(""), "\"\"");
+        assert_eq!(quoted("two\nlines"), "\"two\nlines\"");
+    }
 
     #[test]
     fn two_claim_verdicts() {

@@ -2,7 +2,7 @@
 //! `small` and on a slow racket, measured against exact labels; search with and without
 //! pruning by them; and whether pruning pays ([`crate::prune_sweep`]).
 
-use crate::common::{budget, env, eval, pm, scaled_dvn};
+use crate::common::{budget, env, eval, pm, quoted, scaled_dvn};
 use crate::experiment::{Io, ModelRef, Outcome, Scale};
 use crate::prune_sweep::{self, Sweep};
 use pong_agents::learn::fnet::{Measured, RocPoint, ThresholdRule};
@@ -221,7 +221,8 @@ fn search_with_pruning(
             let name = f.map_or("none", |v| v.name.as_str());
             writeln!(
                 search,
-                "\"{a}\",{name},{:.4},{:.4},{:.1},{:.0}",
+                "{},{name},{:.4},{:.4},{:.1},{:.0}",
+                quoted(a),
                 r.mean_hits,
                 r.stderr_hits(),
                 r.sim_frames_per_decision,

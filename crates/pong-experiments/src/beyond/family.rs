@@ -5,6 +5,7 @@
 use super::{
     eval_cells, pct, per_seed, train_seeds, validation_chart, EvalCell, Trained, EVAL_SEED,
 };
+use crate::common::quoted;
 use crate::experiment::{Agreement, Io, Outcome, Scale};
 use crate::stats::mean;
 use pong_agents::learn::general::{GeneralConfig, Source};
@@ -148,7 +149,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         let episodes = cell.episodes;
         let _ = writeln!(
             csv,
-            "{i},{},{},{},{},{},{},{},{},\"{agent}\",{episodes},{},{}",
+            "{i},{},{},{},{},{},{},{},{},{},{episodes},{},{}",
             cfg.width,
             cfg.height,
             cfg.rackets,
@@ -157,6 +158,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
             cfg.balls,
             cfg.vx_range[1],
             cfg.vy_range[1],
+            quoted(agent),
             r.mean_hits,
             r.at_cap
         );

@@ -3,7 +3,7 @@
 //! net guiding search at a real-time budget, against targets fixed before the runs.
 
 use super::{eval_with, pct, per_seed, train_seeds, validation_chart, Trained, EVAL_SEED};
-use crate::common::env;
+use crate::common::{env, quoted};
 use crate::experiment::{Agreement, Io, Outcome, Scale};
 use crate::stats::ci95;
 use pong_agents::learn::general::{GeneralConfig, Source};
@@ -249,10 +249,10 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         let hits: Vec<f64> = row.report.hits();
         let _ = writeln!(
             csv,
-            "{},{},\"{}\",{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{}",
             row.seed,
             row.net,
-            row.agent,
+            quoted(&row.agent),
             hits.len(),
             row.report.mean_hits,
             ci95(&hits),
