@@ -156,8 +156,9 @@ struct Node {
     action: u8,
 }
 
-/// A multiply-rotate hasher for the search's joint positions (bit patterns of f64s): SipHash,
-/// the std default, made the planning oracle 2× slower here on `double-2ball`.
+/// A multiply-rotate hasher for the search's joint positions (bit patterns of f64s): the keys
+/// come from the game, not from an adversary, so SipHash's (the std default's) cost buys
+/// nothing here (the README's table of hand-written hot paths has the difference).
 #[derive(Default)]
 struct MixHasher(u64);
 

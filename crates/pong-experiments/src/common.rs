@@ -6,9 +6,9 @@ use pong_agents::{evaluate, AgentSpec, DvnConfig, EvalReport};
 use pong_env::{EnvConfig, Game};
 use pong_run::Models;
 
-/// Simulated frames the thesis's Python search got through per millisecond: a plain Python
-/// step of the game (`tests/reference/pong_ref.py`, one rollout copying the state) ran
-/// 537 k–608 k frames a second on this project's machine, so 10 ms bought ≈ 5 600 frames.
+/// Simulated frames the thesis's Python search got through per millisecond: the speed of a
+/// plain Python step of the game (`tests/reference/pong_ref.py`, one rollout copying the
+/// state), so that its 10 ms a decision is ≈ 5 600 frames (docs/experiments.md, "Budgets").
 pub const FRAMES_PER_MS: f64 = 560.0;
 /// The thesis's 10 ms per decision, in frames.
 pub const THESIS_10MS: u64 = 5600;

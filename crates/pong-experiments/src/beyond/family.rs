@@ -46,9 +46,9 @@ pub struct Config {
     pub search_target: f64,
 }
 
-/// Training frames of the family's net (the full run; the quick one trains 100 000): with the
-/// family's settings its validation reached 26–27 hits (cap 30) by 75 000 frames and held
-/// there to 600 000 in our run (without them it peaked by 150 000 and fell).
+/// Training frames of the family's net (the full run; the quick one trains 100 000): room for
+/// its validation to level off and show that it holds (docs/experiments.md, "A family of
+/// games").
 const FRAMES: u64 = 600_000;
 
 /// The config at `scale`, training seed `seed`.

@@ -88,8 +88,8 @@ pub const SMALL: Mastery = Mastery {
     },
 };
 /// `large`: the thesis's "limited" field, mastered by every seed. Greedy play alone is asked;
-/// no search is played: an episode to the cap lasts ~23 000 decisions here, so 100 episodes
-/// at 1 ms a decision would take over an hour of the full run a seed and agent.
+/// no search is played: an episode to the cap is so long here that search at 1 ms a decision
+/// would cost the full run hours (docs/experiments.md has the episode length).
 pub const LARGE: Mastery = Mastery {
     id: "beyond.large",
     env: "large",
