@@ -273,24 +273,18 @@ impl EnvConfig {
         finite_positive("racket_width", self.racket_width)?;
         finite_positive("racket_speed", self.racket_speed)?;
         finite_positive("ball_radius", self.ball_radius)?;
-        if self.rackets == 0 {
-            return Err(invalid("rackets", "must be at least 1"));
-        }
-        if self.rackets > MAX_RACKETS {
-            return Err(invalid(
-                "rackets",
-                format!("at most {MAX_RACKETS} are supported, got {}", self.rackets),
-            ));
-        }
-        if self.balls == 0 {
-            return Err(invalid("balls", "must be at least 1"));
-        }
-        if self.balls > MAX_BALLS {
-            return Err(invalid(
-                "balls",
-                format!("at most {MAX_BALLS} are supported, got {}", self.balls),
-            ));
-        }
+        let count = |field: &'static str, n: usize, max: usize| -> Result<(), ConfigError> {
+            match n {
+                0 => Err(invalid(field, "must be at least 1")),
+                n if n > max => Err(invalid(
+                    field,
+                    format!("at most {max} are supported, got {n}"),
+                )),
+                _ => Ok(()),
+            }
+        };
+        count("rackets", self.rackets, MAX_RACKETS)?;
+        count("balls", self.balls, MAX_BALLS)?;
         if self.hit_cap == 0 {
             return Err(invalid("hit_cap", "must be positive"));
         }
