@@ -55,13 +55,24 @@ pub fn values<'py>(
         .map_err(value_error)?;
     let mut v = ValueNet::from_checkpoint(&c);
     let k = c.net.shape().output;
-    let states = states_of(&game, &obs)?;
-    let mut out = vec![0.0f32; states.len() * k];
-    for (s, o) in states.iter().zip(out.chunks_exact_mut(k)) {
-        v.outputs(&game, s, o);
+    per_state(py, &game, &obs, k, |s, o| v.outputs(&game, s, o))
+}
+
+/// An `(n, width)` array: for each of the `n` states of `obs`, the row `row` writes.
+fn per_state<'py>(
+    py: Python<'py>,
+    game: &Game,
+    obs: &PyReadonlyArray2<'py, f32>,
+    width: usize,
+    mut row: impl FnMut(&State, &mut [f32]),
+) -> PyResult<Bound<'py, PyArray2<f32>>> {
+    let states = states_of(game, obs)?;
+    let mut out = vec![0.0f32; states.len() * width];
+    for (s, o) in states.iter().zip(out.chunks_exact_mut(width)) {
+        row(s, o);
     }
     PyArray1::from_vec(py, out)
-        .reshape([states.len(), k])
+        .reshape([states.len(), width])
         .map_err(value_error)
 }
 
@@ -76,15 +87,7 @@ pub fn features<'py>(
     let game = Game::new(env_config(config)?).map_err(value_error)?;
     let f = Features::parse(name)
         .ok_or_else(|| PyValueError::new_err(format!("features `{name}`: obs or landing")))?;
-    let states = states_of(&game, &obs)?;
-    let d = f.len(&game);
-    let mut out = vec![0.0f32; states.len() * d];
-    for (s, o) in states.iter().zip(out.chunks_exact_mut(d)) {
-        f.write(&game, s, o);
-    }
-    PyArray1::from_vec(py, out)
-        .reshape([states.len(), d])
-        .map_err(value_error)
+    per_state(py, &game, &obs, f.len(&game), |s, o| f.write(&game, s, o))
 }
 
 /// The bounds networks scale features `name` of `config` with (min-max to [0, 1]).
