@@ -13,6 +13,9 @@
 //! - [`learn`]: replay, ε schedule, the DVN, DQN and fail-state trainers, the tabular warm-up.
 //! - [`spec`]: AGENT strings (`mcts-dvn:budget=60iters`) turned into agents and actors.
 //!
+//! Below them all, [`io`] (atomic file writes, the safetensors layout, a stable hash) uses no
+//! layer. `crates/pong-layers` checks the order from the source.
+//!
 //! Everything can be built without AGENT strings. Train a DVN for a few episodes, then search
 //! with it:
 //!
