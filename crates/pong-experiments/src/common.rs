@@ -7,9 +7,9 @@ use pong_env::{EnvConfig, Game};
 use pong_run::Models;
 use serde::{Deserialize, Serialize};
 
-/// Simulated frames the thesis's Python search got through per millisecond: a plain Python
-/// step of the game (`tests/reference/pong_ref.py`, one rollout copying the state) ran
-/// 537 k–608 k frames a second on this project's machine, so 10 ms bought ≈ 5 600 frames.
+/// Simulated frames the thesis's Python search got through per millisecond: the speed of a
+/// plain Python step of the game (`tests/reference/pong_ref.py`, one rollout copying the
+/// state), so that its 10 ms a decision is ≈ 5 600 frames (docs/experiments.md, "Budgets").
 pub const FRAMES_PER_MS: f64 = 560.0;
 /// The thesis's 10 ms per decision, in frames.
 pub const THESIS_10MS: u64 = 5600;
@@ -111,9 +111,34 @@ pub fn pm(mean: f64, err: f64) -> String {
     format!("{mean:.2} ± {err:.2}")
 }
 
+/// `field` as one CSV field in double quotes, any quote inside doubled: the tables quote
+/// their AGENT strings and other words always, whether or not they hold a comma.
+pub fn quoted(field: &str) -> String {
+    let mut w = csv::WriterBuilder::new()
+        .quote_style(csv::QuoteStyle::Always)
+        .terminator(csv::Terminator::Any(b'\n'))
+        .from_writer(Vec::new());
+    // Writing into memory fails only if memory runs out.
+    let _ = w.write_record([field]).and_then(|()| Ok(w.flush()?));
+    let text = String::from_utf8_lossy(w.get_ref());
+    text.strip_suffix('\n').unwrap_or(&text).to_string()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn quoted_fields() {
+        assert_eq!(quoted("greedy"), "\"greedy\"");
+        assert_eq!(
+            quoted("rollout:horizon=20,budget=300frames"),
+            "\"rollout:horizon=20,budget=300frames\""
+        );
+        assert_eq!(quoted("say \"hi\""), "\"say \"\"hi\"\"\"");
+        assert_eq!(quoted(""), "\"\"");
+        assert_eq!(quoted("two\nlines"), "\"two\nlines\"");
+    }
 
     #[test]
     fn two_claim_verdicts() {

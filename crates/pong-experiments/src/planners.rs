@@ -19,7 +19,7 @@
 
 use crate::beyond::{eval_cells, train_all, train_seeds, EvalCell, Job, Trained, EVAL_SEED};
 use crate::common::env;
-use crate::common::Named;
+use crate::common::{quoted, Named};
 use crate::experiment::{Agreement, Io, Outcome, Scale};
 use crate::stats::{bootstrap_mean_ci, mean};
 use pong_agents::learn::general::{GeneralConfig, Source};
@@ -131,9 +131,9 @@ pub fn config(scale: Scale, seed: u64) -> Config {
         strengths: scale.pick(vec![1.0], vec![0.35, 1.0], vec![0.1, 0.35, 1.0]),
         planners: PLANNERS.map(Named::new).to_vec(),
         frames: scale.pick(vec![20], vec![20, 1000], vec![2, 20, 200, 1000, 5600]),
-        // No 10 ms: its cells alone would take the full run ~2 hours, and 1 ms already buys
-        // RR + DVN 33 000–45 000 frames, over five times the thesis's 10 ms in Python (5 600
-        // frames, a budget above).
+        // No 10 ms: 1 ms already buys RR + DVN several times the thesis's 10 ms in Python (5 600
+        // frames, a budget above; docs/experiments.md gives the counts), and 10 ms cells would
+        // make the full run much longer.
         time_ms: scale.pick(vec![], vec![0.25], vec![0.25, 1.0]),
         episodes: scale.pick(2, 3, 10),
         eval_seed: EVAL_SEED + seed,
@@ -501,10 +501,10 @@ fn table_csv(cells: &[Cell], c: &Config) -> anyhow::Result<String> {
         let wall = matches!(cell.budget, Budget::Ms(_));
         writeln!(
             s,
-            "{},{},\"{}\",{},{:.3},{lo:.3},{hi:.3},{:.3},{:.1},{diff},{}",
+            "{},{},{},{},{:.3},{lo:.3},{hi:.3},{:.3},{:.1},{diff},{}",
             cell.env,
             cell.net,
-            cell.planner,
+            quoted(&cell.planner),
             budget,
             cell.report.mean_hits,
             cell.report.at_cap,

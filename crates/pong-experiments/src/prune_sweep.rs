@@ -1,7 +1,7 @@
 //! Does fail-state pruning pay? RR + DVN on the slow racket over a sweep of frame budgets, with
 //! no pruning and with each pruning mode, paired over the same episode seeds.
 
-use crate::common::eval;
+use crate::common::{eval, quoted};
 use crate::experiment::Io;
 use pong_agents::spec::{Prune, PruneConfig, RolloutAgentConfig};
 use pong_agents::{AgentConfig, Budget, EvalReport, RolloutConfig};
@@ -127,7 +127,8 @@ pub fn run(s: &Sweep, io: &Io) -> anyhow::Result<(Vec<(String, String)>, bool)> 
             };
             writeln!(
                 sweep,
-                "{b},\"{mode}\",{:.4},{:.4},{diff:.4},{se_diff:.4},{:.1},{:.0}",
+                "{b},{},{:.4},{:.4},{diff:.4},{se_diff:.4},{:.1},{:.0}",
+                quoted(&mode.label),
                 r.mean_hits,
                 r.stderr_hits(),
                 r.sim_frames_per_decision,

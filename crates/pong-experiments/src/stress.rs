@@ -1,7 +1,7 @@
 //! The stress table on the real clock (ours, not the thesis's): every agent at every time
 //! budget and simulated cost a frame, its DVN's own cost charged to the budget.
 
-use crate::common::{env, eval, Named};
+use crate::common::{env, eval, quoted, Named};
 use crate::experiment::{Agreement, Io, ModelRef, Outcome, Scale};
 use pong_agents::{Budget, SimCost};
 use pong_env::Game;
@@ -87,7 +87,8 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
                 let r = eval(io, &game, &cell, &dvn, n, c.seed)?;
                 writeln!(
                     csv,
-                    "{ms},{cost},\"{agent}\",{:.4},{:.4},{:.1},{:.0}",
+                    "{ms},{cost},{},{:.4},{:.4},{:.1},{:.0}",
+                    quoted(agent),
                     r.mean_hits,
                     r.stderr_hits(),
                     r.sim_frames_per_decision,

@@ -5,7 +5,7 @@
 use super::{
     eval_cells, pct, per_seed, train_seeds, validation_chart, EvalCell, Trained, EVAL_SEED,
 };
-use crate::common::Named;
+use crate::common::{quoted, Named};
 use crate::experiment::{Agreement, Io, Outcome, Scale};
 use crate::stats::mean;
 use pong_agents::learn::general::{GeneralConfig, Source};
@@ -46,9 +46,9 @@ pub struct Config {
     pub search_target: f64,
 }
 
-/// Training frames of the family's net (the full run; the quick one trains 100 000): with the
-/// family's settings its validation reached 26–27 hits (cap 30) by 75 000 frames and held
-/// there to 600 000 in our run (without them it peaked by 150 000 and fell).
+/// Training frames of the family's net (the full run; the quick one trains 100 000): room for
+/// its validation to level off and show that it holds (docs/experiments.md, "A family of
+/// games").
 const FRAMES: u64 = 600_000;
 
 /// The config at `scale`, training seed `seed`.
@@ -150,7 +150,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         let episodes = cell.episodes;
         let _ = writeln!(
             csv,
-            "{i},{},{},{},{},{},{},{},{},\"{agent}\",{episodes},{},{}",
+            "{i},{},{},{},{},{},{},{},{},{},{episodes},{},{}",
             cfg.width,
             cfg.height,
             cfg.rackets,
@@ -159,6 +159,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
             cfg.balls,
             cfg.vx_range[1],
             cfg.vy_range[1],
+            quoted(agent),
             r.mean_hits,
             r.at_cap
         );

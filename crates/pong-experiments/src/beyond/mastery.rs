@@ -3,7 +3,7 @@
 //! net guiding search at a real-time budget, against targets fixed before the runs.
 
 use super::{eval_with, pct, per_seed, train_seeds, validation_chart, Trained, EVAL_SEED};
-use crate::common::{env, Named};
+use crate::common::{env, quoted, Named};
 use crate::experiment::{Agreement, Io, Outcome, Scale};
 use crate::stats::ci95;
 use pong_agents::learn::general::{GeneralConfig, Source};
@@ -89,8 +89,8 @@ pub const SMALL: Mastery = Mastery {
     },
 };
 /// `large`: the thesis's "limited" field, mastered by every seed. Greedy play alone is asked;
-/// no search is played: an episode to the cap lasts ~23 000 decisions here, so 100 episodes
-/// at 1 ms a decision would take over an hour of the full run a seed and agent.
+/// no search is played: an episode to the cap is so long here that search at 1 ms a decision
+/// would cost the full run hours (docs/experiments.md has the episode length).
 pub const LARGE: Mastery = Mastery {
     id: "beyond.large",
     env: "large",
@@ -262,10 +262,10 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         let hits: Vec<f64> = row.report.hits();
         let _ = writeln!(
             csv,
-            "{},{},\"{}\",{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{}",
             row.seed,
             row.net,
-            row.agent,
+            quoted(&row.agent),
             hits.len(),
             row.report.mean_hits,
             ci95(&hits),
