@@ -24,8 +24,8 @@ use crate::{EnvConfig, MAX_RACKETS};
 ///
 /// The step loop stores to one array and then loads from the next. When arrays start at the
 /// same offset in their pages (as big allocations do), the CPU takes such a load for one that
-/// may depend on the store ("4K aliasing") and waits; staggering the arrays avoids that (it
-/// was worth about a fifth of the step's speed on `small` when measured).
+/// may depend on the store ("4K aliasing") and waits; staggering the arrays avoids that (the
+/// README's speed table gives what it is worth).
 #[derive(Debug)]
 struct Lanes<T> {
     buf: Vec<T>,
@@ -432,7 +432,7 @@ impl VecEnv {
             return;
         }
         // One instance per game shape and instruction set, so that each loop gets the
-        // registers to itself (inlined into one function, single pong ran 6% slower).
+        // registers to itself rather than sharing one function's.
         match self.kernel() {
             Kernel::OneBall { rackets: 1 } => self.step_for::<1>(actions, isa),
             Kernel::OneBall { rackets: 2 } => self.step_for::<2>(actions, isa),
