@@ -32,9 +32,9 @@
 
 use super::rollout::{random_playout, LEAF_BATCH};
 use super::{Budget, Carry, Leaf, Meter, SimCost, DEFAULT_BUDGET, DEFAULT_GAMMA, DEFAULT_HORIZON};
-use crate::policy::{agent_seed, Agent};
+use crate::policy::Agent;
 use pong_env::{Game, State, MAX_ACTIONS};
-use rand::{RngExt, SeedableRng};
+use rand::RngExt;
 use rand_pcg::Pcg64Mcg;
 
 /// How the Gumbel root picks its move once the budget is spent.
@@ -289,8 +289,7 @@ pub struct GumbelAgent {
     /// `cfg`'s discount, resolved.
     gamma: f32,
     leaf: Leaf,
-    rng: Pcg64Mcg,
-    sim: u64,
+    carry: Carry,
     /// The root statistics of the last decision.
     pub root: RootStats,
 }
@@ -376,23 +375,19 @@ impl GumbelAgent {
             gamma: cfg.gamma.unwrap_or(DEFAULT_GAMMA),
             cfg,
             leaf,
-            rng: Pcg64Mcg::seed_from_u64(0),
-            sim: 0,
+            carry: Carry::default(),
             root: RootStats::new(0, [0.0; MAX_ACTIONS], 0.0),
         }
     }
 
     /// Its generator and simulated frames.
     pub fn carry(&self) -> Carry {
-        Carry {
-            rng: self.rng.clone(),
-            sim: self.sim,
-        }
+        self.carry.clone()
     }
 
     /// Goes on from `c` (as saved by [`GumbelAgent::carry`]).
     pub fn set_carry(&mut self, c: Carry) {
-        (self.rng, self.sim) = (c.rng, c.sim);
+        self.carry = c;
     }
 
     /// Searches from `root` and returns the move.
@@ -401,7 +396,7 @@ impl GumbelAgent {
         let mut g = [0.0f32; MAX_ACTIONS];
         for v in &mut g[..na] {
             // Gumbel(0, 1) = −ln(−ln U), U uniform in (0, 1).
-            let u: f64 = self.rng.random::<f64>().clamp(1e-300, 1.0 - 1e-16);
+            let u: f64 = self.carry.rng.random::<f64>().clamp(1e-300, 1.0 - 1e-16);
             *v = self.cfg.gumbel_scale * (-(-u.ln()).ln()) as f32;
         }
         let raw = match self.leaf {
@@ -413,7 +408,7 @@ impl GumbelAgent {
             cfg: &self.cfg,
             gamma: self.gamma,
             leaf: &mut self.leaf,
-            rng: &mut self.rng,
+            rng: &mut self.carry.rng,
             game,
             root,
             meter: Meter::start(self.cfg.budget),
@@ -429,7 +424,7 @@ impl GumbelAgent {
             &mut sims,
             |_| {},
         );
-        self.sim += sims.meter.frames;
+        self.carry.sim += sims.meter.frames;
         self.root = stats;
         a
     }
@@ -437,14 +432,13 @@ impl GumbelAgent {
 
 impl Agent for GumbelAgent {
     fn reset(&mut self, _game: &Game, seed: u64) {
-        self.rng = Pcg64Mcg::seed_from_u64(agent_seed(seed));
-        self.sim = 0;
+        self.carry = Carry::seeded(seed);
     }
     fn act(&mut self, game: &Game, state: &State) -> usize {
         self.search(game, state)
     }
     fn sim_frames(&self) -> u64 {
-        self.sim
+        self.carry.sim
     }
 }
 

@@ -17,10 +17,8 @@
 //! arrays have grown to the budget.
 
 use super::{Budget, Carry, Leaf, Meter, Pruner, SimCost, DEFAULT_BUDGET, DEFAULT_GAMMA};
-use crate::policy::{agent_seed, argmax, Agent, Ties};
+use crate::policy::{argmax, Agent, Ties};
 use pong_env::{Game, State, MAX_ACTIONS};
-use rand::SeedableRng;
-use rand_pcg::Pcg64Mcg;
 
 /// The root's node id.
 pub const ROOT: u32 = 0;
@@ -201,13 +199,12 @@ pub struct MctsAgent {
     /// `cfg`'s discount, resolved.
     gamma: f32,
     leaf: Leaf,
-    rng: Pcg64Mcg,
+    carry: Carry,
     /// The tree of the current decision.
     pub tree: Tree,
     spare: Tree,
     /// Root child chosen at the last decision (for reuse).
     chosen: Option<u32>,
-    sim: u64,
     /// Iterations of the last decision.
     pub iterations: u64,
     q_min: f32,
@@ -226,11 +223,10 @@ impl MctsAgent {
             gamma: cfg.gamma.unwrap_or(DEFAULT_GAMMA),
             cfg,
             leaf,
-            rng: Pcg64Mcg::seed_from_u64(0),
+            carry: Carry::default(),
             tree: Tree::default(),
             spare: Tree::default(),
             chosen: None,
-            sim: 0,
             iterations: 0,
             q_min: f32::INFINITY,
             q_max: f32::NEG_INFINITY,
@@ -256,16 +252,13 @@ impl MctsAgent {
 
     /// Its generator and simulated frames.
     pub fn carry(&self) -> Carry {
-        Carry {
-            rng: self.rng.clone(),
-            sim: self.sim,
-        }
+        self.carry.clone()
     }
 
     /// Goes on from `c` (as saved by [`MctsAgent::carry`]) with an empty tree: the next
     /// decision searches afresh.
     pub fn set_carry(&mut self, c: Carry) {
-        (self.rng, self.sim) = (c.rng, c.sim);
+        self.carry = c;
         self.chosen = None;
         self.tree.clear();
     }
@@ -405,7 +398,7 @@ impl MctsAgent {
                 }
             }
         }
-        first + argmax(scores, self.cfg.ties, &mut self.rng) as u32
+        first + argmax(scores, self.cfg.ties, &mut self.carry.rng) as u32
     }
 
     /// Backs the value of `node` up to the root.
@@ -509,7 +502,7 @@ impl MctsAgent {
             meter.count += 1;
         }
         self.iterations = iterations;
-        self.sim += meter.frames;
+        self.carry.sim += meter.frames;
         let first = self.tree.node[ROOT as usize].first_child;
         let mut scores = [0.0f32; MAX_ACTIONS];
         for a in 0..n {
@@ -523,7 +516,7 @@ impl MctsAgent {
                 },
             };
         }
-        let a = argmax(&scores[..n], self.cfg.ties, &mut self.rng);
+        let a = argmax(&scores[..n], self.cfg.ties, &mut self.carry.rng);
         self.chosen = Some(first + a as u32);
         a
     }
@@ -531,8 +524,7 @@ impl MctsAgent {
 
 impl Agent for MctsAgent {
     fn reset(&mut self, _game: &Game, seed: u64) {
-        self.rng = Pcg64Mcg::seed_from_u64(agent_seed(seed));
-        self.sim = 0;
+        self.carry = Carry::seeded(seed);
         self.chosen = None;
         self.tree.clear();
     }
@@ -540,7 +532,7 @@ impl Agent for MctsAgent {
         self.search(game, state)
     }
     fn sim_frames(&self) -> u64 {
-        self.sim
+        self.carry.sim
     }
 }
 

@@ -35,6 +35,28 @@ pub struct Carry {
     pub sim: u64,
 }
 
+impl Carry {
+    /// A fresh start for an episode of seed `seed` (the generator seeded by
+    /// [`crate::policy::agent_seed`]).
+    pub fn seeded(seed: u64) -> Self {
+        use rand::SeedableRng;
+        Carry {
+            rng: rand_pcg::Pcg64Mcg::seed_from_u64(crate::policy::agent_seed(seed)),
+            sim: 0,
+        }
+    }
+}
+
+impl Default for Carry {
+    fn default() -> Self {
+        use rand::SeedableRng;
+        Carry {
+            rng: rand_pcg::Pcg64Mcg::seed_from_u64(0),
+            sim: 0,
+        }
+    }
+}
+
 /// `small` with its ball at `(x, y)` falling straight down at 5 px a frame and the racket at
 /// 190: the hand-checkable states of the search tests.
 #[cfg(test)]

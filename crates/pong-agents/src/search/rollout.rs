@@ -12,7 +12,7 @@
 use super::{
     Budget, Carry, Leaf, Meter, Pruner, SimCost, DEFAULT_BUDGET, DEFAULT_GAMMA, DEFAULT_HORIZON,
 };
-use crate::policy::{agent_seed, argmax, Agent, Ties};
+use crate::policy::{argmax, Agent, Ties};
 use pong_env::{Game, State, MAX_ACTIONS};
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;
@@ -105,8 +105,7 @@ pub struct RolloutAgent {
     /// `cfg`'s discount, resolved.
     gamma: f32,
     leaf: Leaf,
-    rng: Pcg64Mcg,
-    sim: u64,
+    carry: Carry,
     /// `q` of the last decision, per root action.
     pub q: [f32; MAX_ACTIONS],
     /// Playouts of the last decision, per root action.
@@ -123,8 +122,7 @@ impl RolloutAgent {
             gamma: cfg.gamma.unwrap_or(DEFAULT_GAMMA),
             cfg,
             leaf,
-            rng: Pcg64Mcg::seed_from_u64(0),
-            sim: 0,
+            carry: Carry::default(),
             q: [0.0; MAX_ACTIONS],
             n: [0; MAX_ACTIONS],
             pruner: None,
@@ -181,7 +179,7 @@ impl RolloutAgent {
     ) -> (f32, State, bool) {
         if !(self.prune_playouts && self.pruner.is_some()) {
             let (h, g, cost) = (self.cfg.horizon, self.gamma, self.cfg.cost);
-            return random_playout(game, root, a0, h, g, &cost, &mut self.rng, meter);
+            return random_playout(game, root, a0, h, g, &cost, &mut self.carry.rng, meter);
         }
         let mut s = *root;
         let (mut ret, mut disc) = (0.0f32, 1.0f32);
@@ -216,7 +214,7 @@ impl RolloutAgent {
         }
         for i in 0..n {
             // Fisher–Yates, drawn lazily: position i gets a uniform pick of the rest.
-            let j = i + ((self.rng.next_u32() as u64 * (n - i) as u64) >> 32) as usize;
+            let j = i + ((self.carry.rng.next_u32() as u64 * (n - i) as u64) >> 32) as usize;
             order.swap(i, j);
             let mut t = *s;
             let st = game.step(&mut t, order[i]);
@@ -236,15 +234,12 @@ impl RolloutAgent {
 
     /// Its generator and simulated frames.
     pub fn carry(&self) -> Carry {
-        Carry {
-            rng: self.rng.clone(),
-            sim: self.sim,
-        }
+        self.carry.clone()
     }
 
     /// Goes on from `c` (as saved by [`RolloutAgent::carry`]).
     pub fn set_carry(&mut self, c: Carry) {
-        (self.rng, self.sim) = (c.rng, c.sim);
+        self.carry = c;
     }
 
     /// The leaf value (to refresh a DVN leaf while it trains).
@@ -307,7 +302,7 @@ impl RolloutAgent {
             // F leaves one action: nothing to search.
             self.q[..n_actions].fill(f32::NEG_INFINITY);
             self.q[roots[0]] = 0.0;
-            self.sim += meter.frames;
+            self.carry.sim += meter.frames;
             return roots[0];
         }
         if n_roots < n_actions {
@@ -321,13 +316,17 @@ impl RolloutAgent {
         }
         // Common random numbers: playout j of every root action draws from stream j.
         // The agent's own stream is set aside meanwhile and restored for the final argmax.
-        let crn_base = if self.cfg.crn { self.rng.next_u64() } else { 0 };
-        let own_rng = self.cfg.crn.then(|| self.rng.clone());
+        let crn_base = if self.cfg.crn {
+            self.carry.rng.next_u64()
+        } else {
+            0
+        };
+        let own_rng = self.cfg.crn.then(|| self.carry.rng.clone());
         while k < n_roots || meter.more() {
             let a0 = roots[k % n_roots];
             if self.cfg.crn {
                 let j = (k / n_roots) as u64;
-                self.rng =
+                self.carry.rng =
                     Pcg64Mcg::seed_from_u64(crn_base ^ j.wrapping_mul(0x9E37_79B9_7F4A_7C15));
             }
             k += 1;
@@ -354,23 +353,22 @@ impl RolloutAgent {
             self.flush(game, &leaves[..m], &owners[..m], weight);
         }
         if let Some(r) = own_rng {
-            self.rng = r;
+            self.carry.rng = r;
         }
-        self.sim += meter.frames;
-        argmax(&self.q[..n_actions], self.cfg.ties, &mut self.rng)
+        self.carry.sim += meter.frames;
+        argmax(&self.q[..n_actions], self.cfg.ties, &mut self.carry.rng)
     }
 }
 
 impl Agent for RolloutAgent {
     fn reset(&mut self, _game: &Game, seed: u64) {
-        self.rng = Pcg64Mcg::seed_from_u64(agent_seed(seed));
-        self.sim = 0;
+        self.carry = Carry::seeded(seed);
     }
     fn act(&mut self, game: &Game, state: &State) -> usize {
         self.search(game, state)
     }
     fn sim_frames(&self) -> u64 {
-        self.sim
+        self.carry.sim
     }
 }
 
