@@ -57,4 +57,4 @@ pub use search::{
     MctsConfig, Pruner, RolloutAgent, RolloutConfig, SimCost,
 };
 pub use spec::{AgentFactory, AgentInputs, AgentSpec, SpecError};
-pub use value::{Checkpoint, CheckpointError, Features, ValueNet};
+pub use value::{Checkpoint, CheckpointError, CheckpointKind, Features, ValueNet};

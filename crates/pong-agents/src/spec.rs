@@ -9,7 +9,7 @@ use crate::nn::{Mlp, MlpShape, Output};
 use crate::policy::{Agent, DqnAgent, GreedyAgent, OracleAgent, RandomAgent, Ties};
 use crate::search::{Budget, Leaf, MctsAgent, MctsConfig, Pruner, RolloutAgent, RolloutConfig};
 use crate::search::{FinalMove, GumbelAgent, GumbelConfig, GumbelFinal, SimCost};
-use crate::value::{Checkpoint, Features, ValueNet};
+use crate::value::{Checkpoint, CheckpointKind, Features, ValueNet};
 use pong_env::{EnvConfig, Game};
 use std::collections::BTreeMap;
 use std::fmt;
@@ -197,7 +197,7 @@ impl AgentSpec {
         &self,
         game: &Game,
         inputs: &AgentInputs<'_>,
-        kind: &str,
+        kind: CheckpointKind,
         outputs: usize,
     ) -> Result<ValueNet, SpecError> {
         let (path, c) = inputs
@@ -231,7 +231,7 @@ impl AgentSpec {
             agent: self.name.clone(),
             reason: "prune=true needs a fail-state network: give --fnet PATH".into(),
         })?;
-        c.check_fits(path, game, "fnet", 1)
+        c.check_fits(path, game, CheckpointKind::Fnet, 1)
             .map_err(|e| SpecError::Checkpoint(e.to_string()))?;
         let threshold: f32 = match self.options.get("fthreshold") {
             Some(t) => t
@@ -299,13 +299,13 @@ impl AgentSpec {
             "greedy" => {
                 self.allow_only(&["gamma", "ties"])?;
                 let gamma = self.gamma()?;
-                let v = self.net(game, inputs, "dvn", 1)?;
+                let v = self.net(game, inputs, CheckpointKind::Dvn, 1)?;
                 let agent = GreedyAgent::new(v, gamma, self.ties()?);
                 Ok(Box::new(move || Box::new(agent.clone())))
             }
             "dqn" => {
                 self.allow_only(&["ties"])?;
-                let q = self.net(game, inputs, "dqn", game.n_actions())?;
+                let q = self.net(game, inputs, CheckpointKind::Dqn, game.n_actions())?;
                 let agent = DqnAgent::new(q, self.ties()?);
                 Ok(Box::new(move || Box::new(agent.clone())))
             }
@@ -323,7 +323,7 @@ impl AgentSpec {
                 let leaf = if self.name == "rollout" {
                     Leaf::Zero
                 } else {
-                    Leaf::Dvn(Box::new(self.net(game, inputs, "dvn", 1)?))
+                    Leaf::Dvn(Box::new(self.net(game, inputs, CheckpointKind::Dvn, 1)?))
                 };
                 let cfg = self.rollout_config()?;
                 let mut agent = RolloutAgent::new(cfg, leaf);
@@ -348,7 +348,7 @@ impl AgentSpec {
                 let leaf = if self.name == "mcts" {
                     Leaf::Zero
                 } else {
-                    Leaf::Dvn(Box::new(self.net(game, inputs, "dvn", 1)?))
+                    Leaf::Dvn(Box::new(self.net(game, inputs, CheckpointKind::Dvn, 1)?))
                 };
                 let cfg = self.mcts_config()?;
                 let mut agent = MctsAgent::new(cfg, leaf);
@@ -370,7 +370,7 @@ impl AgentSpec {
                 let leaf = if self.name == "gumbel" {
                     Leaf::Zero
                 } else {
-                    Leaf::Dvn(Box::new(self.net(game, inputs, "dvn", 1)?))
+                    Leaf::Dvn(Box::new(self.net(game, inputs, CheckpointKind::Dvn, 1)?))
                 };
                 let agent = GumbelAgent::new(self.gumbel_config()?, leaf);
                 Ok(Box::new(move || Box::new(agent.clone())))

@@ -106,7 +106,7 @@ pub struct TrainArgs {
     /// [default: small].
     #[arg(long)]
     pub env: Option<String>,
-    /// Training episodes (default: the preset's, thesis tables 3.2/3.3).
+    /// Training episodes (default: the table's of the preset the env equals, thesis tables 3.2/3.3).
     #[arg(long)]
     pub episodes: Option<u64>,
     /// Seed of the run (network init, exploration; training episode i uses env seed S + i)

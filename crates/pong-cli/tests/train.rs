@@ -39,6 +39,52 @@ fn train(dir: &TempDir, out: &str, threads: &str, extra: &[&str]) -> (Value, Str
     (j, out_dir)
 }
 
+/// `train dvn|dqn --env FILE` starts from the thesis table of the preset FILE's game equals,
+/// however it is named, and `config.toml` says which and why.
+#[test]
+fn the_table_follows_the_game_not_the_argument() {
+    let dir = TempDir::new("table");
+    let tiny = dir.path("tiny.toml");
+    std::fs::write(&tiny, TINY).unwrap();
+    let large = dir.path("large.toml");
+    std::fs::write(&large, "preset = \"large\"\n").unwrap();
+    let wider = dir.path("wider.toml");
+    std::fs::write(&wider, "preset = \"large\"\nwidth = 1200\n").unwrap();
+    let thesis_large = (1e-4, 8, 0.8, "large preset (thesis table 3.3)");
+    let default = (1e-3, 100, 1.0, "default (the values of thesis table 3.2)");
+    for (i, (kind, env, want)) in [
+        ("dvn", &large, thesis_large),
+        ("dqn", &large, thesis_large),
+        ("dvn", &wider, default),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let out = dir.path(&format!("{kind}-{i}"));
+        let args = ["train", kind, "--env", env, "--episodes", "1"];
+        let o = common::pongsearch(
+            &[&args[..], &["--config", &tiny, "--out", &out, "--json"]].concat(),
+            "",
+        );
+        assert_eq!(o.code, 0, "{}", o.stderr);
+        let text = std::fs::read_to_string(format!("{out}/config.toml")).unwrap();
+        let c: toml::Table = toml::from_str(&text).unwrap();
+        let h = c["hyperparameters"].as_table().unwrap();
+        let (lr, sync, eps, from) = want;
+        assert!(
+            (h["lr"].as_float().unwrap() - lr).abs() < 1e-9,
+            "{kind} {env}: {text}"
+        );
+        assert_eq!(h["target_sync"].as_integer(), Some(sync), "{text}");
+        assert!(
+            (h["eps_start"].as_float().unwrap() - eps).abs() < 1e-9,
+            "{text}"
+        );
+        let note = c["hyperparameters_from"].as_str().unwrap();
+        assert!(note.starts_with(from), "{kind} {env}: {note}");
+    }
+}
+
 fn metrics_without_wall(path: &str) -> Vec<String> {
     std::fs::read_to_string(path)
         .unwrap()
@@ -76,7 +122,7 @@ fn train_dvn_writes_everything_and_is_thread_independent() {
     let c =
         pong_agents::Checkpoint::load(std::path::Path::new(&format!("{out1}/model.safetensors")))
             .unwrap();
-    assert_eq!(c.kind, "dvn");
+    assert_eq!(c.kind, pong_agents::CheckpointKind::Dvn);
     assert_eq!(c.extra["which"], "best");
 
     let (_, out2) = train(&dir, "two", "2", &[]);
@@ -237,7 +283,7 @@ fn train_fnet_reports_against_exact_labels() {
     let c =
         pong_agents::Checkpoint::load(std::path::Path::new(&format!("{out}/model.safetensors")))
             .unwrap();
-    assert_eq!(c.kind, "fnet");
+    assert_eq!(c.kind, pong_agents::CheckpointKind::Fnet);
     assert!(c.extra["threshold"].parse::<f32>().is_ok());
     // Two rackets: labels by exhaustive search, on 2 000 / 4 000 held-out states.
     let o = common::pongsearch(

@@ -81,6 +81,12 @@ impl CurveConfig {
 }
 
 impl Curve {
+    /// The thesis table of the curve's env (a preset's, so it always loads).
+    fn table(&self) -> DvnConfig {
+        pong_env::EnvConfig::preset(self.env)
+            .map_or_else(|_| DvnConfig::small(), |env| DvnConfig::for_env(&env))
+    }
+
     /// The config at `scale`, training seeds `seed, seed + 1, …`.
     pub fn config(&self, scale: Scale, seed: u64) -> CurveConfig {
         let [s, q, f] = self.seeds;
@@ -96,11 +102,11 @@ impl Curve {
                 scale,
                 DvnConfig {
                     episodes,
-                    ..DvnConfig::for_env(self.env)
+                    ..self.table()
                 },
             ),
             thesis_s: self.thesis_s,
-            thesis_episodes: DvnConfig::for_env(self.env).episodes,
+            thesis_episodes: self.table().episodes,
             rule: self.rule.id.to_string(),
             greedy_episodes: scale.pick(2, 20, 50),
             greedy_seed: crate::beyond::EVAL_SEED + seed,

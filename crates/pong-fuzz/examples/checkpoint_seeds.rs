@@ -4,7 +4,7 @@
 //! cargo run -p pong-fuzz --example checkpoint_seeds -- fuzz/corpus/checkpoint
 //! ```
 
-use pong_agents::{Checkpoint, Features, Mlp, MlpShape, Output};
+use pong_agents::{Checkpoint, CheckpointKind, Features, Mlp, MlpShape, Output};
 use pong_env::{EnvConfig, Game};
 use std::path::Path;
 
@@ -16,7 +16,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     std::fs::create_dir_all(dir)?;
     let small = Game::new(EnvConfig::small())?;
     let dvn = Checkpoint::new(
-        "dvn",
+        CheckpointKind::Dvn,
         Mlp::new(MlpShape::thesis_value(5), 1),
         &small,
         "{}".into(),
@@ -32,7 +32,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         output: 1,
         out: Output::Sigmoid,
     };
-    let mut fnet = Checkpoint::new("fnet", Mlp::new(shape, 2), &double, "{}".into());
+    let mut fnet = Checkpoint::new(
+        CheckpointKind::Fnet,
+        Mlp::new(shape, 2),
+        &double,
+        "{}".into(),
+    );
     (fnet.obs_lo, fnet.obs_hi) = f.bounds(&double);
     fnet.extra.insert("features".into(), "landing".into());
     fnet.extra.insert("threshold".into(), "0.5".into());

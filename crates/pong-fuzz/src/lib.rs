@@ -3,7 +3,7 @@
 //! `tests/` replays the seed corpora and every crash ever found, on the stable toolchain; the
 //! `pong-fuzz` binary is a mutation fuzzer of its own for machines without libFuzzer.
 
-use pong_agents::{AgentInputs, AgentSpec, Budget, Checkpoint, ValueNet};
+use pong_agents::{AgentInputs, AgentSpec, Budget, Checkpoint, CheckpointKind, ValueNet};
 use pong_env::{EnvConfig, Game};
 
 /// A fuzz target: any bytes in, no panic.
@@ -98,8 +98,12 @@ pub fn checkpoint(data: &[u8]) {
     };
     for cfg in [EnvConfig::small(), EnvConfig::double(), c.env.clone()] {
         let game = Game::new(cfg).expect("a loaded checkpoint's env is valid");
-        for kind in ["dvn", "fnet", "dqn"] {
-            let outputs = if kind == "dqn" { game.n_actions() } else { 1 };
+        for kind in CheckpointKind::ALL {
+            let outputs = if kind == CheckpointKind::Dqn {
+                game.n_actions()
+            } else {
+                1
+            };
             if c.check_fits("fuzz", &game, kind, outputs).is_ok() {
                 let mut v = ValueNet::from_checkpoint(&c);
                 std::hint::black_box(v.value(&game, &game.reset(3)));

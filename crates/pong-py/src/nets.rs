@@ -51,7 +51,7 @@ pub fn values<'py>(
 ) -> PyResult<Bound<'py, PyArray2<f32>>> {
     let game = Game::new(env_config(config)?).map_err(value_error)?;
     let c = Checkpoint::load(Path::new(path)).map_err(value_error)?;
-    c.check_fits(path, &game, &c.kind, c.net.shape().output)
+    c.check_fits(path, &game, c.kind, c.net.shape().output)
         .map_err(value_error)?;
     let mut v = ValueNet::from_checkpoint(&c);
     let k = c.net.shape().output;
@@ -102,7 +102,7 @@ pub fn feature_bounds(config: &str, name: &str) -> PyResult<(Vec<f32>, Vec<f32>)
 pub fn checkpoint_info(path: &str) -> PyResult<String> {
     let c = Checkpoint::load(Path::new(path)).map_err(value_error)?;
     let mut m = serde_json::Map::new();
-    m.insert("kind".into(), c.kind.clone().into());
+    m.insert("kind".into(), c.kind.as_str().into());
     m.insert(
         "shape".into(),
         serde_json::to_value(c.net.shape()).map_err(value_error)?,

@@ -7,8 +7,8 @@ use pyo3::prelude::*;
 use std::path::Path;
 
 /// Trains a DVN on `config` into `out` (resuming a run with the same settings found there);
-/// `hyperparameters` is a JSON object of `DvnConfig` fields over the env's preset (thesis
-/// tables 3.2/3.3). Returns the run directory.
+/// `hyperparameters` is a JSON object of `DvnConfig` fields over the table the env gets (thesis
+/// tables 3.2/3.3, [`pong_agents::learn::TableChoice`]). Returns the run directory.
 #[pyfunction]
 #[pyo3(signature = (config, out, hyperparameters, search="greedy", checkpoint_every=20, env_name="custom"))]
 pub fn train_dvn(
@@ -21,7 +21,7 @@ pub fn train_dvn(
     env_name: &str,
 ) -> PyResult<String> {
     let env = env_config(config)?;
-    let base = DvnConfig::for_env(env_name);
+    let base = DvnConfig::for_env(&env);
     let mut merged = serde_json::to_value(&base).map_err(value_error)?;
     let over: serde_json::Value = serde_json::from_str(hyperparameters).map_err(value_error)?;
     match (&mut merged, over) {

@@ -18,7 +18,7 @@ use crate::train::{metrics_csv, TrainedRun};
 use crate::Error;
 use pong_agents::learn::general::{self, GeneralConfig, GeneralTrainer, Source};
 use pong_agents::learn::{EpisodeMetrics, EvalPoint, StateError, TrainState};
-use pong_agents::{Checkpoint, Features, Mlp};
+use pong_agents::{Checkpoint, CheckpointKind, Features, Mlp};
 use pong_env::Game;
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -135,7 +135,7 @@ pub fn checkpoint(
     };
     let game = Game::new(env).map_err(pong_agents::TrainError::from)?;
     let json = serde_json::to_string(cfg).map_err(|e| Error::Input(e.to_string()))?;
-    let mut c = Checkpoint::with_features("dvn", net.clone(), &game, features, json);
+    let mut c = Checkpoint::with_features(CheckpointKind::Dvn, net.clone(), &game, features, json);
     c.extra.insert("recipe".into(), general::RECIPE.into());
     match cfg.gamma_frame {
         Some(g) => c.extra.insert("gamma_frame".into(), g.to_string()),

@@ -9,7 +9,8 @@
 //!   `evals.csv` (episode, mean_hits of each greedy evaluation);
 //! - `curve.svg`, `curve.png`: hits per episode, moving average of 50, a mark where ε reaches
 //!   its floor (thesis figures 4.1/4.2);
-//! - `config.toml`: the env and every hyperparameter of the run.
+//! - `config.toml`: the env, every hyperparameter of the run and which thesis table they start
+//!   from (`hyperparameters_from`: the table of the preset the env equals, else the default).
 //!
 //! A fail-state run ([`fnet`]) writes `model.safetensors` (with its threshold), `metrics.csv`,
 //! `roc.csv`, `roc.svg`, `roc.png` and `config.toml`.
@@ -20,9 +21,10 @@ use crate::resume::{self, Job, Options, Progress, CHECKPOINT};
 use crate::Error;
 use pong_agents::learn::fnet::{self, FnetOutcome, Measured, ThresholdRule};
 use pong_agents::learn::{DqnConfig, DqnTrainer, EpisodeMetrics, EvalPoint, FnetConfig};
-use pong_agents::learn::{FnetTrainer, StateError, TrainState};
+use pong_agents::learn::{FnetTrainer, StateError, TableChoice, TrainState};
+use pong_agents::TrainOutcome;
 use pong_agents::ValueNet;
-use pong_agents::{Actor, AgentSpec, Checkpoint, DvnConfig, DvnTrainer, Mlp, TrainOutcome};
+use pong_agents::{Actor, AgentSpec, Checkpoint, CheckpointKind, DvnConfig, DvnTrainer, Mlp};
 use pong_env::{EnvConfig, Game};
 use serde::de::DeserializeOwned;
 use serde::Serialize;
@@ -41,6 +43,9 @@ struct RunConfig<'a, H> {
     /// How the fail-state threshold was chosen: `youden` or `min-precision=P`.
     #[serde(skip_serializing_if = "Option::is_none")]
     threshold: Option<String>,
+    /// Which thesis table the hyperparameters start from, and why (DVN and DQN runs).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    hyperparameters_from: Option<String>,
     env: &'a EnvConfig,
     hyperparameters: &'a H,
 }
@@ -124,7 +129,7 @@ pub fn training_chart(
 /// `which` weights it holds (`best`, `last`) and after how many episodes.
 pub fn save_net<H: Serialize>(
     path: &Path,
-    kind: &str,
+    kind: CheckpointKind,
     net: &Mlp,
     game: &Game,
     hyperparameters: &H,
@@ -154,7 +159,7 @@ pub struct TrainedRun {
 
 /// What a DVN or DQN run was, for its files.
 struct ValueRun<'a, H> {
-    kind: &'a str,
+    kind: CheckpointKind,
     env_name: &'a str,
     env: &'a EnvConfig,
     /// The game trained on (the env at the training hit cap).
@@ -189,17 +194,18 @@ fn write_value_run<H: Serialize>(
     write_text(&dir.join("metrics.csv"), &metrics_csv(&outcome.metrics))?;
     write_text(&dir.join("evals.csv"), &evals_csv(&outcome.evals))?;
     let run_cfg = RunConfig {
-        kind,
+        kind: kind.as_str(),
         revision: crate::revision(),
         search: run.search,
         threshold: None,
+        hyperparameters_from: Some(TableChoice::for_env(run.env).note),
         env: run.env,
         hyperparameters: cfg,
     };
     write_config(dir, &run_cfg)?;
     let title = format!(
         "{} on {}: seed {}, {:.0} s",
-        kind.to_uppercase(),
+        kind.as_str().to_uppercase(),
         run.env_name,
         run.seed,
         outcome.wall_s
@@ -321,7 +327,7 @@ pub fn dvn(
     };
     resume::drive(&mut job, dir, opts, on_progress)?;
     let run = ValueRun {
-        kind: "dvn",
+        kind: CheckpointKind::Dvn,
         env_name,
         env,
         game,
@@ -355,7 +361,7 @@ pub fn dqn(
     let mut job = DqnJob(trainer);
     resume::drive(&mut job, dir, opts, on_progress)?;
     let run = ValueRun {
-        kind: "dqn",
+        kind: CheckpointKind::Dqn,
         env_name,
         env,
         game,
@@ -518,6 +524,7 @@ pub fn fnet(
         revision: crate::revision(),
         search: None,
         threshold: Some(rule_name(rule)),
+        hyperparameters_from: None,
         env,
         hyperparameters: cfg,
     };

@@ -2,8 +2,7 @@
 //! action-value net `Q(s, ·)` (one output per joint action), ε-greedy on Q, and the target
 //! `t = r` if `s'` is terminal, else `r + γ·max_a' Q′(s', a')`, on the output of the action taken.
 
-use super::dvn::{EVAL_SEED_BASE, MAX_EPISODES, MAX_REPLAY};
-use super::error::check;
+use super::dvn::{DvnConfig, EVAL_SEED_BASE};
 use super::nets::{Nets, NetsConfig};
 use super::replay::{Batch, ReplayBuffer};
 use super::run_log::RunLog;
@@ -64,73 +63,89 @@ impl Default for DqnConfig {
 impl DqnConfig {
     /// The thesis's table 3.2 settings (`small`).
     pub fn small() -> Self {
-        DqnConfig {
-            episodes: 400,
-            lr: 0.001,
-            batch: 500,
-            target_sync: 100,
-            gamma: 0.95,
-            replay: 100_000,
-            eps_start: 1.0,
-            eps_end: 0.05,
-            eps_decay: 1.5,
-            hit_cap: 15,
-            hidden: vec![64],
-            eval_every: 10,
-            eval_episodes: 10,
-            eval_hit_cap: 100,
-            seed: 0,
-        }
+        DvnConfig::small().into()
     }
 
     /// The thesis's table 3.3 settings (`large`).
     pub fn large() -> Self {
-        DqnConfig {
-            episodes: 500,
-            lr: 0.0001,
-            target_sync: 8,
-            eps_start: 0.8,
-            ..Self::small()
-        }
+        DvnConfig::large().into()
     }
 
-    /// The preset for an env preset name (`large` for `large`, `small` otherwise).
-    pub fn for_env(name: &str) -> Self {
-        if name == "large" {
-            Self::large()
-        } else {
-            Self::small()
-        }
+    /// The settings of the table the game `env` gets ([`super::TableChoice::for_env`]).
+    pub fn for_env(env: &EnvConfig) -> Self {
+        DvnConfig::for_env(env).into()
     }
 
     /// Checks every field before anything is built.
     pub fn validate(&self) -> Result<(), HyperparameterError> {
-        check::count("episodes", self.episodes, MAX_EPISODES)?;
-        check::positive("lr", self.lr as f64)?;
-        check::count(
-            "batch",
-            self.batch as u64,
-            self.replay.min(MAX_REPLAY) as u64,
-        )?;
-        check::count("target_sync", self.target_sync, u64::MAX)?;
-        check::unit("gamma", self.gamma as f64)?;
-        check::count("replay", self.replay as u64, MAX_REPLAY as u64)?;
-        check::unit("eps_start", self.eps_start)?;
-        check::unit("eps_end", self.eps_end)?;
-        check::finite("eps_decay", self.eps_decay)?;
-        check::count("hit_cap", self.hit_cap, u64::MAX)?;
-        check::widths("hidden", &self.hidden)?;
-        check::count("eval_episodes", self.eval_episodes, MAX_EPISODES)?;
-        check::count("eval_hit_cap", self.eval_hit_cap, u64::MAX)?;
-        Ok(())
+        self.as_dvn().validate()
     }
 
     /// The exploration schedule.
     pub fn schedule(&self) -> EpsilonSchedule {
-        EpsilonSchedule {
-            start: self.eps_start,
-            end: self.eps_end,
-            decay: self.eps_decay,
+        self.as_dvn().schedule()
+    }
+
+    /// The DVN settings with these values (TD(0) targets): the two share their tables and
+    /// their checks.
+    fn as_dvn(&self) -> DvnConfig {
+        let DqnConfig {
+            episodes,
+            lr,
+            batch,
+            target_sync,
+            gamma,
+            replay,
+            eps_start,
+            eps_end,
+            eps_decay,
+            hit_cap,
+            ref hidden,
+            eval_every,
+            eval_episodes,
+            eval_hit_cap,
+            seed,
+        } = *self;
+        DvnConfig {
+            episodes,
+            lr,
+            batch,
+            target_sync,
+            gamma,
+            replay,
+            eps_start,
+            eps_end,
+            eps_decay,
+            hit_cap,
+            hidden: hidden.clone(),
+            model_based: false,
+            eval_every,
+            eval_episodes,
+            eval_hit_cap,
+            seed,
+        }
+    }
+}
+
+impl From<DvnConfig> for DqnConfig {
+    /// The DQN settings of a DVN table (the DVN's `model_based` has no DQN counterpart).
+    fn from(c: DvnConfig) -> Self {
+        DqnConfig {
+            episodes: c.episodes,
+            lr: c.lr,
+            batch: c.batch,
+            target_sync: c.target_sync,
+            gamma: c.gamma,
+            replay: c.replay,
+            eps_start: c.eps_start,
+            eps_end: c.eps_end,
+            eps_decay: c.eps_decay,
+            hit_cap: c.hit_cap,
+            hidden: c.hidden,
+            eval_every: c.eval_every,
+            eval_episodes: c.eval_episodes,
+            eval_hit_cap: c.eval_hit_cap,
+            seed: c.seed,
         }
     }
 }

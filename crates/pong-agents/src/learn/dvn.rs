@@ -16,6 +16,7 @@ use super::error::check;
 use super::nets::{Nets, NetsConfig};
 use super::replay::{Batch, ReplayBuffer};
 use super::run_log::RunLog;
+use super::tables::{Table, TableChoice};
 use super::{capped_game, rng_from_text, rng_text, Actor, EpisodeMetrics, EpsilonSchedule};
 use super::{HyperparameterError, StateError, TrainError, TrainOutcome, TrainState};
 use crate::eval::evaluate;
@@ -114,13 +115,17 @@ impl DvnConfig {
         }
     }
 
-    /// The preset for an env preset name (`large` for `large`, `small` otherwise).
-    pub fn for_env(name: &str) -> Self {
-        if name == "large" {
-            Self::large()
-        } else {
-            Self::small()
+    /// The settings of `table`.
+    pub fn table(table: Table) -> Self {
+        match table {
+            Table::Small => Self::small(),
+            Table::Large => Self::large(),
         }
+    }
+
+    /// The settings of the table the game `env` gets ([`TableChoice::for_env`]).
+    pub fn for_env(env: &EnvConfig) -> Self {
+        Self::table(TableChoice::for_env(env).table)
     }
 
     /// Checks every field before anything is built.

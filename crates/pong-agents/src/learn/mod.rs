@@ -16,6 +16,7 @@ pub mod replay;
 mod run_log;
 pub mod schedule;
 pub mod state;
+mod tables;
 pub mod tabular;
 
 pub use actor::{Actor, GreedyActor, LeafSearch, SearchActor, ThesisMctsActor};
@@ -28,6 +29,7 @@ pub use replay::ReplayBuffer;
 pub use run_log::{EpisodeMetrics, EvalPoint, TrainOutcome};
 pub use schedule::EpsilonSchedule;
 pub use state::{StateError, TrainState};
+pub use tables::{Table, TableChoice};
 
 /// A generator's state as text (its 128-bit state does not fit a JSON number).
 pub(crate) fn rng_text(rng: &rand_pcg::Pcg64Mcg) -> Result<String, StateError> {

@@ -48,11 +48,48 @@ fn check_shape(shape: &MlpShape) -> Result<(), String> {
     Ok(())
 }
 
+/// What a checkpoint's net is: the metadata entry `kind`, by the trainer that made it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum CheckpointKind {
+    /// A Deep Value Network `V(s)` (thesis algorithm 4, or the general recipe).
+    Dvn,
+    /// A Deep Q-Network `Q(s, ·)`, one output per joint action (thesis algorithm 1).
+    Dqn,
+    /// A fail-state network `F(s)`, sigmoid output (thesis algorithm 5).
+    Fnet,
+}
+
+impl CheckpointKind {
+    /// Every kind.
+    pub const ALL: [CheckpointKind; 3] = [Self::Dvn, Self::Dqn, Self::Fnet];
+
+    /// The name in files: `dvn`, `dqn`, `fnet`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Dvn => "dvn",
+            Self::Dqn => "dqn",
+            Self::Fnet => "fnet",
+        }
+    }
+
+    /// The kind named `name` in a file.
+    pub fn parse(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|k| k.as_str() == name)
+    }
+}
+
+impl std::fmt::Display for CheckpointKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
 /// A net with everything needed to use it on a game.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Checkpoint {
-    /// `dvn`, `dqn` or `fnet`.
-    pub kind: String,
+    /// What the net is.
+    pub kind: CheckpointKind,
     /// The weights.
     pub net: Mlp,
     /// The env it was trained on.
@@ -98,10 +135,10 @@ pub enum CheckpointError {
 
 impl Checkpoint {
     /// A checkpoint of `net` trained on `game`.
-    pub fn new(kind: &str, net: Mlp, game: &Game, hyperparameters: String) -> Self {
+    pub fn new(kind: CheckpointKind, net: Mlp, game: &Game, hyperparameters: String) -> Self {
         let (obs_lo, obs_hi) = game.obs_bounds();
         Checkpoint {
-            kind: kind.to_string(),
+            kind,
             net,
             env: game.config().clone(),
             obs_lo,
@@ -114,7 +151,7 @@ impl Checkpoint {
     /// A checkpoint of `net`, reading `features` of `game`: their bounds and name go with it,
     /// and for general features the recipe's discount per time unit `gamma_unit`.
     pub fn with_features(
-        kind: &str,
+        kind: CheckpointKind,
         net: Mlp,
         game: &Game,
         features: Features,
@@ -136,15 +173,13 @@ impl Checkpoint {
     /// discount per time unit (metadata `gamma_unit`) or its fixed one per frame
     /// (`gamma_frame`), or `None` (the thesis's per-frame discount then applies).
     pub fn gamma_for(&self, game: &Game) -> Option<f32> {
-        let frame = self
-            .extra
-            .get("gamma_frame")
-            .and_then(|g| g.parse::<f32>().ok());
-        if let Some(g) = frame.filter(|g| *g > 0.0 && *g <= 1.0) {
-            return Some(g);
+        // A loaded checkpoint's entries have been checked (see `check_extra`).
+        let frame = self.extra.get("gamma_frame");
+        if let (Some(g), Ok(Some(_))) = (frame, discount(&self.extra, "gamma_frame")) {
+            return g.parse::<f32>().ok();
         }
-        let unit: f64 = self.extra.get("gamma_unit")?.parse().ok()?;
-        (unit > 0.0 && unit <= 1.0).then(|| super::general::gamma_per_frame(game.config(), unit))
+        let unit = discount(&self.extra, "gamma_unit").ok()??;
+        Some(super::general::gamma_per_frame(game.config(), unit))
     }
 
     /// The safetensors bytes (the same bytes for the same checkpoint).
@@ -170,7 +205,7 @@ impl Checkpoint {
         let mut meta = self.extra.clone();
         let json = |v: &dyn erased::Json| v.to_json();
         meta.insert("format".into(), FORMAT.into());
-        meta.insert("kind".into(), self.kind.clone());
+        meta.insert("kind".into(), self.kind.as_str().into());
         meta.insert("shape".into(), json(self.net.shape()));
         meta.insert("env".into(), json(&self.env));
         meta.insert("obs_lo".into(), json(&self.obs_lo));
@@ -300,8 +335,12 @@ impl Checkpoint {
             .filter(|(k, _)| !known.contains(&k.as_str()))
             .map(|(k, v)| (k.clone(), v.clone()))
             .collect();
+        check_extra(&extra)?;
+        let kind = get("kind")?;
+        let kind = CheckpointKind::parse(&kind)
+            .ok_or(format!("metadata `kind` is `{kind}`, not dvn, dqn or fnet"))?;
         Ok(Checkpoint {
-            kind: get("kind")?,
+            kind,
             net,
             env,
             obs_lo,
@@ -326,7 +365,7 @@ impl Checkpoint {
         &self,
         path: &str,
         game: &Game,
-        kind: &str,
+        kind: CheckpointKind,
         outputs: usize,
     ) -> Result<(), CheckpointError> {
         let mismatch = |reason: String| CheckpointError::Mismatch {
@@ -383,6 +422,50 @@ impl Checkpoint {
     }
 }
 
+/// The discount in the metadata entry `key` (`gamma_unit`, `gamma_frame`), if there is one:
+/// a number in (0, 1], else an error naming the entry.
+fn discount(extra: &BTreeMap<String, String>, key: &str) -> Result<Option<f64>, String> {
+    let Some(text) = extra.get(key) else {
+        return Ok(None);
+    };
+    match text.parse::<f64>() {
+        Ok(g) if g > 0.0 && g <= 1.0 => Ok(Some(g)),
+        _ => Err(format!(
+            "metadata `{key}` is `{text}`, not a discount in (0, 1]"
+        )),
+    }
+}
+
+/// Checks the extra metadata entries this program reads, so that a malformed one is an error
+/// naming it rather than a silent default: `features`, the discounts, `threshold`, and the
+/// counts and scores of `which` weights a run saved.
+fn check_extra(extra: &BTreeMap<String, String>) -> Result<(), String> {
+    for key in ["gamma_unit", "gamma_frame"] {
+        discount(extra, key)?;
+    }
+    let bad = |key: &str, text: &str, what: &str| {
+        Err(format!("metadata `{key}` is `{text}`, not {what}"))
+    };
+    for (key, text) in extra {
+        match key.as_str() {
+            "features" if Features::parse(text).is_none() => {
+                return bad(key, text, "obs, landing, general-bBrM or plan-bBrM")
+            }
+            "threshold" if !text.parse::<f32>().is_ok_and(|t| (0.0..=1.0).contains(&t)) => {
+                return bad(key, text, "a number in [0, 1]")
+            }
+            "episode" | "frames" if text.parse::<u64>().is_err() => {
+                return bad(key, text, "a count")
+            }
+            "validation_hits" if !text.parse::<f64>().is_ok_and(f64::is_finite) => {
+                return bad(key, text, "a number")
+            }
+            _ => {}
+        }
+    }
+    Ok(())
+}
+
 /// Serialising metadata values to JSON strings.
 mod erased {
     pub trait Json {
@@ -403,7 +486,12 @@ mod tests {
     fn checkpoint() -> Checkpoint {
         let game = Game::new(EnvConfig::small()).unwrap();
         let shape = MlpShape::thesis_value(5);
-        let mut c = Checkpoint::new("dvn", Mlp::new(shape, 4), &game, "{\"lr\":0.001}".into());
+        let mut c = Checkpoint::new(
+            CheckpointKind::Dvn,
+            Mlp::new(shape, 4),
+            &game,
+            "{\"lr\":0.001}".into(),
+        );
         c.extra.insert("which".into(), "best".into());
         c
     }
@@ -450,7 +538,10 @@ mod tests {
     fn check_fits_names_the_mismatch() {
         let c = checkpoint();
         let large = Game::new(EnvConfig::large()).unwrap();
-        let e = c.check_fits("m", &large, "dvn", 1).unwrap_err().to_string();
+        let e = c
+            .check_fits("m", &large, CheckpointKind::Dvn, 1)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("380×180") && e.contains("1000×800"), "{e}");
         let double = Game::new(EnvConfig {
             width: 380.0,
@@ -459,23 +550,125 @@ mod tests {
         .unwrap();
         let small = Game::new(EnvConfig::small()).unwrap();
         let e = c
-            .check_fits("m.safetensors", &double, "dvn", 1)
+            .check_fits("m.safetensors", &double, CheckpointKind::Dvn, 1)
             .unwrap_err()
             .to_string();
         assert!(e.contains("5 inputs") && e.contains("needs 6"), "{e}");
         assert!(c
-            .check_fits("m", &small, "fnet", 1)
+            .check_fits("m", &small, CheckpointKind::Fnet, 1)
             .unwrap_err()
             .to_string()
             .contains("fnet"));
-        c.check_fits("m", &small, "dvn", 1).unwrap();
+        c.check_fits("m", &small, CheckpointKind::Dvn, 1).unwrap();
         // A net trained on landing features takes 5 + 2 inputs on `small`.
         let mut f = c.clone();
         f.extra.insert("features".into(), "landing".into());
-        let e = f.check_fits("f", &small, "dvn", 1).unwrap_err().to_string();
+        let e = f
+            .check_fits("f", &small, CheckpointKind::Dvn, 1)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("5 inputs") && e.contains("needs 7"), "{e}");
         f.extra.insert("features".into(), "pixels".into());
-        let e = f.check_fits("f", &small, "dvn", 1).unwrap_err().to_string();
+        let e = f
+            .check_fits("f", &small, CheckpointKind::Dvn, 1)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("unknown features `pixels`"), "{e}");
+    }
+
+    #[test]
+    fn kinds_are_their_names_in_files() {
+        for kind in CheckpointKind::ALL {
+            assert_eq!(CheckpointKind::parse(kind.as_str()), Some(kind));
+            let json = serde_json::to_string(&kind).unwrap();
+            assert_eq!(json, format!("\"{kind}\""));
+        }
+        let mut c = checkpoint();
+        c.kind = CheckpointKind::Fnet;
+        let back = Checkpoint::from_bytes(&c.to_bytes()).unwrap();
+        assert_eq!(back.kind, CheckpointKind::Fnet);
+        let e = relabelled(&c, "kind", "policy").unwrap_err();
+        assert!(e.contains("`kind`") && e.contains("policy"), "{e}");
+    }
+
+    /// `c`'s bytes with metadata entry `key` set to `value`, parsed back.
+    fn relabelled(c: &Checkpoint, key: &str, value: &str) -> Result<Checkpoint, String> {
+        let bytes = c.to_bytes();
+        let n = u64::from_le_bytes(bytes[..8].try_into().unwrap()) as usize;
+        let mut header: serde_json::Value = serde_json::from_slice(&bytes[8..8 + n]).unwrap();
+        header["__metadata__"][key] = value.into();
+        let mut head = serde_json::to_vec(&header).unwrap();
+        while !head.len().is_multiple_of(8) {
+            head.push(b' ');
+        }
+        let mut out = (head.len() as u64).to_le_bytes().to_vec();
+        out.extend(head);
+        out.extend(&bytes[8 + n..]);
+        Checkpoint::from_bytes(&out)
+    }
+
+    #[test]
+    fn a_malformed_metadata_entry_is_an_error_naming_it() {
+        let c = checkpoint();
+        for (key, value) in [
+            ("gamma_unit", "0.95x"),
+            ("gamma_unit", "1.5"),
+            ("gamma_frame", "0"),
+            ("threshold", "NaN"),
+            ("features", "pixels"),
+            ("episode", "-1"),
+            ("frames", "many"),
+            ("validation_hits", "inf"),
+        ] {
+            let e = relabelled(&c, key, value).unwrap_err();
+            assert!(
+                e.contains(&format!("`{key}`")) && e.contains(value),
+                "{key}={value}: {e}"
+            );
+        }
+        let good = relabelled(&c, "gamma_unit", "0.9").unwrap();
+        let game = Game::new(EnvConfig::small()).unwrap();
+        let g = good.gamma_for(&game).unwrap();
+        assert!(g > 0.9 && g < 1.0, "{g}");
+        assert_eq!(c.gamma_for(&game), None);
+        // Through a file, the error names the file too.
+        let dir = std::env::temp_dir().join(format!("pong-ckpt-meta-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("bad.safetensors");
+        let mut bad = c.clone();
+        bad.extra.insert("gamma_unit".into(), "fast".into());
+        bad.save(&path).unwrap();
+        let e = Checkpoint::load(&path).unwrap_err().to_string();
+        assert!(
+            e.contains("bad.safetensors") && e.contains("`gamma_unit`"),
+            "{e}"
+        );
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// Every checkpoint under docs/ still loads.
+    #[test]
+    fn the_checkpoints_in_docs_load() {
+        fn walk(dir: &Path, found: &mut Vec<std::path::PathBuf>) {
+            for e in std::fs::read_dir(dir).into_iter().flatten().flatten() {
+                let p = e.path();
+                if p.is_dir() {
+                    walk(&p, found);
+                } else if p.extension().is_some_and(|x| x == "safetensors") {
+                    found.push(p);
+                }
+            }
+        }
+        let docs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs");
+        let mut found = Vec::new();
+        walk(&docs, &mut found);
+        assert!(!found.is_empty(), "no checkpoints under {}", docs.display());
+        for p in found {
+            // Git LFS pointers and the like are not checkpoints.
+            if std::fs::metadata(&p).unwrap().len() < 200 {
+                continue;
+            }
+            Checkpoint::load(&p).unwrap_or_else(|e| panic!("{e}"));
+        }
     }
 }

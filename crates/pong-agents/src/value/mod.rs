@@ -6,7 +6,7 @@ mod checkpoint;
 mod features;
 pub mod general;
 
-pub use checkpoint::{Checkpoint, CheckpointError, FORMAT};
+pub use checkpoint::{Checkpoint, CheckpointError, CheckpointKind, FORMAT};
 pub use features::Features;
 
 use crate::nn::{Mlp, Workspace};

@@ -7,7 +7,9 @@ use crate::error::{bad, from_run, load_env};
 use pong_agents::learn::fnet::ThresholdRule;
 use pong_agents::learn::general::{GeneralConfig, Source};
 use pong_agents::learn::DqnConfig;
-use pong_agents::{AgentSpec, Checkpoint, DvnConfig, Features, FnetConfig, TrainOutcome, ValueNet};
+use pong_agents::{
+    AgentSpec, Checkpoint, CheckpointKind, DvnConfig, Features, FnetConfig, TrainOutcome, ValueNet,
+};
 use pong_env::family::EnvFamily;
 use pong_env::{EnvConfig, Game, PRESETS};
 use pong_run::general;
@@ -248,7 +250,7 @@ fn train_dvn(args: &TrainArgs, base: &Base, opts: &Options, out: &Path) -> anyho
     let env = base.env(args.env.as_deref())?;
     let start = match base.get::<DvnConfig>("config")? {
         Some(c) => c,
-        None => DvnConfig::for_env(args.env.as_deref().unwrap_or("small")),
+        None => DvnConfig::for_env(&env),
     };
     let mut cfg = with_config_file(start, args.config.as_deref())?;
     if let Some(e) = args.episodes {
@@ -406,7 +408,7 @@ fn train_dqn(args: &TrainArgs, base: &Base, opts: &Options, out: &Path) -> anyho
     let env = base.env(args.env.as_deref())?;
     let start = match base.get::<DqnConfig>("config")? {
         Some(c) => c,
-        None => DqnConfig::for_env(args.env.as_deref().unwrap_or("small")),
+        None => DqnConfig::for_env(&env),
     };
     let mut cfg = with_config_file(start, args.config.as_deref())?;
     if let Some(e) = args.episodes {
@@ -514,7 +516,8 @@ fn train_fnet(args: &TrainArgs, base: &Base, opts: &Options, out: &Path) -> anyh
     let dvn = match &args.model {
         Some(path) => {
             let c = Checkpoint::load(Path::new(path)).map_err(bad)?;
-            c.check_fits(path, &game, "dvn", 1).map_err(bad)?;
+            c.check_fits(path, &game, CheckpointKind::Dvn, 1)
+                .map_err(bad)?;
             Some(ValueNet::from_checkpoint(&c))
         }
         None => None,

@@ -25,7 +25,8 @@ def train_dvn(
     ``env`` is a preset name, a config dict or a file; ``search`` the acting policy (``greedy``,
     ``rollout-dvn:…``, ``mcts-dvn:…``); other keyword arguments are hyperparameters (``lr``,
     ``batch``, ``hidden``, ``model_based``, … — the fields of a run's ``config.toml``) over the
-    env's preset (the thesis's tables 3.2/3.3). The directory gets ``model.safetensors`` (best
+    thesis table the env gets: 3.3 when it equals preset ``large``, 3.2 otherwise, however it is
+    given (``config.toml`` says which, as ``hyperparameters_from``). The directory gets ``model.safetensors`` (best
     weights), ``last.safetensors``, ``metrics.csv``, ``evals.csv``, ``config.toml``, the
     training curve and ``train-state.safetensors``; a run with the same settings already there
     is resumed, and one with other settings is refused (``ValueError``).

@@ -11,7 +11,7 @@ use crate::learn::state::{states_from_f64, states_to_f64, Array, STATE_WIDTH};
 use crate::learn::{capped_game, rng_from_text, rng_text, EpisodeMetrics, HyperparameterError};
 use crate::learn::{StateError, TrainError, TrainState};
 use crate::nn::{loss, Mlp, Output, Workspace};
-use crate::value::{Checkpoint, Features, ValueNet};
+use crate::value::{Checkpoint, CheckpointKind, Features, ValueNet};
 use pong_env::{EnvConfig, Game, State};
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
@@ -480,7 +480,12 @@ pub fn checkpoint(
     m: &Measured,
 ) -> Checkpoint {
     let hyperparameters = serde_json::to_string(cfg).unwrap_or_default();
-    let mut c = Checkpoint::new("fnet", outcome.net.clone(), game, hyperparameters);
+    let mut c = Checkpoint::new(
+        CheckpointKind::Fnet,
+        outcome.net.clone(),
+        game,
+        hyperparameters,
+    );
     (c.obs_lo, c.obs_hi) = outcome.features.bounds(game);
     let meta = [
         ("threshold", m.threshold.to_string()),
