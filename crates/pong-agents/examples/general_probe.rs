@@ -5,6 +5,7 @@
 //! Keys are fields of `GeneralConfig` (numbers only) — for trying settings quickly.
 
 use pong_agents::learn::general::{GeneralConfig, GeneralTrainer, Source};
+use pong_agents::learn::Trainer;
 use pong_agents::value::general::gamma_per_frame;
 use pong_agents::value::ValueNet;
 use pong_agents::{evaluate, Mlp};

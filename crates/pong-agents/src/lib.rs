@@ -23,8 +23,8 @@
 //!
 //! let env = EnvConfig::small();
 //! let cfg = DvnConfig { episodes: 3, batch: 32, eval_episodes: 2, ..DvnConfig::small() };
-//! let mut actor = GreedyActor::new(cfg.gamma);
-//! let run = pong_agents::learn::dvn::train(&env, &cfg, &mut actor, &mut |_| {})?;
+//! let actor = Box::new(GreedyActor::new(cfg.gamma));
+//! let run = pong_agents::learn::dvn::train(&env, &cfg, actor, &mut |_| {})?;
 //! assert_eq!(run.metrics.len(), 3);
 //!
 //! let game = Game::new(env)?;

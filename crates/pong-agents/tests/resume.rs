@@ -1,7 +1,7 @@
 //! A run saved between two episodes and restored from its bytes continues into exactly the run
 //! that was not stopped: weights, Adam, replay, generators and metrics (wall time aside) equal.
 
-use pong_agents::learn::{DqnConfig, DqnTrainer, FnetTrainer, TrainState};
+use pong_agents::learn::{DqnConfig, DqnTrainer, FnetTrainer, TrainState, Trainer};
 use pong_agents::{AgentSpec, DvnConfig, DvnTrainer, Features, FnetConfig};
 use pong_env::EnvConfig;
 
@@ -38,29 +38,29 @@ fn dvn_cfg() -> DvnConfig {
 fn dvn_resumes(search: &str, cfg: &DvnConfig) {
     let env = EnvConfig::small();
     let spec = AgentSpec::parse(search).unwrap();
-    let mut actor = spec.actor(&env, cfg).unwrap();
-    let mut straight = DvnTrainer::new(&env, cfg).unwrap();
+    let actor = spec.actor(&env, cfg).unwrap();
+    let mut straight = DvnTrainer::new(&env, cfg, actor).unwrap();
     while !straight.is_done() {
-        straight.train_episode(actor.as_mut());
+        straight.train_episode();
     }
-    let want = timeless(&straight.save(actor.as_ref()).unwrap());
+    let want = timeless(&straight.save().unwrap());
 
-    let mut actor = spec.actor(&env, cfg).unwrap();
-    let mut t = DvnTrainer::new(&env, cfg).unwrap();
+    let actor = spec.actor(&env, cfg).unwrap();
+    let mut t = DvnTrainer::new(&env, cfg, actor).unwrap();
     for stop in [3, 5] {
         while t.episodes_done() < stop {
-            t.train_episode(actor.as_mut());
+            t.train_episode();
         }
-        let saved = through_bytes(&t.save(actor.as_ref()).unwrap());
+        let saved = through_bytes(&t.save().unwrap());
         // A fresh process: a new actor, the trainer from the bytes.
-        actor = spec.actor(&env, cfg).unwrap();
-        t = DvnTrainer::restore(&saved, actor.as_mut()).unwrap();
+        let actor = spec.actor(&env, cfg).unwrap();
+        t = DvnTrainer::restore(&saved, actor).unwrap();
         assert_eq!(t.episodes_done(), stop);
     }
     while !t.is_done() {
-        t.train_episode(actor.as_mut());
+        t.train_episode();
     }
-    assert_eq!(timeless(&t.save(actor.as_ref()).unwrap()), want, "{search}");
+    assert_eq!(timeless(&t.save().unwrap()), want, "{search}");
 }
 
 #[test]
@@ -104,7 +104,7 @@ fn dqn_resumes_bit_for_bit() {
     while t.episodes_done() < 4 {
         t.train_episode();
     }
-    let mut t = DqnTrainer::restore(&through_bytes(&t.save().unwrap())).unwrap();
+    let mut t = DqnTrainer::restore(&through_bytes(&t.save().unwrap()), ()).unwrap();
     while !t.is_done() {
         t.train_episode();
     }
@@ -153,19 +153,16 @@ fn a_state_of_another_kind_or_shape_is_refused() {
     t.train_episode();
     let st = t.save().unwrap();
     let spec = AgentSpec::parse("greedy").unwrap();
-    let mut actor = spec.actor(&env, &dvn_cfg()).unwrap();
-    let e = DvnTrainer::restore(&st, actor.as_mut())
-        .err()
-        .unwrap()
-        .to_string();
+    let actor = spec.actor(&env, &dvn_cfg()).unwrap();
+    let e = DvnTrainer::restore(&st, actor).err().unwrap().to_string();
     assert!(e.contains("dqn"), "{e}");
     let mut bad = st.clone();
     bad.put_array(
         "online",
         pong_agents::learn::state::Array::F32(vec![0.0; 3]),
     );
-    assert!(DqnTrainer::restore(&bad).is_err());
+    assert!(DqnTrainer::restore(&bad, ()).is_err());
     let mut bad = st.clone();
     bad.put("episode", 99u64).unwrap();
-    assert!(DqnTrainer::restore(&bad).is_err());
+    assert!(DqnTrainer::restore(&bad, ()).is_err());
 }

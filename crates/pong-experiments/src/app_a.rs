@@ -74,8 +74,8 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
                 hidden: vec![h],
                 ..c.base.clone()
             };
-            let mut actor = GreedyActor::new(cfg.gamma);
-            dvn::train(&env_cfg, &cfg, &mut actor, &mut |_| io.bar.inc(1))
+            let actor = Box::new(GreedyActor::new(cfg.gamma));
+            dvn::train(&env_cfg, &cfg, actor, &mut |_| io.bar.inc(1))
         })
         .collect::<Result<Vec<_>, _>>()?;
     let mut csv = String::from("lr,batch,hidden,total_hits,mean_hits_last50,wall_s\n");

@@ -12,16 +12,16 @@
 //! - `config.toml`: what it trained on (an env or a family), the recipe and every setting.
 
 use crate::files::write_text;
+use crate::metrics::{evals_csv, metrics_csv};
 use crate::plot::{moving_average, write_chart, Chart, Series};
-use crate::resume::{self, Job, Options, Progress};
-use crate::train::{metrics_csv, TrainedRun};
+use crate::resume::{self, Options, Progress};
+use crate::train::TrainedRun;
 use crate::Error;
 use pong_agents::learn::general::{self, GeneralConfig, GeneralTrainer, Source};
-use pong_agents::learn::{EpisodeMetrics, EvalPoint, StateError, TrainState};
+use pong_agents::learn::{EpisodeMetrics, Trainer};
 use pong_agents::{Checkpoint, CheckpointKind, Features, Mlp};
 use pong_env::Game;
 use serde::Serialize;
-use std::fmt::Write as _;
 use std::path::Path;
 
 /// `config.toml` of a general run.
@@ -35,89 +35,34 @@ struct RunConfig<'a> {
     hyperparameters: &'a GeneralConfig,
 }
 
-struct GeneralJob<'a> {
-    trainer: GeneralTrainer,
-    dir: &'a Path,
-    /// The first error writing a snapshot (reported when the run ends).
-    failed: Option<Error>,
-}
-
-impl GeneralJob<'_> {
-    /// Writes the nets of the validations since the last call into `snapshots/`, before the
-    /// run's state is saved (so a resumed run has every snapshot of the validations it holds).
-    fn write_snapshots(&mut self) {
-        let t = &mut self.trainer;
-        let dir = self.dir.join("snapshots");
-        for (point, net) in t.take_validated() {
-            let path = dir.join(format!("frames-{}.safetensors", point.frames));
-            let written = checkpoint(
-                &net,
-                t.source(),
-                t.config(),
-                t.features(),
-                "snapshot",
-                point.frames,
-            )
-            .and_then(|mut c| {
-                c.extra
-                    .insert("validation_hits".into(), point.mean_hits.to_string());
-                std::fs::create_dir_all(&dir).map_err(|source| Error::Io {
-                    path: dir.display().to_string(),
-                    source,
-                })?;
-                Ok(c.save(&path)?)
-            });
-            if let (Err(e), None) = (written, &self.failed) {
-                self.failed = Some(e);
-            }
+/// Writes the nets of `trainer`'s validations since the last call into `dir/snapshots/`,
+/// before the run's state is saved (so a resumed run has every snapshot of the validations it
+/// holds); keeps the first error in `failed`.
+fn write_snapshots(trainer: &mut GeneralTrainer, dir: &Path, failed: &mut Option<Error>) {
+    let dir = dir.join("snapshots");
+    for (point, net) in trainer.take_validated() {
+        let path = dir.join(format!("frames-{}.safetensors", point.frames));
+        let written = checkpoint(
+            &net,
+            trainer.source(),
+            trainer.config(),
+            trainer.features(),
+            "snapshot",
+            point.frames,
+        )
+        .and_then(|mut c| {
+            c.extra
+                .insert("validation_hits".into(), point.mean_hits.to_string());
+            std::fs::create_dir_all(&dir).map_err(|source| Error::Io {
+                path: dir.display().to_string(),
+                source,
+            })?;
+            Ok(c.save(&path)?)
+        });
+        if let (Err(e), None) = (written, &failed) {
+            *failed = Some(e);
         }
     }
-}
-
-impl Job for GeneralJob<'_> {
-    fn episodes_done(&self) -> u64 {
-        self.trainer.episodes_done()
-    }
-    fn episodes(&self) -> u64 {
-        u64::MAX
-    }
-    fn step(&mut self) -> Option<EpisodeMetrics> {
-        let m = self.trainer.train_until_episode();
-        self.write_snapshots();
-        m
-    }
-    fn frames(&self) -> u64 {
-        self.trainer.frames()
-    }
-    fn evals(&self) -> &[EvalPoint] {
-        self.trainer.evals()
-    }
-    fn metrics(&self) -> &[EpisodeMetrics] {
-        self.trainer.metrics()
-    }
-    fn state(&self) -> Result<TrainState, StateError> {
-        self.trainer.save()
-    }
-    fn finished(&self) -> bool {
-        self.trainer.is_done()
-    }
-    fn position(&self) -> String {
-        format!(
-            "{} of {} frames ({} episodes)",
-            self.trainer.frames(),
-            self.trainer.config().frames,
-            self.trainer.episodes_done()
-        )
-    }
-}
-
-/// `evals.csv` of a general run.
-pub fn evals_csv(evals: &[EvalPoint]) -> String {
-    let mut s = String::from("episode,frames,mean_hits\n");
-    for e in evals {
-        let _ = writeln!(s, "{},{},{}", e.episode, e.frames, e.mean_hits);
-    }
-    s
 }
 
 /// The checkpoint of a general-recipe net (in reward units) trained on `source`.
@@ -172,27 +117,17 @@ pub fn train(
     let state_bytes = (pong_agents::learn::state::STATE_WIDTH * 8 + 8) as u64;
     let params: u64 = 1 << 20;
     resume::preflight(dir, cfg.replay as u64 * state_bytes + params)?;
-    let trainer = match resume::open(dir, "dvn", &settings, opts)? {
-        Some(st) => GeneralTrainer::restore(&st).map_err(|e| match e {
-            pong_agents::TrainError::State(s) => Error::Input(format!(
-                "{}: not a usable training state: {s}",
-                dir.join(resume::CHECKPOINT).display()
-            )),
-            other => Error::Train(other),
-        })?,
-        None => GeneralTrainer::new(source.clone(), cfg)?,
-    };
+    let mut trainer = resume::start(dir, &settings, opts, (), |()| {
+        GeneralTrainer::new(source.clone(), cfg)
+    })?;
     let features = trainer.features();
-    let mut job = GeneralJob {
-        trainer,
-        dir,
-        failed: None,
-    };
-    resume::drive(&mut job, dir, opts, on_progress)?;
-    if let Some(e) = job.failed {
+    let mut failed = None;
+    let mut snapshots = |t: &mut GeneralTrainer| write_snapshots(t, dir, &mut failed);
+    resume::drive(&mut trainer, &[], dir, opts, &mut snapshots, on_progress)?;
+    if let Some(e) = failed {
         return Err(e);
     }
-    let outcome = job.trainer.finish();
+    let outcome = trainer.finish();
     let model = dir.join("model.safetensors");
     let best_frames = outcome
         .evals
@@ -204,7 +139,7 @@ pub fn train(
     checkpoint(&outcome.last, source, cfg, features, "last", outcome.frames)?
         .save(&dir.join("last.safetensors"))?;
     write_text(&dir.join("metrics.csv"), &metrics_csv(&outcome.metrics))?;
-    write_text(&dir.join("evals.csv"), &evals_csv(&outcome.evals))?;
+    write_text(&dir.join("evals.csv"), &evals_csv(&outcome.evals, true))?;
     let run_cfg = RunConfig {
         kind: "dvn",
         recipe: general::RECIPE,

@@ -12,6 +12,7 @@ pub mod files;
 pub mod general;
 pub mod gif;
 pub mod interrupt;
+mod metrics;
 mod models;
 pub mod plot;
 pub mod resume;

@@ -9,7 +9,8 @@
 use crate::files::write_atomic;
 use crate::interrupt;
 use crate::Error;
-use pong_agents::learn::{EpisodeMetrics, EvalPoint, StateError, TrainState};
+use pong_agents::learn::{StateError, TrainState, Trainer};
+use pong_agents::TrainError;
 use serde::Serialize;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
@@ -271,75 +272,91 @@ fn zeroed_statvfs() -> libc::statvfs {
     unsafe { std::mem::zeroed() }
 }
 
-/// A trainer the driver can step and checkpoint.
-pub(crate) trait Job {
-    fn episodes_done(&self) -> u64;
-    fn episodes(&self) -> u64;
-    /// Trains until the next episode ends (its metrics), or to the end of the run.
-    fn step(&mut self) -> Option<EpisodeMetrics>;
-    fn frames(&self) -> u64;
-    fn evals(&self) -> &[EvalPoint];
-    fn metrics(&self) -> &[EpisodeMetrics];
-    /// The state to checkpoint, with the run's settings in it.
-    fn state(&self) -> Result<TrainState, StateError>;
-    /// Whether the run is complete.
-    fn finished(&self) -> bool {
-        self.episodes_done() >= self.episodes()
-    }
-    /// How far the run is, for messages.
-    fn position(&self) -> String {
-        format!("episode {} of {}", self.episodes_done(), self.episodes())
+/// Why a checkpoint in `dir` cannot be resumed, naming it.
+pub(crate) fn state_error(dir: &Path, e: TrainError) -> Error {
+    match e {
+        TrainError::State(s) => Error::Input(format!(
+            "{}: not a usable training state: {s}",
+            dir.join(CHECKPOINT).display()
+        )),
+        other => Error::Train(other),
     }
 }
 
-/// Writes the checkpoint (and the metrics so far) into `dir`; returns its path.
-fn checkpoint(job: &dyn Job, dir: &Path, tag: Option<&str>) -> Result<PathBuf, Error> {
-    let path = dir.join(CHECKPOINT);
-    let mut st = job
-        .state()
-        .map_err(|e| Error::Input(format!("{}: {e}", path.display())))?;
-    if let Some(tag) = tag {
-        st.put("tag", tag)
-            .map_err(|e| Error::Input(format!("{}: {e}", path.display())))?;
+/// The trainer of the run in `dir`: restored from its checkpoint there when it holds a run of
+/// these `settings` ([`open`]), else `fresh`, either with `inputs`.
+pub(crate) fn start<'i, T: Trainer>(
+    dir: &Path,
+    settings: &Value,
+    opts: &Options,
+    inputs: T::Inputs<'i>,
+    fresh: impl FnOnce(T::Inputs<'i>) -> Result<T, TrainError>,
+) -> Result<T, Error> {
+    match open(dir, T::KIND.as_str(), settings, opts)? {
+        Some(st) => T::restore(&st, inputs).map_err(|e| state_error(dir, e)),
+        None => Ok(fresh(inputs)?),
     }
-    let bytes = st
-        .to_bytes()
-        .map_err(|e| Error::Input(format!("{}: {e}", path.display())))?;
+}
+
+/// What the driver saves beside a trainer's own state: the settings it does not hold
+/// (`search`, `threshold`), as `(key, value)`.
+pub(crate) type Beside<'a> = &'a [(&'a str, String)];
+
+/// Writes the checkpoint (and the metrics so far) into `dir`; returns its path.
+fn checkpoint<T: Trainer>(
+    trainer: &T,
+    beside: Beside<'_>,
+    dir: &Path,
+    tag: Option<&str>,
+) -> Result<PathBuf, Error> {
+    let path = dir.join(CHECKPOINT);
+    let bad = |e: StateError| Error::Input(format!("{}: {e}", path.display()));
+    let mut st = trainer.save().map_err(bad)?;
+    for (key, value) in beside {
+        st.put(key, value).map_err(bad)?;
+    }
+    if let Some(tag) = tag {
+        st.put("tag", tag).map_err(bad)?;
+    }
+    let bytes = st.to_bytes().map_err(bad)?;
     write_atomic(&path, &bytes)?;
     crate::files::write_text(
         &dir.join("metrics.csv"),
-        &crate::train::metrics_csv(job.metrics()),
+        &crate::metrics::metrics_csv(trainer.metrics()),
     )?;
     Ok(path)
 }
 
-/// Trains `job` to its last episode, checkpointing into `dir` every `opts.checkpoint_every`
-/// episodes, after the last, and when a stop is requested (then it returns
-/// [`Error::Interrupted`]).
-pub(crate) fn drive(
-    job: &mut dyn Job,
+/// Trains `trainer` to the end of its run, `after_step` after each step, checkpointing into
+/// `dir` (its state and `beside`) every `opts.checkpoint_every` episodes, after the last, and
+/// when a stop is requested (then it returns [`Error::Interrupted`]).
+pub(crate) fn drive<T: Trainer>(
+    trainer: &mut T,
+    beside: Beside<'_>,
     dir: &Path,
     opts: &Options,
+    after_step: &mut dyn FnMut(&mut T),
     on_progress: &mut dyn FnMut(&Progress),
 ) -> Result<(), Error> {
     let every = opts.checkpoint_every.max(1);
-    while !job.finished() {
-        let m = job.step();
-        let episode = job.episodes_done();
+    while !trainer.is_done() {
+        let m = trainer.step();
+        after_step(trainer);
+        let episode = trainer.progress().episodes;
         let stop = interrupt::requested();
-        let done = job.finished();
+        let done = trainer.is_done();
         let due = m.is_some() && episode.is_multiple_of(every);
         let written = if due || done || stop.is_some() {
-            Some(checkpoint(job, dir, opts.tag.as_deref())?)
+            Some(checkpoint(trainer, beside, dir, opts.tag.as_deref())?)
         } else {
             None
         };
         if let Some(m) = m {
             on_progress(&Progress {
                 episode,
-                env_frames: job.frames(),
+                env_frames: trainer.progress().frames,
                 hits: m.hits,
-                eval_mean_hits: job
+                eval_mean_hits: trainer
                     .evals()
                     .last()
                     .filter(|e| e.episode == episode)
@@ -350,7 +367,7 @@ pub(crate) fn drive(
         if let (Some(signal), false) = (stop, done) {
             return Err(Error::Interrupted {
                 signal,
-                at: job.position(),
+                at: trainer.progress().to_string(),
                 dir: dir.display().to_string(),
             });
         }

@@ -16,15 +16,16 @@
 //! `roc.csv`, `roc.svg`, `roc.png` and `config.toml`.
 
 use crate::files::write_text;
+pub use crate::metrics::{evals_csv, metrics_csv};
 use crate::plot::{moving_average, write_chart, Chart, Series};
-use crate::resume::{self, Job, Options, Progress, CHECKPOINT};
+use crate::resume::{self, Options, Progress};
 use crate::Error;
 use pong_agents::learn::fnet::{self, FnetOutcome, Measured, ThresholdRule};
-use pong_agents::learn::{DqnConfig, DqnTrainer, EpisodeMetrics, EvalPoint, FnetConfig};
-use pong_agents::learn::{FnetTrainer, StateError, TableChoice, TrainState};
+use pong_agents::learn::{DqnConfig, DqnTrainer, EpisodeMetrics, FnetConfig};
+use pong_agents::learn::{FnetTrainer, TableChoice, Trainer};
 use pong_agents::TrainOutcome;
 use pong_agents::ValueNet;
-use pong_agents::{Actor, AgentSpec, Checkpoint, CheckpointKind, DvnConfig, DvnTrainer, Mlp};
+use pong_agents::{AgentSpec, Checkpoint, CheckpointKind, DvnConfig, DvnTrainer, Mlp};
 use pong_env::{EnvConfig, Game};
 use serde::de::DeserializeOwned;
 use serde::Serialize;
@@ -69,28 +70,6 @@ fn one_line(text: &str) -> String {
         .filter(|l| !l.is_empty())
         .collect::<Vec<_>>()
         .join(" ")
-}
-
-/// `metrics.csv`: one row per episode.
-pub fn metrics_csv(metrics: &[EpisodeMetrics]) -> String {
-    let mut s = String::from("episode,hits,steps,epsilon,mean_loss,wall_s\n");
-    for m in metrics {
-        let _ = writeln!(
-            s,
-            "{},{},{},{},{},{:.3}",
-            m.episode, m.hits, m.steps, m.epsilon, m.mean_loss, m.wall_s
-        );
-    }
-    s
-}
-
-/// `evals.csv`: one row per periodic greedy evaluation.
-pub fn evals_csv(evals: &[EvalPoint]) -> String {
-    let mut s = String::from("episode,mean_hits\n");
-    for e in evals {
-        let _ = writeln!(s, "{},{}", e.episode, e.mean_hits);
-    }
-    s
 }
 
 /// The training curve of thesis figures 4.1/4.2: hits per episode, their moving average of 50,
@@ -192,7 +171,7 @@ fn write_value_run<H: Serialize>(
     let last = dir.join("last.safetensors");
     save_net(&last, kind, &outcome.last, game, cfg, "last", episodes)?;
     write_text(&dir.join("metrics.csv"), &metrics_csv(&outcome.metrics))?;
-    write_text(&dir.join("evals.csv"), &evals_csv(&outcome.evals))?;
+    write_text(&dir.join("evals.csv"), &evals_csv(&outcome.evals, false))?;
     let run_cfg = RunConfig {
         kind: kind.as_str(),
         revision: crate::revision(),
@@ -217,66 +196,6 @@ fn write_value_run<H: Serialize>(
     Ok(TrainedRun { outcome, model })
 }
 
-/// A DVN run for the driver: the trainer and its acting policy.
-struct DvnJob {
-    trainer: DvnTrainer,
-    actor: Box<dyn Actor>,
-    search: String,
-}
-
-impl Job for DvnJob {
-    fn episodes_done(&self) -> u64 {
-        self.trainer.episodes_done()
-    }
-    fn episodes(&self) -> u64 {
-        self.trainer.config().episodes
-    }
-    fn step(&mut self) -> Option<EpisodeMetrics> {
-        Some(self.trainer.train_episode(self.actor.as_mut()).clone())
-    }
-    fn frames(&self) -> u64 {
-        self.trainer.frames()
-    }
-    fn evals(&self) -> &[EvalPoint] {
-        self.trainer.evals()
-    }
-    fn metrics(&self) -> &[EpisodeMetrics] {
-        self.trainer.metrics()
-    }
-    fn state(&self) -> Result<TrainState, StateError> {
-        let mut st = self.trainer.save(self.actor.as_ref())?;
-        st.put("search", &self.search)?;
-        Ok(st)
-    }
-}
-
-/// A DQN run for the driver.
-struct DqnJob(DqnTrainer);
-
-impl Job for DqnJob {
-    fn episodes_done(&self) -> u64 {
-        self.0.episodes_done()
-    }
-    fn episodes(&self) -> u64 {
-        self.0.config().episodes
-    }
-    fn step(&mut self) -> Option<EpisodeMetrics> {
-        Some(self.0.train_episode().clone())
-    }
-    fn frames(&self) -> u64 {
-        self.0.frames()
-    }
-    fn evals(&self) -> &[EvalPoint] {
-        self.0.evals()
-    }
-    fn metrics(&self) -> &[EpisodeMetrics] {
-        self.0.metrics()
-    }
-    fn state(&self) -> Result<TrainState, StateError> {
-        self.0.save()
-    }
-}
-
 /// Bytes a checkpoint of a run with this replay memory and net takes, roughly.
 fn checkpoint_bytes(replay: usize, row_bytes: usize, params: usize, episodes: u64) -> u64 {
     (replay * row_bytes + 5 * 4 * params) as u64 + 160 * episodes
@@ -285,16 +204,6 @@ fn checkpoint_bytes(replay: usize, row_bytes: usize, params: usize, episodes: u6
 /// The number of parameters of a net with these widths.
 fn n_params(widths: &[usize]) -> usize {
     widths.windows(2).map(|w| (w[0] + 1) * w[1]).sum()
-}
-
-fn state_error(dir: &Path, e: pong_agents::TrainError) -> Error {
-    match e {
-        pong_agents::TrainError::State(s) => Error::Input(format!(
-            "{}: not a usable training state: {s}",
-            dir.join(CHECKPOINT).display()
-        )),
-        other => Error::Train(other),
-    }
 }
 
 /// Trains a DVN on `env` with `cfg`, acting with `search` (`greedy`, `rollout-dvn:…`,
@@ -309,23 +218,18 @@ pub fn dvn(
     opts: &Options,
     on_progress: &mut dyn FnMut(&Progress),
 ) -> Result<TrainedRun, Error> {
-    let mut actor = search.actor(env, cfg)?;
+    let actor = search.actor(env, cfg)?;
     let game = capped(env, cfg.hit_cap)?;
     let settings =
         opts.tagged(serde_json::json!({"env": env, "config": cfg, "search": search.to_string()}));
     let row = (2 * game.obs_len() + 3) * 4 + if cfg.model_based { 176 } else { 0 };
     let params = n_params(&[&[game.obs_len()][..], &cfg.hidden, &[1]].concat());
     resume::preflight(dir, checkpoint_bytes(cfg.replay, row, params, cfg.episodes))?;
-    let trainer = match resume::open(dir, "dvn", &settings, opts)? {
-        Some(st) => DvnTrainer::restore(&st, actor.as_mut()).map_err(|e| state_error(dir, e))?,
-        None => DvnTrainer::new(env, cfg)?,
-    };
-    let mut job = DvnJob {
-        trainer,
-        actor,
-        search: search.to_string(),
-    };
-    resume::drive(&mut job, dir, opts, on_progress)?;
+    let mut trainer = resume::start(dir, &settings, opts, actor, |actor| {
+        DvnTrainer::new(env, cfg, actor)
+    })?;
+    let beside = [("search", search.to_string())];
+    resume::drive(&mut trainer, &beside, dir, opts, &mut |_| {}, on_progress)?;
     let run = ValueRun {
         kind: CheckpointKind::Dvn,
         env_name,
@@ -336,7 +240,7 @@ pub fn dvn(
         search: Some(search.to_string()),
         floor: cfg.schedule().floor_episode(cfg.episodes),
     };
-    write_value_run(dir, run, job.trainer.finish())
+    write_value_run(dir, run, trainer.finish())
 }
 
 /// Trains a DQN on `env` with `cfg` and writes the run into `dir`, checkpointing and resuming
@@ -354,12 +258,8 @@ pub fn dqn(
     let row = (2 * game.obs_len() + 3) * 4;
     let params = n_params(&[&[game.obs_len()][..], &cfg.hidden, &[game.n_actions()]].concat());
     resume::preflight(dir, checkpoint_bytes(cfg.replay, row, params, cfg.episodes))?;
-    let trainer = match resume::open(dir, "dqn", &settings, opts)? {
-        Some(st) => DqnTrainer::restore(&st).map_err(|e| state_error(dir, e))?,
-        None => DqnTrainer::new(env, cfg)?,
-    };
-    let mut job = DqnJob(trainer);
-    resume::drive(&mut job, dir, opts, on_progress)?;
+    let mut trainer = resume::start(dir, &settings, opts, (), |()| DqnTrainer::new(env, cfg))?;
+    resume::drive(&mut trainer, &[], dir, opts, &mut |_| {}, on_progress)?;
     let run = ValueRun {
         kind: CheckpointKind::Dqn,
         env_name,
@@ -370,7 +270,7 @@ pub fn dqn(
         search: None,
         floor: cfg.schedule().floor_episode(cfg.episodes),
     };
-    write_value_run(dir, run, job.0.finish())
+    write_value_run(dir, run, trainer.finish())
 }
 
 fn capped(env: &EnvConfig, hit_cap: u64) -> Result<Game, Error> {
@@ -446,38 +346,6 @@ pub fn fnet_measured(
     measured(env, cfg, dvn, rule, states, outcome)
 }
 
-/// A fail-state run for the driver.
-struct FnetJob {
-    trainer: FnetTrainer,
-    rule: String,
-}
-
-impl Job for FnetJob {
-    fn episodes_done(&self) -> u64 {
-        self.trainer.episodes_done()
-    }
-    fn episodes(&self) -> u64 {
-        self.trainer.config().episodes
-    }
-    fn step(&mut self) -> Option<EpisodeMetrics> {
-        Some(self.trainer.train_episode().clone())
-    }
-    fn frames(&self) -> u64 {
-        self.trainer.frames()
-    }
-    fn evals(&self) -> &[EvalPoint] {
-        &[]
-    }
-    fn metrics(&self) -> &[EpisodeMetrics] {
-        self.trainer.metrics()
-    }
-    fn state(&self) -> Result<TrainState, StateError> {
-        let mut st = self.trainer.save()?;
-        st.put("threshold", &self.rule)?;
-        Ok(st)
-    }
-}
-
 /// Trains F (checkpointing and resuming per `opts`), measures it ([`fnet_measured`], on
 /// [`held_out_states`]) and writes the run into `dir`.
 pub fn fnet(
@@ -494,22 +362,18 @@ pub fn fnet(
         opts.tagged(serde_json::json!({"env": env, "config": cfg, "threshold": rule_name(rule)}));
     let params = n_params(&[&[cfg.features.len(&game)][..], &cfg.hidden, &[1]].concat());
     resume::preflight(dir, checkpoint_bytes(cfg.replay, 186, params, cfg.episodes))?;
-    let trainer = match resume::open(dir, "fnet", &settings, opts)? {
-        Some(st) => FnetTrainer::restore(&st, dvn).map_err(|e| state_error(dir, e))?,
-        None => FnetTrainer::new(env, cfg, dvn)?,
-    };
-    let mut job = FnetJob {
-        trainer,
-        rule: rule_name(rule),
-    };
-    resume::drive(&mut job, dir, opts, on_progress)?;
+    let mut trainer = resume::start(dir, &settings, opts, dvn, |dvn| {
+        FnetTrainer::new(env, cfg, dvn)
+    })?;
+    let beside = [("threshold", rule_name(rule))];
+    resume::drive(&mut trainer, &beside, dir, opts, &mut |_| {}, on_progress)?;
     let run = measured(
         env,
         cfg,
         dvn,
         rule,
         held_out_states(&game),
-        job.trainer.finish(),
+        trainer.finish(),
     )?;
     let m = &run.measured;
     run.checkpoint.save(&dir.join("model.safetensors"))?;

@@ -6,12 +6,13 @@ use super::dvn::{DvnConfig, EVAL_SEED_BASE};
 use super::nets::{Nets, NetsConfig};
 use super::replay::{Batch, ReplayBuffer};
 use super::run_log::RunLog;
-use super::{capped_game, rng_from_text, rng_text, EpisodeMetrics, EpsilonSchedule};
+use super::trainer::{check_kind, episodic_trainer, restore_run, state_header, Trainer};
+use super::{capped_game, EpisodeMetrics, EpsilonSchedule};
 use super::{HyperparameterError, StateError, TrainError, TrainOutcome, TrainState};
 use crate::eval::evaluate;
 use crate::nn::{loss, Mlp, Output, Workspace};
 use crate::policy::{argmax, DqnAgent, Ties};
-use crate::value::{Features, ValueNet};
+use crate::value::{CheckpointKind, Features, ValueNet};
 use pong_env::{EnvConfig, Game, MAX_ACTIONS};
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
@@ -232,67 +233,9 @@ impl DqnTrainer {
         self.episode
     }
 
-    /// Whether every episode of the run has been trained.
-    pub fn is_done(&self) -> bool {
-        self.episode >= self.cfg.episodes
-    }
-
-    /// The whole state between episodes, to resume from.
-    pub fn save(&self) -> Result<TrainState, StateError> {
-        let mut st = TrainState::default();
-        st.put("kind", "dqn")?;
-        st.put("env", &self.env)?;
-        st.put("config", &self.cfg)?;
-        st.put("episode", self.episode)?;
-        st.put("rng", rng_text(&self.rng)?)?;
-        self.nets.save(&mut st)?;
-        self.replay.save(&mut st, "replay")?;
-        self.log.save(&mut st)?;
-        Ok(st)
-    }
-
-    /// The run saved in `st`: it continues exactly as the run that was saved would have.
-    pub fn restore(st: &TrainState) -> Result<Self, TrainError> {
-        let kind: String = st.get("kind")?;
-        if kind != "dqn" {
-            return Err(StateError(format!("holds a `{kind}` run, not a DQN run")).into());
-        }
-        let mut t = Self::new(&st.get("env")?, &st.get("config")?)?;
-        t.episode = st.get("episode")?;
-        t.rng = rng_from_text(&st.get::<String>("rng")?)?;
-        t.nets.restore(st)?;
-        t.replay.restore(st, "replay")?;
-        t.log.restore(st)?;
-        if t.episode > t.cfg.episodes || t.log.metrics.len() as u64 != t.episode {
-            return Err(StateError(format!(
-                "episode {} does not fit its {} metrics rows and {} episodes",
-                t.episode,
-                t.log.metrics.len(),
-                t.cfg.episodes
-            ))
-            .into());
-        }
-        Ok(t)
-    }
-
     /// The run's config.
     pub fn config(&self) -> &DqnConfig {
         &self.cfg
-    }
-
-    /// Metrics of the episodes trained so far.
-    pub fn metrics(&self) -> &[EpisodeMetrics] {
-        &self.log.metrics
-    }
-
-    /// Frames played so far.
-    pub fn frames(&self) -> u64 {
-        self.log.frames
-    }
-
-    /// The periodic greedy evaluations so far.
-    pub fn evals(&self) -> &[super::EvalPoint] {
-        &self.log.evals
     }
 
     /// Plays and learns the next episode (ε-greedy on Q); returns its metrics row.
@@ -363,9 +306,52 @@ impl DqnTrainer {
             .backward(&b.obs, n, &self.dz, &mut self.ws);
         self.nets.step(&self.ws.grads, l, &mut self.log);
     }
+}
 
-    /// The run's outcome: metrics, evaluations, final and best weights.
-    pub fn finish(self) -> TrainOutcome {
+impl Trainer for DqnTrainer {
+    type Inputs<'a> = ();
+    type Outcome = TrainOutcome;
+    const KIND: CheckpointKind = CheckpointKind::Dqn;
+
+    fn restore(st: &TrainState, (): ()) -> Result<Self, TrainError> {
+        check_kind(st, Self::KIND, "a DQN run")?;
+        let mut t = Self::new(&st.get("env")?, &st.get("config")?)?;
+        t.replay.restore(st, "replay")?;
+        let episodes = t.cfg.episodes;
+        restore_run(
+            st,
+            &mut t.episode,
+            &mut t.rng,
+            &mut t.nets,
+            &mut t.log,
+            episodes,
+        )?;
+        Ok(t)
+    }
+
+    fn save(&self) -> Result<TrainState, StateError> {
+        let mut st = state_header(
+            Self::KIND,
+            "env",
+            &self.env,
+            &self.cfg,
+            self.episode,
+            &self.rng,
+        )?;
+        self.nets.save(&mut st)?;
+        self.replay.save(&mut st, "replay")?;
+        self.log.save(&mut st)?;
+        Ok(st)
+    }
+
+    episodic_trainer!();
+
+    fn evals(&self) -> &[super::EvalPoint] {
+        &self.log.evals
+    }
+
+    /// Metrics, evaluations, final and best weights.
+    fn finish(self) -> TrainOutcome {
         self.log.finish(self.nets.online.net)
     }
 }

@@ -17,12 +17,13 @@ use super::nets::{Nets, NetsConfig};
 use super::replay::{Batch, ReplayBuffer};
 use super::run_log::RunLog;
 use super::tables::{Table, TableChoice};
-use super::{capped_game, rng_from_text, rng_text, Actor, EpisodeMetrics, EpsilonSchedule};
+use super::trainer::{check_kind, episodic_trainer, restore_run, state_header, Trainer};
+use super::{capped_game, Actor, EpisodeMetrics, EpsilonSchedule};
 use super::{HyperparameterError, StateError, TrainError, TrainOutcome, TrainState};
 use crate::eval::evaluate;
 use crate::nn::{loss, Mlp, Output, Pair, SplitWorkspace};
 use crate::policy::{GreedyAgent, Ties};
-use crate::value::{Features, ValueNet};
+use crate::value::{CheckpointKind, Features, ValueNet};
 use pong_env::{EnvConfig, Game};
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
@@ -207,6 +208,8 @@ struct Scratch {
 /// A DVN training run, one episode per [`DvnTrainer::train_episode`].
 pub struct DvnTrainer {
     env: EnvConfig,
+    /// The acting policy.
+    actor: Box<dyn Actor>,
     cfg: DvnConfig,
     game: Game,
     nets: Nets,
@@ -222,8 +225,12 @@ pub struct DvnTrainer {
 }
 
 impl DvnTrainer {
-    /// A fresh run on `env` (its `hit_cap` replaced by `cfg.hit_cap`).
-    pub fn new(env: &EnvConfig, cfg: &DvnConfig) -> Result<Self, TrainError> {
+    /// A fresh run on `env` (its `hit_cap` replaced by `cfg.hit_cap`), acting with `actor`.
+    pub fn new(
+        env: &EnvConfig,
+        cfg: &DvnConfig,
+        actor: Box<dyn Actor>,
+    ) -> Result<Self, TrainError> {
         cfg.validate()?;
         let game = capped_game(env, cfg.hit_cap)?;
         let d = game.obs_len();
@@ -262,6 +269,7 @@ impl DvnTrainer {
         };
         Ok(DvnTrainer {
             env: env.clone(),
+            actor,
             replay: ReplayBuffer::new(cfg.replay, d, cfg.model_based),
             rng: Pcg64Mcg::seed_from_u64(crate::policy::agent_seed(cfg.seed)),
             log: RunLog::new(&nets.online.net, cfg.episodes, cfg.eval_every),
@@ -286,55 +294,9 @@ impl DvnTrainer {
         self.episode
     }
 
-    /// Whether every episode of the run has been trained.
-    pub fn is_done(&self) -> bool {
-        self.episode >= self.cfg.episodes
-    }
-
     /// The online net as it is now.
     pub fn online(&self) -> &ValueNet {
         &self.nets.online
-    }
-
-    /// The whole state between episodes, `actor`'s included, to resume from.
-    pub fn save(&self, actor: &dyn Actor) -> Result<TrainState, StateError> {
-        let mut st = TrainState::default();
-        st.put("kind", "dvn")?;
-        st.put("env", &self.env)?;
-        st.put("config", &self.cfg)?;
-        st.put("episode", self.episode)?;
-        st.put("rng", rng_text(&self.rng)?)?;
-        st.put("actor", actor.save()?)?;
-        self.nets.save(&mut st)?;
-        self.replay.save(&mut st, "replay")?;
-        self.log.save(&mut st)?;
-        Ok(st)
-    }
-
-    /// The run saved in `st`, `actor` going on from its saved state: it continues exactly as
-    /// the run that was saved would have.
-    pub fn restore(st: &TrainState, actor: &mut dyn Actor) -> Result<Self, TrainError> {
-        let kind: String = st.get("kind")?;
-        if kind != "dvn" {
-            return Err(StateError(format!("holds a `{kind}` run, not a DVN run")).into());
-        }
-        let mut t = Self::new(&st.get("env")?, &st.get("config")?)?;
-        t.episode = st.get("episode")?;
-        t.rng = rng_from_text(&st.get::<String>("rng")?)?;
-        actor.restore(st.get::<Option<String>>("actor")?.as_deref())?;
-        t.nets.restore(st)?;
-        t.replay.restore(st, "replay")?;
-        t.log.restore(st)?;
-        if t.episode > t.cfg.episodes || t.log.metrics.len() as u64 != t.episode {
-            return Err(StateError(format!(
-                "episode {} does not fit its {} metrics rows and {} episodes",
-                t.episode,
-                t.log.metrics.len(),
-                t.cfg.episodes
-            ))
-            .into());
-        }
-        Ok(t)
     }
 
     /// The run's config.
@@ -342,31 +304,16 @@ impl DvnTrainer {
         &self.cfg
     }
 
-    /// Metrics of the episodes trained so far.
-    pub fn metrics(&self) -> &[EpisodeMetrics] {
-        &self.log.metrics
-    }
-
-    /// Frames played so far.
-    pub fn frames(&self) -> u64 {
-        self.log.frames
-    }
-
-    /// The periodic greedy evaluations so far.
-    pub fn evals(&self) -> &[super::EvalPoint] {
-        &self.log.evals
-    }
-
-    /// Plays and learns the next episode, acting with `actor`; returns its metrics row.
-    pub fn train_episode(&mut self, actor: &mut dyn Actor) -> &EpisodeMetrics {
-        actor.start_episode();
+    /// Plays and learns the next episode; returns its metrics row.
+    pub fn train_episode(&mut self) -> &EpisodeMetrics {
+        self.actor.start_episode();
         let ep = self.episode;
         let eps = self.cfg.schedule().epsilon(ep, self.cfg.episodes);
         let n_actions = self.game.n_actions();
         let mut s = self.game.reset(self.cfg.seed.wrapping_add(ep));
         loop {
             let a = if self.rng.random::<f64>() < eps {
-                match actor.explore(&self.game, &s, &mut self.nets.online) {
+                match self.actor.explore(&self.game, &s, &mut self.nets.online) {
                     Some((a, sim)) => {
                         self.log.sim_frames += sim;
                         a
@@ -374,7 +321,9 @@ impl DvnTrainer {
                     None => self.rng.random_range(0..n_actions),
                 }
             } else {
-                let (a, sim) = actor.act(&self.game, &s, &mut self.nets.online, &mut self.rng);
+                let (a, sim) = self
+                    .actor
+                    .act(&self.game, &s, &mut self.nets.online, &mut self.rng);
                 self.log.sim_frames += sim;
                 a
             };
@@ -470,9 +419,56 @@ impl DvnTrainer {
         );
         self.nets.step(&self.ws.grads, l, &mut self.log);
     }
+}
 
-    /// The run's outcome: metrics, evaluations, final and best weights.
-    pub fn finish(self) -> TrainOutcome {
+impl Trainer for DvnTrainer {
+    type Inputs<'a> = Box<dyn Actor>;
+    type Outcome = TrainOutcome;
+    const KIND: CheckpointKind = CheckpointKind::Dvn;
+
+    /// The run saved in `st`, its acting policy `actor` going on from its saved state.
+    fn restore(st: &TrainState, mut actor: Box<dyn Actor>) -> Result<Self, TrainError> {
+        check_kind(st, Self::KIND, "a DVN run")?;
+        actor.restore(st.get::<Option<String>>("actor")?.as_deref())?;
+        let mut t = Self::new(&st.get("env")?, &st.get("config")?, actor)?;
+        t.replay.restore(st, "replay")?;
+        let episodes = t.cfg.episodes;
+        restore_run(
+            st,
+            &mut t.episode,
+            &mut t.rng,
+            &mut t.nets,
+            &mut t.log,
+            episodes,
+        )?;
+        Ok(t)
+    }
+
+    /// The whole state between episodes, the acting policy's included.
+    fn save(&self) -> Result<TrainState, StateError> {
+        let mut st = state_header(
+            Self::KIND,
+            "env",
+            &self.env,
+            &self.cfg,
+            self.episode,
+            &self.rng,
+        )?;
+        st.put("actor", self.actor.save()?)?;
+        self.nets.save(&mut st)?;
+        self.replay.save(&mut st, "replay")?;
+        self.log.save(&mut st)?;
+        Ok(st)
+    }
+
+    episodic_trainer!();
+
+    fn evals(&self) -> &[super::EvalPoint] {
+        &self.log.evals
+    }
+
+    /// Metrics, evaluations, final and best weights.
+    fn finish(self) -> TrainOutcome {
         self.log.finish(self.nets.online.net)
     }
 }
@@ -482,12 +478,12 @@ impl DvnTrainer {
 pub fn train(
     env: &EnvConfig,
     cfg: &DvnConfig,
-    actor: &mut dyn Actor,
+    actor: Box<dyn Actor>,
     on_episode: &mut dyn FnMut(&EpisodeMetrics),
 ) -> Result<TrainOutcome, TrainError> {
-    let mut trainer = DvnTrainer::new(env, cfg)?;
+    let mut trainer = DvnTrainer::new(env, cfg, actor)?;
     while !trainer.is_done() {
-        on_episode(trainer.train_episode(actor));
+        on_episode(trainer.train_episode());
     }
     Ok(trainer.finish())
 }
@@ -508,8 +504,8 @@ mod tests {
             ..DvnConfig::small()
         };
         let run = || {
-            let mut actor = GreedyActor::new(cfg.gamma);
-            train(&EnvConfig::small(), &cfg, &mut actor, &mut |_| {}).unwrap()
+            let actor = Box::new(GreedyActor::new(cfg.gamma));
+            train(&EnvConfig::small(), &cfg, actor, &mut |_| {}).unwrap()
         };
         let (a, b) = (run(), run());
         let strip = |o: &TrainOutcome| {
@@ -587,7 +583,7 @@ mod tests {
             ..EnvConfig::small()
         };
         assert!(matches!(
-            DvnTrainer::new(&env, &DvnConfig::small()),
+            DvnTrainer::new(&env, &DvnConfig::small(), Box::new(GreedyActor::new(0.95))),
             Err(TrainError::Env(_))
         ));
     }

@@ -1,9 +1,10 @@
 //! The learning layer (docs/algorithms.md §3): replay, the ε schedule, the Deep Value Network, DQN and
 //! fail-state trainers, and the tabular warm-up.
 //!
-//! Every trainer is a value that plays and learns one episode per call
-//! ([`DvnTrainer::train_episode`] and its kin), so that a driver can show progress, evaluate,
-//! or stop between episodes; `train` runs a whole run in one call.
+//! Every trainer is a value that plays and learns one episode per call and offers a driver the
+//! same [`Trainer`] interface (step, progress, metrics, save, restore), so that one driver can
+//! show progress, checkpoint, stop and resume any of them between episodes; `train` runs a
+//! whole run in one call.
 
 mod actor;
 pub mod dqn;
@@ -18,6 +19,7 @@ pub mod schedule;
 pub mod state;
 mod tables;
 pub mod tabular;
+mod trainer;
 
 pub use actor::{Actor, GreedyActor, LeafSearch, SearchActor, ThesisMctsActor};
 pub use dqn::{DqnConfig, DqnTrainer};
@@ -30,6 +32,7 @@ pub use run_log::{EpisodeMetrics, EvalPoint, TrainOutcome};
 pub use schedule::EpsilonSchedule;
 pub use state::{StateError, TrainState};
 pub use tables::{Table, TableChoice};
+pub use trainer::{RunLength, TrainProgress, Trainer};
 
 /// A generator's state as text (its 128-bit state does not fit a JSON number).
 pub(crate) fn rng_text(rng: &rand_pcg::Pcg64Mcg) -> Result<String, StateError> {

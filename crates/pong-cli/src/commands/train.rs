@@ -51,6 +51,26 @@ fn with_config_file<H: Serialize + DeserializeOwned>(
     runs::overlay(&base, &text).map_err(|e| bad(format!("--config {path}: {e}")))
 }
 
+/// The hyperparameters of a run counted in episodes: the resumed run's, else `defaults`, with
+/// `--config`, `--episodes` and `--seed` over them (`fields` points at the last two).
+fn run_config<H: Serialize + DeserializeOwned>(
+    args: &TrainArgs,
+    base: &Base,
+    defaults: H,
+    fields: impl FnOnce(&mut H) -> (&mut u64, &mut u64),
+) -> anyhow::Result<H> {
+    let start = base.get::<H>("config")?.unwrap_or(defaults);
+    let mut cfg = with_config_file(start, args.config.as_deref())?;
+    let (episodes, seed) = fields(&mut cfg);
+    if let Some(e) = args.episodes {
+        *episodes = e;
+    }
+    if let Some(s) = args.seed {
+        *seed = s;
+    }
+    Ok(cfg)
+}
+
 /// The name of an env for titles and directory names: the file stem of `--env`, or the preset
 /// a resumed run's env is.
 fn env_name(arg: Option<&str>, env: &EnvConfig) -> String {
@@ -248,17 +268,9 @@ fn announce_resume(out: &Path, json: bool) -> anyhow::Result<()> {
 
 fn train_dvn(args: &TrainArgs, base: &Base, opts: &Options, out: &Path) -> anyhow::Result<()> {
     let env = base.env(args.env.as_deref())?;
-    let start = match base.get::<DvnConfig>("config")? {
-        Some(c) => c,
-        None => DvnConfig::for_env(&env),
-    };
-    let mut cfg = with_config_file(start, args.config.as_deref())?;
-    if let Some(e) = args.episodes {
-        cfg.episodes = e;
-    }
-    if let Some(s) = args.seed {
-        cfg.seed = s;
-    }
+    let mut cfg = run_config(args, base, DvnConfig::for_env(&env), |c| {
+        (&mut c.episodes, &mut c.seed)
+    })?;
     cfg.model_based |= args.model_based;
     cfg.validate().map_err(bad)?;
     let search_text = match (&args.search, base.get::<String>("search")?) {
@@ -406,17 +418,9 @@ fn print_value_run(
 
 fn train_dqn(args: &TrainArgs, base: &Base, opts: &Options, out: &Path) -> anyhow::Result<()> {
     let env = base.env(args.env.as_deref())?;
-    let start = match base.get::<DqnConfig>("config")? {
-        Some(c) => c,
-        None => DqnConfig::for_env(&env),
-    };
-    let mut cfg = with_config_file(start, args.config.as_deref())?;
-    if let Some(e) = args.episodes {
-        cfg.episodes = e;
-    }
-    if let Some(s) = args.seed {
-        cfg.seed = s;
-    }
+    let cfg = run_config(args, base, DqnConfig::for_env(&env), |c| {
+        (&mut c.episodes, &mut c.seed)
+    })?;
     cfg.validate().map_err(bad)?;
     announce_resume(out, args.json)?;
     let name = env_name(args.env.as_deref(), &env);
@@ -495,16 +499,9 @@ fn report_value_run(
 
 fn train_fnet(args: &TrainArgs, base: &Base, opts: &Options, out: &Path) -> anyhow::Result<()> {
     let env = base.env(args.env.as_deref())?;
-    let mut cfg = with_config_file(
-        base.get::<FnetConfig>("config")?.unwrap_or_default(),
-        args.config.as_deref(),
-    )?;
-    if let Some(e) = args.episodes {
-        cfg.episodes = e;
-    }
-    if let Some(s) = args.seed {
-        cfg.seed = s;
-    }
+    let mut cfg = run_config(args, base, FnetConfig::default(), |c| {
+        (&mut c.episodes, &mut c.seed)
+    })?;
     if let Some(f) = &args.features {
         cfg.features =
             Features::parse(f).ok_or_else(|| bad(format!("--features {f}: obs or landing")))?;

@@ -8,7 +8,9 @@ use crate::learn::error::check;
 use crate::learn::nets::{Nets, NetsConfig};
 use crate::learn::run_log::RunLog;
 use crate::learn::state::{states_from_f64, states_to_f64, Array, STATE_WIDTH};
-use crate::learn::{capped_game, rng_from_text, rng_text, EpisodeMetrics, HyperparameterError};
+use crate::learn::trainer::{check_kind, episodic_trainer, restore_run, state_header};
+use crate::learn::Trainer;
+use crate::learn::{capped_game, EpisodeMetrics, HyperparameterError};
 use crate::learn::{StateError, TrainError, TrainState};
 use crate::nn::{loss, Mlp, Output, Workspace};
 use crate::value::{Checkpoint, CheckpointKind, Features, ValueNet};
@@ -250,94 +252,9 @@ impl FnetTrainer {
         self.episode
     }
 
-    /// Whether every episode of the run has been trained.
-    pub fn is_done(&self) -> bool {
-        self.episode >= self.cfg.episodes
-    }
-
-    /// The whole state between episodes, to resume from.
-    pub fn save(&self) -> Result<TrainState, StateError> {
-        let mut st = TrainState::default();
-        st.put("kind", "fnet")?;
-        st.put("env", &self.env)?;
-        st.put("config", &self.cfg)?;
-        st.put("episode", self.episode)?;
-        st.put("rng", rng_text(&self.rng)?)?;
-        st.put("dvn_hash", format!("{:016x}", self.dvn_hash))?;
-        let m = &self.memory;
-        st.put("memory.next", m.next)?;
-        st.put("memory.len", m.states.len())?;
-        st.put_array("memory.states", Array::F64(states_to_f64(&m.states)));
-        st.put_array(
-            "memory.proven",
-            Array::U8(m.proven.iter().map(|&p| p as u8).collect()),
-        );
-        st.put_array("memory.stored_at", Array::U64(m.stored_at.clone()));
-        self.nets.save(&mut st)?;
-        self.log.save(&mut st)?;
-        Ok(st)
-    }
-
-    /// The run saved in `st`, its 20% greedy moves from `dvn` (the DVN it was started with):
-    /// it continues exactly as the run that was saved would have.
-    pub fn restore(st: &TrainState, dvn: Option<&ValueNet>) -> Result<Self, TrainError> {
-        let kind: String = st.get("kind")?;
-        if kind != "fnet" {
-            return Err(StateError(format!("holds a `{kind}` run, not a fail-state run")).into());
-        }
-        let mut t = Self::new(&st.get("env")?, &st.get("config")?, dvn)?;
-        let saved: String = st.get("dvn_hash")?;
-        if saved != format!("{:016x}", t.dvn_hash) {
-            return Err(StateError(
-                "was collected with another DVN (--model) than the one given".into(),
-            )
-            .into());
-        }
-        t.episode = st.get("episode")?;
-        t.rng = rng_from_text(&st.get::<String>("rng")?)?;
-        let len: usize = st.get("memory.len")?;
-        let next: usize = st.get("memory.next")?;
-        if len > t.cfg.replay || (next != 0 && next >= len) {
-            return Err(
-                StateError(format!("memory: {len} states (next {next}) do not fit")).into(),
-            );
-        }
-        let m = &mut t.memory;
-        m.states = states_from_f64(st.f64s("memory.states", len * STATE_WIDTH)?)?;
-        m.proven = st
-            .u8s("memory.proven", len)?
-            .iter()
-            .map(|&p| p != 0)
-            .collect();
-        m.stored_at = st.u64s("memory.stored_at", len)?.to_vec();
-        m.next = next;
-        t.nets.restore(st)?;
-        t.log.restore(st)?;
-        if t.episode > t.cfg.episodes || t.log.metrics.len() as u64 != t.episode {
-            return Err(StateError(format!(
-                "episode {} does not fit its {} metrics rows and {} episodes",
-                t.episode,
-                t.log.metrics.len(),
-                t.cfg.episodes
-            ))
-            .into());
-        }
-        Ok(t)
-    }
-
     /// The run's config.
     pub fn config(&self) -> &FnetConfig {
         &self.cfg
-    }
-
-    /// Metrics of the episodes trained so far.
-    pub fn metrics(&self) -> &[EpisodeMetrics] {
-        &self.log.metrics
-    }
-
-    /// Frames played so far.
-    pub fn frames(&self) -> u64 {
-        self.log.frames
     }
 
     /// Plays and learns the next episode; returns its metrics row.
@@ -441,9 +358,85 @@ impl FnetTrainer {
             .backward(&self.x, n, &self.dz, &mut self.ws);
         self.nets.step(&self.ws.grads, l, &mut self.log);
     }
+}
+
+impl Trainer for FnetTrainer {
+    type Inputs<'a> = Option<&'a ValueNet>;
+    type Outcome = FnetOutcome;
+    const KIND: CheckpointKind = CheckpointKind::Fnet;
+
+    /// The run saved in `st`, its 20% greedy moves from `dvn` (the DVN it was started with).
+    fn restore(st: &TrainState, dvn: Option<&ValueNet>) -> Result<Self, TrainError> {
+        check_kind(st, Self::KIND, "a fail-state run")?;
+        let mut t = Self::new(&st.get("env")?, &st.get("config")?, dvn)?;
+        let saved: String = st.get("dvn_hash")?;
+        if saved != format!("{:016x}", t.dvn_hash) {
+            return Err(StateError(
+                "was collected with another DVN (--model) than the one given".into(),
+            )
+            .into());
+        }
+        let len: usize = st.get("memory.len")?;
+        let next: usize = st.get("memory.next")?;
+        if len > t.cfg.replay || (next != 0 && next >= len) {
+            return Err(
+                StateError(format!("memory: {len} states (next {next}) do not fit")).into(),
+            );
+        }
+        let m = &mut t.memory;
+        m.states = states_from_f64(st.f64s("memory.states", len * STATE_WIDTH)?)?;
+        m.proven = st
+            .u8s("memory.proven", len)?
+            .iter()
+            .map(|&p| p != 0)
+            .collect();
+        m.stored_at = st.u64s("memory.stored_at", len)?.to_vec();
+        m.next = next;
+        let episodes = t.cfg.episodes;
+        restore_run(
+            st,
+            &mut t.episode,
+            &mut t.rng,
+            &mut t.nets,
+            &mut t.log,
+            episodes,
+        )?;
+        Ok(t)
+    }
+
+    fn save(&self) -> Result<TrainState, StateError> {
+        let mut st = state_header(
+            Self::KIND,
+            "env",
+            &self.env,
+            &self.cfg,
+            self.episode,
+            &self.rng,
+        )?;
+        st.put("dvn_hash", format!("{:016x}", self.dvn_hash))?;
+        let m = &self.memory;
+        st.put("memory.next", m.next)?;
+        st.put("memory.len", m.states.len())?;
+        st.put_array("memory.states", Array::F64(states_to_f64(&m.states)));
+        st.put_array(
+            "memory.proven",
+            Array::U8(m.proven.iter().map(|&p| p as u8).collect()),
+        );
+        st.put_array("memory.stored_at", Array::U64(m.stored_at.clone()));
+        self.nets.save(&mut st)?;
+        self.log.save(&mut st)?;
+        Ok(st)
+    }
+
+    episodic_trainer!();
+
+    /// None: F is measured against exact labels after training, not evaluated during it.
+    fn evals(&self) -> &[crate::learn::EvalPoint] {
+        &[]
+    }
 
     /// The trained network and the run's metrics.
-    pub fn finish(self) -> FnetOutcome {
+    fn finish(self) -> FnetOutcome {
         let features = self.cfg.features;
         let out = self.log.finish(self.nets.online.net);
         FnetOutcome {
