@@ -6,7 +6,7 @@ use crate::learn::{Actor, DvnConfig, GreedyActor, SearchActor, ThesisMctsActor};
 use crate::nn::{Mlp, MlpShape, Output};
 use crate::policy::{Agent, DqnAgent, GreedyAgent, OracleAgent, RandomAgent};
 use crate::search::{GumbelAgent, Leaf, MctsAgent, Pruner, RolloutAgent};
-use crate::value::{Checkpoint, Features, ValueNet};
+use crate::value::{Checkpoint, CheckpointKind, Features, ValueNet};
 use pong_env::{EnvConfig, Game};
 
 /// Makes fresh agents of one config (one per worker thread).
@@ -34,7 +34,7 @@ impl AgentConfig {
         &self,
         game: &Game,
         inputs: &AgentInputs<'_>,
-        kind: &str,
+        kind: CheckpointKind,
         outputs: usize,
     ) -> Result<ValueNet, SpecError> {
         let (path, c) = inputs
@@ -48,7 +48,12 @@ impl AgentConfig {
     /// The leaf of a search agent: zero without a network, else the DVN of `--model`.
     fn leaf(&self, game: &Game, inputs: &AgentInputs<'_>) -> Result<Leaf, SpecError> {
         if self.uses_net() {
-            Ok(Leaf::Dvn(Box::new(self.net(game, inputs, "dvn", 1)?)))
+            Ok(Leaf::Dvn(Box::new(self.net(
+                game,
+                inputs,
+                CheckpointKind::Dvn,
+                1,
+            )?)))
         } else {
             Ok(Leaf::Zero)
         }
@@ -71,7 +76,7 @@ impl AgentConfig {
         let (path, c) = inputs
             .fnet
             .ok_or_else(|| self.bad("prune=true needs a fail-state network: give --fnet PATH"))?;
-        c.check_fits(path, game, "fnet", 1)
+        c.check_fits(path, game, CheckpointKind::Fnet, 1)
             .map_err(|e| SpecError::Checkpoint(e.to_string()))?;
         let threshold: f32 = match p.fthreshold {
             Some(t) => t,
@@ -110,12 +115,12 @@ impl AgentConfig {
             AgentConfig::Random => Ok(Box::new(|| Box::new(RandomAgent::default()))),
             AgentConfig::Oracle => Ok(Box::new(|| Box::new(OracleAgent::default()))),
             AgentConfig::Greedy(g) => {
-                let v = self.net(game, inputs, "dvn", 1)?;
+                let v = self.net(game, inputs, CheckpointKind::Dvn, 1)?;
                 let agent = GreedyAgent::new(v, resolved_gamma(g.gamma, model_gamma), g.ties);
                 Ok(Box::new(move || Box::new(agent.clone())))
             }
             AgentConfig::Dqn(d) => {
-                let q = self.net(game, inputs, "dqn", game.n_actions())?;
+                let q = self.net(game, inputs, CheckpointKind::Dqn, game.n_actions())?;
                 let agent = DqnAgent::new(q, d.ties);
                 Ok(Box::new(move || Box::new(agent.clone())))
             }
