@@ -20,10 +20,8 @@ fn auc(features: Features, seed: u64) -> f64 {
 }
 
 /// Seed 0 is one where the thesis's labels (eq. 3.3 alone) run away to "everything fails"
-/// (`pongsearch train fnet --env small`: AUC 0.5001 after 400 episodes, with the observation
-/// or the landing features). With hindsight labels, after 150 episodes: AUC 0.9888 with the
-/// observation, 0.9987 with the landing features (`--episodes 150 --hindsight`, measured on
-/// 40 000 states; this test measures on 4 000).
+/// (`pongsearch train fnet --env small`, with the observation or the landing features; the
+/// fnet report gives the AUCs): hindsight labels must learn the fail states all the same.
 #[test]
 fn hindsight_labels_learn_the_fail_states() {
     for features in [Features::Obs, Features::Landing] {

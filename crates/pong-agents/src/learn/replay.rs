@@ -1,7 +1,7 @@
 //! A fixed-capacity ring buffer of transitions `(s, a, r, s', terminated)`, observations
 //! stored min-max scaled. One transition is one contiguous row `[obs(s), obs(s'), r,
-//! terminated, a]` of f32, so that sampling a transition touches one or two cache lines (it
-//! measured faster than five separate arrays on the 400-episode `small` DVN run). Optionally
+//! terminated, a]` of f32, so that sampling a transition touches one or two cache lines rather
+//! than five arrays' worth (the README's speed table compares the two). Optionally
 //! keeps the full game state of `s` (for model-based targets).
 
 use super::state::{states_from_f64, states_to_f64, Array, StateError, TrainState, STATE_WIDTH};

@@ -132,8 +132,8 @@ impl GeneralConfig {
     /// The recipe's defaults for `source`: [`GeneralConfig::default`] for one game; for a
     /// family, three more settings (docs/algorithms.md §3.5): the plan inputs (which racket
     /// takes which ball), ε-greedy targets and rackets redrawn in half the replayed states.
-    /// Without them one net did not learn the two-racket, several-ball games across sizes;
-    /// the single-game defaults stay those the single-game experiments were measured with.
+    /// Without them one net does not learn the two-racket, several-ball games across sizes
+    /// (docs/experiments.md); single games keep [`GeneralConfig::default`].
     pub fn for_source(source: &Source) -> Self {
         match source {
             Source::Env(_) => GeneralConfig::default(),
