@@ -542,21 +542,12 @@ mod tests {
     use pong_env::EnvConfig;
 
     fn agent(iters: u64, reuse: bool) -> MctsAgent {
-        MctsAgent::new(
-            MctsConfig {
-                budget: Budget::Count(iters),
-                c: std::f32::consts::SQRT_2,
-                gamma: Some(0.95),
-                reuse,
-                norm: false,
-                final_move: FinalMove::Visits,
-                cost: SimCost::default(),
-                ties: Ties::First,
-                select: Selection::Ucb1,
-                backup: Backup::Mean,
-            },
-            Leaf::Zero,
-        )
+        let cfg = MctsConfig {
+            reuse,
+            ties: Ties::First,
+            ..MctsConfig::new(Budget::Count(iters))
+        };
+        MctsAgent::new(cfg, Leaf::Zero)
     }
 
     /// One frame from a miss (see the rollout test): moving right hits (+100, a leaf), the
@@ -736,16 +727,8 @@ mod tests {
     fn pruned_children_are_never_visited() {
         let (game, mut s) = crate::search::falling_ball(225.0, 172.0);
         let cfg = MctsConfig {
-            budget: Budget::Count(10),
-            c: std::f32::consts::SQRT_2,
-            gamma: Some(0.95),
-            reuse: false,
-            norm: false,
-            final_move: FinalMove::Visits,
-            cost: SimCost::default(),
             ties: Ties::First,
-            select: Selection::Ucb1,
-            backup: Backup::Mean,
+            ..MctsConfig::new(Budget::Count(10))
         };
         let mut m = MctsAgent::new(cfg, Leaf::Zero)
             .with_pruner(crate::search::safe_everywhere(&game), true);

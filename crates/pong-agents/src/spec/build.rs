@@ -5,7 +5,8 @@ use super::{resolved_gamma, AgentConfig, Explore, MctsAgentConfig, Prune, PruneC
 use crate::learn::{Actor, DvnConfig, GreedyActor, SearchActor, ThesisMctsActor};
 use crate::nn::{Mlp, MlpShape, Output};
 use crate::policy::{Agent, DqnAgent, GreedyAgent, OracleAgent, RandomAgent};
-use crate::search::{GumbelAgent, Leaf, MctsAgent, Pruner, RolloutAgent};
+use crate::search::{GumbelAgent, GumbelConfig, Leaf, MctsAgent, MctsConfig, Pruner};
+use crate::search::{RolloutAgent, RolloutConfig};
 use crate::value::{Checkpoint, CheckpointKind, Features, ValueNet};
 use pong_env::{EnvConfig, Game};
 
@@ -19,6 +20,11 @@ pub struct AgentInputs<'a> {
     pub model: Option<(&'a str, &'a Checkpoint)>,
     /// The fail-state network (`--fnet`), with the path it came from.
     pub fnet: Option<(&'a str, &'a Checkpoint)>,
+}
+
+/// A factory of copies of `agent`.
+fn boxed<A: Agent + Clone + Sync + 'static>(agent: A) -> AgentFactory {
+    Box::new(move || Box::new(agent.clone()))
 }
 
 impl AgentConfig {
@@ -111,47 +117,54 @@ impl AgentConfig {
             _ => None,
         };
         let gamma = |given: Option<f32>| Some(resolved_gamma(given, model_gamma));
-        match self {
-            AgentConfig::Random => Ok(Box::new(|| Box::new(RandomAgent::default()))),
-            AgentConfig::Oracle => Ok(Box::new(|| Box::new(OracleAgent::default()))),
+        Ok(match self {
+            AgentConfig::Random => boxed(RandomAgent::default()),
+            AgentConfig::Oracle => boxed(OracleAgent::default()),
             AgentConfig::Greedy(g) => {
                 let v = self.net(game, inputs, CheckpointKind::Dvn, 1)?;
-                let agent = GreedyAgent::new(v, resolved_gamma(g.gamma, model_gamma), g.ties);
-                Ok(Box::new(move || Box::new(agent.clone())))
+                boxed(GreedyAgent::new(
+                    v,
+                    resolved_gamma(g.gamma, model_gamma),
+                    g.ties,
+                ))
             }
             AgentConfig::Dqn(d) => {
                 let q = self.net(game, inputs, CheckpointKind::Dqn, game.n_actions())?;
-                let agent = DqnAgent::new(q, d.ties);
-                Ok(Box::new(move || Box::new(agent.clone())))
+                boxed(DqnAgent::new(q, d.ties))
             }
             AgentConfig::Rollout(r) | AgentConfig::RolloutDvn(r) => {
-                let mut search = r.search.clone();
-                search.gamma = gamma(search.gamma);
-                let mut agent = RolloutAgent::new(search, self.leaf(game, inputs)?);
-                if let Some((p, everywhere)) = self.pruner(&r.prune, game, inputs)? {
-                    agent = agent.with_pruner(p, everywhere);
-                }
-                Ok(Box::new(move || Box::new(agent.clone())))
+                let search = RolloutConfig {
+                    gamma: gamma(r.search.gamma),
+                    ..r.search.clone()
+                };
+                let agent = RolloutAgent::new(search, self.leaf(game, inputs)?);
+                boxed(match self.pruner(&r.prune, game, inputs)? {
+                    Some((p, everywhere)) => agent.with_pruner(p, everywhere),
+                    None => agent,
+                })
             }
             AgentConfig::Mcts(m) | AgentConfig::MctsDvn(m) => {
                 if m.explore.is_some() {
                     return Err(self.bad("`explore` applies to train dvn --search mcts-dvn only"));
                 }
-                let mut search = m.search.clone();
-                search.gamma = gamma(search.gamma);
-                let mut agent = MctsAgent::new(search, self.leaf(game, inputs)?);
-                if let Some((p, everywhere)) = self.pruner(&m.prune, game, inputs)? {
-                    agent = agent.with_pruner(p, everywhere);
-                }
-                Ok(Box::new(move || Box::new(agent.clone())))
+                let search = MctsConfig {
+                    gamma: gamma(m.search.gamma),
+                    ..m.search.clone()
+                };
+                let agent = MctsAgent::new(search, self.leaf(game, inputs)?);
+                boxed(match self.pruner(&m.prune, game, inputs)? {
+                    Some((p, everywhere)) => agent.with_pruner(p, everywhere),
+                    None => agent,
+                })
             }
             AgentConfig::Gumbel(g) | AgentConfig::GumbelDvn(g) => {
-                let mut search = g.clone();
-                search.gamma = gamma(search.gamma);
-                let agent = GumbelAgent::new(search, self.leaf(game, inputs)?);
-                Ok(Box::new(move || Box::new(agent.clone())))
+                let search = GumbelConfig {
+                    gamma: gamma(g.gamma),
+                    ..g.clone()
+                };
+                boxed(GumbelAgent::new(search, self.leaf(game, inputs)?))
             }
-        }
+        })
     }
 
     /// The acting policy of a DVN trainer for this config: `greedy` (thesis algorithm 7),
