@@ -125,10 +125,9 @@ pub struct Node {
     pub first_child: u32,
     /// Visit count N.
     pub visits: u32,
-    /// Sum of backed-up returns.
+    /// Sum of backed-up returns; with `backup=max`, the best of them (one field either way,
+    /// so that a node stays small in a tree of millions).
     pub value_sum: f32,
-    /// The best backed-up return (`backup=max`'s value).
-    pub best: f32,
     /// Reward of the edge into the node.
     pub reward: f32,
     /// The node's own value estimate `r + γ·V(s)` (`r` if terminal), set at creation.
@@ -172,7 +171,6 @@ impl Tree {
             first_child: UNEXPANDED,
             visits: 0,
             value_sum: 0.0,
-            best: f32::NEG_INFINITY,
             reward,
             value,
             leaf,
@@ -338,7 +336,7 @@ impl MctsAgent {
     fn node_q(&self, rec: &Node) -> f32 {
         match self.cfg.backup {
             Backup::Mean => rec.value_sum / rec.visits as f32,
-            Backup::Max => rec.best,
+            Backup::Max => rec.value_sum,
         }
     }
 
@@ -403,12 +401,16 @@ impl MctsAgent {
 
     /// Backs the value of `node` up to the root.
     fn backup(&mut self, mut node: u32) {
+        let backup = self.cfg.backup;
         let mut g = self.tree.node[node as usize].value;
         loop {
             let rec = &mut self.tree.node[node as usize];
             rec.visits += 1;
-            rec.value_sum += g;
-            rec.best = rec.best.max(g);
+            rec.value_sum = match backup {
+                Backup::Mean => rec.value_sum + g,
+                Backup::Max if rec.visits == 1 => g,
+                Backup::Max => rec.value_sum.max(g),
+            };
             if self.cfg.norm && node != ROOT {
                 let rec = &self.tree.node[node as usize];
                 let q = self.node_q(rec);
@@ -512,7 +514,7 @@ impl MctsAgent {
                 FinalMove::Visits => self.tree.node[c as usize].visits as f32,
                 FinalMove::Q => match self.cfg.backup {
                     Backup::Mean => self.tree.q(c),
-                    Backup::Max => self.tree.node[c as usize].best,
+                    Backup::Max => self.tree.node[c as usize].value_sum,
                 },
             };
         }
@@ -639,39 +641,43 @@ mod tests {
         assert_eq!(run(), run());
     }
 
-    /// Every node keeps the best return backed up through it: the root's is `γ` times its
-    /// best child's (its own edge has no reward).
+    /// With `backup=max` a node's value is the best return backed up through it: its own
+    /// estimate (its first backup) or its reward plus `γ` times its best visited child's.
     #[test]
-    fn the_best_return_is_kept_at_every_node() {
+    fn max_backup_keeps_the_best_return() {
         let (game, s) = crate::search::falling_ball(225.0, 120.0);
-        for backup in [Backup::Mean, Backup::Max] {
-            let cfg = MctsConfig {
-                backup,
-                ties: Ties::First,
-                ..MctsConfig::new(Budget::Count(40))
-            };
-            let mut m = MctsAgent::new(cfg, Leaf::Trivial);
-            m.reset(&game, 1);
-            m.search(&game, &s);
-            assert!(
-                m.tree.len() > 1 + game.n_actions(),
-                "the tree grew below the root"
-            );
-            let first = m.tree.node[ROOT as usize].first_child as usize;
-            let best = (0..game.n_actions())
-                .map(|a| m.tree.node[first + a].best)
-                .fold(f32::NEG_INFINITY, f32::max);
-            let root = m.tree.node[ROOT as usize].best;
-            assert!(
-                (root - 0.95 * best).abs() < 1e-4,
-                "{backup:?}: {root} vs {best}"
-            );
-            for n in &m.tree.node[1..] {
-                if n.visits > 0 {
-                    assert!(n.best >= n.value_sum / n.visits as f32 - 1e-4);
-                }
+        let cfg = MctsConfig {
+            backup: Backup::Max,
+            ties: Ties::First,
+            ..MctsConfig::new(Budget::Count(40))
+        };
+        let mut m = MctsAgent::new(cfg, Leaf::Trivial);
+        m.reset(&game, 1);
+        m.search(&game, &s);
+        assert!(m.tree.len() > 1 + game.n_actions(), "the tree grew");
+        let n = game.n_actions() as u32;
+        let mut checked = 0;
+        for (id, rec) in m.tree.node.iter().enumerate() {
+            if rec.first_child == UNEXPANDED {
+                continue;
             }
+            let children = &m.tree.node[rec.first_child as usize..(rec.first_child + n) as usize];
+            let below = children
+                .iter()
+                .filter(|c| c.visits > 0)
+                .map(|c| rec.reward + 0.95 * c.value_sum)
+                .fold(f32::NEG_INFINITY, f32::max);
+            // The root was expanded before any backup; every other node's first backup was
+            // its own estimate.
+            let want = if id == ROOT as usize {
+                below
+            } else {
+                below.max(rec.value)
+            };
+            assert_eq!(rec.value_sum, want, "node {id}");
+            checked += 1;
         }
+        assert!(checked > 1);
     }
 
     /// Each selection rule and backup finds the one move that hits the ball in time.
