@@ -15,7 +15,8 @@ use crate::policy::Ties;
 use crate::search::{Budget, GumbelConfig, MctsConfig, RolloutConfig, SimCost, DEFAULT_GAMMA};
 use serde::{Deserialize, Serialize};
 
-/// The name `AgentConfig` had when agents were strings inside the program; the same type.
+/// Another name of [`AgentConfig`], as callers that parse AGENT strings spell it
+/// (`AgentSpec::parse("mcts-dvn:budget=60iters")`).
 pub type AgentSpec = AgentConfig;
 
 /// Every agent name of docs/algorithms.md §5.
