@@ -218,6 +218,8 @@ fn json_configs_name_the_agent_and_take_defaults_for_what_they_leave_out() {
         r#"{"agent": "alphazero"}"#,
         r#"{"agent": "mcts", "budget": "ten"}"#,
         r#"{"agent": "rollout", "cost": "5frames"}"#,
+        r#"{"agent": "rollout", "horizn": 5}"#,
+        r#"{"agent": "mcts", "norm": true, "bogus": 1}"#,
     ] {
         assert!(serde_json::from_str::<AgentConfig>(bad).is_err(), "{bad}");
     }

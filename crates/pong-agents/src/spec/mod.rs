@@ -61,7 +61,11 @@ pub const AGENT_KEYS: [&str; 17] = [
 /// whose `agent` field is the name and whose other fields are the AGENT keys (any left out take
 /// their defaults): `{"agent": "mcts-dvn", "budget": "60iters", "norm": true}`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "agent", rename_all = "kebab-case")]
+#[serde(
+    tag = "agent",
+    rename_all = "kebab-case",
+    try_from = "serde_json::Value"
+)]
 pub enum AgentConfig {
     /// Uniformly random joint actions.
     Random,

@@ -132,7 +132,7 @@ fn text_of<T: PartialEq>(choices: &[(&'static str, T)], value: &T) -> &'static s
         .map_or("", |(text, _)| text)
 }
 
-const ROLLOUT_KEYS: [&str; 8] = [
+pub(super) const ROLLOUT_KEYS: [&str; 8] = [
     "horizon",
     "budget",
     "cost",
@@ -142,7 +142,7 @@ const ROLLOUT_KEYS: [&str; 8] = [
     "fthreshold",
     "crn",
 ];
-const MCTS_KEYS: [&str; 13] = [
+pub(super) const MCTS_KEYS: [&str; 13] = [
     "budget",
     "cost",
     "c",
@@ -157,7 +157,7 @@ const MCTS_KEYS: [&str; 13] = [
     "select",
     "backup",
 ];
-const GUMBEL_KEYS: [&str; 7] = [
+pub(super) const GUMBEL_KEYS: [&str; 7] = [
     "budget",
     "k",
     "gumbel_scale",
@@ -415,6 +415,55 @@ impl fmt::Display for AgentConfig {
             write!(f, "{}{k}={v}", if i == 0 { ':' } else { ',' })?;
         }
         Ok(())
+    }
+}
+
+/// The keys each agent takes, by name (`None`: not an agent).
+pub(super) fn keys_of(name: &str) -> Option<&'static [&'static str]> {
+    Some(match name {
+        "random" | "oracle" => &[],
+        "greedy" => &["gamma", "ties"],
+        "dqn" => &["ties"],
+        "rollout" | "rollout-dvn" => &ROLLOUT_KEYS,
+        "mcts" | "mcts-dvn" => &MCTS_KEYS,
+        "gumbel" | "gumbel-dvn" => &GUMBEL_KEYS,
+        _ => return None,
+    })
+}
+
+impl TryFrom<serde_json::Value> for AgentConfig {
+    type Error = String;
+    /// An agent's JSON or TOML form: its name in `agent`, and only keys that agent takes.
+    fn try_from(mut v: serde_json::Value) -> Result<Self, String> {
+        let map = v
+            .as_object_mut()
+            .ok_or("an agent is a table with its name in `agent`")?;
+        let name = match map.remove("agent") {
+            Some(serde_json::Value::String(n)) => n,
+            _ => return Err("an agent needs its name in `agent`".into()),
+        };
+        let keys =
+            keys_of(&name).ok_or_else(|| SpecError::UnknownAgent(name.clone()).to_string())?;
+        if let Some(k) = map.keys().find(|k| !keys.contains(&k.as_str())) {
+            return Err(format!(
+                "agent `{name}`: unknown key `{k}` (it takes: {})",
+                keys.join(", ")
+            ));
+        }
+        let fields = serde_json::Value::Object(std::mem::take(map));
+        let read = |e: serde_json::Error| format!("agent `{name}`: {e}");
+        Ok(match name.as_str() {
+            "random" => AgentConfig::Random,
+            "oracle" => AgentConfig::Oracle,
+            "greedy" => AgentConfig::Greedy(serde_json::from_value(fields).map_err(read)?),
+            "dqn" => AgentConfig::Dqn(serde_json::from_value(fields).map_err(read)?),
+            "rollout" => AgentConfig::Rollout(serde_json::from_value(fields).map_err(read)?),
+            "rollout-dvn" => AgentConfig::RolloutDvn(serde_json::from_value(fields).map_err(read)?),
+            "mcts" => AgentConfig::Mcts(serde_json::from_value(fields).map_err(read)?),
+            "mcts-dvn" => AgentConfig::MctsDvn(serde_json::from_value(fields).map_err(read)?),
+            "gumbel" => AgentConfig::Gumbel(serde_json::from_value(fields).map_err(read)?),
+            _ => AgentConfig::GumbelDvn(serde_json::from_value(fields).map_err(read)?),
+        })
     }
 }
 
