@@ -52,6 +52,17 @@ pub struct Named {
 }
 
 impl Named {
+    /// `agent` in place of this one, labelled with its own AGENT string if it differs.
+    pub fn with_agent(self, agent: AgentConfig) -> Self {
+        if agent == self.agent {
+            return self;
+        }
+        Named {
+            label: agent.to_string(),
+            agent,
+        }
+    }
+
     /// The agent of the AGENT string `text`, labelled with that string.
     pub fn new(text: &str) -> Self {
         Named {
@@ -64,13 +75,7 @@ impl Named {
 /// [`budget`] of a named agent, relabelled when the smoke test shrinks its budget.
 pub fn budget_named(scale: Scale, named: Named) -> Named {
     let agent = budget(scale, named.agent.clone());
-    if agent == named.agent {
-        return named;
-    }
-    Named {
-        label: agent.to_string(),
-        agent,
-    }
+    named.with_agent(agent)
 }
 
 /// A search budget: the thesis's in quick and full runs, a small one in the smoke test.

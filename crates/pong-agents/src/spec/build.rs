@@ -22,6 +22,14 @@ pub struct AgentInputs<'a> {
     pub fnet: Option<(&'a str, &'a Checkpoint)>,
 }
 
+/// `agent` pruning with `pruner` (and whether everywhere) by its own `with_pruner`, if any.
+fn pruned<A>(agent: A, pruner: Option<(Pruner, bool)>, with: fn(A, Pruner, bool) -> A) -> A {
+    match pruner {
+        Some((p, everywhere)) => with(agent, p, everywhere),
+        None => agent,
+    }
+}
+
 /// A factory of copies of `agent`.
 fn boxed<A: Agent + Clone + Sync + 'static>(agent: A) -> AgentFactory {
     Box::new(move || Box::new(agent.clone()))
@@ -138,10 +146,8 @@ impl AgentConfig {
                     ..r.search.clone()
                 };
                 let agent = RolloutAgent::new(search, self.leaf(game, inputs)?);
-                boxed(match self.pruner(&r.prune, game, inputs)? {
-                    Some((p, everywhere)) => agent.with_pruner(p, everywhere),
-                    None => agent,
-                })
+                let pruner = self.pruner(&r.prune, game, inputs)?;
+                boxed(pruned(agent, pruner, RolloutAgent::with_pruner))
             }
             AgentConfig::Mcts(m) | AgentConfig::MctsDvn(m) => {
                 if m.explore.is_some() {
@@ -152,10 +158,8 @@ impl AgentConfig {
                     ..m.search.clone()
                 };
                 let agent = MctsAgent::new(search, self.leaf(game, inputs)?);
-                boxed(match self.pruner(&m.prune, game, inputs)? {
-                    Some((p, everywhere)) => agent.with_pruner(p, everywhere),
-                    None => agent,
-                })
+                let pruner = self.pruner(&m.prune, game, inputs)?;
+                boxed(pruned(agent, pruner, MctsAgent::with_pruner))
             }
             AgentConfig::Gumbel(g) | AgentConfig::GumbelDvn(g) => {
                 let search = GumbelConfig {

@@ -210,8 +210,8 @@ impl AgentConfig {
     }
 
     fn from_options(o: &Options) -> Result<Self, SpecError> {
+        o.allow_only(keys_of(o.agent).unwrap_or(&[]))?;
         let rollout = || -> Result<RolloutAgentConfig, SpecError> {
-            o.allow_only(&ROLLOUT_KEYS)?;
             let d = RolloutConfig::default();
             Ok(RolloutAgentConfig {
                 search: RolloutConfig {
@@ -226,7 +226,6 @@ impl AgentConfig {
             })
         };
         let mcts = || -> Result<MctsAgentConfig, SpecError> {
-            o.allow_only(&MCTS_KEYS)?;
             let d = MctsConfig::default();
             Ok(MctsAgentConfig {
                 search: MctsConfig {
@@ -256,7 +255,6 @@ impl AgentConfig {
             })
         };
         let gumbel = || -> Result<GumbelConfig, SpecError> {
-            o.allow_only(&GUMBEL_KEYS)?;
             let d = GumbelConfig::default();
             Ok(GumbelConfig {
                 budget: o.budget()?,
@@ -271,25 +269,13 @@ impl AgentConfig {
             })
         };
         Ok(match o.agent {
-            "random" | "oracle" => {
-                o.allow_only(&[])?;
-                if o.agent == "random" {
-                    AgentConfig::Random
-                } else {
-                    AgentConfig::Oracle
-                }
-            }
-            "greedy" => {
-                o.allow_only(&["gamma", "ties"])?;
-                AgentConfig::Greedy(GreedyConfig {
-                    gamma: o.get("gamma")?,
-                    ties: o.ties()?,
-                })
-            }
-            "dqn" => {
-                o.allow_only(&["ties"])?;
-                AgentConfig::Dqn(DqnPlayConfig { ties: o.ties()? })
-            }
+            "random" => AgentConfig::Random,
+            "oracle" => AgentConfig::Oracle,
+            "greedy" => AgentConfig::Greedy(GreedyConfig {
+                gamma: o.get("gamma")?,
+                ties: o.ties()?,
+            }),
+            "dqn" => AgentConfig::Dqn(DqnPlayConfig { ties: o.ties()? }),
             "rollout" => AgentConfig::Rollout(rollout()?),
             "rollout-dvn" => AgentConfig::RolloutDvn(rollout()?),
             "mcts" => AgentConfig::Mcts(mcts()?),

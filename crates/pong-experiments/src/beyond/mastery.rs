@@ -169,11 +169,8 @@ impl Mastery {
                 .map(|a| {
                     let named = Named::new(a);
                     if smoke {
-                        let agent = named.agent.with_budget(Budget::Frames(40));
-                        Named {
-                            label: agent.to_string(),
-                            agent,
-                        }
+                        let agent = named.agent.clone().with_budget(Budget::Frames(40));
+                        named.with_agent(agent)
                     } else {
                         named
                     }
