@@ -127,11 +127,7 @@ pub enum Prune {
 impl std::fmt::Display for Prune {
     /// As the `prune` option writes it: `false`, `true` or `root`.
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
-            Prune::Off => "false",
-            Prune::Everywhere => "true",
-            Prune::Root => "root",
-        })
+        f.write_str(text::text_of(&text::PRUNE, self))
     }
 }
 

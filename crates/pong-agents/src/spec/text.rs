@@ -112,7 +112,7 @@ impl Options {
 }
 
 const TIES: [(&str, Ties); 2] = [("random", Ties::Random), ("first", Ties::First)];
-const PRUNE: [(&str, Prune); 3] = [
+pub(super) const PRUNE: [(&str, Prune); 3] = [
     ("false", Prune::Off),
     ("true", Prune::Everywhere),
     ("root", Prune::Root),
@@ -125,7 +125,7 @@ const BACKUP: [(&str, Backup); 2] = [("mean", Backup::Mean), ("max", Backup::Max
 const EXPLORE: [(&str, Explore); 2] = [("epsilon", Explore::Epsilon), ("thesis", Explore::Thesis)];
 
 /// The text of `value` among `choices`.
-fn text_of<T: PartialEq>(choices: &[(&'static str, T)], value: &T) -> &'static str {
+pub(super) fn text_of<T: PartialEq>(choices: &[(&'static str, T)], value: &T) -> &'static str {
     choices
         .iter()
         .find(|(_, x)| x == value)
