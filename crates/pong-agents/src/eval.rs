@@ -10,7 +10,7 @@ use rayon::prelude::*;
 use std::time::Instant;
 
 /// What one episode gave.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct EpisodeResult {
     /// The episode's seed, `S + i`.
     pub seed: u64,
@@ -28,8 +28,27 @@ pub struct EpisodeResult {
     pub at_cap: bool,
     /// Frames the agent's search simulated.
     pub sim_frames: u64,
+    /// States the agent's networks evaluated.
+    pub net_evals: u64,
+    /// The most frames one decision simulated.
+    pub max_frames: u64,
+    /// The most network evaluations one decision made.
+    pub max_net_evals: u64,
+    /// Work of the agent's decisions in frames (frames plus evaluations at their cost).
+    pub work: u64,
+    /// The most work of one decision.
+    pub max_work: u64,
     /// Wall-clock seconds the episode took on its thread (acting and stepping).
     pub wall_s: f64,
+}
+
+/// A per-decision figure over an evaluation: its mean over all decisions and its largest.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct PerDecision {
+    /// Mean over every decision of every episode.
+    pub mean: f64,
+    /// The largest of any decision.
+    pub max: u64,
 }
 
 /// Summary of an evaluation (docs/algorithms.md §5 `eval --json`).
@@ -47,6 +66,13 @@ pub struct EvalReport {
     pub decisions_per_s: f64,
     /// Simulated frames per decision (0 for agents that do not search).
     pub sim_frames_per_decision: f64,
+    /// Frames simulated per decision: mean and most.
+    pub frames_used: PerDecision,
+    /// Network evaluations per decision (states, a batched call counting each): mean and most.
+    pub net_evals: PerDecision,
+    /// Work per decision in frames (frames plus every evaluation at its cost): what a frame
+    /// budget is spent by.
+    pub work: PerDecision,
     /// Fraction of the episodes ended by the hit cap.
     pub at_cap: f64,
 }
@@ -64,6 +90,12 @@ impl EvalReport {
         let decisions: u64 = episodes.iter().map(|e| e.steps).sum();
         let wall: f64 = episodes.iter().map(|e| e.wall_s).sum();
         let sim: u64 = episodes.iter().map(|e| e.sim_frames).sum();
+        let evals: u64 = episodes.iter().map(|e| e.net_evals).sum();
+        let work: u64 = episodes.iter().map(|e| e.work).sum();
+        let per_decision = |total: u64, max: fn(&EpisodeResult) -> u64| PerDecision {
+            mean: total as f64 / decisions.max(1) as f64,
+            max: episodes.iter().map(max).max().unwrap_or(0),
+        };
         EvalReport {
             mean_hits,
             std_hits: var.sqrt(),
@@ -74,6 +106,9 @@ impl EvalReport {
                 0.0
             },
             sim_frames_per_decision: sim as f64 / decisions.max(1) as f64,
+            frames_used: per_decision(sim, |e| e.max_frames),
+            net_evals: per_decision(evals, |e| e.max_net_evals),
+            work: per_decision(work, |e| e.max_work),
             at_cap: episodes.iter().filter(|e| e.at_cap).count() as f64 / n,
             episodes,
         }
@@ -96,8 +131,14 @@ pub fn play_episode(game: &Game, agent: &mut dyn Agent, seed: u64) -> EpisodeRes
     let mut s = game.reset(seed);
     agent.reset(game, seed);
     let mut reward = 0.0;
+    let (mut max_frames, mut max_net_evals, mut max_work) = (0, 0, 0);
     loop {
+        let before = agent.work();
         let a = agent.act(game, &s);
+        let spent = agent.work() - before;
+        max_frames = max_frames.max(spent.frames);
+        max_net_evals = max_net_evals.max(spent.net_evals);
+        max_work = max_work.max(spent.cost);
         let st = game.step(&mut s, a);
         reward += st.reward;
         if st.done() {
@@ -109,7 +150,12 @@ pub fn play_episode(game: &Game, agent: &mut dyn Agent, seed: u64) -> EpisodeRes
                 terminated: st.terminated,
                 truncated: st.truncated,
                 at_cap: !st.terminated && s.hits >= game.config().hit_cap,
-                sim_frames: agent.sim_frames(),
+                sim_frames: agent.work().frames,
+                net_evals: agent.work().net_evals,
+                max_frames,
+                max_net_evals,
+                work: agent.work().cost,
+                max_work,
                 wall_s: start.elapsed().as_secs_f64(),
             };
         }

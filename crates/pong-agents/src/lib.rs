@@ -54,7 +54,7 @@ pub use learn::{
     TrainOutcome,
 };
 pub use nn::{Mlp, MlpShape, Output};
-pub use policy::{agent_seed, Agent, DqnAgent, GreedyAgent, OracleAgent, RandomAgent, Ties};
+pub use policy::{agent_seed, Agent, DqnAgent, GreedyAgent, OracleAgent, RandomAgent, Ties, Work};
 pub use search::{
     Budget, BudgetError, FinalMove, GumbelAgent, GumbelConfig, GumbelFinal, Leaf, MctsAgent,
     MctsConfig, Pruner, RolloutAgent, RolloutConfig, SimCost,

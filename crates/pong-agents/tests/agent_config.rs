@@ -2,7 +2,8 @@
 
 use pong_agents::search::{Backup, FinalMove, GumbelFinal, Selection};
 use pong_agents::spec::{
-    DqnPlayConfig, Explore, GreedyConfig, MctsAgentConfig, Prune, PruneConfig, RolloutAgentConfig,
+    DqnPlayConfig, Explore, GreedyConfig, MctsAgentConfig, PlainLeaf, Prune, PruneConfig,
+    RolloutAgentConfig,
 };
 use pong_agents::{AgentConfig, Budget, GumbelConfig, MctsConfig, RolloutConfig, SimCost, Ties};
 use proptest::prelude::*;
@@ -77,11 +78,17 @@ fn mcts() -> impl Strategy<Value = MctsAgentConfig> {
     let pieces = (
         prop_oneof![Just(Selection::Ucb1), Just(Selection::Puct)],
         prop_oneof![Just(Backup::Mean), Just(Backup::Max)],
+        prop_oneof![
+            Just((None, None)),
+            Just((Some(PlainLeaf::Zero), None)),
+            (proptest::option::of(Just(PlainLeaf::Playout)), 1u32..200)
+                .prop_map(|(leaf, h)| (leaf, Some(h))),
+        ],
     );
     (search, pieces, prune(), explore).prop_map(
         |(
             (budget, c, gamma, reuse, norm, final_move, cost, ties),
-            (select, backup),
+            (select, backup, (leaf, horizon)),
             prune,
             explore,
         )| {
@@ -100,6 +107,8 @@ fn mcts() -> impl Strategy<Value = MctsAgentConfig> {
                 },
                 prune,
                 explore,
+                leaf,
+                horizon,
             }
         },
     )
@@ -139,7 +148,11 @@ fn agent() -> impl Strategy<Value = AgentConfig> {
         rollout().prop_map(AgentConfig::Rollout),
         rollout().prop_map(AgentConfig::RolloutDvn),
         mcts().prop_map(AgentConfig::Mcts),
-        mcts().prop_map(AgentConfig::MctsDvn),
+        mcts().prop_map(|m| AgentConfig::MctsDvn(MctsAgentConfig {
+            leaf: None,
+            horizon: None,
+            ..m
+        })),
         gumbel().prop_map(AgentConfig::Gumbel),
         gumbel().prop_map(AgentConfig::GumbelDvn),
     ]

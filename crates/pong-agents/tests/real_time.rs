@@ -1,5 +1,5 @@
-//! A real-time budget charges the leaf's own cost: with a slower value network, a decision's
-//! time buys fewer playouts or iterations (what the `planners` table's real-time cells rely on).
+//! Budgets charge the leaf's own cost: with a slower value network, a decision's time or frames
+//! buy fewer playouts or iterations.
 
 use pong_agents::{Agent, Budget, GumbelAgent, GumbelConfig, Leaf, MctsAgent, MctsConfig};
 use pong_agents::{Mlp, MlpShape, Output, RolloutAgent, RolloutConfig, ValueNet};
@@ -57,9 +57,13 @@ fn a_slower_leaf_buys_fewer_iterations_in_a_time_budget() {
             cheap[i]
         );
     }
-    // A frame budget does not depend on the leaf's cost: RR's playouts are the same.
-    let frames = Budget::Frames(3000);
-    let a = work(&game, frames, &leaf(&game, vec![4]));
-    let b = work(&game, frames, &leaf(&game, vec![768, 768]));
-    assert_eq!(a[0], b[0]);
+    // A frame budget charges every evaluation its network's cost in frames: the slow leaf
+    // buys fewer playouts and iterations there too, and reproducibly so.
+    let frames = Budget::Frames(100_000);
+    let cheap = work(&game, frames, &leaf(&game, vec![4]));
+    let dear = work(&game, frames, &leaf(&game, vec![768, 768]));
+    assert_eq!(dear, work(&game, frames, &leaf(&game, vec![768, 768])));
+    for i in 0..3 {
+        assert!(dear[i] > 0 && dear[i] * 4 < cheap[i], "{dear:?} {cheap:?}");
+    }
 }

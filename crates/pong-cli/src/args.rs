@@ -218,6 +218,10 @@ pub struct EvalArgs {
     /// Override the env's hit cap.
     #[arg(long)]
     pub hit_cap: Option<u64>,
+    /// Also write every episode of every agent to this CSV (its seed, hits and what its
+    /// decisions spent), for paired comparisons of agents on the same episodes.
+    #[arg(long, value_name = "PATH")]
+    pub episodes_csv: Option<String>,
     /// Make the last line of stdout one JSON object.
     #[arg(long)]
     pub json: bool,

@@ -57,6 +57,51 @@ fn eval_json_summary() {
     assert_eq!(j["at_cap"], 1.0);
 }
 
+/// Per decision, `eval --json` says what a planner spent: never more than its frame budget.
+#[test]
+fn eval_reports_the_work_of_a_decision_within_its_budget() {
+    let args = |agent| {
+        [
+            "eval",
+            "--agent",
+            agent,
+            "--episodes",
+            "3",
+            "--hit-cap",
+            "3",
+            "--json",
+        ]
+    };
+    let out = pongsearch(&args("rollout:horizon=20,budget=50frames"), "");
+    assert_eq!(out.code, 0, "{}", out.stderr);
+    let j = last_json(&out.stdout);
+    let (mean, max) = (&j["frames_used"]["mean"], &j["frames_used"]["max"]);
+    assert!(max.as_u64().unwrap() <= 50, "{j}");
+    assert!(mean.as_f64().unwrap() > 40.0, "{j}");
+    assert_eq!(j["net_evals"]["max"], 0);
+    assert_eq!(j["work"]["max"], j["frames_used"]["max"]);
+    // Every episode of every agent, on request, its agent quoted (the string has commas).
+    let dir = TempDir::new("episodes-csv");
+    let path = dir.path("e.csv");
+    let mut with_csv = args("rollout:horizon=5,budget=50frames").to_vec();
+    with_csv.extend(["--agent", "random", "--episodes-csv", &path]);
+    let out = pongsearch(&with_csv, "");
+    assert_eq!(out.code, 0, "{}", out.stderr);
+    let text = std::fs::read_to_string(&path).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 1 + 2 * 3, "{text}");
+    assert!(lines[0].starts_with("agent,seed,hits,"), "{text}");
+    assert!(
+        lines[1].starts_with("\"rollout:horizon=5,budget=50frames\",0,"),
+        "{text}"
+    );
+    assert!(lines[6].starts_with("random,2,"), "{text}");
+    // Below every root action's one-step value (3 frames on small): refused, naming it.
+    let out = pongsearch(&args("rollout:budget=2frames"), "");
+    assert_eq!(out.code, 2);
+    assert!(out.stderr.contains("3frames"), "{}", out.stderr);
+}
+
 #[test]
 fn eval_hit_cap_override_and_random_agent() {
     let out = pongsearch(
@@ -219,7 +264,7 @@ fn eval_search_agents_smoke() {
         ("rollout:budget=abc", "budget"),
         ("rollout:horizon=0", "horizon"),
         ("mcts:reuse=maybe", "reuse"),
-        ("mcts:horizon=3", "horizon"),
+        ("mcts-dvn:horizon=3", "horizon"),
         ("rollout:cost=100frames", "cost"),
         ("mcts-dvn:budget=10iters", "--model"),
     ] {

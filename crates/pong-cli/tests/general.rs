@@ -56,7 +56,7 @@ fn a_general_net_plays_every_game_its_slots_read() {
     for env in ["double", "small", "large"] {
         for agent in [
             "greedy",
-            "rollout-dvn:horizon=5,budget=50frames",
+            "rollout-dvn:horizon=5,budget=2000frames",
             "mcts-dvn:budget=8iters",
         ] {
             let o = pongsearch(

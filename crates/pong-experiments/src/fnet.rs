@@ -2,7 +2,7 @@
 //! `small` and on a slow racket, measured against exact labels; search with and without
 //! pruning by them; and whether pruning pays ([`crate::prune_sweep`]).
 
-use crate::common::{budget_named, env, eval, pm, quoted, scaled_dvn, Named};
+use crate::common::{budget_named, env, eval, pm, quoted, scaled_dvn, spent, Named, SPENT_COLUMNS};
 use crate::experiment::{Io, ModelRef, Outcome, Scale};
 use crate::prune_sweep::{self, PruneMode, Sweep};
 use pong_agents::learn::fnet::{Measured, RocPoint, ThresholdRule};
@@ -199,8 +199,9 @@ fn search_with_pruning(
 ) -> anyhow::Result<(Vec<(String, String)>, PrunedHits)> {
     let small = Game::new(env("small")?)?;
     let n = c.search_episodes;
-    let mut search =
-        String::from("agent,fnet,mean_hits,se,sim_frames_per_decision,wall_decisions_per_s\n");
+    let mut search = format!(
+        "agent,fnet,mean_hits,se,sim_frames_per_decision,{SPENT_COLUMNS},wall_decisions_per_s\n"
+    );
     let by_f = [
         Models::load(Some(dvn_path), None)?,
         Models::load(Some(dvn_path), Some(&variants[0].path))?,
@@ -227,11 +228,12 @@ fn search_with_pruning(
             let name = f.map_or("none", |v| v.name.as_str());
             writeln!(
                 search,
-                "{},{name},{:.4},{:.4},{:.1},{:.0}",
+                "{},{name},{:.4},{:.4},{:.1},{},{:.0}",
                 quoted(a),
                 r.mean_hits,
                 r.stderr_hits(),
                 r.sim_frames_per_decision,
+                spent(&r),
                 r.decisions_per_s
             )?;
             cells.push(format!(

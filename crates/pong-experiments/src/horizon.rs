@@ -1,7 +1,7 @@
 //! Figure 4.7: mean hits against the search horizon, RR against RR + DVN, at the thesis's
 //! 10 ms (5 600 frames) a decision, with the DVN of moderate strength.
 
-use crate::common::{env, eval, pm, THESIS_10MS};
+use crate::common::{env, eval, pm, spent, SPENT_COLUMNS, THESIS_10MS};
 use crate::experiment::{Io, ModelRef, Outcome, Scale};
 use crate::stats::mean;
 use pong_agents::{AgentConfig, Budget, RolloutConfig};
@@ -48,7 +48,8 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     io.bar.set_length(n * (2 * hs.len() as u64 + 1));
     let dvn = io.models(Some(&c.dvn), None)?;
     let greedy = eval(io, &game, &AgentConfig::greedy(), &dvn, n, c.seed)?;
-    let mut csv = String::from("horizon,agent,mean_hits,se,episodes,sim_frames_per_decision\n");
+    let mut csv =
+        format!("horizon,agent,mean_hits,se,episodes,sim_frames_per_decision,{SPENT_COLUMNS}\n");
     let mut rr = Vec::new();
     let mut dv = Vec::new();
     // Per-episode hits, [horizon][0: RR, 1: RR + DVN].
@@ -64,10 +65,11 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
             let r = eval(io, &game, &agent, &dvn, n, c.seed)?;
             writeln!(
                 csv,
-                "{h},{name},{:.4},{:.4},{n},{:.1}",
+                "{h},{name},{:.4},{:.4},{n},{:.1},{}",
                 r.mean_hits,
                 r.stderr_hits(),
-                r.sim_frames_per_decision
+                r.sim_frames_per_decision,
+                spent(&r)
             )?;
             out.push((h as f64, r.mean_hits, r.stderr_hits()));
             both_hits[k] = r.hits();

@@ -19,12 +19,12 @@
 
 use crate::beyond::{eval_cells, train_all, train_seeds, EvalCell, Job, Trained, EVAL_SEED};
 use crate::common::env;
-use crate::common::{quoted, Named};
+use crate::common::{quoted, spent, Named, SPENT_COLUMNS};
 use crate::experiment::{Agreement, Io, Outcome, Scale};
 use crate::stats::{bootstrap_mean_ci, mean};
 use pong_agents::learn::general::{GeneralConfig, Source};
-use pong_agents::AgentConfig;
 use pong_agents::Checkpoint;
+use pong_agents::{AgentConfig, ValueNet};
 use pong_env::Game;
 use pong_run::plot::{Chart, Series};
 use serde::{Deserialize, Serialize};
@@ -51,8 +51,10 @@ pub struct Config {
     /// Planners without a budget (`greedy` needs none). Planners without a network are compared
     /// with RR + DVN on the strong net.
     pub planners: Vec<Named>,
-    /// Frame budgets a decision (`budget=Nframes`).
-    pub frames: Vec<u64>,
+    /// Budgets a decision as multiples of greedy's work on the game's nets (`n` one-step
+    /// frames and `n` evaluations, the evaluations charged at the net's cost in frames): every
+    /// planner of a game gets the same frames of work, with or without a net.
+    pub greedy: Vec<u64>,
     /// Real-time budgets a decision, ms.
     pub time_ms: Vec<f64>,
     /// Episodes per cell, the same for every planner.
@@ -130,7 +132,7 @@ pub fn config(scale: Scale, seed: u64) -> Config {
         // fixed chance scores at cap 30 when it averages 3 and 8 at cap 15.
         strengths: scale.pick(vec![1.0], vec![0.35, 1.0], vec![0.1, 0.35, 1.0]),
         planners: PLANNERS.map(Named::new).to_vec(),
-        frames: scale.pick(vec![20], vec![20, 1000], vec![2, 20, 200, 1000, 5600]),
+        greedy: scale.pick(vec![2], vec![2, 16], vec![1, 2, 8, 32, 128]),
         // No 10 ms: 1 ms already buys RR + DVN several times the thesis's 10 ms in Python (5 600
         // frames, a budget above; docs/experiments.md gives the counts), and 10 ms cells would
         // make the full run much longer.
@@ -146,16 +148,19 @@ pub fn config(scale: Scale, seed: u64) -> Config {
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Budget {
     None,
-    Frames(u64),
+    /// A multiple of greedy's work on the game's nets.
+    Greedy(u64),
     Ms(f64),
 }
 
 impl Budget {
-    /// `agent` with this budget (`None`: as it is).
-    fn apply(self, agent: &AgentConfig) -> AgentConfig {
+    /// `agent` with this budget (`None`: as it is), a greedy decision costing `greedy` frames.
+    fn apply(self, agent: &AgentConfig, greedy: u64) -> AgentConfig {
         match self {
             Budget::None => agent.clone(),
-            Budget::Frames(f) => agent.clone().with_budget(pong_agents::Budget::Frames(f)),
+            Budget::Greedy(m) => agent
+                .clone()
+                .with_budget(pong_agents::Budget::Frames(m * greedy)),
             Budget::Ms(ms) => agent.clone().with_budget(pong_agents::Budget::from_ms(ms)),
         }
     }
@@ -163,14 +168,14 @@ impl Budget {
     fn column(self) -> String {
         match self {
             Budget::None => "none".into(),
-            Budget::Frames(f) => format!("{f}frames"),
+            Budget::Greedy(m) => format!("{m}greedy"),
             Budget::Ms(ms) => format!("{ms}ms"),
         }
     }
     fn label(self) -> String {
         match self {
             Budget::None => "none".into(),
-            Budget::Frames(f) => format!("{f} frames"),
+            Budget::Greedy(m) => format!("{m}× greedy"),
             Budget::Ms(ms) => format!("{ms} ms"),
         }
     }
@@ -346,9 +351,9 @@ pub fn pretrain(c: &Config, io: &Io) -> anyhow::Result<()> {
 /// Trains the networks, plays every cell and writes the table.
 pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     let budgets: Vec<Budget> = c
-        .frames
+        .greedy
         .iter()
-        .map(|&f| Budget::Frames(f))
+        .map(|&m| Budget::Greedy(m))
         .chain(c.time_ms.iter().map(|&ms| Budget::Ms(ms)))
         .collect();
     let with_net = |p: &Named| p.agent.uses_net();
@@ -392,6 +397,14 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
             ));
             files.push(io.rel(&n.path));
         }
+        // Greedy's work on this game's nets (they share one architecture): the unit of its
+        // budgets, so that planners with and without a net get the same frames of work.
+        let kept = pong_agents::Checkpoint::load(&run.kept)?;
+        let greedy = game.n_actions() as u64 * (1 + ValueNet::from_checkpoint(&kept).cost());
+        facts.push((
+            format!("{} greedy's work", g.env),
+            format!("{greedy} frames a decision"),
+        ));
         // Every cell of the game, then all of them played side by side.
         let mut todo: Vec<(String, Budget, Option<&Net>, AgentConfig)> = Vec::new();
         for p in &c.planners {
@@ -407,7 +420,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
                     &budgets
                 };
                 for &b in bs {
-                    todo.push((p.label.clone(), b, net, b.apply(&p.agent)));
+                    todo.push((p.label.clone(), b, net, b.apply(&p.agent, greedy)));
                 }
             }
         }
@@ -463,7 +476,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         rule: crate::rules::NONE,
         verdict: headline,
         notes: vec![format!(
-            "Every planner plays the same {} episodes a cell (seeds from {}). Frame budgets count simulated frames (a playout's frames, an expansion's children); RR and the Gumbel root give every root action its first playout even past a tiny budget, so `sim_frames_per_decision` says what each really used. Real-time cells (`wall_` columns) charge everything a decision does, the network's forward passes included. `diff_vs_rr_dvn` is the mean of the per-episode differences against RR + DVN at the same net and budget, with a bootstrap 95% interval ({} resamples). The nets: one general-recipe run per game; the weaker nets are the snapshots whose validation score is nearest {} of the validation cap, strong the kept net (the best validation).",
+            "Every planner plays the same {} episodes a cell (seeds from {}). Budgets are multiples of greedy's work on the game's nets (`Ngreedy`: N times a greedy decision's frames and network evaluations, each evaluation charged the net's cost in frames); every frame a planner simulates and every network evaluation it makes is charged to that budget, which no decision exceeds, and `frames_used` and `net_evals` say what each planner really spent a decision. Real-time cells (`wall_` columns) charge everything a decision does, the network's forward passes included. `diff_vs_rr_dvn` is the mean of the per-episode differences against RR + DVN at the same net and budget, with a bootstrap 95% interval ({} resamples). The nets: one general-recipe run per game; the weaker nets are the snapshots whose validation score is nearest {} of the validation cap, strong the kept net (the best validation).",
             c.episodes, c.eval_seed, c.bootstrap, fractions
         )],
     })
@@ -474,8 +487,8 @@ const REFERENCE: &str = "rollout-dvn:horizon=20";
 
 /// The CSV: one row per cell, with the paired difference against RR + DVN where it exists.
 fn table_csv(cells: &[Cell], c: &Config) -> anyhow::Result<String> {
-    let mut s = String::from(
-        "env,net,planner,budget,mean_hits,ci_lo,ci_hi,at_cap,sim_frames_per_decision,diff_vs_rr_dvn,diff_lo,diff_hi,wall_decisions_per_s\n",
+    let mut s = format!(
+        "env,net,planner,budget,mean_hits,ci_lo,ci_hi,at_cap,sim_frames_per_decision,{SPENT_COLUMNS},diff_vs_rr_dvn,diff_lo,diff_hi,wall_decisions_per_s\n",
     );
     for (i, cell) in cells.iter().enumerate() {
         let (lo, hi) = bootstrap_mean_ci(&cell.hits, c.bootstrap, c.eval_seed ^ i as u64);
@@ -501,7 +514,7 @@ fn table_csv(cells: &[Cell], c: &Config) -> anyhow::Result<String> {
         let wall = matches!(cell.budget, Budget::Ms(_));
         writeln!(
             s,
-            "{},{},{},{},{:.3},{lo:.3},{hi:.3},{:.3},{:.1},{diff},{}",
+            "{},{},{},{},{:.3},{lo:.3},{hi:.3},{:.3},{:.1},{},{diff},{}",
             cell.env,
             cell.net,
             quoted(&cell.planner),
@@ -509,6 +522,7 @@ fn table_csv(cells: &[Cell], c: &Config) -> anyhow::Result<String> {
             cell.report.mean_hits,
             cell.report.at_cap,
             cell.report.sim_frames_per_decision,
+            spent(&cell.report),
             if wall {
                 format!("{:.0}", cell.report.decisions_per_s)
             } else {
@@ -610,7 +624,7 @@ fn chart(cells: &[Cell], budgets: &[Budget], env: &str) -> Chart {
     let frames: Vec<f64> = budgets
         .iter()
         .filter_map(|b| match b {
-            Budget::Frames(f) => Some(*f as f64),
+            Budget::Greedy(m) => Some(*m as f64),
             _ => None,
         })
         .collect();
@@ -637,7 +651,7 @@ fn chart(cells: &[Cell], budgets: &[Budget], env: &str) -> Chart {
         } else {
             frames
                 .iter()
-                .filter_map(|&f| here(Budget::Frames(f as u64)).map(|h| (f, h)))
+                .filter_map(|&f| here(Budget::Greedy(f as u64)).map(|h| (f, h)))
                 .collect()
         };
         if pts.is_empty() {

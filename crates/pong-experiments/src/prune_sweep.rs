@@ -1,7 +1,7 @@
 //! Does fail-state pruning pay? RR + DVN on the slow racket over a sweep of frame budgets, with
 //! no pruning and with each pruning mode, paired over the same episode seeds.
 
-use crate::common::{eval, quoted};
+use crate::common::{eval, quoted, spent, SPENT_COLUMNS};
 use crate::experiment::Io;
 use pong_agents::spec::{Prune, PruneConfig, RolloutAgentConfig};
 use pong_agents::{AgentConfig, Budget, EvalReport, RolloutConfig};
@@ -110,8 +110,8 @@ fn pruning(prune: PruneConfig) -> AgentConfig {
 /// fewer nowhere).
 pub fn run(s: &Sweep, io: &Io) -> anyhow::Result<(Vec<(String, String)>, bool)> {
     let n_prune = s.episodes;
-    let mut sweep = String::from(
-        "budget_frames,prune,mean_hits,se,diff_vs_unpruned,se_diff,sim_frames_per_decision,wall_decisions_per_s\n",
+    let mut sweep = format!(
+        "budget_frames,prune,mean_hits,se,diff_vs_unpruned,se_diff,sim_frames_per_decision,{SPENT_COLUMNS},wall_decisions_per_s\n",
     );
     let mut points: Vec<Vec<(f64, f64)>> = vec![Vec::new(); s.modes.len()];
     let mut paired: Vec<Vec<(u64, f64, f64)>> = vec![Vec::new(); s.modes.len()];
@@ -127,11 +127,12 @@ pub fn run(s: &Sweep, io: &Io) -> anyhow::Result<(Vec<(String, String)>, bool)> 
             };
             writeln!(
                 sweep,
-                "{b},{},{:.4},{:.4},{diff:.4},{se_diff:.4},{:.1},{:.0}",
+                "{b},{},{:.4},{:.4},{diff:.4},{se_diff:.4},{:.1},{},{:.0}",
                 quoted(&mode.label),
                 r.mean_hits,
                 r.stderr_hits(),
                 r.sim_frames_per_decision,
+                spent(&r),
                 r.decisions_per_s
             )?;
             points[k].push((r.sim_frames_per_decision, r.mean_hits));
@@ -248,8 +249,7 @@ mod tests {
                         terminated: true,
                         truncated: false,
                         at_cap: false,
-                        sim_frames: 0,
-                        wall_s: 0.0,
+                        ..Default::default()
                     })
                     .collect(),
             )

@@ -1,6 +1,6 @@
 //! `dqn`: the player of a Q-network, `argmax_a Q(s, a)`.
 
-use super::{agent_seed, argmax, Agent, Ties};
+use super::{agent_seed, argmax, Agent, Ties, Work};
 use crate::value::ValueNet;
 use pong_env::{Game, State, MAX_ACTIONS};
 use rand::SeedableRng;
@@ -12,6 +12,7 @@ pub struct DqnAgent {
     q: ValueNet,
     ties: Ties,
     rng: Pcg64Mcg,
+    work: Work,
 }
 
 impl DqnAgent {
@@ -21,6 +22,7 @@ impl DqnAgent {
             q,
             ties,
             rng: Pcg64Mcg::seed_from_u64(0),
+            work: Work::default(),
         }
     }
 }
@@ -28,11 +30,16 @@ impl DqnAgent {
 impl Agent for DqnAgent {
     fn reset(&mut self, _game: &Game, seed: u64) {
         self.rng = Pcg64Mcg::seed_from_u64(agent_seed(seed));
+        self.work = Work::default();
     }
     fn act(&mut self, game: &Game, state: &State) -> usize {
         let mut q = [0.0f32; MAX_ACTIONS];
         let n = game.n_actions();
         self.q.outputs(game, state, &mut q[..n]);
+        self.work += Work::evals(1, self.q.cost());
         argmax(&q[..n], self.ties, &mut self.rng)
+    }
+    fn work(&self) -> Work {
+        self.work
     }
 }

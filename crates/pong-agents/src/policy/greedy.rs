@@ -1,7 +1,7 @@
 //! `greedy`: the one-step player on a value net (thesis algorithm 7, docs/algorithms.md §3.1):
 //! `argmax_a r(s,a) + γ·V(T(s,a))`, with `V = 0` for a terminated `T(s,a)`.
 
-use super::{agent_seed, argmax, Agent, Ties};
+use super::{agent_seed, argmax, Agent, Ties, Work};
 use crate::value::ValueNet;
 use pong_env::{Game, State, MAX_ACTIONS};
 use rand::{Rng, SeedableRng};
@@ -64,7 +64,7 @@ pub struct GreedyAgent {
     v: ValueNet,
     rule: Greedy,
     rng: Pcg64Mcg,
-    sim: u64,
+    work: Work,
 }
 
 impl GreedyAgent {
@@ -74,7 +74,7 @@ impl GreedyAgent {
             v,
             rule: Greedy::new(gamma, ties),
             rng: Pcg64Mcg::seed_from_u64(0),
-            sim: 0,
+            work: Work::default(),
         }
     }
 }
@@ -82,13 +82,15 @@ impl GreedyAgent {
 impl Agent for GreedyAgent {
     fn reset(&mut self, _game: &Game, seed: u64) {
         self.rng = Pcg64Mcg::seed_from_u64(agent_seed(seed));
-        self.sim = 0;
+        self.work = Work::default();
     }
     fn act(&mut self, game: &Game, state: &State) -> usize {
-        self.sim += game.n_actions() as u64;
+        let n = game.n_actions() as u64;
+        self.work += Work::frames(n);
+        self.work += Work::evals(n, self.v.cost());
         self.rule.action(game, state, &mut self.v, &mut self.rng)
     }
-    fn sim_frames(&self) -> u64 {
-        self.sim
+    fn work(&self) -> Work {
+        self.work
     }
 }

@@ -22,9 +22,65 @@ pub trait Agent: Send {
     fn reset(&mut self, game: &Game, seed: u64);
     /// The joint action to play in `state` (`< game.n_actions()`).
     fn act(&mut self, game: &Game, state: &State) -> usize;
-    /// Frames simulated by the agent's search since the last reset (0 for non-search agents).
+    /// The work the agent's decisions have done since the last reset (nothing for agents that
+    /// neither simulate nor evaluate a network).
+    fn work(&self) -> Work {
+        Work::default()
+    }
+    /// Frames simulated by the agent's search since the last reset.
     fn sim_frames(&self) -> u64 {
-        0
+        self.work().frames
+    }
+}
+
+/// What decisions cost, in the one unit budgets are given in: simulated frames, network
+/// evaluations (a batched call counts each state), and their sum in frames, each evaluation
+/// charged its network's cost in frames ([`crate::value::ValueNet::cost`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct Work {
+    /// Env frames simulated.
+    pub frames: u64,
+    /// States a network evaluated.
+    pub net_evals: u64,
+    /// `frames` plus every evaluation's cost in frames.
+    pub cost: u64,
+}
+
+impl Work {
+    /// `n` simulated frames.
+    pub fn frames(n: u64) -> Work {
+        Work {
+            frames: n,
+            net_evals: 0,
+            cost: n,
+        }
+    }
+    /// `states` evaluations of a network that costs `per_state` frames each.
+    pub fn evals(states: u64, per_state: u64) -> Work {
+        Work {
+            frames: 0,
+            net_evals: states,
+            cost: states * per_state,
+        }
+    }
+}
+
+impl std::ops::AddAssign for Work {
+    fn add_assign(&mut self, o: Work) {
+        self.frames += o.frames;
+        self.net_evals += o.net_evals;
+        self.cost += o.cost;
+    }
+}
+
+impl std::ops::Sub for Work {
+    type Output = Work;
+    fn sub(self, o: Work) -> Work {
+        Work {
+            frames: self.frames - o.frames,
+            net_evals: self.net_evals - o.net_evals,
+            cost: self.cost - o.cost,
+        }
     }
 }
 

@@ -1,6 +1,7 @@
 //! Budgets per decision ([`Budget`]), how a decision's use of it is metered ([`Meter`]), and
 //! the simulated cost a frame ([`SimCost`]).
 
+use crate::policy::Work;
 use std::fmt;
 use std::hint::black_box;
 use std::sync::OnceLock;
@@ -14,15 +15,20 @@ pub enum Budget {
     Time(Duration),
     /// Playouts per decision (RR) or iterations (MCTS).
     Count(u64),
-    /// Simulated frames per decision.
+    /// Frames of work per decision: simulated frames, network evaluations charged at their
+    /// cost in frames.
     Frames(u64),
+    /// Multiples of greedy's work on the same game and network (`4greedy`): `n` one-step
+    /// frames and `n` evaluations of the leaf, `n` the joint actions. A frame budget once the
+    /// game and the leaf are known ([`Budget::in_frames`]).
+    Greedy(u64),
 }
 
 /// Why a budget string was rejected.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 pub enum BudgetError {
     /// Not a number with a unit.
-    #[error("budget `{0}`: expected e.g. 10ms, 500rollouts, 60iters or 20000frames")]
+    #[error("budget `{0}`: expected e.g. 10ms, 500rollouts, 60iters, 20000frames or 4greedy")]
     Malformed(String),
     /// More than a decision may ever be given.
     #[error("budget `{text}`: at most {max} a decision")]
@@ -49,7 +55,8 @@ pub const MAX_COUNT: u64 = 10_000_000;
 pub const MAX_FRAMES: u64 = 1_000_000_000;
 
 impl Budget {
-    /// Parses `10ms`, `500us`, `0.5ms`, `1s`, `250000ns`, `500rollouts`, `60iters`, `20000frames`.
+    /// Parses `10ms`, `500us`, `0.5ms`, `1s`, `250000ns`, `500rollouts`, `60iters`, `20000frames`,
+    /// `4greedy`.
     pub fn parse(text: &str) -> Result<Self, BudgetError> {
         let t = text.trim();
         let split = t
@@ -86,6 +93,12 @@ impl Budget {
                 )?))
             }
             "frames" => return Ok(Budget::Frames(count(MAX_FRAMES, "1000000000 frames")?)),
+            "greedy" => {
+                return Ok(Budget::Greedy(count(
+                    MAX_COUNT,
+                    "10000000 times greedy's work",
+                )?))
+            }
             _ => return Err(bad()),
         };
         if seconds > MAX_TIME.as_secs_f64() {
@@ -100,6 +113,16 @@ impl Budget {
 }
 
 impl Budget {
+    /// The budget with a multiple of greedy's work made frames: greedy's decision in a game of
+    /// `n_actions` joint actions with a leaf costing `leaf` frames an evaluation is `n_actions`
+    /// frames and as many evaluations. Other budgets are themselves.
+    pub fn in_frames(self, n_actions: usize, leaf: u64) -> Budget {
+        match self {
+            Budget::Greedy(m) => Budget::Frames(m.saturating_mul(n_actions as u64 * (1 + leaf))),
+            b => b,
+        }
+    }
+
     /// `ms` milliseconds a decision, as `Budget::parse` reads `{ms}ms`.
     pub fn from_ms(ms: f64) -> Budget {
         Budget::Time(duration_of(ms, "ms", ms / 1e3))
@@ -130,6 +153,7 @@ impl fmt::Display for Budget {
             Budget::Time(d) => write_duration(f, d),
             Budget::Count(n) => write!(f, "{n}iters"),
             Budget::Frames(n) => write!(f, "{n}frames"),
+            Budget::Greedy(n) => write!(f, "{n}greedy"),
         }
     }
 }
@@ -158,38 +182,70 @@ impl<'de> serde::Deserialize<'de> for Budget {
     }
 }
 
-/// Tracks one decision's use of its budget.
+/// Tracks one decision's use of its budget. A frame budget is spent by simulated frames and by
+/// network evaluations, each charged its network's cost in frames, so that planners which call
+/// a network more are charged for it; the search asks [`Meter::left`] before it plays a frame
+/// or calls a network, so that no decision ever spends more than its frame budget.
 #[derive(Clone, Copy, Debug)]
 pub struct Meter {
     budget: Budget,
     start: Instant,
     /// Playouts or iterations done.
     pub count: u64,
-    /// Frames simulated.
-    pub frames: u64,
+    /// Frames, network evaluations and their cost so far.
+    pub work: Work,
 }
 
 impl Meter {
-    /// Starts metering a decision.
+    /// Starts metering a decision of `budget` (a multiple of greedy's work already made frames
+    /// by [`Budget::in_frames`]; unresolved, it counts as that many frames).
     pub fn start(budget: Budget) -> Self {
         Meter {
             budget,
             start: Instant::now(),
             count: 0,
-            frames: 0,
+            work: Work::default(),
         }
     }
     /// Time since the decision began.
     pub fn elapsed(&self) -> Duration {
         self.start.elapsed()
     }
-    /// Whether the budget allows another playout or iteration.
+    /// Counts `n` simulated frames.
+    #[inline]
+    pub fn frames(&mut self, n: u64) {
+        self.work += Work::frames(n);
+    }
+    /// Counts `states` evaluations of a network that costs `per_state` frames each.
+    #[inline]
+    pub fn evals(&mut self, states: u64, per_state: u64) {
+        self.work += Work::evals(states, per_state);
+    }
+    /// Frames of work a frame budget has left after keeping `reserve` aside (`None` for count
+    /// and time budgets).
+    #[inline]
+    pub fn left(&self, reserve: u64) -> Option<u64> {
+        match self.budget {
+            Budget::Frames(n) | Budget::Greedy(n) => {
+                Some(n.saturating_sub(self.work.cost + reserve))
+            }
+            _ => None,
+        }
+    }
+    /// Whether `cost` more frames of work fit in the budget: always under count and time
+    /// budgets (they end by [`Meter::more`]).
+    #[inline]
+    pub fn fits(&self, cost: u64) -> bool {
+        self.left(0).is_none_or(|left| cost <= left)
+    }
+    /// Whether a count or time budget allows another playout or iteration (a frame budget:
+    /// whether any of it is left; the search asks [`Meter::fits`] for what it means to do).
     #[inline]
     pub fn more(&self) -> bool {
         match self.budget {
             Budget::Time(d) => self.start.elapsed() < d,
             Budget::Count(n) => self.count < n,
-            Budget::Frames(n) => self.frames < n,
+            Budget::Frames(n) | Budget::Greedy(n) => self.work.cost < n,
         }
     }
 }
@@ -304,12 +360,17 @@ mod tests {
         assert_eq!(Budget::parse("500rollouts").unwrap(), Budget::Count(500));
         assert_eq!(Budget::parse("60iters").unwrap(), Budget::Count(60));
         assert_eq!(Budget::parse("20000frames").unwrap(), Budget::Frames(20000));
+        assert_eq!(Budget::parse("4greedy").unwrap(), Budget::Greedy(4));
+        // Four greedy decisions on double pong (9 joint actions) with a 7-frame leaf.
+        assert_eq!(Budget::Greedy(4).in_frames(9, 7), Budget::Frames(4 * 9 * 8));
+        assert_eq!(Budget::Count(5).in_frames(9, 7), Budget::Count(5));
         for bad in [
             "",
             "ms",
             "10",
             "-3ms",
             "1.5frames",
+            "0.5greedy",
             "10parsecs",
             "nanms",
             "infms",

@@ -28,11 +28,14 @@
 //! Budgets: `N` is the simulation count of a count budget; for frame and time budgets, every
 //! considered action gets its first simulation, `N` is then projected from what that first
 //! sweep cost, and projected again after every round from the simulations so far (frames are
-//! reproducible, time is not); simulations stop when the budget is spent.
+//! reproducible, time is not); simulations stop when the budget is spent. `V(root)` is one
+//! network evaluation; under a frame budget a simulation stops where its next frame would cross
+//! the budget (what the considered actions still without a simulation need kept aside), and is
+//! valued there by the leaf.
 
-use super::rollout::{random_playout, LEAF_BATCH};
+use super::rollout::{allowance, random_playout, LEAF_BATCH};
 use super::{Budget, Carry, Leaf, Meter, SimCost, DEFAULT_BUDGET, DEFAULT_GAMMA, DEFAULT_HORIZON};
-use crate::policy::Agent;
+use crate::policy::{Agent, Work};
 use pong_env::{Game, State, MAX_ACTIONS};
 use rand::RngExt;
 use rand_pcg::Pcg64Mcg;
@@ -213,7 +216,9 @@ pub(crate) trait Simulations {
     /// from the cost of the first `done` simulations otherwise (`None` before any ran).
     fn total(&self, done: u64) -> Option<u64>;
     /// Runs one simulation of root action `a`; its return reaches `stats` now or at `flush`.
-    fn simulate(&mut self, a: usize, stats: &mut RootStats);
+    /// `owed`: how many considered actions after `a` still wait for their first simulation (a
+    /// frame budget keeps their cost aside).
+    fn simulate(&mut self, a: usize, owed: usize, stats: &mut RootStats);
     /// Records every simulation still pending.
     fn flush(&mut self, stats: &mut RootStats);
 }
@@ -247,14 +252,15 @@ pub(crate) fn sequential_halving(
         let mut per = total.map_or(1, |t| visits_per_round(k, m, t));
         let mut sweep = 0;
         while sweep < per {
-            for &a in &order[..m] {
+            for (i, &a) in order[..m].iter().enumerate() {
                 // A frame or time budget's first sweep always runs (its total is not known
                 // yet), as RR gives every root action its first playout.
                 let allowed = total.is_none_or(|t| done < t && sims.more(done));
                 if done > 0 && !allowed {
                     break 'rounds;
                 }
-                sims.simulate(a, stats);
+                let owed = if total.is_none() { m - i - 1 } else { 0 };
+                sims.simulate(a, owed, stats);
                 done += 1;
             }
             sweep += 1;
@@ -303,23 +309,28 @@ struct Playouts<'a> {
     game: &'a Game,
     root: &'a State,
     meter: Meter,
+    /// The budget, in frames where it was a multiple of greedy's work.
+    budget: Budget,
     leaves: [State; LEAF_BATCH],
-    owners: [(usize, f32); LEAF_BATCH],
+    /// Root action, return and the leaf's weight `γ^t`.
+    owners: [(usize, f32, f32); LEAF_BATCH],
     pending: usize,
-    weight: f32,
+    /// Simulations started, per root action.
+    started: [u32; MAX_ACTIONS],
 }
 
 impl Simulations for Playouts<'_> {
     fn more(&self, _done: u64) -> bool {
-        self.meter.more()
+        self.meter.more() && self.meter.fits(1 + self.leaf.cost())
     }
     fn total(&self, done: u64) -> Option<u64> {
-        match self.cfg.budget {
+        match self.budget {
             Budget::Count(n) => Some(n),
             _ if done == 0 => None,
-            Budget::Frames(f) => {
-                let per = (self.meter.frames as f64 / done as f64).max(1.0);
-                Some(done + (f.saturating_sub(self.meter.frames) as f64 / per) as u64)
+            Budget::Frames(f) | Budget::Greedy(f) => {
+                let spent = self.meter.work.cost;
+                let per = (spent as f64 / done as f64).max(1.0);
+                Some(done + (f.saturating_sub(spent) as f64 / per) as u64)
             }
             Budget::Time(d) => {
                 let used = self.meter.elapsed().as_secs_f64();
@@ -329,28 +340,33 @@ impl Simulations for Playouts<'_> {
             }
         }
     }
-    fn simulate(&mut self, a: usize, stats: &mut RootStats) {
-        let (ret, s, alive) = random_playout(
+    fn simulate(&mut self, a: usize, owed: usize, stats: &mut RootStats) {
+        let leaf = self.leaf.cost();
+        let first = self.started[a] == 0;
+        self.started[a] += 1;
+        let allowed = allowance(&self.meter, first, owed as u64 * (1 + leaf), leaf);
+        let horizon = self.cfg.horizon.min(allowed.min(u32::MAX as u64) as u32);
+        let p = random_playout(
             self.game,
             self.root,
             a,
-            self.cfg.horizon,
+            horizon,
             self.gamma,
             &self.cfg.cost,
             self.rng,
             &mut self.meter,
         );
         self.meter.count += 1;
-        match (&*self.leaf, alive) {
-            (Leaf::Zero, _) | (_, false) => stats.record(a, ret),
-            _ => {
-                self.leaves[self.pending] = s;
-                self.owners[self.pending] = (a, ret);
-                self.pending += 1;
-                if self.pending == LEAF_BATCH {
-                    self.flush(stats);
-                }
-            }
+        if !(p.alive && self.leaf.evaluates()) {
+            stats.record(a, p.ret);
+            return;
+        }
+        self.meter.evals(1, leaf);
+        self.leaves[self.pending] = p.last;
+        self.owners[self.pending] = (a, p.ret, self.gamma.powi(p.frames as i32));
+        self.pending += 1;
+        if self.pending == LEAF_BATCH {
+            self.flush(stats);
         }
     }
     fn flush(&mut self, stats: &mut RootStats) {
@@ -361,8 +377,8 @@ impl Simulations for Playouts<'_> {
         let mut values = [0.0f32; LEAF_BATCH];
         self.leaf
             .values(self.game, &self.leaves[..m], &mut values[..m]);
-        for (&(a, ret), v) in self.owners[..m].iter().zip(&values[..m]) {
-            stats.record(a, ret + self.weight * v);
+        for (&(a, ret, weight), v) in self.owners[..m].iter().zip(&values[..m]) {
+            stats.record(a, ret + weight * v);
         }
         self.pending = 0;
     }
@@ -390,6 +406,14 @@ impl GumbelAgent {
         self.carry = c;
     }
 
+    /// The least budget a decision can be given in `game`: `V(root)` and every considered
+    /// action's one-step value (a frame and a leaf each).
+    pub fn cheapest(&self, game: &Game) -> u64 {
+        let k = self.cfg.k.clamp(1, game.n_actions()) as u64;
+        let leaf = self.leaf.cost();
+        leaf + k * (1 + leaf)
+    }
+
     /// Searches from `root` and returns the move.
     pub fn search(&mut self, game: &Game, root: &State) -> usize {
         let na = game.n_actions();
@@ -399,9 +423,13 @@ impl GumbelAgent {
             let u: f64 = self.carry.rng.random::<f64>().clamp(1e-300, 1.0 - 1e-16);
             *v = self.cfg.gumbel_scale * (-(-u.ln()).ln()) as f32;
         }
-        let raw = match self.leaf {
-            Leaf::Zero => 0.0,
-            _ => self.leaf.value(game, root),
+        let budget = self.cfg.budget.in_frames(na, self.leaf.cost());
+        let mut meter = Meter::start(budget);
+        let raw = if self.leaf.evaluates() {
+            meter.evals(1, self.leaf.cost());
+            self.leaf.value(game, root)
+        } else {
+            0.0
         };
         let mut stats = RootStats::new(na, g, raw);
         let mut sims = Playouts {
@@ -411,11 +439,12 @@ impl GumbelAgent {
             rng: &mut self.carry.rng,
             game,
             root,
-            meter: Meter::start(self.cfg.budget),
+            meter,
+            budget,
             leaves: [State::default(); LEAF_BATCH],
-            owners: [(0, 0.0); LEAF_BATCH],
+            owners: [(0, 0.0, 0.0); LEAF_BATCH],
             pending: 0,
-            weight: self.gamma.powi(self.cfg.horizon as i32),
+            started: [0; MAX_ACTIONS],
         };
         let a = sequential_halving(
             &mut stats,
@@ -424,7 +453,7 @@ impl GumbelAgent {
             &mut sims,
             |_| {},
         );
-        self.carry.sim += sims.meter.frames;
+        self.carry.work += sims.meter.work;
         self.root = stats;
         a
     }
@@ -437,8 +466,8 @@ impl Agent for GumbelAgent {
     fn act(&mut self, game: &Game, state: &State) -> usize {
         self.search(game, state)
     }
-    fn sim_frames(&self) -> u64 {
-        self.carry.sim
+    fn work(&self) -> Work {
+        self.carry.work
     }
 }
 
@@ -462,7 +491,7 @@ mod tests {
         fn total(&self, _done: u64) -> Option<u64> {
             Some(self.n)
         }
-        fn simulate(&mut self, a: usize, stats: &mut RootStats) {
+        fn simulate(&mut self, a: usize, _owed: usize, stats: &mut RootStats) {
             self.done += 1;
             stats.record(a, self.q[a]);
         }
@@ -608,12 +637,14 @@ mod tests {
             cfg.horizon = 20;
             let mut a = GumbelAgent::new(cfg, Leaf::Trivial);
             a.reset(&game, 5);
-            (a.search(&game, &s), a.root, a.sim_frames())
+            (a.search(&game, &s), a.root, a.work())
         };
-        let (m, root, frames) = run();
-        assert_eq!(run(), (m, root, frames));
-        // 2 000 frames of 20: 100 simulations, the first sweep planning the rest.
-        assert_eq!(root.n[..3].iter().sum::<u32>(), 100);
-        assert_eq!(frames, 2000);
+        let (m, root, work) = run();
+        assert_eq!(run(), (m, root, work));
+        // 2 000 frames of work, a simulation 20 frames and its leaf (one frame for the
+        // stand-in), V(root) one more: 95 simulations, the first sweep planning the rest.
+        assert_eq!(root.n[..3].iter().sum::<u32>(), 95);
+        assert_eq!(work.cost, 1996);
+        assert_eq!((work.frames, work.net_evals), (1900, 96));
     }
 }

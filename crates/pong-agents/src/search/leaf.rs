@@ -13,6 +13,10 @@ pub trait LeafValue: Send + Sync + fmt::Debug {
     fn values(&mut self, game: &Game, states: &[State], out: &mut [f32]);
     /// A copy of this value function, for another agent.
     fn box_clone(&self) -> Box<dyn LeafValue>;
+    /// What valuing one state costs a search's budget, in simulated frames (one unless said).
+    fn cost(&self) -> u64 {
+        1
+    }
 }
 
 impl Clone for Box<dyn LeafValue> {
@@ -66,6 +70,24 @@ impl Leaf {
         F: Fn(&Game, &State) -> f32 + Clone + Send + Sync + 'static,
     {
         Leaf::Custom(Box::new(FnLeaf(v)))
+    }
+
+    /// Whether the leaf is valued at all (every variant but [`Leaf::Zero`]): only then does a
+    /// search evaluate it, and count and charge the evaluation.
+    #[inline]
+    pub fn evaluates(&self) -> bool {
+        !matches!(self, Leaf::Zero)
+    }
+
+    /// What valuing one state costs, in simulated frames: the network's cost
+    /// ([`ValueNet::cost`]), one frame for the stand-in, nothing for [`Leaf::Zero`].
+    pub fn cost(&self) -> u64 {
+        match self {
+            Leaf::Zero => 0,
+            Leaf::Dvn(v) => v.cost(),
+            Leaf::Trivial => 1,
+            Leaf::Custom(v) => v.cost(),
+        }
     }
 
     /// `V(s)`.

@@ -9,16 +9,21 @@
 //! leaves, as in the thesis) or not yet expanded; expand it — all joint actions at once, each
 //! child's value `r + γ·V(s)` (`r` for a terminal child) computed in one batched call of the
 //! leaf value — and back its value up: a node's return is `r(edge into it) + γ·(return below)`.
-//! The move is the root child with the most visits, or (`final=q`) the best Q.
+//! The move is the root child with the most visits (among as many, the best Q; an unvisited
+//! child's Q is its own estimate), or (`final=q`) the best Q. Every iteration is paid for
+//! before it starts (an expansion's frames and leaf values), so a frame budget is never
+//! crossed; the root's own expansion (every action's one-step value) is always made.
 //!
 //! Beyond the thesis: `reuse=true` keeps the chosen child's subtree for the next decision, and
 //! `norm=true` min-max normalises Q to [0, 1] inside UCB (over the values backed up so far), so
 //! that `c` need not match the reward scale (±100). Nothing allocates per iteration once the
 //! arrays have grown to the budget.
 
+use super::rollout::random_playout;
 use super::{Budget, Carry, Leaf, Meter, Pruner, SimCost, DEFAULT_BUDGET, DEFAULT_GAMMA};
-use crate::policy::{argmax, Agent, Ties};
+use crate::policy::{argmax, Agent, Ties, Work};
 use pong_env::{Game, State, MAX_ACTIONS};
+use rand::RngExt;
 
 /// The root's node id.
 pub const ROOT: u32 = 0;
@@ -212,6 +217,9 @@ pub struct MctsAgent {
     /// Fail-state pruning at expansion (`prune=true`), of the root only (`prune=root`).
     pruner: Option<Pruner>,
     prune_everywhere: bool,
+    /// Without a leaf value: the frames of the random playout that values a new node (its
+    /// discounted return), or `None` for the zero value.
+    playout: Option<u32>,
 }
 
 impl MctsAgent {
@@ -231,7 +239,21 @@ impl MctsAgent {
             queue: Vec::new(),
             pruner: None,
             prune_everywhere: false,
+            playout: None,
         }
+    }
+
+    /// Values a new node by a random playout of `horizon` frames from it (its discounted
+    /// return) where the leaf is [`Leaf::Zero`]: classic MCTS's leaf evaluation, its frames
+    /// charged to the budget.
+    pub fn with_playout_leaf(mut self, horizon: u32) -> Self {
+        self.playout = Some(horizon);
+        self
+    }
+
+    /// The playout horizon valuing new nodes, if a playout does.
+    fn playout_horizon(&self) -> Option<u32> {
+        self.playout.filter(|_| !self.leaf.evaluates())
     }
 
     /// Its settings, to change between decisions (the thesis's training switches `c` and the
@@ -305,10 +327,22 @@ impl MctsAgent {
             rec.leaf = st.terminated || self.tree.state[id].hits > parent.hits;
             term[a] = st.terminated;
         }
-        meter.frames += n as u64;
+        meter.frames(n as u64);
         let f = first as usize;
+        if self.leaf.evaluates() {
+            meter.evals(n as u64, self.leaf.cost());
+        }
         self.leaf
             .values(game, &self.tree.state[f..f + n], &mut values[..n]);
+        if let Some(horizon) = self.playout_horizon() {
+            for a in (0..n).filter(|&a| !term[a]) {
+                let first = self.carry.rng.random_range(0..n);
+                let s = self.tree.state[f + a];
+                let (g, cost) = (self.gamma, &self.cfg.cost);
+                let rng = &mut self.carry.rng;
+                values[a] = random_playout(game, &s, first, horizon, g, cost, rng, meter).ret;
+            }
+        }
         for a in 0..n {
             let rec = &mut self.tree.node[f + a];
             rec.value = if term[a] {
@@ -323,7 +357,8 @@ impl MctsAgent {
             .filter(|_| self.prune_everywhere || node == ROOT)
         {
             let mut keep = [true; MAX_ACTIONS];
-            p.keep(game, &self.tree.state[f..f + n], &term[..n], &mut keep[..n]);
+            let states = &self.tree.state[f..f + n];
+            p.keep(game, states, &term[..n], &mut keep[..n], meter);
             for a in 0..n {
                 self.tree.node[f + a].pruned = !keep[a];
             }
@@ -462,10 +497,27 @@ impl MctsAgent {
         std::mem::swap(&mut self.tree, &mut self.spare);
     }
 
+    /// The most an iteration can cost: an expansion's frames and leaf values (and F's
+    /// judgements, when `pruning`).
+    fn iteration_cost(&self, game: &Game, pruning: bool) -> u64 {
+        let n = game.n_actions() as u64;
+        let prune = match &self.pruner {
+            Some(p) if pruning => n * p.cost(),
+            _ => 0,
+        };
+        let leaf = self.playout_horizon().map_or(self.leaf.cost(), u64::from);
+        n * (1 + leaf) + prune
+    }
+
+    /// The least budget a decision can be given in `game`: the root's expansion.
+    pub fn cheapest(&self, game: &Game) -> u64 {
+        self.iteration_cost(game, self.pruner.is_some())
+    }
+
     /// Searches from `root` and returns the move.
     pub fn search(&mut self, game: &Game, root: &State) -> usize {
         let n = game.n_actions();
-        let mut meter = Meter::start(self.cfg.budget);
+        let mut meter = Meter::start(self.cfg.budget.in_frames(n, self.leaf.cost()));
         let reusable = self.cfg.reuse
             && self.chosen.is_some_and(|c| {
                 (c as usize) < self.tree.len() && self.tree.state[c as usize] == *root
@@ -479,13 +531,14 @@ impl MctsAgent {
                 self.q_max = f32::NEG_INFINITY;
             }
         }
+        // The root's expansion is the cheapest complete decision (every root action's one-step
+        // value): it is always made.
         if self.tree.node[ROOT as usize].first_child == UNEXPANDED {
             self.expand(game, ROOT, &mut meter);
         }
         let mut iterations = 0u64;
-        // Every root child is visited once before the budget counts (UCB visits unvisited
-        // children first, so this is the first n iterations).
-        while iterations < n as u64 || meter.more() {
+        let iteration = self.iteration_cost(game, self.prune_everywhere);
+        while meter.more() && meter.fits(iteration) {
             let mut node = ROOT;
             while !self.tree.node[node as usize].leaf
                 && self.tree.node[node as usize].first_child != UNEXPANDED
@@ -495,27 +548,37 @@ impl MctsAgent {
             if !self.tree.node[node as usize].leaf {
                 self.expand(game, node, &mut meter);
             } else {
-                // A leaf simulates nothing; charged one frame, so that a frame budget ends
-                // even when every path of the tree ends in hits and misses.
-                meter.frames += 1;
+                // A descent to a leaf simulates nothing; it is charged a frame of work, so that
+                // a frame budget ends even when every path of the tree ends in hits and misses.
+                meter.work.cost += 1;
             }
             self.backup(node);
             iterations += 1;
             meter.count += 1;
         }
         self.iterations = iterations;
-        self.carry.sim += meter.frames;
+        self.carry.work += meter.work;
         let first = self.tree.node[ROOT as usize].first_child;
+        let children = &self.tree.node[first as usize..first as usize + n];
+        let most = children
+            .iter()
+            .filter(|c| !c.pruned)
+            .map(|c| c.visits)
+            .max()
+            .unwrap_or(0);
         let mut scores = [0.0f32; MAX_ACTIONS];
-        for a in 0..n {
-            let c = first + a as u32;
-            scores[a] = match self.cfg.final_move {
-                _ if self.tree.node[c as usize].pruned => f32::NEG_INFINITY,
-                FinalMove::Visits => self.tree.node[c as usize].visits as f32,
-                FinalMove::Q => match self.cfg.backup {
-                    Backup::Mean => self.tree.q(c),
-                    Backup::Max => self.tree.node[c as usize].value_sum,
-                },
+        for (score, c) in scores.iter_mut().zip(children) {
+            // A child never visited is judged by its own estimate `r + γ·V(s)`.
+            let q = if c.visits == 0 {
+                c.value
+            } else {
+                self.node_q(c)
+            };
+            *score = match self.cfg.final_move {
+                _ if c.pruned => f32::NEG_INFINITY,
+                // The most visited; among as many visits, the best value.
+                FinalMove::Visits if c.visits < most => f32::NEG_INFINITY,
+                FinalMove::Visits | FinalMove::Q => q,
             };
         }
         let a = argmax(&scores[..n], self.cfg.ties, &mut self.carry.rng);
@@ -533,8 +596,8 @@ impl Agent for MctsAgent {
     fn act(&mut self, game: &Game, state: &State) -> usize {
         self.search(game, state)
     }
-    fn sim_frames(&self) -> u64 {
-        self.carry.sim
+    fn work(&self) -> Work {
+        self.carry.work
     }
 }
 
@@ -571,7 +634,8 @@ mod tests {
     }
 
     /// A frame budget ends even when every root child is a leaf (nothing left to expand): each
-    /// iteration that ends on a leaf costs one frame.
+    /// iteration that ends on a leaf costs one frame of work, and none starts unless an
+    /// expansion's three frames would still fit.
     #[test]
     fn a_frame_budget_ends_when_every_path_is_a_leaf() {
         let (game, s) = crate::search::falling_ball(225.0, 172.0);
@@ -579,9 +643,17 @@ mod tests {
         m.cfg.budget = Budget::Frames(40);
         m.reset(&game, 1);
         assert_eq!(m.search(&game, &s), 2);
-        // 3 frames expanding the root, then one a leaf-bound iteration.
-        assert_eq!(m.iterations, 37);
+        // 3 frames expanding the root, then one a leaf-bound iteration while 3 are left.
+        assert_eq!(m.iterations, 35);
         assert_eq!(m.tree.len(), 4);
+        assert_eq!(
+            m.work(),
+            Work {
+                frames: 3,
+                net_evals: 0,
+                cost: 38
+            }
+        );
     }
 
     /// Two levels, worked by hand: the ball lands in two frames at x = 250 with the racket at

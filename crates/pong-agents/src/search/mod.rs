@@ -5,9 +5,15 @@
 //!
 //! Budgets per decision ([`Budget`]): wall-clock time, rollouts, simulated frames, or MCTS
 //! iterations. Frame and iteration budgets are bit-for-bit reproducible; time budgets are
-//! realistic. A time budget is checked before each playout or iteration, so a decision may
-//! overrun by one. [`SimCost`] adds a fixed amount of busy CPU work to every simulated frame
+//! realistic. A frame budget is spent by frames and network evaluations alike (each charged
+//! its network's cost in frames) and never exceeded: a playout that would cross it stops there
+//! and is valued by the leaf. A time budget is checked before each playout or iteration, so a
+//! decision may overrun it by one. Whatever the budget, every root action gets a value: when
+//! the budget is spent before an action has one, it gets the one-step value `r + γ·V(s')`,
+//! and a budget below that cheapest complete decision is refused when the agent is built. [`SimCost`] adds a fixed amount of busy CPU work to every simulated frame
 //! (the thesis's stress-test dummy loop), calibrated once per process.
+
+use crate::policy::Work;
 
 mod budget;
 pub mod gumbel;
@@ -26,13 +32,14 @@ pub use prune::Pruner;
 pub use rollout::{RolloutAgent, RolloutConfig};
 
 /// What a search agent carries from one decision to the next besides its settings and its
-/// tree: its random generator and the frames it has simulated.
+/// tree: its random generator and the work it has done.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Carry {
     /// The agent's own generator.
     pub rng: rand_pcg::Pcg64Mcg,
-    /// Frames simulated since the last reset.
-    pub sim: u64,
+    /// Frames simulated and network evaluations since the last reset.
+    #[serde(default)]
+    pub work: Work,
 }
 
 impl Carry {
@@ -42,7 +49,7 @@ impl Carry {
         use rand::SeedableRng;
         Carry {
             rng: rand_pcg::Pcg64Mcg::seed_from_u64(crate::policy::agent_seed(seed)),
-            sim: 0,
+            work: Work::default(),
         }
     }
 }
@@ -52,7 +59,7 @@ impl Default for Carry {
         use rand::SeedableRng;
         Carry {
             rng: rand_pcg::Pcg64Mcg::seed_from_u64(0),
-            sim: 0,
+            work: Work::default(),
         }
     }
 }

@@ -1,6 +1,7 @@
 //! Fail-state pruning: removing the actions whose successor the fail-state network calls
 //! doomed.
 
+use super::Meter;
 use crate::value::ValueNet;
 use pong_env::{Game, State};
 
@@ -24,22 +25,35 @@ impl Pruner {
         }
     }
 
+    /// What one F evaluation costs, in simulated frames.
+    pub fn cost(&self) -> u64 {
+        self.f.cost()
+    }
+
     /// Whether F calls the successor `s` a fail state (or it `terminated`): the action into it
     /// would be pruned.
-    pub fn flags(&mut self, game: &Game, s: &State, terminated: bool) -> bool {
-        terminated || self.f.value(game, s) >= self.threshold
+    /// The evaluation is counted in `meter`.
+    pub fn flags(&mut self, game: &Game, s: &State, terminated: bool, meter: &mut Meter) -> bool {
+        if terminated {
+            return true;
+        }
+        meter.evals(1, self.f.cost());
+        self.f.value(game, s) >= self.threshold
     }
 
     /// Which of the successors `succ` (with their `terminated` flags) to keep, into `keep`;
-    /// returns how many are kept (all of them if F would remove every one).
+    /// returns how many are kept (all of them if F would remove every one). The evaluations are
+    /// counted in `meter`.
     pub fn keep(
         &mut self,
         game: &Game,
         succ: &[State],
         terminated: &[bool],
         keep: &mut [bool],
+        meter: &mut Meter,
     ) -> usize {
         let n = succ.len();
+        meter.evals(n as u64, self.f.cost());
         self.f.values(game, succ, &mut self.scores[..n]);
         let mut kept = 0;
         for a in 0..n {

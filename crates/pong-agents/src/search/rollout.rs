@@ -1,10 +1,12 @@
 //! Random rollout (RR), thesis algorithm 6, and RR + DVN, algorithm 8 (docs/algorithms.md §4).
 //!
 //! Each playout starts at the root with a first action taken round-robin (so every root
-//! action gets a playout before any gets two, and each gets its first one even past the
-//! budget), then plays uniformly random joint actions until the horizon D (frames, the first
-//! included) or termination. Its return is `Σ_t γ^t r_t`, plus `γ^D·V(s_D)` when it reaches
-//! the horizon alive (RR + DVN). `q(s0, a0)` is the running mean of the returns of the playouts
+//! action gets a playout before any gets two), then plays uniformly random joint actions until
+//! the horizon D (frames, the first included) or termination. Its return is `Σ_t γ^t r_t`, plus
+//! `γ^t·V(s_t)` when it ends alive after t frames (RR + DVN): at the horizon, or earlier where
+//! the next frame would cross a frame budget (the budget keeps aside the leaf's evaluation and
+//! one frame and leaf for each root action still without a playout, so that every root action
+//! gets at least its one-step value and no decision spends more than its budget). `q(s0, a0)` is the running mean of the returns of the playouts
 //! that began with `a0`; the agent plays `argmax q` (ties per [`Ties`]). Playouts ignore
 //! `hit_cap` and `max_steps`. RR + DVN evaluates the leaves of up to [`LEAF_BATCH`] playouts in
 //! one batched forward pass.
@@ -12,7 +14,7 @@
 use super::{
     Budget, Carry, Leaf, Meter, Pruner, SimCost, DEFAULT_BUDGET, DEFAULT_GAMMA, DEFAULT_HORIZON,
 };
-use crate::policy::{argmax, Agent, Ties};
+use crate::policy::{argmax, Agent, Ties, Work};
 use pong_env::{Game, State, MAX_ACTIONS};
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;
@@ -62,10 +64,21 @@ impl RolloutConfig {
     }
 }
 
+/// How a playout ended.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Playout {
+    /// Discounted return `Σ_t γ^t r_t`.
+    pub ret: f32,
+    /// The last state.
+    pub last: State,
+    /// Alive at its end: then the caller adds `γ^frames·V(last)`.
+    pub alive: bool,
+    /// Frames played.
+    pub frames: u32,
+}
+
 /// One playout from `root`: first action `a0`, then uniformly random joint actions from `rng`
 /// until `horizon` frames or termination, each frame paying `cost` and counted in `meter`.
-/// Returns the discounted return `Σ_t γ^t r_t`, the last state and whether it is alive at the
-/// horizon (then the caller adds `γ^horizon·V(last)`).
 #[allow(clippy::too_many_arguments)]
 #[inline]
 pub(crate) fn random_playout(
@@ -77,7 +90,7 @@ pub(crate) fn random_playout(
     cost: &SimCost,
     rng: &mut Pcg64Mcg,
     meter: &mut Meter,
-) -> (f32, State, bool) {
+) -> Playout {
     let n = game.n_actions() as u64;
     let mut s = *root;
     let (mut ret, mut disc) = (0.0f32, 1.0f32);
@@ -88,14 +101,42 @@ pub(crate) fn random_playout(
         }
         let st = game.step(&mut s, a);
         cost.pay();
-        meter.frames += 1;
+        meter.frames(1);
         ret += disc * st.reward as f32;
         disc *= gamma;
         if st.terminated {
-            return (ret, s, false);
+            return Playout {
+                ret,
+                last: s,
+                alive: false,
+                frames: step + 1,
+            };
         }
     }
-    (ret, s, true)
+    Playout {
+        ret,
+        last: s,
+        alive: true,
+        frames: horizon,
+    }
+}
+
+/// The frames of work the next playout may spend on itself, the leaf it may need (`leaf`)
+/// and what later root actions are `owed` kept aside: what a frame budget has left, or while
+/// a count or time budget lasts no limit. A root action's first playout (`first`) always gets
+/// at least its first frame.
+#[inline]
+pub(crate) fn allowance(meter: &Meter, first: bool, owed: u64, leaf: u64) -> u64 {
+    let left = match meter.left(owed + leaf) {
+        Some(left) => left,
+        None if meter.more() => u64::MAX,
+        None => 0,
+    };
+    if first {
+        left.max(1)
+    } else {
+        left
+    }
 }
 
 /// The RR / RR + DVN player.
@@ -157,9 +198,9 @@ impl RolloutAgent {
             self.cfg.cost.pay();
             term[a] = steps[a].terminated;
         }
-        meter.frames += n as u64;
+        meter.frames(n as u64);
         match &mut self.pruner {
-            Some(p) => p.keep(game, &succ[..n], &term[..n], keep),
+            Some(p) => p.keep(game, &succ[..n], &term[..n], keep, meter),
             None => {
                 keep[..n].fill(true);
                 n
@@ -167,66 +208,110 @@ impl RolloutAgent {
         }
     }
 
-    /// One playout from `root` with first action `a0`: its discounted return, the leaf state and
-    /// whether it reached the horizon alive (then `γ^D` is the leaf's weight).
+    /// One playout from `root` with first action `a0`, spending at most `allowance` frames
+    /// of work (frames, and F's evaluations inside pruned playouts).
     #[inline]
     fn playout(
         &mut self,
         game: &Game,
         root: &State,
         a0: usize,
+        allowance: u64,
         meter: &mut Meter,
-    ) -> (f32, State, bool) {
+    ) -> Playout {
+        let horizon = self.cfg.horizon.min(allowance.min(u32::MAX as u64) as u32);
         if !(self.prune_playouts && self.pruner.is_some()) {
-            let (h, g, cost) = (self.cfg.horizon, self.gamma, self.cfg.cost);
-            return random_playout(game, root, a0, h, g, &cost, &mut self.carry.rng, meter);
+            let (g, cost) = (self.gamma, self.cfg.cost);
+            return random_playout(
+                game,
+                root,
+                a0,
+                horizon,
+                g,
+                &cost,
+                &mut self.carry.rng,
+                meter,
+            );
         }
+        let start = meter.work.cost;
         let mut s = *root;
         let (mut ret, mut disc) = (0.0f32, 1.0f32);
-        for step in 0..self.cfg.horizon {
+        for step in 0..horizon {
             let st = if step > 0 {
-                self.pruned_step(game, &mut s, meter)
+                let room = allowance.saturating_sub(meter.work.cost - start);
+                match self.pruned_step(game, &mut s, room, meter) {
+                    Some(st) => st,
+                    None => {
+                        return Playout {
+                            ret,
+                            last: s,
+                            alive: true,
+                            frames: step,
+                        }
+                    }
+                }
             } else {
                 let st = game.step(&mut s, a0);
                 self.cfg.cost.pay();
-                meter.frames += 1;
+                meter.frames(1);
                 st
             };
             ret += disc * st.reward as f32;
             disc *= self.gamma;
             if st.terminated {
-                return (ret, s, false);
+                return Playout {
+                    ret,
+                    last: s,
+                    alive: false,
+                    frames: step + 1,
+                };
             }
         }
-        (ret, s, true)
+        Playout {
+            ret,
+            last: s,
+            alive: true,
+            frames: horizon,
+        }
     }
 
     /// One playout step among the actions F keeps, by rejection: actions are tried in a
-    /// random order, each stepped (a simulated frame), until F keeps one; the first kept one of
-    /// a random order is uniform among the kept, and when F keeps none the last tried (uniform
-    /// among all) is taken. A step costs `1 + (rejected tries)` frames instead of one per
-    /// action.
-    fn pruned_step(&mut self, game: &Game, s: &mut State, meter: &mut Meter) -> pong_env::Step {
+    /// random order, each stepped (a simulated frame) and judged by F (an evaluation), until F
+    /// keeps one; the first kept one of a random order is uniform among the kept, and when F
+    /// keeps none the last tried (uniform among all) is taken. `None` when the next try would
+    /// cost more than `room` frames of work: the playout ends before this step.
+    fn pruned_step(
+        &mut self,
+        game: &Game,
+        s: &mut State,
+        room: u64,
+        meter: &mut Meter,
+    ) -> Option<pong_env::Step> {
         let n = game.n_actions();
+        let try_cost = 1 + self.pruner.as_ref().map_or(0, Pruner::cost);
+        let start = meter.work.cost;
         let mut order = [0usize; MAX_ACTIONS];
         for (i, o) in order[..n].iter_mut().enumerate() {
             *o = i;
         }
         for i in 0..n {
+            if meter.work.cost - start + try_cost > room {
+                return None;
+            }
             // Fisher–Yates, drawn lazily: position i gets a uniform pick of the rest.
             let j = i + ((self.carry.rng.next_u32() as u64 * (n - i) as u64) >> 32) as usize;
             order.swap(i, j);
             let mut t = *s;
             let st = game.step(&mut t, order[i]);
             self.cfg.cost.pay();
-            meter.frames += 1;
+            meter.frames(1);
             let flagged = match &mut self.pruner {
-                Some(p) => p.flags(game, &t, st.terminated),
+                Some(p) => p.flags(game, &t, st.terminated, meter),
                 None => false,
             };
             if !flagged || i + 1 == n {
                 *s = t;
-                return st;
+                return Some(st);
             }
         }
         unreachable!("the last action is always taken")
@@ -254,14 +339,23 @@ impl RolloutAgent {
         self.q[a0] += (g - self.q[a0]) / self.n[a0] as f32;
     }
 
-    /// Evaluates deferred leaves in one batch and records their playouts.
-    fn flush(&mut self, game: &Game, leaves: &[State], owners: &[(usize, f32)], weight: f32) {
+    /// Evaluates deferred leaves in one batch and records their playouts (`owners`: root
+    /// action, return and the leaf's weight `γ^t`).
+    fn flush(&mut self, game: &Game, leaves: &[State], owners: &[(usize, f32, f32)]) {
         let mut values = [0.0f32; LEAF_BATCH];
         let m = leaves.len();
         self.leaf.values(game, leaves, &mut values[..m]);
-        for (&(a0, ret), v) in owners.iter().zip(&values[..m]) {
+        for (&(a0, ret, weight), v) in owners.iter().zip(&values[..m]) {
             self.record(a0, ret + weight * v);
         }
+    }
+
+    /// The least budget a decision can be given in `game`: every root action's one-step value
+    /// (a frame and a leaf each), after F has judged them all when pruning.
+    pub fn cheapest(&self, game: &Game) -> u64 {
+        let n = game.n_actions() as u64;
+        let prune = self.pruner.as_ref().map_or(0, |p| n * (1 + p.cost()));
+        prune + n * (1 + self.leaf.cost())
     }
 
     /// Searches from `root` and returns `argmax q`.
@@ -269,10 +363,10 @@ impl RolloutAgent {
         let n_actions = game.n_actions();
         self.q[..n_actions].fill(0.0);
         self.n[..n_actions].fill(0);
-        let mut meter = Meter::start(self.cfg.budget);
-        let weight = self.gamma.powi(self.cfg.horizon as i32);
+        let leaf_cost = self.leaf.cost();
+        let mut meter = Meter::start(self.cfg.budget.in_frames(n_actions, leaf_cost));
         let mut leaves = [State::default(); LEAF_BATCH];
-        let mut owners = [(0usize, 0.0f32); LEAF_BATCH];
+        let mut owners = [(0usize, 0.0f32, 0.0f32); LEAF_BATCH];
         let mut m = 0;
         let mut k = 0usize;
         // Root actions F keeps (all without pruning), played round-robin.
@@ -302,7 +396,7 @@ impl RolloutAgent {
             // F leaves one action: nothing to search.
             self.q[..n_actions].fill(f32::NEG_INFINITY);
             self.q[roots[0]] = 0.0;
-            self.carry.sim += meter.frames;
+            self.carry.work += meter.work;
             return roots[0];
         }
         if n_roots < n_actions {
@@ -322,7 +416,13 @@ impl RolloutAgent {
             0
         };
         let own_rng = self.cfg.crn.then(|| self.carry.rng.clone());
-        while k < n_roots || meter.more() {
+        loop {
+            let first = k < n_roots;
+            let owed = (n_roots.saturating_sub(k + 1)) as u64 * (1 + leaf_cost);
+            let allowed = allowance(&meter, first, owed, leaf_cost);
+            if allowed == 0 {
+                break;
+            }
             let a0 = roots[k % n_roots];
             if self.cfg.crn {
                 let j = (k / n_roots) as u64;
@@ -330,32 +430,34 @@ impl RolloutAgent {
                     Pcg64Mcg::seed_from_u64(crn_base ^ j.wrapping_mul(0x9E37_79B9_7F4A_7C15));
             }
             k += 1;
-            let (ret, s, alive) = self.playout(game, root, a0, &mut meter);
+            let p = self.playout(game, root, a0, allowed, &mut meter);
             meter.count += 1;
-            match (&self.leaf, alive) {
-                (Leaf::Zero, _) | (_, false) => self.record(a0, ret),
-                (Leaf::Dvn(_) | Leaf::Custom(_), true) => {
-                    leaves[m] = s;
-                    owners[m] = (a0, ret);
-                    m += 1;
-                    if m == LEAF_BATCH {
-                        self.flush(game, &leaves, &owners, weight);
-                        m = 0;
-                    }
-                }
-                (Leaf::Trivial, true) => {
-                    let v = self.leaf.value(game, &s);
-                    self.record(a0, ret + weight * v);
-                }
+            if !(p.alive && self.leaf.evaluates()) {
+                self.record(a0, p.ret);
+                continue;
+            }
+            meter.evals(1, leaf_cost);
+            let weight = self.gamma.powi(p.frames as i32);
+            if let Leaf::Trivial = self.leaf {
+                let v = self.leaf.value(game, &p.last);
+                self.record(a0, p.ret + weight * v);
+                continue;
+            }
+            leaves[m] = p.last;
+            owners[m] = (a0, p.ret, weight);
+            m += 1;
+            if m == LEAF_BATCH {
+                self.flush(game, &leaves, &owners);
+                m = 0;
             }
         }
         if m > 0 {
-            self.flush(game, &leaves[..m], &owners[..m], weight);
+            self.flush(game, &leaves[..m], &owners[..m]);
         }
         if let Some(r) = own_rng {
             self.carry.rng = r;
         }
-        self.carry.sim += meter.frames;
+        self.carry.work += meter.work;
         argmax(&self.q[..n_actions], self.cfg.ties, &mut self.carry.rng)
     }
 }
@@ -367,8 +469,8 @@ impl Agent for RolloutAgent {
     fn act(&mut self, game: &Game, state: &State) -> usize {
         self.search(game, state)
     }
-    fn sim_frames(&self) -> u64 {
-        self.carry.sim
+    fn work(&self) -> Work {
+        self.carry.work
     }
 }
 

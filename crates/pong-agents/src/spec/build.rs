@@ -1,12 +1,13 @@
 //! Agents and training actors built from an [`AgentConfig`], its network checkpoints checked
 //! against the game first.
 
-use super::{resolved_gamma, AgentConfig, Explore, MctsAgentConfig, Prune, PruneConfig, SpecError};
+use super::SpecError;
+use super::{resolved_gamma, AgentConfig, Explore, MctsAgentConfig, PlainLeaf, Prune, PruneConfig};
 use crate::learn::{Actor, DvnConfig, GreedyActor, SearchActor, ThesisMctsActor};
 use crate::nn::{Mlp, MlpShape, Output};
 use crate::policy::{Agent, DqnAgent, GreedyAgent, OracleAgent, RandomAgent};
-use crate::search::{GumbelAgent, GumbelConfig, Leaf, MctsAgent, MctsConfig, Pruner};
-use crate::search::{RolloutAgent, RolloutConfig};
+use crate::search::{Budget, GumbelAgent, GumbelConfig, Leaf, MctsAgent, MctsConfig, Pruner};
+use crate::search::{RolloutAgent, RolloutConfig, DEFAULT_HORIZON};
 use crate::value::{Checkpoint, CheckpointKind, Features, ValueNet};
 use pong_env::{EnvConfig, Game};
 
@@ -40,6 +41,26 @@ impl AgentConfig {
         SpecError::BadOption {
             agent: self.name().to_string(),
             reason: reason.into(),
+        }
+    }
+
+    /// Refuses a frame budget below `cheapest`, the least complete decision of the agent built
+    /// (every root action's one-step value), naming that minimum.
+    /// A multiple of greedy's work is first made frames for `game` and a leaf costing `leaf`.
+    fn affords(
+        &self,
+        budget: Budget,
+        game: &Game,
+        leaf: u64,
+        cheapest: u64,
+    ) -> Result<(), SpecError> {
+        match budget.in_frames(game.n_actions(), leaf) {
+            Budget::Frames(n) if n < cheapest => Err(self.bad(format!(
+                "budget={budget} is below its cheapest decision on this game, {cheapest}frames \
+                 (every root action's one-step value, network evaluations charged at their cost \
+                 in frames)"
+            ))),
+            _ => Ok(()),
         }
     }
 
@@ -145,9 +166,13 @@ impl AgentConfig {
                     gamma: gamma(r.search.gamma),
                     ..r.search.clone()
                 };
-                let agent = RolloutAgent::new(search, self.leaf(game, inputs)?);
+                let leaf = self.leaf(game, inputs)?;
+                let leaf_cost = leaf.cost();
+                let agent = RolloutAgent::new(search, leaf);
                 let pruner = self.pruner(&r.prune, game, inputs)?;
-                boxed(pruned(agent, pruner, RolloutAgent::with_pruner))
+                let agent = pruned(agent, pruner, RolloutAgent::with_pruner);
+                self.affords(r.search.budget, game, leaf_cost, agent.cheapest(game))?;
+                boxed(agent)
             }
             AgentConfig::Mcts(m) | AgentConfig::MctsDvn(m) => {
                 if m.explore.is_some() {
@@ -157,16 +182,29 @@ impl AgentConfig {
                     gamma: gamma(m.search.gamma),
                     ..m.search.clone()
                 };
-                let agent = MctsAgent::new(search, self.leaf(game, inputs)?);
+                let leaf = self.leaf(game, inputs)?;
+                let leaf_cost = leaf.cost();
+                let mut agent = MctsAgent::new(search, leaf);
+                if let AgentConfig::Mcts(m) = self {
+                    if m.leaf != Some(PlainLeaf::Zero) {
+                        agent = agent.with_playout_leaf(m.horizon.unwrap_or(DEFAULT_HORIZON));
+                    }
+                }
                 let pruner = self.pruner(&m.prune, game, inputs)?;
-                boxed(pruned(agent, pruner, MctsAgent::with_pruner))
+                let agent = pruned(agent, pruner, MctsAgent::with_pruner);
+                self.affords(m.search.budget, game, leaf_cost, agent.cheapest(game))?;
+                boxed(agent)
             }
             AgentConfig::Gumbel(g) | AgentConfig::GumbelDvn(g) => {
                 let search = GumbelConfig {
                     gamma: gamma(g.gamma),
                     ..g.clone()
                 };
-                boxed(GumbelAgent::new(search, self.leaf(game, inputs)?))
+                let leaf = self.leaf(game, inputs)?;
+                let leaf_cost = leaf.cost();
+                let agent = GumbelAgent::new(search, leaf);
+                self.affords(g.budget, game, leaf_cost, agent.cheapest(game))?;
+                boxed(agent)
             }
         })
     }
@@ -185,7 +223,8 @@ impl AgentConfig {
                 out: Output::Linear,
             };
             let net = ValueNet::with_features(Mlp::new(shape, 0), &game, Features::Obs, 1);
-            Leaf::Dvn(Box::new(net))
+            let cost = net.cost();
+            (Leaf::Dvn(Box::new(net)), cost)
         };
         let no_pruning = |p: &PruneConfig| {
             if p.prune == Prune::Off {
@@ -203,16 +242,21 @@ impl AgentConfig {
             }
             AgentConfig::RolloutDvn(r) => {
                 no_pruning(&r.prune)?;
-                let agent = RolloutAgent::new(r.search.clone(), leaf());
+                let (leaf, leaf_cost) = leaf();
+                let agent = RolloutAgent::new(r.search.clone(), leaf);
+                self.affords(r.search.budget, &game, leaf_cost, agent.cheapest(&game))?;
                 Ok(Box::new(SearchActor::new(agent, &game, cfg.seed)))
             }
             AgentConfig::MctsDvn(MctsAgentConfig {
                 search,
                 prune,
                 explore,
+                ..
             }) => {
                 no_pruning(prune)?;
-                let agent = MctsAgent::new(search.clone(), leaf());
+                let (leaf, leaf_cost) = leaf();
+                let agent = MctsAgent::new(search.clone(), leaf);
+                self.affords(search.budget, &game, leaf_cost, agent.cheapest(&game))?;
                 match explore.unwrap_or_default() {
                     Explore::Epsilon => Ok(Box::new(SearchActor::new(agent, &game, cfg.seed))),
                     Explore::Thesis => Ok(Box::new(ThesisMctsActor::new(agent, &game, cfg.seed))),
@@ -226,7 +270,7 @@ impl AgentConfig {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::search::{Budget, GumbelFinal};
+    use crate::search::GumbelFinal;
 
     #[test]
     fn parses_names_and_options() {

@@ -36,8 +36,10 @@ pub const AGENT_NAMES: [&str; 10] = [
 /// Every key of docs/algorithms.md §5, `fthreshold` (the fail-state threshold, overriding the
 /// checkpoint's), `crn` (common random numbers across root actions in RR), and the Gumbel
 /// root's `k` and `gumbel_scale`; `explore` (`train dvn --search mcts-dvn:…` only) chooses how
-/// its exploration moves are made; MCTS's interior `select` rule and its `backup`. An AGENT string is written with its keys in this order.
-pub const AGENT_KEYS: [&str; 17] = [
+/// its exploration moves are made; MCTS's interior `select` rule and its `backup`; plain MCTS's
+/// `leaf` (`playout`, the default, or `zero`) with the playout's `horizon`. An AGENT string is
+/// written with its keys in this order.
+pub const AGENT_KEYS: [&str; 18] = [
     "horizon",
     "budget",
     "cost",
@@ -55,6 +57,7 @@ pub const AGENT_KEYS: [&str; 17] = [
     "explore",
     "select",
     "backup",
+    "leaf",
 ];
 
 /// An agent of docs/algorithms.md §5 with all its settings. In JSON and TOML it is an object
@@ -79,7 +82,7 @@ pub enum AgentConfig {
     Rollout(RolloutAgentConfig),
     /// Random rollout with DVN leaves (thesis algorithm 8).
     RolloutDvn(RolloutAgentConfig),
-    /// MCTS, new leaves valued at zero.
+    /// MCTS without a network, new nodes valued by a random playout (or at zero).
     Mcts(MctsAgentConfig),
     /// MCTS with DVN leaves (thesis algorithm 9).
     MctsDvn(MctsAgentConfig),
@@ -179,6 +182,25 @@ pub struct MctsAgentConfig {
     /// means [`Explore::Epsilon`].
     #[serde(skip_serializing_if = "Option::is_none")]
     pub explore: Option<Explore>,
+    /// `mcts` only: how a new node is valued without a network; `None` means
+    /// [`PlainLeaf::Playout`].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub leaf: Option<PlainLeaf>,
+    /// `mcts` only: the frames of the playout that values a new node; `None` means
+    /// [`crate::search::DEFAULT_HORIZON`].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub horizon: Option<u32>,
+}
+
+/// How MCTS without a network values a new node (`leaf=`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PlainLeaf {
+    /// The discounted return of a random playout from it, its frames charged.
+    #[default]
+    Playout,
+    /// Zero: the node's value is the reward into it.
+    Zero,
 }
 
 /// Why an AGENT string or config was rejected.
@@ -340,6 +362,13 @@ impl AgentConfig {
                 if !(m.search.c >= 0.0 && m.search.c.is_finite()) =>
             {
                 bad("c must be a non-negative number")
+            }
+            AgentConfig::MctsDvn(m) if m.leaf.is_some() || m.horizon.is_some() => {
+                bad("`leaf` and `horizon` apply to mcts without a network")
+            }
+            AgentConfig::Mcts(m) if m.horizon == Some(0) => bad("horizon must be at least 1"),
+            AgentConfig::Mcts(m) if m.leaf == Some(PlainLeaf::Zero) && m.horizon.is_some() => {
+                bad("horizon is the playout leaf's: leaf=zero takes none")
             }
             AgentConfig::Gumbel(g) | AgentConfig::GumbelDvn(g) => {
                 if g.horizon == 0 {

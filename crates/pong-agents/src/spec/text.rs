@@ -3,8 +3,8 @@
 //! defaults, so that `parse(config.to_string()) == config`.
 
 use super::{
-    AgentConfig, DqnPlayConfig, Explore, GreedyConfig, MctsAgentConfig, Prune, PruneConfig,
-    RolloutAgentConfig, SpecError, AGENT_KEYS, AGENT_NAMES,
+    AgentConfig, DqnPlayConfig, Explore, GreedyConfig, MctsAgentConfig, PlainLeaf, Prune,
+    PruneConfig, RolloutAgentConfig, SpecError, AGENT_KEYS, AGENT_NAMES,
 };
 use crate::policy::Ties;
 use crate::search::{Backup, Budget, FinalMove, GumbelConfig, GumbelFinal, MctsConfig};
@@ -122,6 +122,8 @@ const GUMBEL_FINAL: [(&str, GumbelFinal); 2] =
     [("q", GumbelFinal::Q), ("score", GumbelFinal::Score)];
 const SELECT: [(&str, Selection); 2] = [("ucb1", Selection::Ucb1), ("puct", Selection::Puct)];
 const BACKUP: [(&str, Backup); 2] = [("mean", Backup::Mean), ("max", Backup::Max)];
+const PLAIN_LEAF: [(&str, PlainLeaf); 2] =
+    [("playout", PlainLeaf::Playout), ("zero", PlainLeaf::Zero)];
 const EXPLORE: [(&str, Explore); 2] = [("epsilon", Explore::Epsilon), ("thesis", Explore::Thesis)];
 
 /// The text of `value` among `choices`.
@@ -142,7 +144,7 @@ pub(super) const ROLLOUT_KEYS: [&str; 8] = [
     "fthreshold",
     "crn",
 ];
-pub(super) const MCTS_KEYS: [&str; 13] = [
+pub(super) const MCTS_KEYS: [&str; 15] = [
     "budget",
     "cost",
     "c",
@@ -156,6 +158,8 @@ pub(super) const MCTS_KEYS: [&str; 13] = [
     "explore",
     "select",
     "backup",
+    "leaf",
+    "horizon",
 ];
 pub(super) const GUMBEL_KEYS: [&str; 7] = [
     "budget",
@@ -252,6 +256,8 @@ impl AgentConfig {
                     &EXPLORE,
                     "epsilon (uniformly random exploration moves) or thesis (exploration moves by MCTS with c = 100 and visit counts, the others by Q)",
                 )?,
+                leaf: o.choice("leaf", &PLAIN_LEAF, "playout or zero")?,
+                horizon: o.get("horizon")?,
             })
         };
         let gumbel = || -> Result<GumbelConfig, SpecError> {
@@ -355,6 +361,10 @@ impl AgentConfig {
                 put_prune(&mut put, &m.prune);
                 let explore = m.explore.map(|e| text_of(&EXPLORE, &e));
                 put("explore", explore.is_some(), explore.unwrap_or("").into());
+                let leaf = m.leaf.map(|l| text_of(&PLAIN_LEAF, &l));
+                put("leaf", leaf.is_some(), leaf.unwrap_or("").into());
+                let horizon = m.horizon.map(|h| h.to_string());
+                put("horizon", horizon.is_some(), horizon.unwrap_or_default());
             }
             AgentConfig::Gumbel(g) | AgentConfig::GumbelDvn(g) => {
                 let d = GumbelConfig::default();
@@ -411,7 +421,8 @@ pub(super) fn keys_of(name: &str) -> Option<&'static [&'static str]> {
         "greedy" => &["gamma", "ties"],
         "dqn" => &["ties"],
         "rollout" | "rollout-dvn" => &ROLLOUT_KEYS,
-        "mcts" | "mcts-dvn" => &MCTS_KEYS,
+        "mcts" => &MCTS_KEYS,
+        "mcts-dvn" => &MCTS_KEYS[..MCTS_KEYS.len() - 2],
         "gumbel" | "gumbel-dvn" => &GUMBEL_KEYS,
         _ => return None,
     })

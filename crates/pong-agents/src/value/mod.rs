@@ -12,6 +12,16 @@ pub use features::Features;
 use crate::nn::{Mlp, Workspace};
 use pong_env::{Game, State, MAX_ACTIONS};
 
+/// Multiply-adds of a forward pass that cost as much as one simulated frame of the game, for
+/// charging a network evaluation to a search's budget ([`ValueNet::cost`]). Fixed, with
+/// [`EVAL_FRAMES`], so that frame budgets stay reproducible on any machine; `pongsearch bench`
+/// measures what an evaluation costs in frames on the machine at hand, and the README's speed
+/// table has the figures the two were fitted to.
+pub const FRAME_MACS: u64 = 200;
+/// Frames an evaluation costs besides its multiply-adds: reading and scaling the state's
+/// inputs and the call itself.
+pub const EVAL_FRAMES: u64 = 4;
+
 /// A net with its input features and their min-max scaling; evaluates game states.
 #[derive(Clone, Debug)]
 pub struct ValueNet {
@@ -24,6 +34,8 @@ pub struct ValueNet {
     ws: Workspace,
     raw: Vec<f32>,
     out: Vec<f32>,
+    /// [`ValueNet::cost`], computed once.
+    cost: u64,
 }
 
 impl ValueNet {
@@ -37,7 +49,10 @@ impl ValueNet {
             .collect();
         let ws = net.workspace(batch.max(MAX_ACTIONS));
         let out = vec![0.0; batch.max(MAX_ACTIONS) * net.shape().output];
+        let widths = net.shape().widths();
+        let macs: u64 = widths.windows(2).map(|w| (w[0] * w[1]) as u64).sum();
         ValueNet {
+            cost: EVAL_FRAMES + macs.div_ceil(FRAME_MACS),
             raw: vec![0.0; lo.len() * batch.max(MAX_ACTIONS)],
             lo,
             inv_span,
@@ -64,6 +79,12 @@ impl ValueNet {
             features: c.features(),
             ..Self::new(c.net.clone(), c.obs_lo.clone(), c.obs_hi.clone(), 1)
         }
+    }
+
+    /// What evaluating one state costs in simulated frames: [`EVAL_FRAMES`] plus the forward
+    /// pass's multiply-adds over [`FRAME_MACS`], rounded up.
+    pub fn cost(&self) -> u64 {
+        self.cost
     }
 
     /// Writes the scaled inputs of `s` into `out`.

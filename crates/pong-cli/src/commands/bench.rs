@@ -5,8 +5,9 @@
 
 use crate::args::BenchArgs;
 use pong_agents::nn::{loss, Adam, AdamConfig};
+use pong_agents::value::general::Slots;
 use pong_agents::{Agent, Budget, Leaf, MctsAgent, MctsConfig, Mlp, MlpShape, RolloutAgent};
-use pong_agents::{RolloutConfig, ValueNet};
+use pong_agents::{Features, Output, RolloutConfig, ValueNet};
 use pong_env::{EnvConfig, Game, State, VecEnv};
 use rand::{Rng, RngExt, SeedableRng};
 use serde::Serialize;
@@ -26,6 +27,114 @@ struct BenchJson {
     mcts_dvn_iters_per_s: f64,
     /// The trivial-leaf MCTS at 100 000 iterations a decision.
     mcts_iters_per_s_100k: f64,
+    /// What one evaluation of a value network costs, in frames of its game: measured here,
+    /// and as search budgets charge it.
+    net_eval_frames: Vec<NetCost>,
+}
+
+/// One network's evaluation cost in frames of its game.
+#[derive(Serialize)]
+struct NetCost {
+    /// The network and game.
+    net: &'static str,
+    /// Measured: a state's evaluation in batches of 16 (RR + DVN's leaf batches) over one env
+    /// frame, both timed here.
+    measured: f64,
+    /// Measured in batches of the game's joint actions (an MCTS expansion, a greedy decision).
+    measured_expansion: f64,
+    /// What a search's budget charges ([`ValueNet::cost`]).
+    charged: u64,
+}
+
+/// A fresh net of `hidden` widths reading `features` of `game` (the work of a trained one).
+fn net_on(game: &Game, hidden: Vec<usize>, features: Features) -> ValueNet {
+    let shape = MlpShape {
+        input: features.len(game),
+        hidden,
+        output: 1,
+        out: Output::Linear,
+    };
+    ValueNet::with_features(Mlp::new(shape, 0), game, features, 16)
+}
+
+/// `net`'s evaluation of a state of `game` in batches of `batch`, against one frame of `game`.
+fn net_cost(secs: f64, what: &'static str, game: &Game, net: ValueNet) -> NetCost {
+    let frames = frames_per_s(secs, game);
+    NetCost {
+        net: what,
+        measured: frames / evals_per_s(secs, game, net.clone(), 16),
+        measured_expansion: frames / evals_per_s(secs, game, net.clone(), game.n_actions()),
+        charged: net.cost(),
+    }
+}
+
+/// States of `game` a second that `net` evaluates in batches of `batch`.
+fn evals_per_s(secs: f64, game: &Game, mut net: ValueNet, batch: usize) -> f64 {
+    let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(4);
+    let mut s = game.reset(0);
+    let mut states = Vec::new();
+    let mut episode = 0;
+    while states.len() < 1024 {
+        let a = (rng.next_u32() as usize) % game.n_actions();
+        if game.step(&mut s, a).done() {
+            episode += 1;
+            s = game.reset(episode);
+        }
+        states.push(s);
+    }
+    let mut out = [0.0f32; 16];
+    let mut i = 0;
+    rate(secs, (batch * 64) as u64, || {
+        for _ in 0..64 {
+            let states = &states[(i % 64) * batch..(i % 64 + 1) * batch];
+            net.values(game, states, &mut out[..batch]);
+            black_box(&out);
+            i += 1;
+        }
+    })
+}
+
+/// Frames a second of `game` under random joint actions, reset at each episode's end.
+fn frames_per_s(secs: f64, game: &Game) -> f64 {
+    let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(5);
+    let mut t = game.reset(1);
+    let mut episode = 1;
+    const CHUNK: u64 = 1 << 16;
+    rate(secs, CHUNK, || {
+        for _ in 0..CHUNK {
+            let a = (rng.next_u32() as usize) % game.n_actions();
+            if game.step(&mut t, a).done() {
+                episode += 1;
+                t = game.reset(episode);
+            }
+        }
+        black_box(&t);
+    })
+}
+
+/// The nets whose evaluation cost `bench` measures: the thesis's DVN on `small` and the
+/// general recipe's on `double` and on `double-2ball`.
+fn net_costs(secs: f64) -> Vec<NetCost> {
+    let small = Game::new(EnvConfig::small()).expect("preset is valid");
+    let double = Game::new(EnvConfig::double()).expect("preset is valid");
+    let two = Game::new(EnvConfig::double_2ball()).expect("preset is valid");
+    let general = |g: &Game| {
+        let slots = Slots {
+            balls: g.config().balls,
+            rackets: g.config().rackets,
+        };
+        net_on(g, vec![64, 64], Features::General(slots))
+    };
+    vec![
+        net_cost(
+            secs,
+            "thesis DVN 5→64→1 on small",
+            &small,
+            net_on(&small, vec![64], Features::Obs),
+        ),
+        net_cost(secs, "general 64-64 on double", &double, general(&double)),
+        net_cost(secs, "general 64-64 on double-2ball", &two, general(&two)),
+    ]
 }
 
 /// A mid-game `small` state: seed 0 after 50 oracle frames.
@@ -190,6 +299,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
         mcts_iters_per_s: mcts_iters_per_s(args.seconds, 1000, Leaf::Trivial),
         mcts_dvn_iters_per_s: mcts_iters_per_s(args.seconds, 1000, dvn_leaf()),
         mcts_iters_per_s_100k: mcts_iters_per_s(args.seconds, 100_000, Leaf::Trivial),
+        net_eval_frames: net_costs(args.seconds),
     };
     println!("one core; env figures on the small preset with random actions");
     let rows = [
@@ -229,6 +339,13 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
     ];
     for (what, v, unit) in rows {
         println!("{what:<36} {v:>9.1} {unit}");
+    }
+    println!("a net evaluation in frames of its game: measured (batches of 16, of an expansion), charged");
+    for c in &j.net_eval_frames {
+        println!(
+            "  {:<34} {:>9.1} {:>6.1} {:>6}",
+            c.net, c.measured, c.measured_expansion, c.charged
+        );
     }
     if args.json {
         println!("{}", serde_json::to_string(&j)?);

@@ -2,6 +2,7 @@
 
 use crate::args::EvalArgs;
 use crate::error::{bad, from_run, load_env};
+use pong_agents::eval::{EpisodeResult, PerDecision};
 use pong_agents::{evaluate, AgentSpec};
 use pong_env::Game;
 use pong_run::Models;
@@ -20,8 +21,41 @@ struct EvalJson {
     mean_steps: f64,
     decisions_per_s: f64,
     sim_frames_per_decision: f64,
+    /// Frames simulated per decision: mean and most.
+    frames_used: PerDecision,
+    /// Network evaluations per decision: mean and most.
+    net_evals: PerDecision,
+    /// Frames of work per decision (frames plus evaluations at their cost): mean and most.
+    work: PerDecision,
     /// Fraction of the episodes truncated by the hit cap.
     at_cap: f64,
+}
+
+/// The header of `--episodes-csv`.
+const EPISODES_HEADER: &str = "agent,seed,hits,steps,terminated,at_cap,frames,net_evals,work,max_frames,max_net_evals,max_work\n";
+
+/// One episode of `agent` as a row of `--episodes-csv`.
+fn episode_row(agent: &str, e: &EpisodeResult) -> String {
+    let mut w = csv::WriterBuilder::new()
+        .has_headers(false)
+        .from_writer(Vec::new());
+    let fields = [
+        agent.to_string(),
+        e.seed.to_string(),
+        e.hits.to_string(),
+        e.steps.to_string(),
+        e.terminated.to_string(),
+        e.at_cap.to_string(),
+        e.sim_frames.to_string(),
+        e.net_evals.to_string(),
+        e.work.to_string(),
+        e.max_frames.to_string(),
+        e.max_net_evals.to_string(),
+        e.max_work.to_string(),
+    ];
+    // Writing to memory cannot fail.
+    let _ = w.write_record(&fields);
+    String::from_utf8(w.into_inner().unwrap_or_default()).unwrap_or_default()
 }
 
 pub fn run(args: EvalArgs) -> anyhow::Result<()> {
@@ -81,7 +115,7 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
         .unwrap_or(0)
         .max(20);
     println!(
-        "{:<width$} {:>16} {:>7} {:>5} {:>5} {:>7} {:>10} {:>14} {:>11}",
+        "{:<width$} {:>16} {:>7} {:>5} {:>5} {:>7} {:>10} {:>14} {:>11} {:>10} {:>10}",
         "agent",
         "mean hits ± se",
         "std",
@@ -90,16 +124,22 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
         "at cap",
         "mean steps",
         "decisions/s",
-        "sim frames"
+        "sim frames",
+        "net evals",
+        "work"
     );
     let mut summaries = Vec::new();
+    let mut episodes_csv = String::from(EPISODES_HEADER);
     for (spec, factory) in specs.iter().zip(factories) {
         let bar = crate::progress::bar(args.episodes, args.json, spec.name());
         let report = evaluate(&game, factory, args.episodes, args.seed, &|| bar.inc(1));
         bar.finish_and_clear();
+        for e in &report.episodes {
+            episodes_csv.push_str(&episode_row(&spec.to_string(), e));
+        }
         let hits = report.episodes.iter().map(|e| e.hits);
         println!(
-            "{:<width$} {:>16} {:>7.3} {:>5} {:>5} {:>6.1}% {:>10.1} {:>14.0} {:>11.1}",
+            "{:<width$} {:>16} {:>7.3} {:>5} {:>5} {:>6.1}% {:>10.1} {:>14.0} {:>11.1} {:>10.1} {:>10.1}",
             spec.to_string(),
             format!("{:.3} ± {:.3}", report.mean_hits, report.stderr_hits()),
             report.std_hits,
@@ -109,6 +149,8 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
             report.mean_steps,
             report.decisions_per_s,
             report.sim_frames_per_decision,
+            report.net_evals.mean,
+            report.work.mean,
         );
         summaries.push(EvalJson {
             mean_hits: report.mean_hits,
@@ -117,10 +159,20 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
             mean_steps: report.mean_steps,
             decisions_per_s: report.decisions_per_s,
             sim_frames_per_decision: report.sim_frames_per_decision,
+            frames_used: report.frames_used,
+            net_evals: report.net_evals,
+            work: report.work,
             at_cap: report.at_cap,
         });
     }
-    println!("(decisions/s per core; sim frames per decision; se = standard error of the mean)");
+    println!(
+        "(decisions/s per core; sim frames, net evals and work (frames plus evaluations at \
+         their cost in frames) per decision; se = standard error of the mean)"
+    );
+    if let Some(path) = &args.episodes_csv {
+        pong_agents::io::write_atomic(Path::new(path), episodes_csv.as_bytes())
+            .map_err(|e| bad(format!("--episodes-csv {path}: {e}")))?;
+    }
     if args.json {
         // One object per agent, the last agent's on the last line.
         for j in &summaries {

@@ -74,7 +74,7 @@ pub fn config(scale: Scale, seed: u64) -> Config {
         episodes: scale.pick(2, 20, 100),
         eval_seed: EVAL_SEED + seed,
         search: vec![Named::new(if smoke {
-            "rollout-dvn:horizon=20,budget=40frames"
+            "rollout-dvn:horizon=20,budget=2greedy"
         } else {
             "rollout-dvn:horizon=20,budget=1ms"
         })],

@@ -169,7 +169,7 @@ impl Mastery {
                 .map(|a| {
                     let named = Named::new(a);
                     if smoke {
-                        let agent = named.agent.clone().with_budget(Budget::Frames(40));
+                        let agent = named.agent.clone().with_budget(Budget::Greedy(2));
                         named.with_agent(agent)
                     } else {
                         named
@@ -420,8 +420,7 @@ mod tests {
                     terminated: h < 15,
                     truncated: h >= 15,
                     at_cap: h >= 15,
-                    sim_frames: 0,
-                    wall_s: 0.0,
+                    ..Default::default()
                 })
                 .collect(),
         )
