@@ -56,6 +56,7 @@ fn rollout() -> impl Strategy<Value = RolloutAgentConfig> {
                 cost,
                 ties,
                 crn,
+                netcost: None,
             },
             prune,
         }
@@ -104,6 +105,7 @@ fn mcts() -> impl Strategy<Value = MctsAgentConfig> {
                     ties,
                     select,
                     backup,
+                    netcost: None,
                 },
                 prune,
                 explore,
@@ -134,8 +136,14 @@ fn gumbel() -> impl Strategy<Value = GumbelConfig> {
                 gamma,
                 cost,
                 final_move,
+                netcost: None,
             },
         )
+}
+
+/// What a network's evaluation is charged (`netcost`), for the agents with a network.
+fn netcost() -> impl Strategy<Value = Option<u64>> {
+    proptest::option::of(0u64..100_000)
 }
 
 fn agent() -> impl Strategy<Value = AgentConfig> {
@@ -146,15 +154,22 @@ fn agent() -> impl Strategy<Value = AgentConfig> {
             .prop_map(|(gamma, ties)| AgentConfig::Greedy(GreedyConfig { gamma, ties })),
         ties().prop_map(|ties| AgentConfig::Dqn(DqnPlayConfig { ties })),
         rollout().prop_map(AgentConfig::Rollout),
-        rollout().prop_map(AgentConfig::RolloutDvn),
+        (rollout(), netcost()).prop_map(|(mut r, k)| {
+            r.search.netcost = k;
+            AgentConfig::RolloutDvn(r)
+        }),
         mcts().prop_map(AgentConfig::Mcts),
-        mcts().prop_map(|m| AgentConfig::MctsDvn(MctsAgentConfig {
-            leaf: None,
-            horizon: None,
-            ..m
-        })),
+        (mcts(), netcost()).prop_map(|(mut m, k)| {
+            m.search.netcost = k;
+            AgentConfig::MctsDvn(MctsAgentConfig {
+                leaf: None,
+                horizon: None,
+                ..m
+            })
+        }),
         gumbel().prop_map(AgentConfig::Gumbel),
-        gumbel().prop_map(AgentConfig::GumbelDvn),
+        (gumbel(), netcost())
+            .prop_map(|(g, netcost)| AgentConfig::GumbelDvn(GumbelConfig { netcost, ..g })),
     ]
 }
 

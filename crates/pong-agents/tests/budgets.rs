@@ -174,3 +174,25 @@ proptest! {
         }
     }
 }
+
+/// `netcost` is what one evaluation of the leaf network is charged, in place of its own cost;
+/// an agent without a network refuses it.
+#[test]
+fn netcost_is_what_an_evaluation_is_charged() {
+    let game = game(1, 1);
+    let s = state(&game, 3, 10);
+    for netcost in [None, Some(0), Some(50)] {
+        let leaf = Leaf::Dvn(Box::new(net(&game, 8, false, 3)));
+        let own = leaf.cost();
+        let mut cfg = RolloutConfig::new(5, Budget::Frames(1000));
+        cfg.netcost = netcost;
+        let mut a = RolloutAgent::new(cfg, leaf);
+        a.reset(&game, 1);
+        a.act(&game, &s);
+        let w = a.work();
+        assert!(w.net_evals > 0 && w.cost <= 1000, "{w:?}");
+        assert_eq!(w.cost, w.frames + netcost.unwrap_or(own) * w.net_evals);
+    }
+    assert!(pong_agents::AgentConfig::parse("rollout:netcost=5").is_err());
+    assert!(pong_agents::AgentConfig::parse("mcts-dvn:netcost=5").is_ok());
+}

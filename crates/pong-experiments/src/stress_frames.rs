@@ -1,8 +1,10 @@
 //! Figure 4.8: the stress test — mean hits against the time budget with a simulated cost a
 //! frame, RR and RR + DVN at three horizons, and the greedy DVN. Time is modelled as frames, so
-//! the figure is reproducible to the bit.
+//! the figure is reproducible to the bit. The DVN's evaluations are charged to the budget at the
+//! thesis's cost ratio (a Python network call against a Python frame) and, in a second set of
+//! lines, at this project's (the network's own cost in frames).
 
-use crate::common::{env, eval, pm, FRAMES_PER_MS};
+use crate::common::{env, eval, pm, spent, FRAMES_PER_MS, SPENT_COLUMNS};
 use crate::experiment::{Io, ModelRef, Outcome, Scale};
 use crate::stats::mean;
 use pong_agents::{AgentConfig, Budget, RolloutConfig};
@@ -15,6 +17,10 @@ use std::fmt::Write as _;
 /// Simulated cost a frame in the stress test, µs.
 const COST_US: f64 = 5.0;
 
+/// Python frames one DVN call cost the thesis's search, as `scripts/thesis-cost-ratio`
+/// measured it on the reference machine (docs/experiments.md, "Budgets").
+const THESIS_NET_FRAMES: f64 = 15.7;
+
 /// Everything figure 4.8's run reads.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Config {
@@ -26,6 +32,10 @@ pub struct Config {
     pub cost_us: f64,
     /// Frames the thesis's search got through a millisecond without the cost.
     pub frames_per_ms: f64,
+    /// What one DVN call cost the thesis's search in its (Python) frames: a PyTorch call of
+    /// the 5→64→1 net on one state against a step of the Python implementation of the rules,
+    /// measured by `scripts/thesis-cost-ratio`.
+    pub thesis_net_frames: f64,
     /// Horizons D of RR and RR + DVN.
     pub horizons: Vec<u32>,
     /// The DVN (of moderate strength, from fig. 4.1).
@@ -49,6 +59,7 @@ pub fn config(scale: Scale, seed: u64) -> Config {
         episodes: scale.pick(2, 15, 15),
         cost_us: COST_US,
         frames_per_ms: FRAMES_PER_MS,
+        thesis_net_frames: THESIS_NET_FRAMES,
         horizons: vec![20, 50, 100],
         dvn: ModelRef::new("dvn-moderate.safetensors"),
         seed,
@@ -58,7 +69,18 @@ pub fn config(scale: Scale, seed: u64) -> Config {
 
 /// Frames a time budget of `ms` buys: `T / (1/frames_per_ms + cost)`.
 fn frames(c: &Config, ms: f64) -> u64 {
-    (ms * 1000.0 / (1000.0 / c.frames_per_ms + c.cost_us)).floor() as u64
+    (ms * 1000.0 / frame_us(c)).floor() as u64
+}
+
+/// A modelled frame's time, µs: a Python frame of the thesis's search plus the simulated cost.
+fn frame_us(c: &Config) -> f64 {
+    1000.0 / c.frames_per_ms + c.cost_us
+}
+
+/// What a DVN evaluation is charged in modelled frames at the thesis's ratio: its Python call's
+/// time (which pays no simulated cost) over a modelled frame's, rounded up.
+fn thesis_netcost(c: &Config) -> u64 {
+    (c.thesis_net_frames * 1000.0 / c.frames_per_ms / frame_us(c)).ceil() as u64
 }
 
 /// (legend, moving-average points, colour, mean over budgets) of one agent's line.
@@ -111,44 +133,69 @@ struct Swept {
     per_episode: Vec<(String, Vec<Vec<f64>>)>,
 }
 
-/// Plays RR and RR + DVN at every horizon and budget of `c`.
-fn sweep(c: &Config, io: &Io, game: &Game, dvn: &Models) -> anyhow::Result<Swept> {
+/// Plays RR and RR + DVN at every horizon and budget of `c`, the DVN's evaluations charged at
+/// the thesis's ratio and at `dvn_cost`, its own cost in frames.
+fn sweep(c: &Config, io: &Io, game: &Game, dvn: &Models, dvn_cost: u64) -> anyhow::Result<Swept> {
     let budgets = &c.budgets_ms;
     let (n, hs) = (c.episodes, &c.horizons);
-    let mut csv = String::from("budget_ms,frames,agent,horizon,mean_hits,se,ma5\n");
+    let mut csv = format!(
+        "budget_ms,frames,agent,netcost,horizon,mean_hits,se,ma5,sim_frames_per_decision,{SPENT_COLUMNS}\n"
+    );
     let mut lines: Vec<Line> = Vec::new();
     let mut first3 = Vec::new();
     let mut per_episode: Vec<(String, Vec<Vec<f64>>)> = Vec::new();
-    for (k, name) in ["rollout", "rollout-dvn"].iter().enumerate() {
+    // RR, RR + DVN charged at the thesis's ratio, RR + DVN charged the net's own cost.
+    let kinds = [
+        ("rollout", None, "search"),
+        ("rollout-dvn", Some(thesis_netcost(c)), "DVN + search"),
+        ("rollout-dvn", None, "DVN + search, our net cost"),
+    ];
+    for (k, &(name, netcost, label)) in kinds.iter().enumerate() {
         for (j, &h) in hs.iter().enumerate() {
             let mut pts = Vec::new();
             let mut ses = Vec::new();
             let mut hits = Vec::new();
+            let mut spent_rows = Vec::new();
             for &ms in budgets {
                 let budget = Budget::Frames(frames(c, ms));
-                let agent = AgentConfig::rollout(k == 1, RolloutConfig::new(h, budget));
+                let search = RolloutConfig {
+                    netcost,
+                    ..RolloutConfig::new(h, budget)
+                };
+                let agent = AgentConfig::rollout(k > 0, search);
                 let r = eval(io, game, &agent, dvn, n, c.seed)?;
                 pts.push((ms, r.mean_hits));
                 ses.push(r.stderr_hits());
                 hits.push(r.hits());
+                spent_rows.push((r.sim_frames_per_decision, spent(&r)));
             }
             let ys: Vec<f64> = pts.iter().map(|p| p.1).collect();
             let ma = moving_average(&ys, 5);
+            let charged = match (k, netcost) {
+                (0, _) => String::new(),
+                (_, Some(n)) => n.to_string(),
+                (_, None) => dvn_cost.to_string(),
+            };
             for (i, &(ms, y)) in pts.iter().enumerate() {
                 writeln!(
                     csv,
-                    "{ms},{},{name},{h},{y:.4},{:.4},{:.4}",
+                    "{ms},{},{name},{charged},{h},{y:.4},{:.4},{:.4},{:.1},{}",
                     frames(c, ms),
                     ses[i],
-                    ma[i]
+                    ma[i],
+                    spent_rows[i].0,
+                    spent_rows[i].1
                 )?;
             }
-            let label = if k == 0 { "search" } else { "DVN + search" };
             per_episode.push((format!("{label}, D = {h}"), hits));
             lines.push((
                 format!("{label}, D = {h}"),
                 budgets.iter().copied().zip(ma).collect(),
-                [3, 0, 2][j % 3],
+                if k == 2 {
+                    [4, 5, 6][j % 3]
+                } else {
+                    [3, 0, 2][j % 3]
+                },
                 mean(&ys),
             ));
             first3.push(mean(&ys[..ys.len().min(3)]));
@@ -169,22 +216,28 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     let n = c.episodes;
     let hs = &c.horizons;
     io.bar
-        .set_length(n * (2 * hs.len() * budgets.len()) as u64 + n);
+        .set_length(n * (3 * hs.len() * budgets.len()) as u64 + n);
     let dvn = io.models(Some(&c.dvn), None)?;
+    let dvn_cost = match dvn.inputs().model {
+        Some((_, ck)) => pong_agents::ValueNet::from_checkpoint(ck).cost(),
+        None => anyhow::bail!("fig4.8 needs its DVN"),
+    };
     let greedy = eval(io, &game, &AgentConfig::greedy(), &dvn, n, c.seed)?;
     let Swept {
         mut csv,
         lines,
         first3,
         per_episode,
-    } = sweep(c, io, &game, &dvn)?;
+    } = sweep(c, io, &game, &dvn, dvn_cost)?;
     for &ms in budgets {
         writeln!(
             csv,
-            "{ms},0,greedy,0,{:.4},{:.4},{:.4}",
+            "{ms},0,greedy,{dvn_cost},0,{:.4},{:.4},{:.4},{:.1},{}",
             greedy.mean_hits,
             greedy.stderr_hits(),
-            greedy.mean_hits
+            greedy.mean_hits,
+            greedy.sim_frames_per_decision,
+            spent(&greedy)
         )?;
     }
     let n_rr = hs.len();
@@ -196,7 +249,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         .unwrap_or_default();
     let dvn20 = lines[n_rr].3;
     let rr_best = lines[..n_rr].iter().map(|l| l.3).fold(0.0, f64::max);
-    let dvn_worst = lines[n_rr..]
+    let dvn_worst = lines[n_rr..2 * n_rr]
         .iter()
         .map(|l| l.3)
         .fold(f64::INFINITY, f64::min);
@@ -209,10 +262,12 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     // The rule: DVN + search at D = 20 against every other line and the greedy DVN, per budget.
     let greedy_hits: Vec<f64> = greedy.hits();
     let target = per_episode[n_rr].1.clone();
+    // Against the other lines at the thesis's cost ratio (not its own variant with the cheaper
+    // net) and the greedy DVN.
     let mut others: Vec<(String, Vec<Vec<f64>>)> = per_episode
         .iter()
         .enumerate()
-        .filter(|(i, _)| *i != n_rr)
+        .filter(|(i, _)| *i != n_rr && *i < 2 * n_rr)
         .map(|(_, l)| l.clone())
         .collect();
     others.push(("greedy DVN".into(), vec![greedy_hits; budgets.len()]));
@@ -232,6 +287,14 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         (
             "greedy DVN".into(),
             pm(greedy.mean_hits, greedy.stderr_hits()),
+        ),
+        (
+            "a DVN evaluation is charged".into(),
+            format!(
+                "{} modelled frames at the thesis's ratio ({} Python frames a call), {dvn_cost} at ours",
+                thesis_netcost(c),
+                c.thesis_net_frames
+            ),
         ),
     ];
     for l in &lines {
@@ -254,8 +317,8 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
             greedy.mean_hits
         ),
         notes: vec![format!(
-            "Time budgets are modelled as frames: T buys T / (1/{} ms + {} µs) frames, so the figure is reproducible; the DVN leaf's own cost is not charged. `eval --agent rollout-dvn:horizon=20,budget=2ms,cost=5us` runs the same against the clock.",
-            c.frames_per_ms, c.cost_us
+            "Time budgets are modelled as frames: T buys T / (1/{} ms + {} µs) frames, so the figure is reproducible. Every DVN evaluation is charged to that budget: at the thesis's ratio, a Python call of the net costing {} Python frames (`scripts/thesis-cost-ratio`), so {} modelled frames; the lines \"our net cost\" charge the net's own cost in frames of this implementation ({dvn_cost}) and are left out of the rule. `eval --agent rollout-dvn:horizon=20,budget=2ms,cost=5us` runs the same against the clock.",
+            c.frames_per_ms, c.cost_us, c.thesis_net_frames, thesis_netcost(c)
         )],
     })
 }
@@ -271,5 +334,7 @@ mod tests {
         assert_eq!(frames(&c, 1.0), 147);
         assert_eq!(frames(&c, 20.0), 2947);
         assert_eq!(crate::common::THESIS_10MS as f64, 10.0 * FRAMES_PER_MS);
+        // A 15.7-frame Python call: 15.7 · 1.786 µs = 28.0 µs over 6.786 µs a frame → 5.
+        assert_eq!(thesis_netcost(&c), 5);
     }
 }

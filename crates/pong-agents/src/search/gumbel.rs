@@ -72,6 +72,10 @@ pub struct GumbelConfig {
     /// How the move is picked.
     #[serde(rename = "final")]
     pub final_move: GumbelFinal,
+    /// Frames one evaluation of the leaf network is charged (`netcost`); `None`: the network's
+    /// own cost ([`crate::value::ValueNet::cost`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub netcost: Option<u64>,
 }
 
 impl Default for GumbelConfig {
@@ -92,6 +96,7 @@ impl GumbelConfig {
             gamma: None,
             cost: SimCost::default(),
             final_move: GumbelFinal::Q,
+            netcost: None,
         }
     }
 }
@@ -317,11 +322,13 @@ struct Playouts<'a> {
     pending: usize,
     /// Simulations started, per root action.
     started: [u32; MAX_ACTIONS],
+    /// What one leaf evaluation is charged, in frames.
+    leaf_cost: u64,
 }
 
 impl Simulations for Playouts<'_> {
     fn more(&self, _done: u64) -> bool {
-        self.meter.more() && self.meter.fits(1 + self.leaf.cost())
+        self.meter.more() && self.meter.fits(1 + self.leaf_cost)
     }
     fn total(&self, done: u64) -> Option<u64> {
         match self.budget {
@@ -341,7 +348,7 @@ impl Simulations for Playouts<'_> {
         }
     }
     fn simulate(&mut self, a: usize, owed: usize, stats: &mut RootStats) {
-        let leaf = self.leaf.cost();
+        let leaf = self.leaf_cost;
         let first = self.started[a] == 0;
         self.started[a] += 1;
         let allowed = allowance(&self.meter, first, owed as u64 * (1 + leaf), leaf);
@@ -406,11 +413,19 @@ impl GumbelAgent {
         self.carry = c;
     }
 
+    /// What one leaf evaluation is charged, in frames (`netcost`, else the leaf's own cost).
+    fn leaf_cost(&self) -> u64 {
+        match self.cfg.netcost {
+            Some(k) if self.leaf.evaluates() => k,
+            _ => self.leaf.cost(),
+        }
+    }
+
     /// The least budget a decision can be given in `game`: `V(root)` and every considered
     /// action's one-step value (a frame and a leaf each).
     pub fn cheapest(&self, game: &Game) -> u64 {
         let k = self.cfg.k.clamp(1, game.n_actions()) as u64;
-        let leaf = self.leaf.cost();
+        let leaf = self.leaf_cost();
         leaf + k * (1 + leaf)
     }
 
@@ -423,10 +438,11 @@ impl GumbelAgent {
             let u: f64 = self.carry.rng.random::<f64>().clamp(1e-300, 1.0 - 1e-16);
             *v = self.cfg.gumbel_scale * (-(-u.ln()).ln()) as f32;
         }
-        let budget = self.cfg.budget.in_frames(na, self.leaf.cost());
+        let leaf_cost = self.leaf_cost();
+        let budget = self.cfg.budget.in_frames(na, leaf_cost);
         let mut meter = Meter::start(budget);
         let raw = if self.leaf.evaluates() {
-            meter.evals(1, self.leaf.cost());
+            meter.evals(1, leaf_cost);
             self.leaf.value(game, root)
         } else {
             0.0
@@ -445,6 +461,7 @@ impl GumbelAgent {
             owners: [(0, 0.0, 0.0); LEAF_BATCH],
             pending: 0,
             started: [0; MAX_ACTIONS],
+            leaf_cost,
         };
         let a = sequential_halving(
             &mut stats,

@@ -92,6 +92,10 @@ pub struct MctsConfig {
     pub select: Selection,
     /// How returns are backed up into a node's value.
     pub backup: Backup,
+    /// Frames one evaluation of the leaf network is charged (`netcost`); `None`: the network's
+    /// own cost ([`crate::value::ValueNet::cost`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub netcost: Option<u64>,
 }
 
 impl Default for MctsConfig {
@@ -115,6 +119,7 @@ impl MctsConfig {
             ties: Ties::Random,
             select: Selection::Ucb1,
             backup: Backup::Mean,
+            netcost: None,
         }
     }
 }
@@ -251,6 +256,14 @@ impl MctsAgent {
         self
     }
 
+    /// What one leaf evaluation is charged, in frames (`netcost`, else the leaf's own cost).
+    fn leaf_cost(&self) -> u64 {
+        match self.cfg.netcost {
+            Some(k) if self.leaf.evaluates() => k,
+            _ => self.leaf.cost(),
+        }
+    }
+
     /// The playout horizon valuing new nodes, if a playout does.
     fn playout_horizon(&self) -> Option<u32> {
         self.playout.filter(|_| !self.leaf.evaluates())
@@ -330,7 +343,7 @@ impl MctsAgent {
         meter.frames(n as u64);
         let f = first as usize;
         if self.leaf.evaluates() {
-            meter.evals(n as u64, self.leaf.cost());
+            meter.evals(n as u64, self.leaf_cost());
         }
         self.leaf
             .values(game, &self.tree.state[f..f + n], &mut values[..n]);
@@ -505,7 +518,7 @@ impl MctsAgent {
             Some(p) if pruning => n * p.cost(),
             _ => 0,
         };
-        let leaf = self.playout_horizon().map_or(self.leaf.cost(), u64::from);
+        let leaf = self.playout_horizon().map_or(self.leaf_cost(), u64::from);
         n * (1 + leaf) + prune
     }
 
@@ -517,7 +530,7 @@ impl MctsAgent {
     /// Searches from `root` and returns the move.
     pub fn search(&mut self, game: &Game, root: &State) -> usize {
         let n = game.n_actions();
-        let mut meter = Meter::start(self.cfg.budget.in_frames(n, self.leaf.cost()));
+        let mut meter = Meter::start(self.cfg.budget.in_frames(n, self.leaf_cost()));
         let reusable = self.cfg.reuse
             && self.chosen.is_some_and(|c| {
                 (c as usize) < self.tree.len() && self.tree.state[c as usize] == *root

@@ -41,6 +41,10 @@ pub struct RolloutConfig {
     /// with the same random actions, so root actions are compared on the same futures (a
     /// classic variance reduction; with a handful of playouts per action it matters).
     pub crn: bool,
+    /// Frames one evaluation of the leaf network is charged (`netcost`); `None`: the network's
+    /// own cost ([`crate::value::ValueNet::cost`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub netcost: Option<u64>,
 }
 
 impl Default for RolloutConfig {
@@ -60,6 +64,7 @@ impl RolloutConfig {
             cost: SimCost::default(),
             ties: Ties::Random,
             crn: false,
+            netcost: None,
         }
     }
 }
@@ -355,7 +360,15 @@ impl RolloutAgent {
     pub fn cheapest(&self, game: &Game) -> u64 {
         let n = game.n_actions() as u64;
         let prune = self.pruner.as_ref().map_or(0, |p| n * (1 + p.cost()));
-        prune + n * (1 + self.leaf.cost())
+        prune + n * (1 + self.leaf_cost())
+    }
+
+    /// What one leaf evaluation is charged, in frames (`netcost`, else the leaf's own cost).
+    fn leaf_cost(&self) -> u64 {
+        match self.cfg.netcost {
+            Some(k) if self.leaf.evaluates() => k,
+            _ => self.leaf.cost(),
+        }
     }
 
     /// Searches from `root` and returns `argmax q`.
@@ -363,7 +376,7 @@ impl RolloutAgent {
         let n_actions = game.n_actions();
         self.q[..n_actions].fill(0.0);
         self.n[..n_actions].fill(0);
-        let leaf_cost = self.leaf.cost();
+        let leaf_cost = self.leaf_cost();
         let mut meter = Meter::start(self.cfg.budget.in_frames(n_actions, leaf_cost));
         let mut leaves = [State::default(); LEAF_BATCH];
         let mut owners = [(0usize, 0.0f32, 0.0f32); LEAF_BATCH];
@@ -488,6 +501,7 @@ mod tests {
                 cost: SimCost::default(),
                 ties: Ties::First,
                 crn: false,
+                netcost: None,
             },
             leaf,
         );

@@ -37,9 +37,10 @@ pub const AGENT_NAMES: [&str; 10] = [
 /// checkpoint's), `crn` (common random numbers across root actions in RR), and the Gumbel
 /// root's `k` and `gumbel_scale`; `explore` (`train dvn --search mcts-dvn:…` only) chooses how
 /// its exploration moves are made; MCTS's interior `select` rule and its `backup`; plain MCTS's
-/// `leaf` (`playout`, the default, or `zero`) with the playout's `horizon`. An AGENT string is
-/// written with its keys in this order.
-pub const AGENT_KEYS: [&str; 18] = [
+/// `leaf` (`playout`, the default, or `zero`) with the playout's `horizon`; `netcost`, the frames
+/// one evaluation of the leaf network is charged (instead of the network's own cost). An AGENT
+/// string is written with its keys in this order.
+pub const AGENT_KEYS: [&str; 19] = [
     "horizon",
     "budget",
     "cost",
@@ -58,6 +59,7 @@ pub const AGENT_KEYS: [&str; 18] = [
     "select",
     "backup",
     "leaf",
+    "netcost",
 ];
 
 /// An agent of docs/algorithms.md §5 with all its settings. In JSON and TOML it is an object
@@ -345,6 +347,15 @@ impl AgentConfig {
         };
         if self.gamma().is_some_and(|g| !(0.0..=1.0).contains(&g)) {
             return bad("gamma must be in [0, 1]");
+        }
+        let netcost = match self {
+            AgentConfig::Rollout(r) | AgentConfig::RolloutDvn(r) => r.search.netcost,
+            AgentConfig::Mcts(m) | AgentConfig::MctsDvn(m) => m.search.netcost,
+            AgentConfig::Gumbel(g) | AgentConfig::GumbelDvn(g) => g.netcost,
+            _ => None,
+        };
+        if netcost.is_some() && !self.uses_net() {
+            return bad("netcost is what a network's evaluation is charged: give it to an agent with a network");
         }
         let fthreshold = match self {
             AgentConfig::Rollout(r) | AgentConfig::RolloutDvn(r) => r.prune.fthreshold,

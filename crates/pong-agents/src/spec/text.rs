@@ -134,7 +134,7 @@ pub(super) fn text_of<T: PartialEq>(choices: &[(&'static str, T)], value: &T) ->
         .map_or("", |(text, _)| text)
 }
 
-pub(super) const ROLLOUT_KEYS: [&str; 8] = [
+pub(super) const ROLLOUT_KEYS: [&str; 9] = [
     "horizon",
     "budget",
     "cost",
@@ -143,8 +143,9 @@ pub(super) const ROLLOUT_KEYS: [&str; 8] = [
     "prune",
     "fthreshold",
     "crn",
+    "netcost",
 ];
-pub(super) const MCTS_KEYS: [&str; 15] = [
+pub(super) const MCTS_KEYS: [&str; 16] = [
     "budget",
     "cost",
     "c",
@@ -158,10 +159,12 @@ pub(super) const MCTS_KEYS: [&str; 15] = [
     "explore",
     "select",
     "backup",
+    "netcost",
+    // `mcts` only: the last two.
     "leaf",
     "horizon",
 ];
-pub(super) const GUMBEL_KEYS: [&str; 7] = [
+pub(super) const GUMBEL_KEYS: [&str; 8] = [
     "budget",
     "k",
     "gumbel_scale",
@@ -169,6 +172,7 @@ pub(super) const GUMBEL_KEYS: [&str; 7] = [
     "cost",
     "gamma",
     "final",
+    "netcost",
 ];
 
 impl AgentConfig {
@@ -225,6 +229,7 @@ impl AgentConfig {
                     cost: o.cost()?,
                     ties: o.ties()?,
                     crn: o.get("crn")?.unwrap_or(d.crn),
+                    netcost: o.get("netcost")?,
                 },
                 prune: o.prune()?,
             })
@@ -249,6 +254,7 @@ impl AgentConfig {
                     backup: o
                         .choice("backup", &BACKUP, "mean or max")?
                         .unwrap_or(d.backup),
+                    netcost: o.get("netcost")?,
                 },
                 prune: o.prune()?,
                 explore: o.choice(
@@ -272,6 +278,7 @@ impl AgentConfig {
                 final_move: o
                     .choice("final", &GUMBEL_FINAL, "q or score")?
                     .unwrap_or(d.final_move),
+                netcost: o.get("netcost")?,
             })
         };
         Ok(match o.agent {
@@ -332,6 +339,8 @@ impl AgentConfig {
                 put("ties", s.ties != d.ties, text_of(&TIES, &s.ties).into());
                 put_prune(&mut put, &r.prune);
                 put("crn", s.crn != d.crn, s.crn.to_string());
+                let netcost = s.netcost.map(|k| k.to_string());
+                put("netcost", netcost.is_some(), netcost.unwrap_or_default());
             }
             AgentConfig::Mcts(m) | AgentConfig::MctsDvn(m) => {
                 let (s, d) = (&m.search, MctsConfig::default());
@@ -359,6 +368,8 @@ impl AgentConfig {
                     text_of(&BACKUP, &s.backup).into(),
                 );
                 put_prune(&mut put, &m.prune);
+                let netcost = s.netcost.map(|k| k.to_string());
+                put("netcost", netcost.is_some(), netcost.unwrap_or_default());
                 let explore = m.explore.map(|e| text_of(&EXPLORE, &e));
                 put("explore", explore.is_some(), explore.unwrap_or("").into());
                 let leaf = m.leaf.map(|l| text_of(&PLAIN_LEAF, &l));
@@ -381,6 +392,8 @@ impl AgentConfig {
                 put("k", g.k != d.k, g.k.to_string());
                 let scale = g.gumbel_scale.to_bits() != d.gumbel_scale.to_bits();
                 put("gumbel_scale", scale, fmt_f32(g.gumbel_scale));
+                let netcost = g.netcost.map(|k| k.to_string());
+                put("netcost", netcost.is_some(), netcost.unwrap_or_default());
             }
         }
         out.sort_by_key(|(k, _)| AGENT_KEYS.iter().position(|x| x == k));
