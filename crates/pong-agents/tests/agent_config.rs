@@ -77,8 +77,13 @@ fn mcts() -> impl Strategy<Value = MctsAgentConfig> {
         ties(),
     );
     let pieces = (
-        prop_oneof![Just(Selection::Ucb1), Just(Selection::Puct)],
-        prop_oneof![Just(Backup::Mean), Just(Backup::Max)],
+        1u32..10,
+        prop_oneof![
+            Just(Selection::Ucb1),
+            Just(Selection::Puct),
+            Just(Selection::Breadth)
+        ],
+        prop_oneof![Just(Backup::Mean), Just(Backup::Max), Just(Backup::Bellman)],
         prop_oneof![
             Just((None, None)),
             Just((Some(PlainLeaf::Zero), None)),
@@ -89,7 +94,7 @@ fn mcts() -> impl Strategy<Value = MctsAgentConfig> {
     (search, pieces, prune(), explore).prop_map(
         |(
             (budget, c, gamma, reuse, norm, final_move, cost, ties),
-            (select, backup, (leaf, horizon)),
+            (hold, select, backup, (leaf, horizon)),
             prune,
             explore,
         )| {
@@ -105,6 +110,7 @@ fn mcts() -> impl Strategy<Value = MctsAgentConfig> {
                     ties,
                     select,
                     backup,
+                    hold,
                     netcost: None,
                 },
                 prune,

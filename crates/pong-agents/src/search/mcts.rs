@@ -9,8 +9,8 @@
 //! leaves, as in the thesis) or not yet expanded; expand it — all joint actions at once, each
 //! child's value `r + γ·V(s)` (`r` for a terminal child) computed in one batched call of the
 //! leaf value — and back its value up: a node's return is `r(edge into it) + γ·(return below)`.
-//! The move is the root child with the most visits (among as many, the best Q; an unvisited
-//! child's Q is its own estimate), or (`final=q`) the best Q. Every iteration is paid for
+//! The move is the root child with the most visits beyond its first (among as many, the best Q;
+//! an unvisited child's Q is its own estimate), or (`final=q`) the best Q. Every iteration is paid for
 //! before it starts (an expansion's frames and leaf values), so a frame budget is never
 //! crossed; the root's own expansion (every action's one-step value) is always made.
 //!
@@ -52,6 +52,12 @@ pub enum Selection {
     /// unvisited child's `Q` is its own value estimate `r + γ·V(s)` (AlphaZero's shape, no
     /// policy network).
     Puct,
+    /// Breadth first (ours, not Monte Carlo): the least visited child (the first of equals), so
+    /// the tree grows level by level; the move is the root child with the best Bellman value
+    /// to the depth at which every root child's subtree is complete, so that every root action
+    /// is judged by values from the same depth (a learned value may not be consistent across
+    /// depths, and then comparing a deep branch with a shallow one favours the deep one).
+    Breadth,
 }
 
 /// How a node's value is made from the returns backed up through it.
@@ -63,6 +69,11 @@ pub enum Backup {
     Mean,
     /// The best of them: optimistic, as a deterministic game allows.
     Max,
+    /// Bellman's: an expanded node's value is the reward into it plus γ times the best value
+    /// among its children (an unvisited child's own estimate `r + γ·V(s)`), recomputed on every
+    /// backup through it; a node not yet expanded keeps its estimate. Best-first planning, as
+    /// a deterministic game allows, with no averaging over the moves a search tried.
+    Bellman,
 }
 
 /// Settings of an MCTS agent; the fields are named as the AGENT keys of docs/algorithms.md §5.
@@ -92,6 +103,10 @@ pub struct MctsConfig {
     pub select: Selection,
     /// How returns are backed up into a node's value.
     pub backup: Backup,
+    /// Frames each edge of the tree holds its joint action (≥ 1): a net trained on actions held
+    /// for k frames (the general recipe's `target_frames`) values states consistently only at
+    /// that step.
+    pub hold: u32,
     /// Frames one evaluation of the leaf network is charged (`netcost`); `None`: the network's
     /// own cost ([`crate::value::ValueNet::cost`]).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -119,6 +134,7 @@ impl MctsConfig {
             ties: Ties::Random,
             select: Selection::Ucb1,
             backup: Backup::Mean,
+            hold: 1,
             netcost: None,
         }
     }
@@ -331,16 +347,31 @@ impl MctsAgent {
         let n = game.n_actions();
         let parent = self.tree.state[node as usize];
         let first = self.tree.len() as u32;
+        let hold = self.cfg.hold.max(1);
+        // Per child: the discount of its state's value (γ to the frames its edge played).
+        let mut reach = [0.0f32; MAX_ACTIONS];
         for a in 0..n {
             let id = self.tree.push(parent, node, 0.0, 0.0, false) as usize;
-            let st = game.step(&mut self.tree.state[id], a);
-            self.cfg.cost.pay();
+            let (mut ret, mut disc) = (0.0f32, 1.0f32);
+            let (mut terminated, mut hit) = (false, false);
+            for _ in 0..hold {
+                let st = game.step(&mut self.tree.state[id], a);
+                self.cfg.cost.pay();
+                meter.frames(1);
+                ret += disc * st.reward as f32;
+                disc *= self.gamma;
+                terminated = st.terminated;
+                hit = self.tree.state[id].hits > parent.hits;
+                if terminated || hit {
+                    break;
+                }
+            }
             let rec = &mut self.tree.node[id];
-            rec.reward = st.reward as f32;
-            rec.leaf = st.terminated || self.tree.state[id].hits > parent.hits;
-            term[a] = st.terminated;
+            rec.reward = ret;
+            rec.leaf = terminated || hit;
+            term[a] = terminated;
+            reach[a] = disc;
         }
-        meter.frames(n as u64);
         let f = first as usize;
         if self.leaf.evaluates() {
             meter.evals(n as u64, self.leaf_cost());
@@ -361,7 +392,7 @@ impl MctsAgent {
             rec.value = if term[a] {
                 rec.reward
             } else {
-                rec.reward + self.gamma * values[a]
+                rec.reward + reach[a] * values[a]
             };
         }
         if let Some(p) = self
@@ -384,7 +415,7 @@ impl MctsAgent {
     fn node_q(&self, rec: &Node) -> f32 {
         match self.cfg.backup {
             Backup::Mean => rec.value_sum / rec.visits as f32,
-            Backup::Max => rec.value_sum,
+            Backup::Max | Backup::Bellman => rec.value_sum,
         }
     }
 
@@ -428,6 +459,22 @@ impl MctsAgent {
                     };
                 }
             }
+            Selection::Breadth => {
+                for (score, child) in scores.iter_mut().zip(children) {
+                    *score = if child.pruned || child.leaf {
+                        f32::NEG_INFINITY
+                    } else {
+                        -(child.visits as f32)
+                    };
+                }
+                if scores.iter().all(|&x| x == f32::NEG_INFINITY) {
+                    // Only leaves below: revisit the first one that is not pruned.
+                    for (score, child) in scores.iter_mut().zip(children) {
+                        *score = if child.pruned { f32::NEG_INFINITY } else { 0.0 };
+                    }
+                }
+                return first + argmax(scores, Ties::First, &mut self.carry.rng) as u32;
+            }
             Selection::Puct => {
                 let scale = self.cfg.c * (rec.visits as f32).sqrt() / n as f32;
                 for (score, child) in scores.iter_mut().zip(children) {
@@ -447,17 +494,47 @@ impl MctsAgent {
         first + argmax(scores, self.cfg.ties, &mut self.carry.rng) as u32
     }
 
-    /// Backs the value of `node` up to the root.
-    fn backup(&mut self, mut node: u32) {
+    /// The Bellman value of `node` (see [`Backup::Bellman`]), its `n` children valued by
+    /// their own Bellman values or, unvisited, their estimates.
+    fn bellman(&self, node: u32, n: usize) -> f32 {
+        let rec = &self.tree.node[node as usize];
+        if rec.leaf || rec.first_child == UNEXPANDED {
+            return rec.value;
+        }
+        let first = rec.first_child as usize;
+        let best = self.tree.node[first..first + n]
+            .iter()
+            .filter(|c| !c.pruned)
+            .map(|c| if c.visits == 0 { c.value } else { c.value_sum })
+            .fold(f32::NEG_INFINITY, f32::max);
+        if best == f32::NEG_INFINITY {
+            return rec.value;
+        }
+        rec.reward + self.edge_gamma() * best
+    }
+
+    /// The discount of an expanded node's edge: γ to the frames it holds its action.
+    fn edge_gamma(&self) -> f32 {
+        self.gamma.powi(self.cfg.hold.max(1) as i32)
+    }
+
+    /// Backs the value of `node` up to the root (`n` joint actions).
+    fn backup(&mut self, mut node: u32, n: usize) {
         let backup = self.cfg.backup;
+        let edge_gamma = self.edge_gamma();
         let mut g = self.tree.node[node as usize].value;
         loop {
+            let bellman = match backup {
+                Backup::Bellman => self.bellman(node, n),
+                _ => 0.0,
+            };
             let rec = &mut self.tree.node[node as usize];
             rec.visits += 1;
             rec.value_sum = match backup {
                 Backup::Mean => rec.value_sum + g,
                 Backup::Max if rec.visits == 1 => g,
                 Backup::Max => rec.value_sum.max(g),
+                Backup::Bellman => bellman,
             };
             if self.cfg.norm && node != ROOT {
                 let rec = &self.tree.node[node as usize];
@@ -469,7 +546,7 @@ impl MctsAgent {
                 return;
             }
             node = self.tree.node[node as usize].parent;
-            g = self.tree.node[node as usize].reward + self.gamma * g;
+            g = self.tree.node[node as usize].reward + edge_gamma * g;
         }
     }
 
@@ -519,7 +596,7 @@ impl MctsAgent {
             _ => 0,
         };
         let leaf = self.playout_horizon().map_or(self.leaf_cost(), u64::from);
-        n * (1 + leaf) + prune
+        n * (u64::from(self.cfg.hold.max(1)) + leaf) + prune
     }
 
     /// The least budget a decision can be given in `game`: the root's expansion.
@@ -565,7 +642,7 @@ impl MctsAgent {
                 // a frame budget ends even when every path of the tree ends in hits and misses.
                 meter.work.cost += 1;
             }
-            self.backup(node);
+            self.backup(node, n);
             iterations += 1;
             meter.count += 1;
         }
@@ -573,10 +650,13 @@ impl MctsAgent {
         self.carry.work += meter.work;
         let first = self.tree.node[ROOT as usize].first_child;
         let children = &self.tree.node[first as usize..first as usize + n];
+        // Visits beyond a child's first: UCB gives every child its first in turn, in random
+        // order, so a first visit says nothing about the move.
+        let beyond_first = |c: &Node| c.visits.saturating_sub(1);
         let most = children
             .iter()
             .filter(|c| !c.pruned)
-            .map(|c| c.visits)
+            .map(beyond_first)
             .max()
             .unwrap_or(0);
         let mut scores = [0.0f32; MAX_ACTIONS];
@@ -590,13 +670,62 @@ impl MctsAgent {
             *score = match self.cfg.final_move {
                 _ if c.pruned => f32::NEG_INFINITY,
                 // The most visited; among as many visits, the best value.
-                FinalMove::Visits if c.visits < most => f32::NEG_INFINITY,
+                FinalMove::Visits if beyond_first(c) < most => f32::NEG_INFINITY,
                 FinalMove::Visits | FinalMove::Q => q,
             };
+        }
+        if self.cfg.select == Selection::Breadth {
+            let depth = (0..n)
+                .filter(|&a| !children[a].pruned)
+                .map(|a| self.complete_depth(first + a as u32, n))
+                .min()
+                .unwrap_or(0);
+            for (a, score) in scores[..n].iter_mut().enumerate() {
+                if !children[a].pruned {
+                    *score = self.value_to_depth(first + a as u32, n, depth);
+                }
+            }
         }
         let a = argmax(&scores[..n], self.cfg.ties, &mut self.carry.rng);
         self.chosen = Some(first + a as u32);
         a
+    }
+
+    /// How many levels below `node` are completely expanded (a leaf counts as complete to any
+    /// depth; `u32::MAX` for a subtree of leaves).
+    fn complete_depth(&self, node: u32, n: usize) -> u32 {
+        let rec = &self.tree.node[node as usize];
+        if rec.leaf {
+            return u32::MAX;
+        }
+        if rec.first_child == UNEXPANDED {
+            return 0;
+        }
+        let first = rec.first_child;
+        (0..n as u32)
+            .filter(|&a| !self.tree.node[(first + a) as usize].pruned)
+            .map(|a| self.complete_depth(first + a, n))
+            .min()
+            .map_or(0, |d| d.saturating_add(1))
+    }
+
+    /// The Bellman value of `node` looking `depth` levels down: its own estimate at depth 0,
+    /// at a leaf or where the tree ends, else the reward into it plus γ times its best child's.
+    fn value_to_depth(&self, node: u32, n: usize, depth: u32) -> f32 {
+        let rec = &self.tree.node[node as usize];
+        if depth == 0 || rec.leaf || rec.first_child == UNEXPANDED {
+            return rec.value;
+        }
+        let first = rec.first_child;
+        let best = (0..n as u32)
+            .filter(|&a| !self.tree.node[(first + a) as usize].pruned)
+            .map(|a| self.value_to_depth(first + a, n, depth - 1))
+            .fold(f32::NEG_INFINITY, f32::max);
+        if best == f32::NEG_INFINITY {
+            rec.value
+        } else {
+            rec.reward + self.edge_gamma() * best
+        }
     }
 }
 
@@ -626,6 +755,76 @@ mod tests {
             ..MctsConfig::new(Budget::Count(iters))
         };
         MctsAgent::new(cfg, Leaf::Zero)
+    }
+
+    /// Two frames from the floor at x = 240 (see the rollout test): only right-right hits. With
+    /// the root expanded and one iteration, whichever child that first visit went to (a random
+    /// one), the move is the best estimate, as greedy's: a first visit says nothing.
+    #[test]
+    fn one_visit_does_not_decide_the_move() {
+        let (game, s) = crate::search::falling_ball(240.0, 167.0);
+        let leaf = Leaf::from_fn(|_: &Game, s: &State| -(s.rackets[0] - s.balls[0].x).abs() as f32);
+        for seed in 0..20 {
+            let mut m = MctsAgent::new(MctsConfig::new(Budget::Count(1)), leaf.clone());
+            m.reset(&game, seed);
+            assert_eq!(m.search(&game, &s), 2, "seed {seed}");
+            assert_eq!(m.iterations, 1);
+        }
+    }
+
+    /// `hold=2`: every edge plays its action for two frames, so the root's expansion alone
+    /// sees right-right's hit (a leaf worth γ·100, the reward at the second frame) where a
+    /// one-frame edge sees nothing yet.
+    #[test]
+    fn held_edges_look_further() {
+        let (game, s) = crate::search::falling_ball(240.0, 167.0);
+        let cfg = MctsConfig {
+            hold: 2,
+            gamma: Some(0.95),
+            ..MctsConfig::new(Budget::Count(0))
+        };
+        let mut m = MctsAgent::new(cfg, Leaf::Zero);
+        m.reset(&game, 1);
+        assert_eq!(m.search(&game, &s), 2);
+        let first = m.tree.node[ROOT as usize].first_child as usize;
+        let right = &m.tree.node[first + 2];
+        assert!(right.leaf && (right.value - 95.0).abs() < 1e-4, "{right:?}");
+        assert_eq!(m.work().frames, 6);
+    }
+
+    /// `backup=bellman`: an expanded node's value is its reward plus γ times its best child's,
+    /// not a mean; and `select=breadth` judges every root child at the depth all are complete.
+    #[test]
+    fn bellman_values_and_breadth_first_moves() {
+        let (game, s) = crate::search::falling_ball(250.0, 167.0);
+        for (select, backup) in [
+            (Selection::Ucb1, Backup::Bellman),
+            (Selection::Breadth, Backup::Mean),
+        ] {
+            let cfg = MctsConfig {
+                select,
+                backup,
+                gamma: Some(0.95),
+                ties: Ties::First,
+                ..MctsConfig::new(Budget::Count(3))
+            };
+            let mut m = MctsAgent::new(cfg, Leaf::Zero);
+            m.reset(&game, 1);
+            // Every root child expanded into its terminal grandchildren: misses by 40 at best
+            // (right-right), and the best root move is right.
+            assert_eq!(m.search(&game, &s), 2, "{select:?} {backup:?}");
+            assert_eq!(m.tree.len(), 1 + 3 + 9);
+            let first = m.tree.node[ROOT as usize].first_child;
+            let right = first + 2;
+            let best = m.value_to_depth(right, 3, 1);
+            assert!(
+                (best - 0.95 * (-40.0 * 100.0 / 380.0)).abs() < 1e-4,
+                "{best}"
+            );
+            if backup == Backup::Bellman {
+                assert!((m.tree.node[right as usize].value_sum - best).abs() < 1e-6);
+            }
+        }
     }
 
     /// One frame from a miss (see the rollout test): moving right hits (+100, a leaf), the
@@ -769,8 +968,8 @@ mod tests {
     #[test]
     fn every_selection_and_backup_finds_the_hit() {
         let (game, s) = crate::search::falling_ball(225.0, 172.0);
-        for select in [Selection::Ucb1, Selection::Puct] {
-            for backup in [Backup::Mean, Backup::Max] {
+        for select in [Selection::Ucb1, Selection::Puct, Selection::Breadth] {
+            for backup in [Backup::Mean, Backup::Max, Backup::Bellman] {
                 for final_move in [FinalMove::Visits, FinalMove::Q] {
                     let cfg = MctsConfig {
                         select,

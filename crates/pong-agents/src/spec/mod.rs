@@ -39,8 +39,9 @@ pub const AGENT_NAMES: [&str; 10] = [
 /// its exploration moves are made; MCTS's interior `select` rule and its `backup`; plain MCTS's
 /// `leaf` (`playout`, the default, or `zero`) with the playout's `horizon`; `netcost`, the frames
 /// one evaluation of the leaf network is charged (instead of the network's own cost). An AGENT
-/// string is written with its keys in this order.
-pub const AGENT_KEYS: [&str; 19] = [
+/// string is written with its keys in this order; MCTS's `hold`, the frames a tree edge holds
+/// its joint action.
+pub const AGENT_KEYS: [&str; 20] = [
     "horizon",
     "budget",
     "cost",
@@ -60,6 +61,7 @@ pub const AGENT_KEYS: [&str; 19] = [
     "backup",
     "leaf",
     "netcost",
+    "hold",
 ];
 
 /// An agent of docs/algorithms.md §5 with all its settings. In JSON and TOML it is an object
@@ -373,6 +375,9 @@ impl AgentConfig {
                 if !(m.search.c >= 0.0 && m.search.c.is_finite()) =>
             {
                 bad("c must be a non-negative number")
+            }
+            AgentConfig::Mcts(m) | AgentConfig::MctsDvn(m) if m.search.hold == 0 => {
+                bad("hold must be at least 1")
             }
             AgentConfig::MctsDvn(m) if m.leaf.is_some() || m.horizon.is_some() => {
                 bad("`leaf` and `horizon` apply to mcts without a network")

@@ -120,8 +120,16 @@ pub(super) const PRUNE: [(&str, Prune); 3] = [
 const MCTS_FINAL: [(&str, FinalMove); 2] = [("visits", FinalMove::Visits), ("q", FinalMove::Q)];
 const GUMBEL_FINAL: [(&str, GumbelFinal); 2] =
     [("q", GumbelFinal::Q), ("score", GumbelFinal::Score)];
-const SELECT: [(&str, Selection); 2] = [("ucb1", Selection::Ucb1), ("puct", Selection::Puct)];
-const BACKUP: [(&str, Backup); 2] = [("mean", Backup::Mean), ("max", Backup::Max)];
+const SELECT: [(&str, Selection); 3] = [
+    ("ucb1", Selection::Ucb1),
+    ("puct", Selection::Puct),
+    ("breadth", Selection::Breadth),
+];
+const BACKUP: [(&str, Backup); 3] = [
+    ("mean", Backup::Mean),
+    ("max", Backup::Max),
+    ("bellman", Backup::Bellman),
+];
 const PLAIN_LEAF: [(&str, PlainLeaf); 2] =
     [("playout", PlainLeaf::Playout), ("zero", PlainLeaf::Zero)];
 const EXPLORE: [(&str, Explore); 2] = [("epsilon", Explore::Epsilon), ("thesis", Explore::Thesis)];
@@ -145,7 +153,7 @@ pub(super) const ROLLOUT_KEYS: [&str; 9] = [
     "crn",
     "netcost",
 ];
-pub(super) const MCTS_KEYS: [&str; 16] = [
+pub(super) const MCTS_KEYS: [&str; 17] = [
     "budget",
     "cost",
     "c",
@@ -159,6 +167,7 @@ pub(super) const MCTS_KEYS: [&str; 16] = [
     "explore",
     "select",
     "backup",
+    "hold",
     "netcost",
     // `mcts` only: the last two.
     "leaf",
@@ -249,11 +258,12 @@ impl AgentConfig {
                     cost: o.cost()?,
                     ties: o.ties()?,
                     select: o
-                        .choice("select", &SELECT, "ucb1 or puct")?
+                        .choice("select", &SELECT, "ucb1, puct or breadth")?
                         .unwrap_or(d.select),
                     backup: o
-                        .choice("backup", &BACKUP, "mean or max")?
+                        .choice("backup", &BACKUP, "mean, max or bellman")?
                         .unwrap_or(d.backup),
+                    hold: o.get("hold")?.unwrap_or(d.hold),
                     netcost: o.get("netcost")?,
                 },
                 prune: o.prune()?,
@@ -367,6 +377,7 @@ impl AgentConfig {
                     s.backup != d.backup,
                     text_of(&BACKUP, &s.backup).into(),
                 );
+                put("hold", s.hold != d.hold, s.hold.to_string());
                 put_prune(&mut put, &m.prune);
                 let netcost = s.netcost.map(|k| k.to_string());
                 put("netcost", netcost.is_some(), netcost.unwrap_or_default());
