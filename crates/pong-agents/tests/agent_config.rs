@@ -1,6 +1,6 @@
 //! Agents as typed configs: an AGENT string and a JSON config read back to the same agent.
 
-use pong_agents::search::{Backup, FinalMove, GumbelFinal, Selection};
+use pong_agents::search::{Backup, FinalMove, GumbelFinal, GumbelPrior, Selection};
 use pong_agents::spec::{
     DqnPlayConfig, Explore, GreedyConfig, MctsAgentConfig, PlainLeaf, Prune, PruneConfig,
     RolloutAgentConfig,
@@ -132,9 +132,10 @@ fn gumbel() -> impl Strategy<Value = GumbelConfig> {
         proptest::option::of(unit()),
         cost(),
         finals,
+        prop_oneof![Just(GumbelPrior::Uniform), Just(GumbelPrior::Greedy)],
     )
         .prop_map(
-            |(budget, k, gumbel_scale, horizon, gamma, cost, final_move)| GumbelConfig {
+            |(budget, k, gumbel_scale, horizon, gamma, cost, final_move, prior)| GumbelConfig {
                 budget,
                 k,
                 gumbel_scale,
@@ -143,6 +144,7 @@ fn gumbel() -> impl Strategy<Value = GumbelConfig> {
                 cost,
                 final_move,
                 netcost: None,
+                prior,
             },
         )
 }

@@ -4,7 +4,7 @@
 //! evaluations at their cost in frames, and an iteration budget bounds its playouts or
 //! iterations.
 
-use pong_agents::search::Pruner;
+use pong_agents::search::{GumbelPrior, Pruner};
 use pong_agents::{Agent, Budget, GumbelAgent, GumbelConfig, Leaf, MctsAgent, MctsConfig};
 use pong_agents::{Mlp, MlpShape, Output, RolloutAgent, RolloutConfig, ValueNet, Work};
 use pong_env::{EnvConfig, Game, State, MAX_BALLS, MAX_RACKETS};
@@ -38,8 +38,9 @@ fn net(game: &Game, hidden: usize, sigmoid: bool, seed: u64) -> ValueNet {
 }
 
 /// The planners under test: 0–1 RR, 2–3 RR pruning at the root and everywhere, 4–5 MCTS,
-/// 6 MCTS pruning, 7–8 Gumbel; odd ones (and 2, 3, 6) with a value network.
-const PLANNERS: usize = 9;
+/// 6 MCTS pruning, 7–8 Gumbel, 9 Gumbel with the greedy prior; odd ones (and 2, 3, 6) with a
+/// value network.
+const PLANNERS: usize = 10;
 
 /// A planner under test, kept concrete to read its playouts or iterations.
 #[allow(clippy::large_enum_variant)]
@@ -95,7 +96,12 @@ fn planner(which: usize, budget: Budget, game: &Game, horizon: u32) -> Planner {
         5 => Planner::Mcts(mcts(dvn())),
         6 => Planner::Mcts(mcts(dvn()).with_pruner(pruner(), true)),
         7 => Planner::Gumbel(gumbel(Leaf::Zero)),
-        _ => Planner::Gumbel(gumbel(dvn())),
+        8 => Planner::Gumbel(gumbel(dvn())),
+        _ => {
+            let mut cfg = GumbelConfig::new(budget);
+            (cfg.horizon, cfg.prior) = (horizon, GumbelPrior::Greedy);
+            Planner::Gumbel(GumbelAgent::new(cfg, dvn()))
+        }
     }
 }
 
@@ -143,7 +149,7 @@ proptest! {
             _ => Budget::Greedy(1 + size % 20),
         };
         // Greedy's work: n frames and n evaluations of the planner's net, if it has one.
-        let with_net = [1, 2, 3, 5, 6, 8].contains(&which);
+        let with_net = [1, 2, 3, 5, 6, 8, 9].contains(&which);
         let leaf = if with_net { net(&game, 8, false, 3).cost() } else { 0 };
         let in_frames = budget.in_frames(game.n_actions(), leaf);
         prop_assume!(!matches!(in_frames, Budget::Frames(n) if n < cheapest));

@@ -113,6 +113,19 @@ impl NativeAgent {
         self.agent_mut().sim_frames()
     }
 
+    /// States its networks evaluated since the last reset.
+    #[getter]
+    fn net_evals(&mut self) -> u64 {
+        self.agent_mut().work().net_evals
+    }
+
+    /// Its decisions' work since the last reset, in frames: simulated frames plus every network
+    /// evaluation at its cost in frames (what frame budgets are spent by).
+    #[getter]
+    fn work(&mut self) -> u64 {
+        self.agent_mut().work().cost
+    }
+
     /// Observation length it expects.
     #[getter]
     fn obs_len(&self) -> usize {

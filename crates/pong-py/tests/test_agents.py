@@ -36,3 +36,14 @@ def test_observation_state_and_env_give_the_same_action():
         agent = pongsearch.Agent("mcts:budget=200iters", env="double", seed=1)
         acts.append(agent.act(x))
     assert len(set(acts)) == 1
+
+
+def test_an_agent_reports_the_work_of_its_decisions_within_its_budget():
+    env = pongsearch.PongEnv("small")
+    env.reset(seed=2)
+    agent = pongsearch.Agent("rollout:horizon=20,budget=50frames")
+    agent.reset(2)
+    agent.act(env)
+    # No network: the work is the frames, at most the budget.
+    assert 0 < agent.sim_frames == agent.work <= 50
+    assert agent.net_evals == 0

@@ -76,6 +76,21 @@ pub struct GumbelConfig {
     /// own cost ([`crate::value::ValueNet::cost`]).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub netcost: Option<u64>,
+    /// The prior over root actions (`prior`).
+    pub prior: GumbelPrior,
+}
+
+/// The Gumbel root's prior over root actions (there is no policy network).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum GumbelPrior {
+    /// Uniform: the considered actions are a uniform sample.
+    #[default]
+    Uniform,
+    /// Greedy's one-step values `r + γ·V(s')` (a frame and an evaluation an action, charged),
+    /// min-max rescaled to logits in [0, 5]: the scale σ gives completed Q values before any
+    /// visit, so that simulations can overturn the prior as they accumulate.
+    Greedy,
 }
 
 impl Default for GumbelConfig {
@@ -97,9 +112,13 @@ impl GumbelConfig {
             cost: SimCost::default(),
             final_move: GumbelFinal::Q,
             netcost: None,
+            prior: GumbelPrior::Uniform,
         }
     }
 }
+
+/// The greedy prior's largest logit: σ's scale before any visit, `50 · 0.1`.
+const PRIOR_SCALE: f32 = MAXVISIT_INIT * VALUE_SCALE;
 
 /// mctx's `qtransform_completed_by_mix_value` defaults.
 const VALUE_SCALE: f32 = 0.1;
@@ -118,6 +137,10 @@ pub struct RootStats {
     pub n: [u32; MAX_ACTIONS],
     /// `V(root)` (0 without a network).
     pub raw_value: f32,
+    /// The prior's logits (all 0: uniform).
+    pub logits: [f32; MAX_ACTIONS],
+    /// `softmax(logits)`, when the prior is not uniform.
+    prior: Option<[f32; MAX_ACTIONS]>,
 }
 
 impl RootStats {
@@ -128,7 +151,30 @@ impl RootStats {
             q: [0.0; MAX_ACTIONS],
             n: [0; MAX_ACTIONS],
             raw_value,
+            logits: [0.0; MAX_ACTIONS],
+            prior: None,
         }
+    }
+
+    /// The prior `softmax(logits)` instead of the uniform one.
+    fn with_logits(mut self, logits: [f32; MAX_ACTIONS]) -> Self {
+        let na = self.n_actions;
+        let top = logits[..na]
+            .iter()
+            .copied()
+            .fold(f32::NEG_INFINITY, f32::max);
+        let mut pi = [0.0f32; MAX_ACTIONS];
+        let mut sum = 0.0;
+        for a in 0..na {
+            pi[a] = (logits[a] - top).exp();
+            sum += pi[a];
+        }
+        for p in &mut pi[..na] {
+            *p /= sum;
+        }
+        self.logits = logits;
+        self.prior = Some(pi);
+        self
     }
 
     /// Adds a simulation's return to its action's mean.
@@ -139,8 +185,8 @@ impl RootStats {
     }
 
     /// `σ(q̂)` for every action: completed by the mixed value, rescaled to [0, 1], scaled by
-    /// `(50 + max n) · 0.1` (the prior is uniform, so the mixed value weighs the visited Q
-    /// values equally).
+    /// `(50 + max n) · 0.1` (the mixed value weighs the visited Q values by the prior: equally
+    /// under the uniform one).
     pub fn sigma(&self) -> [f32; MAX_ACTIONS] {
         let na = self.n_actions;
         let (mut sum_n, mut sum_q, mut visited, mut max_n) = (0u32, 0.0f32, 0u32, 0u32);
@@ -152,10 +198,17 @@ impl RootStats {
                 max_n = max_n.max(self.n[a]);
             }
         }
-        let weighted_q = if visited > 0 {
-            sum_q / visited as f32
-        } else {
-            0.0
+        let weighted_q = match (&self.prior, visited > 0) {
+            (_, false) => 0.0,
+            (None, true) => sum_q / visited as f32,
+            (Some(pi), true) => {
+                let (mut wq, mut w) = (0.0f32, 0.0f32);
+                for a in (0..na).filter(|&a| self.n[a] > 0) {
+                    wq += pi[a] * self.q[a];
+                    w += pi[a];
+                }
+                wq / w.max(1e-30)
+            }
         };
         let mixed = (self.raw_value + sum_n as f32 * weighted_q) / (sum_n as f32 + 1.0);
         let mut c = [0.0f32; MAX_ACTIONS];
@@ -171,11 +224,11 @@ impl RootStats {
         c
     }
 
-    /// Sorts `actions` by the halving score `g + σ(q̂)` (uniform logits), best first; ties keep
-    /// their order.
+    /// Sorts `actions` by the halving score `g + logits + σ(q̂)`, best first; ties keep their
+    /// order.
     fn rank(&self, actions: &mut [usize]) {
         let sigma = self.sigma();
-        let score = |a: usize| self.g[a] + sigma[a];
+        let score = |a: usize| self.g[a] + self.logits[a] + sigma[a];
         // Insertion sort: at most nine actions, stable, no allocation.
         for i in 1..actions.len() {
             let mut j = i;
@@ -193,7 +246,7 @@ impl RootStats {
         let sigma = self.sigma();
         let key = |a: usize| match rule {
             GumbelFinal::Q => self.q[a],
-            GumbelFinal::Score => self.g[a] + sigma[a],
+            GumbelFinal::Score => self.g[a] + self.logits[a] + sigma[a],
         };
         let mut best = considered[0];
         let mut best_key = f32::NEG_INFINITY;
@@ -421,12 +474,53 @@ impl GumbelAgent {
         }
     }
 
-    /// The least budget a decision can be given in `game`: `V(root)` and every considered
-    /// action's one-step value (a frame and a leaf each).
+    /// The least budget a decision can be given in `game`: `V(root)`, the greedy prior's
+    /// one-step values, and every considered action's one-step value (a frame and a leaf each).
     pub fn cheapest(&self, game: &Game) -> u64 {
         let k = self.cfg.k.clamp(1, game.n_actions()) as u64;
         let leaf = self.leaf_cost();
-        leaf + k * (1 + leaf)
+        let prior = match self.cfg.prior {
+            GumbelPrior::Greedy => game.n_actions() as u64 * (1 + leaf),
+            GumbelPrior::Uniform => 0,
+        };
+        leaf + prior + k * (1 + leaf)
+    }
+
+    /// The greedy prior's logits: every root action's `r + γ·V(s')` (`r` where it ends the
+    /// episode), min-max rescaled to [0, [`PRIOR_SCALE`]]; charged to `meter`.
+    fn greedy_logits(
+        &mut self,
+        game: &Game,
+        root: &State,
+        meter: &mut Meter,
+    ) -> [f32; MAX_ACTIONS] {
+        let n = game.n_actions();
+        let mut succ = [State::default(); MAX_ACTIONS];
+        let (mut reward, mut alive) = ([0.0f32; MAX_ACTIONS], [0.0f32; MAX_ACTIONS]);
+        for a in 0..n {
+            succ[a] = *root;
+            let st = game.step(&mut succ[a], a);
+            self.cfg.cost.pay();
+            reward[a] = st.reward as f32;
+            alive[a] = (!st.terminated) as u8 as f32;
+        }
+        meter.frames(n as u64);
+        let mut values = [0.0f32; MAX_ACTIONS];
+        if self.leaf.evaluates() {
+            meter.evals(n as u64, self.leaf_cost());
+            self.leaf.values(game, &succ[..n], &mut values[..n]);
+        }
+        let mut q = [0.0f32; MAX_ACTIONS];
+        for a in 0..n {
+            q[a] = reward[a] + self.gamma * alive[a] * values[a];
+        }
+        let lo = q[..n].iter().copied().fold(f32::INFINITY, f32::min);
+        let hi = q[..n].iter().copied().fold(f32::NEG_INFINITY, f32::max);
+        let scale = PRIOR_SCALE / (hi - lo).max(1e-8);
+        for v in &mut q[..n] {
+            *v = (*v - lo) * scale;
+        }
+        q
     }
 
     /// Searches from `root` and returns the move.
@@ -448,6 +542,10 @@ impl GumbelAgent {
             0.0
         };
         let mut stats = RootStats::new(na, g, raw);
+        if self.cfg.prior == GumbelPrior::Greedy {
+            let logits = self.greedy_logits(game, root, &mut meter);
+            stats = stats.with_logits(logits);
+        }
         let mut sims = Playouts {
             cfg: &self.cfg,
             gamma: self.gamma,

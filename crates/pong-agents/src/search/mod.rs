@@ -25,7 +25,7 @@ pub mod rollout;
 pub use budget::{
     Budget, BudgetError, Meter, SimCost, DEFAULT_BUDGET, DEFAULT_GAMMA, DEFAULT_HORIZON,
 };
-pub use gumbel::{GumbelAgent, GumbelConfig, GumbelFinal};
+pub use gumbel::{GumbelAgent, GumbelConfig, GumbelFinal, GumbelPrior};
 pub use leaf::{FnLeaf, Leaf, LeafValue};
 pub use mcts::{Backup, FinalMove, MctsAgent, MctsConfig, Selection};
 pub use prune::Pruner;

@@ -40,8 +40,8 @@ pub const AGENT_NAMES: [&str; 10] = [
 /// `leaf` (`playout`, the default, or `zero`) with the playout's `horizon`; `netcost`, the frames
 /// one evaluation of the leaf network is charged (instead of the network's own cost). An AGENT
 /// string is written with its keys in this order; MCTS's `hold`, the frames a tree edge holds
-/// its joint action.
-pub const AGENT_KEYS: [&str; 20] = [
+/// its joint action; the Gumbel root's `prior` (`uniform` or `greedy`).
+pub const AGENT_KEYS: [&str; 21] = [
     "horizon",
     "budget",
     "cost",
@@ -62,6 +62,7 @@ pub const AGENT_KEYS: [&str; 20] = [
     "leaf",
     "netcost",
     "hold",
+    "prior",
 ];
 
 /// An agent of docs/algorithms.md §5 with all its settings. In JSON and TOML it is an object

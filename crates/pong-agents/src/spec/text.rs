@@ -7,7 +7,8 @@ use super::{
     PruneConfig, RolloutAgentConfig, SpecError, AGENT_KEYS, AGENT_NAMES,
 };
 use crate::policy::Ties;
-use crate::search::{Backup, Budget, FinalMove, GumbelConfig, GumbelFinal, MctsConfig};
+use crate::search::MctsConfig;
+use crate::search::{Backup, Budget, FinalMove, GumbelConfig, GumbelFinal, GumbelPrior};
 use crate::search::{RolloutConfig, Selection};
 use crate::search::{SimCost, DEFAULT_BUDGET};
 use std::collections::BTreeMap;
@@ -120,6 +121,10 @@ pub(super) const PRUNE: [(&str, Prune); 3] = [
 const MCTS_FINAL: [(&str, FinalMove); 2] = [("visits", FinalMove::Visits), ("q", FinalMove::Q)];
 const GUMBEL_FINAL: [(&str, GumbelFinal); 2] =
     [("q", GumbelFinal::Q), ("score", GumbelFinal::Score)];
+const GUMBEL_PRIOR: [(&str, GumbelPrior); 2] = [
+    ("uniform", GumbelPrior::Uniform),
+    ("greedy", GumbelPrior::Greedy),
+];
 const SELECT: [(&str, Selection); 3] = [
     ("ucb1", Selection::Ucb1),
     ("puct", Selection::Puct),
@@ -173,7 +178,7 @@ pub(super) const MCTS_KEYS: [&str; 17] = [
     "leaf",
     "horizon",
 ];
-pub(super) const GUMBEL_KEYS: [&str; 8] = [
+pub(super) const GUMBEL_KEYS: [&str; 9] = [
     "budget",
     "k",
     "gumbel_scale",
@@ -182,6 +187,7 @@ pub(super) const GUMBEL_KEYS: [&str; 8] = [
     "gamma",
     "final",
     "netcost",
+    "prior",
 ];
 
 impl AgentConfig {
@@ -289,6 +295,9 @@ impl AgentConfig {
                     .choice("final", &GUMBEL_FINAL, "q or score")?
                     .unwrap_or(d.final_move),
                 netcost: o.get("netcost")?,
+                prior: o
+                    .choice("prior", &GUMBEL_PRIOR, "uniform or greedy")?
+                    .unwrap_or(d.prior),
             })
         };
         Ok(match o.agent {
@@ -403,6 +412,8 @@ impl AgentConfig {
                 put("k", g.k != d.k, g.k.to_string());
                 let scale = g.gumbel_scale.to_bits() != d.gumbel_scale.to_bits();
                 put("gumbel_scale", scale, fmt_f32(g.gumbel_scale));
+                let prior = text_of(&GUMBEL_PRIOR, &g.prior).into();
+                put("prior", g.prior != d.prior, prior);
                 let netcost = g.netcost.map(|k| k.to_string());
                 put("netcost", netcost.is_some(), netcost.unwrap_or_default());
             }

@@ -58,6 +58,8 @@ class NativeVecEnv:
 class NativeAgent:
     spec: str
     sim_frames: int
+    net_evals: int
+    work: int
     obs_len: int
     def __init__(self, spec: str, config: str, model: Optional[str] = None, fnet: Optional[str] = None) -> None: ...
     def reset(self, seed: int) -> None: ...

@@ -59,6 +59,17 @@ class Agent:
         """Frames its search simulated since the last ``reset``."""
         return self._core.sim_frames
 
+    @property
+    def net_evals(self) -> int:
+        """States its networks evaluated since the last ``reset``."""
+        return self._core.net_evals
+
+    @property
+    def work(self) -> int:
+        """Its decisions' work since the last ``reset``, in frames: simulated frames plus every
+        network evaluation at its cost in frames (what a frame budget is spent by)."""
+        return self._core.work
+
     def reset(self, seed: int) -> None:
         """Starts an episode: the agent's own randomness reseeded from ``seed`` (as in Rust)."""
         self._core.reset(int(seed))
