@@ -3,19 +3,16 @@
 //! `t = r` if `s'` is terminal, else `r + γ·max_a' Q′(s', a')`, on the output of the action taken.
 
 use super::dvn::{DvnConfig, EVAL_SEED_BASE};
-use super::nets::{Nets, NetsConfig};
 use super::replay::{Batch, ReplayBuffer};
-use super::run_log::RunLog;
-use super::trainer::{check_kind, episodic_trainer, restore_run, state_header, Trainer};
+use super::trainer::{episode_config, episodic_trainer, train_to_end, EpisodeRun, Trainer};
 use super::{capped_game, EpisodeMetrics, EpsilonSchedule};
 use super::{HyperparameterError, StateError, TrainError, TrainOutcome, TrainState};
 use crate::eval::evaluate;
 use crate::nn::{loss, Mlp, Output, Workspace};
 use crate::policy::{argmax, DqnAgent, Ties};
 use crate::value::{CheckpointKind, Features, ValueNet};
-use pong_env::{EnvConfig, Game, MAX_ACTIONS};
-use rand::{RngExt, SeedableRng};
-use rand_pcg::Pcg64Mcg;
+use pong_env::{EnvConfig, MAX_ACTIONS};
+use rand::RngExt;
 use serde::{Deserialize, Serialize};
 
 /// Every hyperparameter of a DQN run; the thesis's DVN tables serve it too.
@@ -90,48 +87,16 @@ impl DqnConfig {
     /// The DVN settings with these values (TD(0) targets): the two share their tables and
     /// their checks.
     fn as_dvn(&self) -> DvnConfig {
-        let DqnConfig {
-            episodes,
-            lr,
-            batch,
-            target_sync,
-            gamma,
-            replay,
-            eps_start,
-            eps_end,
-            eps_decay,
-            hit_cap,
-            ref hidden,
-            eval_every,
-            eval_episodes,
-            eval_hit_cap,
-            seed,
-        } = *self;
-        DvnConfig {
-            episodes,
-            lr,
-            batch,
-            target_sync,
-            gamma,
-            replay,
-            eps_start,
-            eps_end,
-            eps_decay,
-            hit_cap,
-            hidden: hidden.clone(),
-            model_based: false,
-            eval_every,
-            eval_episodes,
-            eval_hit_cap,
-            seed,
-        }
+        shared_fields!(self => DvnConfig { model_based: false })
     }
 }
 
-impl From<DvnConfig> for DqnConfig {
-    /// The DQN settings of a DVN table (the DVN's `model_based` has no DQN counterpart).
-    fn from(c: DvnConfig) -> Self {
-        DqnConfig {
+/// A `$to` with every field the DQN and DVN settings share taken from `$from`, and `$extra`
+/// (the fields only `$to` has).
+macro_rules! shared_fields {
+    ($from:expr => $to:ident { $($extra:tt)* }) => {{
+        let c = $from;
+        $to {
             episodes: c.episodes,
             lr: c.lr,
             batch: c.batch,
@@ -142,14 +107,25 @@ impl From<DvnConfig> for DqnConfig {
             eps_end: c.eps_end,
             eps_decay: c.eps_decay,
             hit_cap: c.hit_cap,
-            hidden: c.hidden,
+            hidden: c.hidden.clone(),
             eval_every: c.eval_every,
             eval_episodes: c.eval_episodes,
             eval_hit_cap: c.eval_hit_cap,
             seed: c.seed,
+            $($extra)*
         }
+    }};
+}
+use shared_fields;
+
+impl From<DvnConfig> for DqnConfig {
+    /// The DQN settings of a DVN table (the DVN's `model_based` has no DQN counterpart).
+    fn from(c: DvnConfig) -> Self {
+        shared_fields!(&c => DqnConfig {})
     }
 }
+
+episode_config!(DqnConfig, |c| c.eval_every);
 
 /// Mean hits of the greedy policy `argmax Q` on the evaluation seeds, at `hit_cap`.
 pub fn q_eval(env: &EnvConfig, net: &Mlp, episodes: u64, hit_cap: u64) -> Result<f64, TrainError> {
@@ -168,14 +144,10 @@ pub fn q_eval(env: &EnvConfig, net: &Mlp, episodes: u64, hit_cap: u64) -> Result
 
 /// A DQN training run, one episode per [`DqnTrainer::train_episode`].
 pub struct DqnTrainer {
-    env: EnvConfig,
-    cfg: DqnConfig,
-    game: Game,
-    nets: Nets,
+    run: EpisodeRun<DqnConfig>,
     ws: Workspace,
     target_ws: Workspace,
     replay: ReplayBuffer,
-    rng: Pcg64Mcg,
     batch: Batch,
     /// `Q(s, ·)` and `Q′(s', ·)` of the batch, `∂L/∂z`: `[batch, actions]` each.
     y: Vec<f32>,
@@ -185,8 +157,6 @@ pub struct DqnTrainer {
     t: Vec<f32>,
     obs: Vec<f32>,
     next_obs: Vec<f32>,
-    log: RunLog,
-    episode: u64,
 }
 
 impl DqnTrainer {
@@ -195,24 +165,11 @@ impl DqnTrainer {
         cfg.validate()?;
         let game = capped_game(env, cfg.hit_cap)?;
         let (d, k, n) = (game.obs_len(), game.n_actions(), cfg.batch);
-        let nets = Nets::new(
-            &game,
-            NetsConfig {
-                hidden: &cfg.hidden,
-                lr: cfg.lr,
-                target_sync: cfg.target_sync,
-                seed: cfg.seed,
-            },
-            k,
-            Output::Linear,
-            Features::Obs,
-        );
+        let run = EpisodeRun::new(env, game, cfg, k, Output::Linear, Features::Obs);
         Ok(DqnTrainer {
-            env: env.clone(),
-            ws: nets.online.net.workspace(n),
-            target_ws: nets.target.workspace(n),
+            ws: run.nets.online.net.workspace(n),
+            target_ws: run.nets.target.workspace(n),
             replay: ReplayBuffer::new(cfg.replay, d, false),
-            rng: Pcg64Mcg::seed_from_u64(crate::policy::agent_seed(cfg.seed)),
             batch: Batch::default(),
             y: vec![0.0; n * k],
             qt: vec![0.0; n * k],
@@ -220,43 +177,40 @@ impl DqnTrainer {
             t: vec![0.0; n],
             obs: vec![0.0; d],
             next_obs: vec![0.0; d],
-            log: RunLog::new(&nets.online.net, cfg.episodes, cfg.eval_every),
-            cfg: cfg.clone(),
-            game,
-            nets,
-            episode: 0,
+            run,
         })
     }
 
     /// Episodes trained so far.
     pub fn episodes_done(&self) -> u64 {
-        self.episode
+        self.run.episode
     }
 
     /// The run's config.
     pub fn config(&self) -> &DqnConfig {
-        &self.cfg
+        &self.run.cfg
     }
 
     /// Plays and learns the next episode (ε-greedy on Q); returns its metrics row.
     pub fn train_episode(&mut self) -> &EpisodeMetrics {
-        let ep = self.episode;
-        let eps = self.cfg.schedule().epsilon(ep, self.cfg.episodes);
-        let (k, n) = (self.game.n_actions(), self.cfg.batch);
+        let cfg = &self.run.cfg;
+        let eps = cfg.schedule().epsilon(self.run.episode, cfg.episodes);
+        let (k, n) = (self.run.game.n_actions(), cfg.batch);
         let mut q = [0.0f32; MAX_ACTIONS];
-        let mut s = self.game.reset(self.cfg.seed.wrapping_add(ep));
+        let mut s = self.run.reset();
         loop {
-            let game = &self.game;
-            let a = if self.rng.random::<f64>() < eps {
-                self.rng.random_range(0..k)
+            let run = &mut self.run;
+            let game = &run.game;
+            let a = if run.rng.random::<f64>() < eps {
+                run.rng.random_range(0..k)
             } else {
-                self.nets.online.outputs(game, &s, &mut q[..k]);
-                argmax(&q[..k], Ties::Random, &mut self.rng)
+                run.nets.online.outputs(game, &s, &mut q[..k]);
+                argmax(&q[..k], Ties::Random, &mut run.rng)
             };
-            self.nets.online.scale(game, &s, &mut self.obs);
+            run.nets.online.scale(game, &s, &mut self.obs);
             let before = s;
             let st = game.step(&mut s, a);
-            self.nets.online.scale(game, &s, &mut self.next_obs);
+            run.nets.online.scale(game, &s, &mut self.next_obs);
             self.replay.push(
                 &self.obs,
                 a,
@@ -265,7 +219,7 @@ impl DqnTrainer {
                 st.terminated,
                 &before,
             );
-            self.log.frames += 1;
+            run.log.frames += 1;
             if self.replay.len() >= n {
                 self.gradient_step();
             }
@@ -273,19 +227,18 @@ impl DqnTrainer {
                 break;
             }
         }
-        self.episode += 1;
-        let (env, cfg) = (&self.env, &self.cfg);
-        let eval =
-            |net: &Mlp| q_eval(env, net, cfg.eval_episodes, cfg.eval_hit_cap).unwrap_or(f64::NAN);
-        self.log
-            .end_episode(ep, &s, eps, &self.nets.online.net, eval)
+        let eval = |env: &EnvConfig, cfg: &DqnConfig, net: &Mlp| {
+            q_eval(env, net, cfg.eval_episodes, cfg.eval_hit_cap).unwrap_or(f64::NAN)
+        };
+        self.run.end_episode(&s, eps, eval)
     }
 
     fn gradient_step(&mut self) {
-        let (k, n, gamma) = (self.game.n_actions(), self.cfg.batch, self.cfg.gamma);
-        self.replay.sample(n, &mut self.rng, &mut self.batch);
+        let run = &mut self.run;
+        let (k, n, gamma) = (run.game.n_actions(), run.cfg.batch, run.cfg.gamma);
+        self.replay.sample(n, &mut run.rng, &mut self.batch);
         let b = &self.batch;
-        self.nets
+        run.nets
             .target
             .forward_batch(&b.next_obs, n, &mut self.target_ws, &mut self.qt);
         for i in 0..n {
@@ -295,16 +248,16 @@ impl DqnTrainer {
                 .fold(f32::NEG_INFINITY, f32::max);
             self.t[i] = b.reward[i] + gamma * (1.0 - b.terminated[i]) * max_q;
         }
-        self.nets
+        run.nets
             .online
             .net
             .forward_batch(&b.obs, n, &mut self.ws, &mut self.y);
         let l = loss::mse_selected(&self.y, k, &b.action, &self.t, &mut self.dz);
-        self.nets
+        run.nets
             .online
             .net
             .backward(&b.obs, n, &self.dz, &mut self.ws);
-        self.nets.step(&self.ws.grads, l, &mut self.log);
+        run.nets.step(&self.ws.grads, l, &mut run.log);
     }
 }
 
@@ -314,45 +267,29 @@ impl Trainer for DqnTrainer {
     const KIND: CheckpointKind = CheckpointKind::Dqn;
 
     fn restore(st: &TrainState, (): ()) -> Result<Self, TrainError> {
-        check_kind(st, Self::KIND, "a DQN run")?;
-        let mut t = Self::new(&st.get("env")?, &st.get("config")?)?;
+        let (env, cfg) = EpisodeRun::saved_setup(st, Self::KIND, "a DQN run")?;
+        let mut t = Self::new(&env, &cfg)?;
         t.replay.restore(st, "replay")?;
-        let episodes = t.cfg.episodes;
-        restore_run(
-            st,
-            &mut t.episode,
-            &mut t.rng,
-            &mut t.nets,
-            &mut t.log,
-            episodes,
-        )?;
+        t.run.restore(st)?;
         Ok(t)
     }
 
     fn save(&self) -> Result<TrainState, StateError> {
-        let mut st = state_header(
-            Self::KIND,
-            "env",
-            &self.env,
-            &self.cfg,
-            self.episode,
-            &self.rng,
-        )?;
-        self.nets.save(&mut st)?;
+        let mut st = self.run.save_header(Self::KIND)?;
         self.replay.save(&mut st, "replay")?;
-        self.log.save(&mut st)?;
+        self.run.save_nets_and_log(&mut st)?;
         Ok(st)
     }
 
     episodic_trainer!();
 
     fn evals(&self) -> &[super::EvalPoint] {
-        &self.log.evals
+        &self.run.log.evals
     }
 
     /// Metrics, evaluations, final and best weights.
     fn finish(self) -> TrainOutcome {
-        self.log.finish(self.nets.online.net)
+        self.run.finish()
     }
 }
 
@@ -362,9 +299,5 @@ pub fn train(
     cfg: &DqnConfig,
     on_episode: &mut dyn FnMut(&EpisodeMetrics),
 ) -> Result<TrainOutcome, TrainError> {
-    let mut trainer = DqnTrainer::new(env, cfg)?;
-    while !trainer.is_done() {
-        on_episode(trainer.train_episode());
-    }
-    Ok(trainer.finish())
+    Ok(train_to_end(DqnTrainer::new(env, cfg)?, on_episode))
 }

@@ -13,11 +13,9 @@
 //! that the best weights are kept beside the last (the thesis's "catastrophic forgetting").
 
 use super::error::check;
-use super::nets::{Nets, NetsConfig};
 use super::replay::{Batch, ReplayBuffer};
-use super::run_log::RunLog;
 use super::tables::{Table, TableChoice};
-use super::trainer::{check_kind, episodic_trainer, restore_run, state_header, Trainer};
+use super::trainer::{episode_config, episodic_trainer, train_to_end, EpisodeRun, Trainer};
 use super::{capped_game, Actor, EpisodeMetrics, EpsilonSchedule};
 use super::{HyperparameterError, StateError, TrainError, TrainOutcome, TrainState};
 use crate::eval::evaluate;
@@ -25,8 +23,7 @@ use crate::nn::{loss, Mlp, Output, Pair, SplitWorkspace};
 use crate::policy::{GreedyAgent, Ties};
 use crate::value::{CheckpointKind, Features, ValueNet};
 use pong_env::{EnvConfig, Game};
-use rand::{RngExt, SeedableRng};
-use rand_pcg::Pcg64Mcg;
+use rand::RngExt;
 use serde::{Deserialize, Serialize};
 
 /// Seeds of the periodic greedy evaluation: `EVAL_SEED_BASE + j`, far from training seeds.
@@ -183,6 +180,8 @@ pub fn greedy_eval(
     Ok(report.mean_hits)
 }
 
+episode_config!(DvnConfig, |c| c.eval_every);
+
 /// The buffers of one gradient step, allocated once.
 #[derive(Clone, Debug)]
 struct Scratch {
@@ -207,21 +206,15 @@ struct Scratch {
 
 /// A DVN training run, one episode per [`DvnTrainer::train_episode`].
 pub struct DvnTrainer {
-    env: EnvConfig,
+    run: EpisodeRun<DvnConfig>,
     /// The acting policy.
     actor: Box<dyn Actor>,
-    cfg: DvnConfig,
-    game: Game,
-    nets: Nets,
     ws: SplitWorkspace,
     target_ws: SplitWorkspace,
     replay: ReplayBuffer,
-    rng: Pcg64Mcg,
     scratch: Scratch,
-    log: RunLog,
     /// The batch runs in two halves on two threads (see `nn::split`).
     pair: Option<Pair>,
-    episode: u64,
 }
 
 impl DvnTrainer {
@@ -235,18 +228,8 @@ impl DvnTrainer {
         let game = capped_game(env, cfg.hit_cap)?;
         let d = game.obs_len();
         let n_actions = game.n_actions();
-        let nets = Nets::new(
-            &game,
-            NetsConfig {
-                hidden: &cfg.hidden,
-                lr: cfg.lr,
-                target_sync: cfg.target_sync,
-                seed: cfg.seed,
-            },
-            1,
-            Output::Linear,
-            Features::Obs,
-        );
+        let run = EpisodeRun::new(env, game, cfg, 1, Output::Linear, Features::Obs);
+        let nets = &run.nets;
         let ws = SplitWorkspace::new(&nets.online.net, cfg.batch);
         let target_rows = if cfg.model_based {
             cfg.batch * n_actions
@@ -268,70 +251,65 @@ impl DvnTrainer {
             next_obs: vec![0.0; d],
         };
         Ok(DvnTrainer {
-            env: env.clone(),
+            run,
             actor,
             replay: ReplayBuffer::new(cfg.replay, d, cfg.model_based),
-            rng: Pcg64Mcg::seed_from_u64(crate::policy::agent_seed(cfg.seed)),
-            log: RunLog::new(&nets.online.net, cfg.episodes, cfg.eval_every),
-            cfg: cfg.clone(),
-            game,
-            nets,
             ws,
             target_ws,
             scratch,
             pair: Pair::new(),
-            episode: 0,
         })
     }
 
     /// The game being trained on (hit cap `cfg.hit_cap`).
     pub fn game(&self) -> &Game {
-        &self.game
+        &self.run.game
     }
 
     /// Episodes trained so far.
     pub fn episodes_done(&self) -> u64 {
-        self.episode
+        self.run.episode
     }
 
     /// The online net as it is now.
     pub fn online(&self) -> &ValueNet {
-        &self.nets.online
+        &self.run.nets.online
     }
 
     /// The run's config.
     pub fn config(&self) -> &DvnConfig {
-        &self.cfg
+        &self.run.cfg
     }
 
     /// Plays and learns the next episode; returns its metrics row.
     pub fn train_episode(&mut self) -> &EpisodeMetrics {
         self.actor.start_episode();
-        let ep = self.episode;
-        let eps = self.cfg.schedule().epsilon(ep, self.cfg.episodes);
-        let n_actions = self.game.n_actions();
-        let mut s = self.game.reset(self.cfg.seed.wrapping_add(ep));
+        let cfg = &self.run.cfg;
+        let eps = cfg.schedule().epsilon(self.run.episode, cfg.episodes);
+        let n_actions = self.run.game.n_actions();
+        let mut s = self.run.reset();
         loop {
-            let a = if self.rng.random::<f64>() < eps {
-                match self.actor.explore(&self.game, &s, &mut self.nets.online) {
+            let run = &mut self.run;
+            let a = if run.rng.random::<f64>() < eps {
+                match self.actor.explore(&run.game, &s, &mut run.nets.online) {
                     Some((a, sim)) => {
-                        self.log.sim_frames += sim;
+                        run.log.sim_frames += sim;
                         a
                     }
-                    None => self.rng.random_range(0..n_actions),
+                    None => run.rng.random_range(0..n_actions),
                 }
             } else {
                 let (a, sim) = self
                     .actor
-                    .act(&self.game, &s, &mut self.nets.online, &mut self.rng);
-                self.log.sim_frames += sim;
+                    .act(&run.game, &s, &mut run.nets.online, &mut run.rng);
+                run.log.sim_frames += sim;
                 a
             };
-            let (game, sc) = (&self.game, &mut self.scratch);
-            self.nets.online.scale(game, &s, &mut sc.obs);
+            let (game, sc) = (&run.game, &mut self.scratch);
+            run.nets.online.scale(game, &s, &mut sc.obs);
             let before = s;
             let st = game.step(&mut s, a);
-            self.nets.online.scale(game, &s, &mut sc.next_obs);
+            run.nets.online.scale(game, &s, &mut sc.next_obs);
             self.replay.push(
                 &sc.obs,
                 a,
@@ -340,40 +318,37 @@ impl DvnTrainer {
                 st.terminated,
                 &before,
             );
-            self.log.frames += 1;
-            if self.replay.len() >= self.cfg.batch {
+            run.log.frames += 1;
+            if self.replay.len() >= run.cfg.batch {
                 self.gradient_step();
             }
             if st.done() {
                 break;
             }
         }
-        self.episode += 1;
-        let (env, cfg) = (&self.env, &self.cfg);
-        let eval = |net: &Mlp| {
+        let eval = |env: &EnvConfig, cfg: &DvnConfig, net: &Mlp| {
             greedy_eval(env, net, cfg.gamma, cfg.eval_episodes, cfg.eval_hit_cap)
                 .unwrap_or(f64::NAN)
         };
-        self.log
-            .end_episode(ep, &s, eps, &self.nets.online.net, eval)
+        self.run.end_episode(&s, eps, eval)
     }
 
     /// One gradient step on a sampled batch (TD(0) or model-based targets).
     fn gradient_step(&mut self) {
-        let (cfg, game) = (&self.cfg, &self.game);
+        let run = &mut self.run;
+        let (cfg, game, nets) = (&run.cfg, &run.game, &mut run.nets);
         let sc = &mut self.scratch;
         let n = cfg.batch;
         let n_actions = game.n_actions();
         let d = game.obs_len();
-        self.replay.sample(n, &mut self.rng, &mut sc.batch);
+        self.replay.sample(n, &mut run.rng, &mut sc.batch);
         if cfg.model_based {
             for b in 0..n {
                 for a in 0..n_actions {
                     let mut s2 = sc.batch.states[b];
                     let st2 = game.step(&mut s2, a);
                     let k = b * n_actions + a;
-                    self.nets
-                        .online
+                    nets.online
                         .scale(game, &s2, &mut sc.succ_obs[k * d..(k + 1) * d]);
                     sc.succ_r[k] = st2.reward as f32;
                     sc.succ_alive[k] = (!st2.terminated) as u8 as f32;
@@ -381,7 +356,7 @@ impl DvnTrainer {
             }
             self.target_ws.forward(
                 self.pair.as_mut(),
-                &self.nets.target,
+                &nets.target,
                 &sc.succ_obs,
                 n * n_actions,
                 &mut sc.vt,
@@ -397,7 +372,7 @@ impl DvnTrainer {
         } else {
             self.target_ws.forward(
                 self.pair.as_mut(),
-                &self.nets.target,
+                &nets.target,
                 &sc.batch.next_obs,
                 n,
                 &mut sc.vt,
@@ -410,14 +385,14 @@ impl DvnTrainer {
         let t = &sc.t;
         let l = self.ws.loss_and_grad(
             self.pair.as_mut(),
-            &self.nets.online.net,
+            &nets.online.net,
             &sc.batch.obs,
             n,
             &mut sc.y,
             &mut sc.dz,
             |y, rows, dz| loss::mse_part(y, &t[rows], n, dz),
         );
-        self.nets.step(&self.ws.grads, l, &mut self.log);
+        nets.step(&self.ws.grads, l, &mut run.log);
     }
 }
 
@@ -428,48 +403,32 @@ impl Trainer for DvnTrainer {
 
     /// The run saved in `st`, its acting policy `actor` going on from its saved state.
     fn restore(st: &TrainState, mut actor: Box<dyn Actor>) -> Result<Self, TrainError> {
-        check_kind(st, Self::KIND, "a DVN run")?;
+        let (env, cfg) = EpisodeRun::saved_setup(st, Self::KIND, "a DVN run")?;
         actor.restore(st.get::<Option<String>>("actor")?.as_deref())?;
-        let mut t = Self::new(&st.get("env")?, &st.get("config")?, actor)?;
+        let mut t = Self::new(&env, &cfg, actor)?;
         t.replay.restore(st, "replay")?;
-        let episodes = t.cfg.episodes;
-        restore_run(
-            st,
-            &mut t.episode,
-            &mut t.rng,
-            &mut t.nets,
-            &mut t.log,
-            episodes,
-        )?;
+        t.run.restore(st)?;
         Ok(t)
     }
 
     /// The whole state between episodes, the acting policy's included.
     fn save(&self) -> Result<TrainState, StateError> {
-        let mut st = state_header(
-            Self::KIND,
-            "env",
-            &self.env,
-            &self.cfg,
-            self.episode,
-            &self.rng,
-        )?;
+        let mut st = self.run.save_header(Self::KIND)?;
         st.put("actor", self.actor.save()?)?;
-        self.nets.save(&mut st)?;
         self.replay.save(&mut st, "replay")?;
-        self.log.save(&mut st)?;
+        self.run.save_nets_and_log(&mut st)?;
         Ok(st)
     }
 
     episodic_trainer!();
 
     fn evals(&self) -> &[super::EvalPoint] {
-        &self.log.evals
+        &self.run.log.evals
     }
 
     /// Metrics, evaluations, final and best weights.
     fn finish(self) -> TrainOutcome {
-        self.log.finish(self.nets.online.net)
+        self.run.finish()
     }
 }
 
@@ -481,11 +440,7 @@ pub fn train(
     actor: Box<dyn Actor>,
     on_episode: &mut dyn FnMut(&EpisodeMetrics),
 ) -> Result<TrainOutcome, TrainError> {
-    let mut trainer = DvnTrainer::new(env, cfg, actor)?;
-    while !trainer.is_done() {
-        on_episode(trainer.train_episode());
-    }
-    Ok(trainer.finish())
+    Ok(train_to_end(DvnTrainer::new(env, cfg, actor)?, on_episode))
 }
 
 #[cfg(test)]

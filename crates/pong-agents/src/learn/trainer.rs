@@ -3,12 +3,16 @@
 //! state between episodes and restore it, so that one driver runs, checkpoints and resumes
 //! them all.
 
-use super::nets::Nets;
+use super::nets::{Nets, NetsConfig};
 use super::run_log::RunLog;
 use super::{rng_from_text, rng_text};
-use super::{EpisodeMetrics, EvalPoint, StateError, TrainError, TrainState};
-use crate::value::CheckpointKind;
+use super::{EpisodeMetrics, EvalPoint, StateError, TrainError, TrainOutcome, TrainState};
+use crate::nn::{Mlp, Output};
+use crate::value::{CheckpointKind, Features};
+use pong_env::{EnvConfig, Game, State};
+use rand::SeedableRng;
 use rand_pcg::Pcg64Mcg;
+use serde::de::DeserializeOwned;
 use serde::Serialize;
 use std::fmt;
 
@@ -120,34 +124,181 @@ pub(crate) fn check_kind(
     }
 }
 
-/// Restores what every episode trainer saves beside its own parts: the episode counter and
-/// the generator of [`state_header`], the nets and the log, and checks that the counter fits
-/// the log and the run's `episodes`.
-pub(crate) fn restore_run(
-    st: &TrainState,
-    episode: &mut u64,
-    rng: &mut Pcg64Mcg,
-    nets: &mut Nets,
-    log: &mut RunLog,
-    episodes: u64,
-) -> Result<(), StateError> {
-    *episode = st.get("episode")?;
-    *rng = rng_from_text(&st.get::<String>("rng")?)?;
-    nets.restore(st)?;
-    log.restore(st)?;
-    if *episode > episodes || log.metrics.len() as u64 != *episode {
-        return Err(StateError(format!(
-            "episode {} does not fit its {} metrics rows and {} episodes",
-            episode,
-            log.metrics.len(),
-            episodes
-        )));
-    }
-    Ok(())
+/// The settings of an episode trainer's config that its [`EpisodeRun`] reads.
+pub(crate) trait EpisodeConfig: Clone + Serialize {
+    /// Training episodes.
+    fn episodes(&self) -> u64;
+    /// Episodes between greedy evaluations (0: only at the end).
+    fn eval_every(&self) -> u64;
+    /// The nets' sizes, rates and seed (the seed of the run).
+    fn nets(&self) -> NetsConfig<'_>;
 }
 
-/// The [`Trainer`] methods of a run counted in episodes: episode `self.episode` of
-/// `self.cfg.episodes`, one per `self.train_episode()`, recorded in `self.log`.
+/// Implements [`EpisodeConfig`] for a config with the fields `episodes`, `hidden`, `lr`,
+/// `target_sync` and `seed`, its evaluation period `eval_every(c)`.
+macro_rules! episode_config {
+    ($t:ty, |$c:ident| $eval_every:expr) => {
+        impl $crate::learn::trainer::EpisodeConfig for $t {
+            fn episodes(&self) -> u64 {
+                self.episodes
+            }
+
+            fn eval_every(&self) -> u64 {
+                let $c = self;
+                $eval_every
+            }
+
+            fn nets(&self) -> $crate::learn::nets::NetsConfig<'_> {
+                $crate::learn::nets::NetsConfig {
+                    hidden: &self.hidden,
+                    lr: self.lr,
+                    target_sync: self.target_sync,
+                    seed: self.seed,
+                }
+            }
+        }
+    };
+}
+pub(crate) use episode_config;
+
+/// The core the DVN, DQN and fail-state trainers run on: the game, the nets, the generator,
+/// the log and the episode counter, built, stepped through episodes, saved and restored the
+/// same way for all three.
+#[derive(Clone, Debug)]
+pub(crate) struct EpisodeRun<C> {
+    pub env: EnvConfig,
+    pub cfg: C,
+    /// `env` with the config's hit cap.
+    pub game: Game,
+    pub nets: Nets,
+    pub rng: Pcg64Mcg,
+    pub log: RunLog,
+    /// Episodes trained so far.
+    pub episode: u64,
+}
+
+impl<C: EpisodeConfig> EpisodeRun<C> {
+    /// A fresh run on `game` (`env` with the config's hit cap), its nets reading `features`
+    /// with `outputs` outputs through `out`.
+    pub fn new(
+        env: &EnvConfig,
+        game: Game,
+        cfg: &C,
+        outputs: usize,
+        out: Output,
+        features: Features,
+    ) -> Self {
+        let nets = Nets::new(&game, cfg.nets(), outputs, out, features);
+        EpisodeRun {
+            env: env.clone(),
+            rng: Pcg64Mcg::seed_from_u64(crate::policy::agent_seed(cfg.nets().seed)),
+            log: RunLog::new(&nets.online.net, cfg.episodes(), cfg.eval_every()),
+            cfg: cfg.clone(),
+            game,
+            nets,
+            episode: 0,
+        }
+    }
+
+    /// The env and config saved in `st`, a run of `kind` (`what` names it in the error).
+    pub fn saved_setup(
+        st: &TrainState,
+        kind: CheckpointKind,
+        what: &str,
+    ) -> Result<(EnvConfig, C), StateError>
+    where
+        C: DeserializeOwned,
+    {
+        check_kind(st, kind, what)?;
+        Ok((st.get("env")?, st.get("config")?))
+    }
+
+    /// The first state of the next episode (env seed `seed + episode`).
+    pub fn reset(&self) -> State {
+        self.game
+            .reset(self.cfg.nets().seed.wrapping_add(self.episode))
+    }
+
+    /// Closes the episode that ended in `s` (exploration `eps`): counts it, and records its
+    /// metrics row and, when due, a greedy evaluation `eval(env, cfg, net)` of the online net.
+    pub fn end_episode(
+        &mut self,
+        s: &State,
+        eps: f64,
+        eval: impl Fn(&EnvConfig, &C, &Mlp) -> f64,
+    ) -> &EpisodeMetrics {
+        let ep = self.episode;
+        self.episode += 1;
+        let (env, cfg) = (&self.env, &self.cfg);
+        self.log
+            .end_episode(ep, s, eps, &self.nets.online.net, |net| eval(env, cfg, net))
+    }
+
+    /// The [`state_header`] of this run (of `kind`), to which a trainer adds its own parts.
+    pub fn save_header(&self, kind: CheckpointKind) -> Result<TrainState, StateError> {
+        state_header(kind, "env", &self.env, &self.cfg, self.episode, &self.rng)
+    }
+
+    /// Saves the nets and the log into `st`.
+    pub fn save_nets_and_log(&self, st: &mut TrainState) -> Result<(), StateError> {
+        self.nets.save(st)?;
+        self.log.save(st)
+    }
+
+    /// Restores what [`EpisodeRun::save_header`] and [`EpisodeRun::save_nets_and_log`] saved,
+    /// and checks that the episode counter fits the log and the run's episodes.
+    pub fn restore(&mut self, st: &TrainState) -> Result<(), StateError> {
+        self.episode = st.get("episode")?;
+        self.rng = rng_from_text(&st.get::<String>("rng")?)?;
+        self.nets.restore(st)?;
+        self.log.restore(st)?;
+        let episodes = self.cfg.episodes();
+        if self.episode > episodes || self.log.metrics.len() as u64 != self.episode {
+            return Err(StateError(format!(
+                "episode {} does not fit its {} metrics rows and {} episodes",
+                self.episode,
+                self.log.metrics.len(),
+                episodes
+            )));
+        }
+        Ok(())
+    }
+
+    /// Whether every episode is trained.
+    pub fn is_done(&self) -> bool {
+        self.episode >= self.cfg.episodes()
+    }
+
+    /// How far the run is.
+    pub fn progress(&self) -> TrainProgress {
+        TrainProgress {
+            episodes: self.episode,
+            frames: self.log.frames,
+            length: RunLength::Episodes(self.cfg.episodes()),
+        }
+    }
+
+    /// Metrics, evaluations, final and best weights.
+    pub fn finish(self) -> TrainOutcome {
+        self.log.finish(self.nets.online.net)
+    }
+}
+
+/// Runs `trainer` to its end, `on_episode` seeing every episode's metrics as it ends.
+pub(crate) fn train_to_end<T: Trainer>(
+    mut trainer: T,
+    on_episode: &mut dyn FnMut(&EpisodeMetrics),
+) -> T::Outcome {
+    while !trainer.is_done() {
+        if let Some(m) = trainer.step() {
+            on_episode(&m);
+        }
+    }
+    trainer.finish()
+}
+
+/// The [`Trainer`] methods of a run counted in episodes: those of its [`EpisodeRun`]
+/// `self.run`, one episode per `self.train_episode()`.
 macro_rules! episodic_trainer {
     () => {
         fn step(&mut self) -> Option<$crate::learn::EpisodeMetrics> {
@@ -155,19 +306,15 @@ macro_rules! episodic_trainer {
         }
 
         fn is_done(&self) -> bool {
-            self.episode >= self.cfg.episodes
+            self.run.is_done()
         }
 
         fn progress(&self) -> $crate::learn::TrainProgress {
-            $crate::learn::TrainProgress {
-                episodes: self.episode,
-                frames: self.log.frames,
-                length: $crate::learn::RunLength::Episodes(self.cfg.episodes),
-            }
+            self.run.progress()
         }
 
         fn metrics(&self) -> &[$crate::learn::EpisodeMetrics] {
-            &self.log.metrics
+            &self.run.log.metrics
         }
     };
 }

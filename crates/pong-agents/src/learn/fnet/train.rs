@@ -5,19 +5,19 @@ use super::labels::eq33_label;
 use super::measure::Measured;
 use crate::learn::dvn::{MAX_EPISODES, MAX_REPLAY};
 use crate::learn::error::check;
-use crate::learn::nets::{Nets, NetsConfig};
-use crate::learn::run_log::RunLog;
 use crate::learn::state::{states_from_f64, states_to_f64, Array, STATE_WIDTH};
-use crate::learn::trainer::{check_kind, episodic_trainer, restore_run, state_header};
+use crate::learn::trainer::{episode_config, episodic_trainer, train_to_end, EpisodeRun};
 use crate::learn::Trainer;
 use crate::learn::{capped_game, EpisodeMetrics, HyperparameterError};
 use crate::learn::{StateError, TrainError, TrainState};
 use crate::nn::{loss, Mlp, Output, Workspace};
 use crate::value::{Checkpoint, CheckpointKind, Features, ValueNet};
 use pong_env::{EnvConfig, Game, State};
-use rand::{RngExt, SeedableRng};
-use rand_pcg::Pcg64Mcg;
+use rand::RngExt;
 use serde::{Deserialize, Serialize};
+
+// No greedy evaluations while training: F is measured after it.
+episode_config!(FnetConfig, |_c| 0);
 
 /// FNV-1a of a net's parameters (which DVN a run collected with).
 fn params_hash(params: &[f32]) -> u64 {
@@ -166,19 +166,15 @@ impl Memory {
 
 /// A fail-state training run, one episode per [`FnetTrainer::train_episode`].
 pub struct FnetTrainer {
-    env: EnvConfig,
-    cfg: FnetConfig,
+    run: EpisodeRun<FnetConfig>,
     /// Hash of the collection policy's DVN weights (0: none), to refuse resuming with another.
     dvn_hash: u64,
-    game: Game,
-    nets: Nets,
     ws: Workspace,
     target_ws: Workspace,
     memory: Memory,
     /// This episode's states still waiting for their balls to be hit: (slot, frame, balls).
     waiting: Vec<(usize, u64, u32)>,
     collector: Collector,
-    rng: Pcg64Mcg,
     /// Batch inputs `[batch, d]` and every action's successor `[batch · actions, d]`.
     x: Vec<f32>,
     succ: Vec<f32>,
@@ -190,8 +186,6 @@ pub struct FnetTrainer {
     t: Vec<f32>,
     dz: Vec<f32>,
     weights: Vec<f32>,
-    log: RunLog,
-    episode: u64,
 }
 
 impl FnetTrainer {
@@ -205,27 +199,14 @@ impl FnetTrainer {
         cfg.validate()?;
         let game = capped_game(env, cfg.hit_cap)?;
         let (d, k, n) = (cfg.features.len(&game), game.n_actions(), cfg.batch);
-        let nets = Nets::new(
-            &game,
-            NetsConfig {
-                hidden: &cfg.hidden,
-                lr: cfg.lr,
-                target_sync: cfg.target_sync,
-                seed: cfg.seed,
-            },
-            1,
-            Output::Sigmoid,
-            cfg.features,
-        );
+        let run = EpisodeRun::new(env, game, cfg, 1, Output::Sigmoid, cfg.features);
         Ok(FnetTrainer {
-            env: env.clone(),
             dvn_hash: dvn.map_or(0, |v| params_hash(v.net.params())),
-            ws: nets.online.net.workspace(n),
-            target_ws: nets.target.workspace(n * k),
+            ws: run.nets.online.net.workspace(n),
+            target_ws: run.nets.target.workspace(n * k),
             memory: Memory::new(cfg.replay),
             waiting: Vec::new(),
             collector: Collector::new(dvn),
-            rng: Pcg64Mcg::seed_from_u64(crate::policy::agent_seed(cfg.seed)),
             x: vec![0.0; n * d],
             succ: vec![0.0; n * k * d],
             alive: vec![0.0; n * k],
@@ -235,37 +216,33 @@ impl FnetTrainer {
             t: vec![0.0; n],
             dz: vec![0.0; n],
             weights: vec![1.0; n],
-            log: RunLog::new(&nets.online.net, cfg.episodes, 0),
-            cfg: cfg.clone(),
-            game,
-            nets,
-            episode: 0,
+            run,
         })
     }
 
     /// Episodes trained so far.
     pub fn episodes_done(&self) -> u64 {
-        self.episode
+        self.run.episode
     }
 
     /// The run's config.
     pub fn config(&self) -> &FnetConfig {
-        &self.cfg
+        &self.run.cfg
     }
 
     /// Plays and learns the next episode; returns its metrics row.
     pub fn train_episode(&mut self) -> &EpisodeMetrics {
-        let ep = self.episode;
-        let all_balls = (1u32 << self.game.n_balls()) - 1;
-        let mut s = self.game.reset(self.cfg.seed.wrapping_add(ep));
+        let all_balls = (1u32 << self.run.game.n_balls()) - 1;
+        let mut s = self.run.reset();
         loop {
-            let game = &self.game;
-            let slot = self.memory.push(s, self.log.frames);
-            let a = self.collector.act(game, &s, &mut self.rng);
+            let run = &mut self.run;
+            let game = &run.game;
+            let slot = self.memory.push(s, run.log.frames);
+            let a = self.collector.act(game, &s, &mut run.rng);
             let before = s;
             let st = game.step(&mut s, a);
-            if self.cfg.hindsight {
-                self.waiting.push((slot, self.log.frames, all_balls));
+            if run.cfg.hindsight {
+                self.waiting.push((slot, run.log.frames, all_balls));
                 // A ball moving down before the step and up after it was hit at the floor.
                 let hit = (0..game.n_balls())
                     .filter(|&i| before.balls[i].vy > 0.0 && s.balls[i].vy < 0.0)
@@ -285,43 +262,39 @@ impl FnetTrainer {
                     self.waiting.clear();
                 }
             }
-            self.log.frames += 1;
-            if self.memory.states.len() >= self.cfg.batch {
+            run.log.frames += 1;
+            if self.memory.states.len() >= run.cfg.batch {
                 self.gradient_step();
             }
             if st.done() {
                 break;
             }
         }
-        self.episode += 1;
-        self.log
-            .end_episode(ep, &s, RANDOM_FRACTION, &self.nets.online.net, |_| 0.0)
+        self.run.end_episode(&s, RANDOM_FRACTION, |_, _, _| 0.0)
     }
 
     /// One gradient step on a sampled batch, labelled by hindsight or eq. 3.3.
     fn gradient_step(&mut self) {
-        let (game, n) = (&self.game, self.cfg.batch);
-        let (d, k) = (self.cfg.features.len(game), game.n_actions());
+        let run = &mut self.run;
+        let (game, n, nets) = (&run.game, run.cfg.batch, &mut run.nets);
+        let (d, k) = (run.cfg.features.len(game), game.n_actions());
         let memory = &self.memory;
         for (b, safe) in self.known.iter_mut().enumerate() {
-            let i = self.rng.random_range(0..memory.states.len());
-            *safe = self.cfg.hindsight && memory.proven[i];
+            let i = run.rng.random_range(0..memory.states.len());
+            *safe = run.cfg.hindsight && memory.proven[i];
             let sb = memory.states[i];
-            self.nets
-                .online
+            nets.online
                 .scale(game, &sb, &mut self.x[b * d..(b + 1) * d]);
             for a in 0..k {
                 let mut s2 = sb;
                 let st2 = game.step(&mut s2, a);
                 let j = b * k + a;
-                self.nets
-                    .online
+                nets.online
                     .scale(game, &s2, &mut self.succ[j * d..(j + 1) * d]);
                 self.alive[j] = (!st2.terminated) as u8 as f32;
             }
         }
-        self.nets
-            .target
+        nets.target
             .forward_batch(&self.succ, n * k, &mut self.target_ws, &mut self.ft);
         for b in 0..n {
             self.t[b] = if self.known[b] {
@@ -334,11 +307,10 @@ impl FnetTrainer {
                 )
             };
         }
-        self.nets
-            .online
+        nets.online
             .net
             .forward_batch(&self.x, n, &mut self.ws, &mut self.p);
-        let l = if self.cfg.balance {
+        let l = if run.cfg.balance {
             let pos = self.t.iter().sum::<f32>();
             let ratio = ((n as f32 - pos) / pos.max(1.0)).clamp(1.0, 100.0);
             for (w, &tb) in self.weights.iter_mut().zip(&self.t) {
@@ -348,11 +320,8 @@ impl FnetTrainer {
         } else {
             loss::bce(&self.p, &self.t, &mut self.dz)
         };
-        self.nets
-            .online
-            .net
-            .backward(&self.x, n, &self.dz, &mut self.ws);
-        self.nets.step(&self.ws.grads, l, &mut self.log);
+        nets.online.net.backward(&self.x, n, &self.dz, &mut self.ws);
+        nets.step(&self.ws.grads, l, &mut run.log);
     }
 }
 
@@ -363,8 +332,8 @@ impl Trainer for FnetTrainer {
 
     /// The run saved in `st`, its 20% greedy moves from `dvn` (the DVN it was started with).
     fn restore(st: &TrainState, dvn: Option<&ValueNet>) -> Result<Self, TrainError> {
-        check_kind(st, Self::KIND, "a fail-state run")?;
-        let mut t = Self::new(&st.get("env")?, &st.get("config")?, dvn)?;
+        let (env, cfg) = EpisodeRun::saved_setup(st, Self::KIND, "a fail-state run")?;
+        let mut t = Self::new(&env, &cfg, dvn)?;
         let saved: String = st.get("dvn_hash")?;
         if saved != format!("{:016x}", t.dvn_hash) {
             return Err(StateError(
@@ -374,7 +343,7 @@ impl Trainer for FnetTrainer {
         }
         let len: usize = st.get("memory.len")?;
         let next: usize = st.get("memory.next")?;
-        if len > t.cfg.replay || (next != 0 && next >= len) {
+        if len > t.run.cfg.replay || (next != 0 && next >= len) {
             return Err(
                 StateError(format!("memory: {len} states (next {next}) do not fit")).into(),
             );
@@ -388,27 +357,12 @@ impl Trainer for FnetTrainer {
             .collect();
         m.stored_at = st.u64s("memory.stored_at", len)?.to_vec();
         m.next = next;
-        let episodes = t.cfg.episodes;
-        restore_run(
-            st,
-            &mut t.episode,
-            &mut t.rng,
-            &mut t.nets,
-            &mut t.log,
-            episodes,
-        )?;
+        t.run.restore(st)?;
         Ok(t)
     }
 
     fn save(&self) -> Result<TrainState, StateError> {
-        let mut st = state_header(
-            Self::KIND,
-            "env",
-            &self.env,
-            &self.cfg,
-            self.episode,
-            &self.rng,
-        )?;
+        let mut st = self.run.save_header(Self::KIND)?;
         st.put("dvn_hash", format!("{:016x}", self.dvn_hash))?;
         let m = &self.memory;
         st.put("memory.next", m.next)?;
@@ -419,8 +373,7 @@ impl Trainer for FnetTrainer {
             Array::U8(m.proven.iter().map(|&p| p as u8).collect()),
         );
         st.put_array("memory.stored_at", Array::U64(m.stored_at.clone()));
-        self.nets.save(&mut st)?;
-        self.log.save(&mut st)?;
+        self.run.save_nets_and_log(&mut st)?;
         Ok(st)
     }
 
@@ -433,8 +386,8 @@ impl Trainer for FnetTrainer {
 
     /// The trained network and the run's metrics.
     fn finish(self) -> FnetOutcome {
-        let features = self.cfg.features;
-        let out = self.log.finish(self.nets.online.net);
+        let features = self.run.cfg.features;
+        let out = self.run.finish();
         FnetOutcome {
             net: out.last,
             features,
@@ -453,11 +406,7 @@ pub fn train(
     dvn: Option<&ValueNet>,
     on_episode: &mut dyn FnMut(&EpisodeMetrics),
 ) -> Result<FnetOutcome, TrainError> {
-    let mut trainer = FnetTrainer::new(env, cfg, dvn)?;
-    while !trainer.is_done() {
-        on_episode(trainer.train_episode());
-    }
-    Ok(trainer.finish())
+    Ok(train_to_end(FnetTrainer::new(env, cfg, dvn)?, on_episode))
 }
 
 /// The checkpoint of a trained F on `game`, with what was measured of it in its metadata:
