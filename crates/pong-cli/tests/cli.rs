@@ -3,12 +3,7 @@
 
 mod common;
 
-use common::{pongsearch, TempDir};
-use serde_json::Value;
-
-fn last_json(stdout: &str) -> Value {
-    serde_json::from_str(stdout.lines().last().expect("output")).expect("last line is JSON")
-}
+use common::{last_json, pongsearch, pongsearch_json, TempDir};
 
 fn assert_bad_input(args: &[&str], stdin: &str, needle: &str) {
     let out = pongsearch(args, stdin);
@@ -30,23 +25,8 @@ fn assert_bad_input(args: &[&str], stdin: &str, needle: &str) {
 
 #[test]
 fn eval_json_summary() {
-    let out = pongsearch(
-        &[
-            "eval",
-            "--agent",
-            "oracle",
-            "--env",
-            "small",
-            "--episodes",
-            "20",
-            "--seed",
-            "3",
-            "--json",
-        ],
-        "",
-    );
-    assert_eq!(out.code, 0, "{}", out.stderr);
-    let j = last_json(&out.stdout);
+    let oracle = ["eval", "--agent", "oracle", "--env", "small"];
+    let j = pongsearch_json(&[&oracle[..], &["--episodes", "20", "--seed", "3"]].concat());
     assert_eq!(j["mean_hits"], 15.0);
     assert_eq!(j["std_hits"], 0.0);
     assert_eq!(j["episodes"], 20);
@@ -59,45 +39,35 @@ fn eval_json_summary() {
 
 #[test]
 fn eval_hit_cap_override_and_random_agent() {
-    let out = pongsearch(
-        &[
-            "eval",
-            "--agent",
-            "oracle",
-            "--episodes",
-            "5",
-            "--hit-cap",
-            "40",
-            "--json",
-        ],
-        "",
-    );
-    assert_eq!(last_json(&out.stdout)["mean_hits"], 40.0);
-    let out = pongsearch(
-        &["eval", "--agent", "random", "--episodes", "50", "--json"],
-        "",
-    );
-    assert!(last_json(&out.stdout)["mean_hits"].as_f64().unwrap() < 3.0);
+    let j = pongsearch_json(&[
+        "eval",
+        "--agent",
+        "oracle",
+        "--episodes",
+        "5",
+        "--hit-cap",
+        "40",
+    ]);
+    assert_eq!(j["mean_hits"], 40.0);
+    let j = pongsearch_json(&["eval", "--agent", "random", "--episodes", "50"]);
+    assert!(j["mean_hits"].as_f64().unwrap() < 3.0);
 }
 
 #[test]
 fn eval_reads_config_files() {
     let dir = TempDir::new("eval-config");
-    let toml = dir.path("slow.toml");
-    std::fs::write(&toml, "preset = \"small\"\nracket_speed = 6\n").unwrap();
-    let out = pongsearch(&["eval", "--env", &toml, "--episodes", "10", "--json"], "");
-    assert_eq!(out.code, 0, "{}", out.stderr);
+    let toml = dir.write("slow.toml", "preset = \"small\"\nracket_speed = 6\n");
+    pongsearch_json(&["eval", "--env", &toml, "--episodes", "10"]);
     let json = dir.path("big.json");
     std::fs::write(
         &json,
         serde_json::to_string(&pong_env::EnvConfig::large()).unwrap(),
     )
     .unwrap();
-    let out = pongsearch(&["eval", "--env", &json, "--episodes", "3", "--json"], "");
-    assert_eq!(last_json(&out.stdout)["mean_hits"], 15.0);
+    let j = pongsearch_json(&["eval", "--env", &json, "--episodes", "3"]);
+    assert_eq!(j["mean_hits"], 15.0);
 
-    let bad = dir.path("bad.toml");
-    std::fs::write(&bad, "preset = \"small\"\nracket_width = 400\n").unwrap();
+    let bad = dir.write("bad.toml", "preset = \"small\"\nracket_width = 400\n");
     assert_bad_input(&["eval", "--env", &bad], "", "racket_width");
     std::fs::write(&bad, "preset = \"small\"\nspeed = 4\n").unwrap();
     assert_bad_input(&["eval", "--env", &bad], "", "speed");
@@ -178,9 +148,7 @@ fn simulate_from_a_seed_and_a_state() {
 
 #[test]
 fn bench_json() {
-    let out = pongsearch(&["bench", "--seconds", "0.05", "--json"], "");
-    assert_eq!(out.code, 0, "{}", out.stderr);
-    let j = last_json(&out.stdout);
+    let j = pongsearch_json(&["bench", "--seconds", "0.05"]);
     assert!(j["env_steps_per_s"].as_f64().unwrap() > 0.0);
     assert!(j["vec_env_steps_per_s"].as_f64().unwrap() > 0.0);
 }
@@ -195,21 +163,15 @@ fn eval_search_agents_smoke() {
         "mcts:budget=20iters,reuse=true,norm=true,final=q,c=2",
         "rollout:horizon=5,budget=1ms",
     ] {
-        let out = pongsearch(
-            &[
-                "eval",
-                "--agent",
-                agent,
-                "--episodes",
-                "2",
-                "--hit-cap",
-                "2",
-                "--json",
-            ],
-            "",
-        );
-        assert_eq!(out.code, 0, "{agent}: {}", out.stderr);
-        let j = last_json(&out.stdout);
+        let j = pongsearch_json(&[
+            "eval",
+            "--agent",
+            agent,
+            "--episodes",
+            "2",
+            "--hit-cap",
+            "2",
+        ]);
         assert!(
             j["sim_frames_per_decision"].as_f64().unwrap() > 0.0,
             "{agent}"

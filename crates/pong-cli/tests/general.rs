@@ -4,14 +4,10 @@
 
 mod common;
 
-use common::{pongsearch, TempDir};
+use common::{last_json, pongsearch, pongsearch_json, TempDir};
 use serde_json::Value;
 
 const TINY: &str = "envs = 4\nbatch = 32\nwarmup = 200\neval_every = 1000\neval_episodes = 2\n";
-
-fn last_json(stdout: &str) -> Value {
-    serde_json::from_str(stdout.lines().last().unwrap()).unwrap()
-}
 
 fn metadata(path: &str) -> serde_json::Map<String, Value> {
     let bytes = std::fs::read(path).unwrap();
@@ -20,21 +16,31 @@ fn metadata(path: &str) -> serde_json::Map<String, Value> {
     header["__metadata__"].as_object().unwrap().clone()
 }
 
+/// Trains a tiny general-recipe run with `flags` into `dir/name`; returns its JSON summary and
+/// its directory.
+fn train_general(dir: &TempDir, name: &str, flags: &[&str]) -> (Value, String) {
+    let cfg = dir.write("tiny.toml", TINY);
+    let out = dir.path(name);
+    let train = [
+        "train", "dvn", "--recipe", "general", "--config", &cfg, "--out", &out,
+    ];
+    (pongsearch_json(&[&train[..], flags].concat()), out)
+}
+
+/// `eval` of `model` acting by `agent` on `env`, two episodes.
+fn eval(model: &str, agent: &str, env: &str) -> common::Output {
+    let args = ["--model", model, "--agent", agent, "--env", env];
+    pongsearch(
+        &[&["eval"], &args[..], &["--episodes", "2", "--json"]].concat(),
+        "",
+    )
+}
+
 #[test]
 fn a_general_net_plays_every_game_its_slots_read() {
     let dir = TempDir::new("general");
-    let cfg = dir.path("tiny.toml");
-    std::fs::write(&cfg, TINY).unwrap();
-    let out = dir.path("run");
-    let o = pongsearch(
-        &[
-            "train", "dvn", "--recipe", "general", "--env", "double", "--frames", "3000", "--seed",
-            "2", "--config", &cfg, "--out", &out, "--json",
-        ],
-        "",
-    );
-    assert_eq!(o.code, 0, "{}", o.stderr);
-    let j = last_json(&o.stdout);
+    let flags = ["--env", "double", "--frames", "3000", "--seed", "2"];
+    let (j, out) = train_general(&dir, "run", &flags);
     assert_eq!(j["frames"], 3000);
     let model = format!("{out}/model.safetensors");
     let meta = metadata(&model);
@@ -59,39 +65,14 @@ fn a_general_net_plays_every_game_its_slots_read() {
             "rollout-dvn:horizon=5,budget=50frames",
             "mcts-dvn:budget=8iters",
         ] {
-            let o = pongsearch(
-                &[
-                    "eval",
-                    "--model",
-                    &model,
-                    "--agent",
-                    agent,
-                    "--env",
-                    env,
-                    "--episodes",
-                    "2",
-                    "--json",
-                ],
-                "",
-            );
+            let o = eval(&model, agent, env);
             assert_eq!(o.code, 0, "{agent} on {env}: {}", o.stderr);
             let r = last_json(&o.stdout);
             assert!(r["at_cap"].as_f64().unwrap() <= 1.0);
         }
     }
     // Two balls do not fit in one ball slot.
-    let o = pongsearch(
-        &[
-            "eval",
-            "--model",
-            &model,
-            "--agent",
-            "greedy",
-            "--env",
-            "double-2ball",
-        ],
-        "",
-    );
+    let o = eval(&model, "greedy", "double-2ball");
     assert_eq!(o.code, 2, "{}", o.stderr);
     assert_eq!(o.stderr.trim().lines().count(), 1, "{}", o.stderr);
     assert!(o.stderr.contains("ball"), "{}", o.stderr);
@@ -100,55 +81,18 @@ fn a_general_net_plays_every_game_its_slots_read() {
 #[test]
 fn a_family_net_has_slots_for_the_whole_family() {
     let dir = TempDir::new("general-family");
-    let cfg = dir.path("tiny.toml");
-    std::fs::write(&cfg, TINY).unwrap();
-    let out = dir.path("fam");
-    let o = pongsearch(
-        &[
-            "train",
-            "dvn",
-            "--recipe",
-            "general",
-            "--env-family",
-            "default",
-            "--frames",
-            "2000",
-            "--seed",
-            "1",
-            "--config",
-            &cfg,
-            "--out",
-            &out,
-            "--json",
-        ],
-        "",
-    );
-    assert_eq!(o.code, 0, "{}", o.stderr);
+    let flags = ["--env-family", "default", "--frames", "2000", "--seed", "1"];
+    let (_, out) = train_general(&dir, "fam", &flags);
     let model = format!("{out}/model.safetensors");
     // A family's defaults read the plan inputs; its config records the family's settings.
     assert_eq!(metadata(&model)["features"], "plan-b3r2");
     let saved = std::fs::read_to_string(format!("{out}/config.toml")).unwrap();
     assert!(saved.contains("target_eps = 0.1"), "{saved}");
     assert!(saved.contains("racket_resample = 0.5"), "{saved}");
-    let o = pongsearch(
-        &[
-            "eval",
-            "--model",
-            &model,
-            "--agent",
-            "greedy",
-            "--env",
-            "double-2ball",
-            "--episodes",
-            "2",
-            "--json",
-        ],
-        "",
-    );
+    let o = eval(&model, "greedy", "double-2ball");
     assert_eq!(o.code, 0, "{}", o.stderr);
     // A family file with an empty range is refused before any work.
-    let fam = dir.path("bad-family.toml");
-    std::fs::write(&fam, "width = [900, 300]\n").unwrap();
+    let fam = dir.write("bad-family.toml", "width = [900, 300]\n");
     let o = pongsearch(
         &[
             "train",

@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::TempDir;
+use common::{without_wall, TempDir};
 use pong_agents::learn::TrainState;
 use rand::{RngExt, SeedableRng};
 use std::io::{BufRead, BufReader};
@@ -93,14 +93,6 @@ fn timeless(path: &Path) -> TrainState {
     st
 }
 
-fn without_wall(path: &Path) -> Vec<String> {
-    std::fs::read_to_string(path)
-        .unwrap()
-        .lines()
-        .map(|l| l.rsplit_once(',').unwrap().0.to_string())
-        .collect()
-}
-
 /// Every output of the two runs agrees (wall time aside).
 fn assert_same_runs(a: &Path, b: &Path, files: &[&str]) {
     assert_eq!(
@@ -124,8 +116,7 @@ fn assert_same_runs(a: &Path, b: &Path, files: &[&str]) {
 /// by rerunning the command, once with `--resume`); both end alike.
 fn killed_runs_resume_bitwise(kind: &str, cfg_text: &str, extra: &[&str], files: &[&str]) {
     let dir = TempDir::new(&format!("resume-{kind}-{}", extra.len()));
-    let cfg = dir.path("hp.toml");
-    std::fs::write(&cfg, cfg_text).unwrap();
+    let cfg = dir.write("hp.toml", cfg_text);
     let (straight, killed) = (dir.path("straight"), dir.path("killed"));
     run_to_end(&args(kind, &cfg, &straight, extra));
     let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(kind.len() as u64 + extra.len() as u64);
@@ -200,8 +191,7 @@ fn fnet_resumes_bitwise_after_sigkill() {
 #[test]
 fn signals_checkpoint_and_say_how_to_resume() {
     let dir = TempDir::new("resume-signals");
-    let cfg = dir.path("hp.toml");
-    std::fs::write(&cfg, TINY_DVN).unwrap();
+    let cfg = dir.write("hp.toml", TINY_DVN);
     for (signal, code) in [("TERM", 143), ("INT", 130)] {
         let out = dir.path(signal);
         let mut child = pongsearch()
@@ -246,8 +236,7 @@ fn signals_checkpoint_and_say_how_to_resume() {
 #[test]
 fn other_settings_are_refused_and_nothing_is_lost() {
     let dir = TempDir::new("resume-other");
-    let cfg = dir.path("hp.toml");
-    std::fs::write(&cfg, TINY_DVN).unwrap();
+    let cfg = dir.write("hp.toml", TINY_DVN);
     let out = dir.path("run");
     run_to_end(&args("dvn", &cfg, &out, &[]));
     let before = std::fs::read(Path::new(&out).join("train-state.safetensors")).unwrap();

@@ -4,16 +4,16 @@
 
 mod common;
 
-use common::{run, TempDir};
+use common::{last_json, pongsearch_json, run, without_wall, TempDir};
 use serde_json::Value;
+use std::path::Path;
 use std::process::Command;
 
 const TINY: &str =
     "batch = 32\nreplay = 2000\neval_every = 2\neval_episodes = 2\neval_hit_cap = 5\n";
 
 fn train(dir: &TempDir, out: &str, threads: &str, extra: &[&str]) -> (Value, String) {
-    let cfg = dir.path("tiny.toml");
-    std::fs::write(&cfg, TINY).unwrap();
+    let cfg = dir.write("tiny.toml", TINY);
     let out_dir = dir.path(out);
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_pongsearch"));
     cmd.args([
@@ -35,8 +35,7 @@ fn train(dir: &TempDir, out: &str, threads: &str, extra: &[&str]) -> (Value, Str
     .env("RAYON_NUM_THREADS", threads);
     let o = run(&mut cmd, "");
     assert_eq!(o.code, 0, "{}", o.stderr);
-    let j: Value = serde_json::from_str(o.stdout.lines().last().unwrap()).unwrap();
-    (j, out_dir)
+    (last_json(&o.stdout), out_dir)
 }
 
 /// `train dvn|dqn --env FILE` starts from the thesis table of the preset FILE's game equals,
@@ -44,12 +43,9 @@ fn train(dir: &TempDir, out: &str, threads: &str, extra: &[&str]) -> (Value, Str
 #[test]
 fn the_table_follows_the_game_not_the_argument() {
     let dir = TempDir::new("table");
-    let tiny = dir.path("tiny.toml");
-    std::fs::write(&tiny, TINY).unwrap();
-    let large = dir.path("large.toml");
-    std::fs::write(&large, "preset = \"large\"\n").unwrap();
-    let wider = dir.path("wider.toml");
-    std::fs::write(&wider, "preset = \"large\"\nwidth = 1200\n").unwrap();
+    let tiny = dir.write("tiny.toml", TINY);
+    let large = dir.write("large.toml", "preset = \"large\"\n");
+    let wider = dir.write("wider.toml", "preset = \"large\"\nwidth = 1200\n");
     let thesis_large = (1e-4, 8, 0.8, "large preset (thesis table 3.3)");
     let default = (1e-3, 100, 1.0, "default (the values of thesis table 3.2)");
     for (i, (kind, env, want)) in [
@@ -62,11 +58,7 @@ fn the_table_follows_the_game_not_the_argument() {
     {
         let out = dir.path(&format!("{kind}-{i}"));
         let args = ["train", kind, "--env", env, "--episodes", "1"];
-        let o = common::pongsearch(
-            &[&args[..], &["--config", &tiny, "--out", &out, "--json"]].concat(),
-            "",
-        );
-        assert_eq!(o.code, 0, "{}", o.stderr);
+        pongsearch_json(&[&args[..], &["--config", &tiny, "--out", &out]].concat());
         let text = std::fs::read_to_string(format!("{out}/config.toml")).unwrap();
         let c: toml::Table = toml::from_str(&text).unwrap();
         let h = c["hyperparameters"].as_table().unwrap();
@@ -83,14 +75,6 @@ fn the_table_follows_the_game_not_the_argument() {
         let note = c["hyperparameters_from"].as_str().unwrap();
         assert!(note.starts_with(from), "{kind} {env}: {note}");
     }
-}
-
-fn metrics_without_wall(path: &str) -> Vec<String> {
-    std::fs::read_to_string(path)
-        .unwrap()
-        .lines()
-        .map(|l| l.rsplit_once(',').unwrap().0.to_string())
-        .collect()
 }
 
 #[test]
@@ -116,7 +100,7 @@ fn train_dvn_writes_everything_and_is_thread_independent() {
             "{p} missing"
         );
     }
-    let metrics = metrics_without_wall(&format!("{out1}/metrics.csv"));
+    let metrics = without_wall(&Path::new(&out1).join("metrics.csv"));
     assert_eq!(metrics[0], "episode,hits,steps,epsilon,mean_loss");
     assert_eq!(metrics.len(), 7);
     let c =
@@ -126,44 +110,32 @@ fn train_dvn_writes_everything_and_is_thread_independent() {
     assert_eq!(c.extra["which"], "best");
 
     let (_, out2) = train(&dir, "two", "2", &[]);
-    assert_eq!(
-        metrics,
-        metrics_without_wall(&format!("{out2}/metrics.csv"))
-    );
+    assert_eq!(metrics, without_wall(&Path::new(&out2).join("metrics.csv")));
 
     // The model-based target and DQN run too.
     train(&dir, "mb", "2", &["--model-based"]);
     let cfg = dir.path("tiny.toml");
-    let o = common::pongsearch(
-        &[
-            "train",
-            "dqn",
-            "--episodes",
-            "4",
-            "--config",
-            &cfg,
-            "--out",
-            &dir.path("dqn"),
-            "--json",
-        ],
-        "",
-    );
-    assert_eq!(o.code, 0, "{}", o.stderr);
+    let dqn = dir.path("dqn");
+    pongsearch_json(&[
+        "train",
+        "dqn",
+        "--episodes",
+        "4",
+        "--config",
+        &cfg,
+        "--out",
+        &dqn,
+    ]);
     let model = dir.path("dqn/model.safetensors");
-    let o = common::pongsearch(
-        &[
-            "eval",
-            "--agent",
-            "dqn",
-            "--model",
-            &model,
-            "--episodes",
-            "3",
-            "--json",
-        ],
-        "",
-    );
-    assert_eq!(o.code, 0, "{}", o.stderr);
+    pongsearch_json(&[
+        "eval",
+        "--agent",
+        "dqn",
+        "--model",
+        &model,
+        "--episodes",
+        "3",
+    ]);
 
     // A DVN checkpoint on a double-pong env, or as a dqn: one clear line, exit 2.
     let dvn = format!("{out1}/model.safetensors");
@@ -192,8 +164,7 @@ fn train_dvn_writes_everything_and_is_thread_independent() {
 #[test]
 fn train_bad_hyperparameters() {
     let dir = TempDir::new("train-bad");
-    let cfg = dir.path("bad.toml");
-    std::fs::write(&cfg, "learning_rate = 3\n").unwrap();
+    let cfg = dir.write("bad.toml", "learning_rate = 3\n");
     let o = common::pongsearch(
         &["train", "dvn", "--config", &cfg, "--out", &dir.path("x")],
         "",
@@ -226,9 +197,7 @@ fn train_bad_hyperparameters() {
 
 #[test]
 fn tabular_json_is_tables_2_3_and_2_5() {
-    let o = common::pongsearch(&["tabular", "--json"], "");
-    assert_eq!(o.code, 0);
-    let j: Value = serde_json::from_str(o.stdout.lines().last().unwrap()).unwrap();
+    let j = pongsearch_json(&["tabular"]);
     let q: Vec<[f64; 2]> = serde_json::from_value(j["q"].clone()).unwrap();
     assert_eq!(q[4], [9.0, 10.0]);
     assert_eq!(q[6], [-11.0, -10.0]);
@@ -250,22 +219,16 @@ fn train_fnet_reports_against_exact_labels() {
     assert!(o.stderr.contains("unknown field `eval_"), "{}", o.stderr);
     std::fs::write(&cfg, "batch = 32\nreplay = 2000\n").unwrap();
     let out = dir.path("f");
-    let o = common::pongsearch(
-        &[
-            "train",
-            "fnet",
-            "--episodes",
-            "5",
-            "--config",
-            &cfg,
-            "--out",
-            &out,
-            "--json",
-        ],
-        "",
-    );
-    assert_eq!(o.code, 0, "{}", o.stderr);
-    let j: Value = serde_json::from_str(o.stdout.lines().last().unwrap()).unwrap();
+    let j = pongsearch_json(&[
+        "train",
+        "fnet",
+        "--episodes",
+        "5",
+        "--config",
+        &cfg,
+        "--out",
+        &out,
+    ]);
     for key in ["auc", "precision", "recall", "threshold", "states"] {
         assert!(j[key].is_number(), "{key} missing from {j}");
     }
@@ -286,22 +249,17 @@ fn train_fnet_reports_against_exact_labels() {
     assert_eq!(c.kind, pong_agents::CheckpointKind::Fnet);
     assert!(c.extra["threshold"].parse::<f32>().is_ok());
     // Two rackets: labels by exhaustive search, on 2 000 / 4 000 held-out states.
-    let o = common::pongsearch(
-        &[
-            "train",
-            "fnet",
-            "--env",
-            "double",
-            "--episodes",
-            "1",
-            "--out",
-            &dir.path("g"),
-            "--json",
-        ],
-        "",
-    );
-    assert_eq!(o.code, 0, "{}", o.stderr);
-    let j: serde_json::Value = serde_json::from_str(o.stdout.lines().last().unwrap()).unwrap();
+    let g = dir.path("g");
+    let j = pongsearch_json(&[
+        "train",
+        "fnet",
+        "--env",
+        "double",
+        "--episodes",
+        "1",
+        "--out",
+        &g,
+    ]);
     assert_eq!(j["states"].as_u64(), Some(4000), "{j}");
     assert!((0.0..=1.0).contains(&j["auc"].as_f64().unwrap()));
 }

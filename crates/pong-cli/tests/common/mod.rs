@@ -1,8 +1,9 @@
 //! Helpers for the CLI integration tests: run the built `pongsearch` with arguments and stdin.
 #![allow(dead_code)]
 
+use serde_json::Value;
 use std::io::Write;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
 /// What a finished command gave.
@@ -18,6 +19,28 @@ pub fn pongsearch(args: &[&str], stdin: &str) -> Output {
         Command::new(env!("CARGO_BIN_EXE_pongsearch")).args(args),
         stdin,
     )
+}
+
+/// Runs `pongsearch args… --json` with no stdin, checks that it succeeds and returns the JSON
+/// object of its last line.
+pub fn pongsearch_json(args: &[&str]) -> Value {
+    let o = pongsearch(&[args, &["--json"]].concat(), "");
+    assert_eq!(o.code, 0, "{args:?}: {}", o.stderr);
+    last_json(&o.stdout)
+}
+
+/// The JSON object of the last line of `stdout`.
+pub fn last_json(stdout: &str) -> Value {
+    serde_json::from_str(stdout.lines().last().expect("output")).expect("last line is JSON")
+}
+
+/// The rows of a `metrics.csv` without their last column, the wall time.
+pub fn without_wall(path: &Path) -> Vec<String> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .map(|l| l.rsplit_once(',').unwrap().0.to_string())
+        .collect()
 }
 
 /// Runs any command with `stdin`.
@@ -60,6 +83,12 @@ impl TempDir {
     }
     pub fn path(&self, file: &str) -> String {
         self.0.join(file).to_string_lossy().into_owned()
+    }
+    /// Writes `text` into `file` here; returns its path.
+    pub fn write(&self, file: &str, text: &str) -> String {
+        let p = self.path(file);
+        std::fs::write(&p, text).unwrap();
+        p
     }
 }
 
