@@ -32,6 +32,25 @@ struct TrainJson {
     frames_per_s: f64,
 }
 
+impl TrainJson {
+    /// The summary of a finished DVN or DQN run of `episodes` episodes.
+    fn of(run: &TrainedRun, episodes: u64) -> Self {
+        let o = &run.outcome;
+        let tail = &o.metrics[o.metrics.len().saturating_sub(50)..];
+        TrainJson {
+            episodes,
+            wall_s: o.wall_s,
+            mean_hits_last50: tail.iter().map(|m| m.hits as f64).sum::<f64>()
+                / tail.len().max(1) as f64,
+            model: run.model.display().to_string(),
+            best_episode: o.best_episode,
+            best_eval_hits: o.best_hits,
+            frames: o.frames,
+            frames_per_s: o.frames as f64 / o.wall_s.max(1e-9),
+        }
+    }
+}
+
 #[derive(Serialize)]
 struct FnetJson {
     auc: f64,
@@ -363,18 +382,8 @@ fn train_general(args: &TrainArgs, base: &Base, opts: &Options, out: &Path) -> a
     bar.finish_and_clear();
     let run = run.map_err(|e| interrupted(e, "dvn", out))?;
     let o = &run.outcome;
-    let tail = &o.metrics[o.metrics.len().saturating_sub(50)..];
-    let last50 = tail.iter().map(|m| m.hits as f64).sum::<f64>() / tail.len().max(1) as f64;
-    let j = TrainJson {
-        episodes: o.metrics.len() as u64,
-        wall_s: o.wall_s,
-        mean_hits_last50: last50,
-        model: run.model.display().to_string(),
-        best_episode: o.best_episode,
-        best_eval_hits: o.best_hits,
-        frames: o.frames,
-        frames_per_s: o.frames as f64 / o.wall_s.max(1e-9),
-    };
+    let j = TrainJson::of(&run, o.metrics.len() as u64);
+    let last50 = j.mean_hits_last50;
     println!(
         "trained dvn (general recipe) on {name} ({}) for {} frames, {} episodes (seed {}) in {:.1} s",
         general::describe(&source),
@@ -468,18 +477,8 @@ fn report_value_run(
     out: &Path,
 ) -> anyhow::Result<()> {
     let o = &run.outcome;
-    let tail = &o.metrics[o.metrics.len().saturating_sub(50)..];
-    let last50 = tail.iter().map(|m| m.hits as f64).sum::<f64>() / tail.len().max(1) as f64;
-    let j = TrainJson {
-        episodes: s.episodes,
-        wall_s: o.wall_s,
-        mean_hits_last50: last50,
-        model: run.model.display().to_string(),
-        best_episode: o.best_episode,
-        best_eval_hits: o.best_hits,
-        frames: o.frames,
-        frames_per_s: o.frames as f64 / o.wall_s.max(1e-9),
-    };
+    let j = TrainJson::of(run, s.episodes);
+    let last50 = j.mean_hits_last50;
     println!(
         "trained {} on {} for {} episodes (seed {}) in {:.1} s",
         s.kind, s.env, s.episodes, s.seed, o.wall_s
