@@ -498,19 +498,21 @@ impl Env {
     }
 }
 
+/// A state of one ball at `(x, y)` moving `(vx, vy)` and the first racket at `c`, for tests.
+#[cfg(test)]
+pub(crate) fn one_ball(x: f64, y: f64, vx: f64, vy: f64, c: f64) -> State {
+    let mut s = State::default();
+    s.balls[0] = Ball { x, y, vx, vy };
+    s.rackets[0] = c;
+    s
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
     fn small() -> Game {
         Game::new(EnvConfig::small()).unwrap()
-    }
-
-    fn one_ball(x: f64, y: f64, vx: f64, vy: f64, c: f64) -> State {
-        let mut s = State::default();
-        s.balls[0] = Ball { x, y, vx, vy };
-        s.rackets[0] = c;
-        s
     }
 
     #[test]

@@ -566,14 +566,8 @@ fn avoid_collisions(game: &Game, s: &State, moves: &mut [usize]) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::game::one_ball;
     use crate::EnvConfig;
-
-    fn one_ball(x: f64, y: f64, vx: f64, vy: f64, c: f64) -> State {
-        let mut s = State::default();
-        s.balls[0] = Ball { x, y, vx, vy };
-        s.rackets[0] = c;
-        s
-    }
 
     #[test]
     fn landing_counts_the_contact_step() {
@@ -616,25 +610,20 @@ mod tests {
     #[test]
     fn one_frame_from_a_miss_is_unsavable() {
         let g = Game::new(EnvConfig::small()).unwrap();
-        // The racket reaches 200 next step: a ball at 231 is 31 > 30 away.
-        assert_eq!(
-            savable(&g, &one_ball(231.0, 172.0, 0.0, 5.0, 190.0)),
-            Some(false)
-        );
-        assert_eq!(
-            savable(&g, &one_ball(230.0, 172.0, 0.0, 5.0, 190.0)),
-            Some(true)
-        );
-        // Clamped at the right wall: the racket stops at 355 and still covers x ≤ 385.
-        assert_eq!(
-            savable(&g, &one_ball(370.0, 172.0, 0.0, 5.0, 355.0)),
-            Some(true)
-        );
-        // A ball far from a fast racket: 40 steps × 10 px cover the floor.
-        assert_eq!(
-            savable(&g, &one_ball(10.0, 20.0, 0.0, 4.0, 355.0)),
-            Some(true)
-        );
+        // (x, y, vy, racket, savable)
+        let cases = [
+            // The racket reaches 200 next step: a ball at 231 is 31 > 30 away.
+            (231.0, 172.0, 5.0, 190.0, false),
+            (230.0, 172.0, 5.0, 190.0, true),
+            // Clamped at the right wall: the racket stops at 355 and still covers x ≤ 385.
+            (370.0, 172.0, 5.0, 355.0, true),
+            // A ball far from a fast racket: 40 steps × 10 px cover the floor.
+            (10.0, 20.0, 4.0, 355.0, true),
+        ];
+        for (x, y, vy, c, want) in cases {
+            let s = one_ball(x, y, 0.0, vy, c);
+            assert_eq!(savable(&g, &s), Some(want), "{x} {y} {vy} {c}");
+        }
     }
 
     #[test]
