@@ -651,20 +651,9 @@ impl VecEnv {
         let near = &mut self.nearest[..n];
         for b in 0..k {
             let xs = &mut self.x[b * n..][..n];
-            let vxs = &mut self.vx[b * n..][..n];
-            for (x, vx) in xs.iter_mut().zip(vxs.iter_mut()) {
-                // Through locals, so that the stores are unconditional and the loop vectorises.
-                let (mut xe, mut vxe) = (*x, *vx);
-                p.side_walls(&mut xe, &mut vxe);
-                (*x, *vx) = (xe, vxe);
-            }
-            let ys = &mut self.y[b * n..][..n];
-            let vys = &mut self.vy[b * n..][..n];
-            for (y, vy) in ys.iter_mut().zip(vys.iter_mut()) {
-                let (mut ye, mut vye) = (*y, *vy);
-                p.ceiling(&mut ye, &mut vye);
-                (*y, *vy) = (ye, vye);
-            }
+            fly_all(xs, &mut self.vx[b * n..][..n], |x, vx| p.side_walls(x, vx));
+            let (ys, vys) = (&mut self.y[b * n..][..n], &mut self.vy[b * n..][..n]);
+            fly_all(ys, vys, |y, vy| p.ceiling(y, vy));
             for (d, (x, c)) in near.iter_mut().zip(xs.iter().zip(&self.c[..n])) {
                 *d = (x - c).abs();
             }
@@ -718,6 +707,17 @@ impl VecEnv {
             *st += 1;
             *tr = ((*te == 0) & p.cut(*h, *st)) as u8;
         }
+    }
+}
+
+/// Flies one coordinate of every ball through a frame by `fly` (a wall of [`Physics`]):
+/// through locals, so that the stores are unconditional and the loop vectorises.
+#[inline(always)]
+fn fly_all(pos: &mut [f64], vel: &mut [f64], fly: impl Fn(&mut f64, &mut f64)) {
+    for (x, v) in pos.iter_mut().zip(vel.iter_mut()) {
+        let (mut xe, mut ve) = (*x, *v);
+        fly(&mut xe, &mut ve);
+        (*x, *v) = (xe, ve);
     }
 }
 
