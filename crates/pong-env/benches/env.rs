@@ -2,8 +2,8 @@
 //! env through the public step API and for the vector env (the README's speed table), and for
 //! each other vector-env kernel's game shape (rackets × balls) with 1024 envs.
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use pong_env::bench::{random_actions, vec_steps, RandomPlay};
 use pong_env::{EnvConfig, Game, VecEnv};
-use rand::{Rng, SeedableRng};
 use std::hint::black_box;
 
 const FRAMES: u64 = 100_000;
@@ -13,33 +13,19 @@ fn single(c: &mut Criterion) {
     let mut g = c.benchmark_group("env");
     g.throughput(Throughput::Elements(FRAMES));
     g.bench_function("step_small_random", |b| {
-        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(1);
-        let mut s = game.reset(0);
-        let mut episode = 0;
+        let mut play = RandomPlay::new(&game);
         b.iter(|| {
-            for _ in 0..FRAMES {
-                let a = ((rng.next_u32() as u64 * 3) >> 32) as usize;
-                if game.step(&mut s, a).done() {
-                    episode += 1;
-                    s = game.reset(episode);
-                }
-            }
-            black_box(&s);
+            black_box(play.play(FRAMES));
         })
     });
     for n in [64usize, 1024, 4096] {
         let mut v = VecEnv::new(EnvConfig::small(), n, 0).unwrap();
-        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(2);
-        let actions: Vec<Vec<u32>> = (0..64)
-            .map(|_| (0..n).map(|_| rng.next_u32() % 3).collect())
-            .collect();
+        let actions = random_actions(n, 3);
         let steps = FRAMES / n as u64 + 1;
         g.throughput(Throughput::Elements(steps * n as u64));
         g.bench_function(format!("vec_step_small_random_{n}"), |b| {
             b.iter(|| {
-                for t in 0..steps as usize {
-                    v.step(&actions[t % actions.len()]);
-                }
+                vec_steps(&mut v, &actions, steps as usize);
                 black_box(v.rewards());
             })
         });
@@ -80,33 +66,19 @@ fn shapes(c: &mut Criterion) {
         let game = Game::new(cfg.clone()).unwrap();
         let n_actions = game.n_actions() as u32;
         let mut v = VecEnv::new(cfg, n, 0).unwrap();
-        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(2);
-        let actions: Vec<Vec<u32>> = (0..64)
-            .map(|_| (0..n).map(|_| rng.next_u32() % n_actions).collect())
-            .collect();
+        let actions = random_actions(n, n_actions);
         g.throughput(Throughput::Elements(steps * n as u64));
         g.bench_function(format!("vec_step_{m}r{k}b_{n}"), |b| {
             b.iter(|| {
-                for t in 0..steps as usize {
-                    v.step(&actions[t % actions.len()]);
-                }
+                vec_steps(&mut v, &actions, steps as usize);
                 black_box(v.rewards());
             })
         });
         g.throughput(Throughput::Elements(FRAMES));
         g.bench_function(format!("step_{m}r{k}b"), |b| {
-            let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(1);
-            let mut s = game.reset(0);
-            let mut episode = 0;
+            let mut play = RandomPlay::new(&game);
             b.iter(|| {
-                for _ in 0..FRAMES {
-                    let a = ((rng.next_u32() as u64 * n_actions as u64) >> 32) as usize;
-                    if game.step(&mut s, a).done() {
-                        episode += 1;
-                        s = game.reset(episode);
-                    }
-                }
-                black_box(&s);
+                black_box(play.play(FRAMES));
             })
         });
     }

@@ -24,6 +24,7 @@
 //! ```
 #![deny(missing_docs)]
 
+pub mod bench;
 mod config;
 pub mod family;
 mod game;

@@ -7,8 +7,9 @@ use crate::args::BenchArgs;
 use pong_agents::nn::{loss, Adam, AdamConfig};
 use pong_agents::{Agent, Budget, Leaf, MctsAgent, MctsConfig, Mlp, MlpShape, RolloutAgent};
 use pong_agents::{RolloutConfig, ValueNet};
+use pong_env::bench::{random_actions, vec_steps, RandomPlay};
 use pong_env::{EnvConfig, Game, State, VecEnv};
-use rand::{Rng, RngExt, SeedableRng};
+use rand::{RngExt, SeedableRng};
 use serde::Serialize;
 use std::hint::black_box;
 use std::time::{Duration, Instant};
@@ -77,19 +78,10 @@ fn rate(secs: f64, work: u64, mut chunk: impl FnMut()) -> f64 {
 /// One env on `small`, random actions, through the public step API; resets on episode end.
 pub fn env_steps_per_s(secs: f64) -> f64 {
     let game = Game::new(EnvConfig::small()).expect("preset is valid");
-    let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(1);
-    let mut s = game.reset(0);
-    let mut episode = 0;
+    let mut play = RandomPlay::new(&game);
     const CHUNK: u64 = 1 << 20;
     rate(secs, CHUNK, || {
-        for _ in 0..CHUNK {
-            let a = ((rng.next_u32() as u64 * 3) >> 32) as usize;
-            if game.step(&mut s, a).done() {
-                episode += 1;
-                s = game.reset(episode);
-            }
-        }
-        black_box(&s);
+        black_box(play.play(CHUNK));
     })
 }
 
@@ -97,14 +89,9 @@ pub fn env_steps_per_s(secs: f64) -> f64 {
 pub fn vec_env_steps_per_s(secs: f64) -> f64 {
     const N: usize = 1024;
     let mut v = VecEnv::new(EnvConfig::small(), N, 0).expect("preset is valid");
-    let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(2);
-    let actions: Vec<Vec<u32>> = (0..64)
-        .map(|_| (0..N).map(|_| rng.next_u32() % 3).collect())
-        .collect();
+    let actions = random_actions(N, 3);
     rate(secs, (N * 256) as u64, || {
-        for t in 0..256 {
-            v.step(&actions[t % actions.len()]);
-        }
+        vec_steps(&mut v, &actions, 256);
         black_box(v.rewards());
     })
 }
