@@ -132,67 +132,83 @@ impl Curve {
     }
 }
 
+impl Curve {
+    /// The curve `id` of `search` on `env` over `episodes` (smoke, quick, full), judged by
+    /// `rule`, with the seeds most figures have; no thesis wall time and no comparison.
+    const fn new(
+        id: &'static str,
+        env: &'static str,
+        search: &'static str,
+        episodes: [u64; 3],
+        rule: crate::rules::Rule,
+    ) -> Self {
+        Curve {
+            id,
+            env,
+            search,
+            episodes,
+            seeds: [2, 3, 5],
+            thesis_s: None,
+            rule,
+            baseline: None,
+            greedy_baseline: None,
+        }
+    }
+}
+
 /// Figure 4.1: greedy on `small`.
 pub const FIG41: Curve = Curve {
-    id: "fig4.1",
-    env: "small",
-    search: "greedy",
-    episodes: [30, 250, 400],
     seeds: [2, 3, 10],
     thesis_s: Some(1848.0),
-    rule: crate::rules::LEARNS,
-    baseline: None,
-    greedy_baseline: None,
+    ..Curve::new(
+        "fig4.1",
+        "small",
+        "greedy",
+        [30, 250, 400],
+        crate::rules::LEARNS,
+    )
 };
 /// Figure 4.2: greedy on `large`.
-pub const FIG42: Curve = Curve {
-    id: "fig4.2",
-    env: "large",
-    search: "greedy",
-    episodes: [20, 120, 500],
-    seeds: [2, 3, 5],
-    thesis_s: None,
-    rule: crate::rules::STEADY_LIMITED,
-    baseline: None,
-    greedy_baseline: None,
-};
+pub const FIG42: Curve = Curve::new(
+    "fig4.2",
+    "large",
+    "greedy",
+    [20, 120, 500],
+    crate::rules::STEADY_LIMITED,
+);
 /// Figure 4.5: RR + DVN (D = 5) on `small`.
 pub const FIG45: Curve = Curve {
-    id: "fig4.5",
-    env: "small",
-    search: "rollout-dvn:horizon=5,budget=5600frames",
-    episodes: [15, 100, 400],
-    seeds: [2, 3, 5],
     thesis_s: Some(8800.0),
-    rule: crate::rules::SEARCH_HELPS_TRAINING,
     baseline: Some("fig4.1"),
     greedy_baseline: Some("fig4.1"),
+    ..Curve::new(
+        "fig4.5",
+        "small",
+        "rollout-dvn:horizon=5,budget=5600frames",
+        [15, 100, 400],
+        crate::rules::SEARCH_HELPS_TRAINING,
+    )
 };
 /// Figure 4.6: RR + DVN (D = 20) on `large`.
-pub const FIG46: Curve = Curve {
-    id: "fig4.6",
-    env: "large",
-    search: "rollout-dvn:horizon=20,budget=5600frames",
-    episodes: [10, 30, 500],
-    seeds: [2, 3, 5],
-    thesis_s: None,
-    rule: crate::rules::FORGETTING,
-    baseline: None,
-    greedy_baseline: None,
-};
+pub const FIG46: Curve = Curve::new(
+    "fig4.6",
+    "large",
+    "rollout-dvn:horizon=20,budget=5600frames",
+    [10, 30, 500],
+    crate::rules::FORGETTING,
+);
 /// Figure 4.9: MCTS + DVN, 60 iterations a move, on `small`, trained as the thesis did
 /// (§3.6.3): exploration moves by MCTS with c = 100 and visit counts, the others with c = √2
 /// and the best Q.
 pub const FIG49: Curve = Curve {
-    id: "fig4.9",
-    env: "small",
-    search: "mcts-dvn:budget=60iters,explore=thesis",
-    episodes: [15, 80, 400],
-    seeds: [2, 3, 5],
-    thesis_s: None,
-    rule: crate::rules::FORGETTING,
-    baseline: None,
     greedy_baseline: Some("fig4.1"),
+    ..Curve::new(
+        "fig4.9",
+        "small",
+        "mcts-dvn:budget=60iters,explore=thesis",
+        [15, 80, 400],
+        crate::rules::FORGETTING,
+    )
 };
 
 /// One seed's training run.
