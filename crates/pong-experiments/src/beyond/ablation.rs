@@ -3,12 +3,11 @@
 //! a discount of 0.95 per frame, the raw observation as input, one-frame targets — and a
 //! wider net. Every variant gets the same frames, seeds and evaluation episodes.
 
-use super::{eval_with, pct, train_seeds, validation_chart, EVAL_SEED};
+use super::{pct, train_seeds, validation_chart, EVAL_SEED};
 use crate::common::env;
 use crate::experiment::{Agreement, Io, Outcome, Scale};
 use crate::stats::{ci95, mean};
 use pong_agents::learn::general::{GeneralConfig, Inputs, Source};
-use pong_agents::AgentConfig;
 use pong_env::Game;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
@@ -112,15 +111,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         )?;
         let mut kept = Vec::new();
         for r in &runs {
-            for (net, path) in [("kept", &r.kept), ("last", &r.last)] {
-                let rep = eval_with(
-                    io,
-                    &game,
-                    &AgentConfig::greedy(),
-                    Some(path),
-                    c.episodes,
-                    c.eval_seed,
-                )?;
+            for (net, rep) in r.greedy_reports(io, &game, c.episodes, c.eval_seed)? {
                 let hits: Vec<f64> = rep.hits();
                 let _ = writeln!(
                     csv,

@@ -7,7 +7,7 @@ use crate::common::{env, quoted, Named};
 use crate::experiment::{Agreement, Io, Outcome, Scale};
 use crate::stats::ci95;
 use pong_agents::learn::general::{GeneralConfig, Source};
-use pong_agents::{AgentConfig, Budget};
+use pong_agents::Budget;
 use pong_env::Game;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
@@ -218,15 +218,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     let runs = train(c, &source, io, &mut files)?;
     let mut rows = Vec::new();
     for r in &runs {
-        for (net, path) in [("kept", &r.kept), ("last", &r.last)] {
-            let report = eval_with(
-                io,
-                &game,
-                &AgentConfig::greedy(),
-                Some(path),
-                c.episodes,
-                c.eval_seed,
-            )?;
+        for (net, report) in r.greedy_reports(io, &game, c.episodes, c.eval_seed)? {
             rows.push(Row {
                 seed: r.seed,
                 net,

@@ -39,6 +39,23 @@ pub struct Trained {
     pub episodes: usize,
 }
 
+impl Trained {
+    /// The kept and the final net, each played greedily on `game`, episodes `seed, seed + 1,
+    /// …`: `[("kept", its report), ("last", its report)]`.
+    pub fn greedy_reports(
+        &self,
+        io: &Io,
+        game: &Game,
+        episodes: u64,
+        seed: u64,
+    ) -> anyhow::Result<[(&'static str, EvalReport); 2]> {
+        let greedy = |path: &PathBuf| {
+            eval_with(io, game, &AgentConfig::greedy(), Some(path), episodes, seed)
+        };
+        Ok([("kept", greedy(&self.kept)?), ("last", greedy(&self.last)?)])
+    }
+}
+
 /// One general-recipe training run to make: `models/<prefix>-s<seed>/`, on `source` (called
 /// `name` in its files).
 pub struct Job<'a> {
