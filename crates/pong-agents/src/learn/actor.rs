@@ -80,29 +80,23 @@ pub trait LeafSearch: Agent {
     fn set_carry(&mut self, c: Carry);
 }
 
-impl LeafSearch for RolloutAgent {
-    fn leaf_mut(&mut self) -> &mut Leaf {
-        RolloutAgent::leaf_mut(self)
-    }
-    fn carry(&self) -> Carry {
-        RolloutAgent::carry(self)
-    }
-    fn set_carry(&mut self, c: Carry) {
-        RolloutAgent::set_carry(self, c)
-    }
+/// [`LeafSearch`] for search agents whose inherent methods of the same names do the work.
+macro_rules! leaf_search {
+    ($($agent:ty),*) => {$(
+        impl LeafSearch for $agent {
+            fn leaf_mut(&mut self) -> &mut Leaf {
+                <$agent>::leaf_mut(self)
+            }
+            fn carry(&self) -> Carry {
+                <$agent>::carry(self)
+            }
+            fn set_carry(&mut self, c: Carry) {
+                <$agent>::set_carry(self, c)
+            }
+        }
+    )*};
 }
-
-impl LeafSearch for MctsAgent {
-    fn leaf_mut(&mut self) -> &mut Leaf {
-        MctsAgent::leaf_mut(self)
-    }
-    fn carry(&self) -> Carry {
-        MctsAgent::carry(self)
-    }
-    fn set_carry(&mut self, c: Carry) {
-        MctsAgent::set_carry(self, c)
-    }
-}
+leaf_search!(RolloutAgent, MctsAgent);
 
 /// Acting by search (thesis algorithms 8 and 9 while training: figures 4.5/4.6 and 4.9): the
 /// agent's DVN leaf takes the online net's weights before every decision. The agent keeps its
