@@ -56,6 +56,13 @@ pub struct Ball {
     pub vy: f64,
 }
 
+impl Ball {
+    /// A ball at `(x, y)` moving `(vx, vy)` px per frame.
+    pub const fn new(x: f64, y: f64, vx: f64, vy: f64) -> Self {
+        Ball { x, y, vx, vy }
+    }
+}
+
 /// The whole state of one game: a fixed-size `Copy` value, so search can copy it cheaply
 /// (no heap). Only the first `cfg.balls` balls and `cfg.rackets` rackets are live; the rest
 /// stay zero.

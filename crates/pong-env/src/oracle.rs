@@ -591,12 +591,7 @@ mod tests {
                 for y in (5..=h - 5).step_by(11) {
                     for vx in -5..=5 {
                         for vy in [-5, -3, -1, 1, 2, 5] {
-                            let b = Ball {
-                                x: x as f64,
-                                y: y as f64,
-                                vx: vx as f64,
-                                vy: vy as f64,
-                            };
+                            let b = Ball::new(x as f64, y as f64, vx as f64, vy as f64);
                             assert_eq!(landing(&g, &b), landing_by_flight(&g, &b), "{b:?}");
                             n += 1;
                         }

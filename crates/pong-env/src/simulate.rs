@@ -108,12 +108,7 @@ fn from_doc(game: &Game, d: &StateDoc) -> Result<State, SimulateError> {
     }
     let mut s = State::default();
     for (b, bd) in s.balls.iter_mut().zip(&d.balls) {
-        *b = Ball {
-            x: bd.x,
-            y: bd.y,
-            vx: bd.vx,
-            vy: bd.vy,
-        };
+        *b = Ball::new(bd.x, bd.y, bd.vx, bd.vy);
     }
     s.rackets[..d.rackets.len()].copy_from_slice(&d.rackets);
     s.hits = d.hits;

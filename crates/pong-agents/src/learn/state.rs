@@ -124,12 +124,7 @@ pub fn states_from_f64(values: &[f64]) -> Result<Vec<State>, StateError> {
             let mut s = State::default();
             for (b, ball) in s.balls.iter_mut().enumerate() {
                 let x = &v[4 * b..4 * b + 4];
-                *ball = Ball {
-                    x: x[0],
-                    y: x[1],
-                    vx: x[2],
-                    vy: x[3],
-                };
+                *ball = Ball::new(x[0], x[1], x[2], x[3]);
             }
             let r = 4 * MAX_BALLS;
             s.rackets.copy_from_slice(&v[r..r + MAX_RACKETS]);

@@ -144,12 +144,7 @@ mod tests {
     fn landing_features_by_hand() {
         let game = Game::new(pong_env::EnvConfig::small()).unwrap();
         let mut s = game.reset(0);
-        s.balls[0] = pong_env::Ball {
-            x: 350.0,
-            y: 162.0,
-            vx: 0.0,
-            vy: 5.0,
-        };
+        s.balls[0] = pong_env::Ball::new(350.0, 162.0, 0.0, 5.0);
         s.rackets[0] = 190.0;
         let f = Features::Landing;
         let o = game.obs_len();

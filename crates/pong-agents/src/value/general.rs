@@ -289,12 +289,7 @@ mod tests {
         let slots = Slots::of(game.config());
         assert_eq!(slots.len(), 8 + 2 + 11);
         let mut s = game.reset(0);
-        s.balls[0] = Ball {
-            x: 350.0,
-            y: 162.0,
-            vx: 0.0,
-            vy: 5.0,
-        };
+        s.balls[0] = Ball::new(350.0, 162.0, 0.0, 5.0);
         s.rackets[0] = 190.0;
         let mut f = vec![f32::NAN; slots.len()];
         write(&game, slots, &s, &mut f);
@@ -324,18 +319,8 @@ mod tests {
             rackets: 2,
         };
         let mut s = game.reset(3);
-        s.balls[0] = Ball {
-            x: 100.0,
-            y: 20.0,
-            vx: 0.0,
-            vy: 2.0,
-        };
-        s.balls[1] = Ball {
-            x: 300.0,
-            y: 160.0,
-            vx: 0.0,
-            vy: 5.0,
-        };
+        s.balls[0] = Ball::new(100.0, 20.0, 0.0, 2.0);
+        s.balls[1] = Ball::new(300.0, 160.0, 0.0, 5.0);
         (game, slots, s)
     }
 

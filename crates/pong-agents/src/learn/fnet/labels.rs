@@ -44,34 +44,19 @@ mod tests {
         let mut s = game.reset(0);
         s.rackets[0] = 190.0;
         // One frame from a miss: the racket reaches 200 at best, the ball lands at 231.
-        s.balls[0] = Ball {
-            x: 231.0,
-            y: 172.0,
-            vx: 0.0,
-            vy: 5.0,
-        };
+        s.balls[0] = Ball::new(231.0, 172.0, 0.0, 5.0);
         assert_eq!(exact_label(&game, &s), Some(1.0));
         s.balls[0].x = 230.0;
         assert_eq!(exact_label(&game, &s), Some(0.0));
         // A ball far from a fast racket with time to spare.
-        s.balls[0] = Ball {
-            x: 10.0,
-            y: 20.0,
-            vx: 0.0,
-            vy: 2.0,
-        };
+        s.balls[0] = Ball::new(10.0, 20.0, 0.0, 2.0);
         assert_eq!(exact_label(&game, &s), Some(0.0));
         // Two rackets: by search. Racket 0 cannot reach a ball one frame away at 231 (it gets
         // to 200 at best), but racket 1 at 270 can (260, within w/2 + r = 30); at 100 and 380
         // neither can.
         let double = Game::new(EnvConfig::double()).unwrap();
         let mut t = double.reset(0);
-        t.balls[0] = Ball {
-            x: 231.0,
-            y: 172.0,
-            vx: 0.0,
-            vy: 5.0,
-        };
+        t.balls[0] = Ball::new(231.0, 172.0, 0.0, 5.0);
         t.rackets[..2].copy_from_slice(&[190.0, 270.0]);
         assert_eq!(exact_label(&double, &t), Some(0.0));
         t.rackets[..2].copy_from_slice(&[100.0, 380.0]);
@@ -85,12 +70,7 @@ mod tests {
         let game = Game::new(EnvConfig::small()).unwrap();
         let mut s = game.reset(0);
         s.rackets[0] = 190.0;
-        s.balls[0] = Ball {
-            x: 300.0,
-            y: 172.0,
-            vx: 0.0,
-            vy: 5.0,
-        }; // every action misses now
+        s.balls[0] = Ball::new(300.0, 172.0, 0.0, 5.0); // every action misses now
         let mut far = s;
         far.balls[0].y = 100.0; // no action terminates
         let shape = MlpShape {
