@@ -68,7 +68,7 @@ impl Array {
 
     fn bytes(&self) -> Vec<u8> {
         match self {
-            Array::F32(v) => v.iter().flat_map(|x| x.to_le_bytes()).collect(),
+            Array::F32(v) => crate::io::f32_bytes(v),
             Array::F64(v) => v.iter().flat_map(|x| x.to_le_bytes()).collect(),
             Array::U8(v) => v.clone(),
             Array::U64(v) => v.iter().flat_map(|x| x.to_le_bytes()).collect(),
@@ -166,46 +166,54 @@ impl TrainState {
         self.arrays.insert(key.to_string(), a);
     }
 
-    /// An f32 array of exactly `len` values.
-    pub fn f32s(&self, key: &str, len: usize) -> Result<&[f32], StateError> {
-        match self.arrays.get(key) {
-            Some(Array::F32(v)) if v.len() == len => Ok(v),
-            Some(Array::F32(v)) => Err(StateError::new(format!(
+    /// The array `key` of exactly `len` values of the kind `of` picks (`dtype` names it).
+    fn typed<'a, T>(
+        &'a self,
+        key: &str,
+        len: usize,
+        dtype: &str,
+        of: impl Fn(&'a Array) -> Option<&'a [T]>,
+    ) -> Result<&'a [T], StateError> {
+        match self.arrays.get(key).and_then(of) {
+            Some(v) if v.len() == len => Ok(v),
+            Some(v) => Err(StateError::new(format!(
                 "{key}: {} values, expected {len}",
                 v.len()
             ))),
-            _ => Err(StateError::new(format!("lacks f32 array `{key}`"))),
+            None => Err(StateError::new(format!("lacks {dtype} array `{key}`"))),
         }
+    }
+
+    /// An f32 array of exactly `len` values.
+    pub fn f32s(&self, key: &str, len: usize) -> Result<&[f32], StateError> {
+        self.typed(key, len, "f32", |a| match a {
+            Array::F32(v) => Some(v),
+            _ => None,
+        })
     }
 
     /// An f64 array of exactly `len` values.
     pub fn f64s(&self, key: &str, len: usize) -> Result<&[f64], StateError> {
-        match self.arrays.get(key) {
-            Some(Array::F64(v)) if v.len() == len => Ok(v),
-            Some(Array::F64(v)) => Err(StateError::new(format!(
-                "{key}: {} values, expected {len}",
-                v.len()
-            ))),
-            _ => Err(StateError::new(format!("lacks f64 array `{key}`"))),
-        }
+        self.typed(key, len, "f64", |a| match a {
+            Array::F64(v) => Some(v),
+            _ => None,
+        })
     }
 
     /// A byte array of exactly `len` values.
     pub fn u8s(&self, key: &str, len: usize) -> Result<&[u8], StateError> {
-        match self.arrays.get(key) {
-            Some(Array::U8(v)) if v.len() == len => Ok(v),
-            _ => Err(StateError::new(format!("lacks {len}-byte array `{key}`"))),
-        }
+        self.typed(key, len, "u8", |a| match a {
+            Array::U8(v) => Some(v),
+            _ => None,
+        })
     }
 
     /// A u64 array of exactly `len` values.
     pub fn u64s(&self, key: &str, len: usize) -> Result<&[u64], StateError> {
-        match self.arrays.get(key) {
-            Some(Array::U64(v)) if v.len() == len => Ok(v),
-            _ => Err(StateError::new(format!(
-                "lacks {len}-value u64 array `{key}`"
-            ))),
-        }
+        self.typed(key, len, "u64", |a| match a {
+            Array::U64(v) => Some(v),
+            _ => None,
+        })
     }
 
     /// The safetensors bytes (the same bytes for the same state).
