@@ -91,6 +91,11 @@ pub(crate) fn safetensors_bytes(
     out
 }
 
+/// The little-endian bytes of `values`, as safetensors stores f32 tensors.
+pub(crate) fn f32_bytes(values: &[f32]) -> Vec<u8> {
+    values.iter().flat_map(|v| v.to_le_bytes()).collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -187,18 +187,8 @@ impl Checkpoint {
         let mut data: Vec<(String, Vec<usize>, Vec<u8>)> = Vec::new();
         for l in 0..self.net.n_layers() {
             let (n_out, n_in) = self.net.layer_dims(l);
-            let w: Vec<u8> = self
-                .net
-                .weight_out_in(l)
-                .iter()
-                .flat_map(|v| v.to_le_bytes())
-                .collect();
-            let b: Vec<u8> = self
-                .net
-                .bias(l)
-                .iter()
-                .flat_map(|v| v.to_le_bytes())
-                .collect();
+            let w = crate::io::f32_bytes(&self.net.weight_out_in(l));
+            let b = crate::io::f32_bytes(self.net.bias(l));
             data.push((format!("layers.{l}.weight"), vec![n_out, n_in], w));
             data.push((format!("layers.{l}.bias"), vec![n_out], b));
         }

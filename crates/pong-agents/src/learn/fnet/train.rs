@@ -21,8 +21,7 @@ episode_config!(FnetConfig, |_c| 0);
 
 /// FNV-1a of a net's parameters (which DVN a run collected with).
 fn params_hash(params: &[f32]) -> u64 {
-    let bytes: Vec<u8> = params.iter().flat_map(|p| p.to_le_bytes()).collect();
-    crate::io::fnv1a(&bytes)
+    crate::io::fnv1a(&crate::io::f32_bytes(params))
 }
 
 /// Decision threshold of the target net inside eq. 3.3 while training.
