@@ -117,34 +117,37 @@ fn check(shape: MlpShape, kind: Loss, seed: u64) {
     assert!(worst < 1e-3);
 }
 
-fn shape(input: usize, hidden: &[usize], output: usize, out: Output) -> MlpShape {
-    MlpShape {
-        input,
-        hidden: hidden.to_vec(),
-        output,
-        out,
-    }
-}
-
 #[test]
 fn value_net_mse() {
-    check(shape(5, &[64], 1, Output::Linear), Loss::Mse, 1);
+    check(MlpShape::new(5, &[64], 1, Output::Linear), Loss::Mse, 1);
 }
 
 #[test]
 fn deep_net_with_narrow_and_wide_hidden_layers() {
-    check(shape(4, &[16, 5, 12], 1, Output::Linear), Loss::Mse, 2);
+    check(
+        MlpShape::new(4, &[16, 5, 12], 1, Output::Linear),
+        Loss::Mse,
+        2,
+    );
 }
 
 #[test]
 fn q_net_selected_mse_narrow_and_wide_heads() {
-    check(shape(5, &[32], 3, Output::Linear), Loss::MseSelected, 3);
-    check(shape(6, &[16], 9, Output::Linear), Loss::MseSelected, 4);
+    check(
+        MlpShape::new(5, &[32], 3, Output::Linear),
+        Loss::MseSelected,
+        3,
+    );
+    check(
+        MlpShape::new(6, &[16], 9, Output::Linear),
+        Loss::MseSelected,
+        4,
+    );
 }
 
 #[test]
 fn fail_net_bce() {
-    check(shape(5, &[24], 1, Output::Sigmoid), Loss::Bce, 5);
+    check(MlpShape::new(5, &[24], 1, Output::Sigmoid), Loss::Bce, 5);
 }
 
 /// Batched and one-state forward passes against the f64 reference, on nets of every layer
@@ -152,10 +155,10 @@ fn fail_net_bce() {
 #[test]
 fn forward_matches_the_f64_reference() {
     for s in [
-        shape(5, &[64], 1, Output::Linear),
-        shape(10, &[32, 16], 9, Output::Linear),
-        shape(5, &[64], 1, Output::Sigmoid),
-        shape(3, &[], 2, Output::Linear),
+        MlpShape::new(5, &[64], 1, Output::Linear),
+        MlpShape::new(10, &[32, 16], 9, Output::Linear),
+        MlpShape::new(5, &[64], 1, Output::Sigmoid),
+        MlpShape::new(3, &[], 2, Output::Linear),
     ] {
         let net = Mlp::new(s.clone(), 3);
         let mut ws = net.workspace(7);

@@ -39,12 +39,7 @@ impl Nets {
         out: Output,
         features: Features,
     ) -> Self {
-        let shape = MlpShape {
-            input: features.len(game),
-            hidden: cfg.hidden.to_vec(),
-            output,
-            out,
-        };
+        let shape = MlpShape::new(features.len(game), cfg.hidden, output, out);
         let online = ValueNet::with_features(Mlp::new(shape, cfg.seed), game, features, 1);
         let adam = Adam::new(
             AdamConfig {

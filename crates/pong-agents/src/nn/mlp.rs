@@ -51,14 +51,19 @@ pub struct MlpShape {
 }
 
 impl MlpShape {
-    /// The thesis's value network (figure 3.1): `input → 64 (ReLU) → 1`, linear output.
-    pub fn thesis_value(input: usize) -> Self {
+    /// `input → hidden… (ReLU) → output`, the output through `out`.
+    pub fn new(input: usize, hidden: &[usize], output: usize, out: Output) -> Self {
         MlpShape {
             input,
-            hidden: vec![64],
-            output: 1,
-            out: Output::Linear,
+            hidden: hidden.to_vec(),
+            output,
+            out,
         }
+    }
+
+    /// The thesis's value network (figure 3.1): `input → 64 (ReLU) → 1`, linear output.
+    pub fn thesis_value(input: usize) -> Self {
+        MlpShape::new(input, &[64], 1, Output::Linear)
     }
 
     /// Widths of every layer's activations, input first.
@@ -508,19 +513,10 @@ impl Mlp {
 mod tests {
     use super::*;
 
-    fn shape(input: usize, hidden: &[usize], output: usize, out: Output) -> MlpShape {
-        MlpShape {
-            input,
-            hidden: hidden.to_vec(),
-            output,
-            out,
-        }
-    }
-
     #[test]
     fn checkpoint_layout_round_trips() {
-        let net = Mlp::new(shape(5, &[64], 3, Output::Linear), 9);
-        let mut other = Mlp::new(shape(5, &[64], 3, Output::Linear), 10);
+        let net = Mlp::new(MlpShape::new(5, &[64], 3, Output::Linear), 9);
+        let mut other = Mlp::new(MlpShape::new(5, &[64], 3, Output::Linear), 10);
         for l in 0..net.n_layers() {
             other.set_layer(l, &net.weight_out_in(l), net.bias(l));
         }
@@ -529,7 +525,7 @@ mod tests {
 
     #[test]
     fn init_is_seeded_and_bounded() {
-        let s = shape(5, &[64], 1, Output::Linear);
+        let s = MlpShape::new(5, &[64], 1, Output::Linear);
         assert_eq!(Mlp::new(s.clone(), 1), Mlp::new(s.clone(), 1));
         assert_ne!(Mlp::new(s.clone(), 1), Mlp::new(s.clone(), 2));
         let net = Mlp::new(s, 1);
