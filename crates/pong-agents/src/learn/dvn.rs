@@ -477,57 +477,25 @@ mod tests {
 
     #[test]
     fn bad_hyperparameters_name_their_field() {
+        let small_with = |change: fn(&mut DvnConfig)| {
+            let mut c = DvnConfig::small();
+            change(&mut c);
+            c
+        };
         let bad = [
+            (small_with(|c| c.episodes = 0), "episodes"),
+            (small_with(|c| c.lr = f32::NAN), "lr"),
             (
-                DvnConfig {
-                    episodes: 0,
-                    ..DvnConfig::small()
-                },
-                "episodes",
-            ),
-            (
-                DvnConfig {
-                    lr: f32::NAN,
-                    ..DvnConfig::small()
-                },
-                "lr",
-            ),
-            (
-                DvnConfig {
-                    batch: 200_001,
-                    replay: 200_000,
-                    ..DvnConfig::small()
-                },
+                small_with(|c| {
+                    c.batch = 200_001;
+                    c.replay = 200_000;
+                }),
                 "batch",
             ),
-            (
-                DvnConfig {
-                    gamma: 1.5,
-                    ..DvnConfig::small()
-                },
-                "gamma",
-            ),
-            (
-                DvnConfig {
-                    replay: usize::MAX,
-                    ..DvnConfig::small()
-                },
-                "replay",
-            ),
-            (
-                DvnConfig {
-                    hidden: vec![0],
-                    ..DvnConfig::small()
-                },
-                "hidden",
-            ),
-            (
-                DvnConfig {
-                    episodes: u64::MAX,
-                    ..DvnConfig::small()
-                },
-                "episodes",
-            ),
+            (small_with(|c| c.gamma = 1.5), "gamma"),
+            (small_with(|c| c.replay = usize::MAX), "replay"),
+            (small_with(|c| c.hidden = vec![0]), "hidden"),
+            (small_with(|c| c.episodes = u64::MAX), "episodes"),
         ];
         for (cfg, field) in bad {
             let e = cfg.validate().unwrap_err();

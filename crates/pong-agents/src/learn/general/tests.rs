@@ -177,15 +177,7 @@ fn resumes_bit_for_bit() {
 
 #[test]
 fn saved_nets_speak_reward_units() {
-    let net = Mlp::new(
-        crate::nn::MlpShape {
-            input: 3,
-            hidden: vec![4],
-            output: 1,
-            out: Output::Linear,
-        },
-        1,
-    );
+    let net = Mlp::new(crate::nn::MlpShape::new(3, &[4], 1, Output::Linear), 1);
     let scaled = in_reward_units(&net);
     let x = [0.2, 0.5, 0.9];
     let (mut w1, mut w2) = (net.workspace(1), scaled.workspace(1));
@@ -198,35 +190,16 @@ fn saved_nets_speak_reward_units() {
 
 #[test]
 fn bad_settings_name_their_field() {
+    let default_with = |change: fn(&mut GeneralConfig)| {
+        let mut c = GeneralConfig::default();
+        change(&mut c);
+        c
+    };
     for (cfg, field) in [
-        (
-            GeneralConfig {
-                frames: 0,
-                ..GeneralConfig::default()
-            },
-            "frames",
-        ),
-        (
-            GeneralConfig {
-                gamma_unit: 1.5,
-                ..GeneralConfig::default()
-            },
-            "gamma_unit",
-        ),
-        (
-            GeneralConfig {
-                batch: 300_000,
-                ..GeneralConfig::default()
-            },
-            "batch",
-        ),
-        (
-            GeneralConfig {
-                envs: 0,
-                ..GeneralConfig::default()
-            },
-            "envs",
-        ),
+        (default_with(|c| c.frames = 0), "frames"),
+        (default_with(|c| c.gamma_unit = 1.5), "gamma_unit"),
+        (default_with(|c| c.batch = 300_000), "batch"),
+        (default_with(|c| c.envs = 0), "envs"),
     ] {
         assert_eq!(cfg.validate().unwrap_err().field, field);
     }
