@@ -34,33 +34,42 @@ fn dvn_cfg() -> DvnConfig {
     }
 }
 
-/// DVN acting with `search`, stopped after `stop` episodes (and again after `stop + 2`).
+/// A run of `fresh()` trained straight to its end, and again stopped after each episode count
+/// of `stops` and restored from its saved bytes with `inputs()` (as a fresh process would): both
+/// end in the same state.
+fn resumes<'a, T: Trainer>(
+    fresh: impl Fn() -> T,
+    stops: &[u64],
+    inputs: impl Fn() -> T::Inputs<'a>,
+    what: &str,
+) {
+    let to_end = |t: &mut T| {
+        while !t.is_done() {
+            t.step();
+        }
+    };
+    let mut straight = fresh();
+    to_end(&mut straight);
+    let want = timeless(&straight.save().unwrap());
+    let mut t = fresh();
+    for &stop in stops {
+        while t.progress().episodes < stop {
+            t.step();
+        }
+        t = T::restore(&through_bytes(&t.save().unwrap()), inputs()).unwrap();
+        assert_eq!(t.progress().episodes, stop, "{what}");
+    }
+    to_end(&mut t);
+    assert_eq!(timeless(&t.save().unwrap()), want, "{what}");
+}
+
+/// DVN acting with `search`, stopped after 3 episodes and again after 5.
 fn dvn_resumes(search: &str, cfg: &DvnConfig) {
     let env = EnvConfig::small();
     let spec = AgentSpec::parse(search).unwrap();
-    let actor = spec.actor(&env, cfg).unwrap();
-    let mut straight = DvnTrainer::new(&env, cfg, actor).unwrap();
-    while !straight.is_done() {
-        straight.train_episode();
-    }
-    let want = timeless(&straight.save().unwrap());
-
-    let actor = spec.actor(&env, cfg).unwrap();
-    let mut t = DvnTrainer::new(&env, cfg, actor).unwrap();
-    for stop in [3, 5] {
-        while t.episodes_done() < stop {
-            t.train_episode();
-        }
-        let saved = through_bytes(&t.save().unwrap());
-        // A fresh process: a new actor, the trainer from the bytes.
-        let actor = spec.actor(&env, cfg).unwrap();
-        t = DvnTrainer::restore(&saved, actor).unwrap();
-        assert_eq!(t.episodes_done(), stop);
-    }
-    while !t.is_done() {
-        t.train_episode();
-    }
-    assert_eq!(timeless(&t.save().unwrap()), want, "{search}");
+    let actor = || spec.actor(&env, cfg).unwrap();
+    let fresh = || DvnTrainer::new(&env, cfg, actor()).unwrap();
+    resumes(fresh, &[3, 5], actor, search);
 }
 
 #[test]
@@ -95,20 +104,7 @@ fn dqn_resumes_bit_for_bit() {
         seed: 4,
         ..DqnConfig::small()
     };
-    let mut straight = DqnTrainer::new(&env, &cfg).unwrap();
-    while !straight.is_done() {
-        straight.train_episode();
-    }
-    let want = timeless(&straight.save().unwrap());
-    let mut t = DqnTrainer::new(&env, &cfg).unwrap();
-    while t.episodes_done() < 4 {
-        t.train_episode();
-    }
-    let mut t = DqnTrainer::restore(&through_bytes(&t.save().unwrap()), ()).unwrap();
-    while !t.is_done() {
-        t.train_episode();
-    }
-    assert_eq!(timeless(&t.save().unwrap()), want);
+    resumes(|| DqnTrainer::new(&env, &cfg).unwrap(), &[4], || (), "dqn");
 }
 
 #[test]
@@ -123,20 +119,8 @@ fn fnet_resumes_bit_for_bit() {
         hindsight: true,
         ..FnetConfig::default()
     };
-    let mut straight = FnetTrainer::new(&env, &cfg, None).unwrap();
-    while !straight.is_done() {
-        straight.train_episode();
-    }
-    let want = timeless(&straight.save().unwrap());
-    let mut t = FnetTrainer::new(&env, &cfg, None).unwrap();
-    while t.episodes_done() < 5 {
-        t.train_episode();
-    }
-    let mut t = FnetTrainer::restore(&through_bytes(&t.save().unwrap()), None).unwrap();
-    while !t.is_done() {
-        t.train_episode();
-    }
-    assert_eq!(timeless(&t.save().unwrap()), want);
+    let fresh = || FnetTrainer::new(&env, &cfg, None).unwrap();
+    resumes(fresh, &[5], || None, "fnet");
 }
 
 #[test]
