@@ -15,7 +15,8 @@
 use super::error::check;
 use super::replay::{Batch, ReplayBuffer};
 use super::tables::{Table, TableChoice};
-use super::trainer::{episode_config, episodic_trainer, train_to_end, EpisodeRun, Trainer};
+use super::trainer::{episode_config, episodic_trainer, train_to_end, EpisodeConfig, EpisodeRun};
+use super::Trainer;
 use super::{capped_game, Actor, EpisodeMetrics, EpsilonSchedule};
 use super::{HyperparameterError, StateError, TrainError, TrainOutcome, TrainState};
 use crate::eval::evaluate;
@@ -128,16 +129,8 @@ impl DvnConfig {
 
     /// Checks every field before anything is built.
     pub fn validate(&self) -> Result<(), HyperparameterError> {
-        check::count("episodes", self.episodes, MAX_EPISODES)?;
-        check::positive("lr", self.lr as f64)?;
-        check::count(
-            "batch",
-            self.batch as u64,
-            self.replay.min(MAX_REPLAY) as u64,
-        )?;
-        check::count("target_sync", self.target_sync, u64::MAX)?;
+        self.check_run()?;
         check::unit("gamma", self.gamma as f64)?;
-        check::count("replay", self.replay as u64, MAX_REPLAY as u64)?;
         check::unit("eps_start", self.eps_start)?;
         check::unit("eps_end", self.eps_end)?;
         check::finite("eps_decay", self.eps_decay)?;
@@ -178,6 +171,22 @@ pub fn greedy_eval(
         &|| {},
     );
     Ok(report.mean_hits)
+}
+
+/// Checks the settings every episode trainer's config has: `episodes`, `lr`, `batch` (at most
+/// the memory), `target_sync` and the memory `replay`.
+pub(crate) fn check_run(
+    episodes: u64,
+    lr: f32,
+    batch: usize,
+    target_sync: u64,
+    replay: usize,
+) -> Result<(), HyperparameterError> {
+    check::count("episodes", episodes, MAX_EPISODES)?;
+    check::positive("lr", lr as f64)?;
+    check::count("batch", batch as u64, replay.min(MAX_REPLAY) as u64)?;
+    check::count("target_sync", target_sync, u64::MAX)?;
+    check::count("replay", replay as u64, MAX_REPLAY as u64)
 }
 
 episode_config!(DvnConfig, |c| c.eval_every);

@@ -6,7 +6,8 @@
 use super::nets::{Nets, NetsConfig};
 use super::run_log::RunLog;
 use super::{rng_from_text, rng_text};
-use super::{EpisodeMetrics, EvalPoint, StateError, TrainError, TrainOutcome, TrainState};
+use super::{EpisodeMetrics, EvalPoint, HyperparameterError, StateError, TrainError};
+use super::{TrainOutcome, TrainState};
 use crate::nn::{Mlp, Output};
 use crate::value::{CheckpointKind, Features};
 use pong_env::{EnvConfig, Game, State};
@@ -132,10 +133,12 @@ pub(crate) trait EpisodeConfig: Clone + Serialize {
     fn eval_every(&self) -> u64;
     /// The nets' sizes, rates and seed (the seed of the run).
     fn nets(&self) -> NetsConfig<'_>;
+    /// Checks the settings every episode trainer has ([`super::dvn::check_run`]).
+    fn check_run(&self) -> Result<(), HyperparameterError>;
 }
 
 /// Implements [`EpisodeConfig`] for a config with the fields `episodes`, `hidden`, `lr`,
-/// `target_sync` and `seed`, its evaluation period `eval_every(c)`.
+/// `batch`, `replay`, `target_sync` and `seed`, its evaluation period `eval_every(c)`.
 macro_rules! episode_config {
     ($t:ty, |$c:ident| $eval_every:expr) => {
         impl $crate::learn::trainer::EpisodeConfig for $t {
@@ -146,6 +149,16 @@ macro_rules! episode_config {
             fn eval_every(&self) -> u64 {
                 let $c = self;
                 $eval_every
+            }
+
+            fn check_run(&self) -> Result<(), $crate::learn::HyperparameterError> {
+                $crate::learn::dvn::check_run(
+                    self.episodes,
+                    self.lr,
+                    self.batch,
+                    self.target_sync,
+                    self.replay,
+                )
             }
 
             fn nets(&self) -> $crate::learn::nets::NetsConfig<'_> {

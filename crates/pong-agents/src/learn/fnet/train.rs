@@ -3,10 +3,10 @@
 use super::collect::{Collector, RANDOM_FRACTION};
 use super::labels::eq33_label;
 use super::measure::Measured;
-use crate::learn::dvn::{MAX_EPISODES, MAX_REPLAY};
 use crate::learn::error::check;
 use crate::learn::state::{states_from_f64, states_to_f64, Array, STATE_WIDTH};
-use crate::learn::trainer::{episode_config, episodic_trainer, train_to_end, EpisodeRun};
+use crate::learn::trainer::{episode_config, episodic_trainer, train_to_end};
+use crate::learn::trainer::{EpisodeConfig, EpisodeRun};
 use crate::learn::Trainer;
 use crate::learn::{capped_game, EpisodeMetrics, HyperparameterError};
 use crate::learn::{StateError, TrainError, TrainState};
@@ -91,15 +91,7 @@ impl FnetConfig {
 
     /// Checks every field before anything is built.
     pub fn validate(&self) -> Result<(), HyperparameterError> {
-        check::count("episodes", self.episodes, MAX_EPISODES)?;
-        check::positive("lr", self.lr as f64)?;
-        check::count(
-            "batch",
-            self.batch as u64,
-            self.replay.min(MAX_REPLAY) as u64,
-        )?;
-        check::count("target_sync", self.target_sync, u64::MAX)?;
-        check::count("replay", self.replay as u64, MAX_REPLAY as u64)?;
+        self.check_run()?;
         check::count("hit_cap", self.hit_cap, u64::MAX)?;
         check::widths("hidden", &self.hidden)?;
         Ok(())
