@@ -34,6 +34,20 @@ impl StateError {
     }
 }
 
+/// [`TrainState`]'s getter of each kind of array: `name: T = Variant` reads an
+/// `Array::Variant` of `T` values.
+macro_rules! typed_getters {
+    ($($(#[$doc:meta])* $name:ident: $t:ty = $variant:ident;)*) => {$(
+        $(#[$doc])*
+        pub fn $name(&self, key: &str, len: usize) -> Result<&[$t], StateError> {
+            self.typed(key, len, stringify!($t), |a| match a {
+                Array::$variant(v) => Some(v),
+                _ => None,
+            })
+        }
+    )*};
+}
+
 /// One array of a training state.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Array {
@@ -184,36 +198,15 @@ impl TrainState {
         }
     }
 
-    /// An f32 array of exactly `len` values.
-    pub fn f32s(&self, key: &str, len: usize) -> Result<&[f32], StateError> {
-        self.typed(key, len, "f32", |a| match a {
-            Array::F32(v) => Some(v),
-            _ => None,
-        })
-    }
-
-    /// An f64 array of exactly `len` values.
-    pub fn f64s(&self, key: &str, len: usize) -> Result<&[f64], StateError> {
-        self.typed(key, len, "f64", |a| match a {
-            Array::F64(v) => Some(v),
-            _ => None,
-        })
-    }
-
-    /// A byte array of exactly `len` values.
-    pub fn u8s(&self, key: &str, len: usize) -> Result<&[u8], StateError> {
-        self.typed(key, len, "u8", |a| match a {
-            Array::U8(v) => Some(v),
-            _ => None,
-        })
-    }
-
-    /// A u64 array of exactly `len` values.
-    pub fn u64s(&self, key: &str, len: usize) -> Result<&[u64], StateError> {
-        self.typed(key, len, "u64", |a| match a {
-            Array::U64(v) => Some(v),
-            _ => None,
-        })
+    typed_getters! {
+        /// An f32 array of exactly `len` values.
+        f32s: f32 = F32;
+        /// An f64 array of exactly `len` values.
+        f64s: f64 = F64;
+        /// A byte array of exactly `len` values.
+        u8s: u8 = U8;
+        /// A u64 array of exactly `len` values.
+        u64s: u64 = U64;
     }
 
     /// The safetensors bytes (the same bytes for the same state).
