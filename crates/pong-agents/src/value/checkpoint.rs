@@ -30,6 +30,23 @@ pub const MAX_WIDTH: usize = 4096;
 /// Most hidden layers a checkpoint may have.
 pub const MAX_DEPTH: usize = 8;
 
+/// The tensor `name` of `tensors`, checked to be f32 of shape `want`.
+fn f32_tensor<'a>(
+    tensors: &'a SafeTensors<'a>,
+    name: &str,
+    want: &[usize],
+) -> Result<safetensors::tensor::TensorView<'a>, String> {
+    let t = tensors.tensor(name).map_err(|e| format!("{name}: {e}"))?;
+    if t.dtype() != Dtype::F32 || t.shape() != want {
+        return Err(format!(
+            "{name}: expected f32 {want:?}, found {:?} {:?}",
+            t.dtype(),
+            t.shape()
+        ));
+    }
+    Ok(t)
+}
+
 /// Refuses shapes no trainer makes: an empty or oversized layer, too many layers.
 fn check_shape(shape: &MlpShape) -> Result<(), String> {
     let widths = shape.widths();
@@ -277,29 +294,15 @@ impl Checkpoint {
                 (format!("layers.{l}.weight"), vec![n_out, n_in]),
                 (format!("layers.{l}.bias"), vec![n_out]),
             ] {
-                let t = tensors.tensor(&name).map_err(|e| format!("{name}: {e}"))?;
-                if t.dtype() != Dtype::F32 || t.shape() != want.as_slice() {
-                    return Err(format!(
-                        "{name}: expected f32 {want:?}, found {:?} {:?}",
-                        t.dtype(),
-                        t.shape()
-                    ));
-                }
+                f32_tensor(&tensors, &name, &want)?;
             }
         }
         let mut net = Mlp::new(shape, 0);
         for l in 0..net.n_layers() {
             let (n_out, n_in) = net.layer_dims(l);
             let read = |name: String, want: Vec<usize>| -> Result<Vec<f32>, String> {
-                let t = tensors.tensor(&name).map_err(|e| format!("{name}: {e}"))?;
-                if t.dtype() != Dtype::F32 || t.shape() != want.as_slice() {
-                    return Err(format!(
-                        "{name}: expected f32 {want:?}, found {:?} {:?}",
-                        t.dtype(),
-                        t.shape()
-                    ));
-                }
-                Ok(t.data()
+                Ok(f32_tensor(&tensors, &name, &want)?
+                    .data()
                     .chunks_exact(4)
                     .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
                     .collect())
