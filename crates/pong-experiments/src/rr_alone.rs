@@ -5,7 +5,7 @@ use crate::experiment::{Io, Outcome, Scale};
 use crate::stats::{mean, se};
 use pong_agents::{AgentConfig, Budget, RolloutConfig};
 use pong_env::Game;
-use pong_run::plot::{moving_average, Chart, Series};
+use pong_run::plot::{hits_lines, moving_average, Chart};
 use pong_run::Models;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
@@ -84,6 +84,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     let (m, err) = (mean(&hits), se(&hits));
     let half = hits.len() / 2;
     let (a, b) = (mean(&hits[..half]), mean(&hits[half..]));
+    let xs: Vec<f64> = (0..hits.len()).map(|i| i as f64).collect();
     let chart = Chart {
         title: format!(
             "RR alone on {}, D = {}, {THESIS_10MS} frames (10 ms): {m:.2} ± {err:.2} hits",
@@ -91,26 +92,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         ),
         x_label: "episode".into(),
         y_label: "hits".into(),
-        series: vec![
-            Series::line(
-                "hits per episode",
-                (0..hits.len())
-                    .map(|i| i as f64)
-                    .zip(hits.iter().copied())
-                    .collect(),
-                0,
-                false,
-            ),
-            Series::line(
-                "moving average (50)",
-                (0..ma.len())
-                    .map(|i| i as f64)
-                    .zip(ma.iter().copied())
-                    .collect(),
-                1,
-                true,
-            ),
-        ],
+        series: hits_lines(&xs, &hits, &ma, "moving average (50)"),
         marks: vec![],
         log_x: false,
     };

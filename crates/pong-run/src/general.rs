@@ -13,7 +13,7 @@
 
 use crate::files::write_text;
 use crate::metrics::{evals_csv, metrics_csv};
-use crate::plot::{moving_average, write_chart, Chart, Series};
+use crate::plot::{hits_lines, moving_average, write_chart, Chart};
 use crate::resume::{self, Options, Progress};
 use crate::train::TrainedRun;
 use crate::Error;
@@ -167,20 +167,7 @@ fn curve(title: &str, metrics: &[EpisodeMetrics]) -> Chart {
         title: title.to_string(),
         x_label: "episodes, in the order they ended".into(),
         y_label: "hits".into(),
-        series: vec![
-            Series::line(
-                "hits per episode",
-                xs.iter().copied().zip(hits.iter().copied()).collect(),
-                0,
-                false,
-            ),
-            Series::line(
-                "moving average (50 episodes)",
-                xs.into_iter().zip(ma).collect(),
-                1,
-                true,
-            ),
-        ],
+        series: hits_lines(&xs, &hits, &ma, "moving average (50 episodes)"),
         marks: Vec::new(),
         log_x: false,
     }

@@ -304,6 +304,16 @@ pub fn encode_png(rgb: &[u8], width: u32, height: u32) -> Result<Vec<u8>, Error>
     Ok(out)
 }
 
+/// The two lines of a training curve at `xs`: hits per episode, thin, and their moving
+/// average `ma` (named `ma_name`), thick.
+pub fn hits_lines(xs: &[f64], hits: &[f64], ma: &[f64], ma_name: &str) -> Vec<Series> {
+    let at = |ys: &[f64]| xs.iter().copied().zip(ys.iter().copied()).collect();
+    vec![
+        Series::line("hits per episode", at(hits), 0, false),
+        Series::line(ma_name, at(ma), 1, true),
+    ]
+}
+
 /// Moving average over the last `window` points (fewer at the start).
 pub fn moving_average(ys: &[f64], window: usize) -> Vec<f64> {
     let mut out = Vec::with_capacity(ys.len());

@@ -17,7 +17,7 @@
 
 use crate::files::write_text;
 pub use crate::metrics::{evals_csv, metrics_csv};
-use crate::plot::{moving_average, write_chart, Chart, Series};
+use crate::plot::{hits_lines, moving_average, write_chart, Chart, Series};
 use crate::resume::{self, Options, Progress};
 use crate::Error;
 use pong_agents::learn::fnet::{self, FnetOutcome, Measured, ThresholdRule};
@@ -80,7 +80,7 @@ pub fn training_chart(
     floor_episode: Option<u64>,
 ) -> Chart {
     let hits: Vec<f64> = metrics.iter().map(|m| m.hits as f64).collect();
-    let xs = metrics.iter().map(|m| m.episode as f64);
+    let xs: Vec<f64> = metrics.iter().map(|m| m.episode as f64).collect();
     let ma = moving_average(&hits, 50);
     let mut marks = Vec::new();
     if let Some(k) = floor_episode {
@@ -90,15 +90,7 @@ pub fn training_chart(
         title: title.to_string(),
         x_label: "episode".into(),
         y_label: "hits".into(),
-        series: vec![
-            Series::line(
-                "hits per episode",
-                xs.clone().zip(hits.iter().copied()).collect(),
-                0,
-                false,
-            ),
-            Series::line("moving average (50)", xs.zip(ma).collect(), 1, true),
-        ],
+        series: hits_lines(&xs, &hits, &ma, "moving average (50)"),
         marks,
         log_x: false,
     }
