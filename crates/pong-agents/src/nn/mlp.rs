@@ -189,6 +189,31 @@ fn sigmoid(z: f32) -> f32 {
     1.0 / (1.0 + (-z).exp())
 }
 
+/// `$name`, which runs `$imp` compiled for AVX2 (as `$avx2`) on a CPU that has it, and as
+/// built otherwise: `$imp` is `#[inline(always)]`, so each gets its own code.
+macro_rules! with_avx2 {
+    (
+        $(#[$doc:meta])*
+        $vis:vis fn $name:ident / $avx2:ident => $imp:ident($($arg:ident: $t:ty),* $(,)?);
+    ) => {
+        $(#[$doc])*
+        $vis fn $name(&self, $($arg: $t),*) {
+            #[cfg(target_arch = "x86_64")]
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU has AVX2 (checked just above).
+                return unsafe { self.$avx2($($arg),*) };
+            }
+            self.$imp($($arg),*)
+        }
+
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = "avx2")]
+        fn $avx2(&self, $($arg: $t),*) {
+            self.$imp($($arg),*)
+        }
+    };
+}
+
 impl Mlp {
     /// A net with He-uniform hidden layers (`U(±√(6/n_in))`), a Glorot-uniform output layer
     /// (`U(±√(6/(n_in + n_out)))`) and zero biases, drawn from `Pcg64Mcg::seed_from_u64(seed)`.
@@ -379,21 +404,15 @@ impl Mlp {
         }
     }
 
-    /// Forward pass of a batch: `x` is `[n, input]`, `out` gets `[n, output]`. Keeps every
-    /// layer's activations in `ws` for [`Mlp::backward`].
-    pub fn forward_batch(&self, x: &[f32], n: usize, ws: &mut Workspace, out: &mut [f32]) {
-        #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU has AVX2 (checked just above).
-            return unsafe { self.forward_batch_avx2(x, n, ws, out) };
-        }
-        self.forward_batch_impl(x, n, ws, out)
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    fn forward_batch_avx2(&self, x: &[f32], n: usize, ws: &mut Workspace, out: &mut [f32]) {
-        self.forward_batch_impl(x, n, ws, out)
+    with_avx2! {
+        /// Forward pass of a batch: `x` is `[n, input]`, `out` gets `[n, output]`. Keeps every
+        /// layer's activations in `ws` for [`Mlp::backward`].
+        pub fn forward_batch / forward_batch_avx2 => forward_batch_impl(
+            x: &[f32],
+            n: usize,
+            ws: &mut Workspace,
+            out: &mut [f32],
+        );
     }
 
     #[inline(always)]
@@ -435,22 +454,16 @@ impl Mlp {
         out[0]
     }
 
-    /// Backward pass after [`Mlp::forward_batch`] on the same `x` and `n`: `dz_out` is
-    /// `∂loss/∂z_L`, `[n, output]` (the pre-activation of the output layer, see
-    /// [`crate::nn::loss`]). Writes `∂loss/∂θ` into `ws.grads` (overwriting it).
-    pub fn backward(&self, x: &[f32], n: usize, dz_out: &[f32], ws: &mut Workspace) {
-        #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU has AVX2 (checked just above).
-            return unsafe { self.backward_avx2(x, n, dz_out, ws) };
-        }
-        self.backward_impl(x, n, dz_out, ws)
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    fn backward_avx2(&self, x: &[f32], n: usize, dz_out: &[f32], ws: &mut Workspace) {
-        self.backward_impl(x, n, dz_out, ws)
+    with_avx2! {
+        /// Backward pass after [`Mlp::forward_batch`] on the same `x` and `n`: `dz_out` is
+        /// `∂loss/∂z_L`, `[n, output]` (the pre-activation of the output layer, see
+        /// [`crate::nn::loss`]). Writes `∂loss/∂θ` into `ws.grads` (overwriting it).
+        pub fn backward / backward_avx2 => backward_impl(
+            x: &[f32],
+            n: usize,
+            dz_out: &[f32],
+            ws: &mut Workspace,
+        );
     }
 
     #[inline(always)]
