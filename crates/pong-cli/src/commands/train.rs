@@ -165,6 +165,21 @@ fn progress(
     (bar, on_progress)
 }
 
+/// Runs `train` with the [`progress`] reporter of a `kind` run of `len` episodes, and makes
+/// the error of an interrupted run say how to resume it from `out`.
+fn run_shown<R>(
+    len: u64,
+    args: &TrainArgs,
+    kind: &'static str,
+    out: &Path,
+    train: impl FnOnce(&mut dyn FnMut(&Progress)) -> Result<R, pong_run::Error>,
+) -> anyhow::Result<R> {
+    let (bar, mut on_progress) = progress(len, args, kind);
+    let run = train(&mut on_progress);
+    bar.finish_and_clear();
+    run.map_err(|e| interrupted(e, kind, out))
+}
+
 pub fn run(args: TrainArgs) -> anyhow::Result<()> {
     let dvn_only = [
         (args.search.is_some(), "--search"),
@@ -303,10 +318,9 @@ fn train_dvn(args: &TrainArgs, base: &Base, opts: &Options, out: &Path) -> anyho
         .map_err(|e| bad(format!("--search: {e}")))?;
     announce_resume(out, args.json)?;
     let name = env_name(args.env.as_deref(), &env);
-    let (bar, mut on_progress) = progress(cfg.episodes, args, "dvn");
-    let run = runs::dvn(&name, &env, &cfg, &search, out, opts, &mut on_progress);
-    bar.finish_and_clear();
-    let run = run.map_err(|e| interrupted(e, "dvn", out))?;
+    let run = run_shown(cfg.episodes, args, "dvn", out, |on_progress| {
+        runs::dvn(&name, &env, &cfg, &search, out, opts, on_progress)
+    })?;
     let summary = ValueSummary {
         kind: "dvn",
         env: &name,
@@ -433,10 +447,9 @@ fn train_dqn(args: &TrainArgs, base: &Base, opts: &Options, out: &Path) -> anyho
     cfg.validate().map_err(bad)?;
     announce_resume(out, args.json)?;
     let name = env_name(args.env.as_deref(), &env);
-    let (bar, mut on_progress) = progress(cfg.episodes, args, "dqn");
-    let run = runs::dqn(&name, &env, &cfg, out, opts, &mut on_progress);
-    bar.finish_and_clear();
-    let run = run.map_err(|e| interrupted(e, "dqn", out))?;
+    let run = run_shown(cfg.episodes, args, "dqn", out, |on_progress| {
+        runs::dqn(&name, &env, &cfg, out, opts, on_progress)
+    })?;
     let summary = ValueSummary {
         kind: "dqn",
         env: &name,
@@ -530,10 +543,9 @@ fn train_fnet(args: &TrainArgs, base: &Base, opts: &Options, out: &Path) -> anyh
         (None, None) => ThresholdRule::Youden,
     };
     announce_resume(out, args.json)?;
-    let (bar, mut on_progress) = progress(cfg.episodes, args, "fnet");
-    let run = runs::fnet(&env, &cfg, dvn.as_ref(), rule, out, opts, &mut on_progress);
-    bar.finish_and_clear();
-    let run = run.map_err(|e| interrupted(e, "fnet", out))?;
+    let run = run_shown(cfg.episodes, args, "fnet", out, |on_progress| {
+        runs::fnet(&env, &cfg, dvn.as_ref(), rule, out, opts, on_progress)
+    })?;
     let m = &run.measured;
     println!(
         "trained fnet on {} for {} episodes (seed {}) in {:.1} s, {} frames",
