@@ -529,12 +529,12 @@ mod tests {
 
     #[test]
     fn check_fits_names_the_mismatch() {
+        let refused = |c: &Checkpoint, path: &str, game: &Game, kind: CheckpointKind| {
+            c.check_fits(path, game, kind, 1).unwrap_err().to_string()
+        };
         let c = checkpoint();
         let large = Game::new(EnvConfig::large()).unwrap();
-        let e = c
-            .check_fits("m", &large, CheckpointKind::Dvn, 1)
-            .unwrap_err()
-            .to_string();
+        let e = refused(&c, "m", &large, CheckpointKind::Dvn);
         assert!(e.contains("380×180") && e.contains("1000×800"), "{e}");
         let double = Game::new(EnvConfig {
             width: 380.0,
@@ -542,30 +542,17 @@ mod tests {
         })
         .unwrap();
         let small = Game::new(EnvConfig::small()).unwrap();
-        let e = c
-            .check_fits("m.safetensors", &double, CheckpointKind::Dvn, 1)
-            .unwrap_err()
-            .to_string();
+        let e = refused(&c, "m.safetensors", &double, CheckpointKind::Dvn);
         assert!(e.contains("5 inputs") && e.contains("needs 6"), "{e}");
-        assert!(c
-            .check_fits("m", &small, CheckpointKind::Fnet, 1)
-            .unwrap_err()
-            .to_string()
-            .contains("fnet"));
+        assert!(refused(&c, "m", &small, CheckpointKind::Fnet).contains("fnet"));
         c.check_fits("m", &small, CheckpointKind::Dvn, 1).unwrap();
         // A net trained on landing features takes 5 + 2 inputs on `small`.
         let mut f = c.clone();
         f.extra.insert("features".into(), "landing".into());
-        let e = f
-            .check_fits("f", &small, CheckpointKind::Dvn, 1)
-            .unwrap_err()
-            .to_string();
+        let e = refused(&f, "f", &small, CheckpointKind::Dvn);
         assert!(e.contains("5 inputs") && e.contains("needs 7"), "{e}");
         f.extra.insert("features".into(), "pixels".into());
-        let e = f
-            .check_fits("f", &small, CheckpointKind::Dvn, 1)
-            .unwrap_err()
-            .to_string();
+        let e = refused(&f, "f", &small, CheckpointKind::Dvn);
         assert!(e.contains("unknown features `pixels`"), "{e}");
     }
 
