@@ -3,7 +3,7 @@
 //! seed.
 
 use crate::common::{env, eval, pm};
-use crate::experiment::{Agreement, Io, ModelRef, Outcome, Scale};
+use crate::experiment::{Io, ModelRef, Outcome, Scale};
 use crate::stats::{bootstrap_mean_ci, mean};
 use pong_agents::learn::tabular;
 use pong_agents::AgentConfig;
@@ -265,21 +265,19 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         ));
     }
     let (dqn_final, dvn_final) = (mean(&scores[1]), mean(&scores[3]));
+    let verdict = format!(
+        "tables 2.3 and 2.5 recomputed; oracle and random agent on {} presets; DQN on small, final weights {} vs the DVN's {} (greedy, cap 15)",
+        c.envs.len(),
+        pm(dqn_final, crate::stats::se(&scores[1])),
+        pm(dvn_final, crate::stats::se(&scores[3]))
+    );
     Ok(Outcome {
         csv: Some(csv),
-        chart: None,
         extra_files: files,
         facts,
-        agrees: Agreement::NoClaim,
-        rule: crate::rules::NONE,
-        verdict: format!(
-            "tables 2.3 and 2.5 recomputed; oracle and random agent on {} presets; DQN on small, final weights {} vs the DVN's {} (greedy, cap 15)",
-            c.envs.len(),
-            pm(dqn_final, crate::stats::se(&scores[1])),
-            pm(dvn_final, crate::stats::se(&scores[3]))
-        ),
         notes: vec![
             "The DQN (a Q-network with one output per action, thesis §2.6) uses fig. 4.1's hyperparameters and episodes; it is ours, the thesis trained none. `baselines-agents.csv`: the oracle and the random agent on every preset; `baselines-dqn.csv`: each network's greedy score.".into(),
         ],
+        ..Outcome::no_claim(crate::rules::NONE, verdict)
     })
 }

@@ -70,6 +70,23 @@ pub struct Outcome {
     pub notes: Vec<String>,
 }
 
+impl Outcome {
+    /// The outcome of an experiment with no claim of the thesis to agree or differ with (`rule`:
+    /// a measurement, or a target of ours), in one line `verdict`; no files, facts or notes.
+    pub fn no_claim(rule: crate::rules::Rule, verdict: String) -> Self {
+        Outcome {
+            csv: None,
+            chart: None,
+            extra_files: Vec::new(),
+            facts: Vec::new(),
+            agrees: Agreement::NoClaim,
+            rule,
+            verdict,
+            notes: Vec::new(),
+        }
+    }
+}
+
 /// What a run may touch besides its config: the output directory, the networks its config
 /// names, and its progress bar.
 pub struct Io<'a> {

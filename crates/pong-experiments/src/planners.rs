@@ -20,7 +20,7 @@
 use crate::beyond::{eval_cells, train_all, train_seeds, EvalCell, Job, Trained, EVAL_SEED};
 use crate::common::env;
 use crate::common::{quoted, Named};
-use crate::experiment::{Agreement, Io, Outcome, Scale};
+use crate::experiment::{Io, Outcome, Scale};
 use crate::stats::{bootstrap_mean_ci, mean};
 use pong_agents::learn::general::{GeneralConfig, Source};
 use pong_agents::AgentConfig;
@@ -459,13 +459,11 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         chart: Some(chart),
         extra_files: files,
         facts,
-        agrees: Agreement::NoClaim,
-        rule: crate::rules::NONE,
-        verdict: headline,
         notes: vec![format!(
             "Every planner plays the same {} episodes a cell (seeds from {}). Frame budgets count simulated frames (a playout's frames, an expansion's children); RR and the Gumbel root give every root action its first playout even past a tiny budget, so `sim_frames_per_decision` says what each really used. Real-time cells (`wall_` columns) charge everything a decision does, the network's forward passes included. `diff_vs_rr_dvn` is the mean of the per-episode differences against RR + DVN at the same net and budget, with a bootstrap 95% interval ({} resamples). The nets: one general-recipe run per game; the weaker nets are the snapshots whose validation score is nearest {} of the validation cap, strong the kept net (the best validation).",
             c.episodes, c.eval_seed, c.bootstrap, fractions
         )],
+        ..Outcome::no_claim(crate::rules::NONE, headline)
     })
 }
 

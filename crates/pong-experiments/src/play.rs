@@ -1,7 +1,7 @@
 //! Pictures of play: GIFs of single pong (the greedy best DVN) and double pong (RR).
 
 use crate::common::{agent, budget, env};
-use crate::experiment::{Agreement, Io, ModelRef, Outcome, Scale};
+use crate::experiment::{Io, ModelRef, Outcome, Scale};
 use pong_agents::AgentConfig;
 use pong_env::Game;
 use serde::{Deserialize, Serialize};
@@ -55,17 +55,13 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         files.push(file.to_string());
         io.bar.inc(1);
     }
+    let verdict = format!(
+        "{} frames of single pong (greedy best DVN) and of double pong (RR)",
+        c.frames
+    );
     Ok(Outcome {
-        csv: None,
-        chart: None,
         extra_files: files,
         facts,
-        agrees: Agreement::NoClaim,
-        rule: crate::rules::NONE,
-        verdict: format!(
-            "{} frames of single pong (greedy best DVN) and of double pong (RR)",
-            c.frames
-        ),
-        notes: vec![],
+        ..Outcome::no_claim(crate::rules::NONE, verdict)
     })
 }

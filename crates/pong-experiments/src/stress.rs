@@ -2,7 +2,7 @@
 //! budget and simulated cost a frame, its DVN's own cost charged to the budget.
 
 use crate::common::{env, eval, quoted, Named};
-use crate::experiment::{Agreement, Io, ModelRef, Outcome, Scale};
+use crate::experiment::{Io, ModelRef, Outcome, Scale};
 use pong_agents::{Budget, SimCost};
 use pong_env::Game;
 use pong_run::plot::{Chart, Series};
@@ -152,14 +152,11 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     Ok(Outcome {
         csv: Some(csv),
         chart: Some(chart),
-        extra_files: vec![],
         facts,
-        agrees: Agreement::NoClaim,
-        rule: crate::rules::TARGET,
-        verdict,
         notes: vec![format!(
             "Against the real clock: `budget=T ms,cost=C us`, the busy loop calibrated once per process; episodes run on all cores at once, one per core. Results depend on the machine and on its load, so the table's result columns are named `wall_…`. The DVN is `{}`, as in fig. 4.8 (which models time as frames); here its forward pass is charged to the budget. `crn=true` (common random numbers): the j-th playout of every root action continues with the same random actions, so the actions are compared on the same futures.",
             c.dvn.0
         )],
+        ..Outcome::no_claim(crate::rules::TARGET, verdict)
     })
 }

@@ -5,7 +5,7 @@
 
 use super::{pct, train_seeds, validation_chart, EVAL_SEED};
 use crate::common::env;
-use crate::experiment::{Agreement, Io, Outcome, Scale};
+use crate::experiment::{Io, Outcome, Scale};
 use crate::stats::{ci95, mean};
 use pong_agents::learn::general::{GeneralConfig, Inputs, Source};
 use pong_env::Game;
@@ -154,21 +154,24 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         .filter(|(_, v)| *v < recipe - 1.0)
         .map(|(n, v)| format!("{n} ({v:.2})"))
         .collect();
+    let verdict = format!(
+        "kept nets, greedy mean over seeds: recipe {recipe:.2}; more than one hit worse: {}",
+        if worse.is_empty() {
+            "none".to_string()
+        } else {
+            worse.join(", ")
+        }
+    );
     Ok(Outcome {
         csv: Some(csv),
         chart: Some(chart),
         extra_files: files,
         facts,
-        agrees: Agreement::NoClaim,
-        rule: crate::rules::TARGET,
-        verdict: format!(
-            "kept nets, greedy mean over seeds: recipe {recipe:.2}; more than one hit worse: {}",
-            if worse.is_empty() { "none".to_string() } else { worse.join(", ") }
-        ),
         notes: vec![format!(
             "Ours. Each variant changes one setting of the recipe ({} frames); evaluation seeds {}+i. The rule \"more than one hit worse than the recipe\" was fixed before the runs.",
             c.variants.first().map_or(0, |v| v.recipe.frames),
             c.eval_seed
         )],
+        ..Outcome::no_claim(crate::rules::TARGET, verdict)
     })
 }

@@ -6,7 +6,7 @@ use super::{
     eval_cells, pct, per_seed, train_seeds, validation_chart, EvalCell, Trained, EVAL_SEED,
 };
 use crate::common::{quoted, Named};
-use crate::experiment::{Agreement, Io, Outcome, Scale};
+use crate::experiment::{Io, Outcome, Scale};
 use crate::stats::mean;
 use pong_agents::learn::general::{GeneralConfig, Source};
 use pong_env::family::EnvFamily;
@@ -197,20 +197,18 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
             ),
         )))
         .collect();
+    let verdict = format!(
+        "target {}: greedy {greedy:.2} (target ≥ {}) or search {search:.2} (target ≥ {}), mean over {} configs never trained on",
+        if met { "met" } else { "missed" },
+        c.greedy_target,
+        c.search_target,
+        c.configs
+    );
     Ok(Outcome {
         csv: Some(csv),
         chart: Some(validation_chart("General recipe on a family of games: greedy validation on drawn configs", &per_seed(&runs))),
         extra_files: files,
         facts,
-        agrees: Agreement::NoClaim,
-        rule: crate::rules::TARGET,
-        verdict: format!(
-            "target {}: greedy {greedy:.2} (target ≥ {}) or search {search:.2} (target ≥ {}), mean over {} configs never trained on",
-            if met { "met" } else { "missed" },
-            c.greedy_target,
-            c.search_target,
-            c.configs
-        ),
         notes: vec![format!(
             "Ours: one net for every game of the family ({}). Evaluation configs are drawn with seeds {}+i, episodes with seeds {}+i; the oracle's score shows what each config allows. Greedy episodes at the cap: {} on average over the configs (per config in the CSV).",
             pong_run::general::describe(&source),
@@ -218,5 +216,6 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
             c.eval_seed,
             pct(mean(&greedy_at_cap))
         )],
+        ..Outcome::no_claim(crate::rules::TARGET, verdict)
     })
 }

@@ -4,7 +4,7 @@
 
 use super::{eval_with, pct, per_seed, train_seeds, validation_chart, Trained, EVAL_SEED};
 use crate::common::{env, quoted, Named};
-use crate::experiment::{Agreement, Io, Outcome, Scale};
+use crate::experiment::{Io, Outcome, Scale};
 use crate::stats::ci95;
 use pong_agents::learn::general::{GeneralConfig, Source};
 use pong_agents::Budget;
@@ -298,18 +298,16 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         "General recipe on {}: greedy validation while training",
         c.env
     );
+    let verdict = if met {
+        format!("target met ({})", describe(&c.target))
+    } else {
+        format!("target missed: {}", misses.join("; "))
+    };
     Ok(Outcome {
         csv: Some(csv),
         chart: Some(validation_chart(&title, &per_seed(&runs))),
         extra_files: files,
         facts,
-        agrees: Agreement::NoClaim,
-        rule: crate::rules::TARGET,
-        verdict: if met {
-            format!("target met ({})", describe(&c.target))
-        } else {
-            format!("target missed: {}", misses.join("; "))
-        },
         notes: vec![format!(
             "Ours: the thesis never trained a DVN on {}{}. Evaluation episodes use seeds {}+i, never seen in training or selection; the kept net is the best greedy validation on seeds 2^40+j. Time budgets depend on the machine and its load; the CSV gives the simulated frames each decision bought. The target is set for the full run ({} frames a seed here).",
             c.env,
@@ -317,6 +315,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
             c.eval_seed,
             c.recipe.frames
         )],
+        ..Outcome::no_claim(crate::rules::TARGET, verdict)
     })
 }
 
