@@ -191,10 +191,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         })
         .chain(std::iter::once((
             "training".to_string(),
-            format!(
-                "{} frames, {} episodes, {:.0} s",
-                c.recipe.frames, net.episodes, net.wall_s
-            ),
+            net.described(c.recipe.frames),
         )))
         .collect();
     let verdict = format!(

@@ -287,10 +287,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         .chain(runs.iter().map(|r| {
             (
                 format!("training, seed {}", r.seed),
-                format!(
-                    "{} frames, {} episodes, {:.0} s",
-                    c.recipe.frames, r.episodes, r.wall_s
-                ),
+                r.described(c.recipe.frames),
             )
         }))
         .collect();

@@ -40,6 +40,14 @@ pub struct Trained {
 }
 
 impl Trained {
+    /// What the run was, for the facts: `frames` (its recipe's), its episodes and wall time.
+    pub fn described(&self, frames: u64) -> String {
+        format!(
+            "{frames} frames, {} episodes, {:.0} s",
+            self.episodes, self.wall_s
+        )
+    }
+
     /// The kept and the final net, each played greedily on `game`, episodes `seed, seed + 1,
     /// …`: `[("kept", its report), ("last", its report)]`.
     pub fn greedy_reports(
