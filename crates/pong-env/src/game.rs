@@ -56,6 +56,13 @@ pub struct Ball {
     pub vy: f64,
 }
 
+impl Ball {
+    /// A ball at `(x, y)` moving `(vx, vy)` px per frame.
+    pub const fn new(x: f64, y: f64, vx: f64, vy: f64) -> Self {
+        Ball { x, y, vx, vy }
+    }
+}
+
 /// The whole state of one game: a fixed-size `Copy` value, so search can copy it cheaply
 /// (no heap). Only the first `cfg.balls` balls and `cfg.rackets` rackets are live; the rest
 /// stay zero.
@@ -498,19 +505,21 @@ impl Env {
     }
 }
 
+/// A state of one ball at `(x, y)` moving `(vx, vy)` and the first racket at `c`, for tests.
+#[cfg(test)]
+pub(crate) fn one_ball(x: f64, y: f64, vx: f64, vy: f64, c: f64) -> State {
+    let mut s = State::default();
+    s.balls[0] = Ball { x, y, vx, vy };
+    s.rackets[0] = c;
+    s
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
     fn small() -> Game {
         Game::new(EnvConfig::small()).unwrap()
-    }
-
-    fn one_ball(x: f64, y: f64, vx: f64, vy: f64, c: f64) -> State {
-        let mut s = State::default();
-        s.balls[0] = Ball { x, y, vx, vy };
-        s.rackets[0] = c;
-        s
     }
 
     #[test]

@@ -13,11 +13,10 @@
 //! that the best weights are kept beside the last (the thesis's "catastrophic forgetting").
 
 use super::error::check;
-use super::nets::{Nets, NetsConfig};
 use super::replay::{Batch, ReplayBuffer};
-use super::run_log::RunLog;
 use super::tables::{Table, TableChoice};
-use super::trainer::{check_kind, episodic_trainer, restore_run, state_header, Trainer};
+use super::trainer::{episode_config, episodic_trainer, train_to_end, EpisodeConfig, EpisodeRun};
+use super::Trainer;
 use super::{capped_game, Actor, EpisodeMetrics, EpsilonSchedule};
 use super::{HyperparameterError, StateError, TrainError, TrainOutcome, TrainState};
 use crate::eval::evaluate;
@@ -25,8 +24,7 @@ use crate::nn::{loss, Mlp, Output, Pair, SplitWorkspace};
 use crate::policy::{GreedyAgent, Ties};
 use crate::value::{CheckpointKind, Features, ValueNet};
 use pong_env::{EnvConfig, Game};
-use rand::{RngExt, SeedableRng};
-use rand_pcg::Pcg64Mcg;
+use rand::RngExt;
 use serde::{Deserialize, Serialize};
 
 /// Seeds of the periodic greedy evaluation: `EVAL_SEED_BASE + j`, far from training seeds.
@@ -131,16 +129,8 @@ impl DvnConfig {
 
     /// Checks every field before anything is built.
     pub fn validate(&self) -> Result<(), HyperparameterError> {
-        check::count("episodes", self.episodes, MAX_EPISODES)?;
-        check::positive("lr", self.lr as f64)?;
-        check::count(
-            "batch",
-            self.batch as u64,
-            self.replay.min(MAX_REPLAY) as u64,
-        )?;
-        check::count("target_sync", self.target_sync, u64::MAX)?;
+        self.check_run()?;
         check::unit("gamma", self.gamma as f64)?;
-        check::count("replay", self.replay as u64, MAX_REPLAY as u64)?;
         check::unit("eps_start", self.eps_start)?;
         check::unit("eps_end", self.eps_end)?;
         check::finite("eps_decay", self.eps_decay)?;
@@ -183,6 +173,24 @@ pub fn greedy_eval(
     Ok(report.mean_hits)
 }
 
+/// Checks the settings every episode trainer's config has: `episodes`, `lr`, `batch` (at most
+/// the memory), `target_sync` and the memory `replay`.
+pub(crate) fn check_run(
+    episodes: u64,
+    lr: f32,
+    batch: usize,
+    target_sync: u64,
+    replay: usize,
+) -> Result<(), HyperparameterError> {
+    check::count("episodes", episodes, MAX_EPISODES)?;
+    check::positive("lr", lr as f64)?;
+    check::count("batch", batch as u64, replay.min(MAX_REPLAY) as u64)?;
+    check::count("target_sync", target_sync, u64::MAX)?;
+    check::count("replay", replay as u64, MAX_REPLAY as u64)
+}
+
+episode_config!(DvnConfig, |c| c.eval_every);
+
 /// The buffers of one gradient step, allocated once.
 #[derive(Clone, Debug)]
 struct Scratch {
@@ -207,21 +215,15 @@ struct Scratch {
 
 /// A DVN training run, one episode per [`DvnTrainer::train_episode`].
 pub struct DvnTrainer {
-    env: EnvConfig,
+    run: EpisodeRun<DvnConfig>,
     /// The acting policy.
     actor: Box<dyn Actor>,
-    cfg: DvnConfig,
-    game: Game,
-    nets: Nets,
     ws: SplitWorkspace,
     target_ws: SplitWorkspace,
     replay: ReplayBuffer,
-    rng: Pcg64Mcg,
     scratch: Scratch,
-    log: RunLog,
     /// The batch runs in two halves on two threads (see `nn::split`).
     pair: Option<Pair>,
-    episode: u64,
 }
 
 impl DvnTrainer {
@@ -235,18 +237,8 @@ impl DvnTrainer {
         let game = capped_game(env, cfg.hit_cap)?;
         let d = game.obs_len();
         let n_actions = game.n_actions();
-        let nets = Nets::new(
-            &game,
-            NetsConfig {
-                hidden: &cfg.hidden,
-                lr: cfg.lr,
-                target_sync: cfg.target_sync,
-                seed: cfg.seed,
-            },
-            1,
-            Output::Linear,
-            Features::Obs,
-        );
+        let run = EpisodeRun::new(env, game, cfg, 1, Output::Linear, Features::Obs);
+        let nets = &run.nets;
         let ws = SplitWorkspace::new(&nets.online.net, cfg.batch);
         let target_rows = if cfg.model_based {
             cfg.batch * n_actions
@@ -268,70 +260,65 @@ impl DvnTrainer {
             next_obs: vec![0.0; d],
         };
         Ok(DvnTrainer {
-            env: env.clone(),
+            run,
             actor,
             replay: ReplayBuffer::new(cfg.replay, d, cfg.model_based),
-            rng: Pcg64Mcg::seed_from_u64(crate::policy::agent_seed(cfg.seed)),
-            log: RunLog::new(&nets.online.net, cfg.episodes, cfg.eval_every),
-            cfg: cfg.clone(),
-            game,
-            nets,
             ws,
             target_ws,
             scratch,
             pair: Pair::new(),
-            episode: 0,
         })
     }
 
     /// The game being trained on (hit cap `cfg.hit_cap`).
     pub fn game(&self) -> &Game {
-        &self.game
+        &self.run.game
     }
 
     /// Episodes trained so far.
     pub fn episodes_done(&self) -> u64 {
-        self.episode
+        self.run.episode
     }
 
     /// The online net as it is now.
     pub fn online(&self) -> &ValueNet {
-        &self.nets.online
+        &self.run.nets.online
     }
 
     /// The run's config.
     pub fn config(&self) -> &DvnConfig {
-        &self.cfg
+        &self.run.cfg
     }
 
     /// Plays and learns the next episode; returns its metrics row.
     pub fn train_episode(&mut self) -> &EpisodeMetrics {
         self.actor.start_episode();
-        let ep = self.episode;
-        let eps = self.cfg.schedule().epsilon(ep, self.cfg.episodes);
-        let n_actions = self.game.n_actions();
-        let mut s = self.game.reset(self.cfg.seed.wrapping_add(ep));
+        let cfg = &self.run.cfg;
+        let eps = cfg.schedule().epsilon(self.run.episode, cfg.episodes);
+        let n_actions = self.run.game.n_actions();
+        let mut s = self.run.reset();
         loop {
-            let a = if self.rng.random::<f64>() < eps {
-                match self.actor.explore(&self.game, &s, &mut self.nets.online) {
+            let run = &mut self.run;
+            let a = if run.rng.random::<f64>() < eps {
+                match self.actor.explore(&run.game, &s, &mut run.nets.online) {
                     Some((a, sim)) => {
-                        self.log.sim_frames += sim;
+                        run.log.sim_frames += sim;
                         a
                     }
-                    None => self.rng.random_range(0..n_actions),
+                    None => run.rng.random_range(0..n_actions),
                 }
             } else {
                 let (a, sim) = self
                     .actor
-                    .act(&self.game, &s, &mut self.nets.online, &mut self.rng);
-                self.log.sim_frames += sim;
+                    .act(&run.game, &s, &mut run.nets.online, &mut run.rng);
+                run.log.sim_frames += sim;
                 a
             };
-            let (game, sc) = (&self.game, &mut self.scratch);
-            self.nets.online.scale(game, &s, &mut sc.obs);
+            let (game, sc) = (&run.game, &mut self.scratch);
+            run.nets.online.scale(game, &s, &mut sc.obs);
             let before = s;
             let st = game.step(&mut s, a);
-            self.nets.online.scale(game, &s, &mut sc.next_obs);
+            run.nets.online.scale(game, &s, &mut sc.next_obs);
             self.replay.push(
                 &sc.obs,
                 a,
@@ -340,40 +327,37 @@ impl DvnTrainer {
                 st.terminated,
                 &before,
             );
-            self.log.frames += 1;
-            if self.replay.len() >= self.cfg.batch {
+            run.log.frames += 1;
+            if self.replay.len() >= run.cfg.batch {
                 self.gradient_step();
             }
             if st.done() {
                 break;
             }
         }
-        self.episode += 1;
-        let (env, cfg) = (&self.env, &self.cfg);
-        let eval = |net: &Mlp| {
+        let eval = |env: &EnvConfig, cfg: &DvnConfig, net: &Mlp| {
             greedy_eval(env, net, cfg.gamma, cfg.eval_episodes, cfg.eval_hit_cap)
                 .unwrap_or(f64::NAN)
         };
-        self.log
-            .end_episode(ep, &s, eps, &self.nets.online.net, eval)
+        self.run.end_episode(&s, eps, eval)
     }
 
     /// One gradient step on a sampled batch (TD(0) or model-based targets).
     fn gradient_step(&mut self) {
-        let (cfg, game) = (&self.cfg, &self.game);
+        let run = &mut self.run;
+        let (cfg, game, nets) = (&run.cfg, &run.game, &mut run.nets);
         let sc = &mut self.scratch;
         let n = cfg.batch;
         let n_actions = game.n_actions();
         let d = game.obs_len();
-        self.replay.sample(n, &mut self.rng, &mut sc.batch);
+        self.replay.sample(n, &mut run.rng, &mut sc.batch);
         if cfg.model_based {
             for b in 0..n {
                 for a in 0..n_actions {
                     let mut s2 = sc.batch.states[b];
                     let st2 = game.step(&mut s2, a);
                     let k = b * n_actions + a;
-                    self.nets
-                        .online
+                    nets.online
                         .scale(game, &s2, &mut sc.succ_obs[k * d..(k + 1) * d]);
                     sc.succ_r[k] = st2.reward as f32;
                     sc.succ_alive[k] = (!st2.terminated) as u8 as f32;
@@ -381,7 +365,7 @@ impl DvnTrainer {
             }
             self.target_ws.forward(
                 self.pair.as_mut(),
-                &self.nets.target,
+                &nets.target,
                 &sc.succ_obs,
                 n * n_actions,
                 &mut sc.vt,
@@ -397,7 +381,7 @@ impl DvnTrainer {
         } else {
             self.target_ws.forward(
                 self.pair.as_mut(),
-                &self.nets.target,
+                &nets.target,
                 &sc.batch.next_obs,
                 n,
                 &mut sc.vt,
@@ -410,14 +394,14 @@ impl DvnTrainer {
         let t = &sc.t;
         let l = self.ws.loss_and_grad(
             self.pair.as_mut(),
-            &self.nets.online.net,
+            &nets.online.net,
             &sc.batch.obs,
             n,
             &mut sc.y,
             &mut sc.dz,
             |y, rows, dz| loss::mse_part(y, &t[rows], n, dz),
         );
-        self.nets.step(&self.ws.grads, l, &mut self.log);
+        nets.step(&self.ws.grads, l, &mut run.log);
     }
 }
 
@@ -428,48 +412,32 @@ impl Trainer for DvnTrainer {
 
     /// The run saved in `st`, its acting policy `actor` going on from its saved state.
     fn restore(st: &TrainState, mut actor: Box<dyn Actor>) -> Result<Self, TrainError> {
-        check_kind(st, Self::KIND, "a DVN run")?;
+        let (env, cfg) = EpisodeRun::saved_setup(st, Self::KIND, "a DVN run")?;
         actor.restore(st.get::<Option<String>>("actor")?.as_deref())?;
-        let mut t = Self::new(&st.get("env")?, &st.get("config")?, actor)?;
+        let mut t = Self::new(&env, &cfg, actor)?;
         t.replay.restore(st, "replay")?;
-        let episodes = t.cfg.episodes;
-        restore_run(
-            st,
-            &mut t.episode,
-            &mut t.rng,
-            &mut t.nets,
-            &mut t.log,
-            episodes,
-        )?;
+        t.run.restore(st)?;
         Ok(t)
     }
 
     /// The whole state between episodes, the acting policy's included.
     fn save(&self) -> Result<TrainState, StateError> {
-        let mut st = state_header(
-            Self::KIND,
-            "env",
-            &self.env,
-            &self.cfg,
-            self.episode,
-            &self.rng,
-        )?;
+        let mut st = self.run.save_header(Self::KIND)?;
         st.put("actor", self.actor.save()?)?;
-        self.nets.save(&mut st)?;
         self.replay.save(&mut st, "replay")?;
-        self.log.save(&mut st)?;
+        self.run.save_nets_and_log(&mut st)?;
         Ok(st)
     }
 
     episodic_trainer!();
 
     fn evals(&self) -> &[super::EvalPoint] {
-        &self.log.evals
+        &self.run.log.evals
     }
 
     /// Metrics, evaluations, final and best weights.
     fn finish(self) -> TrainOutcome {
-        self.log.finish(self.nets.online.net)
+        self.run.finish()
     }
 }
 
@@ -481,11 +449,7 @@ pub fn train(
     actor: Box<dyn Actor>,
     on_episode: &mut dyn FnMut(&EpisodeMetrics),
 ) -> Result<TrainOutcome, TrainError> {
-    let mut trainer = DvnTrainer::new(env, cfg, actor)?;
-    while !trainer.is_done() {
-        on_episode(trainer.train_episode());
-    }
-    Ok(trainer.finish())
+    Ok(train_to_end(DvnTrainer::new(env, cfg, actor)?, on_episode))
 }
 
 #[cfg(test)]
@@ -522,57 +486,25 @@ mod tests {
 
     #[test]
     fn bad_hyperparameters_name_their_field() {
+        let small_with = |change: fn(&mut DvnConfig)| {
+            let mut c = DvnConfig::small();
+            change(&mut c);
+            c
+        };
         let bad = [
+            (small_with(|c| c.episodes = 0), "episodes"),
+            (small_with(|c| c.lr = f32::NAN), "lr"),
             (
-                DvnConfig {
-                    episodes: 0,
-                    ..DvnConfig::small()
-                },
-                "episodes",
-            ),
-            (
-                DvnConfig {
-                    lr: f32::NAN,
-                    ..DvnConfig::small()
-                },
-                "lr",
-            ),
-            (
-                DvnConfig {
-                    batch: 200_001,
-                    replay: 200_000,
-                    ..DvnConfig::small()
-                },
+                small_with(|c| {
+                    c.batch = 200_001;
+                    c.replay = 200_000;
+                }),
                 "batch",
             ),
-            (
-                DvnConfig {
-                    gamma: 1.5,
-                    ..DvnConfig::small()
-                },
-                "gamma",
-            ),
-            (
-                DvnConfig {
-                    replay: usize::MAX,
-                    ..DvnConfig::small()
-                },
-                "replay",
-            ),
-            (
-                DvnConfig {
-                    hidden: vec![0],
-                    ..DvnConfig::small()
-                },
-                "hidden",
-            ),
-            (
-                DvnConfig {
-                    episodes: u64::MAX,
-                    ..DvnConfig::small()
-                },
-                "episodes",
-            ),
+            (small_with(|c| c.gamma = 1.5), "gamma"),
+            (small_with(|c| c.replay = usize::MAX), "replay"),
+            (small_with(|c| c.hidden = vec![0]), "hidden"),
+            (small_with(|c| c.episodes = u64::MAX), "episodes"),
         ];
         for (cfg, field) in bad {
             let e = cfg.validate().unwrap_err();

@@ -34,6 +34,20 @@ impl StateError {
     }
 }
 
+/// [`TrainState`]'s getter of each kind of array: `name: T = Variant` reads an
+/// `Array::Variant` of `T` values.
+macro_rules! typed_getters {
+    ($($(#[$doc:meta])* $name:ident: $t:ty = $variant:ident;)*) => {$(
+        $(#[$doc])*
+        pub fn $name(&self, key: &str, len: usize) -> Result<&[$t], StateError> {
+            self.typed(key, len, stringify!($t), |a| match a {
+                Array::$variant(v) => Some(v),
+                _ => None,
+            })
+        }
+    )*};
+}
+
 /// One array of a training state.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Array {
@@ -68,7 +82,7 @@ impl Array {
 
     fn bytes(&self) -> Vec<u8> {
         match self {
-            Array::F32(v) => v.iter().flat_map(|x| x.to_le_bytes()).collect(),
+            Array::F32(v) => crate::io::f32_bytes(v),
             Array::F64(v) => v.iter().flat_map(|x| x.to_le_bytes()).collect(),
             Array::U8(v) => v.clone(),
             Array::U64(v) => v.iter().flat_map(|x| x.to_le_bytes()).collect(),
@@ -124,12 +138,7 @@ pub fn states_from_f64(values: &[f64]) -> Result<Vec<State>, StateError> {
             let mut s = State::default();
             for (b, ball) in s.balls.iter_mut().enumerate() {
                 let x = &v[4 * b..4 * b + 4];
-                *ball = Ball {
-                    x: x[0],
-                    y: x[1],
-                    vx: x[2],
-                    vy: x[3],
-                };
+                *ball = Ball::new(x[0], x[1], x[2], x[3]);
             }
             let r = 4 * MAX_BALLS;
             s.rackets.copy_from_slice(&v[r..r + MAX_RACKETS]);
@@ -171,46 +180,33 @@ impl TrainState {
         self.arrays.insert(key.to_string(), a);
     }
 
-    /// An f32 array of exactly `len` values.
-    pub fn f32s(&self, key: &str, len: usize) -> Result<&[f32], StateError> {
-        match self.arrays.get(key) {
-            Some(Array::F32(v)) if v.len() == len => Ok(v),
-            Some(Array::F32(v)) => Err(StateError::new(format!(
+    /// The array `key` of exactly `len` values of the kind `of` picks (`dtype` names it).
+    fn typed<'a, T>(
+        &'a self,
+        key: &str,
+        len: usize,
+        dtype: &str,
+        of: impl Fn(&'a Array) -> Option<&'a [T]>,
+    ) -> Result<&'a [T], StateError> {
+        match self.arrays.get(key).and_then(of) {
+            Some(v) if v.len() == len => Ok(v),
+            Some(v) => Err(StateError::new(format!(
                 "{key}: {} values, expected {len}",
                 v.len()
             ))),
-            _ => Err(StateError::new(format!("lacks f32 array `{key}`"))),
+            None => Err(StateError::new(format!("lacks {dtype} array `{key}`"))),
         }
     }
 
-    /// An f64 array of exactly `len` values.
-    pub fn f64s(&self, key: &str, len: usize) -> Result<&[f64], StateError> {
-        match self.arrays.get(key) {
-            Some(Array::F64(v)) if v.len() == len => Ok(v),
-            Some(Array::F64(v)) => Err(StateError::new(format!(
-                "{key}: {} values, expected {len}",
-                v.len()
-            ))),
-            _ => Err(StateError::new(format!("lacks f64 array `{key}`"))),
-        }
-    }
-
-    /// A byte array of exactly `len` values.
-    pub fn u8s(&self, key: &str, len: usize) -> Result<&[u8], StateError> {
-        match self.arrays.get(key) {
-            Some(Array::U8(v)) if v.len() == len => Ok(v),
-            _ => Err(StateError::new(format!("lacks {len}-byte array `{key}`"))),
-        }
-    }
-
-    /// A u64 array of exactly `len` values.
-    pub fn u64s(&self, key: &str, len: usize) -> Result<&[u64], StateError> {
-        match self.arrays.get(key) {
-            Some(Array::U64(v)) if v.len() == len => Ok(v),
-            _ => Err(StateError::new(format!(
-                "lacks {len}-value u64 array `{key}`"
-            ))),
-        }
+    typed_getters! {
+        /// An f32 array of exactly `len` values.
+        f32s: f32 = F32;
+        /// An f64 array of exactly `len` values.
+        f64s: f64 = F64;
+        /// A byte array of exactly `len` values.
+        u8s: u8 = U8;
+        /// A u64 array of exactly `len` values.
+        u64s: u64 = U64;
     }
 
     /// The safetensors bytes (the same bytes for the same state).

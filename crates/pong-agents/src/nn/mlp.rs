@@ -51,14 +51,19 @@ pub struct MlpShape {
 }
 
 impl MlpShape {
-    /// The thesis's value network (figure 3.1): `input → 64 (ReLU) → 1`, linear output.
-    pub fn thesis_value(input: usize) -> Self {
+    /// `input → hidden… (ReLU) → output`, the output through `out`.
+    pub fn new(input: usize, hidden: &[usize], output: usize, out: Output) -> Self {
         MlpShape {
             input,
-            hidden: vec![64],
-            output: 1,
-            out: Output::Linear,
+            hidden: hidden.to_vec(),
+            output,
+            out,
         }
+    }
+
+    /// The thesis's value network (figure 3.1): `input → 64 (ReLU) → 1`, linear output.
+    pub fn thesis_value(input: usize) -> Self {
+        MlpShape::new(input, &[64], 1, Output::Linear)
     }
 
     /// Widths of every layer's activations, input first.
@@ -182,6 +187,31 @@ fn tiled_row<const T: usize>(a: &[f32], wt: &[f32], bias: &[f32], out: &mut [f32
 #[inline(always)]
 fn sigmoid(z: f32) -> f32 {
     1.0 / (1.0 + (-z).exp())
+}
+
+/// `$name`, which runs `$imp` compiled for AVX2 (as `$avx2`) on a CPU that has it, and as
+/// built otherwise: `$imp` is `#[inline(always)]`, so each gets its own code.
+macro_rules! with_avx2 {
+    (
+        $(#[$doc:meta])*
+        $vis:vis fn $name:ident / $avx2:ident => $imp:ident($($arg:ident: $t:ty),* $(,)?);
+    ) => {
+        $(#[$doc])*
+        $vis fn $name(&self, $($arg: $t),*) {
+            #[cfg(target_arch = "x86_64")]
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU has AVX2 (checked just above).
+                return unsafe { self.$avx2($($arg),*) };
+            }
+            self.$imp($($arg),*)
+        }
+
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = "avx2")]
+        fn $avx2(&self, $($arg: $t),*) {
+            self.$imp($($arg),*)
+        }
+    };
 }
 
 impl Mlp {
@@ -374,21 +404,15 @@ impl Mlp {
         }
     }
 
-    /// Forward pass of a batch: `x` is `[n, input]`, `out` gets `[n, output]`. Keeps every
-    /// layer's activations in `ws` for [`Mlp::backward`].
-    pub fn forward_batch(&self, x: &[f32], n: usize, ws: &mut Workspace, out: &mut [f32]) {
-        #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU has AVX2 (checked just above).
-            return unsafe { self.forward_batch_avx2(x, n, ws, out) };
-        }
-        self.forward_batch_impl(x, n, ws, out)
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    fn forward_batch_avx2(&self, x: &[f32], n: usize, ws: &mut Workspace, out: &mut [f32]) {
-        self.forward_batch_impl(x, n, ws, out)
+    with_avx2! {
+        /// Forward pass of a batch: `x` is `[n, input]`, `out` gets `[n, output]`. Keeps every
+        /// layer's activations in `ws` for [`Mlp::backward`].
+        pub fn forward_batch / forward_batch_avx2 => forward_batch_impl(
+            x: &[f32],
+            n: usize,
+            ws: &mut Workspace,
+            out: &mut [f32],
+        );
     }
 
     #[inline(always)]
@@ -430,22 +454,16 @@ impl Mlp {
         out[0]
     }
 
-    /// Backward pass after [`Mlp::forward_batch`] on the same `x` and `n`: `dz_out` is
-    /// `∂loss/∂z_L`, `[n, output]` (the pre-activation of the output layer, see
-    /// [`crate::nn::loss`]). Writes `∂loss/∂θ` into `ws.grads` (overwriting it).
-    pub fn backward(&self, x: &[f32], n: usize, dz_out: &[f32], ws: &mut Workspace) {
-        #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU has AVX2 (checked just above).
-            return unsafe { self.backward_avx2(x, n, dz_out, ws) };
-        }
-        self.backward_impl(x, n, dz_out, ws)
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    fn backward_avx2(&self, x: &[f32], n: usize, dz_out: &[f32], ws: &mut Workspace) {
-        self.backward_impl(x, n, dz_out, ws)
+    with_avx2! {
+        /// Backward pass after [`Mlp::forward_batch`] on the same `x` and `n`: `dz_out` is
+        /// `∂loss/∂z_L`, `[n, output]` (the pre-activation of the output layer, see
+        /// [`crate::nn::loss`]). Writes `∂loss/∂θ` into `ws.grads` (overwriting it).
+        pub fn backward / backward_avx2 => backward_impl(
+            x: &[f32],
+            n: usize,
+            dz_out: &[f32],
+            ws: &mut Workspace,
+        );
     }
 
     #[inline(always)]
@@ -508,19 +526,10 @@ impl Mlp {
 mod tests {
     use super::*;
 
-    fn shape(input: usize, hidden: &[usize], output: usize, out: Output) -> MlpShape {
-        MlpShape {
-            input,
-            hidden: hidden.to_vec(),
-            output,
-            out,
-        }
-    }
-
     #[test]
     fn checkpoint_layout_round_trips() {
-        let net = Mlp::new(shape(5, &[64], 3, Output::Linear), 9);
-        let mut other = Mlp::new(shape(5, &[64], 3, Output::Linear), 10);
+        let net = Mlp::new(MlpShape::new(5, &[64], 3, Output::Linear), 9);
+        let mut other = Mlp::new(MlpShape::new(5, &[64], 3, Output::Linear), 10);
         for l in 0..net.n_layers() {
             other.set_layer(l, &net.weight_out_in(l), net.bias(l));
         }
@@ -529,7 +538,7 @@ mod tests {
 
     #[test]
     fn init_is_seeded_and_bounded() {
-        let s = shape(5, &[64], 1, Output::Linear);
+        let s = MlpShape::new(5, &[64], 1, Output::Linear);
         assert_eq!(Mlp::new(s.clone(), 1), Mlp::new(s.clone(), 1));
         assert_ne!(Mlp::new(s.clone(), 1), Mlp::new(s.clone(), 2));
         let net = Mlp::new(s, 1);

@@ -30,6 +30,23 @@ pub const MAX_WIDTH: usize = 4096;
 /// Most hidden layers a checkpoint may have.
 pub const MAX_DEPTH: usize = 8;
 
+/// The tensor `name` of `tensors`, checked to be f32 of shape `want`.
+fn f32_tensor<'a>(
+    tensors: &'a SafeTensors<'a>,
+    name: &str,
+    want: &[usize],
+) -> Result<safetensors::tensor::TensorView<'a>, String> {
+    let t = tensors.tensor(name).map_err(|e| format!("{name}: {e}"))?;
+    if t.dtype() != Dtype::F32 || t.shape() != want {
+        return Err(format!(
+            "{name}: expected f32 {want:?}, found {:?} {:?}",
+            t.dtype(),
+            t.shape()
+        ));
+    }
+    Ok(t)
+}
+
 /// Refuses shapes no trainer makes: an empty or oversized layer, too many layers.
 fn check_shape(shape: &MlpShape) -> Result<(), String> {
     let widths = shape.widths();
@@ -187,18 +204,8 @@ impl Checkpoint {
         let mut data: Vec<(String, Vec<usize>, Vec<u8>)> = Vec::new();
         for l in 0..self.net.n_layers() {
             let (n_out, n_in) = self.net.layer_dims(l);
-            let w: Vec<u8> = self
-                .net
-                .weight_out_in(l)
-                .iter()
-                .flat_map(|v| v.to_le_bytes())
-                .collect();
-            let b: Vec<u8> = self
-                .net
-                .bias(l)
-                .iter()
-                .flat_map(|v| v.to_le_bytes())
-                .collect();
+            let w = crate::io::f32_bytes(&self.net.weight_out_in(l));
+            let b = crate::io::f32_bytes(self.net.bias(l));
             data.push((format!("layers.{l}.weight"), vec![n_out, n_in], w));
             data.push((format!("layers.{l}.bias"), vec![n_out], b));
         }
@@ -287,29 +294,15 @@ impl Checkpoint {
                 (format!("layers.{l}.weight"), vec![n_out, n_in]),
                 (format!("layers.{l}.bias"), vec![n_out]),
             ] {
-                let t = tensors.tensor(&name).map_err(|e| format!("{name}: {e}"))?;
-                if t.dtype() != Dtype::F32 || t.shape() != want.as_slice() {
-                    return Err(format!(
-                        "{name}: expected f32 {want:?}, found {:?} {:?}",
-                        t.dtype(),
-                        t.shape()
-                    ));
-                }
+                f32_tensor(&tensors, &name, &want)?;
             }
         }
         let mut net = Mlp::new(shape, 0);
         for l in 0..net.n_layers() {
             let (n_out, n_in) = net.layer_dims(l);
             let read = |name: String, want: Vec<usize>| -> Result<Vec<f32>, String> {
-                let t = tensors.tensor(&name).map_err(|e| format!("{name}: {e}"))?;
-                if t.dtype() != Dtype::F32 || t.shape() != want.as_slice() {
-                    return Err(format!(
-                        "{name}: expected f32 {want:?}, found {:?} {:?}",
-                        t.dtype(),
-                        t.shape()
-                    ));
-                }
-                Ok(t.data()
+                Ok(f32_tensor(&tensors, &name, &want)?
+                    .data()
                     .chunks_exact(4)
                     .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
                     .collect())
@@ -536,12 +529,12 @@ mod tests {
 
     #[test]
     fn check_fits_names_the_mismatch() {
+        let refused = |c: &Checkpoint, path: &str, game: &Game, kind: CheckpointKind| {
+            c.check_fits(path, game, kind, 1).unwrap_err().to_string()
+        };
         let c = checkpoint();
         let large = Game::new(EnvConfig::large()).unwrap();
-        let e = c
-            .check_fits("m", &large, CheckpointKind::Dvn, 1)
-            .unwrap_err()
-            .to_string();
+        let e = refused(&c, "m", &large, CheckpointKind::Dvn);
         assert!(e.contains("380×180") && e.contains("1000×800"), "{e}");
         let double = Game::new(EnvConfig {
             width: 380.0,
@@ -549,30 +542,17 @@ mod tests {
         })
         .unwrap();
         let small = Game::new(EnvConfig::small()).unwrap();
-        let e = c
-            .check_fits("m.safetensors", &double, CheckpointKind::Dvn, 1)
-            .unwrap_err()
-            .to_string();
+        let e = refused(&c, "m.safetensors", &double, CheckpointKind::Dvn);
         assert!(e.contains("5 inputs") && e.contains("needs 6"), "{e}");
-        assert!(c
-            .check_fits("m", &small, CheckpointKind::Fnet, 1)
-            .unwrap_err()
-            .to_string()
-            .contains("fnet"));
+        assert!(refused(&c, "m", &small, CheckpointKind::Fnet).contains("fnet"));
         c.check_fits("m", &small, CheckpointKind::Dvn, 1).unwrap();
         // A net trained on landing features takes 5 + 2 inputs on `small`.
         let mut f = c.clone();
         f.extra.insert("features".into(), "landing".into());
-        let e = f
-            .check_fits("f", &small, CheckpointKind::Dvn, 1)
-            .unwrap_err()
-            .to_string();
+        let e = refused(&f, "f", &small, CheckpointKind::Dvn);
         assert!(e.contains("5 inputs") && e.contains("needs 7"), "{e}");
         f.extra.insert("features".into(), "pixels".into());
-        let e = f
-            .check_fits("f", &small, CheckpointKind::Dvn, 1)
-            .unwrap_err()
-            .to_string();
+        let e = refused(&f, "f", &small, CheckpointKind::Dvn);
         assert!(e.contains("unknown features `pixels`"), "{e}");
     }
 

@@ -8,8 +8,9 @@ use pong_agents::nn::{loss, Adam, AdamConfig};
 use pong_agents::value::general::Slots;
 use pong_agents::{Agent, Budget, Leaf, MctsAgent, MctsConfig, Mlp, MlpShape, RolloutAgent};
 use pong_agents::{Features, Output, RolloutConfig, ValueNet};
+use pong_env::bench::{random_actions, vec_steps, RandomPlay};
 use pong_env::{EnvConfig, Game, State, VecEnv};
-use rand::{Rng, RngExt, SeedableRng};
+use rand::{RngExt, SeedableRng};
 use serde::Serialize;
 use std::hint::black_box;
 use std::time::{Duration, Instant};
@@ -70,18 +71,8 @@ fn net_cost(secs: f64, what: &'static str, game: &Game, net: ValueNet) -> NetCos
 
 /// States of `game` a second that `net` evaluates in batches of `batch`.
 fn evals_per_s(secs: f64, game: &Game, mut net: ValueNet, batch: usize) -> f64 {
-    let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(4);
-    let mut s = game.reset(0);
-    let mut states = Vec::new();
-    let mut episode = 0;
-    while states.len() < 1024 {
-        let a = (rng.next_u32() as usize) % game.n_actions();
-        if game.step(&mut s, a).done() {
-            episode += 1;
-            s = game.reset(episode);
-        }
-        states.push(s);
-    }
+    let mut play = RandomPlay::new(game);
+    let states: Vec<State> = (0..1024).map(|_| *play.play(1)).collect();
     let mut out = [0.0f32; 16];
     let mut i = 0;
     rate(secs, (batch * 64) as u64, || {
@@ -96,19 +87,10 @@ fn evals_per_s(secs: f64, game: &Game, mut net: ValueNet, batch: usize) -> f64 {
 
 /// Frames a second of `game` under random joint actions, reset at each episode's end.
 fn frames_per_s(secs: f64, game: &Game) -> f64 {
-    let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(5);
-    let mut t = game.reset(1);
-    let mut episode = 1;
-    const CHUNK: u64 = 1 << 16;
+    let mut play = RandomPlay::new(game);
+    const CHUNK: u64 = 1 << 20;
     rate(secs, CHUNK, || {
-        for _ in 0..CHUNK {
-            let a = (rng.next_u32() as usize) % game.n_actions();
-            if game.step(&mut t, a).done() {
-                episode += 1;
-                t = game.reset(episode);
-            }
-        }
-        black_box(&t);
+        black_box(play.play(CHUNK));
     })
 }
 
@@ -185,35 +167,19 @@ fn rate(secs: f64, work: u64, mut chunk: impl FnMut()) -> f64 {
 
 /// One env on `small`, random actions, through the public step API; resets on episode end.
 pub fn env_steps_per_s(secs: f64) -> f64 {
-    let game = Game::new(EnvConfig::small()).expect("preset is valid");
-    let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(1);
-    let mut s = game.reset(0);
-    let mut episode = 0;
-    const CHUNK: u64 = 1 << 20;
-    rate(secs, CHUNK, || {
-        for _ in 0..CHUNK {
-            let a = ((rng.next_u32() as u64 * 3) >> 32) as usize;
-            if game.step(&mut s, a).done() {
-                episode += 1;
-                s = game.reset(episode);
-            }
-        }
-        black_box(&s);
-    })
+    frames_per_s(
+        secs,
+        &Game::new(EnvConfig::small()).expect("preset is valid"),
+    )
 }
 
 /// 1024 envs on `small` in the vector env, random actions (pre-drawn), with auto-reset.
 pub fn vec_env_steps_per_s(secs: f64) -> f64 {
     const N: usize = 1024;
     let mut v = VecEnv::new(EnvConfig::small(), N, 0).expect("preset is valid");
-    let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(2);
-    let actions: Vec<Vec<u32>> = (0..64)
-        .map(|_| (0..N).map(|_| rng.next_u32() % 3).collect())
-        .collect();
+    let actions = random_actions(N, 3);
     rate(secs, (N * 256) as u64, || {
-        for t in 0..256 {
-            v.step(&actions[t % actions.len()]);
-        }
+        vec_steps(&mut v, &actions, 256);
         black_box(v.rewards());
     })
 }

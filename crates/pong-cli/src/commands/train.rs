@@ -32,6 +32,25 @@ struct TrainJson {
     frames_per_s: f64,
 }
 
+impl TrainJson {
+    /// The summary of a finished DVN or DQN run of `episodes` episodes.
+    fn of(run: &TrainedRun, episodes: u64) -> Self {
+        let o = &run.outcome;
+        let tail = &o.metrics[o.metrics.len().saturating_sub(50)..];
+        TrainJson {
+            episodes,
+            wall_s: o.wall_s,
+            mean_hits_last50: tail.iter().map(|m| m.hits as f64).sum::<f64>()
+                / tail.len().max(1) as f64,
+            model: run.model.display().to_string(),
+            best_episode: o.best_episode,
+            best_eval_hits: o.best_hits,
+            frames: o.frames,
+            frames_per_s: o.frames as f64 / o.wall_s.max(1e-9),
+        }
+    }
+}
+
 #[derive(Serialize)]
 struct FnetJson {
     auc: f64,
@@ -144,6 +163,21 @@ fn progress(
         shown.set_position(p.episode);
     };
     (bar, on_progress)
+}
+
+/// Runs `train` with the [`progress`] reporter of a `kind` run of `len` episodes, and makes
+/// the error of an interrupted run say how to resume it from `out`.
+fn run_shown<R>(
+    len: u64,
+    args: &TrainArgs,
+    kind: &'static str,
+    out: &Path,
+    train: impl FnOnce(&mut dyn FnMut(&Progress)) -> Result<R, pong_run::Error>,
+) -> anyhow::Result<R> {
+    let (bar, mut on_progress) = progress(len, args, kind);
+    let run = train(&mut on_progress);
+    bar.finish_and_clear();
+    run.map_err(|e| interrupted(e, kind, out))
 }
 
 pub fn run(args: TrainArgs) -> anyhow::Result<()> {
@@ -284,10 +318,9 @@ fn train_dvn(args: &TrainArgs, base: &Base, opts: &Options, out: &Path) -> anyho
         .map_err(|e| bad(format!("--search: {e}")))?;
     announce_resume(out, args.json)?;
     let name = env_name(args.env.as_deref(), &env);
-    let (bar, mut on_progress) = progress(cfg.episodes, args, "dvn");
-    let run = runs::dvn(&name, &env, &cfg, &search, out, opts, &mut on_progress);
-    bar.finish_and_clear();
-    let run = run.map_err(|e| interrupted(e, "dvn", out))?;
+    let run = run_shown(cfg.episodes, args, "dvn", out, |on_progress| {
+        runs::dvn(&name, &env, &cfg, &search, out, opts, on_progress)
+    })?;
     let summary = ValueSummary {
         kind: "dvn",
         env: &name,
@@ -363,18 +396,8 @@ fn train_general(args: &TrainArgs, base: &Base, opts: &Options, out: &Path) -> a
     bar.finish_and_clear();
     let run = run.map_err(|e| interrupted(e, "dvn", out))?;
     let o = &run.outcome;
-    let tail = &o.metrics[o.metrics.len().saturating_sub(50)..];
-    let last50 = tail.iter().map(|m| m.hits as f64).sum::<f64>() / tail.len().max(1) as f64;
-    let j = TrainJson {
-        episodes: o.metrics.len() as u64,
-        wall_s: o.wall_s,
-        mean_hits_last50: last50,
-        model: run.model.display().to_string(),
-        best_episode: o.best_episode,
-        best_eval_hits: o.best_hits,
-        frames: o.frames,
-        frames_per_s: o.frames as f64 / o.wall_s.max(1e-9),
-    };
+    let j = TrainJson::of(&run, o.metrics.len() as u64);
+    let last50 = j.mean_hits_last50;
     println!(
         "trained dvn (general recipe) on {name} ({}) for {} frames, {} episodes (seed {}) in {:.1} s",
         general::describe(&source),
@@ -424,10 +447,9 @@ fn train_dqn(args: &TrainArgs, base: &Base, opts: &Options, out: &Path) -> anyho
     cfg.validate().map_err(bad)?;
     announce_resume(out, args.json)?;
     let name = env_name(args.env.as_deref(), &env);
-    let (bar, mut on_progress) = progress(cfg.episodes, args, "dqn");
-    let run = runs::dqn(&name, &env, &cfg, out, opts, &mut on_progress);
-    bar.finish_and_clear();
-    let run = run.map_err(|e| interrupted(e, "dqn", out))?;
+    let run = run_shown(cfg.episodes, args, "dqn", out, |on_progress| {
+        runs::dqn(&name, &env, &cfg, out, opts, on_progress)
+    })?;
     let summary = ValueSummary {
         kind: "dqn",
         env: &name,
@@ -468,18 +490,8 @@ fn report_value_run(
     out: &Path,
 ) -> anyhow::Result<()> {
     let o = &run.outcome;
-    let tail = &o.metrics[o.metrics.len().saturating_sub(50)..];
-    let last50 = tail.iter().map(|m| m.hits as f64).sum::<f64>() / tail.len().max(1) as f64;
-    let j = TrainJson {
-        episodes: s.episodes,
-        wall_s: o.wall_s,
-        mean_hits_last50: last50,
-        model: run.model.display().to_string(),
-        best_episode: o.best_episode,
-        best_eval_hits: o.best_hits,
-        frames: o.frames,
-        frames_per_s: o.frames as f64 / o.wall_s.max(1e-9),
-    };
+    let j = TrainJson::of(run, s.episodes);
+    let last50 = j.mean_hits_last50;
     println!(
         "trained {} on {} for {} episodes (seed {}) in {:.1} s",
         s.kind, s.env, s.episodes, s.seed, o.wall_s
@@ -531,10 +543,9 @@ fn train_fnet(args: &TrainArgs, base: &Base, opts: &Options, out: &Path) -> anyh
         (None, None) => ThresholdRule::Youden,
     };
     announce_resume(out, args.json)?;
-    let (bar, mut on_progress) = progress(cfg.episodes, args, "fnet");
-    let run = runs::fnet(&env, &cfg, dvn.as_ref(), rule, out, opts, &mut on_progress);
-    bar.finish_and_clear();
-    let run = run.map_err(|e| interrupted(e, "fnet", out))?;
+    let run = run_shown(cfg.episodes, args, "fnet", out, |on_progress| {
+        runs::fnet(&env, &cfg, dvn.as_ref(), rule, out, opts, on_progress)
+    })?;
     let m = &run.measured;
     println!(
         "trained fnet on {} for {} episodes (seed {}) in {:.1} s, {} frames",

@@ -3,12 +3,11 @@
 //! a discount of 0.95 per frame, the raw observation as input, one-frame targets — and a
 //! wider net. Every variant gets the same frames, seeds and evaluation episodes.
 
-use super::{eval_with, pct, train_seeds, validation_chart, EVAL_SEED};
+use super::{pct, train_seeds, validation_chart, EVAL_SEED};
 use crate::common::env;
-use crate::experiment::{Agreement, Io, Outcome, Scale};
+use crate::experiment::{Io, Outcome, Scale};
 use crate::stats::{ci95, mean};
 use pong_agents::learn::general::{GeneralConfig, Inputs, Source};
-use pong_agents::AgentConfig;
 use pong_env::Game;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
@@ -112,15 +111,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         )?;
         let mut kept = Vec::new();
         for r in &runs {
-            for (net, path) in [("kept", &r.kept), ("last", &r.last)] {
-                let rep = eval_with(
-                    io,
-                    &game,
-                    &AgentConfig::greedy(),
-                    Some(path),
-                    c.episodes,
-                    c.eval_seed,
-                )?;
+            for (net, rep) in r.greedy_reports(io, &game, c.episodes, c.eval_seed)? {
                 let hits: Vec<f64> = rep.hits();
                 let _ = writeln!(
                     csv,
@@ -163,21 +154,24 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         .filter(|(_, v)| *v < recipe - 1.0)
         .map(|(n, v)| format!("{n} ({v:.2})"))
         .collect();
+    let verdict = format!(
+        "kept nets, greedy mean over seeds: recipe {recipe:.2}; more than one hit worse: {}",
+        if worse.is_empty() {
+            "none".to_string()
+        } else {
+            worse.join(", ")
+        }
+    );
     Ok(Outcome {
         csv: Some(csv),
         chart: Some(chart),
         extra_files: files,
         facts,
-        agrees: Agreement::NoClaim,
-        rule: crate::rules::TARGET,
-        verdict: format!(
-            "kept nets, greedy mean over seeds: recipe {recipe:.2}; more than one hit worse: {}",
-            if worse.is_empty() { "none".to_string() } else { worse.join(", ") }
-        ),
         notes: vec![format!(
             "Ours. Each variant changes one setting of the recipe ({} frames); evaluation seeds {}+i. The rule \"more than one hit worse than the recipe\" was fixed before the runs.",
             c.variants.first().map_or(0, |v| v.recipe.frames),
             c.eval_seed
         )],
+        ..Outcome::no_claim(crate::rules::TARGET, verdict)
     })
 }
