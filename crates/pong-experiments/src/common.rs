@@ -14,16 +14,22 @@ pub const FRAMES_PER_MS: f64 = 560.0;
 /// The thesis's 10 ms per decision, in frames.
 pub const THESIS_10MS: u64 = 5600;
 
-/// The CSV columns of what a planner spent a decision, beside `sim_frames_per_decision` (the
-/// mean frames): the most frames, the network evaluations (mean, most) and the work in frames
-/// that budgets are spent by (mean, most). Written by [`spent`].
-pub const SPENT_COLUMNS: &str = "frames_used_max,net_evals_mean,net_evals_max,work_mean,work_max";
+/// The CSV columns of what a planner spent a decision: the frames it simulated (mean, most),
+/// the network evaluations (mean, most) and the work in frames that budgets are spent by
+/// (mean, most). Written by [`spent`].
+pub const SPENT_COLUMNS: &str =
+    "sim_frames_per_decision,frames_used_max,net_evals_mean,net_evals_max,work_mean,work_max";
 
 /// `r`'s values of [`SPENT_COLUMNS`].
 pub fn spent(r: &EvalReport) -> String {
     format!(
-        "{},{:.1},{},{:.1},{}",
-        r.frames_used.max, r.net_evals.mean, r.net_evals.max, r.work.mean, r.work.max
+        "{:.1},{},{:.1},{},{:.1},{}",
+        r.sim_frames_per_decision,
+        r.frames_used.max,
+        r.net_evals.mean,
+        r.net_evals.max,
+        r.work.mean,
+        r.work.max
     )
 }
 

@@ -199,9 +199,7 @@ fn search_with_pruning(
 ) -> anyhow::Result<(Vec<(String, String)>, PrunedHits)> {
     let small = Game::new(env("small")?)?;
     let n = c.search_episodes;
-    let mut search = format!(
-        "agent,fnet,mean_hits,se,sim_frames_per_decision,{SPENT_COLUMNS},wall_decisions_per_s\n"
-    );
+    let mut search = format!("agent,fnet,mean_hits,se,{SPENT_COLUMNS},wall_decisions_per_s\n");
     let by_f = [
         Models::load(Some(dvn_path), None)?,
         Models::load(Some(dvn_path), Some(&variants[0].path))?,
@@ -228,11 +226,10 @@ fn search_with_pruning(
             let name = f.map_or("none", |v| v.name.as_str());
             writeln!(
                 search,
-                "{},{name},{:.4},{:.4},{:.1},{},{:.0}",
+                "{},{name},{:.4},{:.4},{},{:.0}",
                 quoted(a),
                 r.mean_hits,
                 r.stderr_hits(),
-                r.sim_frames_per_decision,
                 spent(&r),
                 r.decisions_per_s
             )?;

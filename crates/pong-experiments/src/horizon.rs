@@ -48,8 +48,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     io.bar.set_length(n * (2 * hs.len() as u64 + 1));
     let dvn = io.models(Some(&c.dvn), None)?;
     let greedy = eval(io, &game, &AgentConfig::greedy(), &dvn, n, c.seed)?;
-    let mut csv =
-        format!("horizon,agent,mean_hits,se,episodes,sim_frames_per_decision,{SPENT_COLUMNS}\n");
+    let mut csv = format!("horizon,agent,mean_hits,se,episodes,{SPENT_COLUMNS}\n");
     let mut rr = Vec::new();
     let mut dv = Vec::new();
     // Per-episode hits, [horizon][0: RR, 1: RR + DVN].
@@ -65,10 +64,9 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
             let r = eval(io, &game, &agent, &dvn, n, c.seed)?;
             writeln!(
                 csv,
-                "{h},{name},{:.4},{:.4},{n},{:.1},{}",
+                "{h},{name},{:.4},{:.4},{n},{}",
                 r.mean_hits,
                 r.stderr_hits(),
-                r.sim_frames_per_decision,
                 spent(&r)
             )?;
             out.push((h as f64, r.mean_hits, r.stderr_hits()));

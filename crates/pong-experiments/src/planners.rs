@@ -486,7 +486,7 @@ const REFERENCE: &str = "rollout-dvn:horizon=20";
 /// The CSV: one row per cell, with the paired difference against RR + DVN where it exists.
 fn table_csv(cells: &[Cell], c: &Config) -> anyhow::Result<String> {
     let mut s = format!(
-        "env,net,planner,budget,mean_hits,ci_lo,ci_hi,at_cap,sim_frames_per_decision,{SPENT_COLUMNS},diff_vs_rr_dvn,diff_lo,diff_hi,wall_decisions_per_s\n",
+        "env,net,planner,budget,mean_hits,ci_lo,ci_hi,at_cap,{SPENT_COLUMNS},diff_vs_rr_dvn,diff_lo,diff_hi,wall_decisions_per_s\n",
     );
     for (i, cell) in cells.iter().enumerate() {
         let (lo, hi) = bootstrap_mean_ci(&cell.hits, c.bootstrap, c.eval_seed ^ i as u64);
@@ -512,14 +512,13 @@ fn table_csv(cells: &[Cell], c: &Config) -> anyhow::Result<String> {
         let wall = matches!(cell.budget, Budget::Ms(_));
         writeln!(
             s,
-            "{},{},{},{},{:.3},{lo:.3},{hi:.3},{:.3},{:.1},{},{diff},{}",
+            "{},{},{},{},{:.3},{lo:.3},{hi:.3},{:.3},{},{diff},{}",
             cell.env,
             cell.net,
             quoted(&cell.planner),
             budget,
             cell.report.mean_hits,
             cell.report.at_cap,
-            cell.report.sim_frames_per_decision,
             spent(&cell.report),
             if wall {
                 format!("{:.0}", cell.report.decisions_per_s)

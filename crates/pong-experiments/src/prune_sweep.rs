@@ -111,7 +111,7 @@ fn pruning(prune: PruneConfig) -> AgentConfig {
 pub fn run(s: &Sweep, io: &Io) -> anyhow::Result<(Vec<(String, String)>, bool)> {
     let n_prune = s.episodes;
     let mut sweep = format!(
-        "budget_frames,prune,mean_hits,se,diff_vs_unpruned,se_diff,sim_frames_per_decision,{SPENT_COLUMNS},wall_decisions_per_s\n",
+        "budget_frames,prune,mean_hits,se,diff_vs_unpruned,se_diff,{SPENT_COLUMNS},wall_decisions_per_s\n",
     );
     let mut points: Vec<Vec<(f64, f64)>> = vec![Vec::new(); s.modes.len()];
     let mut paired: Vec<Vec<(u64, f64, f64)>> = vec![Vec::new(); s.modes.len()];
@@ -127,11 +127,10 @@ pub fn run(s: &Sweep, io: &Io) -> anyhow::Result<(Vec<(String, String)>, bool)> 
             };
             writeln!(
                 sweep,
-                "{b},{},{:.4},{:.4},{diff:.4},{se_diff:.4},{:.1},{},{:.0}",
+                "{b},{},{:.4},{:.4},{diff:.4},{se_diff:.4},{},{:.0}",
                 quoted(&mode.label),
                 r.mean_hits,
                 r.stderr_hits(),
-                r.sim_frames_per_decision,
                 spent(&r),
                 r.decisions_per_s
             )?;

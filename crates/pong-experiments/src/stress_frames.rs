@@ -138,9 +138,8 @@ struct Swept {
 fn sweep(c: &Config, io: &Io, game: &Game, dvn: &Models, dvn_cost: u64) -> anyhow::Result<Swept> {
     let budgets = &c.budgets_ms;
     let (n, hs) = (c.episodes, &c.horizons);
-    let mut csv = format!(
-        "budget_ms,frames,agent,netcost,horizon,mean_hits,se,ma5,sim_frames_per_decision,{SPENT_COLUMNS}\n"
-    );
+    let mut csv =
+        format!("budget_ms,frames,agent,netcost,horizon,mean_hits,se,ma5,{SPENT_COLUMNS}\n");
     let mut lines: Vec<Line> = Vec::new();
     let mut first3 = Vec::new();
     let mut per_episode: Vec<(String, Vec<Vec<f64>>)> = Vec::new();
@@ -167,7 +166,7 @@ fn sweep(c: &Config, io: &Io, game: &Game, dvn: &Models, dvn_cost: u64) -> anyho
                 pts.push((ms, r.mean_hits));
                 ses.push(r.stderr_hits());
                 hits.push(r.hits());
-                spent_rows.push((r.sim_frames_per_decision, spent(&r)));
+                spent_rows.push(spent(&r));
             }
             let ys: Vec<f64> = pts.iter().map(|p| p.1).collect();
             let ma = moving_average(&ys, 5);
@@ -179,12 +178,11 @@ fn sweep(c: &Config, io: &Io, game: &Game, dvn: &Models, dvn_cost: u64) -> anyho
             for (i, &(ms, y)) in pts.iter().enumerate() {
                 writeln!(
                     csv,
-                    "{ms},{},{name},{charged},{h},{y:.4},{:.4},{:.4},{:.1},{}",
+                    "{ms},{},{name},{charged},{h},{y:.4},{:.4},{:.4},{}",
                     frames(c, ms),
                     ses[i],
                     ma[i],
-                    spent_rows[i].0,
-                    spent_rows[i].1
+                    spent_rows[i]
                 )?;
             }
             per_episode.push((format!("{label}, D = {h}"), hits));
@@ -232,11 +230,10 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     for &ms in budgets {
         writeln!(
             csv,
-            "{ms},0,greedy,{dvn_cost},0,{:.4},{:.4},{:.4},{:.1},{}",
+            "{ms},0,greedy,{dvn_cost},0,{:.4},{:.4},{:.4},{}",
             greedy.mean_hits,
             greedy.stderr_hits(),
             greedy.mean_hits,
-            greedy.sim_frames_per_decision,
             spent(&greedy)
         )?;
     }

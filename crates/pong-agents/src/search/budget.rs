@@ -169,18 +169,33 @@ fn write_duration(f: &mut fmt::Formatter<'_>, d: Duration) -> fmt::Result {
     write!(f, "{ns}ns")
 }
 
-impl serde::Serialize for Budget {
-    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        s.collect_str(self)
+impl std::str::FromStr for Budget {
+    type Err = BudgetError;
+    fn from_str(text: &str) -> Result<Self, BudgetError> {
+        Budget::parse(text)
     }
 }
 
-impl<'de> serde::Deserialize<'de> for Budget {
-    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        let text = String::deserialize(d)?;
-        Budget::parse(&text).map_err(serde::de::Error::custom)
-    }
+/// Serde for a type that is written and read as its text (`Display` and `FromStr`).
+macro_rules! serde_as_text {
+    ($t:ty) => {
+        impl serde::Serialize for $t {
+            fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+                s.collect_str(self)
+            }
+        }
+
+        impl<'de> serde::Deserialize<'de> for $t {
+            fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+                let text = String::deserialize(d)?;
+                text.parse().map_err(serde::de::Error::custom)
+            }
+        }
+    };
 }
+
+serde_as_text!(Budget);
+serde_as_text!(SimCost);
 
 /// Tracks one decision's use of its budget. A frame budget is spent by simulated frames and by
 /// network evaluations, each charged its network's cost in frames, so that planners which call
@@ -309,19 +324,6 @@ impl std::str::FromStr for SimCost {
             Budget::Time(d) => Ok(SimCost::new(d)),
             _ => Err(BudgetError::Malformed(text.to_string())),
         }
-    }
-}
-
-impl serde::Serialize for SimCost {
-    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        s.collect_str(self)
-    }
-}
-
-impl<'de> serde::Deserialize<'de> for SimCost {
-    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        let text = String::deserialize(d)?;
-        text.parse().map_err(serde::de::Error::custom)
     }
 }
 

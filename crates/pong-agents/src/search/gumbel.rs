@@ -35,7 +35,6 @@
 
 use super::rollout::{allowance, random_playout, LEAF_BATCH};
 use super::{Budget, Carry, Leaf, Meter, SimCost, DEFAULT_BUDGET, DEFAULT_GAMMA, DEFAULT_HORIZON};
-use crate::policy::{Agent, Work};
 use pong_env::{Game, State, MAX_ACTIONS};
 use rand::RngExt;
 use rand_pcg::Pcg64Mcg;
@@ -574,21 +573,12 @@ impl GumbelAgent {
     }
 }
 
-impl Agent for GumbelAgent {
-    fn reset(&mut self, _game: &Game, seed: u64) {
-        self.carry = Carry::seeded(seed);
-    }
-    fn act(&mut self, game: &Game, state: &State) -> usize {
-        self.search(game, state)
-    }
-    fn work(&self) -> Work {
-        self.carry.work
-    }
-}
+super::search_agent!(GumbelAgent);
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::policy::Agent;
     use pong_env::EnvConfig;
 
     /// A hand-built root: every simulation of action `a` returns `q[a]` (an exact value

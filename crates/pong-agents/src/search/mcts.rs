@@ -21,7 +21,7 @@
 
 use super::rollout::random_playout;
 use super::{Budget, Carry, Leaf, Meter, Pruner, SimCost, DEFAULT_BUDGET, DEFAULT_GAMMA};
-use crate::policy::{argmax, Agent, Ties, Work};
+use crate::policy::{argmax, Ties};
 use pong_env::{Game, State, MAX_ACTIONS};
 use rand::RngExt;
 
@@ -729,23 +729,12 @@ impl MctsAgent {
     }
 }
 
-impl Agent for MctsAgent {
-    fn reset(&mut self, _game: &Game, seed: u64) {
-        self.carry = Carry::seeded(seed);
-        self.chosen = None;
-        self.tree.clear();
-    }
-    fn act(&mut self, game: &Game, state: &State) -> usize {
-        self.search(game, state)
-    }
-    fn work(&self) -> Work {
-        self.carry.work
-    }
-}
+super::search_agent!(MctsAgent);
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::policy::{Agent, Work};
     use pong_env::EnvConfig;
 
     fn agent(iters: u64, reuse: bool) -> MctsAgent {
@@ -755,6 +744,17 @@ mod tests {
             ..MctsConfig::new(Budget::Count(iters))
         };
         MctsAgent::new(cfg, Leaf::Zero)
+    }
+
+    /// The agent of [`agent`] with `budget` after one search from the ball of
+    /// [`crate::search::falling_ball`] at `(x, y)`, and its move.
+    fn searched(x: f64, y: f64, budget: Budget) -> (MctsAgent, usize) {
+        let (game, s) = crate::search::falling_ball(x, y);
+        let mut m = agent(0, false);
+        m.cfg.budget = budget;
+        m.reset(&game, 1);
+        let moved = m.search(&game, &s);
+        (m, moved)
     }
 
     /// Two frames from the floor at x = 240 (see the rollout test): only right-right hits. With
@@ -832,10 +832,8 @@ mod tests {
     /// hit: with Q = 100 against ≈ −10, `c·√(ln N / n)` never closes the gap.
     #[test]
     fn golden_tree_one_frame_from_a_miss() {
-        let (game, s) = crate::search::falling_ball(225.0, 172.0);
-        let mut m = agent(10, false);
-        m.reset(&game, 1);
-        assert_eq!(m.search(&game, &s), 2);
+        let (m, moved) = searched(225.0, 172.0, Budget::Count(10));
+        assert_eq!(moved, 2);
         let first = m.tree.node[ROOT as usize].first_child as usize;
         let visits: Vec<u32> = (0..3).map(|a| m.tree.node[first + a].visits).collect();
         assert_eq!(visits, vec![1, 1, 8]);
@@ -850,11 +848,8 @@ mod tests {
     /// expansion's three frames would still fit.
     #[test]
     fn a_frame_budget_ends_when_every_path_is_a_leaf() {
-        let (game, s) = crate::search::falling_ball(225.0, 172.0);
-        let mut m = agent(0, false);
-        m.cfg.budget = Budget::Frames(40);
-        m.reset(&game, 1);
-        assert_eq!(m.search(&game, &s), 2);
+        let (m, moved) = searched(225.0, 172.0, Budget::Frames(40));
+        assert_eq!(moved, 2);
         // 3 frames expanding the root, then one a leaf-bound iteration while 3 are left.
         assert_eq!(m.iterations, 35);
         assert_eq!(m.tree.len(), 4);
@@ -873,10 +868,8 @@ mod tests {
     /// misses, the least badly by moving right twice; the best root move is right.
     #[test]
     fn two_frames_from_a_miss_prefers_the_smallest_miss() {
-        let (game, s) = crate::search::falling_ball(250.0, 167.0);
-        let mut m = agent(200, false);
-        m.reset(&game, 1);
-        assert_eq!(m.search(&game, &s), 2);
+        let (m, moved) = searched(250.0, 167.0, Budget::Count(200));
+        assert_eq!(moved, 2);
         // Root, 3 children, each expanded into 3 terminal grandchildren.
         assert_eq!(m.tree.len(), 1 + 3 + 9);
         let first = m.tree.node[ROOT as usize].first_child;

@@ -31,6 +31,26 @@ pub use mcts::{Backup, FinalMove, MctsAgent, MctsConfig, Selection};
 pub use prune::Pruner;
 pub use rollout::{RolloutAgent, RolloutConfig};
 
+/// [`crate::policy::Agent`] for a search agent: an episode starts from the carry its seed gives
+/// (its `set_carry` drops anything else it kept), a move is a search, and its work is what its
+/// carry has counted.
+macro_rules! search_agent {
+    ($agent:ty) => {
+        impl crate::policy::Agent for $agent {
+            fn reset(&mut self, _game: &pong_env::Game, seed: u64) {
+                self.set_carry(crate::search::Carry::seeded(seed));
+            }
+            fn act(&mut self, game: &pong_env::Game, state: &pong_env::State) -> usize {
+                self.search(game, state)
+            }
+            fn work(&self) -> crate::policy::Work {
+                self.carry.work
+            }
+        }
+    };
+}
+pub(crate) use search_agent;
+
 /// What a search agent carries from one decision to the next besides its settings and its
 /// tree: its random generator and the work it has done.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]

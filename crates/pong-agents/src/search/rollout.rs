@@ -14,7 +14,7 @@
 use super::{
     Budget, Carry, Leaf, Meter, Pruner, SimCost, DEFAULT_BUDGET, DEFAULT_GAMMA, DEFAULT_HORIZON,
 };
-use crate::policy::{argmax, Agent, Ties, Work};
+use crate::policy::{argmax, Ties};
 use pong_env::{Game, State, MAX_ACTIONS};
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;
@@ -82,6 +82,46 @@ pub(crate) struct Playout {
     pub frames: u32,
 }
 
+/// A playout of at most `horizon` frames from `root`: `step(s, t)` plays frame `t` from `s`
+/// (or says, with `None`, that the playout ends before it, alive); the discounted return is
+/// summed at `gamma` until termination or the horizon.
+#[inline]
+fn walk(
+    root: &State,
+    horizon: u32,
+    gamma: f32,
+    mut step: impl FnMut(&mut State, u32) -> Option<pong_env::Step>,
+) -> Playout {
+    let mut s = *root;
+    let (mut ret, mut disc) = (0.0f32, 1.0f32);
+    for t in 0..horizon {
+        let Some(st) = step(&mut s, t) else {
+            return Playout {
+                ret,
+                last: s,
+                alive: true,
+                frames: t,
+            };
+        };
+        ret += disc * st.reward as f32;
+        disc *= gamma;
+        if st.terminated {
+            return Playout {
+                ret,
+                last: s,
+                alive: false,
+                frames: t + 1,
+            };
+        }
+    }
+    Playout {
+        ret,
+        last: s,
+        alive: true,
+        frames: horizon,
+    }
+}
+
 /// One playout from `root`: first action `a0`, then uniformly random joint actions from `rng`
 /// until `horizon` frames or termination, each frame paying `cost` and counted in `meter`.
 #[allow(clippy::too_many_arguments)]
@@ -97,33 +137,17 @@ pub(crate) fn random_playout(
     meter: &mut Meter,
 ) -> Playout {
     let n = game.n_actions() as u64;
-    let mut s = *root;
-    let (mut ret, mut disc) = (0.0f32, 1.0f32);
-    let mut a = a0;
-    for step in 0..horizon {
-        if step > 0 {
-            a = ((rng.next_u32() as u64 * n) >> 32) as usize;
-        }
-        let st = game.step(&mut s, a);
+    walk(root, horizon, gamma, |s, t| {
+        let a = if t == 0 {
+            a0
+        } else {
+            ((rng.next_u32() as u64 * n) >> 32) as usize
+        };
+        let st = game.step(s, a);
         cost.pay();
         meter.frames(1);
-        ret += disc * st.reward as f32;
-        disc *= gamma;
-        if st.terminated {
-            return Playout {
-                ret,
-                last: s,
-                alive: false,
-                frames: step + 1,
-            };
-        }
-    }
-    Playout {
-        ret,
-        last: s,
-        alive: true,
-        frames: horizon,
-    }
+        Some(st)
+    })
 }
 
 /// The frames of work the next playout may spend on itself, the leaf it may need (`leaf`)
@@ -239,45 +263,17 @@ impl RolloutAgent {
             );
         }
         let start = meter.work.cost;
-        let mut s = *root;
-        let (mut ret, mut disc) = (0.0f32, 1.0f32);
-        for step in 0..horizon {
-            let st = if step > 0 {
+        let gamma = self.gamma;
+        walk(root, horizon, gamma, |s, t| {
+            if t > 0 {
                 let room = allowance.saturating_sub(meter.work.cost - start);
-                match self.pruned_step(game, &mut s, room, meter) {
-                    Some(st) => st,
-                    None => {
-                        return Playout {
-                            ret,
-                            last: s,
-                            alive: true,
-                            frames: step,
-                        }
-                    }
-                }
-            } else {
-                let st = game.step(&mut s, a0);
-                self.cfg.cost.pay();
-                meter.frames(1);
-                st
-            };
-            ret += disc * st.reward as f32;
-            disc *= self.gamma;
-            if st.terminated {
-                return Playout {
-                    ret,
-                    last: s,
-                    alive: false,
-                    frames: step + 1,
-                };
+                return self.pruned_step(game, s, room, meter);
             }
-        }
-        Playout {
-            ret,
-            last: s,
-            alive: true,
-            frames: horizon,
-        }
+            let st = game.step(s, a0);
+            self.cfg.cost.pay();
+            meter.frames(1);
+            Some(st)
+        })
     }
 
     /// One playout step among the actions F keeps, by rejection: actions are tried in a
@@ -475,21 +471,12 @@ impl RolloutAgent {
     }
 }
 
-impl Agent for RolloutAgent {
-    fn reset(&mut self, _game: &Game, seed: u64) {
-        self.carry = Carry::seeded(seed);
-    }
-    fn act(&mut self, game: &Game, state: &State) -> usize {
-        self.search(game, state)
-    }
-    fn work(&self) -> Work {
-        self.carry.work
-    }
-}
+super::search_agent!(RolloutAgent);
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::policy::Agent;
     use pong_env::EnvConfig;
 
     fn agent(horizon: u32, budget: Budget, leaf: Leaf) -> RolloutAgent {
@@ -507,6 +494,13 @@ mod tests {
         );
         a.reset(&Game::new(EnvConfig::small()).unwrap(), 7);
         a
+    }
+
+    /// RR of horizon `horizon` and `playouts` playouts pruning terminal successors at the root
+    /// and, if `everywhere`, inside its playouts.
+    fn pruning(horizon: u32, playouts: u64, game: &Game, everywhere: bool) -> RolloutAgent {
+        agent(horizon, Budget::Count(playouts), Leaf::Zero)
+            .with_pruner(crate::search::safe_everywhere(game), everywhere)
     }
 
     /// A ball one frame from the floor at x = 225, racket at 190: moving right (to 200) hits
@@ -552,14 +546,12 @@ mod tests {
     #[test]
     fn pruned_playouts_step_only_kept_actions() {
         let (game, s) = crate::search::falling_ball(240.0, 167.0);
-        let mut a = agent(2, Budget::Count(300), Leaf::Zero)
-            .with_pruner(crate::search::safe_everywhere(&game), true);
+        let mut a = pruning(2, 300, &game, true);
         assert_eq!(a.search(&game, &s), 2);
         assert_eq!(a.q[2], 95.0);
         assert!(a.q[0] < 0.0 && a.q[1] < 0.0);
         // Without pruning inside playouts, "right" is followed by a random second move.
-        let mut b = agent(2, Budget::Count(300), Leaf::Zero)
-            .with_pruner(crate::search::safe_everywhere(&game), false);
+        let mut b = pruning(2, 300, &game, false);
         b.search(&game, &s);
         assert!(b.q[2] < 50.0, "{}", b.q[2]);
     }
@@ -569,16 +561,14 @@ mod tests {
     #[test]
     fn pruning_removes_the_missing_root_actions() {
         let (game, s) = crate::search::falling_ball(225.0, 172.0);
-        let mut a = agent(3, Budget::Count(12), Leaf::Zero)
-            .with_pruner(crate::search::safe_everywhere(&game), true);
+        let mut a = pruning(3, 12, &game, true);
         assert_eq!(a.search(&game, &s), 2);
         assert_eq!(&a.n[..3], &[0, 0, 0]);
         assert_eq!(a.sim_frames(), 3);
         assert_eq!((a.q[0], a.q[1]), (f32::NEG_INFINITY, f32::NEG_INFINITY));
         // Two frames from the floor no successor is terminal yet: all three are searched.
         let (game, s) = crate::search::falling_ball(240.0, 167.0);
-        let mut b = agent(2, Budget::Count(12), Leaf::Zero)
-            .with_pruner(crate::search::safe_everywhere(&game), false);
+        let mut b = pruning(2, 12, &game, false);
         b.search(&game, &s);
         assert_eq!(&b.n[..3], &[4, 4, 4]);
     }

@@ -284,16 +284,18 @@ mod tests {
         assert_eq!(AgentConfig::parse("oracle").unwrap(), AgentConfig::Oracle);
     }
 
+    /// Why `text` is refused, parsed and built for `small` without networks ("" if it is not).
+    fn err(text: &str) -> String {
+        let game = pong_env::Game::new(pong_env::EnvConfig::small()).unwrap();
+        AgentConfig::parse(text)
+            .and_then(|s| s.factory(&game, &AgentInputs::default()).map(|_| ()))
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default()
+    }
+
     #[test]
     fn prune_takes_true_false_or_root() {
-        let game = pong_env::Game::new(pong_env::EnvConfig::small()).unwrap();
-        let err = |text: &str| {
-            AgentConfig::parse(text)
-                .and_then(|s| s.factory(&game, &AgentInputs::default()).map(|_| ()))
-                .err()
-                .map(|e| e.to_string())
-                .unwrap_or_default()
-        };
         assert!(err("rollout:prune=maybe").contains("true, false or root"));
         assert!(err("rollout:prune=root,fthreshold=2").contains("[0, 1]"));
         assert!(err("rollout:prune=root").contains("--fnet"));
@@ -330,14 +332,6 @@ mod tests {
 
     #[test]
     fn gumbel_options_are_checked() {
-        let game = pong_env::Game::new(pong_env::EnvConfig::small()).unwrap();
-        let err = |text: &str| {
-            AgentConfig::parse(text)
-                .and_then(|s| s.factory(&game, &AgentInputs::default()).map(|_| ()))
-                .err()
-                .map(|e| e.to_string())
-                .unwrap_or_default()
-        };
         assert_eq!(
             err("gumbel:budget=60iters,k=2,gumbel_scale=0.5,final=score"),
             ""

@@ -208,6 +208,14 @@ pub enum PlainLeaf {
     Zero,
 }
 
+/// The settings every search agent has, borrowed from its config.
+struct Shared<'a> {
+    budget: &'a mut Budget,
+    cost: &'a mut SimCost,
+    gamma: &'a mut Option<f32>,
+    netcost: &'a mut Option<u64>,
+}
+
 /// Why an AGENT string or config was rejected.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum SpecError {
@@ -286,34 +294,50 @@ impl AgentConfig {
         )
     }
 
-    /// The budget a decision of a search agent, `None` for the others.
-    pub fn budget(&self) -> Option<Budget> {
+    /// The settings every search agent has: budget, simulated cost, discount and net cost
+    /// (`None` for the agents that do not search).
+    fn shared_mut(&mut self) -> Option<Shared<'_>> {
         match self {
-            AgentConfig::Rollout(r) | AgentConfig::RolloutDvn(r) => Some(r.search.budget),
-            AgentConfig::Mcts(m) | AgentConfig::MctsDvn(m) => Some(m.search.budget),
-            AgentConfig::Gumbel(g) | AgentConfig::GumbelDvn(g) => Some(g.budget),
+            AgentConfig::Rollout(r) | AgentConfig::RolloutDvn(r) => Some(Shared {
+                budget: &mut r.search.budget,
+                cost: &mut r.search.cost,
+                gamma: &mut r.search.gamma,
+                netcost: &mut r.search.netcost,
+            }),
+            AgentConfig::Mcts(m) | AgentConfig::MctsDvn(m) => Some(Shared {
+                budget: &mut m.search.budget,
+                cost: &mut m.search.cost,
+                gamma: &mut m.search.gamma,
+                netcost: &mut m.search.netcost,
+            }),
+            AgentConfig::Gumbel(g) | AgentConfig::GumbelDvn(g) => Some(Shared {
+                budget: &mut g.budget,
+                cost: &mut g.cost,
+                gamma: &mut g.gamma,
+                netcost: &mut g.netcost,
+            }),
             _ => None,
         }
     }
 
+    /// The budget a decision of a search agent, `None` for the others.
+    pub fn budget(&self) -> Option<Budget> {
+        // A config is a few dozen bytes: reading through a copy keeps one accessor.
+        self.clone().shared_mut().map(|s| *s.budget)
+    }
+
     /// This search agent with `budget` a decision; an agent without search as it is.
     pub fn with_budget(mut self, budget: Budget) -> Self {
-        match &mut self {
-            AgentConfig::Rollout(r) | AgentConfig::RolloutDvn(r) => r.search.budget = budget,
-            AgentConfig::Mcts(m) | AgentConfig::MctsDvn(m) => m.search.budget = budget,
-            AgentConfig::Gumbel(g) | AgentConfig::GumbelDvn(g) => g.budget = budget,
-            _ => {}
+        if let Some(s) = self.shared_mut() {
+            *s.budget = budget;
         }
         self
     }
 
     /// This search agent with `cost` of busy work a simulated frame; another agent as it is.
     pub fn with_cost(mut self, cost: SimCost) -> Self {
-        match &mut self {
-            AgentConfig::Rollout(r) | AgentConfig::RolloutDvn(r) => r.search.cost = cost,
-            AgentConfig::Mcts(m) | AgentConfig::MctsDvn(m) => m.search.cost = cost,
-            AgentConfig::Gumbel(g) | AgentConfig::GumbelDvn(g) => g.cost = cost,
-            _ => {}
+        if let Some(s) = self.shared_mut() {
+            *s.cost = cost;
         }
         self
     }
@@ -332,10 +356,7 @@ impl AgentConfig {
     fn gamma(&self) -> Option<f32> {
         match self {
             AgentConfig::Greedy(g) => g.gamma,
-            AgentConfig::Rollout(r) | AgentConfig::RolloutDvn(r) => r.search.gamma,
-            AgentConfig::Mcts(m) | AgentConfig::MctsDvn(m) => m.search.gamma,
-            AgentConfig::Gumbel(g) | AgentConfig::GumbelDvn(g) => g.gamma,
-            _ => None,
+            _ => self.clone().shared_mut().and_then(|s| *s.gamma),
         }
     }
 
@@ -351,12 +372,7 @@ impl AgentConfig {
         if self.gamma().is_some_and(|g| !(0.0..=1.0).contains(&g)) {
             return bad("gamma must be in [0, 1]");
         }
-        let netcost = match self {
-            AgentConfig::Rollout(r) | AgentConfig::RolloutDvn(r) => r.search.netcost,
-            AgentConfig::Mcts(m) | AgentConfig::MctsDvn(m) => m.search.netcost,
-            AgentConfig::Gumbel(g) | AgentConfig::GumbelDvn(g) => g.netcost,
-            _ => None,
-        };
+        let netcost = self.clone().shared_mut().and_then(|s| *s.netcost);
         if netcost.is_some() && !self.uses_net() {
             return bad("netcost is what a network's evaluation is charged: give it to an agent with a network");
         }

@@ -321,101 +321,60 @@ impl AgentConfig {
     /// The options that differ from their defaults, as `(key, value)` in [`AGENT_KEYS`] order.
     pub fn options(&self) -> Vec<(&'static str, String)> {
         let mut out: Vec<(&'static str, String)> = Vec::new();
-        let mut put = |key: &'static str, differs: bool, value: String| {
-            if differs {
-                out.push((key, value));
+        let mut put = |key: &'static str, value: Option<String>| {
+            if let Some(v) = value {
+                out.push((key, v));
             }
         };
         match self {
             AgentConfig::Random | AgentConfig::Oracle => {}
             AgentConfig::Greedy(g) => {
-                put(
-                    "gamma",
-                    g.gamma.is_some(),
-                    g.gamma.map(fmt_f32).unwrap_or_default(),
-                );
-                put(
-                    "ties",
-                    g.ties != Ties::default(),
-                    text_of(&TIES, &g.ties).into(),
-                );
+                put("gamma", g.gamma.map(fmt_f32));
+                put("ties", chosen(&TIES, &g.ties, &Ties::default()));
             }
-            AgentConfig::Dqn(d) => put(
-                "ties",
-                d.ties != Ties::default(),
-                text_of(&TIES, &d.ties).into(),
-            ),
+            AgentConfig::Dqn(d) => put("ties", chosen(&TIES, &d.ties, &Ties::default())),
             AgentConfig::Rollout(r) | AgentConfig::RolloutDvn(r) => {
                 let (s, d) = (&r.search, RolloutConfig::default());
-                put("horizon", s.horizon != d.horizon, s.horizon.to_string());
-                put("budget", s.budget != d.budget, s.budget.to_string());
-                put("cost", s.cost != d.cost, s.cost.to_string());
-                put(
-                    "gamma",
-                    s.gamma.is_some(),
-                    s.gamma.map(fmt_f32).unwrap_or_default(),
-                );
-                put("ties", s.ties != d.ties, text_of(&TIES, &s.ties).into());
+                put("horizon", changed(&s.horizon, &d.horizon));
+                put("budget", changed(&s.budget, &d.budget));
+                put("cost", changed(&s.cost, &d.cost));
+                put("gamma", s.gamma.map(fmt_f32));
+                put("ties", chosen(&TIES, &s.ties, &d.ties));
                 put_prune(&mut put, &r.prune);
-                put("crn", s.crn != d.crn, s.crn.to_string());
-                let netcost = s.netcost.map(|k| k.to_string());
-                put("netcost", netcost.is_some(), netcost.unwrap_or_default());
+                put("crn", changed(&s.crn, &d.crn));
+                put("netcost", s.netcost.map(|k| k.to_string()));
             }
             AgentConfig::Mcts(m) | AgentConfig::MctsDvn(m) => {
                 let (s, d) = (&m.search, MctsConfig::default());
-                put("budget", s.budget != d.budget, s.budget.to_string());
-                put("cost", s.cost != d.cost, s.cost.to_string());
-                put("c", s.c.to_bits() != d.c.to_bits(), fmt_f32(s.c));
-                put(
-                    "gamma",
-                    s.gamma.is_some(),
-                    s.gamma.map(fmt_f32).unwrap_or_default(),
-                );
-                put("reuse", s.reuse != d.reuse, s.reuse.to_string());
-                put("ties", s.ties != d.ties, text_of(&TIES, &s.ties).into());
-                let final_move = text_of(&MCTS_FINAL, &s.final_move).into();
-                put("final", s.final_move != d.final_move, final_move);
-                put("norm", s.norm != d.norm, s.norm.to_string());
-                put(
-                    "select",
-                    s.select != d.select,
-                    text_of(&SELECT, &s.select).into(),
-                );
-                put(
-                    "backup",
-                    s.backup != d.backup,
-                    text_of(&BACKUP, &s.backup).into(),
-                );
-                put("hold", s.hold != d.hold, s.hold.to_string());
+                put("budget", changed(&s.budget, &d.budget));
+                put("cost", changed(&s.cost, &d.cost));
+                put("c", (s.c.to_bits() != d.c.to_bits()).then(|| fmt_f32(s.c)));
+                put("gamma", s.gamma.map(fmt_f32));
+                put("reuse", changed(&s.reuse, &d.reuse));
+                put("ties", chosen(&TIES, &s.ties, &d.ties));
+                put("final", chosen(&MCTS_FINAL, &s.final_move, &d.final_move));
+                put("norm", changed(&s.norm, &d.norm));
+                put("select", chosen(&SELECT, &s.select, &d.select));
+                put("backup", chosen(&BACKUP, &s.backup, &d.backup));
+                put("hold", changed(&s.hold, &d.hold));
                 put_prune(&mut put, &m.prune);
-                let netcost = s.netcost.map(|k| k.to_string());
-                put("netcost", netcost.is_some(), netcost.unwrap_or_default());
-                let explore = m.explore.map(|e| text_of(&EXPLORE, &e));
-                put("explore", explore.is_some(), explore.unwrap_or("").into());
-                let leaf = m.leaf.map(|l| text_of(&PLAIN_LEAF, &l));
-                put("leaf", leaf.is_some(), leaf.unwrap_or("").into());
-                let horizon = m.horizon.map(|h| h.to_string());
-                put("horizon", horizon.is_some(), horizon.unwrap_or_default());
+                put("netcost", s.netcost.map(|k| k.to_string()));
+                put("explore", m.explore.map(|e| text_of(&EXPLORE, &e).into()));
+                put("leaf", m.leaf.map(|l| text_of(&PLAIN_LEAF, &l).into()));
+                put("horizon", m.horizon.map(|h| h.to_string()));
             }
             AgentConfig::Gumbel(g) | AgentConfig::GumbelDvn(g) => {
                 let d = GumbelConfig::default();
-                put("budget", g.budget != d.budget, g.budget.to_string());
-                put("cost", g.cost != d.cost, g.cost.to_string());
-                put(
-                    "gamma",
-                    g.gamma.is_some(),
-                    g.gamma.map(fmt_f32).unwrap_or_default(),
-                );
-                put("horizon", g.horizon != d.horizon, g.horizon.to_string());
-                let final_move = text_of(&GUMBEL_FINAL, &g.final_move).into();
-                put("final", g.final_move != d.final_move, final_move);
-                put("k", g.k != d.k, g.k.to_string());
+                put("budget", changed(&g.budget, &d.budget));
+                put("cost", changed(&g.cost, &d.cost));
+                put("gamma", g.gamma.map(fmt_f32));
+                put("horizon", changed(&g.horizon, &d.horizon));
+                put("final", chosen(&GUMBEL_FINAL, &g.final_move, &d.final_move));
+                put("k", changed(&g.k, &d.k));
                 let scale = g.gumbel_scale.to_bits() != d.gumbel_scale.to_bits();
-                put("gumbel_scale", scale, fmt_f32(g.gumbel_scale));
-                let prior = text_of(&GUMBEL_PRIOR, &g.prior).into();
-                put("prior", g.prior != d.prior, prior);
-                let netcost = g.netcost.map(|k| k.to_string());
-                put("netcost", netcost.is_some(), netcost.unwrap_or_default());
+                put("gumbel_scale", scale.then(|| fmt_f32(g.gumbel_scale)));
+                put("prior", chosen(&GUMBEL_PRIOR, &g.prior, &d.prior));
+                put("netcost", g.netcost.map(|k| k.to_string()));
             }
         }
         out.sort_by_key(|(k, _)| AGENT_KEYS.iter().position(|x| x == k));
@@ -423,14 +382,19 @@ impl AgentConfig {
     }
 }
 
-fn put_prune(put: &mut impl FnMut(&'static str, bool, String), p: &PruneConfig) {
-    put(
-        "prune",
-        p.prune != Prune::Off,
-        text_of(&PRUNE, &p.prune).into(),
-    );
-    let t = p.fthreshold.map(fmt_f32);
-    put("fthreshold", t.is_some(), t.unwrap_or_default());
+/// `value`'s text where it differs from the default `default`.
+fn changed<T: PartialEq + fmt::Display>(value: &T, default: &T) -> Option<String> {
+    (value != default).then(|| value.to_string())
+}
+
+/// The text in `choices` of `value` where it differs from the default `default`.
+fn chosen<T: PartialEq>(choices: &[(&'static str, T)], value: &T, default: &T) -> Option<String> {
+    (value != default).then(|| text_of(choices, value).into())
+}
+
+fn put_prune(put: &mut impl FnMut(&'static str, Option<String>), p: &PruneConfig) {
+    put("prune", chosen(&PRUNE, &p.prune, &Prune::Off));
+    put("fthreshold", p.fthreshold.map(fmt_f32));
 }
 
 /// An `f32` as the shortest text that reads back to it.

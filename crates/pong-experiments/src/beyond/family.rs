@@ -2,9 +2,8 @@
 //! racket sizes and speeds, ball speeds, 1–3 balls, 1–2 rackets), evaluated on configs drawn
 //! from the same ranges with seeds no training episode used, beside the oracle.
 
-use super::{
-    eval_cells, pct, per_seed, train_seeds, validation_chart, EvalCell, Trained, EVAL_SEED,
-};
+use super::EVAL_SEED;
+use super::{eval_cells, pct, per_seed, train_seeds, validation_chart, EvalCell, Trained};
 use crate::common::{quoted, Named};
 use crate::experiment::{Io, Outcome, Scale};
 use crate::stats::mean;
@@ -85,22 +84,24 @@ pub fn config(scale: Scale, seed: u64) -> Config {
     }
 }
 
-/// The training run, listing the files written.
-fn train(
-    c: &Config,
-    source: &Source,
-    io: &Io,
-    files: &mut Vec<String>,
-) -> anyhow::Result<Vec<Trained>> {
-    let name = "beyond.family";
-    train_seeds(io, name, "family", source, &c.recipe, &[c.seed], files)
+/// The one training run on the family, listing the files written.
+fn train(c: &Config, io: &Io, files: &mut Vec<String>) -> anyhow::Result<Vec<Trained>> {
+    let source = Source::Family(c.family.clone());
+    train_seeds(
+        io,
+        "beyond.family",
+        "family",
+        &source,
+        &c.recipe,
+        &[c.seed],
+        files,
+    )
 }
 
 /// The training alone (the runner's pretrain step).
 pub fn pretrain(c: &Config, io: &Io) -> anyhow::Result<()> {
     io.bar.set_length(c.recipe.frames / 1000);
-    let source = Source::Family(c.family.clone());
-    train(c, &source, io, &mut Vec::new()).map(drop)
+    train(c, io, &mut Vec::new()).map(drop)
 }
 
 /// Trains one net on the family and plays every unseen config.
@@ -110,7 +111,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     io.bar
         .set_length(c.recipe.frames / 1000 + c.configs * per_config);
     let mut files = Vec::new();
-    let runs = train(c, &source, io, &mut files)?;
+    let runs = train(c, io, &mut files)?;
     let Some(net) = runs.first() else {
         anyhow::bail!("no training run");
     };

@@ -190,22 +190,21 @@ struct Row {
     report: pong_agents::EvalReport,
 }
 
-/// Every training seed's run, listing the files written.
-fn train(
-    c: &Config,
-    source: &Source,
-    io: &Io,
-    files: &mut Vec<String>,
-) -> anyhow::Result<Vec<Trained>> {
-    train_seeds(io, &c.id, &c.env, source, &c.recipe, &c.seeds, files)
-}
-
 /// The training alone (the runner's pretrain step of the timed games).
 pub fn pretrain(c: &Config, io: &Io) -> anyhow::Result<()> {
     let source = Source::Env(Game::new(env(&c.env)?)?.config().clone());
     io.bar
         .set_length(c.recipe.frames / 1000 * c.seeds.len() as u64);
-    train(c, &source, io, &mut Vec::new()).map(drop)
+    train_seeds(
+        io,
+        &c.id,
+        &c.env,
+        &source,
+        &c.recipe,
+        &c.seeds,
+        &mut Vec::new(),
+    )
+    .map(drop)
 }
 
 /// Trains, evaluates and judges.
@@ -215,7 +214,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     let work = c.recipe.frames / 1000 + 2 * c.episodes + c.search.len() as u64 * c.search_episodes;
     io.bar.set_length(work * c.seeds.len() as u64);
     let mut files = Vec::new();
-    let runs = train(c, &source, io, &mut files)?;
+    let runs = train_seeds(io, &c.id, &c.env, &source, &c.recipe, &c.seeds, &mut files)?;
     let mut rows = Vec::new();
     for r in &runs {
         for (net, report) in r.greedy_reports(io, &game, c.episodes, c.eval_seed)? {
