@@ -45,6 +45,7 @@ pub mod learn;
 pub mod nn;
 pub mod policy;
 pub mod search;
+pub mod seeds;
 pub mod spec;
 pub mod value;
 

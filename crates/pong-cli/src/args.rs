@@ -68,7 +68,8 @@ pub struct ReproduceArgs {
     /// beyond.small,…; beyond for every beyond.*), and what they need.
     #[arg(long, value_delimiter = ',')]
     pub only: Vec<String>,
-    /// Base seed: training seeds S, S + 1, …; evaluation episode i uses seed S + i.
+    /// Base seed: training seeds S, S + 1, …; evaluation episode i uses seed 2^44 + S + i (the
+    /// evaluation range, apart from every training and validation episode).
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Rerun experiments even when their outputs are complete and their config unchanged.
@@ -212,8 +213,9 @@ pub struct EvalArgs {
     /// Number of episodes.
     #[arg(long, default_value_t = 100)]
     pub episodes: u64,
-    /// Seed S: episode i uses seed S + i.
-    #[arg(long, default_value_t = 0)]
+    /// Seed S: episode i uses seed S + i. The default, 2^44, is the first evaluation seed: no
+    /// training or validation episode of `train` uses it or any above it.
+    #[arg(long, default_value_t = pong_agents::seeds::EVALUATION)]
     pub seed: u64,
     /// Override the env's hit cap.
     #[arg(long)]

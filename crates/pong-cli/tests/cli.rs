@@ -72,10 +72,10 @@ fn eval_reports_the_work_of_a_decision_within_its_budget() {
     assert_eq!(lines.len(), 1 + 2 * 3, "{text}");
     assert!(lines[0].starts_with("agent,seed,hits,"), "{text}");
     assert!(
-        lines[1].starts_with("\"rollout:horizon=5,budget=50frames\",0,"),
+        lines[1].starts_with("\"rollout:horizon=5,budget=50frames\",17592186044416,"),
         "{text}"
     );
-    assert!(lines[6].starts_with("random,2,"), "{text}");
+    assert!(lines[6].starts_with("random,17592186044418,"), "{text}");
     // Below every root action's one-step value (3 frames on small): refused, naming it.
     let out = pongsearch(&args("rollout:budget=2frames"), "");
     assert_eq!(out.code, 2);

@@ -29,9 +29,9 @@ pub struct Config {
     pub dvn: Vec<[ModelRef; 2]>,
     /// Greedy evaluation episodes of every network (cap 15), from `greedy_seed`.
     pub greedy_episodes: u64,
-    /// The first of those episodes' seeds.
+    /// The first of those episodes' seeds, and of the oracle's and the random agent's.
     pub greedy_seed: u64,
-    /// Episode i of the oracle and random agent uses seed `seed + i`.
+    /// The seed of the intervals' resampling.
     pub seed: u64,
 }
 
@@ -138,7 +138,14 @@ fn oracle_and_random(c: &Config, io: &Io) -> anyhow::Result<Vec<(String, String)
         let game = Game::new(env(name)?)?;
         let mut cells = Vec::new();
         for agent in [AgentConfig::Oracle, AgentConfig::Random] {
-            let r = eval(io, &game, &agent, &Models::default(), c.episodes, c.seed)?;
+            let r = eval(
+                io,
+                &game,
+                &agent,
+                &Models::default(),
+                c.episodes,
+                c.greedy_seed,
+            )?;
             let hits: Vec<f64> = r.hits();
             let (lo, hi) = bootstrap_mean_ci(&hits, 2000, c.seed);
             writeln!(

@@ -33,6 +33,10 @@ pub fn spent(r: &EvalReport) -> String {
     )
 }
 
+/// The first evaluation seed, before the reproduce seed is added: the evaluation range
+/// ([`pong_agents::seeds`]), apart from every training and validation episode by construction.
+pub const EVAL_SEED: u64 = pong_agents::seeds::EVALUATION;
+
 /// A preset by name.
 pub fn env(name: &str) -> anyhow::Result<EnvConfig> {
     Ok(EnvConfig::preset(name)?)
@@ -49,8 +53,20 @@ pub fn eval(
     seed: u64,
 ) -> anyhow::Result<EvalReport> {
     pong_run::interrupt::check()?;
+    evaluation_seeds(seed)?;
     let factory = agent.factory(game, &models.inputs())?;
     Ok(evaluate(game, factory, episodes, seed, &|| io.bar.inc(1)))
+}
+
+/// Refuses to evaluate on `seed` unless it is an evaluation seed: no experiment reports a
+/// number measured on an episode a network was trained or chosen on.
+pub fn evaluation_seeds(seed: u64) -> anyhow::Result<()> {
+    let range = pong_agents::seeds::range_of(seed);
+    anyhow::ensure!(
+        range == "evaluation",
+        "an experiment evaluated on seed {seed}, a {range} seed: evaluation seeds start at {EVAL_SEED}"
+    );
+    Ok(())
 }
 
 /// An agent written as an AGENT string in an experiment's own code. Every experiment's config

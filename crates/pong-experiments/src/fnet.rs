@@ -63,8 +63,10 @@ pub struct Config {
     pub prune_budgets: Vec<u64>,
     /// Episodes a point of the sweep.
     pub prune_episodes: u64,
-    /// Evaluation episode i uses seed `seed + i`.
+    /// The seed of the verdict rule's resampling.
     pub seed: u64,
+    /// Evaluation episode i uses seed `eval_seed + i` (the evaluation range).
+    pub eval_seed: u64,
 }
 
 /// The config at `scale`.
@@ -118,6 +120,7 @@ pub fn config(scale: Scale, seed: u64) -> Config {
         ),
         prune_episodes: scale.pick(2, 20, 100),
         seed,
+        eval_seed: crate::common::EVAL_SEED + seed,
     }
 }
 
@@ -221,7 +224,7 @@ fn search_with_pruning(
                 }),
                 None => agent.clone(),
             };
-            let r = eval(io, &small, &spec, models, n, c.seed)?;
+            let r = eval(io, &small, &spec, models, n, c.eval_seed)?;
             hits.push(r.hits());
             let name = f.map_or("none", |v| v.name.as_str());
             writeln!(
@@ -405,7 +408,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
             budgets: &c.prune_budgets,
             modes: &c.prune_modes,
             episodes: c.prune_episodes,
-            seed: c.seed,
+            seed: c.eval_seed,
         },
         io,
     )?;

@@ -1,7 +1,7 @@
 //! Figure 4.7: mean hits against the search horizon, RR against RR + DVN, at the thesis's
 //! 10 ms (5 600 frames) a decision, with the DVN of moderate strength.
 
-use crate::common::{env, eval, pm, spent, SPENT_COLUMNS, THESIS_10MS};
+use crate::common::{env, eval, pm, spent, EVAL_SEED, SPENT_COLUMNS, THESIS_10MS};
 use crate::experiment::{Io, ModelRef, Outcome, Scale};
 use crate::stats::mean;
 use pong_agents::{AgentConfig, Budget, RolloutConfig};
@@ -21,8 +21,10 @@ pub struct Config {
     pub budget_frames: u64,
     /// The DVN (of moderate strength, from fig. 4.1).
     pub dvn: ModelRef,
-    /// Episode i uses seed `seed + i`.
+    /// The seed of the verdict rule's resampling.
     pub seed: u64,
+    /// Evaluation episode i uses seed `eval_seed + i` (the evaluation range).
+    pub eval_seed: u64,
 }
 
 /// The config at `scale`.
@@ -37,6 +39,7 @@ pub fn config(scale: Scale, seed: u64) -> Config {
         budget_frames: scale.pick(200, THESIS_10MS, THESIS_10MS),
         dvn: ModelRef::new("dvn-moderate.safetensors"),
         seed,
+        eval_seed: EVAL_SEED + seed,
     }
 }
 
@@ -47,7 +50,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     let n = c.episodes;
     io.bar.set_length(n * (2 * hs.len() as u64 + 1));
     let dvn = io.models(Some(&c.dvn), None)?;
-    let greedy = eval(io, &game, &AgentConfig::greedy(), &dvn, n, c.seed)?;
+    let greedy = eval(io, &game, &AgentConfig::greedy(), &dvn, n, c.eval_seed)?;
     let mut csv = format!("horizon,agent,mean_hits,se,episodes,{SPENT_COLUMNS}\n");
     let mut rr = Vec::new();
     let mut dv = Vec::new();
@@ -61,7 +64,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         {
             let budget = Budget::Frames(c.budget_frames);
             let agent = AgentConfig::rollout(k == 1, RolloutConfig::new(h, budget));
-            let r = eval(io, &game, &agent, &dvn, n, c.seed)?;
+            let r = eval(io, &game, &agent, &dvn, n, c.eval_seed)?;
             writeln!(
                 csv,
                 "{h},{name},{:.4},{:.4},{n},{}",

@@ -284,6 +284,58 @@ mod tests {
     /// it hashed: so that JSON must hold the whole config (no field skipped or defaulted on the
     /// way), at every scale.
     #[test]
+    fn evaluation_and_training_seeds_are_apart_in_every_config() {
+        use pong_agents::seeds::{range_of, VALIDATION};
+        /// Every number under a key named `key` anywhere in `v`.
+        fn numbers(v: &serde_json::Value, key: &str, out: &mut Vec<u64>) {
+            match v {
+                serde_json::Value::Object(m) => {
+                    for (k, x) in m {
+                        if k == key {
+                            match x {
+                                serde_json::Value::Array(a) => {
+                                    out.extend(a.iter().filter_map(|n| n.as_u64()))
+                                }
+                                n => out.extend(n.as_u64()),
+                            }
+                        }
+                        numbers(x, key, out);
+                    }
+                }
+                serde_json::Value::Array(a) => a.iter().for_each(|x| numbers(x, key, out)),
+                _ => {}
+            }
+        }
+        for exp in all() {
+            for scale in [Scale::Smoke, Scale::Quick, Scale::Full] {
+                for base in [1, 1000] {
+                    let json = exp.config(scale, base).unwrap();
+                    let mut eval = Vec::new();
+                    for key in ["eval_seed", "greedy_seed"] {
+                        numbers(&json, key, &mut eval);
+                    }
+                    for s in eval {
+                        assert_eq!(range_of(s), "evaluation", "{} {scale:?}: {s}", exp.id());
+                    }
+                    // Training runs: seed S plays episodes S, S + 1, … (at most a few
+                    // thousand), far below the validation range.
+                    let mut train = Vec::new();
+                    for key in ["seed", "seeds", "train_seed", "dqn_seeds"] {
+                        numbers(&json, key, &mut train);
+                    }
+                    for s in train {
+                        assert!(
+                            s < VALIDATION / 2,
+                            "{} {scale:?}: training seed {s}",
+                            exp.id()
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
     fn every_config_round_trips_through_its_hashed_json() {
         for exp in all() {
             for scale in [Scale::Smoke, Scale::Quick, Scale::Full] {

@@ -1,6 +1,6 @@
 //! Figures 4.3 and 4.4: random rollouts alone, hits per episode (no learning).
 
-use crate::common::{budget, env, eval, pm, THESIS_10MS};
+use crate::common::{budget, env, eval, pm, EVAL_SEED, THESIS_10MS};
 use crate::experiment::{Io, Outcome, Scale};
 use crate::stats::{mean, se};
 use pong_agents::{AgentConfig, Budget, RolloutConfig};
@@ -21,8 +21,10 @@ pub struct Config {
     pub agent: AgentConfig,
     /// Episodes.
     pub episodes: u64,
-    /// Episode i uses seed `seed + i`.
+    /// The seed of the verdict rule's resampling.
     pub seed: u64,
+    /// Evaluation episode i uses seed `eval_seed + i` (the evaluation range).
+    pub eval_seed: u64,
     /// The run whose average this one is claimed to match (fig. 4.4 against fig. 4.3): played
     /// here again from its own config, so its episodes are fig. 4.3's, hit for hit.
     pub reference: Option<Box<Config>>,
@@ -46,6 +48,7 @@ pub fn config(env_name: &str, horizon: u32, scale: Scale, seed: u64) -> Config {
         ),
         episodes,
         seed,
+        eval_seed: EVAL_SEED + seed,
         reference: None,
     }
 }
@@ -61,7 +64,14 @@ pub fn config_against_small(scale: Scale, seed: u64) -> Config {
 /// Hits per episode of `c`'s agent on its env.
 fn play(c: &Config, io: &Io) -> anyhow::Result<pong_agents::EvalReport> {
     let game = Game::new(env(&c.env)?)?;
-    eval(io, &game, &c.agent, &Models::default(), c.episodes, c.seed)
+    eval(
+        io,
+        &game,
+        &c.agent,
+        &Models::default(),
+        c.episodes,
+        c.eval_seed,
+    )
 }
 
 /// Plays the episodes and judges them: "flat, about one hit" alone, or "a similar average" to

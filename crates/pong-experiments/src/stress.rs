@@ -1,7 +1,7 @@
 //! The stress table on the real clock (ours, not the thesis's): every agent at every time
 //! budget and simulated cost a frame, its DVN's own cost charged to the budget.
 
-use crate::common::{env, eval, quoted, Named};
+use crate::common::{env, eval, quoted, Named, EVAL_SEED};
 use crate::experiment::{Io, ModelRef, Outcome, Scale};
 use pong_agents::{Budget, SimCost};
 use pong_env::Game;
@@ -24,8 +24,8 @@ pub struct Config {
     pub agents: Vec<Named>,
     /// The DVN of the `-dvn` agents.
     pub dvn: ModelRef,
-    /// Episode i uses seed `seed + i`.
-    pub seed: u64,
+    /// Evaluation episode i uses seed `eval_seed + i` (the evaluation range).
+    pub eval_seed: u64,
     /// The verdict rule (part of the config, so that a changed rule reruns the experiment).
     pub rule: String,
 }
@@ -45,7 +45,7 @@ pub fn config(scale: Scale, seed: u64) -> Config {
         .map(Named::new)
         .to_vec(),
         dvn: ModelRef::new("dvn-moderate.safetensors"),
-        seed,
+        eval_seed: EVAL_SEED + seed,
         rule: crate::rules::TARGET.id.to_string(),
     }
 }
@@ -84,7 +84,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
                     .clone()
                     .with_budget(Budget::from_ms(ms))
                     .with_cost(SimCost::new(Duration::from_micros(cost.into())));
-                let r = eval(io, &game, &cell, &dvn, n, c.seed)?;
+                let r = eval(io, &game, &cell, &dvn, n, c.eval_seed)?;
                 writeln!(
                     csv,
                     "{ms},{cost},{},{:.4},{:.4},{:.1},{:.0}",

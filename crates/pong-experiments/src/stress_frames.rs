@@ -4,7 +4,7 @@
 //! thesis's cost ratio (a Python network call against a Python frame) and, in a second set of
 //! lines, at this project's (the network's own cost in frames).
 
-use crate::common::{env, eval, pm, spent, FRAMES_PER_MS, SPENT_COLUMNS};
+use crate::common::{env, eval, pm, spent, EVAL_SEED, FRAMES_PER_MS, SPENT_COLUMNS};
 use crate::experiment::{Io, ModelRef, Outcome, Scale};
 use crate::stats::mean;
 use pong_agents::{AgentConfig, Budget, RolloutConfig};
@@ -40,8 +40,10 @@ pub struct Config {
     pub horizons: Vec<u32>,
     /// The DVN (of moderate strength, from fig. 4.1).
     pub dvn: ModelRef,
-    /// Episode i uses seed `seed + i`.
+    /// The seed of the verdict rule's resampling.
     pub seed: u64,
+    /// Evaluation episode i uses seed `eval_seed + i` (the evaluation range).
+    pub eval_seed: u64,
     /// The verdict rule (part of the config, so that a changed rule reruns the experiment).
     pub rule: String,
 }
@@ -63,6 +65,7 @@ pub fn config(scale: Scale, seed: u64) -> Config {
         horizons: vec![20, 50, 100],
         dvn: ModelRef::new("dvn-moderate.safetensors"),
         seed,
+        eval_seed: EVAL_SEED + seed,
         rule: crate::rules::BEST_AT_EVERY_BUDGET.id.to_string(),
     }
 }
@@ -162,7 +165,7 @@ fn sweep(c: &Config, io: &Io, game: &Game, dvn: &Models, dvn_cost: u64) -> anyho
                     ..RolloutConfig::new(h, budget)
                 };
                 let agent = AgentConfig::rollout(k > 0, search);
-                let r = eval(io, game, &agent, dvn, n, c.seed)?;
+                let r = eval(io, game, &agent, dvn, n, c.eval_seed)?;
                 pts.push((ms, r.mean_hits));
                 ses.push(r.stderr_hits());
                 hits.push(r.hits());
@@ -171,7 +174,7 @@ fn sweep(c: &Config, io: &Io, game: &Game, dvn: &Models, dvn_cost: u64) -> anyho
             let ys: Vec<f64> = pts.iter().map(|p| p.1).collect();
             let ma = moving_average(&ys, 5);
             let charged = match (k, netcost) {
-                (0, _) => String::new(),
+                (0, _) => "0".to_string(),
                 (_, Some(n)) => n.to_string(),
                 (_, None) => dvn_cost.to_string(),
             };
@@ -220,7 +223,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         Some((_, ck)) => pong_agents::ValueNet::from_checkpoint(ck).cost(),
         None => anyhow::bail!("fig4.8 needs its DVN"),
     };
-    let greedy = eval(io, &game, &AgentConfig::greedy(), &dvn, n, c.seed)?;
+    let greedy = eval(io, &game, &AgentConfig::greedy(), &dvn, n, c.eval_seed)?;
     let Swept {
         mut csv,
         lines,

@@ -9,7 +9,7 @@ use std::path::Path;
 const AGENT_LAYERS: [&str; 7] = ["nn", "value", "policy", "eval", "search", "learn", "spec"];
 
 /// pong-agents' helpers: below every layer, using only each other.
-const AGENT_HELPERS: [&str; 1] = ["io"];
+const AGENT_HELPERS: [&str; 2] = ["io", "seeds"];
 
 fn crates() -> Vec<(String, Analysis)> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");

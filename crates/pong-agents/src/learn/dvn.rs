@@ -27,8 +27,9 @@ use pong_env::{EnvConfig, Game};
 use rand::RngExt;
 use serde::{Deserialize, Serialize};
 
-/// Seeds of the periodic greedy evaluation: `EVAL_SEED_BASE + j`, far from training seeds.
-pub const EVAL_SEED_BASE: u64 = 1 << 40;
+/// Seeds of the periodic greedy validation: `EVAL_SEED_BASE + j`, the validation range
+/// ([`crate::seeds`]).
+pub const EVAL_SEED_BASE: u64 = crate::seeds::VALIDATION;
 
 /// Most training episodes a run may ask for.
 pub const MAX_EPISODES: u64 = 10_000_000;
@@ -176,6 +177,7 @@ pub fn greedy_eval(
 /// Checks the settings every episode trainer's config has: `episodes`, `lr`, `batch` (at most
 /// the memory), `target_sync` and the memory `replay`.
 pub(crate) fn check_run(
+    seed: u64,
     episodes: u64,
     lr: f32,
     batch: usize,
@@ -183,6 +185,9 @@ pub(crate) fn check_run(
     replay: usize,
 ) -> Result<(), HyperparameterError> {
     check::count("episodes", episodes, MAX_EPISODES)?;
+    let last = crate::seeds::VALIDATION - MAX_EPISODES;
+    let why = "training episodes S, S + 1, … stay below the validation seeds at 2^40";
+    check::at_most("seed", seed, last, why)?;
     check::positive("lr", lr as f64)?;
     check::count("batch", batch as u64, replay.min(MAX_REPLAY) as u64)?;
     check::count("target_sync", target_sync, u64::MAX)?;

@@ -62,6 +62,23 @@ pub(crate) mod check {
         }
     }
 
+    /// A number from 0 to `max`; `why` says what the limit keeps.
+    pub fn at_most(
+        field: &'static str,
+        v: u64,
+        max: u64,
+        why: &str,
+    ) -> Result<(), HyperparameterError> {
+        if v > max {
+            Err(bad(
+                field,
+                format!("must be at most {max} ({why}), got {v}"),
+            ))
+        } else {
+            Ok(())
+        }
+    }
+
     /// A count from 1 to `max`.
     pub fn count(field: &'static str, v: u64, max: u64) -> Result<(), HyperparameterError> {
         if v == 0 {

@@ -153,6 +153,7 @@ macro_rules! episode_config {
 
             fn check_run(&self) -> Result<(), $crate::learn::HyperparameterError> {
                 $crate::learn::dvn::check_run(
+                    self.seed,
                     self.episodes,
                     self.lr,
                     self.batch,

@@ -20,8 +20,7 @@ use pong_run::plot::{Chart, Series};
 use pong_run::Models;
 use std::path::PathBuf;
 
-/// The first evaluation seed, before the reproduce seed is added.
-pub const EVAL_SEED: u64 = 1_000_000;
+pub use crate::common::EVAL_SEED;
 
 /// One general-recipe training run, as the experiments read it back.
 pub struct Trained {
@@ -188,6 +187,7 @@ pub struct EvalCell<'a> {
 /// threads take one episode at a time from every cell, so a real-time budget still gets one
 /// core, and no core waits while another plays a cell's last episode.
 pub fn eval_cells(io: &Io, cells: &[EvalCell], seed: u64) -> anyhow::Result<Vec<EvalReport>> {
+    crate::common::evaluation_seeds(seed)?;
     use rayon::prelude::*;
     let factories = cells
         .iter()
