@@ -59,6 +59,7 @@ fn rollout() -> impl Strategy<Value = RolloutAgentConfig> {
                 netcost: None,
             },
             prune,
+            explore: None,
         }
     })
 }
@@ -162,10 +163,15 @@ fn agent() -> impl Strategy<Value = AgentConfig> {
             .prop_map(|(gamma, ties)| AgentConfig::Greedy(GreedyConfig { gamma, ties })),
         ties().prop_map(|ties| AgentConfig::Dqn(DqnPlayConfig { ties })),
         rollout().prop_map(AgentConfig::Rollout),
-        (rollout(), netcost()).prop_map(|(mut r, k)| {
-            r.search.netcost = k;
-            AgentConfig::RolloutDvn(r)
-        }),
+        (
+            rollout(),
+            netcost(),
+            proptest::option::of(prop_oneof![Just(Explore::Epsilon), Just(Explore::Thesis)])
+        )
+            .prop_map(|(mut r, k, explore)| {
+                (r.search.netcost, r.explore) = (k, explore);
+                AgentConfig::RolloutDvn(r)
+            }),
         mcts().prop_map(AgentConfig::Mcts),
         (mcts(), netcost()).prop_map(|(mut m, k)| {
             m.search.netcost = k;

@@ -176,7 +176,8 @@ pub const FIG42: Curve = Curve::new(
     [20, 120, 500],
     crate::rules::STEADY_LIMITED,
 );
-/// Figure 4.5: RR + DVN (D = 5) on `small`.
+/// Figure 4.5: RR + DVN (D = 5) on `small`, trained as the thesis's algorithm 8 did:
+/// exploration moves by the search's `argmax q`, the others by `argmax q + V(T(s, a))`.
 pub const FIG45: Curve = Curve {
     thesis_s: Some(8800.0),
     baseline: Some("fig4.1"),
@@ -184,16 +185,16 @@ pub const FIG45: Curve = Curve {
     ..Curve::new(
         "fig4.5",
         "small",
-        "rollout-dvn:horizon=5,budget=5600frames",
+        "rollout-dvn:horizon=5,budget=5600frames,explore=thesis",
         [15, 100, 400],
         crate::rules::SEARCH_HELPS_TRAINING,
     )
 };
-/// Figure 4.6: RR + DVN (D = 20) on `large`.
+/// Figure 4.6: RR + DVN (D = 20) on `large`, trained as fig. 4.5.
 pub const FIG46: Curve = Curve::new(
     "fig4.6",
     "large",
-    "rollout-dvn:horizon=20,budget=5600frames",
+    "rollout-dvn:horizon=20,budget=5600frames,explore=thesis",
     [10, 30, 500],
     crate::rules::FORGETTING,
 );

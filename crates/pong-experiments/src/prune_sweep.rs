@@ -102,6 +102,7 @@ fn pruning(prune: PruneConfig) -> AgentConfig {
     AgentConfig::RolloutDvn(RolloutAgentConfig {
         search: RolloutConfig::default(),
         prune,
+        explore: None,
     })
 }
 

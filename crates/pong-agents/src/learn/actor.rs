@@ -1,10 +1,10 @@
 //! The acting policy of a DVN trainer: what it plays when it does not explore.
 
 use super::StateError;
-use crate::policy::{Agent, Greedy, Ties};
+use crate::policy::{argmax, Agent, Greedy, Ties};
 use crate::search::{Carry, FinalMove, Leaf, MctsAgent, RolloutAgent};
 use crate::value::ValueNet;
-use pong_env::{Game, State};
+use pong_env::{Game, State, MAX_ACTIONS};
 use rand_pcg::Pcg64Mcg;
 
 /// The acting policy during training: the action in `s` given the current online net (ε
@@ -222,6 +222,63 @@ impl Actor for ThesisMctsActor {
     }
 }
 
+/// RR + DVN while training as the thesis wrote it (algorithm 8, figs. 4.5 and 4.6): an
+/// exploration move (probability ε) plays the search's own `argmax q`; every other move plays
+/// `argmax_a q(a) + V(T(s, a))`, the search's values plus the online net's value of each
+/// successor (0 where it ends the episode; a frame and an evaluation an action, counted with
+/// the search's frames). There are no uniformly random moves.
+#[derive(Clone, Debug)]
+pub struct ThesisRolloutActor {
+    inner: SearchActor<RolloutAgent>,
+}
+
+impl ThesisRolloutActor {
+    /// Acting with `agent`, seeded from `seed`.
+    pub fn new(agent: RolloutAgent, game: &Game, seed: u64) -> Self {
+        ThesisRolloutActor {
+            inner: SearchActor::new(agent, game, seed),
+        }
+    }
+}
+
+impl Actor for ThesisRolloutActor {
+    fn act(
+        &mut self,
+        game: &Game,
+        s: &State,
+        online: &mut ValueNet,
+        rng: &mut Pcg64Mcg,
+    ) -> (usize, u64) {
+        let (_, frames) = self.inner.search(game, s, online);
+        let n = game.n_actions();
+        let mut scores = [0.0f32; MAX_ACTIONS];
+        for (a, score) in scores[..n].iter_mut().enumerate() {
+            let mut t = *s;
+            let alive = !game.step(&mut t, a).terminated;
+            let v = if alive { online.value(game, &t) } else { 0.0 };
+            *score = self.inner.agent.q[a] + v;
+        }
+        let a = argmax(&scores[..n], Ties::Random, rng);
+        (a, frames + n as u64)
+    }
+
+    fn explore(&mut self, game: &Game, s: &State, online: &mut ValueNet) -> Option<(usize, u64)> {
+        Some(self.inner.search(game, s, online))
+    }
+
+    fn start_episode(&mut self) {
+        self.inner.start_episode();
+    }
+
+    fn save(&self) -> Result<Option<String>, StateError> {
+        self.inner.save()
+    }
+
+    fn restore(&mut self, saved: Option<&str>) -> Result<(), StateError> {
+        self.inner.restore(saved)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -275,5 +332,50 @@ mod tests {
         // The default actors leave exploration to the trainer's random move.
         let mut greedy = GreedyActor::new(0.95);
         assert!(greedy.explore(&game, &s, &mut online).is_none());
+    }
+
+    /// Algorithm 8 while training: an exploration move is the search's `argmax q`; any other
+    /// adds the online net's value of each successor to the search's q (a miss's successor
+    /// counting 0) and plays the best.
+    #[test]
+    fn thesis_rollout_moves_add_the_successors_value_to_q() {
+        use crate::search::{Budget, RolloutConfig};
+        let (game, s) = crate::search::falling_ball(225.0, 120.0);
+        let shape = MlpShape {
+            input: game.obs_len(),
+            hidden: vec![4],
+            output: 1,
+            out: Output::Linear,
+        };
+        let mut online = ValueNet::with_features(Mlp::new(shape, 7), &game, Features::Obs, 1);
+        let leaf = online.clone();
+        let rr = |seed| {
+            let cfg = RolloutConfig::new(3, Budget::Count(30));
+            let agent = RolloutAgent::new(cfg, Leaf::Dvn(Box::new(leaf.clone())));
+            ThesisRolloutActor::new(agent, &game, seed)
+        };
+        let mut rng = rand::SeedableRng::seed_from_u64(0);
+        let mut actor = rr(3);
+        let (a, frames) = actor.act(&game, &s, &mut online, &mut rng);
+        let q = actor.inner.agent.q;
+        let mut best = (f32::NEG_INFINITY, 0);
+        for b in 0..3 {
+            let mut t = s;
+            game.step(&mut t, b);
+            let score = q[b] + online.value(&game, &t);
+            if score > best.0 {
+                best = (score, b);
+            }
+        }
+        assert_eq!(a, best.1);
+        assert_eq!(
+            frames,
+            30 * 3 + 3,
+            "30 playouts of 3 frames and the 3 successors"
+        );
+        let mut explorer = rr(3);
+        let (e, _) = explorer.explore(&game, &s, &mut online).unwrap();
+        let q = explorer.inner.agent.q;
+        assert!((0..3).all(|b| q[b] <= q[e]));
     }
 }

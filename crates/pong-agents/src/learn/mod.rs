@@ -21,6 +21,7 @@ mod tables;
 pub mod tabular;
 mod trainer;
 
+pub use actor::ThesisRolloutActor;
 pub use actor::{Actor, GreedyActor, LeafSearch, SearchActor, ThesisMctsActor};
 pub use dqn::{DqnConfig, DqnTrainer};
 pub use dvn::{DvnConfig, DvnTrainer, EVAL_SEED_BASE};

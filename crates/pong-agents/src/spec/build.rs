@@ -3,6 +3,7 @@
 
 use super::SpecError;
 use super::{resolved_gamma, AgentConfig, Explore, MctsAgentConfig, PlainLeaf, Prune, PruneConfig};
+use crate::learn::ThesisRolloutActor;
 use crate::learn::{Actor, DvnConfig, GreedyActor, SearchActor, ThesisMctsActor};
 use crate::nn::{Mlp, MlpShape, Output};
 use crate::policy::{Agent, DqnAgent, GreedyAgent, OracleAgent, RandomAgent};
@@ -162,6 +163,11 @@ impl AgentConfig {
                 boxed(DqnAgent::new(q, d.ties))
             }
             AgentConfig::Rollout(r) | AgentConfig::RolloutDvn(r) => {
+                if r.explore.is_some() {
+                    return Err(
+                        self.bad("`explore` applies to train dvn --search rollout-dvn only")
+                    );
+                }
                 let search = RolloutConfig {
                     gamma: gamma(r.search.gamma),
                     ..r.search.clone()
@@ -245,7 +251,12 @@ impl AgentConfig {
                 let (leaf, leaf_cost) = leaf();
                 let agent = RolloutAgent::new(r.search.clone(), leaf);
                 self.affords(r.search.budget, &game, leaf_cost, agent.cheapest(&game))?;
-                Ok(Box::new(SearchActor::new(agent, &game, cfg.seed)))
+                match r.explore.unwrap_or_default() {
+                    Explore::Epsilon => Ok(Box::new(SearchActor::new(agent, &game, cfg.seed))),
+                    Explore::Thesis => {
+                        Ok(Box::new(ThesisRolloutActor::new(agent, &game, cfg.seed)))
+                    }
+                }
             }
             AgentConfig::MctsDvn(MctsAgentConfig {
                 search,
@@ -368,6 +379,11 @@ mod tests {
             .unwrap()
             .actor(&env, &cfg)
             .is_err());
-        assert!(AgentConfig::parse("rollout-dvn:explore=thesis").is_err());
+        assert!(AgentConfig::parse("rollout-dvn:explore=thesis")
+            .unwrap()
+            .actor(&env, &cfg)
+            .is_ok());
+        assert!(err("rollout-dvn:explore=thesis").contains("train dvn --search rollout-dvn"));
+        assert!(AgentConfig::parse("gumbel-dvn:explore=thesis").is_err());
     }
 }

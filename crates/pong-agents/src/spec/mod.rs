@@ -157,7 +157,9 @@ pub enum Explore {
     /// Uniformly random exploration moves.
     #[default]
     Epsilon,
-    /// Exploration moves by MCTS with c = 100 and visit counts, the others by Q (thesis).
+    /// As the thesis explored: MCTS + DVN's exploration moves search with c = 100 and play
+    /// the most visited child, the others play the best Q (algorithm 9); RR + DVN's play
+    /// `argmax q` of the search, the others `argmax q + V(T(s, a))` (algorithm 8).
     Thesis,
 }
 
@@ -171,6 +173,10 @@ pub struct RolloutAgentConfig {
     /// Fail-state pruning.
     #[serde(flatten)]
     pub prune: PruneConfig,
+    /// Exploration moves while training (`train dvn --search rollout-dvn` only); `None` there
+    /// means [`Explore::Epsilon`].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub explore: Option<Explore>,
 }
 
 /// Settings of `mcts` and `mcts-dvn`.
@@ -257,7 +263,7 @@ impl AgentConfig {
     pub fn rollout(dvn: bool, search: RolloutConfig) -> Self {
         let r = RolloutAgentConfig {
             search,
-            prune: PruneConfig::default(),
+            ..Default::default()
         };
         if dvn {
             AgentConfig::RolloutDvn(r)

@@ -93,6 +93,14 @@ impl Options {
         }
     }
 
+    fn explore(&self) -> Result<Option<Explore>, SpecError> {
+        self.choice(
+            "explore",
+            &EXPLORE,
+            "epsilon (uniformly random exploration moves) or thesis (as the thesis explored: the search's own move on exploration moves; see docs/algorithms.md §5)",
+        )
+    }
+
     fn prune(&self) -> Result<PruneConfig, SpecError> {
         let prune = self
             .choice("prune", &PRUNE, "true, false or root")?
@@ -147,7 +155,7 @@ pub(super) fn text_of<T: PartialEq>(choices: &[(&'static str, T)], value: &T) ->
         .map_or("", |(text, _)| text)
 }
 
-pub(super) const ROLLOUT_KEYS: [&str; 9] = [
+pub(super) const ROLLOUT_KEYS: [&str; 10] = [
     "horizon",
     "budget",
     "cost",
@@ -157,6 +165,7 @@ pub(super) const ROLLOUT_KEYS: [&str; 9] = [
     "fthreshold",
     "crn",
     "netcost",
+    "explore",
 ];
 pub(super) const MCTS_KEYS: [&str; 17] = [
     "budget",
@@ -247,6 +256,7 @@ impl AgentConfig {
                     netcost: o.get("netcost")?,
                 },
                 prune: o.prune()?,
+                explore: o.explore()?,
             })
         };
         let mcts = || -> Result<MctsAgentConfig, SpecError> {
@@ -273,11 +283,7 @@ impl AgentConfig {
                     netcost: o.get("netcost")?,
                 },
                 prune: o.prune()?,
-                explore: o.choice(
-                    "explore",
-                    &EXPLORE,
-                    "epsilon (uniformly random exploration moves) or thesis (exploration moves by MCTS with c = 100 and visit counts, the others by Q)",
-                )?,
+                explore: o.explore()?,
                 leaf: o.choice("leaf", &PLAIN_LEAF, "playout or zero")?,
                 horizon: o.get("horizon")?,
             })
@@ -343,6 +349,7 @@ impl AgentConfig {
                 put_prune(&mut put, &r.prune);
                 put("crn", changed(&s.crn, &d.crn));
                 put("netcost", s.netcost.map(|k| k.to_string()));
+                put("explore", r.explore.map(|e| text_of(&EXPLORE, &e).into()));
             }
             AgentConfig::Mcts(m) | AgentConfig::MctsDvn(m) => {
                 let (s, d) = (&m.search, MctsConfig::default());
