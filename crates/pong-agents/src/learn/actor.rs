@@ -155,6 +155,24 @@ impl<A: LeafSearch> Actor for SearchActor<A> {
     }
 }
 
+/// The episode, save and restore hooks of an actor whose state is its [`SearchActor`]
+/// `inner`'s.
+macro_rules! inner_search_actor_state {
+    () => {
+        fn start_episode(&mut self) {
+            self.inner.start_episode();
+        }
+
+        fn save(&self) -> Result<Option<String>, StateError> {
+            self.inner.save()
+        }
+
+        fn restore(&mut self, saved: Option<&str>) -> Result<(), StateError> {
+            self.inner.restore(saved)
+        }
+    };
+}
+
 /// The exploration constant of the thesis's exploration moves (§3.6.3: "increased temporarily
 /// to 100, in order to properly match the exploitation term").
 pub const THESIS_EXPLORATION_C: f32 = 100.0;
@@ -209,17 +227,7 @@ impl Actor for ThesisMctsActor {
         Some(self.search(game, s, online, THESIS_EXPLORATION_C, FinalMove::Visits))
     }
 
-    fn start_episode(&mut self) {
-        self.inner.start_episode();
-    }
-
-    fn save(&self) -> Result<Option<String>, StateError> {
-        self.inner.save()
-    }
-
-    fn restore(&mut self, saved: Option<&str>) -> Result<(), StateError> {
-        self.inner.restore(saved)
-    }
+    inner_search_actor_state!();
 }
 
 /// RR + DVN while training as the thesis wrote it (algorithm 8, figs. 4.5 and 4.6): an
@@ -266,17 +274,7 @@ impl Actor for ThesisRolloutActor {
         Some(self.inner.search(game, s, online))
     }
 
-    fn start_episode(&mut self) {
-        self.inner.start_episode();
-    }
-
-    fn save(&self) -> Result<Option<String>, StateError> {
-        self.inner.save()
-    }
-
-    fn restore(&mut self, saved: Option<&str>) -> Result<(), StateError> {
-        self.inner.restore(saved)
-    }
+    inner_search_actor_state!();
 }
 
 #[cfg(test)]
@@ -289,16 +287,21 @@ mod tests {
     /// One frame from a miss (a hit to the right, misses elsewhere, each a leaf): with the
     /// agent's c = √2 the hit soaks up the visits and the move is the best Q; an exploration
     /// move's c = 100 matches the ±100 rewards, so the visits spread over the three children.
-    #[test]
-    fn thesis_exploration_moves_search_with_c_100_and_play_by_visits() {
-        let (game, s) = crate::search::falling_ball(225.0, 172.0);
+    /// A fresh online net of 4 hidden units on `game`'s observation.
+    fn online_net(game: &Game, seed: u64) -> ValueNet {
         let shape = MlpShape {
             input: game.obs_len(),
             hidden: vec![4],
             output: 1,
             out: Output::Linear,
         };
-        let mut online = ValueNet::with_features(Mlp::new(shape, 0), &game, Features::Obs, 1);
+        ValueNet::with_features(Mlp::new(shape, seed), game, Features::Obs, 1)
+    }
+
+    #[test]
+    fn thesis_exploration_moves_search_with_c_100_and_play_by_visits() {
+        let (game, s) = crate::search::falling_ball(225.0, 172.0);
+        let mut online = online_net(&game, 0);
         let agent = MctsAgent::new(
             MctsConfig::new(Budget::Count(60)),
             Leaf::Dvn(Box::new(online.clone())),
@@ -341,13 +344,7 @@ mod tests {
     fn thesis_rollout_moves_add_the_successors_value_to_q() {
         use crate::search::{Budget, RolloutConfig};
         let (game, s) = crate::search::falling_ball(225.0, 120.0);
-        let shape = MlpShape {
-            input: game.obs_len(),
-            hidden: vec![4],
-            output: 1,
-            out: Output::Linear,
-        };
-        let mut online = ValueNet::with_features(Mlp::new(shape, 7), &game, Features::Obs, 1);
+        let mut online = online_net(&game, 7);
         let leaf = online.clone();
         let rr = |seed| {
             let cfg = RolloutConfig::new(3, Budget::Count(30));
