@@ -618,14 +618,13 @@ fn headlines(cells: &[Cell], budgets: &[Budget], c: &Config) -> (String, Vec<(St
 /// Mean hits of `env` against the frame budget, one line per planner (the strong net where one
 /// is used; greedy, which does not search, as a flat line), log-scaled.
 fn chart(cells: &[Cell], budgets: &[Budget], env: &str) -> Chart {
-    let frames: Vec<f64> = budgets
+    let multiples: Vec<u64> = budgets
         .iter()
         .filter_map(|b| match b {
-            Budget::Greedy(m) => Some(*m as f64),
+            Budget::Greedy(m) => Some(*m),
             _ => None,
         })
         .collect();
-    let mut series = Vec::new();
     let strong = |x: &Cell| x.net == "strong" || x.net == "none";
     let mut planners: Vec<&str> = Vec::new();
     for x in cells.iter().filter(|x| x.env == env) {
@@ -633,37 +632,45 @@ fn chart(cells: &[Cell], budgets: &[Budget], env: &str) -> Chart {
             planners.push(&x.planner);
         }
     }
-    for (i, planner) in planners.iter().enumerate() {
-        let here = |b: Budget| {
-            cells
+    // Each point at the work its planner actually spent a decision (not the nominal budget).
+    let point = |planner: &str, b: Budget| {
+        cells
+            .iter()
+            .find(|x| x.env == env && x.planner == planner && x.budget == b && strong(x))
+            .map(|x| (x.report.work.mean.max(1.0), x.report.mean_hits))
+    };
+    let lines: Vec<(usize, &str, Vec<(f64, f64)>)> = planners
+        .iter()
+        .enumerate()
+        .filter(|(_, p)| **p != "greedy")
+        .map(|(i, p)| {
+            let pts = multiples
                 .iter()
-                .find(|x| x.env == env && x.planner == *planner && x.budget == b && strong(x))
-                .map(|x| x.report.mean_hits)
-        };
-        let pts: Vec<(f64, f64)> = if *planner == "greedy" {
-            match here(Budget::None) {
-                Some(h) => frames.iter().map(|&f| (f, h)).collect(),
-                None => vec![],
-            }
-        } else {
-            frames
-                .iter()
-                .filter_map(|&f| here(Budget::Greedy(f as u64)).map(|h| (f, h)))
-                .collect()
-        };
-        if pts.is_empty() {
-            continue;
+                .filter_map(|&m| point(p, Budget::Greedy(m)))
+                .collect();
+            (i, *p, pts)
+        })
+        .collect();
+    let xs = lines.iter().flat_map(|l| l.2.iter().map(|p| p.0));
+    let (lo, hi) = xs.fold((f64::INFINITY, 0.0f64), |(lo, hi), x| {
+        (lo.min(x), hi.max(x))
+    });
+    let mut series = Vec::new();
+    for (i, planner, pts) in lines {
+        if !pts.is_empty() {
+            series.push(Series::line(planner, pts, i, !planner.contains("-dvn")));
         }
-        let line = Series::line(planner, pts, i, !planner.contains("-dvn"));
-        series.push(if *planner == "greedy" {
-            line.dashed()
-        } else {
-            line
-        });
+    }
+    let greedy = planners.iter().position(|p| *p == "greedy");
+    if let (Some(i), Some((_, h))) = (greedy, point("greedy", Budget::None)) {
+        if lo <= hi {
+            series.push(Series::line("greedy", vec![(lo, h), (hi, h)], i, true).dashed());
+        }
     }
     Chart {
-        title: format!("Planners at matched frame budgets on {env} (strong net)"),
-        x_label: "simulated frames a decision (log scale)".into(),
+        title: format!("Planners at matched work on {env} (strong net)"),
+        x_label: "work spent a decision: frames + network evaluations at their cost (log scale)"
+            .into(),
         y_label: "mean hits".into(),
         series,
         marks: vec![],
