@@ -617,6 +617,9 @@ fn headlines(cells: &[Cell], budgets: &[Budget], c: &Config) -> (String, Vec<(St
 
 /// Mean hits of `env` against the frame budget, one line per planner (the strong net where one
 /// is used; greedy, which does not search, as a flat line), log-scaled.
+/// A chart line's (x, y) points.
+type Points = Vec<(f64, f64)>;
+
 fn chart(cells: &[Cell], budgets: &[Budget], env: &str) -> Chart {
     let multiples: Vec<u64> = budgets
         .iter()
@@ -639,7 +642,8 @@ fn chart(cells: &[Cell], budgets: &[Budget], env: &str) -> Chart {
             .find(|x| x.env == env && x.planner == planner && x.budget == b && strong(x))
             .map(|x| (x.report.work.mean.max(1.0), x.report.mean_hits))
     };
-    let lines: Vec<(usize, &str, Vec<(f64, f64)>)> = planners
+    // (colour, planner, points) of every planner but greedy.
+    let lines: Vec<(usize, &str, Points)> = planners
         .iter()
         .enumerate()
         .filter(|(_, p)| **p != "greedy")
