@@ -615,11 +615,11 @@ fn headlines(cells: &[Cell], budgets: &[Budget], c: &Config) -> (String, Vec<(St
     )
 }
 
-/// Mean hits of `env` against the frame budget, one line per planner (the strong net where one
-/// is used; greedy, which does not search, as a flat line), log-scaled.
 /// A chart line's (x, y) points.
 type Points = Vec<(f64, f64)>;
 
+/// Mean hits of `env` against the work spent a decision, one line per planner (the strong net
+/// where one is used; greedy, which does not search, as a flat line), log-scaled.
 fn chart(cells: &[Cell], budgets: &[Budget], env: &str) -> Chart {
     let multiples: Vec<u64> = budgets
         .iter()
