@@ -63,6 +63,9 @@ pub struct Config {
     pub eval_seed: u64,
     /// The training seed of the networks.
     pub train_seed: u64,
+    /// The hit cap of the evaluation episodes: above the games' 15, so that strong nets are
+    /// not all at the cap and planners can be ordered.
+    pub hit_cap: u64,
     /// Bootstrap resamples of each interval.
     pub bootstrap: usize,
 }
@@ -140,6 +143,7 @@ pub fn config(scale: Scale, seed: u64) -> Config {
         episodes: scale.pick(2, 3, 10),
         eval_seed: EVAL_SEED + seed,
         train_seed: seed,
+        hit_cap: 30,
         bootstrap: 2000,
     }
 }
@@ -373,7 +377,10 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     let mut cells: Vec<Cell> = Vec::new();
     let mut facts = vec![("episodes a cell".to_string(), c.episodes.to_string())];
     for g in &c.games {
-        let game = Game::new(env(&g.env)?)?;
+        let game = Game::new(pong_env::EnvConfig {
+            hit_cap: c.hit_cap,
+            ..env(&g.env)?
+        })?;
         let prefix = net_prefix(g);
         let run = train_game(c, g, &game, io, &mut files)?;
         let Some(run) = run.first() else {
@@ -473,8 +480,8 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         extra_files: files,
         facts,
         notes: vec![format!(
-            "Every planner plays the same {} episodes a cell (seeds from {}). Budgets are multiples of greedy's work on the game's nets (`Ngreedy`: N times a greedy decision's frames and network evaluations, each evaluation charged the net's cost in frames); every frame a planner simulates and every network evaluation it makes is charged to that budget, which no decision exceeds, and `frames_used` and `net_evals` say what each planner really spent a decision. Real-time cells (`wall_` columns) charge everything a decision does, the network's forward passes included. `diff_vs_rr_dvn` is the mean of the per-episode differences against RR + DVN at the same net and budget, with a bootstrap 95% interval ({} resamples). The nets: one general-recipe run per game; the weaker nets are the snapshots whose validation score is nearest {} of the validation cap, strong the kept net (the best validation).",
-            c.episodes, c.eval_seed, c.bootstrap, fractions
+            "Every planner plays the same {} episodes a cell (seeds from {}, hit cap {}). Budgets are multiples of greedy's work on the game's nets (`Ngreedy`: N times a greedy decision's frames and network evaluations, each evaluation charged the net's cost in frames); every frame a planner simulates and every network evaluation it makes is charged to that budget, which no decision exceeds, and `frames_used` and `net_evals` say what each planner really spent a decision. Real-time cells (`wall_` columns) charge everything a decision does, the network's forward passes included. `diff_vs_rr_dvn` is the mean of the per-episode differences against RR + DVN at the same net and budget, with a bootstrap 95% interval ({} resamples). The nets: one general-recipe run per game; the weaker nets are the snapshots whose validation score is nearest {} of the validation cap, strong the kept net (the best validation).",
+            c.episodes, c.eval_seed, c.hit_cap, c.bootstrap, fractions
         )],
         ..Outcome::no_claim(crate::rules::NONE, headline)
     })
