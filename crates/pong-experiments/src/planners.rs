@@ -140,7 +140,7 @@ pub fn config(scale: Scale, seed: u64) -> Config {
         // frames, a budget above; docs/experiments.md gives the counts), and 10 ms cells would
         // make the full run much longer.
         time_ms: scale.pick(vec![], vec![0.25], vec![0.25, 1.0]),
-        episodes: scale.pick(2, 3, 10),
+        episodes: scale.pick(2, 3, 50),
         eval_seed: EVAL_SEED + seed,
         train_seed: seed,
         hit_cap: 30,
