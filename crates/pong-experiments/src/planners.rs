@@ -457,14 +457,27 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     let csv = table_csv(&cells, c)?;
     let (headline, wins) = headlines(&cells, &budgets, c);
     facts.extend(wins);
-    let mut games = c.games.iter();
-    let first = games.next().map_or("small", |g| g.env.as_str());
-    let main = chart(&cells, &budgets, first);
-    for g in games {
-        let base = format!("planners-{}", g.env);
-        pong_run::plot::write_chart(&io.path(&base), &chart(&cells, &budgets, &g.env))?;
-        files.push(format!("{base}.svg"));
-        files.push(format!("{base}.png"));
+    // The report's chart: the first game's strong net; then every other game and strength.
+    let first = c.games.first().map_or("small", |g| g.env.as_str());
+    let main = chart(&cells, &budgets, first, "strong");
+    for g in &c.games {
+        let mut nets: Vec<&str> = Vec::new();
+        for x in cells.iter().filter(|x| x.env == g.env && x.net != "none") {
+            if !nets.contains(&x.net.as_str()) {
+                nets.push(&x.net);
+            }
+        }
+        for net in nets {
+            let base = match net {
+                "strong" if g.env == first => continue,
+                "strong" => format!("planners-{}", g.env),
+                _ => format!("planners-{}-{net}", g.env),
+            };
+            let drawn = chart(&cells, &budgets, &g.env, net);
+            pong_run::plot::write_chart(&io.path(&base), &drawn)?;
+            files.push(format!("{base}.svg"));
+            files.push(format!("{base}.png"));
+        }
     }
     let chart = main;
     let fractions = c
@@ -625,9 +638,10 @@ fn headlines(cells: &[Cell], budgets: &[Budget], c: &Config) -> (String, Vec<(St
 /// A chart line's (x, y) points.
 type Points = Vec<(f64, f64)>;
 
-/// Mean hits of `env` against the work spent a decision, one line per planner (the strong net
-/// where one is used; greedy, which does not search, as a flat line), log-scaled.
-fn chart(cells: &[Cell], budgets: &[Budget], env: &str) -> Chart {
+/// Mean hits of `env` against the work spent a decision, one line per planner (the planners
+/// with a network on `net`, those without beside them; greedy, which does not search, as a
+/// flat line), log-scaled.
+fn chart(cells: &[Cell], budgets: &[Budget], env: &str, net: &str) -> Chart {
     let multiples: Vec<u64> = budgets
         .iter()
         .filter_map(|b| match b {
@@ -635,7 +649,7 @@ fn chart(cells: &[Cell], budgets: &[Budget], env: &str) -> Chart {
             _ => None,
         })
         .collect();
-    let strong = |x: &Cell| x.net == "strong" || x.net == "none";
+    let on_net = |x: &Cell| x.net == net || x.net == "none";
     let mut planners: Vec<&str> = Vec::new();
     for x in cells.iter().filter(|x| x.env == env) {
         if !planners.contains(&x.planner.as_str()) {
@@ -646,7 +660,7 @@ fn chart(cells: &[Cell], budgets: &[Budget], env: &str) -> Chart {
     let point = |planner: &str, b: Budget| {
         cells
             .iter()
-            .find(|x| x.env == env && x.planner == planner && x.budget == b && strong(x))
+            .find(|x| x.env == env && x.planner == planner && x.budget == b && on_net(x))
             .map(|x| (x.report.work.mean.max(1.0), x.report.mean_hits))
     };
     // (colour, planner, points) of every planner but greedy.
@@ -679,7 +693,7 @@ fn chart(cells: &[Cell], budgets: &[Budget], env: &str) -> Chart {
         }
     }
     Chart {
-        title: format!("Planners at matched work on {env} (strong net)"),
+        title: format!("Planners at matched work on {env} ({net} net)"),
         x_label: "work spent a decision: frames + network evaluations at their cost (log scale)"
             .into(),
         y_label: "mean hits".into(),
