@@ -21,7 +21,7 @@ use crate::beyond::{eval_cells, train_all, train_seeds, EvalCell, Job, Trained, 
 use crate::common::env;
 use crate::common::{quoted, spent, Named, SPENT_COLUMNS};
 use crate::experiment::{Io, Outcome, Scale};
-use crate::stats::{bootstrap_mean_ci, mean};
+use crate::stats::{bootstrap_mean_ci, holm, mean, sign_flip_p};
 use pong_agents::learn::general::{GeneralConfig, Source};
 use pong_agents::Checkpoint;
 use pong_agents::{AgentConfig, ValueNet};
@@ -493,7 +493,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         extra_files: files,
         facts,
         notes: vec![format!(
-            "Every planner plays the same {} episodes a cell (seeds from {}, hit cap {}). Budgets are multiples of greedy's work on the game's nets (`Ngreedy`: N times a greedy decision's frames and network evaluations, each evaluation charged the net's cost in frames); every frame a planner simulates and every network evaluation it makes is charged to that budget, which no decision exceeds, and `frames_used` and `net_evals` say what each planner really spent a decision. Real-time cells (`wall_` columns) charge everything a decision does, the network's forward passes included. `diff_vs_rr_dvn` is the mean of the per-episode differences against RR + DVN at the same net and budget, with a bootstrap 95% interval ({} resamples). The nets: one general-recipe run per game; the weaker nets are the snapshots whose validation score is nearest {} of the validation cap, strong the kept net (the best validation).",
+            "Every planner plays the same {} episodes a cell (seeds from {}, hit cap {}). Budgets are multiples of greedy's work on the game's nets (`Ngreedy`: N times a greedy decision's frames and network evaluations, each evaluation charged the net's cost in frames); every frame a planner simulates and every network evaluation it makes is charged to that budget, which no decision exceeds, and `frames_used` and `net_evals` say what each planner really spent a decision. Real-time cells (`wall_` columns) charge everything a decision does, the network's forward passes included. `diff_vs_rr_dvn` is the mean of the per-episode differences against RR + DVN at the same net and budget, with a bootstrap 95% interval ({} resamples); `p_vs_rr_dvn` is its two-sided paired sign-flip permutation p-value and `p_holm` that p-value adjusted by Holm's method over every planner compared with RR + DVN on the same game, net and budget (significant at 5% when below 0.05). The nets: one general-recipe run per game; the weaker nets are the snapshots whose validation score is nearest {} of the validation cap, strong the kept net (the best validation).",
             c.episodes, c.eval_seed, c.hit_cap, c.bootstrap, fractions
         )],
         ..Outcome::no_claim(crate::rules::NONE, headline)
@@ -506,27 +506,67 @@ const REFERENCE: &str = "rollout-dvn:horizon=20";
 /// The CSV: one row per cell, with the paired difference against RR + DVN where it exists.
 fn table_csv(cells: &[Cell], c: &Config) -> anyhow::Result<String> {
     let mut s = format!(
-        "env,net,planner,budget,mean_hits,ci_lo,ci_hi,at_cap,{SPENT_COLUMNS},diff_vs_rr_dvn,diff_lo,diff_hi,wall_decisions_per_s\n",
+        "env,net,planner,budget,mean_hits,ci_lo,ci_hi,at_cap,{SPENT_COLUMNS},diff_vs_rr_dvn,diff_lo,diff_hi,p_vs_rr_dvn,p_holm,wall_decisions_per_s\n",
     );
+    // Each cell's per-episode differences against RR + DVN at the same net (the strong one for
+    // planners without a net) and budget, and the family of comparisons it belongs to.
+    let paired: Vec<Option<(Vec<f64>, String)>> = cells
+        .iter()
+        .map(|cell| {
+            let ref_net = if cell.net == "none" {
+                "strong"
+            } else {
+                cell.net.as_str()
+            };
+            let r = cells.iter().find(|r| {
+                r.env == cell.env
+                    && r.planner == REFERENCE
+                    && r.budget == cell.budget
+                    && r.net == ref_net
+            })?;
+            if cell.planner == REFERENCE || r.hits.len() != cell.hits.len() {
+                return None;
+            }
+            let d = cell.hits.iter().zip(&r.hits).map(|(a, b)| a - b).collect();
+            Some((
+                d,
+                format!("{} {ref_net} {}", cell.env, cell.budget.column()),
+            ))
+        })
+        .collect();
+    let p: Vec<Option<f64>> = paired
+        .iter()
+        .enumerate()
+        .map(|(i, x)| {
+            x.as_ref()
+                .map(|(d, _)| sign_flip_p(d, c.bootstrap, c.eval_seed ^ (i as u64) << 2))
+        })
+        .collect();
+    // Holm within each family: every planner against RR + DVN on one game, net and budget.
+    let mut p_holm: Vec<Option<f64>> = vec![None; cells.len()];
+    let mut families: Vec<&str> = Vec::new();
+    for (_, family) in paired.iter().flatten() {
+        if !families.contains(&family.as_str()) {
+            families.push(family);
+        }
+    }
+    for family in families {
+        let members: Vec<usize> = (0..cells.len())
+            .filter(|&i| paired[i].as_ref().is_some_and(|(_, f)| f == family))
+            .collect();
+        let ps: Vec<f64> = members.iter().filter_map(|&i| p[i]).collect();
+        for (&i, adjusted) in members.iter().zip(holm(&ps)) {
+            p_holm[i] = Some(adjusted);
+        }
+    }
     for (i, cell) in cells.iter().enumerate() {
         let (lo, hi) = bootstrap_mean_ci(&cell.hits, c.bootstrap, c.eval_seed ^ i as u64);
-        let reference = cells.iter().find(|r| {
-            r.env == cell.env
-                && r.planner == REFERENCE
-                && r.budget == cell.budget
-                && if cell.net == "none" {
-                    r.net == "strong"
-                } else {
-                    r.net == cell.net
-                }
-        });
-        let diff = match reference {
-            Some(r) if cell.planner != REFERENCE && r.hits.len() == cell.hits.len() => {
-                let d: Vec<f64> = cell.hits.iter().zip(&r.hits).map(|(a, b)| a - b).collect();
-                let (dlo, dhi) = bootstrap_mean_ci(&d, c.bootstrap, c.eval_seed ^ (i as u64) << 1);
-                format!("{:.3},{dlo:.3},{dhi:.3}", mean(&d))
+        let diff = match (&paired[i], p[i], p_holm[i]) {
+            (Some((d, _)), Some(p), Some(ph)) => {
+                let (dlo, dhi) = bootstrap_mean_ci(d, c.bootstrap, c.eval_seed ^ (i as u64) << 1);
+                format!("{:.3},{dlo:.3},{dhi:.3},{p:.4},{ph:.4}", mean(d))
             }
-            _ => ",,".into(),
+            _ => ",,,,".into(),
         };
         let budget = cell.budget.column();
         let wall = matches!(cell.budget, Budget::Ms(_));

@@ -101,6 +101,49 @@ pub fn bootstrap_diff_ci(a: &[f64], b: &[f64], reps: usize, seed: u64) -> (f64, 
     )
 }
 
+/// The two-sided p-value of a paired sign-flip permutation test that the differences `d` have
+/// mean 0: the share of `reps` random sign flips (from a generator seeded by `seed`) whose mean
+/// is at least as far from 0 as the observed one, counting the observed itself (so never 0).
+/// 1 for no differences or all of them 0.
+pub fn sign_flip_p(d: &[f64], reps: usize, seed: u64) -> f64 {
+    use rand::{Rng, SeedableRng};
+    let observed = mean(d).abs();
+    if d.is_empty() || d.iter().all(|&x| x == 0.0) {
+        return 1.0;
+    }
+    let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(seed);
+    let mut beyond = 1usize;
+    for _ in 0..reps {
+        let mut s = 0.0;
+        for &x in d {
+            s += if rng.next_u32() & 1 == 1 { x } else { -x };
+        }
+        // A relative tolerance, so that a flip summing to the observed mean counts.
+        if (s / d.len() as f64).abs() >= observed * (1.0 - 1e-12) {
+            beyond += 1;
+        }
+    }
+    beyond as f64 / (reps + 1) as f64
+}
+
+/// Holm's step-down adjustment of the p-values `ps` of one family of comparisons: the k-th
+/// smallest is multiplied by `m − k` (k from 0), kept at least the previous adjusted value, and
+/// capped at 1; returned in the order given. A comparison is significant at 5% when its
+/// adjusted p-value is below 0.05, which holds the chance of any false positive in the family
+/// to 5%.
+pub fn holm(ps: &[f64]) -> Vec<f64> {
+    let m = ps.len();
+    let mut order: Vec<usize> = (0..m).collect();
+    order.sort_by(|&a, &b| ps[a].total_cmp(&ps[b]));
+    let mut adjusted = vec![0.0; m];
+    let mut running = 0.0f64;
+    for (k, &i) in order.iter().enumerate() {
+        running = running.max((ps[i] * (m - k) as f64).min(1.0));
+        adjusted[i] = running;
+    }
+    adjusted
+}
+
 pub use pong_agents::io::fnv1a;
 
 /// Least-squares slope of `ys` against `0, 1, 2, …`.
@@ -122,6 +165,29 @@ pub fn slope(ys: &[f64]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Holm by hand: p = (0.01, 0.04, 0.03) with m = 3 → sorted 0.01·3 = 0.03, 0.03·2 = 0.06,
+    /// 0.04·1 = 0.04 → kept monotone 0.06; in the given order (0.03, 0.06, 0.06).
+    #[test]
+    fn holm_adjusts_by_hand() {
+        let a = holm(&[0.01, 0.04, 0.03]);
+        for (got, want) in a.iter().zip([0.03, 0.06, 0.06]) {
+            assert!((got - want).abs() < 1e-12, "{a:?}");
+        }
+        assert_eq!(holm(&[0.9, 0.8]), vec![1.0, 1.0]);
+    }
+
+    /// No differences: p = 1. Twelve equal positive differences: only the all-plus and
+    /// all-minus flips reach the mean, 2/4096 of them, so p ≈ 1/2048. Mixed signs of a null
+    /// effect: a large p.
+    #[test]
+    fn sign_flip_p_values() {
+        assert_eq!(sign_flip_p(&[0.0; 10], 2000, 1), 1.0);
+        let p = sign_flip_p(&[1.0; 12], 20_000, 1);
+        assert!(p < 0.002, "{p}");
+        let p = sign_flip_p(&[1.0, -1.0, 2.0, -2.0, 0.5, -0.5], 5000, 1);
+        assert!(p > 0.5, "{p}");
+    }
 
     #[test]
     fn summary_statistics_by_hand() {
