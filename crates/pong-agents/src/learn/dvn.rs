@@ -510,6 +510,8 @@ mod tests {
             (small_with(|c| c.replay = usize::MAX), "replay"),
             (small_with(|c| c.hidden = vec![0]), "hidden"),
             (small_with(|c| c.episodes = u64::MAX), "episodes"),
+            // Its training episodes would reach the validation seeds.
+            (small_with(|c| c.seed = crate::seeds::VALIDATION), "seed"),
         ];
         for (cfg, field) in bad {
             let e = cfg.validate().unwrap_err();

@@ -149,6 +149,10 @@ impl GeneralConfig {
     /// Checks every field before anything is built.
     pub fn validate(&self) -> Result<(), HyperparameterError> {
         check::count("frames", self.frames, MAX_FRAMES)?;
+        // Episode j of a run plays seed S + j, and a run has at most one episode a frame.
+        let last = crate::seeds::VALIDATION.saturating_sub(self.frames);
+        let why = "training episodes S, S + 1, … stay below the validation seeds at 2^40";
+        check::at_most("seed", self.seed, last, why)?;
         check::count("envs", self.envs as u64, 4096)?;
         check::positive("lr", self.lr as f64)?;
         check::unit("lr_end", self.lr_end as f64)?;

@@ -200,6 +200,11 @@ fn bad_settings_name_their_field() {
         (default_with(|c| c.gamma_unit = 1.5), "gamma_unit"),
         (default_with(|c| c.batch = 300_000), "batch"),
         (default_with(|c| c.envs = 0), "envs"),
+        // Its training episodes would reach the validation seeds.
+        (
+            default_with(|c| c.seed = crate::seeds::VALIDATION - 10),
+            "seed",
+        ),
     ] {
         assert_eq!(cfg.validate().unwrap_err().field, field);
     }
