@@ -434,16 +434,7 @@ impl Trainer for DvnTrainer {
         Ok(st)
     }
 
-    episodic_trainer!();
-
-    fn evals(&self) -> &[super::EvalPoint] {
-        &self.run.log.evals
-    }
-
-    /// Metrics, evaluations, final and best weights.
-    fn finish(self) -> TrainOutcome {
-        self.run.finish()
-    }
+    episodic_trainer!(evaluated);
 }
 
 /// Trains a DVN on `env` (its `hit_cap` replaced by `cfg.hit_cap`), acting with `actor`;

@@ -312,8 +312,21 @@ pub(crate) fn train_to_end<T: Trainer>(
 }
 
 /// The [`Trainer`] methods of a run counted in episodes: those of its [`EpisodeRun`]
-/// `self.run`, one episode per `self.train_episode()`.
+/// `self.run`, one episode per `self.train_episode()`; with `evaluated`, also its periodic
+/// greedy evaluations and its [`EpisodeRun::finish`] as the outcome.
 macro_rules! episodic_trainer {
+    (evaluated) => {
+        $crate::learn::trainer::episodic_trainer!();
+
+        fn evals(&self) -> &[$crate::learn::EvalPoint] {
+            &self.run.log.evals
+        }
+
+        /// Metrics, evaluations, final and best weights.
+        fn finish(self) -> $crate::learn::TrainOutcome {
+            self.run.finish()
+        }
+    };
     () => {
         fn step(&mut self) -> Option<$crate::learn::EpisodeMetrics> {
             Some(self.train_episode().clone())
