@@ -39,6 +39,26 @@ impl Greedy {
         rng: &mut impl Rng,
     ) -> usize {
         let n = game.n_actions();
+        let mut scores = [0.0f32; MAX_ACTIONS];
+        self.one_step(
+            game,
+            s,
+            |succ, out| v.values(game, succ, out),
+            &mut scores[..n],
+        );
+        argmax(&scores[..n], self.ties, rng)
+    }
+
+    /// Every action's one-step value `r(s,a) + γ·V(T(s,a))` into `out` (`V = 0` where
+    /// `T(s,a)` ends the episode), the successors valued together by `value(states, out)`.
+    pub fn one_step(
+        &mut self,
+        game: &Game,
+        s: &State,
+        value: impl FnOnce(&[State], &mut [f32]),
+        out: &mut [f32],
+    ) {
+        let n = game.n_actions();
         self.succ.clear();
         self.succ.resize(n, *s);
         let mut reward = [0.0f32; MAX_ACTIONS];
@@ -49,12 +69,10 @@ impl Greedy {
             alive[a] = (!st.terminated) as u8 as f32;
         }
         let mut values = [0.0f32; MAX_ACTIONS];
-        v.values(game, &self.succ, &mut values[..n]);
-        let mut scores = [0.0f32; MAX_ACTIONS];
+        value(&self.succ, &mut values[..n]);
         for a in 0..n {
-            scores[a] = reward[a] + self.gamma * alive[a] * values[a];
+            out[a] = reward[a] + self.gamma * alive[a] * values[a];
         }
-        argmax(&scores[..n], self.ties, rng)
     }
 }
 

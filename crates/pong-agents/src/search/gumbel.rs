@@ -35,6 +35,7 @@
 
 use super::rollout::{allowance, random_playout, LEAF_BATCH};
 use super::{Budget, Carry, Leaf, Meter, SimCost, DEFAULT_BUDGET, DEFAULT_GAMMA, DEFAULT_HORIZON};
+use crate::policy::Greedy;
 use pong_env::{Game, State, MAX_ACTIONS};
 use rand::RngExt;
 use rand_pcg::Pcg64Mcg;
@@ -355,6 +356,8 @@ pub struct GumbelAgent {
     carry: Carry,
     /// The root statistics of the last decision.
     pub root: RootStats,
+    /// The greedy prior's one-step values and their scratch.
+    prior: Greedy,
 }
 
 /// One decision's simulations by the agent: playouts with batched leaves.
@@ -446,12 +449,14 @@ impl Simulations for Playouts<'_> {
 impl GumbelAgent {
     /// `gumbel` with `Leaf::Zero`, `gumbel-dvn` with `Leaf::Dvn`.
     pub fn new(cfg: GumbelConfig, leaf: Leaf) -> Self {
+        let gamma = cfg.gamma.unwrap_or(DEFAULT_GAMMA);
         GumbelAgent {
-            gamma: cfg.gamma.unwrap_or(DEFAULT_GAMMA),
+            gamma,
             cfg,
             leaf,
             carry: Carry::default(),
             root: RootStats::new(0, [0.0; MAX_ACTIONS], 0.0),
+            prior: Greedy::new(gamma, crate::policy::Ties::First),
         }
     }
 
@@ -494,24 +499,18 @@ impl GumbelAgent {
         meter: &mut Meter,
     ) -> [f32; MAX_ACTIONS] {
         let n = game.n_actions();
-        let mut succ = [State::default(); MAX_ACTIONS];
-        let (mut reward, mut alive) = ([0.0f32; MAX_ACTIONS], [0.0f32; MAX_ACTIONS]);
-        for a in 0..n {
-            succ[a] = *root;
-            let st = game.step(&mut succ[a], a);
-            self.cfg.cost.pay();
-            reward[a] = st.reward as f32;
-            alive[a] = (!st.terminated) as u8 as f32;
-        }
+        let (leaf, cost) = (&mut self.leaf, self.cfg.cost);
+        let mut q = [0.0f32; MAX_ACTIONS];
+        let value = |succ: &[State], out: &mut [f32]| {
+            if leaf.evaluates() {
+                leaf.values(game, succ, out);
+            }
+        };
+        self.prior.one_step(game, root, value, &mut q[..n]);
+        (0..n).for_each(|_| cost.pay());
         meter.frames(n as u64);
-        let mut values = [0.0f32; MAX_ACTIONS];
         if self.leaf.evaluates() {
             meter.evals(n as u64, self.leaf_cost());
-            self.leaf.values(game, &succ[..n], &mut values[..n]);
-        }
-        let mut q = [0.0f32; MAX_ACTIONS];
-        for a in 0..n {
-            q[a] = reward[a] + self.gamma * alive[a] * values[a];
         }
         let lo = q[..n].iter().copied().fold(f32::INFINITY, f32::min);
         let hi = q[..n].iter().copied().fold(f32::NEG_INFINITY, f32::max);
