@@ -75,6 +75,10 @@ pub struct ReproduceArgs {
     /// Rerun experiments even when their outputs are complete and their config unchanged.
     #[arg(long)]
     pub force: bool,
+    /// Run nothing: recompute every verdict in the finished --out DIR from its CSVs by the rule
+    /// its record prints, and exit 1 if any differs from the record.
+    #[arg(long, conflicts_with_all = ["quick", "smoke", "only", "force"])]
+    pub verify: bool,
     /// Make the last line of stdout one JSON object.
     #[arg(long)]
     pub json: bool,

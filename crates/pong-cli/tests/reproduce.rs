@@ -179,6 +179,36 @@ fn smoke_run_writes_every_output_deterministically_and_resumes() {
     let exps = summary["experiments"].as_array().unwrap();
     assert_eq!(exps.len(), 1);
     assert_eq!(exps[0]["skipped"], false);
+
+    // Every verdict follows from the files beside it by the rule its record prints …
+    let dir = a.0.to_str().unwrap();
+    let ok = pongsearch(&["reproduce", "--verify", "--json", "--out", dir], "");
+    assert_eq!(ok.code, 0, "{}{}", ok.stdout, ok.stderr);
+    let v: Value = serde_json::from_str(ok.stdout.lines().last().unwrap()).unwrap();
+    assert!(v["recomputed"].as_u64().unwrap() >= 11, "{v}");
+    assert_eq!(v["differ"], serde_json::json!([]));
+    // … and a verdict whose data were changed afterwards is found out: fig. 4.3's episodes
+    // at 5 hits each are no longer "about one".
+    let csv = a.0.join("fig4.3.csv");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    let mut changed = format!("{}\n", lines.next().unwrap());
+    for l in lines {
+        let mut f: Vec<&str> = l.split(',').collect();
+        f[2] = "5";
+        changed += &format!("{}\n", f.join(","));
+    }
+    std::fs::write(&csv, changed).unwrap();
+    let bad = pongsearch(&["reproduce", "--verify", "--out", dir], "");
+    assert_eq!(bad.code, 1, "{}{}", bad.stdout, bad.stderr);
+    assert!(bad.stdout.contains("fig4.3") && bad.stderr.contains("fig4.3"));
+    // A directory that is not there is bad input.
+    let none = a.0.join("nowhere");
+    let missing = pongsearch(
+        &["reproduce", "--verify", "--out", none.to_str().unwrap()],
+        "",
+    );
+    assert_eq!(missing.code, 2, "{}", missing.stderr);
 }
 
 #[test]

@@ -1,7 +1,7 @@
 //! Pieces several experiments share: presets, evaluation with progress, budgets, verdict
 //! helpers.
 
-use crate::experiment::{Agreement, Io, Scale};
+use crate::experiment::{Io, Scale};
 use pong_agents::{evaluate, AgentConfig, Budget, DvnConfig, EvalReport};
 use pong_env::{EnvConfig, Game};
 use pong_run::Models;
@@ -137,15 +137,6 @@ pub fn scaled_dvn(scale: Scale, cfg: DvnConfig) -> DvnConfig {
     }
 }
 
-/// A verdict on two claims: both hold, one holds, neither.
-pub fn both(a: bool, b: bool) -> Agreement {
-    match (a, b) {
-        (true, true) => Agreement::Agrees,
-        (false, false) => Agreement::Differs,
-        _ => Agreement::Partly,
-    }
-}
-
 /// `mean ± err` with two decimals.
 pub fn pm(mean: f64, err: f64) -> String {
     format!("{mean:.2} ± {err:.2}")
@@ -178,13 +169,5 @@ mod tests {
         assert_eq!(quoted("say \"hi\""), "\"say \"\"hi\"\"\"");
         assert_eq!(quoted(""), "\"\"");
         assert_eq!(quoted("two\nlines"), "\"two\nlines\"");
-    }
-
-    #[test]
-    fn two_claim_verdicts() {
-        assert_eq!(both(true, true), Agreement::Agrees);
-        assert_eq!(both(true, false), Agreement::Partly);
-        assert_eq!(both(false, true), Agreement::Partly);
-        assert_eq!(both(false, false), Agreement::Differs);
     }
 }

@@ -1,7 +1,7 @@
 //! Training curves (thesis figures 4.1, 4.2, 4.5, 4.6, 4.9): a DVN trained once per seed,
 //! acting greedily or by search, its hits per episode and their moving average over seeds.
 
-use crate::common::{both, budget_named, scaled_dvn, Named};
+use crate::common::{budget_named, scaled_dvn, Named};
 use crate::experiment::{Agreement, Io, ModelRef, Outcome, Scale};
 use crate::stats::{bootstrap_mean_ci, mean, sd};
 use pong_agents::learn::EpisodeMetrics;
@@ -196,7 +196,7 @@ pub const FIG46: Curve = Curve::new(
     "large",
     "rollout-dvn:horizon=20,budget=5600frames,explore=thesis",
     [10, 30, 500],
-    crate::rules::FORGETTING,
+    crate::rules::OPTIMUM_FORGET_RECOVER,
 );
 /// Figure 4.9: MCTS + DVN, 60 iterations a move, on `small`, trained as the thesis did
 /// (§3.6.3): exploration moves by MCTS with c = 100 and visit counts, the others with c = √2
@@ -208,7 +208,7 @@ pub const FIG49: Curve = Curve {
         "small",
         "mcts-dvn:budget=60iters,explore=thesis",
         [15, 80, 400],
-        crate::rules::FORGETTING,
+        crate::rules::TREND_AND_FORGETTING,
     )
 };
 
@@ -427,7 +427,7 @@ pub fn curve_outcome(c: &CurveConfig, runs: &[SeedRun], files: Vec<String>) -> (
         extra_files: files,
         facts,
         agrees: Agreement::Agrees,
-        rule: crate::rules::by_id(&c.rule),
+        rule: crate::rules::by_id(&c.rule).unwrap_or(crate::rules::NONE),
         verdict: String::new(),
         notes: vec![format!(
             "Per-seed metrics (with wall time) and checkpoints: `models/{}-s<seed>/`.",
@@ -574,48 +574,28 @@ fn trained(c: &CurveConfig, io: &Io) -> anyhow::Result<Trained> {
     })
 }
 
-/// Figure 4.2's run: greedy on `large`, judged by [`crate::rules::STEADY_LIMITED`].
-pub fn fig4_2(c: &CurveConfig, io: &Io) -> anyhow::Result<Outcome> {
+/// Each seed's hits per episode.
+fn hits_per_seed(runs: &[SeedRun]) -> Vec<Vec<f64>> {
+    runs.iter()
+        .map(|r| r.metrics.iter().map(|m| m.hits as f64).collect())
+        .collect()
+}
+
+/// A curve experiment's seeds trained and judged by `judge` (from the runs and the env's hit
+/// cap); the verdict line starts with the curve's first and last 50 episodes.
+fn judged_curve(
+    c: &CurveConfig,
+    io: &Io,
+    judge: impl Fn(&[SeedRun], f64) -> anyhow::Result<crate::rules::Judged>,
+) -> anyhow::Result<Outcome> {
     let Trained {
-        runs: _,
+        runs,
         first,
         last,
         mut out,
         b,
     } = trained(c, io)?;
     let cap = crate::common::env(&c.env)?.hit_cap as f64;
-    let j = crate::rules::steady_limited(&b.ma, cap, c.seeds.first().copied().unwrap_or(0));
-    out.agrees = j.agrees;
-    out.rule = j.rule;
-    out.verdict = format!(
-        "mean hits {first:.2} in the first 50 episodes → {last:.2} in the last 50; {}",
-        j.detail
-    );
-    Ok(out)
-}
-
-/// A training curve in numbers: mean hits in the first and last 50 episodes, the peak of the
-/// mean moving average, every seed's moving average.
-pub struct Trend {
-    first: f64,
-    last: f64,
-    peak: f64,
-    /// Every seed's moving average.
-    mas: Vec<Vec<f64>>,
-}
-
-fn curve_trend_verdict(
-    c: &CurveConfig,
-    io: &Io,
-    judge: fn(Trend) -> (Agreement, String),
-) -> anyhow::Result<Outcome> {
-    let Trained {
-        runs: _,
-        first,
-        last,
-        mut out,
-        b,
-    } = trained(c, io)?;
     let peak = b.mean.iter().copied().fold(0.0, f64::max);
     let drop = mean(&b.ma.iter().map(|m| largest_drop(m)).collect::<Vec<_>>());
     out.facts.push((
@@ -626,107 +606,71 @@ fn curve_trend_verdict(
         "largest fall of a seed's moving average below its peak (mean over seeds)".into(),
         format!("{drop:.2} hits"),
     ));
-    let (agrees, verdict) = judge(Trend {
-        first,
-        last,
-        peak,
-        mas: b.ma,
-    });
-    out.agrees = agrees;
-    out.rule = crate::rules::by_id(&c.rule);
-    out.verdict = verdict;
+    let j = judge(&runs, cap)?;
+    let wall = mean(&runs.iter().map(|r| r.wall_s).collect::<Vec<_>>());
+    out.agrees = j.agrees;
+    out.rule = j.rule;
+    out.verdict = format!(
+        "mean hits {first:.2} in the first 50 episodes → {last:.2} in the last 50; {}; {wall:.0} s a run{}",
+        j.detail,
+        c.thesis_s
+            .map(|t| format!(" vs the thesis's {t:.0} s"))
+            .unwrap_or_default()
+    );
     Ok(out)
+}
+
+/// Figure 4.2's run: greedy on `large`, judged by [`crate::rules::STEADY_LIMITED`].
+pub fn fig4_2(c: &CurveConfig, io: &Io) -> anyhow::Result<Outcome> {
+    judged_curve(c, io, |runs, cap| {
+        Ok(crate::rules::steady_limited(&hits_per_seed(runs), cap))
+    })
 }
 
 /// Hits per episode from a `metrics.csv` (its `hits` column).
 fn hits_of(path: &std::path::Path) -> anyhow::Result<Vec<f64>> {
-    let text = std::fs::read_to_string(path)?;
-    let mut lines = text.lines();
-    let header = lines.next().unwrap_or_default();
-    let Some(col) = header.split(',').position(|h| h == "hits") else {
-        anyhow::bail!("{}: no hits column", path.display());
-    };
-    lines
-        .filter(|l| !l.is_empty())
-        .map(|l| {
-            l.split(',')
-                .nth(col)
-                .and_then(|v| v.parse::<f64>().ok())
-                .ok_or_else(|| anyhow::anyhow!("{}: bad row `{l}`", path.display()))
-        })
-        .collect()
+    crate::table::Table::read(path)?.floats("hits")
 }
 
 /// Figure 4.5's run: RR + DVN acting on `small`, judged by
 /// [`crate::rules::SEARCH_HELPS_TRAINING`] against fig. 4.1's seeds.
 pub fn fig4_5(c: &CurveConfig, io: &Io) -> anyhow::Result<Outcome> {
-    let Trained {
-        runs,
-        first,
-        last,
-        mut out,
-        b,
-    } = trained(c, io)?;
-    let with: Vec<Vec<f64>> = runs
-        .iter()
-        .map(|r| r.metrics.iter().map(|m| m.hits as f64).collect())
-        .collect();
-    let without = c
-        .baseline
-        .iter()
-        .map(|m| hits_of(&io.model_path(m)?))
-        .collect::<anyhow::Result<Vec<_>>>()?;
-    let j =
-        crate::rules::search_helps_training(&with, &without, c.seeds.first().copied().unwrap_or(0));
-    let peak = b.mean.iter().copied().fold(0.0, f64::max);
-    let wall = mean(&runs.iter().map(|r| r.wall_s).collect::<Vec<_>>());
-    out.agrees = j.agrees;
-    out.rule = j.rule;
-    out.verdict = format!(
-        "mean hits {first:.2} in the first 50 episodes → {last:.2} in the last 50 (peak moving average {peak:.2}); against fig. 4.1, {}; {wall:.0} s a run vs the thesis's 8800 s",
-        j.detail
-    );
-    Ok(out)
-}
-
-/// A curve judged on a first claim (`claim`, described by `said`) and on catastrophic
-/// forgetting by [`crate::rules::FORGETTING`]: agrees when both hold (forgetting in at least
-/// half of the seeds), differs when neither does.
-fn with_forgetting(t: Trend, claim: bool, said: &str) -> (Agreement, String) {
-    let j = crate::rules::forgetting(&t.mas);
-    let forgets = j.agrees == Agreement::Agrees;
-    (
-        both(claim, forgets),
-        format!(
-            "first/last 50 episodes {:.2} → {:.2} hits, moving average peaks at {:.2} ({said}); {}",
-            t.first, t.last, t.peak, j.detail
-        ),
-    )
-}
-
-/// Figure 4.6's run: RR + DVN acting on `large`.
-pub fn fig4_6(c: &CurveConfig, io: &Io) -> anyhow::Result<Outcome> {
-    curve_trend_verdict(c, io, |t| {
-        let optimal = t.peak >= 13.0;
-        let said = if optimal {
-            "near the optimum 15, as in the thesis"
-        } else {
-            "the thesis: near 15"
-        };
-        with_forgetting(t, optimal, said)
+    judged_curve(c, io, |runs, _| {
+        let without = c
+            .baseline
+            .iter()
+            .map(|m| hits_of(&io.model_path(m)?))
+            .collect::<anyhow::Result<Vec<_>>>()?;
+        Ok(crate::rules::search_helps_training(
+            &hits_per_seed(runs),
+            &without,
+        ))
     })
 }
 
-/// Figure 4.9's run: MCTS + DVN acting on `small`.
+/// Figure 4.6's run: RR + DVN acting on `large`, judged by
+/// [`crate::rules::OPTIMUM_FORGET_RECOVER`].
+pub fn fig4_6(c: &CurveConfig, io: &Io) -> anyhow::Result<Outcome> {
+    judged_curve(c, io, |runs, cap| {
+        Ok(crate::rules::optimum_forget_recover(
+            &hits_per_seed(runs),
+            cap,
+        ))
+    })
+}
+
+/// Figure 4.9's run: MCTS + DVN acting on `small`, judged by
+/// [`crate::rules::TREND_AND_FORGETTING`].
 pub fn fig4_9(c: &CurveConfig, io: &Io) -> anyhow::Result<Outcome> {
-    curve_trend_verdict(c, io, |t| {
-        let up = t.last > t.first;
-        let said = if up {
-            "trend upwards, as in the thesis"
-        } else {
-            "no upward trend"
-        };
-        with_forgetting(t, up, said)
+    judged_curve(c, io, |runs, _| {
+        let epsilon: Vec<f64> = runs
+            .first()
+            .map(|r| r.metrics.iter().map(|m| m.epsilon).collect())
+            .unwrap_or_default();
+        Ok(crate::rules::trend_and_forgetting(
+            &hits_per_seed(runs),
+            &epsilon,
+        ))
     })
 }
 

@@ -95,7 +95,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         .iter()
         .map(|r| r.metrics.iter().map(|m| m.hits as f64).collect())
         .collect();
-    let judged = crate::rules::learns(&hits, c.curve.seeds.first().copied().unwrap_or(0));
+    let judged = crate::rules::learns(&hits);
     out.agrees = judged.agrees;
     out.rule = judged.rule;
     let ma = format!(

@@ -189,6 +189,16 @@ fn train_variants(c: &Config, io: &Io, dvn: &ValueNet) -> anyhow::Result<Vec<Var
     Ok(variants)
 }
 
+/// " — degenerate: failed" for a net whose threshold flags no fail state among the test
+/// states (recall 0, or precision 0): whatever its AUC, it prunes nothing that is a fail state.
+fn degenerate(m: &Measured) -> &'static str {
+    if m.recall <= 0.0 || m.precision <= 0.0 {
+        " (degenerate: its threshold finds no fail state, failed)"
+    } else {
+        ""
+    }
+}
+
 /// Per search agent: its spec, its hits per episode pruned by the faithful F and unpruned.
 type PrunedHits = Vec<(String, Vec<f64>, Vec<f64>)>;
 
@@ -247,6 +257,17 @@ fn search_with_pruning(
         faithful.push((format!("`{a}`"), hits[1].clone(), hits[0].clone()));
     }
     write_text(&io.path("fnet-search.csv"), &search)?;
+    crate::table::write_episodes(
+        io,
+        "fnet-episodes.csv",
+        &["agent", "arm"],
+        faithful.iter().flat_map(|(a, pruned, plain)| {
+            [
+                (vec![a.clone(), "pruned".to_string()], &pruned[..]),
+                (vec![a.clone(), "unpruned".to_string()], &plain[..]),
+            ]
+        }),
+    )?;
     Ok((facts, faithful))
 }
 
@@ -392,7 +413,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     }
     let (search_facts, faithful) = search_with_pruning(c, io, &dvn_path, &variants)?;
     facts.extend(search_facts);
-    let judged = crate::rules::no_impact(&faithful, c.seed);
+    let judged = crate::rules::no_impact(&faithful);
     pong_run::plot::write_chart(&io.path("fnet-pr"), &pr_chart(&variants))?;
 
     // Pruning pays? RR + DVN on the slow racket with the improved F of the slow racket.
@@ -417,6 +438,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     let (fa, im) = (&variants[0].m, &variants[1].m);
     let mut extra_files: Vec<String> = [
         "fnet-search.csv",
+        "fnet-episodes.csv",
         "fnet-pruning.csv",
         "fnet-pruning.svg",
         "fnet-pruning.png",
@@ -434,12 +456,14 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         agrees: judged.agrees,
         rule: judged.rule,
         verdict: format!(
-            "faithful F pruning RR's playouts on small: {}. The faithful F: AUC {:.4}, precision {:.2} at its threshold; with the balls' landing points as inputs and hindsight labels (ours): AUC {:.4}, precision {:.2}; pruning pays on the slow racket (ours): {}",
+            "faithful F pruning RR's playouts on small: {}. The faithful F: AUC {:.4}, precision {:.2} at its threshold{}; with the balls' landing points as inputs and hindsight labels (ours): AUC {:.4}, precision {:.2}{}; pruning pays on the slow racket (ours): {}",
             judged.detail,
             fa.auc,
             fa.precision,
+            degenerate(fa),
             im.auc,
             im.precision,
+            degenerate(im),
             if pays { "yes" } else { "no" }
         ),
         notes: vec![

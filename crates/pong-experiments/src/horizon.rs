@@ -117,12 +117,23 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         .map(|(&horizon, [rr, dvn])| crate::rules::HorizonPoint { horizon, rr, dvn })
         .collect();
     let judged = crate::rules::dvn_shortens_horizon(&points, c.seed);
+    let episodes_file = crate::table::write_episodes(
+        io,
+        "fig4.7-episodes.csv",
+        &["horizon", "agent"],
+        points.iter().flat_map(|p| {
+            [
+                (vec![p.horizon.to_string(), "rollout".into()], p.rr),
+                (vec![p.horizon.to_string(), "rollout-dvn".into()], p.dvn),
+            ]
+        }),
+    )?;
     let low: Vec<usize> = (0..hs.len()).filter(|&i| hs[i] <= 10).collect();
     let gain = mean(&low.iter().map(|&i| dv[i].1 - rr[i].1).collect::<Vec<_>>());
     Ok(Outcome {
         csv: Some(csv),
         chart: Some(chart),
-        extra_files: vec![],
+        extra_files: vec![episodes_file],
         facts: vec![
             ("episodes a point".into(), n.to_string()),
             (

@@ -28,6 +28,8 @@ mod runner;
 pub mod stats;
 mod stress;
 mod stress_frames;
+mod table;
+pub mod verify;
 
 pub use experiment::{Agreement, Experiment, Scale};
 pub use record::Record;

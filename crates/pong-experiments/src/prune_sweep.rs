@@ -163,9 +163,26 @@ pub fn run(s: &Sweep, io: &Io) -> anyhow::Result<(Vec<(String, String)>, bool)> 
             log_x: true,
         },
     )?;
+    // One family of comparisons, every mode at every budget: Holm-adjusted two-sided p-values
+    // of the paired differences (normal, d / se), so that trying more modes and budgets does
+    // not make "pays somewhere" likelier by chance.
+    let z_p = |d: f64, se: f64| {
+        use statrs::distribution::{ContinuousCDF, Normal};
+        match (se > 0.0, Normal::new(0.0, 1.0)) {
+            (true, Ok(n)) => 2.0 * (1.0 - n.cdf((d / se).abs())),
+            _ => 1.0,
+        }
+    };
+    let family: Vec<f64> = paired
+        .iter()
+        .skip(1)
+        .flat_map(|m| m.iter().map(|&(_, d, se)| z_p(d, se)))
+        .collect();
+    let adjusted = crate::stats::holm(&family);
     let mut facts = Vec::new();
     let mut pays = false;
     for (k, mode) in s.modes.iter().enumerate().skip(1) {
+        let holm_p = &adjusted[(k - 1) * s.budgets.len()..k * s.budgets.len()];
         // Frames for the same hits, at the budgets where pruning is significantly ahead (on a
         // flat stretch of the unpruned curve, noise alone would pass for a saving).
         let ahead_pts: Vec<(f64, f64)> = points[k]
@@ -177,12 +194,14 @@ pub fn run(s: &Sweep, io: &Io) -> anyhow::Result<(Vec<(String, String)>, bool)> 
         let saving = frames_saved(&points[0], &ahead_pts);
         let better: Vec<String> = paired[k]
             .iter()
-            .filter(|&&(_, d, se)| d > 0.5 && d > 2.0 * se)
-            .map(|(b, d, se)| format!("{b} frames: +{d:.2} ± {se:.2}"))
+            .zip(holm_p)
+            .filter(|&(&(_, d, _), &p)| d > 0.5 && p < 0.05)
+            .map(|((b, d, se), p)| format!("{b} frames: +{d:.2} ± {se:.2} (Holm p {p:.3})"))
             .collect();
         let worse = paired[k]
             .iter()
-            .filter(|&&(_, d, se)| d < -0.5 && -d > 2.0 * se)
+            .zip(holm_p)
+            .filter(|&(&(_, d, _), &p)| d < -0.5 && p < 0.05)
             .count();
         let ahead = paired[k].iter().filter(|&&(_, d, _)| d > 0.0).count();
         let this = !better.is_empty() && worse == 0;
@@ -190,9 +209,10 @@ pub fn run(s: &Sweep, io: &Io) -> anyhow::Result<(Vec<(String, String)>, bool)> 
         facts.push((
             format!("pruning pays? slow racket, `{}`, improved F", pruning(mode.prune)),
             format!(
-                "{}: more hits than without pruning at {ahead} of {} budgets (paired over the same seeds); by > 0.5 and > 2 standard errors at {}; as much fewer at {worse}; {}; {n_prune} episodes a point (`fnet-pruning.csv`)",
+                "{}: more hits than without pruning at {ahead} of {} budgets (paired over the same seeds); by > 0.5 hits with a Holm-adjusted p < 0.05 (over all {} mode × budget comparisons) at {}; as much fewer at {worse}; {}; {n_prune} episodes a point (`fnet-pruning.csv`)",
                 if this { "yes" } else { "no" },
                 s.budgets.len(),
+                family.len(),
                 if better.is_empty() { "none".to_string() } else { better.join(", ") },
                 match saving {
                     Some((f, h)) => format!(

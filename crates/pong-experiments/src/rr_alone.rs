@@ -61,6 +61,10 @@ pub fn config_against_small(scale: Scale, seed: u64) -> Config {
     }
 }
 
+/// Where a run with a reference (fig. 4.4, the only one) writes the reference's hits per
+/// episode, for the verdict check.
+pub const REFERENCE_FILE: &str = "fig4.4-reference.csv";
+
 /// Hits per episode of `c`'s agent on its env.
 fn play(c: &Config, io: &Io) -> anyhow::Result<pong_agents::EvalReport> {
     let game = Game::new(env(&c.env)?)?;
@@ -119,6 +123,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
             format!("{:.0}", r.sim_frames_per_decision),
         ),
     ];
+    let mut extra_files = vec![];
     let judged = match &c.reference {
         None => crate::rules::flat_about_one(&hits, c.seed),
         Some(reference) => {
@@ -131,13 +136,19 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
                 ),
                 pm(mean(&ref_hits), se(&ref_hits)),
             ));
+            extra_files.push(crate::table::write_episodes(
+                io,
+                REFERENCE_FILE,
+                &["run"],
+                [(vec!["reference".to_string()], &ref_hits[..])],
+            )?);
             crate::rules::similar_average(&hits, &ref_hits, c.seed)
         }
     };
     Ok(Outcome {
         csv: Some(csv),
         chart: Some(chart),
-        extra_files: vec![],
+        extra_files,
         facts,
         agrees: judged.agrees,
         rule: judged.rule,

@@ -188,11 +188,7 @@ fn run_one(
         agrees: out.agrees,
         verdict: out.verdict,
         rule: out.rule.id.to_string(),
-        rule_statistic: if out.rule.claim.is_empty() {
-            out.rule.statistic.to_string()
-        } else {
-            format!("{} — {}", out.rule.claim, out.rule.statistic)
-        },
+        rule_statistic: out.rule.text(),
         notes: out.notes,
         wall_s: pretrain_s.unwrap_or(0.0) + t0.elapsed().as_secs_f64(),
         revision: revision.to_string(),

@@ -49,6 +49,57 @@ pub fn ci95(xs: &[f64]) -> f64 {
     }
 }
 
+/// The Student-t 95% interval of the mean of `xs`: mean ± t(0.975, n − 1) · se, valid for
+/// small samples of roughly normal values (the seed-level comparisons, n = 3–10). `(x, x)` for
+/// a single value, `(NaN, NaN)` for none.
+pub fn t_interval(xs: &[f64]) -> (f64, f64) {
+    match xs.len() {
+        0 => (f64::NAN, f64::NAN),
+        _ => (mean(xs) - ci95(xs), mean(xs) + ci95(xs)),
+    }
+}
+
+/// The exact two-sided sign test of the differences `d`: the binomial probability, under
+/// "positive and negative equally likely", of a split at least as uneven as the observed one
+/// among the non-zero differences (1 when there are none).
+pub fn sign_test_p(d: &[f64]) -> f64 {
+    let plus = d.iter().filter(|&&x| x > 0.0).count();
+    let n = plus + d.iter().filter(|&&x| x < 0.0).count();
+    if n == 0 {
+        return 1.0;
+    }
+    let k = plus.min(n - plus);
+    // P(X ≤ k) for X ~ Binomial(n, 1/2), doubled and capped at 1.
+    let mut term = 0.5f64.powi(n as i32);
+    let mut tail = 0.0;
+    for i in 0..=k {
+        tail += term;
+        term *= (n - i) as f64 / (i + 1) as f64;
+    }
+    (2.0 * tail).min(1.0)
+}
+
+/// The smallest true difference a paired comparison with these differences detects with 80%
+/// power at two-sided 5%: (t(0.975, n − 1) + z(0.8)) · se. It tells how small an effect "no
+/// effect shown" can rule out.
+pub fn detectable_80(d: &[f64]) -> f64 {
+    if d.len() < 2 {
+        return f64::INFINITY;
+    }
+    (t975(d.len() - 1) + 0.841_621) * se(d)
+}
+
+/// A number for printed text: integers without a decimal point, others with up to 3 decimals
+/// (1 → "1", 0.5 → "0.5", 87.5 → "87.5").
+pub fn trim(v: f64) -> String {
+    let s = format!("{v:.3}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
 /// The mean of one resample of `xs` (with replacement, `xs.len()` draws from `rng`).
 fn resampled_mean(xs: &[f64], rng: &mut impl rand::Rng) -> f64 {
     let n = xs.len();
@@ -252,6 +303,30 @@ mod tests {
         assert!(((hi - lo) / 2.0 - 0.197).abs() < 0.03, "{lo} {hi}");
         assert_eq!(bootstrap_diff_ci(&[2.0; 5], &[1.0; 7], 100, 1), (1.0, 1.0));
         assert!(bootstrap_diff_ci(&[], &[1.0], 100, 1).0.is_nan());
+    }
+
+    /// The issue's numbers for fig. 4.5 against fig. 4.1 (episodes to MA50 ≥ 10, seed for
+    /// seed): −2, −8, −60, −15, −5. scipy.stats.t.interval(0.95, 4, loc=-18, scale=10.7191)
+    /// = (−47.76, 11.76); scipy.stats.binomtest(0, 5).pvalue = 0.0625.
+    #[test]
+    fn small_sample_interval_and_sign_test_by_hand() {
+        let d = [-2.0, -8.0, -60.0, -15.0, -5.0];
+        let (lo, hi) = t_interval(&d);
+        assert!(
+            (lo + 47.76).abs() < 0.01 && (hi - 11.76).abs() < 0.01,
+            "{lo} {hi}"
+        );
+        assert!((sign_test_p(&d) - 0.0625).abs() < 1e-12);
+        // binomtest(2, 10).pvalue = 0.109375; zeros do not count.
+        let mixed = [
+            1.0, 1.0, -1.0, -1.0, -1.0, -1.0, -1.0, -1.0, -1.0, -1.0, 0.0,
+        ];
+        assert!((sign_test_p(&mixed) - 0.109375).abs() < 1e-12);
+        assert_eq!(sign_test_p(&[0.0, 0.0]), 1.0);
+        assert_eq!(sign_test_p(&[1.0, -1.0]), 1.0);
+        assert_eq!(t_interval(&[2.0]), (2.0, 2.0));
+        // (2.776 + 0.8416) · se: se of d is 10.7191.
+        assert!((detectable_80(&d) - 3.6176 * 10.7191).abs() < 0.01);
     }
 
     #[test]

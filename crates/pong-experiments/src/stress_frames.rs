@@ -273,6 +273,27 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     others.push(("greedy DVN".into(), vec![greedy_hits; budgets.len()]));
     let labels: Vec<String> = budgets.iter().map(|ms| format!("{ms} ms")).collect();
     let judged = crate::rules::best_at_every_budget(&labels, &target, &others, c.seed);
+    // Every line's hits per episode and budget, with its part in the rule.
+    let role = |i: usize| match i {
+        i if i == n_rr => "target",
+        i if i < 2 * n_rr => "other",
+        _ => "not judged",
+    };
+    let mut rows: Vec<(Vec<String>, &[f64])> = Vec::new();
+    for (i, (name, hits)) in per_episode.iter().enumerate() {
+        for (label, h) in labels.iter().zip(hits) {
+            rows.push((vec![label.clone(), name.clone(), role(i).into()], h));
+        }
+    }
+    let greedy_line = &others[others.len() - 1];
+    for (label, h) in labels.iter().zip(&greedy_line.1) {
+        rows.push((
+            vec![label.clone(), greedy_line.0.clone(), "other".into()],
+            h,
+        ));
+    }
+    let episodes_file =
+        crate::table::write_episodes(io, "fig4.8-episodes.csv", &["budget", "line", "role"], rows)?;
     let agrees = judged.agrees;
     let mut facts = vec![
         ("episodes a point".into(), n.to_string()),
@@ -306,7 +327,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     Ok(Outcome {
         csv: Some(csv),
         chart: Some(chart),
-        extra_files: vec![],
+        extra_files: vec![episodes_file],
         facts,
         agrees,
         rule: judged.rule,

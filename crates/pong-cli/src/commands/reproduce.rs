@@ -10,6 +10,9 @@ use std::path::PathBuf;
 const MAX_SEED: u64 = 1 << 62;
 
 pub fn run(args: ReproduceArgs) -> anyhow::Result<()> {
+    if args.verify {
+        return verify(&args);
+    }
     let scale = if args.smoke {
         Scale::Smoke
     } else if args.quick {
@@ -49,4 +52,53 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<()> {
         println!("{}", serde_json::to_string(&summary)?);
     }
     Ok(())
+}
+
+/// `reproduce --verify --out DIR`: one line an experiment, exit 1 if a verdict differs.
+fn verify(args: &ReproduceArgs) -> anyhow::Result<()> {
+    let dir = PathBuf::from(&args.out);
+    if !dir.is_dir() {
+        return Err(bad(format!("--out {}: no such directory", dir.display())));
+    }
+    let checks = pong_experiments::verify::verify(&dir).map_err(|e| bad(format!("{e:#}")))?;
+    for c in &checks {
+        if !args.json {
+            println!("{:<20} {:<21} {}", c.id, c.status, c.message);
+        }
+    }
+    let failed: Vec<&str> = checks
+        .iter()
+        .filter(|c| c.failed())
+        .map(|c| c.id.as_str())
+        .collect();
+    let recomputed = checks
+        .iter()
+        .filter(|c| c.status != "not judged by a rule")
+        .count();
+    if args.json {
+        println!(
+            "{}",
+            serde_json::json!({"checks": checks, "recomputed": recomputed, "differ": failed})
+        );
+    } else {
+        println!(
+            "{recomputed} verdicts recomputed from {}: {} differ{}",
+            dir.display(),
+            failed.len(),
+            if failed.is_empty() {
+                String::new()
+            } else {
+                format!(" ({})", failed.join(", "))
+            }
+        );
+    }
+    if failed.is_empty() {
+        Ok(())
+    } else {
+        Err(anyhow::anyhow!(
+            "{} verdicts do not follow from their data: {}",
+            failed.len(),
+            failed.join(", ")
+        ))
+    }
 }

@@ -2,37 +2,65 @@
 //! (fig. 4.1) and the hyperparameter search (appendix A).
 
 use super::{Agreement, Judged, Rule};
-use crate::stats::{bootstrap_mean_ci, mean};
+use crate::stats::{mean, t_interval, trim};
+
+/// A seed has learnt when its last 50 episodes average this many hits more than its first 50.
+const GAIN: f64 = 1.0;
+/// Episodes at each end of the run whose hits are compared.
+const ENDS: usize = 50;
+/// A "fierce miss": an episode with at most this many hits …
+const FIERCE: f64 = 2.0;
+/// … among the last this many episodes.
+const FIERCE_LAST: usize = 100;
 
 /// Fig. 4.1's claim.
 pub const LEARNS: Rule = Rule {
     id: "learns",
     claim: "fig. 4.1 \"illustrates how the training evolves with the number of episodes for DVN with the greedy one step search\" (thesis §4.1): the DVN learns on the small field, with fierce misses left in its curve",
-    statistic: "per seed: mean hits of the last 50 episodes − of the first 50; (a) every seed gains ≥ 1 hit; (b) the bootstrap 95% CI of the seeds' mean gain lies above 1 hit; (c) fierce misses remain: at least half of the seeds have an episode with ≤ 2 hits among their last 100. Agrees: all three; partly: (a) or (b) holds but not all three; differs: neither (a) nor (b)",
+    statistic: || {
+        format!(
+            "per seed: mean hits of the last {ENDS} episodes − of the first {ENDS}; (a) every seed gains ≥ {} hit; (b) the Student-t 95% interval of the seeds' mean gain lies above {} hit; (c) fierce misses remain: at least half of the seeds have an episode with ≤ {} hits among their last {FIERCE_LAST}. Agrees: all three; partly: (a) or (b) holds but not all three; differs: neither (a) nor (b)",
+            trim(GAIN),
+            trim(GAIN),
+            trim(FIERCE)
+        )
+    },
 };
+
+/// The best cell the thesis names: learning rate, batch, hidden neurons.
+const WINNER: (f32, usize, usize) = (0.001, 500, 64);
 
 /// Appendix A's claim.
 pub const HYPERPARAMETERS: Rule = Rule {
     id: "hyperparameters",
     claim: "\"the number of hidden neurons has the largest influence on the learning; in all figures, the accumulated hits is increased with increased number of hidden neurons. The batch size, on the other hand, can be seen to have a smaller impact. A clear winning candidate … a learning rate of 0.001, batch size of 500 and 64 hidden neurons\" (thesis appendix A)",
-    statistic: "total hits of one training run per cell; (a) the spread of the marginal means over hidden sizes exceeds that over batch sizes; (b) in every (lr, batch) line the largest hidden size collects more hits than the smallest; (c) the best cell is lr 0.001, batch 500, 64 hidden. One seed per cell, as in the thesis: no interval. Agrees: all three; partly: one or two; differs: none",
+    statistic: || {
+        format!(
+            "total hits of one training run per cell; (a) the spread of the marginal means over hidden sizes exceeds that over batch sizes; (b) in every (lr, batch) line the largest hidden size collects more hits than the smallest; (c) the best cell is lr {}, batch {}, {} hidden. One seed per cell, as in the thesis: no interval. Agrees: all three; partly: one or two; differs: none",
+            WINNER.0, WINNER.1, WINNER.2
+        )
+    },
 };
 
 /// [`LEARNS`]: each seed's hits per episode.
-pub fn learns(seeds: &[Vec<f64>], seed: u64) -> Judged {
+pub fn learns(seeds: &[Vec<f64>]) -> Judged {
     let gains: Vec<f64> = seeds
         .iter()
         .map(|h| {
-            let k = h.len().min(50);
+            let k = h.len().min(ENDS);
             mean(&h[h.len() - k..]) - mean(&h[..k])
         })
         .collect();
-    let every = !gains.is_empty() && gains.iter().all(|&g| g >= 1.0);
-    let (lo, hi) = bootstrap_mean_ci(&gains, 2000, seed);
-    let clear = lo > 1.0;
+    let every = !gains.is_empty() && gains.iter().all(|&g| g >= GAIN);
+    let (lo, hi) = t_interval(&gains);
+    let clear = lo > GAIN;
     let fierce = seeds
         .iter()
-        .filter(|h| h[h.len().saturating_sub(100)..].iter().any(|&x| x <= 2.0))
+        .filter(|h| {
+            h[h.len().saturating_sub(FIERCE_LAST)..]
+                .iter()
+                .any(|&x| x <= FIERCE)
+        })
         .count();
     let misses = !seeds.is_empty() && 2 * fierce >= seeds.len();
     let agrees = match (every, clear, misses) {
@@ -44,14 +72,17 @@ pub fn learns(seeds: &[Vec<f64>], seed: u64) -> Judged {
         rule: LEARNS,
         agrees,
         detail: format!(
-            "gain last 50 − first 50 per seed {}: mean {:+.2} [{lo:.2}, {hi:.2}]; fierce misses in the last 100 episodes of {fierce} of {} seeds",
+            "gain last {ENDS} − first {ENDS} per seed {} ({}): mean {:+.2} [{lo:.2}, {hi:.2}] ({}); fierce misses in the last {FIERCE_LAST} episodes of {fierce} of {} seeds ({})",
             gains
                 .iter()
                 .map(|g| format!("{g:+.2}"))
                 .collect::<Vec<_>>()
                 .join(", "),
+            super::yes(every),
             mean(&gains),
-            seeds.len()
+            super::yes(clear),
+            seeds.len(),
+            super::yes(misses)
         ),
     }
 }
@@ -97,7 +128,7 @@ pub fn hyperparameters(cells: &[Cell]) -> Judged {
         })
         .count();
     let best = cells.iter().max_by(|a, b| a.3.total_cmp(&b.3));
-    let winner = best.is_some_and(|b| b.0 == 0.001 && b.1 == 500 && b.2 == 64);
+    let winner = best.is_some_and(|b| (b.0, b.1, b.2) == WINNER);
     let checks = [
         s_hidden > s_batch,
         !lines.is_empty() && rising == lines.len(),
@@ -144,19 +175,33 @@ mod tests {
             with_misses(ramp(1.0, 12.0, 400)),
             ramp(0.0, 14.0, 400),
         ];
-        assert_eq!(learns(&good, 1).agrees, Agreement::Agrees);
+        assert_eq!(learns(&good).agrees, Agreement::Agrees);
         // Learning but never missing: partly.
         let clean = vec![ramp(0.0, 13.0, 400), ramp(1.0, 12.0, 400)];
-        assert_eq!(learns(&clean, 1).agrees, Agreement::Partly);
+        assert_eq!(learns(&clean).agrees, Agreement::Partly);
         // One seed of five never learns: (a) fails, (b) still holds.
         let mut one_flat = good.clone();
         one_flat.push(good[0].clone());
         one_flat.push(vec![1.0; 400]);
-        let j = learns(&one_flat, 1);
+        let j = learns(&one_flat);
         assert_eq!(j.agrees, Agreement::Partly, "{}", j.detail);
+        // Every seed gains a hit, but too unevenly over three seeds for the interval: (b)
+        // fails alone.
+        let uneven = vec![
+            with_misses(ramp(0.0, 2.0, 400)),
+            with_misses(ramp(0.0, 2.4, 400)),
+            with_misses(ramp(0.0, 10.0, 400)),
+        ];
+        let j = learns(&uneven);
+        assert_eq!(j.agrees, Agreement::Partly, "{}", j.detail);
+        assert!(
+            j.detail.contains("(yes): mean") && j.detail.contains("] (no)"),
+            "{}",
+            j.detail
+        );
         // Flat curves: differs.
         let flat = vec![vec![1.0; 400], ramp(1.0, 1.4, 400)];
-        assert_eq!(learns(&flat, 1).agrees, Agreement::Differs);
+        assert_eq!(learns(&flat).agrees, Agreement::Differs);
     }
 
     #[test]

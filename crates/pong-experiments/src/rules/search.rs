@@ -1,39 +1,86 @@
 //! Rules for the search experiments: random rollouts alone (figs. 4.3, 4.4), the DVN's gain
 //! over the horizon (fig. 4.7) and the fail-state network's impact (thesis §4.7).
 
-use super::{Agreement, Judged, Rule};
-use crate::stats::{bootstrap_diff_ci, bootstrap_mean_ci, mean};
+use super::{of_checks, yes, Agreement, Judged, Rule};
+use crate::stats::{bootstrap_diff_ci, bootstrap_mean_ci, detectable_80, mean, t_interval, trim};
 
 /// How far two averages of hits per episode may be apart and still count as "the same": half a
-/// hit, which is half of the thesis's "about 1 hit".
+/// hit, which is half of the thesis's "about 1 hit". Also the equivalence margin of "no
+/// impact" and how far ahead another line may be while the claimed best still counts as best.
 const SAME: f64 = 0.5;
+/// Fig. 4.3's level: "about 1" hit.
+const ONE: f64 = 1.0;
+/// Fig. 4.7's "roughly optimal": a mean of at least this many hits (of the cap of 15) …
+const NEAR_CAP: f64 = 14.0;
+/// … the DVN's gain tested at the smallest horizon ≥ this one …
+const EARLY_D: u32 = 3;
+/// … RR + DVN near the cap by this horizon ("around 10", within a factor 1.5) …
+const DVN_BY: u32 = 15;
+/// … and RR alone first near the cap inside this range of horizons ("around 30").
+const RR_AROUND: (u32, u32) = (20, 45);
 
 /// Fig. 4.3's claim.
 pub const FLAT_ABOUT_ONE: Rule = Rule {
     id: "flat-about-one",
     claim: "\"It is clear from the flat averaging curve in figure 4.3 that no learning is present\" (thesis §4.2) and \"the average number of hits fluctuates around 1\" (§5)",
-    statistic: "hits per episode; flat: the bootstrap 95% CI of (mean of the second half − mean of the first half) lies inside ±0.5 hits; about one: the bootstrap 95% CI of the mean lies inside [0.5, 1.5]. Agrees: both; partly: one; differs: neither",
+    statistic: || {
+        format!(
+            "hits per episode; flat: the bootstrap 95% interval of (mean of the second half − mean of the first half) lies inside ±{} hits; about one: the bootstrap 95% interval of the mean lies inside [{}, {}]. Agrees: both; partly: one; differs: neither",
+            trim(SAME),
+            trim(ONE - SAME),
+            trim(ONE + SAME)
+        )
+    },
 };
 
 /// Fig. 4.4's claim, against fig. 4.3.
 pub const SIMILAR_AVERAGE: Rule = Rule {
     id: "similar-average",
     claim: "\"a search horizon of 20 is required in order to get a similar average as in figure 4.3\" (thesis §4.2, fig. 4.4)",
-    statistic: "bootstrap 95% CI of mean hits per episode, fig. 4.4 − fig. 4.3 (independent episodes). Agrees: inside ±0.5 hits (shown similar); partly: contains 0 but reaches past ±0.5 (no difference shown, similarity not shown either); differs: excludes 0 and is not inside ±0.5",
+    statistic: || {
+        format!(
+            "bootstrap 95% interval of mean hits per episode, fig. 4.4 − fig. 4.3 (independent episodes). Agrees: inside ±{s} hits (shown similar); partly: contains 0 but reaches past ±{s} (no difference shown, similarity not shown either); differs: excludes 0 and is not inside ±{s}",
+            s = trim(SAME)
+        )
+    },
 };
 
 /// Fig. 4.7's claim.
 pub const DVN_SHORTENS_HORIZON: Rule = Rule {
     id: "dvn-shortens-horizon",
     claim: "\"a great improvement already at a search depth of three when combining the DVN with the Random rollout search. At a search depth of around 10 the performance is roughly optimal\"; RR alone: \"optimal performance is achieved already at a search depth of around 30\" (thesis §5, fig. 4.7)",
-    statistic: "same episodes for both lines; (a) at the smallest horizon ≥ 3 the bootstrap 95% CI of the paired per-episode difference RR + DVN − RR lies above 0; (b) RR + DVN first reaches a mean of ≥ 14 of 15 hits at a horizon ≤ 15; (c) RR alone first does at a horizon in [20, 45] (\"around 30\" within a factor 1.5). Agrees: all three; partly: one or two; differs: none",
+    statistic: || {
+        format!(
+            "same episodes for both lines; (a) at the smallest horizon ≥ {EARLY_D} the bootstrap 95% interval of the paired per-episode difference RR + DVN − RR lies above 0; (b) RR + DVN first reaches a mean of ≥ {} hits at a horizon ≤ {DVN_BY}; (c) RR alone first does at a horizon in [{}, {}] (\"around 30\" within a factor 1.5). Agrees: all three; partly: one or two; differs: none",
+            trim(NEAR_CAP),
+            RR_AROUND.0,
+            RR_AROUND.1
+        )
+    },
 };
 
 /// Thesis §4.7's claim on the faithful fail-state network.
 pub const NO_IMPACT: Rule = Rule {
     id: "no-impact",
     claim: "\"The implementation of the F-Network was not very successful, or at least not successful enough to make an impact\" (thesis §4.7)",
-    statistic: "for each search agent, the paired per-episode hit difference (pruned by the faithful F − unpruned, same episodes) with a bootstrap 95% CI; pruning has an impact with an agent when the CI lies above 0. Agrees: impact with no agent; partly: with fewer than half of them; differs: with half or more",
+    statistic: || {
+        format!(
+            "for each search agent, the paired per-episode hit difference (pruned by the faithful F − unpruned, same episodes) with a Student-t 95% interval, and the smallest difference it detects with 80% power; an impact when the interval excludes 0, either way (a significant harm is an impact); no impact shown when it lies inside the equivalence margin ±{} hits. Agrees: no impact shown with every agent; partly: no impact with any agent, but not shown for every one (too few episodes to tell); differs: an impact with any agent",
+            trim(SAME)
+        )
+    },
+};
+
+/// Fig. 4.8's claim.
+pub const BEST_AT_EVERY_BUDGET: Rule = Rule {
+    id: "best-at-every-budget",
+    claim: "\"DVN + RR at D = 20 best at every budget\" (thesis §4.3, fig. 4.8)",
+    statistic: || {
+        format!(
+            "at each budget, the paired per-episode differences (other − DVN + RR D = 20) of every other line and of the greedy DVN, with a bootstrap 95% interval; DVN + RR D = 20 holds at a budget when no line is ahead by more than {} hits on average and no interval lies above 0. Agrees: holds at every budget; partly: at half of them or more; differs: fewer",
+            trim(SAME)
+        )
+    },
 };
 
 /// [`FLAT_ABOUT_ONE`] on hits per episode in play order.
@@ -42,7 +89,7 @@ pub fn flat_about_one(hits: &[f64], seed: u64) -> Judged {
     let (d_lo, d_hi) = bootstrap_diff_ci(b, a, 2000, seed);
     let flat = d_lo >= -SAME && d_hi <= SAME;
     let (lo, hi) = bootstrap_mean_ci(hits, 2000, seed ^ 1);
-    let about_one = lo >= 1.0 - SAME && hi <= 1.0 + SAME;
+    let about_one = lo >= ONE - SAME && hi <= ONE + SAME;
     Judged {
         rule: FLAT_ABOUT_ONE,
         agrees: super::of_two(flat, about_one),
@@ -90,40 +137,38 @@ pub struct HorizonPoint<'a> {
 
 /// [`DVN_SHORTENS_HORIZON`] over horizons in increasing order.
 pub fn dvn_shortens_horizon(points: &[HorizonPoint], seed: u64) -> Judged {
-    let at3 = points.iter().find(|p| p.horizon >= 3);
+    let at3 = points.iter().find(|p| p.horizon >= EARLY_D);
     let gain = at3.map(|p| {
         let d: Vec<f64> = p.dvn.iter().zip(p.rr).map(|(a, b)| a - b).collect();
         (p.horizon, mean(&d), bootstrap_mean_ci(&d, 2000, seed))
     });
     let early = gain.is_some_and(|(_, _, (lo, _))| lo > 0.0);
     let first = |pick: &dyn Fn(&HorizonPoint) -> f64| {
-        points.iter().find(|p| pick(p) >= 14.0).map(|p| p.horizon)
+        points
+            .iter()
+            .find(|p| pick(p) >= NEAR_CAP)
+            .map(|p| p.horizon)
     };
     let d_dvn = first(&|p| mean(p.dvn));
     let d_rr = first(&|p| mean(p.rr));
     let checks = [
         early,
-        d_dvn.is_some_and(|d| d <= 15),
-        d_rr.is_some_and(|d| (20..=45).contains(&d)),
+        d_dvn.is_some_and(|d| d <= DVN_BY),
+        d_rr.is_some_and(|d| (RR_AROUND.0..=RR_AROUND.1).contains(&d)),
     ];
-    let held = checks.iter().filter(|&&c| c).count();
     let show = |d: Option<u32>| d.map_or("never".to_string(), |d| d.to_string());
-    let yes = |c: bool| if c { "yes" } else { "no" };
     Judged {
         rule: DVN_SHORTENS_HORIZON,
-        agrees: match held {
-            3 => Agreement::Agrees,
-            0 => Agreement::Differs,
-            _ => Agreement::Partly,
-        },
+        agrees: of_checks(&checks),
         detail: format!(
-            "{} ({}); first D with ≥ 14 hits: RR + DVN {} ({}), RR {} ({})",
+            "{} ({}); first D with ≥ {} hits: RR + DVN {} ({}), RR {} ({})",
             match gain {
                 Some((h, m, (lo, hi))) =>
                     format!("gain of the DVN at D = {h} {m:+.2} [{lo:.2}, {hi:.2}]"),
-                None => "no horizon ≥ 3".to_string(),
+                None => format!("no horizon ≥ {EARLY_D}"),
             },
             yes(checks[0]),
+            trim(NEAR_CAP),
             show(d_dvn),
             yes(checks[1]),
             show(d_rr),
@@ -133,32 +178,93 @@ pub fn dvn_shortens_horizon(points: &[HorizonPoint], seed: u64) -> Judged {
 }
 
 /// [`NO_IMPACT`]: per agent, its name and the per-episode hits pruned and unpruned (paired).
-pub fn no_impact(agents: &[(String, Vec<f64>, Vec<f64>)], seed: u64) -> Judged {
-    let mut helped = Vec::new();
+pub fn no_impact(agents: &[(String, Vec<f64>, Vec<f64>)]) -> Judged {
+    let (mut impact, mut shown) = (0, 0);
     let mut cells = Vec::new();
-    for (k, (name, pruned, plain)) in agents.iter().enumerate() {
+    for (name, pruned, plain) in agents {
         let d: Vec<f64> = pruned.iter().zip(plain).map(|(a, b)| a - b).collect();
-        let (lo, hi) = bootstrap_mean_ci(&d, 2000, seed ^ k as u64);
-        if lo > 0.0 {
-            helped.push(name.clone());
-        }
-        cells.push(format!("{name} {:+.2} [{lo:.2}, {hi:.2}]", mean(&d)));
+        let (lo, hi) = t_interval(&d);
+        let word = if lo > 0.0 {
+            impact += 1;
+            "helps"
+        } else if hi < 0.0 {
+            impact += 1;
+            "harms"
+        } else if lo >= -SAME && hi <= SAME {
+            shown += 1;
+            "no impact shown"
+        } else {
+            "undecided"
+        };
+        cells.push(format!(
+            "{name} {:+.2} [{lo:.2}, {hi:.2}] over {} episodes, detects ±{:.2} ({word})",
+            mean(&d),
+            d.len(),
+            detectable_80(&d)
+        ));
     }
     let n = agents.len();
-    let agrees = if helped.is_empty() {
-        Agreement::Agrees
-    } else if 2 * helped.len() < n {
-        Agreement::Partly
-    } else {
+    let agrees = if impact > 0 {
         Agreement::Differs
+    } else if n > 0 && shown == n {
+        Agreement::Agrees
+    } else {
+        Agreement::Partly
     };
     Judged {
         rule: NO_IMPACT,
         agrees,
         detail: format!(
-            "pruned − unpruned hits: {}; an impact with {} of {n}",
-            cells.join("; "),
-            helped.len()
+            "pruned − unpruned hits: {}; an impact with {impact} of {n}, no impact shown with {shown} of {n}",
+            cells.join("; ")
+        ),
+    }
+}
+
+/// [`BEST_AT_EVERY_BUDGET`]: `target[b]` are the claimed best line's hits per episode at
+/// budget `b`, `others` every other line's (name, hits per episode at each budget), episodes
+/// paired.
+pub fn best_at_every_budget(
+    budgets: &[String],
+    target: &[Vec<f64>],
+    others: &[(String, Vec<Vec<f64>>)],
+    seed: u64,
+) -> Judged {
+    let mut held = 0;
+    let mut beaten = Vec::new();
+    for (b, label) in budgets.iter().enumerate() {
+        let mut by: Vec<String> = Vec::new();
+        for (name, hits) in others {
+            let d: Vec<f64> = hits[b].iter().zip(&target[b]).map(|(o, t)| o - t).collect();
+            let (lo, hi) = bootstrap_mean_ci(&d, 2000, seed ^ b as u64);
+            if lo > 0.0 || mean(&d) > SAME {
+                by.push(format!("{name} +{:.2} [{lo:.2}, {hi:.2}]", mean(&d)));
+            }
+        }
+        if by.is_empty() {
+            held += 1;
+        } else {
+            beaten.push(format!("{label}: {}", by.join(", ")));
+        }
+    }
+    let n = budgets.len();
+    let agrees = if n > 0 && held == n {
+        Agreement::Agrees
+    } else if n > 0 && 2 * held >= n {
+        Agreement::Partly
+    } else {
+        Agreement::Differs
+    };
+    Judged {
+        rule: BEST_AT_EVERY_BUDGET,
+        agrees,
+        detail: format!(
+            "not beaten at {held} of {n} budgets{}",
+            if beaten.is_empty() {
+                String::new()
+            } else {
+                format!("; beaten at {}", beaten.join("; "))
+            }
         ),
     }
 }
@@ -257,26 +363,81 @@ mod tests {
     }
 
     #[test]
-    fn no_impact_counts_agents_that_pruning_helps() {
-        let base = eps(&[3.0, 4.0, 5.0], 30);
-        let plus2: Vec<f64> = base.iter().map(|x| x + 2.0).collect();
-        let noise: Vec<f64> = base
+    fn no_impact_needs_equivalence_and_counts_harm_as_impact() {
+        let base = eps(&[3.0, 4.0, 5.0], 200);
+        let shift = |by: f64| -> Vec<f64> { base.iter().map(|x| x + by).collect() };
+        // ±0.2 by turns over 200 episodes: inside ±0.5, no impact shown.
+        let tiny: Vec<f64> = base
             .iter()
             .enumerate()
-            .map(|(i, x)| x + if i % 2 == 0 { 1.0 } else { -1.0 })
+            .map(|(i, x)| x + if i % 2 == 0 { 0.2 } else { -0.2 })
             .collect();
-        let same = ("a".to_string(), noise.clone(), base.clone());
-        let helps = ("b".to_string(), plus2, base.clone());
-        assert_eq!(
-            no_impact(&[same.clone(), same.clone()], 1).agrees,
-            Agreement::Agrees
-        );
-        assert_eq!(
-            no_impact(&[same.clone(), same.clone(), helps.clone()], 1).agrees,
-            Agreement::Partly
-        );
-        let j = no_impact(&[same, helps.clone(), helps], 1);
+        let same = ("a".to_string(), tiny, base.clone());
+        let j = no_impact(&[same.clone(), same.clone()]);
+        assert_eq!(j.agrees, Agreement::Agrees, "{}", j.detail);
+        // ±3 by turns over 10 episodes: no difference shown, no equivalence either.
+        let wide: Vec<f64> = (0..10)
+            .map(|i| 4.0 + if i % 2 == 0 { 3.0 } else { -3.0 })
+            .collect();
+        let undecided = ("b".to_string(), wide, vec![4.0; 10]);
+        let j = no_impact(&[same.clone(), undecided]);
+        assert_eq!(j.agrees, Agreement::Partly, "{}", j.detail);
+        assert!(j.detail.contains("(undecided)"), "{}", j.detail);
+        // A significant harm is an impact, as a gain is.
+        let harm = ("c".to_string(), shift(-2.0), base.clone());
+        let j = no_impact(&[same.clone(), harm]);
         assert_eq!(j.agrees, Agreement::Differs, "{}", j.detail);
-        assert!(j.detail.ends_with("an impact with 2 of 3"), "{}", j.detail);
+        assert!(j.detail.contains("(harms)"), "{}", j.detail);
+        let helps = ("d".to_string(), shift(2.0), base.clone());
+        let j = no_impact(&[same, helps]);
+        assert_eq!(j.agrees, Agreement::Differs, "{}", j.detail);
+        assert!(j
+            .detail
+            .ends_with("an impact with 1 of 2, no impact shown with 1 of 2"));
+    }
+
+    /// The printed margin is the computed one. Ten differences of ±x by turns have mean 0
+    /// and a t interval of ±2.262 · x/3: inside ±0.5 for x = 0.6 (±0.452), not for x = 0.75
+    /// (±0.565).
+    #[test]
+    fn no_impact_margin_is_the_printed_one() {
+        assert!(NO_IMPACT.statistic().contains("±0.5 hits"));
+        let by = |x: f64| -> (String, Vec<f64>, Vec<f64>) {
+            let d: Vec<f64> = (0..10).map(|i| if i % 2 == 0 { x } else { -x }).collect();
+            ("x".to_string(), d, vec![0.0; 10])
+        };
+        assert_eq!(no_impact(&[by(0.6)]).agrees, Agreement::Agrees);
+        assert_eq!(no_impact(&[by(0.75)]).agrees, Agreement::Partly);
+    }
+
+    #[test]
+    fn best_at_every_budget_needs_no_line_significantly_above() {
+        let budgets: Vec<String> = ["1 ms", "2 ms", "4 ms"].map(String::from).to_vec();
+        let eps = |v: f64| -> Vec<f64> { (0..15).map(|i| v + (i % 3) as f64).collect() };
+        let target = vec![eps(5.0), eps(8.0), eps(12.0)];
+        let level = vec![("RR".to_string(), vec![eps(5.0), eps(7.0), eps(11.0)])];
+        let j = best_at_every_budget(&budgets, &target, &level, 1);
+        assert_eq!(j.agrees, Agreement::Agrees, "{}", j.detail);
+        // Greedy far ahead at the smallest budget: beaten once of three.
+        let greedy_early = vec![("greedy".to_string(), vec![eps(9.0), eps(8.0), eps(8.0)])];
+        let j = best_at_every_budget(&budgets, &target, &greedy_early, 1);
+        assert_eq!(j.agrees, Agreement::Partly, "{}", j.detail);
+        assert!(j.detail.contains("1 ms: greedy"), "{}", j.detail);
+        // Ahead by more than half a hit on average at one budget, though not significantly.
+        // Differences of +3 and −2 by turns: a mean of +0.67, its interval across 0.
+        let swing: Vec<f64> = (0..15)
+            .map(|i| 6.0 + if i % 2 == 0 { 3.0 } else { -2.0 })
+            .collect();
+        let slightly = vec![("RR".to_string(), vec![swing, eps(7.0), eps(11.0)])];
+        let flat = vec![vec![6.0; 15], eps(8.0), eps(12.0)];
+        let j = best_at_every_budget(&budgets, &flat, &slightly, 1);
+        assert_eq!(j.agrees, Agreement::Partly, "{}", j.detail);
+        assert!(j.detail.contains("RR +0.67 [-"), "{}", j.detail);
+        // Beaten everywhere.
+        let ahead = vec![("RR".to_string(), vec![eps(7.0), eps(10.0), eps(14.0)])];
+        assert_eq!(
+            best_at_every_budget(&budgets, &target, &ahead, 1).agrees,
+            Agreement::Differs
+        );
     }
 }
