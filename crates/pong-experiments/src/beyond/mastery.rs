@@ -12,8 +12,9 @@ use pong_env::Game;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 
-/// What must hold, each for every training seed (None: not asked).
+/// What must hold, each for every training seed (None: not asked), as `targets.toml` gives it.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Target {
     /// Greedy mean hits of the kept net, at least.
     pub kept_greedy: Option<f64>,
@@ -64,8 +65,6 @@ pub struct Mastery {
     pub search: &'static [&'static str],
     /// Episodes per search agent and training seed in the full run (quick: 2).
     pub search_episodes: u64,
-    /// The target.
-    pub target: fn() -> Target,
 }
 
 /// The search agents every mastery experiment tries at 1 ms a decision.
@@ -82,11 +81,6 @@ pub const SMALL: Mastery = Mastery {
     seeds: [1, 1, 5],
     search: &[],
     search_episodes: 0,
-    target: || Target {
-        kept_greedy: Some(15.0),
-        last_greedy: Some(14.5),
-        ..Target::default()
-    },
 };
 /// `large`: the thesis's "limited" field, mastered by every seed. Greedy play alone is asked;
 /// no search is played: an episode to the cap is so long here that search at 1 ms a decision
@@ -98,11 +92,6 @@ pub const LARGE: Mastery = Mastery {
     seeds: [1, 1, 3],
     search: &[],
     search_episodes: 0,
-    target: || Target {
-        kept_greedy: Some(14.5),
-        kept_at_cap: Some(0.95),
-        ..Target::default()
-    },
 };
 /// `double`: two rackets, one ball, nine joint actions.
 pub const DOUBLE: Mastery = Mastery {
@@ -114,11 +103,6 @@ pub const DOUBLE: Mastery = Mastery {
     // 30 per agent and seed (180 in all, ~4 500 decisions each): the mean, not a share of
     // 100 episodes, is asked.
     search_episodes: 30,
-    target: || Target {
-        kept_greedy: Some(14.5),
-        search_mean: Some(14.9),
-        ..Target::default()
-    },
 };
 /// `double-2ball`: two rackets, two balls.
 pub const DOUBLE_2BALL: Mastery = Mastery {
@@ -129,10 +113,6 @@ pub const DOUBLE_2BALL: Mastery = Mastery {
     search: SEARCH_1MS,
     // The target is a share of 100 episodes.
     search_episodes: 100,
-    target: || Target {
-        search_at_cap: Some(0.9),
-        ..Target::default()
-    },
 };
 
 impl Mastery {
@@ -177,7 +157,7 @@ impl Mastery {
                 })
                 .collect(),
             search_episodes: scale.pick(2, 2, self.search_episodes),
-            target: (self.target)(),
+            target: super::targets::of_game(self.env),
         }
     }
 }
@@ -242,6 +222,45 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
             });
         }
     }
+    // The search part of a target, tried without any net: where plain search meets it too,
+    // that part shows nothing the net adds.
+    let asks_search = c.target.search_mean.is_some() || c.target.search_at_cap.is_some();
+    let mut plain_meets = Vec::new();
+    for Named { label, .. } in c.search.iter().filter(|_| asks_search) {
+        let plain = Named::new(&label.replacen("-dvn:", ":", 1));
+        if plain.agent.uses_net() {
+            continue;
+        }
+        let report = eval_with(
+            io,
+            &game,
+            &plain.agent,
+            None,
+            c.search_episodes,
+            c.eval_seed,
+        )?;
+        let meets = c
+            .target
+            .search_mean
+            .is_none_or(|t| report.mean_hits >= t - 1e-9)
+            && c.target
+                .search_at_cap
+                .is_none_or(|t| report.at_cap >= t - 1e-9);
+        if meets {
+            plain_meets.push(format!(
+                "`{}` {:.2} hits, {} at the cap",
+                plain.label,
+                report.mean_hits,
+                pct(report.at_cap)
+            ));
+        }
+        rows.push(Row {
+            seed: 0,
+            net: "none",
+            agent: plain.label,
+            report,
+        });
+    }
     let (met, misses) = judge(&c.target, &runs, &rows);
     let mut csv = String::from(
         "seed,net,agent,episodes,mean_hits,ci95,at_cap,sim_frames_per_decision,wall_decisions_per_s\n",
@@ -294,11 +313,17 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         "General recipe on {}: greedy validation while training",
         c.env
     );
-    let verdict = if met {
+    let mut verdict = if met {
         format!("target met ({})", describe(&c.target))
     } else {
         format!("target missed: {}", misses.join("; "))
     };
+    if !plain_meets.is_empty() {
+        verdict += &format!(
+            "; the search part is met by plain search without a net too ({}), so it does not show what the net adds",
+            plain_meets.join(", ")
+        );
+    }
     Ok(Outcome {
         csv: Some(csv),
         chart: Some(validation_chart(&title, &per_seed(&runs))),
@@ -380,7 +405,7 @@ fn judge(t: &Target, runs: &[Trained], rows: &[Row]) -> (bool, Vec<String>) {
         );
         let best_cap = rows
             .iter()
-            .filter(|x| x.seed == r.seed && x.agent != "greedy")
+            .filter(|x| x.seed == r.seed && x.net == "kept" && x.agent != "greedy")
             .map(|x| x.report.at_cap)
             .fold(None, |m: Option<f64>, v| Some(m.map_or(v, |m| m.max(v))));
         check("best search at cap", best_cap, t.search_at_cap);

@@ -1,0 +1,78 @@
+//! The targets of the `beyond.*` experiments, read from `crates/pong-experiments/targets.toml`
+//! (compiled in): one file, committed before the runs that test it, so that its last commit
+//! can be named beside every result it judges.
+
+use super::mastery::Target;
+use serde::{Deserialize, Serialize};
+
+/// The file, as committed.
+pub const TEXT: &str = include_str!("../../targets.toml");
+
+/// Its path in the repository, for the report.
+pub const PATH: &str = "crates/pong-experiments/targets.toml";
+
+/// `beyond.family`'s target and held-out configs.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FamilyTarget {
+    /// Held-out configs are `family.sample(held_out_config_seed + S + i)`.
+    pub held_out_config_seed: u64,
+    /// Greedy mean hits at least the oracle's on the same configs and episodes minus this …
+    pub greedy_gap: f64,
+    /// … or the best search agent's at least the oracle's minus this.
+    pub search_gap: f64,
+}
+
+/// Every target in the file.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Targets {
+    /// `beyond.small`.
+    pub small: Target,
+    /// `beyond.large`.
+    pub large: Target,
+    /// `beyond.double`.
+    pub double: Target,
+    /// `beyond.double-2ball`.
+    #[serde(rename = "double-2ball")]
+    pub double_2ball: Target,
+    /// `beyond.family`.
+    pub family: FamilyTarget,
+}
+
+/// The committed targets. The file is part of the build and a test parses it, so a malformed
+/// edit fails the test suite before any run reads it.
+pub fn targets() -> Targets {
+    // Only an edit of the committed file can fail here, and the tests catch it first.
+    toml::from_str(TEXT).unwrap_or_else(|e| panic!("{PATH}: {e}"))
+}
+
+/// The game's target (`small`, `large`, `double`, `double-2ball`).
+pub fn of_game(env: &str) -> Target {
+    let t = targets();
+    match env {
+        "small" => t.small,
+        "large" => t.large,
+        "double" => t.double,
+        "double-2ball" => t.double_2ball,
+        _ => Target::default(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_committed_targets_parse() {
+        let t = targets();
+        assert!(t.small.kept_greedy.is_some());
+        assert!(t.double_2ball.search_at_cap.is_some());
+        assert!(t.family.greedy_gap > 0.0);
+        // The held-out configs are drawn apart from the tuning configs (2^50 + S + i).
+        assert!(
+            t.family.held_out_config_seed >= super::super::family::TUNING_CONFIG_SEED + (1 << 40)
+        );
+        assert!(toml::from_str::<Targets>("[small]\nkept_greedy = 1\n").is_err());
+    }
+}
