@@ -36,10 +36,14 @@ pub struct Record {
     pub notes: Vec<String>,
     /// Wall-clock seconds.
     pub wall_s: f64,
-    /// The git revision it ran at.
+    /// The git revision it ran at (`+dirty` with local changes).
     pub revision: String,
-    /// The command line.
+    /// The command line, whole and shell-quoted.
     pub command: String,
+    /// The machine it ran on and the rustc that built the binary (empty in records written
+    /// before machines were recorded).
+    #[serde(default)]
+    pub machine: pong_run::Machine,
 }
 
 impl Record {

@@ -6,17 +6,13 @@ use pong_run::files::write_text;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-/// The CPU's model name (Linux), else the architecture.
-fn cpu() -> String {
-    std::fs::read_to_string("/proc/cpuinfo")
-        .ok()
-        .and_then(|t| {
-            t.lines()
-                .find(|l| l.starts_with("model name"))
-                .and_then(|l| l.split(':').nth(1))
-                .map(|s| s.trim().to_string())
-        })
-        .unwrap_or_else(|| std::env::consts::ARCH.to_string())
+/// `s`, or `unknown` when a record predates the field.
+fn or_unknown(s: &str) -> &str {
+    if s.is_empty() {
+        "unknown"
+    } else {
+        s
+    }
 }
 
 fn verdict_word(a: Agreement) -> &'static str {
@@ -63,8 +59,8 @@ pub fn write(
         wall_s,
     };
     let mut md = String::new();
-    let mixed = header(&mut md, &run, &records)?;
-    summary(&mut md, &all, &records, mixed)?;
+    header(&mut md, &run, &records)?;
+    summary(&mut md, &all, &records)?;
     for (exp, (id, rec)) in all.iter().zip(&records) {
         if let Some(r) = rec {
             section(&mut md, *exp, id, r)?;
@@ -75,9 +71,8 @@ pub fn write(
     Ok(path)
 }
 
-/// The title, the introduction and the table of how the report was made; returns whether the
-/// experiments ran at more than one revision.
-fn header(md: &mut String, run: &Invocation, records: &[Entry]) -> anyhow::Result<bool> {
+/// The title, the introduction and the table of how the report was made.
+fn header(md: &mut String, run: &Invocation, records: &[Entry]) -> anyhow::Result<()> {
     let Invocation {
         scale,
         seed,
@@ -111,11 +106,11 @@ fn header(md: &mut String, run: &Invocation, records: &[Entry]) -> anyhow::Resul
     match revisions.as_slice() {
         [one] if *one == revision => writeln!(
             md,
-            "| git revision | `{revision}` (every experiment below ran at it) |"
+            "| git revision | `{revision}` (every experiment below ran at it; the summary names each row's) |"
         )?,
         [one] => writeln!(
             md,
-            "| git revision | every experiment below ran at `{one}` (this invocation: `{revision}`) |"
+            "| git revision | every experiment below ran at `{one}` (this invocation: `{revision}`; the summary names each row's) |"
         )?,
         _ => writeln!(
             md,
@@ -130,10 +125,8 @@ fn header(md: &mut String, run: &Invocation, records: &[Entry]) -> anyhow::Resul
     }
     writeln!(
         md,
-        "| machine | {} ({} threads), {} |",
-        cpu(),
-        std::thread::available_parallelism().map_or(1, |n| n.get()),
-        std::env::consts::OS
+        "| machine | this invocation: {} (each experiment's own machine is in the summary and its section) |",
+        pong_run::machine().long()
     )?;
     let total: f64 = records
         .iter()
@@ -149,49 +142,39 @@ fn header(md: &mut String, run: &Invocation, records: &[Entry]) -> anyhow::Resul
         md,
         "| budgets | simulated frames or MCTS iterations (10 ms of the thesis's Python ≈ 5 600 frames), so reruns with the same seed give the same CSVs apart from wall-time columns |\n"
     )?;
-    Ok(revisions.len() > 1)
+    Ok(())
 }
 
-/// The summary table: one row an experiment, with a revision column when they differ.
+/// The summary table: one row an experiment, each with the revision and machine it ran at.
 fn summary(
     md: &mut String,
     all: &[&'static dyn Experiment],
     records: &[Entry],
-    mixed: bool,
 ) -> anyhow::Result<()> {
     writeln!(md, "## Summary\n")?;
-    let (rev_head, rev_sep) = if mixed {
-        (" revision |", "---|")
-    } else {
-        ("", "")
-    };
     writeln!(
         md,
-        "| id | thesis | ours | verdict | rule | wall s |{rev_head}"
+        "| id | thesis | ours | verdict | rule | wall s | revision | machine |"
     )?;
-    writeln!(md, "|---|---|---|---|---|---|{rev_sep}")?;
+    writeln!(md, "|---|---|---|---|---|---|---|---|")?;
     for (exp, (id, rec)) in all.iter().zip(records) {
         match rec {
             Some(r) => writeln!(
                 md,
-                "| [{id}](#{anchor}) | {} | {} | {} | {} | {:.0} |{}",
+                "| [{id}](#{anchor}) | {} | {} | {} | {} | {:.0} | `{}` | {} |",
                 exp.thesis(),
                 r.verdict,
                 verdict_word(r.agrees),
                 if r.rule.is_empty() { "ad hoc" } else { &r.rule },
                 r.wall_s,
-                if mixed {
-                    format!(" `{}` |", r.revision)
-                } else {
-                    String::new()
-                },
+                r.revision,
+                r.machine.short(),
                 anchor = id.to_lowercase().replace('.', "")
             )?,
             None => writeln!(
                 md,
-                "| {id} | {} | not run yet (`reproduce --only {id}`) | | | |{}",
+                "| {id} | {} | not run yet (`reproduce --only {id}`) | | | | | |",
                 exp.thesis(),
-                if mixed { " |" } else { "" }
             )?,
         }
     }
@@ -217,11 +200,17 @@ fn section(md: &mut String, exp: &dyn Experiment, id: &str, r: &Record) -> anyho
             writeln!(md, "- Networks and files read: {}", named.join(", "))?;
         }
     }
+    writeln!(md, "- Wall time {:.1} s", r.wall_s)?;
+    writeln!(md, "- Command: `{}`", r.command)?;
+    writeln!(md, "- Revision: `{}`", r.revision)?;
     writeln!(
         md,
-        "- Wall time {:.1} s (revision `{}`)\n",
-        r.wall_s, r.revision
+        "- Machine: {}, {}/{}",
+        r.machine.short(),
+        or_unknown(&r.machine.os),
+        or_unknown(&r.machine.arch)
     )?;
+    writeln!(md, "- Built with: {}\n", or_unknown(&r.machine.rustc))?;
     for f in &r.files {
         if f.ends_with(".png") || f.ends_with(".gif") {
             writeln!(md, "![{id}]({f})\n")?;
@@ -245,4 +234,85 @@ fn section(md: &mut String, exp: &dyn Experiment, id: &str, r: &Record) -> anyho
         writeln!(md, "{n}\n")?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A record of experiment `id` run at `revision` on a CPU named `cpu`.
+    fn record(id: &str, revision: &str, cpu: &str) -> Record {
+        Record {
+            id: id.into(),
+            title: String::new(),
+            thesis: String::new(),
+            config_hash: "h".into(),
+            config: serde_json::json!({}),
+            files: Vec::new(),
+            facts: Vec::new(),
+            agrees: Agreement::NoClaim,
+            verdict: format!("verdict of {id}"),
+            rule: String::new(),
+            rule_statistic: String::new(),
+            notes: Vec::new(),
+            wall_s: 1.0,
+            revision: revision.into(),
+            command: format!("pongsearch reproduce --only {id} --out '/tmp/x y'"),
+            machine: pong_run::Machine {
+                cpu: cpu.into(),
+                cores: 3,
+                rustc: "rustc 9.9.9 (test)".into(),
+                os: "testos".into(),
+                arch: "testarch".into(),
+            },
+        }
+    }
+
+    #[test]
+    fn each_summary_row_and_section_shows_its_own_revision_and_machine() {
+        let dir = std::env::temp_dir().join(format!("pongsearch-report-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let ids: Vec<&str> = crate::all().iter().map(|e| e.id()).take(2).collect();
+        let (a, b) = (ids[0], ids[1]);
+        for r in [
+            record(a, "aaaa", "CPU Alpha"),
+            record(b, "bbbb+dirty", "CPU Beta"),
+        ] {
+            std::fs::write(
+                dir.join(format!("{}.json", r.id)),
+                serde_json::to_string(&r).unwrap(),
+            )
+            .unwrap();
+        }
+        let path = write(&dir, Scale::Smoke, 1, "cccc", "pongsearch reproduce", 2.0).unwrap();
+        let md = std::fs::read_to_string(path).unwrap();
+        let row = |id: &str| {
+            md.lines()
+                .find(|l| l.starts_with(&format!("| [{id}]")))
+                .unwrap_or_else(|| panic!("no row for {id}"))
+                .to_string()
+        };
+        let (ra, rb) = (row(a), row(b));
+        assert!(
+            ra.contains("`aaaa`") && ra.contains("CPU Alpha, 3 cores"),
+            "{ra}"
+        );
+        assert!(!ra.contains("CPU Beta"), "{ra}");
+        assert!(
+            rb.contains("`bbbb+dirty`") && rb.contains("CPU Beta, 3 cores"),
+            "{rb}"
+        );
+        assert!(
+            md.contains("| id | thesis | ours | verdict | rule | wall s | revision | machine |")
+        );
+        // The sections: command, revision, machine and rustc.
+        let section = &md[md.find(&format!("## {b}\n")).unwrap()..];
+        assert!(section.contains(&format!(
+            "- Command: `pongsearch reproduce --only {b} --out '/tmp/x y'`"
+        )));
+        assert!(section.contains("- Revision: `bbbb+dirty`"));
+        assert!(section.contains("- Machine: CPU Beta, 3 cores, testos/testarch"));
+        assert!(section.contains("- Built with: rustc 9.9.9 (test)"));
+        let _ = std::fs::remove_dir_all(dir);
+    }
 }

@@ -34,7 +34,8 @@ pub struct Options {
     pub force: bool,
     /// Progress bars on stderr (else one line per experiment on stdout).
     pub progress: bool,
-    /// The command line, for the records.
+    /// The command line, for the records: the whole argv, shell-quoted
+    /// ([`pong_run::command_line`]).
     pub command: String,
 }
 
@@ -197,6 +198,7 @@ fn run_one(
         wall_s: pretrain_s.unwrap_or(0.0) + t0.elapsed().as_secs_f64(),
         revision: revision.to_string(),
         command: opts.command.clone(),
+        machine: pong_run::machine(),
     };
     write_text(
         &dir.join(format!("{}.json", exp.id())),
@@ -544,6 +546,93 @@ mod tests {
         }
         fn run(&self, _: serde_json::Value, _: &Io) -> anyhow::Result<Outcome> {
             anyhow::bail!("not runnable")
+        }
+    }
+
+    /// An experiment that runs: no claim, no files.
+    struct Measures;
+
+    impl Experiment for Measures {
+        fn id(&self) -> &'static str {
+            "measures"
+        }
+        fn title(&self) -> &'static str {
+            "a measurement"
+        }
+        fn thesis(&self) -> &'static str {
+            ""
+        }
+        fn needs(&self) -> &'static [&'static str] {
+            &[]
+        }
+        fn timed(&self) -> bool {
+            false
+        }
+        fn config(&self, _: Scale, seed: u64) -> anyhow::Result<serde_json::Value> {
+            Ok(serde_json::json!({ "seed": seed }))
+        }
+        fn run(&self, _: serde_json::Value, _: &Io) -> anyhow::Result<Outcome> {
+            Ok(Outcome::no_claim(crate::rules::NONE, "measured".into()))
+        }
+    }
+
+    #[test]
+    fn a_record_carries_the_revision_machine_and_command_it_ran_with() {
+        let dir = std::env::temp_dir().join(format!("pongsearch-record-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let opts = Options {
+            scale: Scale::Smoke,
+            out: dir.clone(),
+            only: Vec::new(),
+            seed: 7,
+            force: false,
+            progress: false,
+            command: "pongsearch reproduce --smoke --out '/tmp/a b'".into(),
+        };
+        let prepared = prepare(&dir, &Measures, Scale::Smoke, 7).unwrap();
+        let bar = ProgressBar::hidden();
+        run_one(&Measures, &opts, "0123456789ab+dirty", &bar, prepared, None).unwrap();
+        let rec = Record::read(&dir, "measures").unwrap();
+        assert_eq!(rec.revision, "0123456789ab+dirty");
+        assert_eq!(rec.command, opts.command);
+        assert_eq!(rec.machine, pong_run::machine());
+        assert!(rec.machine.cores >= 1 && rec.machine.rustc.starts_with("rustc "));
+        // On disk, under its own keys.
+        let json: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("measures.json")).unwrap())
+                .unwrap();
+        for key in ["cpu", "cores", "rustc", "os", "arch"] {
+            assert!(json["machine"].get(key).is_some(), "no machine.{key}");
+        }
+        let _ = std::fs::remove_dir_all(dir);
+    }
+
+    #[test]
+    fn a_record_written_before_machines_were_recorded_still_reads() {
+        let dir = std::env::temp_dir().join(format!("pongsearch-old-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let old = serde_json::json!({
+            "id": "old", "title": "", "thesis": "", "config_hash": "h", "config": {},
+            "files": [], "facts": [], "agrees": "no claim", "verdict": "v", "notes": [],
+            "wall_s": 1.0, "revision": "abc", "command": "pongsearch reproduce"
+        });
+        std::fs::write(dir.join("old.json"), old.to_string()).unwrap();
+        let rec = Record::read(&dir, "old").expect("an old record parses");
+        assert_eq!(rec.machine, pong_run::Machine::default());
+        assert_eq!(rec.machine.short(), "unknown");
+        let _ = std::fs::remove_dir_all(dir);
+        // And so do the committed reports' records.
+        let docs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/full");
+        for entry in std::fs::read_dir(&docs).into_iter().flatten().flatten() {
+            let path = entry.path();
+            if path.extension().is_some_and(|e| e == "json") {
+                let id = path.file_stem().unwrap().to_string_lossy().to_string();
+                assert!(
+                    Record::read(&docs, &id).is_some(),
+                    "{} no longer parses",
+                    path.display()
+                );
+            }
         }
     }
 

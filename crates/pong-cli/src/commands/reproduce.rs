@@ -35,7 +35,7 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<()> {
         seed: args.seed,
         force: args.force,
         progress: crate::progress::visible(args.json),
-        command: std::env::args().collect::<Vec<_>>().join(" "),
+        command: pong_run::command_line(),
     };
     pong_run::interrupt::install()
         .map_err(|e| anyhow::anyhow!("installing signal handlers: {e}"))?;
