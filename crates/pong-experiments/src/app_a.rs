@@ -6,7 +6,7 @@ use crate::rules::{spread, Cell};
 use crate::stats::mean;
 use pong_agents::learn::dvn;
 use pong_agents::{DvnConfig, GreedyActor};
-use pong_run::plot::{Chart, Series};
+use pong_run::plot::{Chart, Marker, Series};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
@@ -99,12 +99,16 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
                 .filter(|cell| cell.0 == lr && cell.1 == batch)
                 .map(|cell| (cell.2 as f64, cell.3))
                 .collect();
-            series.push(Series::line(
-                &format!("lr {lr}, batch {batch}"),
-                pts,
-                i,
-                j + 1 == c.batch.len(),
-            ));
+            // Colour: the learning rate; marker shape and line: the batch size (the largest
+            // thick, the others thin, alternately dashed), the same for every learning rate.
+            let last = j + 1 == c.batch.len();
+            let line = Series::line(&format!("lr {lr}, batch {batch}"), pts, i, last)
+                .with_marker(Marker::nth(j));
+            series.push(if !last && j % 2 == 0 {
+                line.dashed()
+            } else {
+                line
+            });
         }
     }
     let chart = Chart {
@@ -112,7 +116,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
             "Appendix A: total hits in {} training episodes (seed {})",
             c.episodes, c.base.seed
         ),
-        x_label: "hidden neurons".into(),
+        x_label: "hidden neurons (colour: learning rate; marker and line: batch size)".into(),
         y_label: "total hits".into(),
         series,
         marks: vec![],

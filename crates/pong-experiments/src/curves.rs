@@ -327,22 +327,32 @@ fn curve_csv(runs: &[SeedRun], b: &Bands) -> String {
     csv
 }
 
-/// The curves' chart: the first seed's hits, the mean moving average with its band, ε's floor.
+/// The curves' chart: every seed's moving average (50), thin, one colour each; their mean,
+/// thick, with its bootstrap band; ε's floor. (The CSV keeps every seed's raw hits.)
 fn curve_chart(c: &CurveConfig, runs: &[SeedRun], b: &Bands, floor: u64) -> Chart {
     let walls: Vec<f64> = runs.iter().map(|r| r.wall_s).collect();
     let xs = || (0..b.mean.len()).map(|i| i as f64);
-    let mut series = vec![Series::line(
-        &format!("hits per episode (seed {})", runs[0].seed),
-        xs().zip(runs[0].metrics.iter().map(|m| m.hits as f64))
-            .collect(),
-        0,
-        false,
-    )];
+    // The mean takes orange; the seeds the other colours of the palette.
+    const SEED_COLORS: [usize; 9] = [0, 2, 3, 4, 5, 6, 7, 8, 9];
+    let mut series: Vec<Series> = runs
+        .iter()
+        .zip(&b.ma)
+        .enumerate()
+        .map(|(k, (r, ma))| {
+            Series::line(
+                &format!("seed {} MA50", r.seed),
+                xs().zip(ma.iter().copied()).collect(),
+                SEED_COLORS[k % SEED_COLORS.len()],
+                false,
+            )
+        })
+        .collect();
     let mut band = Series::line(
-        &format!(
-            "moving average (50), mean of {} seeds, bootstrap 95% band",
-            runs.len()
-        ),
+        &if runs.len() > 1 {
+            format!("mean MA50 of {} seeds, bootstrap 95% band", runs.len())
+        } else {
+            "MA50 (one seed)".to_string()
+        },
         xs().zip(b.mean.iter().copied()).collect(),
         1,
         true,
@@ -366,7 +376,7 @@ fn curve_chart(c: &CurveConfig, runs: &[SeedRun], b: &Bands, floor: u64) -> Char
                 .unwrap_or_default()
         ),
         x_label: "episode".into(),
-        y_label: "hits".into(),
+        y_label: "hits, moving average of 50 episodes".into(),
         series,
         marks: vec![(floor as f64, "ε reaches 0.05".into())],
         log_x: false,

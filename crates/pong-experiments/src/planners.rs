@@ -459,7 +459,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     facts.extend(wins);
     // The report's chart: the first game's strong net; then every other game and strength.
     let first = c.games.first().map_or("small", |g| g.env.as_str());
-    let main = chart(&cells, &budgets, first, "strong");
+    let main = chart(&cells, &budgets, first, "strong", c);
     for g in &c.games {
         let mut nets: Vec<&str> = Vec::new();
         for x in cells.iter().filter(|x| x.env == g.env && x.net != "none") {
@@ -473,7 +473,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
                 "strong" => format!("planners-{}", g.env),
                 _ => format!("planners-{}-{net}", g.env),
             };
-            let drawn = chart(&cells, &budgets, &g.env, net);
+            let drawn = chart(&cells, &budgets, &g.env, net, c);
             pong_run::plot::write_chart(&io.path(&base), &drawn)?;
             files.push(format!("{base}.svg"));
             files.push(format!("{base}.png"));
@@ -681,7 +681,7 @@ type Points = Vec<(f64, f64)>;
 /// Mean hits of `env` against the work spent a decision, one line per planner (the planners
 /// with a network on `net`, those without beside them; greedy, which does not search, as a
 /// flat line), log-scaled.
-fn chart(cells: &[Cell], budgets: &[Budget], env: &str, net: &str) -> Chart {
+fn chart(cells: &[Cell], budgets: &[Budget], env: &str, net: &str, c: &Config) -> Chart {
     let multiples: Vec<u64> = budgets
         .iter()
         .filter_map(|b| match b {
@@ -703,6 +703,17 @@ fn chart(cells: &[Cell], budgets: &[Budget], env: &str, net: &str) -> Chart {
             .find(|x| x.env == env && x.planner == planner && x.budget == b && on_net(x))
             .map(|x| (x.report.work.mean.max(1.0), x.report.mean_hits))
     };
+    // Its bootstrap 95% interval, as the CSV's `ci_lo`, `ci_hi` (the same resamples).
+    let interval = |planner: &str, b: Budget| {
+        cells
+            .iter()
+            .enumerate()
+            .find(|(_, x)| x.env == env && x.planner == planner && x.budget == b && on_net(x))
+            .map(|(i, x)| {
+                let (lo, hi) = bootstrap_mean_ci(&x.hits, c.bootstrap, c.eval_seed ^ i as u64);
+                (x.report.work.mean.max(1.0), lo, hi)
+            })
+    };
     // (colour, planner, points) of every planner but greedy.
     let lines: Vec<(usize, &str, Points)> = planners
         .iter()
@@ -723,7 +734,12 @@ fn chart(cells: &[Cell], budgets: &[Budget], env: &str, net: &str) -> Chart {
     let mut series = Vec::new();
     for (i, planner, pts) in lines {
         if !pts.is_empty() {
-            series.push(Series::line(planner, pts, i, !planner.contains("-dvn")));
+            let errors = multiples
+                .iter()
+                .filter_map(|&m| interval(planner, Budget::Greedy(m)))
+                .collect();
+            series
+                .push(Series::line(planner, pts, i, !planner.contains("-dvn")).with_errors(errors));
         }
     }
     let greedy = planners.iter().position(|p| *p == "greedy");
@@ -736,7 +752,7 @@ fn chart(cells: &[Cell], budgets: &[Budget], env: &str, net: &str) -> Chart {
         title: format!("Planners at matched work on {env} ({net} net)"),
         x_label: "work spent a decision: frames + network evaluations at their cost (log scale)"
             .into(),
-        y_label: "mean hits".into(),
+        y_label: "mean hits (bars: bootstrap 95% interval)".into(),
         series,
         marks: vec![],
         log_x: true,

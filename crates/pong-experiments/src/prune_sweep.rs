@@ -116,6 +116,8 @@ pub fn run(s: &Sweep, io: &Io) -> anyhow::Result<(Vec<(String, String)>, bool)> 
     );
     let mut points: Vec<Vec<(f64, f64)>> = vec![Vec::new(); s.modes.len()];
     let mut paired: Vec<Vec<(u64, f64, f64)>> = vec![Vec::new(); s.modes.len()];
+    // ±1 standard error of each point, drawn as error bars.
+    let mut errors: Vec<Vec<(f64, f64, f64)>> = vec![Vec::new(); s.modes.len()];
     for &b in s.budgets {
         let mut base: Option<EvalReport> = None;
         for (k, mode) in s.modes.iter().enumerate() {
@@ -136,6 +138,12 @@ pub fn run(s: &Sweep, io: &Io) -> anyhow::Result<(Vec<(String, String)>, bool)> 
                 r.decisions_per_s
             )?;
             points[k].push((r.sim_frames_per_decision, r.mean_hits));
+            let se = r.stderr_hits();
+            errors[k].push((
+                r.sim_frames_per_decision,
+                r.mean_hits - se,
+                r.mean_hits + se,
+            ));
             paired[k].push((b, diff, se_diff));
             if base.is_none() {
                 base = Some(r);
@@ -149,14 +157,15 @@ pub fn run(s: &Sweep, io: &Io) -> anyhow::Result<(Vec<(String, String)>, bool)> 
             title: "Pruning pays? RR + DVN (D = 20) on the slow racket (speed 6), improved F"
                 .into(),
             x_label: "simulated frames per decision".into(),
-            y_label: "mean hits (cap 15)".into(),
+            y_label: "mean hits (cap 15; bars: ±1 standard error)".into(),
             series: s
                 .modes
                 .iter()
-                .zip(&points)
+                .zip(points.iter().zip(&errors))
                 .enumerate()
-                .map(|(k, (mode, pts))| {
+                .map(|(k, (mode, (pts, errs)))| {
                     Series::line(&format!("prune={mode}"), pts.clone(), k, k == 2)
+                        .with_errors(errs.clone())
                 })
                 .collect(),
             marks: vec![],

@@ -50,6 +50,15 @@ pub fn config(scale: Scale, seed: u64) -> Config {
     }
 }
 
+/// How far apart in x (relative) the chart draws neighbouring series.
+const NUDGE: f64 = 0.025;
+
+/// The factor by which the chart shifts the `i`-th of `n` series in x: symmetric around 1,
+/// [`NUDGE`] apart (the data are unchanged; only where they are drawn).
+fn nudge(i: usize, n: usize) -> f64 {
+    1.0 + NUDGE * (i as f64 - (n as f64 - 1.0) / 2.0)
+}
+
 /// Per agent and cost: (budget ms, hits, frames a decision) at each budget.
 type Row = (usize, u32, Vec<(f64, f64, f64)>);
 
@@ -77,6 +86,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     {
         for (j, &cost) in c.costs_us.iter().enumerate() {
             let mut pts = Vec::new();
+            let mut errs = Vec::new();
             for &ms in &c.budgets_ms {
                 io.bar
                     .set_message(format!("{agent} at {ms} ms, {cost} µs a frame"));
@@ -95,13 +105,23 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
                     r.decisions_per_s
                 )?;
                 pts.push((ms, r.mean_hits, r.sim_frames_per_decision));
+                errs.push((ms, r.mean_hits, r.stderr_hits()));
             }
             let name = names.get(k).copied().unwrap_or(agent.as_str());
+            // Drawn offset in x, the i-th series by the factor `nudge(i)`, so that series
+            // with equal values (many hold 15 hits) stay visible side by side; the CSV and
+            // the facts keep the budgets as run.
+            let shift = nudge(series.len(), c.agents.len() * c.costs_us.len());
             let line = Series::line(
                 &format!("{name}, D = 20, {cost} µs a frame"),
-                pts.iter().map(|p| (p.0, p.1)).collect(),
+                pts.iter().map(|p| (p.0 * shift, p.1)).collect(),
                 j + 3 * k,
                 k > 0,
+            )
+            .with_errors(
+                errs.iter()
+                    .map(|&(ms, m, se)| (ms * shift, m - se, m + se))
+                    .collect(),
             );
             series.push(if k == 0 { line.dashed() } else { line });
             at.push((k, cost, pts));
@@ -109,8 +129,11 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     }
     let chart = Chart {
         title: format!("Stress test on the real clock ({n} episodes a point)"),
-        x_label: "time budget per decision (ms)".into(),
-        y_label: "mean hits".into(),
+        x_label: format!(
+            "time budget per decision (ms; series drawn offset by up to ±{:.0}% in x to stay visible)",
+            100.0 * (NUDGE * ((c.agents.len() * c.costs_us.len()) as f64 - 1.0) / 2.0)
+        ),
+        y_label: "mean hits (bars: ±1 standard error)".into(),
         series,
         marks: vec![],
         log_x: true,

@@ -207,21 +207,42 @@ pub fn eval_cells(io: &Io, cells: &[EvalCell], seed: u64) -> anyhow::Result<Vec<
         .collect()
 }
 
-/// Validation hits against frames, one line per `(label, evaluations)`.
+/// Validation hits against the env frames trained when each validation ran, one line per
+/// `(label, evaluations)`, a marker at every validation. Seeds often score alike (many at the
+/// cap), so the i-th line is drawn shifted by `(i − (n − 1)/2) · 0.4%` of the frame range, which
+/// the x label says; the CSVs and facts keep the frames as trained.
 pub fn validation_chart(title: &str, lines: &[(String, &[EvalPoint])]) -> Chart {
+    let frames = lines
+        .iter()
+        .flat_map(|(_, e)| e.iter().map(|p| p.frames as f64));
+    let (lo, hi) = frames.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
+        (lo.min(x), hi.max(x))
+    });
+    let span = if hi > lo { hi - lo } else { hi.abs().max(1.0) };
+    let step = 0.004 * span;
+    let n = lines.len();
+    let most = lines.iter().map(|(_, e)| e.len()).max().unwrap_or(0);
     Chart {
         title: title.to_string(),
-        x_label: "env frames of training".into(),
+        x_label: format!(
+            "env frames of training when validated ({most} validations a seed{})",
+            if n > 1 {
+                "; seeds drawn a little apart in x so that equal scores stay visible"
+            } else {
+                ""
+            }
+        ),
         y_label: "greedy validation hits (validation seeds)".into(),
         series: lines
             .iter()
             .enumerate()
             .map(|(i, (label, evals))| {
+                let shift = step * (i as f64 - (n as f64 - 1.0) / 2.0);
                 let pts = evals
                     .iter()
-                    .map(|e| (e.frames as f64, e.mean_hits))
+                    .map(|e| (e.frames as f64 + shift, e.mean_hits))
                     .collect();
-                Series::line(label, pts, i, true)
+                Series::line(label, pts, i, false)
             })
             .collect(),
         marks: Vec::new(),
