@@ -3,6 +3,7 @@
 
 use crate::files::write_atomic;
 use crate::Error;
+use plotters::coord::combinators::BindKeyPoints;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 use std::path::Path;
@@ -194,7 +195,7 @@ const LEGEND_MAX_W: u32 = 410;
 /// Where legend text starts in the panel (after the swatch), and the margin it keeps on the
 /// right.
 const LEGEND_TEXT_X: u32 = 46;
-const LEGEND_RIGHT: u32 = 6;
+const LEGEND_RIGHT: u32 = 10;
 /// The legend's first row, the height of a wrapped line and the gap between entries.
 const LEGEND_TOP: u32 = 56;
 const LEGEND_LINE: u32 = 16;
@@ -237,31 +238,52 @@ fn bounds(chart: &Chart) -> (f64, f64, f64, f64) {
     (x0, x1, y0, y1 + 0.05 * (y1 - y0))
 }
 
-/// `text` in lines of at most `width` pixels as `measure` gives them, broken between words
-/// (a word wider than `width` alone is broken between characters).
+/// `text` in lines of at most `width` pixels as `measure` gives them, broken between words; a
+/// word wider than `width` is broken after its commas, colons and semicolons, and a piece still
+/// too wide between characters.
 pub fn wrap(text: &str, width: u32, measure: &dyn Fn(&str) -> u32) -> Vec<String> {
     let mut lines: Vec<String> = Vec::new();
     let mut line = String::new();
+    // `piece` appended to the line (after `sep`), or starting the next one.
+    let mut put = |lines: &mut Vec<String>, line: &mut String, piece: &str, sep: &str| {
+        let joined = if line.is_empty() {
+            piece.to_string()
+        } else {
+            format!("{line}{sep}{piece}")
+        };
+        if measure(&joined) <= width {
+            *line = joined;
+            return;
+        }
+        if !line.is_empty() {
+            lines.push(std::mem::take(line));
+        }
+        for c in piece.chars() {
+            let longer = format!("{line}{c}");
+            if measure(&longer) > width && !line.is_empty() {
+                lines.push(std::mem::replace(line, c.to_string()));
+            } else {
+                *line = longer;
+            }
+        }
+    };
     for word in text.split_whitespace() {
+        let sep = " ";
         let joined = if line.is_empty() {
             word.to_string()
         } else {
-            format!("{line} {word}")
+            format!("{line}{sep}{word}")
         };
         if measure(&joined) <= width {
             line = joined;
-            continue;
-        }
-        if !line.is_empty() {
-            lines.push(std::mem::take(&mut line));
-        }
-        // The word alone, broken where it must be.
-        for c in word.chars() {
-            let longer = format!("{line}{c}");
-            if measure(&longer) > width && !line.is_empty() {
-                lines.push(std::mem::replace(&mut line, c.to_string()));
-            } else {
-                line = longer;
+        } else if measure(word) <= width {
+            put(&mut lines, &mut line, word, sep);
+        } else {
+            // Pieces ending at punctuation, the first after a space, the rest glued on.
+            let mut first = true;
+            for piece in word.split_inclusive([',', ':', ';']) {
+                put(&mut lines, &mut line, piece, if first { sep } else { "" });
+                first = false;
             }
         }
     }
@@ -358,11 +380,59 @@ pub fn log_ticks(x0: f64, x1: f64, px: u32) -> Vec<f64> {
         if fits(&ts) && ts.len() >= 2 {
             return ts;
         }
-        if !ts.is_empty() {
+        if ts.len() >= 2 {
             last = ts;
         }
     }
+    if last.is_empty() {
+        // Too narrow for two round values: its ends, to 3 significant digits, inside it.
+        let round = |v: f64, up: bool| {
+            let unit = 10f64.powi(v.log10().floor() as i32 - 2);
+            let k = v / unit;
+            unit * if up {
+                (k - 1e-9).ceil()
+            } else {
+                (k + 1e-9).floor()
+            }
+        };
+        return vec![round(x0, true), round(x1, false)];
+    }
     last
+}
+
+/// The light grid lines of a logarithmic axis: every 1·…9· multiple of a power of ten in range
+/// that is not a labelled tick.
+fn log_light(x0: f64, x1: f64, ticks: &[f64]) -> Vec<f64> {
+    let mut out = Vec::new();
+    if !(x0 > 0.0 && x1 > x0) {
+        return out;
+    }
+    for e in (x0.log10().floor() as i32)..=(x1.log10().ceil() as i32) {
+        for m in 1..=9 {
+            let v = f64::from(m) * 10f64.powi(e);
+            let labelled = ticks.iter().any(|t| (t - v).abs() <= 1e-9 * v);
+            if v >= x0 && v <= x1 && !labelled {
+                out.push(v);
+            }
+        }
+    }
+    out
+}
+
+/// The largest caption size, from 22 down to 12, at which `title` fits `width` pixels.
+fn caption_size(title: &str, width: u32) -> f64 {
+    let mut size = 22.0;
+    while size > 12.0 {
+        let w = ("sans-serif", size)
+            .into_font()
+            .box_size(title)
+            .map_or(0, |(w, _)| w);
+        if w <= width {
+            break;
+        }
+        size -= 1.0;
+    }
+    size
 }
 
 /// Draws the marker `shape` of radius `r` (pixels) at the point `at` of `area`, in `color`.
@@ -411,20 +481,18 @@ where
     let (x0, x1, y0, y1) = bounds(chart);
     let mut builder = ChartBuilder::on(&plot);
     builder
-        .caption(&chart.title, ("sans-serif", 22))
+        .caption(
+            &chart.title,
+            (
+                "sans-serif",
+                caption_size(&chart.title, SIZE.0 - legend_w - 16),
+            ),
+        )
         .margin(16)
         .x_label_area_size(44)
         .y_label_area_size(60);
     // The plot's width in pixels: the panel less its margins and the y labels.
     let plot_px = (SIZE.0 - legend_w).saturating_sub(2 * 16 + 60);
-    let shown = log_ticks(x0, x1, plot_px);
-    let log_tick = |v: &f64| {
-        if shown.iter().any(|t| (t - v).abs() <= 1e-6 * t.abs()) {
-            tick(v)
-        } else {
-            String::new()
-        }
-    };
     macro_rules! body {
         ($ctx:expr, $x_format:expr) => {{
             let mut ctx = $ctx;
@@ -495,11 +563,17 @@ where
         }};
     }
     if chart.log_x && x0 > 0.0 {
+        // Labels where they fit (plotters' own log ticks crowd, and miss ranges between
+        // powers of ten).
+        let ticks = log_ticks(x0, x1, plot_px);
+        let light = log_light(x0, x1, &ticks);
+        let x_axis = (x0..x1)
+            .log_scale()
+            .with_key_points(ticks)
+            .with_light_points(light);
         body!(
-            builder
-                .build_cartesian_2d((x0..x1).log_scale(), y0..y1)
-                .map_err(e)?,
-            &log_tick
+            builder.build_cartesian_2d(x_axis, y0..y1).map_err(e)?,
+            &tick
         );
     } else {
         body!(
@@ -682,15 +756,20 @@ mod tests {
                 assert!(chars(l) <= room, "{l:?} is wider than {room} px");
             }
             // Nothing lost: the lines are the name again.
-            let words: Vec<&str> = name.split_whitespace().collect();
-            if words.len() > 1 {
-                assert_eq!(lines.join(" "), words.join(" "));
-            } else {
-                assert_eq!(lines.concat(), *name);
-            }
+            let bare = |s: &str| s.split_whitespace().collect::<String>();
+            assert_eq!(bare(&lines.concat()), bare(name));
         }
         assert_eq!(entries[2], vec!["short".to_string()]);
         assert!(entries[0].len() >= 2 && entries[3].len() >= 2);
+        // Breaks between words where it can, after punctuation in a long word.
+        assert_eq!(
+            wrap("moving average (50), mean of 5 seeds", 140, &chars),
+            vec!["moving average (50),", "mean of 5 seeds"]
+        );
+        assert_eq!(
+            wrap("mcts-dvn:reuse=true,norm=true", 140, &chars),
+            vec!["mcts-dvn:reuse=true,", "norm=true"]
+        );
     }
 
     #[test]
@@ -733,6 +812,28 @@ mod tests {
         let narrow = log_ticks(1.0, 1e9, 120);
         assert!(narrow.len() < wide.len() && narrow.len() >= 2, "{narrow:?}");
         assert!(log_ticks(0.0, 10.0, 700).is_empty());
+        // Between powers of ten (planners' smoke-scale work, 30…90 frames): its multiples.
+        let between = log_ticks(30.0, 90.0, 700);
+        assert!(between.len() >= 3 && between[0] == 30.0, "{between:?}");
+        // Too narrow for two round values: the ends, rounded inwards.
+        assert_eq!(log_ticks(55.0, 58.0, 700), vec![55.0, 58.0]);
+        assert_eq!(log_ticks(180.398, 198.2, 700), vec![181.0, 198.0]);
+        // The light grid: the other multiples.
+        assert_eq!(
+            log_light(50.0, 300.0, &[100.0, 200.0]),
+            vec![50.0, 60.0, 70.0, 80.0, 90.0, 300.0]
+        );
+    }
+
+    #[test]
+    fn long_titles_shrink_to_fit() {
+        register_font();
+        assert_eq!(caption_size("short", 800), 22.0);
+        let long = "fig4.5: rollout-dvn:horizon=5,budget=200frames,explore=thesis on small, 0 s a run (thesis 8800 s)";
+        let size = caption_size(long, 800);
+        assert!(size < 22.0);
+        let (w, _) = ("sans-serif", size).into_font().box_size(long).unwrap();
+        assert!(w <= 800, "{w}");
     }
 
     #[test]
