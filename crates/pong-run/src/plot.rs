@@ -245,7 +245,7 @@ pub fn wrap(text: &str, width: u32, measure: &dyn Fn(&str) -> u32) -> Vec<String
     let mut lines: Vec<String> = Vec::new();
     let mut line = String::new();
     // `piece` appended to the line (after `sep`), or starting the next one.
-    let mut put = |lines: &mut Vec<String>, line: &mut String, piece: &str, sep: &str| {
+    let put = |lines: &mut Vec<String>, line: &mut String, piece: &str, sep: &str| {
         let joined = if line.is_empty() {
             piece.to_string()
         } else {
