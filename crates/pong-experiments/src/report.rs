@@ -191,6 +191,13 @@ fn section(md: &mut String, exp: &dyn Experiment, id: &str, r: &Record) -> anyho
     if !r.rule.is_empty() {
         writeln!(md, "- Rule `{}`: {}", r.rule, r.rule_statistic)?;
     }
+    if crate::beyond::targets::JUDGED.contains(&id) {
+        writeln!(
+            md,
+            "- Targets: {}",
+            crate::beyond::targets::provenance(&r.revision)
+        )?;
+    }
     if let Some(inputs) = r.config.get("inputs").and_then(|v| v.as_object()) {
         if !inputs.is_empty() {
             let named: Vec<String> = inputs

@@ -59,6 +59,49 @@ pub fn of_game(env: &str) -> Target {
     }
 }
 
+/// The experiments whose targets the file holds.
+pub const JUDGED: [&str; 5] = [
+    "beyond.small",
+    "beyond.large",
+    "beyond.double",
+    "beyond.double-2ball",
+    "beyond.family",
+];
+
+/// Where the targets come from, for a run at `revision` (as `pong_run::revision()` gives it):
+/// the file's last commit, and whether the run's revision comes after it, as git knows.
+pub fn provenance(revision: &str) -> String {
+    let git = |args: &[&str]| {
+        std::process::Command::new("git")
+            .args(args)
+            .output()
+            .ok()
+            .filter(|o| o.status.success())
+            .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
+    };
+    let Some(commit) = git(&["log", "-1", "--format=%h", "--", PATH]).filter(|c| !c.is_empty())
+    else {
+        return format!("`{PATH}` (its commit is unknown here: no git history)");
+    };
+    let run = revision.trim_end_matches("+dirty");
+    let after = match (git(&["rev-parse", &commit]), git(&["rev-parse", run])) {
+        (Some(t), Some(r)) if t == r => "no: the run's revision is that commit itself".to_string(),
+        (Some(_), Some(_)) => {
+            let ancestor = std::process::Command::new("git")
+                .args(["merge-base", "--is-ancestor", &commit, run])
+                .status()
+                .is_ok_and(|s| s.success());
+            if ancestor {
+                format!("yes, `{commit}` precedes `{run}`")
+            } else {
+                format!("no: `{commit}` is not an ancestor of `{run}`")
+            }
+        }
+        _ => format!("unknown (revision `{run}` is not in this repository)"),
+    };
+    format!("`{PATH}`, last changed in commit `{commit}`; committed before this run: {after}")
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
