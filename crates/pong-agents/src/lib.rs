@@ -55,7 +55,9 @@ pub use learn::{
     TrainOutcome,
 };
 pub use nn::{Mlp, MlpShape, Output};
-pub use policy::{agent_seed, Agent, DqnAgent, GreedyAgent, OracleAgent, RandomAgent, Ties, Work};
+pub use policy::{
+    agent_seed, Agent, DqnAgent, GreedyAgent, OracleAgent, RandomAgent, SlackAgent, Ties, Work,
+};
 pub use search::{
     Budget, BudgetError, FinalMove, GumbelAgent, GumbelConfig, GumbelFinal, Leaf, MctsAgent,
     MctsConfig, Pruner, RolloutAgent, RolloutConfig, SimCost,

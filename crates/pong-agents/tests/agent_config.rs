@@ -162,6 +162,7 @@ fn agent() -> impl Strategy<Value = AgentConfig> {
         (proptest::option::of(unit()), ties())
             .prop_map(|(gamma, ties)| AgentConfig::Greedy(GreedyConfig { gamma, ties })),
         ties().prop_map(|ties| AgentConfig::Dqn(DqnPlayConfig { ties })),
+        ties().prop_map(|ties| AgentConfig::Slack(DqnPlayConfig { ties })),
         rollout().prop_map(AgentConfig::Rollout),
         (
             rollout(),

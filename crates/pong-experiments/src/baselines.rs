@@ -129,15 +129,16 @@ fn tables(csv: &mut String) -> anyhow::Result<(String, String)> {
     ))
 }
 
-/// The oracle and the random agent on every env of `c`: writes `baselines-agents.csv`, returns
-/// one fact an env.
+/// The oracle, the slack formula (no net) and the random agent on every env of `c`: writes
+/// `baselines-agents.csv`, returns one fact an env.
 fn oracle_and_random(c: &Config, io: &Io) -> anyhow::Result<Vec<(String, String)>> {
     let mut facts = Vec::new();
     let mut agents = String::from("env,agent,episodes,mean_hits,se,ci_lo,ci_hi\n");
     for name in &c.envs {
         let game = Game::new(env(name)?)?;
         let mut cells = Vec::new();
-        for agent in [AgentConfig::Oracle, AgentConfig::Random] {
+        let slack = AgentConfig::parse("slack")?;
+        for agent in [AgentConfig::Oracle, slack, AgentConfig::Random] {
             let r = eval(
                 io,
                 &game,
@@ -174,7 +175,7 @@ fn oracle_and_random(c: &Config, io: &Io) -> anyhow::Result<Vec<(String, String)
 /// DVNs.
 pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     io.bar.set_length(
-        2 * c.episodes * c.envs.len() as u64
+        3 * c.episodes * c.envs.len() as u64
             + c.dqn.episodes * c.dqn_seeds.len() as u64
             + 4 * c.greedy_episodes * c.dqn_seeds.len() as u64,
     );

@@ -113,10 +113,12 @@ pub fn budget_named(scale: Scale, named: Named) -> Named {
     named.with_agent(agent)
 }
 
-/// A search budget: the thesis's in quick and full runs, a small one in the smoke test.
+/// A search budget: the thesis's in quick and full runs, a small one in the smoke test (where a
+/// time budget becomes frames, so that two smoke runs give the same tables).
 pub fn budget(scale: Scale, agent: AgentConfig) -> AgentConfig {
     match (scale, agent.budget()) {
         (Scale::Smoke, Some(Budget::Frames(5600))) => agent.with_budget(Budget::Frames(200)),
+        (Scale::Smoke, Some(Budget::Time(_))) => agent.with_budget(Budget::Frames(100)),
         (Scale::Smoke, Some(Budget::Count(60))) => agent.with_budget(Budget::Count(8)),
         _ => agent,
     }

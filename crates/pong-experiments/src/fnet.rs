@@ -99,14 +99,20 @@ pub fn config(scale: Scale, seed: u64) -> Config {
         states: scale.pick([2_000, 4_000], [10_000, 20_000], [20_000, 40_000]),
         slow_racket_speed: 6.0,
         dvn: ModelRef::new("dvn-best.safetensors"),
+        // At equal frames, and at equal wall time (1 ms a decision), where F's own cost counts
+        // as the thesis meant it: F was built "to speed up the search".
         search_agents: [
             "rollout:horizon=20,budget=300frames",
             "rollout-dvn:horizon=20,budget=300frames",
             "rollout:horizon=20,budget=5600frames",
+            "rollout:horizon=20,budget=1ms",
+            "rollout-dvn:horizon=20,budget=1ms",
         ]
         .map(|a| budget_named(scale, Named::new(a)))
         .to_vec(),
-        search_episodes: scale.pick(2, 10, 25),
+        // 100 episodes an arm at full scale: paired intervals of about ±0.5 hits where the
+        // per-episode differences spread by ~2.5 hits (25 gave ±2).
+        search_episodes: scale.pick(2, 20, 100),
         prune_modes: vec![
             PruneMode::new("false", Prune::Off, None),
             PruneMode::new("root", Prune::Root, None),
@@ -413,6 +419,17 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     }
     let (search_facts, faithful) = search_with_pruning(c, io, &dvn_path, &variants)?;
     facts.extend(search_facts);
+    let probed: Vec<(&str, &std::path::Path)> = variants
+        .iter()
+        .filter(|v| v.env == "small")
+        .map(|v| (v.name.as_str(), v.path.as_path()))
+        .collect();
+    facts.extend(crate::fnet_probe::run(
+        io,
+        &Game::new(env("small")?)?,
+        &probed,
+        c.eval_seed,
+    )?);
     let judged = crate::rules::no_impact(&faithful);
     pong_run::plot::write_chart(&io.path("fnet-pr"), &pr_chart(&variants))?;
 
@@ -439,6 +456,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     let mut extra_files: Vec<String> = [
         "fnet-search.csv",
         "fnet-episodes.csv",
+        "fnet-probe.csv",
         "fnet-pruning.csv",
         "fnet-pruning.svg",
         "fnet-pruning.png",

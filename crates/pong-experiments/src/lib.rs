@@ -16,6 +16,7 @@ mod curves;
 pub mod experiment;
 mod fig4_1;
 mod fnet;
+mod fnet_probe;
 mod horizon;
 mod planners;
 mod play;
@@ -170,7 +171,8 @@ static FNET: Exp<fnet::Config> = Exp {
     title: "Fail-state network: ROC against exact labels, search with and without pruning (small)",
     thesis: "not successful enough to make an impact: it learns that states near the floor fail, not where the racket is",
     needs: &["fig4.1"],
-    timed: false,
+    // Its 1 ms arms compare pruned and unpruned search at equal wall time.
+    timed: true,
     config: fnet::config,
     pretrain: None,
     run: fnet::run,

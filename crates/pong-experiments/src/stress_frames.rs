@@ -134,6 +134,63 @@ struct Swept {
     first3: Vec<f64>,
     /// Hits per episode at every budget, per line (the rule pairs them by episode).
     per_episode: Vec<(String, Vec<Vec<f64>>)>,
+    /// Per line, `(work spent per decision, mean hits, standard error)` at every budget.
+    spent_points: Vec<Vec<(f64, f64, f64)>>,
+}
+
+/// The figure again with the budget actually spent on the x-axis: each point a budget's mean
+/// work per decision (simulated frames plus network evaluations at their charge) and its mean
+/// hits (not averaged over budgets), ± one standard error.
+fn spent_chart(
+    c: &Config,
+    lines: &[Line],
+    spent: &[Vec<(f64, f64, f64)>],
+    greedy: &pong_agents::EvalReport,
+) -> Chart {
+    let n_rr = c.horizons.len();
+    let mut series: Vec<Series> = lines
+        .iter()
+        .zip(spent)
+        .enumerate()
+        .map(|(i, ((name, _, color, _), pts))| {
+            let line = Series::line(
+                name,
+                pts.iter().map(|p| (p.0, p.1)).collect(),
+                *color,
+                i >= n_rr,
+            )
+            .with_errors(pts.iter().map(|p| (p.0, p.1 - p.2, p.1 + p.2)).collect());
+            if i < n_rr {
+                line.dashed()
+            } else {
+                line
+            }
+        })
+        .collect();
+    series.push(
+        Series::line(
+            "greedy DVN",
+            vec![(greedy.work.mean, greedy.mean_hits)],
+            7,
+            true,
+        )
+        .with_errors(vec![(
+            greedy.work.mean,
+            greedy.mean_hits - greedy.stderr_hits(),
+            greedy.mean_hits + greedy.stderr_hits(),
+        )]),
+    );
+    Chart {
+        title: format!(
+            "Stress test by the budget spent: {} episodes a point, ± one standard error",
+            c.episodes
+        ),
+        x_label: "work spent per decision (modelled frames: simulated frames + DVN evaluations at their charge)".into(),
+        y_label: "mean hits".into(),
+        series,
+        marks: vec![],
+        log_x: true,
+    }
 }
 
 /// Plays RR and RR + DVN at every horizon and budget of `c`, the DVN's evaluations charged at
@@ -146,6 +203,7 @@ fn sweep(c: &Config, io: &Io, game: &Game, dvn: &Models, dvn_cost: u64) -> anyho
     let mut lines: Vec<Line> = Vec::new();
     let mut first3 = Vec::new();
     let mut per_episode: Vec<(String, Vec<Vec<f64>>)> = Vec::new();
+    let mut spent_points = Vec::new();
     // RR, RR + DVN charged at the thesis's ratio, RR + DVN charged the net's own cost.
     let kinds = [
         ("rollout", None, "search"),
@@ -158,6 +216,7 @@ fn sweep(c: &Config, io: &Io, game: &Game, dvn: &Models, dvn_cost: u64) -> anyho
             let mut ses = Vec::new();
             let mut hits = Vec::new();
             let mut spent_rows = Vec::new();
+            let mut by_spent = Vec::new();
             for &ms in budgets {
                 let budget = Budget::Frames(frames(c, ms));
                 let search = RolloutConfig {
@@ -170,6 +229,7 @@ fn sweep(c: &Config, io: &Io, game: &Game, dvn: &Models, dvn_cost: u64) -> anyho
                 ses.push(r.stderr_hits());
                 hits.push(r.hits());
                 spent_rows.push(spent(&r));
+                by_spent.push((r.work.mean, r.mean_hits, r.stderr_hits()));
             }
             let ys: Vec<f64> = pts.iter().map(|p| p.1).collect();
             let ma = moving_average(&ys, 5);
@@ -189,6 +249,7 @@ fn sweep(c: &Config, io: &Io, game: &Game, dvn: &Models, dvn_cost: u64) -> anyho
                 )?;
             }
             per_episode.push((format!("{label}, D = {h}"), hits));
+            spent_points.push(by_spent);
             lines.push((
                 format!("{label}, D = {h}"),
                 budgets.iter().copied().zip(ma).collect(),
@@ -207,6 +268,7 @@ fn sweep(c: &Config, io: &Io, game: &Game, dvn: &Models, dvn_cost: u64) -> anyho
         lines,
         first3,
         per_episode,
+        spent_points,
     })
 }
 
@@ -229,7 +291,12 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         lines,
         first3,
         per_episode,
+        spent_points,
     } = sweep(c, io, &game, &dvn, dvn_cost)?;
+    pong_run::plot::write_chart(
+        &io.path("fig4.8-spent"),
+        &spent_chart(c, &lines, &spent_points, &greedy),
+    )?;
     for &ms in budgets {
         writeln!(
             csv,
@@ -327,7 +394,11 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     Ok(Outcome {
         csv: Some(csv),
         chart: Some(chart),
-        extra_files: vec![episodes_file],
+        extra_files: vec![
+            episodes_file,
+            "fig4.8-spent.svg".into(),
+            "fig4.8-spent.png".into(),
+        ],
         facts,
         agrees,
         rule: judged.rule,

@@ -6,12 +6,14 @@ mod dqn;
 mod greedy;
 mod oracle;
 mod random;
+mod slack;
 mod ties;
 
 pub use dqn::DqnAgent;
 pub use greedy::{Greedy, GreedyAgent};
 pub use oracle::OracleAgent;
 pub use random::RandomAgent;
+pub use slack::SlackAgent;
 pub use ties::{argmax, Ties};
 
 use pong_env::{Game, State};

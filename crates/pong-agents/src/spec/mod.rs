@@ -20,9 +20,10 @@ use serde::{Deserialize, Serialize};
 pub type AgentSpec = AgentConfig;
 
 /// Every agent name of docs/algorithms.md §5.
-pub const AGENT_NAMES: [&str; 10] = [
+pub const AGENT_NAMES: [&str; 11] = [
     "random",
     "oracle",
+    "slack",
     "greedy",
     "dqn",
     "rollout",
@@ -79,6 +80,8 @@ pub enum AgentConfig {
     Random,
     /// The exhaustive planner on the true model.
     Oracle,
+    /// The greedy one-step rule on the plan inputs' slack formula, no network.
+    Slack(DqnPlayConfig),
     /// One-step lookahead on a DVN (thesis algorithm 7).
     Greedy(GreedyConfig),
     /// argmax of a Q network.
@@ -277,6 +280,7 @@ impl AgentConfig {
         match self {
             AgentConfig::Random => "random",
             AgentConfig::Oracle => "oracle",
+            AgentConfig::Slack(_) => "slack",
             AgentConfig::Greedy(_) => "greedy",
             AgentConfig::Dqn(_) => "dqn",
             AgentConfig::Rollout(_) => "rollout",

@@ -309,6 +309,7 @@ impl AgentConfig {
         Ok(match o.agent {
             "random" => AgentConfig::Random,
             "oracle" => AgentConfig::Oracle,
+            "slack" => AgentConfig::Slack(DqnPlayConfig { ties: o.ties()? }),
             "greedy" => AgentConfig::Greedy(GreedyConfig {
                 gamma: o.get("gamma")?,
                 ties: o.ties()?,
@@ -338,7 +339,9 @@ impl AgentConfig {
                 put("gamma", g.gamma.map(fmt_f32));
                 put("ties", chosen(&TIES, &g.ties, &Ties::default()));
             }
-            AgentConfig::Dqn(d) => put("ties", chosen(&TIES, &d.ties, &Ties::default())),
+            AgentConfig::Dqn(d) | AgentConfig::Slack(d) => {
+                put("ties", chosen(&TIES, &d.ties, &Ties::default()))
+            }
             AgentConfig::Rollout(r) | AgentConfig::RolloutDvn(r) => {
                 let (s, d) = (&r.search, RolloutConfig::default());
                 put("horizon", changed(&s.horizon, &d.horizon));
@@ -425,7 +428,7 @@ pub(super) fn keys_of(name: &str) -> Option<&'static [&'static str]> {
     Some(match name {
         "random" | "oracle" => &[],
         "greedy" => &["gamma", "ties"],
-        "dqn" => &["ties"],
+        "dqn" | "slack" => &["ties"],
         "rollout" | "rollout-dvn" => &ROLLOUT_KEYS,
         "mcts" => &MCTS_KEYS,
         "mcts-dvn" => &MCTS_KEYS[..MCTS_KEYS.len() - 2],
@@ -458,6 +461,7 @@ impl TryFrom<serde_json::Value> for AgentConfig {
         Ok(match name.as_str() {
             "random" => AgentConfig::Random,
             "oracle" => AgentConfig::Oracle,
+            "slack" => AgentConfig::Slack(serde_json::from_value(fields).map_err(read)?),
             "greedy" => AgentConfig::Greedy(serde_json::from_value(fields).map_err(read)?),
             "dqn" => AgentConfig::Dqn(serde_json::from_value(fields).map_err(read)?),
             "rollout" => AgentConfig::Rollout(serde_json::from_value(fields).map_err(read)?),

@@ -3,6 +3,7 @@
 //! evaluated on held-out configs drawn from the same ranges by a seed fixed in `targets.toml`
 //! (never drawn before, never used for a choice), beside the oracle on the same episodes.
 
+use super::targets::TUNING_CONFIG_SEED;
 use super::EVAL_SEED;
 use super::{eval_cells, pct, per_seed, train_seeds, validation_chart, EvalCell, Trained};
 use crate::common::{quoted, Named};
@@ -13,11 +14,6 @@ use pong_env::family::EnvFamily;
 use pong_env::Game;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
-
-/// The tuning configs: `family.sample(TUNING_CONFIG_SEED + S + i)`. The recipe's family settings were
-/// chosen on them, so they judge nothing; held-out configs come from `targets.toml`. Training
-/// draws `family_seed(seed, j)`, validation `2^40 + j`.
-pub const TUNING_CONFIG_SEED: u64 = 1 << 50;
 
 /// Everything the family run reads.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -110,7 +106,7 @@ pub fn pretrain(c: &Config, io: &Io) -> anyhow::Result<()> {
 pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     let source = Source::Family(c.family.clone());
     let n = c.seeds.len() as u64;
-    let per_config = c.episodes + n * (c.episodes + c.search.len() as u64 * c.search_episodes);
+    let per_config = 2 * c.episodes + n * (c.episodes + c.search.len() as u64 * c.search_episodes);
     io.bar
         .set_length(c.recipe.frames / 1000 * n + c.configs * per_config);
     let mut files = Vec::new();
@@ -124,7 +120,9 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         .collect::<anyhow::Result<Vec<Game>>>()?;
     // Per config: the oracle once, then every seed's greedy and search agents; all played side
     // by side, each on the same episodes.
-    let mut players: Vec<(Option<&Trained>, Named)> = vec![(None, Named::new("oracle"))];
+    // The slack formula alone (no net) shows what the nets add over their inputs.
+    let mut players: Vec<(Option<&Trained>, Named)> =
+        vec![(None, Named::new("oracle")), (None, Named::new("slack"))];
     for r in &runs {
         players.push((Some(r), Named::new("greedy")));
         players.extend(c.search.iter().map(|a| (Some(r), a.clone())));
@@ -186,7 +184,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
             .find(|((s, a), _)| *s == seed && a == name)
             .map_or(0.0, |(_, v)| mean(v))
     };
-    let oracle = score(0, "oracle");
+    let (oracle, slack) = (score(0, "oracle"), score(0, "slack"));
     let t = &c.target;
     let per_seed_line: Vec<(bool, String)> = runs
         .iter()
@@ -236,7 +234,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         }))
         .collect();
     let verdict = format!(
-        "target {} for every seed: greedy within {} hits of the oracle ({oracle:.2} on the same configs and episodes) or search within {}, mean over {} held-out configs; {}",
+        "target {} for every seed: greedy within {} hits of the oracle ({oracle:.2} on the same configs and episodes) or search within {}, mean over {} held-out configs; {}; greedy on the slack formula alone, no net: {slack:.2}",
         if met { "met" } else { "missed" },
         t.greedy_gap,
         t.search_gap,

@@ -2,31 +2,16 @@
 //! one game, several training seeds, the kept and the final nets played greedily and the kept
 //! net guiding search at a real-time budget, against targets fixed before the runs.
 
-use super::{eval_with, pct, per_seed, train_seeds, validation_chart, Trained, EVAL_SEED};
+pub use super::targets::Target;
+use super::{eval_with, pct, per_seed, train_all, validation_chart, Job, Trained, EVAL_SEED};
 use crate::common::{env, quoted, Named};
 use crate::experiment::{Io, Outcome, Scale};
 use crate::stats::ci95;
-use pong_agents::learn::general::{GeneralConfig, Source};
+use pong_agents::learn::general::{GeneralConfig, Inputs, Source};
 use pong_agents::Budget;
 use pong_env::Game;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
-
-/// What must hold, each for every training seed (None: not asked), as `targets.toml` gives it.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Target {
-    /// Greedy mean hits of the kept net, at least.
-    pub kept_greedy: Option<f64>,
-    /// Share of greedy episodes of the kept net that reach the cap, at least.
-    pub kept_at_cap: Option<f64>,
-    /// Greedy mean hits of the final weights, at least.
-    pub last_greedy: Option<f64>,
-    /// Mean hits of the best search agent with the kept net, at least.
-    pub search_mean: Option<f64>,
-    /// Share of that agent's episodes at the cap, at least.
-    pub search_at_cap: Option<f64>,
-}
 
 /// Everything a mastery run reads.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -39,6 +24,10 @@ pub struct Config {
     pub seeds: Vec<u64>,
     /// The recipe's settings (its defaults but for `frames`; the seed replaced per run).
     pub recipe: GeneralConfig,
+    /// The same recipe on the thesis's raw observation instead of the general inputs (which
+    /// hold the oracle's own computations: landing points, slacks), trained beside it for
+    /// every seed so that the report shows what the features do and what learning does.
+    pub obs_recipe: GeneralConfig,
     /// Greedy evaluation episodes per net.
     pub episodes: u64,
     /// The first evaluation episode's seed.
@@ -140,7 +129,7 @@ impl Mastery {
             id: self.id.to_string(),
             env: self.env.to_string(),
             seeds: (0..scale.pick(s, q, f)).map(|k| seed + k).collect(),
-            recipe,
+            recipe: recipe.clone(),
             episodes: scale.pick(3, 30, 100),
             eval_seed: EVAL_SEED + seed,
             search: self
@@ -158,6 +147,10 @@ impl Mastery {
                 .collect(),
             search_episodes: scale.pick(2, 2, self.search_episodes),
             target: super::targets::of_game(self.env),
+            obs_recipe: GeneralConfig {
+                inputs: Inputs::Obs,
+                ..recipe
+            },
         }
     }
 }
@@ -170,32 +163,60 @@ struct Row {
     report: pong_agents::EvalReport,
 }
 
+/// Every seed's run of the recipe, and of the same recipe on the raw observation
+/// (`models/<id>-obs-s<seed>/`), side by side.
+fn train(c: &Config, io: &Io, files: &mut Vec<String>) -> anyhow::Result<[Vec<Trained>; 2]> {
+    let source = Source::Env(Game::new(env(&c.env)?)?.config().clone());
+    let source = &source;
+    let obs_prefix = format!("{}-obs", c.id);
+    let jobs: Vec<Job> = [(c.id.as_str(), &c.recipe), (&obs_prefix, &c.obs_recipe)]
+        .into_iter()
+        .flat_map(|(prefix, recipe)| {
+            c.seeds.iter().map(move |&seed| Job {
+                prefix,
+                name: &c.env,
+                source,
+                recipe,
+                seed,
+            })
+        })
+        .collect();
+    let mut runs = train_all(io, &jobs, files)?;
+    let obs = runs.split_off(c.seeds.len());
+    Ok([runs, obs])
+}
+
 /// The training alone (the runner's pretrain step of the timed games).
 pub fn pretrain(c: &Config, io: &Io) -> anyhow::Result<()> {
-    let source = Source::Env(Game::new(env(&c.env)?)?.config().clone());
     io.bar
-        .set_length(c.recipe.frames / 1000 * c.seeds.len() as u64);
-    train_seeds(
-        io,
-        &c.id,
-        &c.env,
-        &source,
-        &c.recipe,
-        &c.seeds,
-        &mut Vec::new(),
-    )
-    .map(drop)
+        .set_length(2 * c.recipe.frames / 1000 * c.seeds.len() as u64);
+    train(c, io, &mut Vec::new()).map(drop)
 }
 
 /// Trains, evaluates and judges.
 pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     let game = Game::new(env(&c.env)?)?;
-    let source = Source::Env(game.config().clone());
-    let work = c.recipe.frames / 1000 + 2 * c.episodes + c.search.len() as u64 * c.search_episodes;
-    io.bar.set_length(work * c.seeds.len() as u64);
+    let work =
+        2 * c.recipe.frames / 1000 + 4 * c.episodes + c.search.len() as u64 * c.search_episodes;
+    io.bar.set_length(work * c.seeds.len() as u64 + c.episodes);
     let mut files = Vec::new();
-    let runs = train_seeds(io, &c.id, &c.env, &source, &c.recipe, &c.seeds, &mut files)?;
+    let [runs, obs_runs] = train(c, io, &mut files)?;
     let mut rows = Vec::new();
+    // The raw-observation nets, greedily: what learning does without the oracle's features.
+    for r in &obs_runs {
+        for (net, report) in r.greedy_reports(io, &game, c.episodes, c.eval_seed)? {
+            rows.push(Row {
+                seed: r.seed,
+                net: if net == "kept" {
+                    "kept (obs)"
+                } else {
+                    "last (obs)"
+                },
+                agent: "greedy".into(),
+                report,
+            });
+        }
+    }
     for r in &runs {
         for (net, report) in r.greedy_reports(io, &game, c.episodes, c.eval_seed)? {
             rows.push(Row {
@@ -226,9 +247,11 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     // that part shows nothing the net adds.
     let asks_search = c.target.search_mean.is_some() || c.target.search_at_cap.is_some();
     let mut plain_meets = Vec::new();
-    for Named { label, .. } in c.search.iter().filter(|_| asks_search) {
+    for Named { label, agent } in c.search.iter().filter(|_| asks_search) {
         let plain = Named::new(&label.replacen("-dvn:", ":", 1));
-        if plain.agent.uses_net() {
+        // A budget in multiples of greedy's work means nothing without a net (the smoke
+        // scale's).
+        if plain.agent.uses_net() || matches!(agent.budget(), Some(Budget::Greedy(_))) {
             continue;
         }
         let report = eval_with(
@@ -261,6 +284,20 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
             report,
         });
     }
+    // Greedy on the slack formula alone: what the net adds over its inputs.
+    rows.push(Row {
+        seed: 0,
+        net: "none",
+        agent: "slack".into(),
+        report: eval_with(
+            io,
+            &game,
+            &pong_agents::AgentConfig::parse("slack")?,
+            None,
+            c.episodes,
+            c.eval_seed,
+        )?,
+    });
     let (met, misses) = judge(&c.target, &runs, &rows);
     let mut csv = String::from(
         "seed,net,agent,episodes,mean_hits,ci95,at_cap,sim_frames_per_decision,wall_decisions_per_s\n",
@@ -318,6 +355,23 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     } else {
         format!("target missed: {}", misses.join("; "))
     };
+    let greedy_of = |net: &str| {
+        let v: Vec<f64> = rows
+            .iter()
+            .filter(|x| x.net == net && x.agent == "greedy")
+            .map(|x| x.report.mean_hits)
+            .collect();
+        crate::stats::mean(&v)
+    };
+    let slack = rows
+        .iter()
+        .find(|x| x.agent == "slack")
+        .map_or(0.0, |x| x.report.mean_hits);
+    verdict += &format!(
+        "; side by side (ours, no target): kept nets greedy {:.2} on the general inputs, {:.2} on the raw observation with the same recipe and frames; greedy on the slack formula alone, no net, {slack:.2}",
+        greedy_of("kept"),
+        greedy_of("kept (obs)")
+    );
     if !plain_meets.is_empty() {
         verdict += &format!(
             "; the search part is met by plain search without a net too ({}), so it does not show what the net adds",

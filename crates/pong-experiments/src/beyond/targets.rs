@@ -2,7 +2,6 @@
 //! (compiled in): one file, committed before the runs that test it, so that its last commit
 //! can be named beside every result it judges.
 
-use super::mastery::Target;
 use serde::{Deserialize, Serialize};
 
 /// The file, as committed.
@@ -10,6 +9,27 @@ pub const TEXT: &str = include_str!("../../targets.toml");
 
 /// Its path in the repository, for the report.
 pub const PATH: &str = "crates/pong-experiments/targets.toml";
+
+/// What must hold, each for every training seed (None: not asked), as `targets.toml` gives it.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Target {
+    /// Greedy mean hits of the kept net, at least.
+    pub kept_greedy: Option<f64>,
+    /// Share of greedy episodes of the kept net that reach the cap, at least.
+    pub kept_at_cap: Option<f64>,
+    /// Greedy mean hits of the final weights, at least.
+    pub last_greedy: Option<f64>,
+    /// Mean hits of the best search agent with the kept net, at least.
+    pub search_mean: Option<f64>,
+    /// Share of that agent's episodes at the cap, at least.
+    pub search_at_cap: Option<f64>,
+}
+
+/// The family's tuning configs are `family.sample(TUNING_CONFIG_SEED + S + i)`: the recipe's
+/// family settings were chosen on them, so they judge nothing; held-out configs are drawn from
+/// `held_out_config_seed` on. Training draws `family_seed(seed, j)`, validation `2^40 + j`.
+pub const TUNING_CONFIG_SEED: u64 = 1 << 50;
 
 /// `beyond.family`'s target and held-out configs.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -113,9 +133,7 @@ mod tests {
         assert!(t.double_2ball.search_at_cap.is_some());
         assert!(t.family.greedy_gap > 0.0);
         // The held-out configs are drawn apart from the tuning configs (2^50 + S + i).
-        assert!(
-            t.family.held_out_config_seed >= super::super::family::TUNING_CONFIG_SEED + (1 << 40)
-        );
+        assert!(t.family.held_out_config_seed >= TUNING_CONFIG_SEED + (1 << 40));
         assert!(toml::from_str::<Targets>("[small]\nkept_greedy = 1\n").is_err());
     }
 }
