@@ -198,6 +198,20 @@ pub const FIG46: Curve = Curve::new(
     [10, 30, 500],
     crate::rules::OPTIMUM_FORGET_RECOVER,
 );
+/// Fig. 4.5 with exploration moves uniformly random and the others by the search's `argmax q`
+/// alone (`explore=epsilon`): the variant figs. 4.5 and 4.6 were once judged on, kept as an
+/// ablation beside the thesis's algorithm 8.
+pub const FIG45_EPSILON: Curve = Curve {
+    id: "fig4.5-epsilon",
+    search: "rollout-dvn:horizon=5,budget=5600frames,explore=epsilon",
+    ..FIG45
+};
+/// Fig. 4.6 with `explore=epsilon`.
+pub const FIG46_EPSILON: Curve = Curve {
+    id: "fig4.6-epsilon",
+    search: "rollout-dvn:horizon=20,budget=5600frames,explore=epsilon",
+    ..FIG46
+};
 /// Figure 4.9: MCTS + DVN, 60 iterations a move, on `small`, trained as the thesis did
 /// (§3.6.3): exploration moves by MCTS with c = 100 and visit counts, the others with c = √2
 /// and the best Q.

@@ -39,7 +39,7 @@ pub use runner::{reproduce, selection, Options, Summary};
 use experiment::Exp;
 
 /// Every experiment, in the order they run (later ones read earlier checkpoints).
-pub fn all() -> [&'static dyn Experiment; 21] {
+pub fn all() -> [&'static dyn Experiment; 23] {
     [
         &FIG41,
         &FIG42,
@@ -47,6 +47,8 @@ pub fn all() -> [&'static dyn Experiment; 21] {
         &FIG44,
         &FIG45,
         &FIG46,
+        &FIG45E,
+        &FIG46E,
         &FIG47,
         &FIG48,
         &STRESS,
@@ -122,6 +124,26 @@ static FIG46: Exp<curves::CurveConfig> = Exp {
     needs: &[],
     timed: false,
     config: |s, seed| curves::FIG46.config(s, seed),
+    pretrain: None,
+    run: curves::fig4_6,
+};
+static FIG45E: Exp<curves::CurveConfig> = Exp {
+    id: "fig4.5-epsilon",
+    title: "Ablation (ours) of fig. 4.5: the same training, exploration moves uniformly random and the others by the search's argmax q alone (`explore=epsilon`, not the thesis's algorithm 8)",
+    thesis: "(the thesis's claim for fig. 4.5, tested on this variant to show whether the verdict rests on the exploration rule)",
+    needs: &["fig4.1"],
+    timed: false,
+    config: |s, seed| curves::FIG45_EPSILON.config(s, seed),
+    pretrain: None,
+    run: curves::fig4_5,
+};
+static FIG46E: Exp<curves::CurveConfig> = Exp {
+    id: "fig4.6-epsilon",
+    title: "Ablation (ours) of fig. 4.6: the same training with `explore=epsilon`",
+    thesis: "(the thesis's claim for fig. 4.6, tested on this variant)",
+    needs: &[],
+    timed: false,
+    config: |s, seed| curves::FIG46_EPSILON.config(s, seed),
     pretrain: None,
     run: curves::fig4_6,
 };

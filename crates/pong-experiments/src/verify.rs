@@ -122,7 +122,7 @@ fn rejudge(id: &str, dir: &Path, rec: &Record) -> anyhow::Result<Option<Judged>>
     let j = match id {
         "fig4.1" => rules::learns(&seed_hits(&own()?)?),
         "fig4.2" => rules::steady_limited(&seed_hits(&own()?)?, cap_of(rec)?),
-        "fig4.5" => {
+        "fig4.5" | "fig4.5-epsilon" => {
             let without = field(rec, "baseline")?
                 .as_array()
                 .context("its config's `baseline` is not a list")?
@@ -134,7 +134,9 @@ fn rejudge(id: &str, dir: &Path, rec: &Record) -> anyhow::Result<Option<Judged>>
                 .collect::<anyhow::Result<Vec<_>>>()?;
             rules::search_helps_training(&seed_hits(&own()?)?, &without)
         }
-        "fig4.6" => rules::optimum_forget_recover(&seed_hits(&own()?)?, cap_of(rec)?),
+        "fig4.6" | "fig4.6-epsilon" => {
+            rules::optimum_forget_recover(&seed_hits(&own()?)?, cap_of(rec)?)
+        }
         "fig4.9" => {
             let t = own()?;
             rules::trend_and_forgetting(&seed_hits(&t)?, &t.floats("epsilon")?)
