@@ -61,8 +61,9 @@ pub struct Config {
     pub episodes: u64,
     /// The first evaluation episode's seed.
     pub eval_seed: u64,
-    /// The training seed of the networks.
-    pub train_seed: u64,
+    /// The training seeds of the networks, one run a game each. The first seed's nets are
+    /// called `weak`, `middle`, `strong`; another seed's carry it (`strong-s2`).
+    pub train_seeds: Vec<u64>,
     /// The hit cap of the evaluation episodes: above the games' 15, so that strong nets are
     /// not all at the cap and planners can be ordered.
     pub hit_cap: u64,
@@ -142,7 +143,7 @@ pub fn config(scale: Scale, seed: u64) -> Config {
         time_ms: scale.pick(vec![], vec![0.25], vec![0.25, 1.0]),
         episodes: scale.pick(2, 3, 50),
         eval_seed: EVAL_SEED + seed,
-        train_seed: seed,
+        train_seeds: (0..scale.pick(1, 2, 3)).map(|k| seed + k).collect(),
         hit_cap: 30,
         bootstrap: 2000,
     }
@@ -322,14 +323,22 @@ fn train_game(
 ) -> anyhow::Result<Vec<Trained>> {
     let source = Source::Env(game.config().clone());
     let prefix = net_prefix(g);
-    let seeds = [c.train_seed];
-    train_seeds(io, &prefix, &g.env, &source, &g.recipe, &seeds, files)
+    train_seeds(
+        io,
+        &prefix,
+        &g.env,
+        &source,
+        &g.recipe,
+        &c.train_seeds,
+        files,
+    )
 }
 
 /// The networks' training alone, every game's side by side (the runner's pretrain step).
 pub fn pretrain(c: &Config, io: &Io) -> anyhow::Result<()> {
-    io.bar
-        .set_length(c.games.iter().map(|g| g.recipe.frames / 1000).sum());
+    io.bar.set_length(
+        c.games.iter().map(|g| g.recipe.frames / 1000).sum::<u64>() * c.train_seeds.len() as u64,
+    );
     let mut sources = Vec::new();
     for g in &c.games {
         sources.push((
@@ -341,12 +350,14 @@ pub fn pretrain(c: &Config, io: &Io) -> anyhow::Result<()> {
         .games
         .iter()
         .zip(&sources)
-        .map(|(g, (source, prefix))| Job {
-            prefix,
-            name: &g.env,
-            source,
-            recipe: &g.recipe,
-            seed: c.train_seed,
+        .flat_map(|(g, (source, prefix))| {
+            c.train_seeds.iter().map(move |&seed| Job {
+                prefix,
+                name: &g.env,
+                source,
+                recipe: &g.recipe,
+                seed,
+            })
         })
         .collect();
     train_all(io, &jobs, &mut Vec::new()).map(drop)
@@ -371,8 +382,10 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
             nets * b * c.episodes
         })
         .sum();
-    let train: u64 = c.games.iter().map(|g| g.recipe.frames / 1000).sum();
-    io.bar.set_length(train + per_game * c.games.len() as u64);
+    let seeds = c.train_seeds.len() as u64;
+    let train: u64 = c.games.iter().map(|g| g.recipe.frames / 1000).sum::<u64>() * seeds;
+    io.bar
+        .set_length(train + per_game * seeds * c.games.len() as u64);
     let mut files = Vec::new();
     let mut cells: Vec<Cell> = Vec::new();
     let mut facts = vec![("episodes a cell".to_string(), c.episodes.to_string())];
@@ -382,15 +395,31 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
             ..env(&g.env)?
         })?;
         let prefix = net_prefix(g);
-        let run = train_game(c, g, &game, io, &mut files)?;
-        let Some(run) = run.first() else {
+        let runs = train_game(c, g, &game, io, &mut files)?;
+        let Some(run) = runs.first() else {
             anyhow::bail!("no network trained for {}", g.env);
         };
-        let dir = io.model_out(&format!("{prefix}-s{}", c.train_seed));
         let cap = g.recipe.eval_hit_cap as f64;
-        let (nets, missing) = pick_nets(&dir, &run.kept, &c.strengths, cap, g.recipe.warmup)?;
-        for (label, why) in missing {
-            facts.push((format!("{} {label} net", g.env), why));
+        // Every seed's nets; the first seed's keep the plain strength names.
+        let mut nets = Vec::new();
+        for (k, r) in runs.iter().enumerate() {
+            let dir = io.model_out(&format!("{prefix}-s{}", r.seed));
+            let (mut picked, missing) =
+                pick_nets(&dir, &r.kept, &c.strengths, cap, g.recipe.warmup)?;
+            let named = |label: &str| {
+                if k == 0 {
+                    label.to_string()
+                } else {
+                    format!("{label}-s{}", r.seed)
+                }
+            };
+            for (label, why) in missing {
+                facts.push((format!("{} {} net", g.env, named(&label)), why));
+            }
+            for n in &mut picked {
+                n.label = named(&n.label);
+            }
+            nets.extend(picked);
         }
         for n in &nets {
             facts.push((
@@ -457,6 +486,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     let csv = table_csv(&cells, c)?;
     let (headline, wins) = headlines(&cells, &budgets, c);
     facts.extend(wins);
+    facts.push(not_below_greedy(&cells, c));
     // The report's chart: the first game's strong net; then every other game and strength.
     let first = c.games.first().map_or("small", |g| g.env.as_str());
     let main = chart(&cells, &budgets, first, "strong", c);
@@ -493,8 +523,8 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         extra_files: files,
         facts,
         notes: vec![format!(
-            "Every planner plays the same {} episodes a cell (seeds from {}, hit cap {}). Budgets are multiples of greedy's work on the game's nets (`Ngreedy`: N times a greedy decision's frames and network evaluations, each evaluation charged the net's cost in frames); every frame a planner simulates and every network evaluation it makes is charged to that budget, which no decision exceeds, and `frames_used` and `net_evals` say what each planner really spent a decision. Real-time cells (`wall_` columns) charge everything a decision does, the network's forward passes included. `diff_vs_rr_dvn` is the mean of the per-episode differences against RR + DVN at the same net and budget, with a bootstrap 95% interval ({} resamples); `p_vs_rr_dvn` is its two-sided paired sign-flip permutation p-value and `p_holm` that p-value adjusted by Holm's method over every planner compared with RR + DVN on the same game, net and budget (significant at 5% when below 0.05). The nets: one general-recipe run per game; the weaker nets are the snapshots whose validation score is nearest {} of the validation cap, strong the kept net (the best validation).",
-            c.episodes, c.eval_seed, c.hit_cap, c.bootstrap, fractions
+            "Every planner plays the same {} episodes a cell (seeds from {}, hit cap {}). Budgets are multiples of greedy's work on the game's nets (`Ngreedy`: N times a greedy decision's frames and network evaluations, each evaluation charged the net's cost in frames); every frame a planner simulates and every network evaluation it makes is charged to that budget, which no decision exceeds, and `frames_used` and `net_evals` say what each planner really spent a decision. Real-time cells (`wall_` columns) charge everything a decision does, the network's forward passes included. `diff_vs_rr_dvn` is the mean of the per-episode differences against RR + DVN at the same net and budget, with a bootstrap 95% interval ({} resamples); `p_vs_rr_dvn` is its two-sided paired sign-flip permutation p-value and `p_holm` that p-value adjusted by Holm's method over every planner compared with RR + DVN on the same game, net and budget (significant at 5% when below 0.05). The nets: one general-recipe run per game and training seed (seeds {:?}; the first seed's nets are `weak`, `middle`, `strong`, another seed's carry it, e.g. `strong-s2`); the weaker nets are the snapshots whose validation score is nearest {} of the validation cap, strong the kept net (the best validation).",
+            c.episodes, c.eval_seed, c.hit_cap, c.bootstrap, c.train_seeds, fractions
         )],
         ..Outcome::no_claim(crate::rules::NONE, headline)
     })
@@ -588,6 +618,52 @@ fn table_csv(cells: &[Cell], c: &Config) -> anyhow::Result<String> {
         )?;
     }
     Ok(s)
+}
+
+/// The check "a search on a net does no worse than greedy on the same net, at every budget of at
+/// least twice greedy's work": for MCTS + DVN (every variant) and Gumbel + DVN, the paired
+/// per-episode difference against greedy with a bootstrap 95% interval; the check holds in a
+/// cell when the interval's upper end is ≥ 0.
+fn not_below_greedy(cells: &[Cell], c: &Config) -> (String, String) {
+    let (mut held, mut failed) = (0, Vec::new());
+    for x in cells {
+        let searches = x.planner.starts_with("mcts-dvn") || x.planner.starts_with("gumbel-dvn");
+        if !searches || !matches!(x.budget, Budget::Greedy(m) if m >= 2) {
+            continue;
+        }
+        let Some(g) = cells
+            .iter()
+            .find(|g| g.env == x.env && g.net == x.net && g.planner == "greedy")
+        else {
+            continue;
+        };
+        let d: Vec<f64> = x.hits.iter().zip(&g.hits).map(|(a, b)| a - b).collect();
+        let (lo, hi) = bootstrap_mean_ci(&d, c.bootstrap, c.eval_seed ^ 7);
+        if hi >= 0.0 {
+            held += 1;
+        } else {
+            failed.push(format!(
+                "{} {} net, {} at {}: {:+.2} [{lo:.2}, {hi:.2}]",
+                x.env,
+                x.net,
+                x.planner,
+                x.budget.label(),
+                mean(&d)
+            ));
+        }
+    }
+    (
+        "search with a net against greedy on the same net, budgets ≥ 2× greedy (paired, bootstrap 95%; holds when the upper end is ≥ 0)".into(),
+        format!(
+            "holds in {held} of {} cells{}",
+            held + failed.len(),
+            if failed.is_empty() {
+                String::new()
+            } else {
+                format!("; below greedy: {}", failed.join("; "))
+            }
+        ),
+    )
 }
 
 /// Which planner wins each env × net × budget, by how much over the runner-up (paired), as
