@@ -12,10 +12,13 @@ use serde::{Deserialize, Serialize};
 pub struct Config {
     /// The training curves.
     pub curve: CurveConfig,
-    /// A seed's final weights are "of moderate strength" when their greedy score (the curve's
-    /// greedy evaluation of every seed's final weights) is in this range (else the seed closest
-    /// to its middle is taken).
+    /// A seed's final weights are "of moderate strength" when their greedy score on the pick
+    /// episodes is in this range (else the seed closest to its middle is taken).
     pub moderate: [f64; 2],
+    /// The pick's episodes use seeds `pick_seed + i`, in the validation range: the networks
+    /// later experiments read are chosen there, never on the evaluation episodes they are
+    /// then judged on.
+    pub pick_seed: u64,
 }
 
 /// The config at `scale`, training seeds from `seed`.
@@ -23,6 +26,8 @@ pub fn config(scale: Scale, seed: u64) -> Config {
     Config {
         curve: FIG41.config(scale, seed),
         moderate: [4.0, 13.0],
+        // Above the trainers' own validation episodes (2^40 + j).
+        pick_seed: pong_agents::seeds::VALIDATION + (1 << 32) + seed,
     }
 }
 
@@ -32,11 +37,30 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     let runs = train_seeds(&c.curve, io, &mut files)?;
     let (first, last) = first_last(&runs);
     let (mut out, b) = curve_outcome(&c.curve, &runs, files);
-    let scores = greedy_scores(&c.curve, io, &runs, &mut out)?;
+    greedy_scores(&c.curve, io, &runs, &mut out)?;
     anyhow::ensure!(
-        scores.len() == runs.len(),
+        c.curve.greedy_episodes > 0,
         "fig4.1 needs greedy episodes to pick the DVN of moderate strength"
     );
+    let game = pong_env::Game::new(crate::common::env(&c.curve.env)?)?;
+    let scores = runs
+        .iter()
+        .map(|r| {
+            let last = io
+                .model_out(&format!("{}-s{}", c.curve.id, r.seed))
+                .join("last.safetensors");
+            let greedy = pong_agents::AgentConfig::greedy();
+            let rep = crate::beyond::eval_with(
+                io,
+                &game,
+                &greedy,
+                Some(&last),
+                c.curve.greedy_episodes,
+                c.pick_seed,
+            )?;
+            Ok(rep.mean_hits)
+        })
+        .collect::<anyhow::Result<Vec<f64>>>()?;
     let [lo, hi] = c.moderate;
     let middle = (lo + hi) / 2.0;
     let moderate = scores
@@ -80,8 +104,8 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     out.facts.push((
         "DVN of moderate strength (figs. 4.7, 4.8)".into(),
         format!(
-            "final weights of seed {}, greedy {:.2}/15",
-            runs[moderate].seed, scores[moderate]
+            "final weights of seed {}, greedy {:.2}/15 on {} validation episodes (seeds {}+i; the pick is never made on evaluation episodes)",
+            runs[moderate].seed, scores[moderate], c.curve.greedy_episodes, c.pick_seed
         ),
     ));
     out.facts.push((

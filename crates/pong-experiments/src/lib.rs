@@ -343,6 +343,13 @@ mod tests {
                     for s in eval {
                         assert_eq!(range_of(s), "evaluation", "{} {scale:?}: {s}", exp.id());
                     }
+                    // Choices (which net a later experiment reads) are made on validation
+                    // episodes.
+                    let mut picks = Vec::new();
+                    numbers(&json, "pick_seed", &mut picks);
+                    for s in picks {
+                        assert_eq!(range_of(s), "validation", "{} {scale:?}: {s}", exp.id());
+                    }
                     // Training runs: seed S plays episodes S, S + 1, … (at most a few
                     // thousand), far below the validation range.
                     let mut train = Vec::new();
