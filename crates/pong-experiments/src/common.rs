@@ -52,8 +52,37 @@ pub fn eval(
     episodes: u64,
     seed: u64,
 ) -> anyhow::Result<EvalReport> {
-    pong_run::interrupt::check()?;
     evaluation_seeds(seed)?;
+    play(io, game, agent, models, episodes, seed)
+}
+
+/// The same on validation episodes, for a choice (which net a later experiment reads): never
+/// made on the evaluation episodes that later judge it.
+pub fn validate(
+    io: &Io,
+    game: &Game,
+    agent: &AgentConfig,
+    models: &Models,
+    episodes: u64,
+    seed: u64,
+) -> anyhow::Result<EvalReport> {
+    let range = pong_agents::seeds::range_of(seed);
+    anyhow::ensure!(
+        range == "validation",
+        "a choice made on seed {seed}, a {range} seed: choices use validation seeds"
+    );
+    play(io, game, agent, models, episodes, seed)
+}
+
+fn play(
+    io: &Io,
+    game: &Game,
+    agent: &AgentConfig,
+    models: &Models,
+    episodes: u64,
+    seed: u64,
+) -> anyhow::Result<EvalReport> {
+    pong_run::interrupt::check()?;
     let factory = agent.factory(game, &models.inputs())?;
     Ok(evaluate(game, factory, episodes, seed, &|| io.bar.inc(1)))
 }

@@ -49,12 +49,11 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
             let last = io
                 .model_out(&format!("{}-s{}", c.curve.id, r.seed))
                 .join("last.safetensors");
-            let greedy = pong_agents::AgentConfig::greedy();
-            let rep = crate::beyond::eval_with(
+            let rep = crate::common::validate(
                 io,
                 &game,
-                &greedy,
-                Some(&last),
+                &pong_agents::AgentConfig::greedy(),
+                &pong_run::Models::load(Some(&last), None)?,
                 c.curve.greedy_episodes,
                 c.pick_seed,
             )?;
