@@ -419,10 +419,10 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
     }
     let (search_facts, faithful) = search_with_pruning(c, io, &dvn_path, &variants)?;
     facts.extend(search_facts);
-    let probed: Vec<(&str, &std::path::Path)> = variants
+    let probed: Vec<(&str, &std::path::Path, f64)> = variants
         .iter()
         .filter(|v| v.env == "small")
-        .map(|v| (v.name.as_str(), v.path.as_path()))
+        .map(|v| (v.name.as_str(), v.path.as_path(), f64::from(v.m.threshold)))
         .collect();
     facts.extend(crate::fnet_probe::run(
         io,

@@ -22,25 +22,34 @@ const STATES: usize = 12;
 pub struct Response {
     /// Mean over the states of (highest − lowest) F output across racket positions.
     pub spread: f64,
-    /// Mean F output where the racket can still reach the landing point in time …
-    pub reachable: f64,
+    /// Share of the positions F flags (output at or above its threshold) where the racket can
+    /// still reach the landing point in time …
+    pub flagged_reachable: f64,
     /// … and where it cannot.
-    pub unreachable: f64,
+    pub flagged_unreachable: f64,
+    /// F's threshold.
+    pub threshold: f64,
 }
+
+/// F tells racket positions apart when it flags at least this share more of the positions
+/// that cannot reach the ball than of those that can.
+const APART: f64 = 0.5;
 
 impl Response {
     /// The fact line.
     fn describe(&self) -> String {
         format!(
-            "F's output moves by {:.3} on average as the racket crosses the field with the ball fixed; mean F {:.3} where the racket can still reach the landing point, {:.3} where it cannot ({})",
+            "F's output moves by {:.2e} on average as the racket crosses the field with the ball fixed; at its threshold {:.3e} it flags {:.0}% of the positions from which the racket can still reach the landing point and {:.0}% of those from which it cannot ({}: that needs ≥ {:.0} points more flagged where it cannot)",
             self.spread,
-            self.reachable,
-            self.unreachable,
-            if self.unreachable - self.reachable > 0.25 {
+            self.threshold,
+            100.0 * self.flagged_reachable,
+            100.0 * self.flagged_unreachable,
+            if self.flagged_unreachable - self.flagged_reachable >= APART {
                 "it tells racket positions apart"
             } else {
                 "it does not tell racket positions apart"
-            }
+            },
+            100.0 * APART
         )
     }
 }
@@ -70,25 +79,25 @@ fn states(game: &Game, seed: u64) -> Vec<State> {
     out
 }
 
-/// Probes every F (`(name, checkpoint)`) on `game` (one racket, one ball), writes
+/// Probes every F (`(name, checkpoint, threshold)`) on `game` (one racket, one ball), writes
 /// `fnet-probe.csv` (state, racket x, reachable, each F's output) and returns a fact per F.
 pub fn run(
     io: &Io,
     game: &Game,
-    nets: &[(&str, &Path)],
+    nets: &[(&str, &Path, f64)],
     seed: u64,
 ) -> anyhow::Result<Vec<(String, String)>> {
     let cfg = game.config();
     let mut fs = nets
         .iter()
-        .map(|(_, p)| {
+        .map(|(_, p, _)| {
             Ok(ValueNet::from_checkpoint(&pong_agents::Checkpoint::load(
                 p,
             )?))
         })
         .collect::<anyhow::Result<Vec<ValueNet>>>()?;
     let mut csv = String::from("state,ball_x,ball_y,landing_x,frames_to_land,racket_x,reachable");
-    for (name, _) in nets {
+    for (name, _, _) in nets {
         let _ = write!(csv, ",f_{name}");
     }
     csv.push('\n');
@@ -113,12 +122,13 @@ pub fn run(
             );
             for (j, f) in fs.iter_mut().enumerate() {
                 let p = f.value(game, &s) as f64;
-                let _ = write!(csv, ",{p:.4}");
+                let _ = write!(csv, ",{p:.6e}");
                 outputs[j].push(p);
+                let flagged = if p >= nets[j].2 { 1.0 } else { 0.0 };
                 if reachable {
-                    per_net[j].1.push(p);
+                    per_net[j].1.push(flagged);
                 } else {
-                    per_net[j].2.push(p);
+                    per_net[j].2.push(flagged);
                 }
             }
             csv.push('\n');
@@ -133,11 +143,12 @@ pub fn run(
     Ok(nets
         .iter()
         .zip(&per_net)
-        .map(|((name, _), (spread, near, far))| {
+        .map(|((name, _, threshold), (spread, near, far))| {
             let r = Response {
                 spread: mean(spread),
-                reachable: mean(near),
-                unreachable: mean(far),
+                flagged_reachable: mean(near),
+                flagged_unreachable: mean(far),
+                threshold: *threshold,
             };
             (
                 format!("mechanism probe (ours): the {name} F, ball fixed, racket moved (`fnet-probe.csv`)"),
