@@ -52,7 +52,7 @@ pub fn eval(
     episodes: u64,
     seed: u64,
 ) -> anyhow::Result<EvalReport> {
-    evaluation_seeds(seed)?;
+    seeds_in(seed, "evaluation")?;
     play(io, game, agent, models, episodes, seed)
 }
 
@@ -66,11 +66,7 @@ pub fn validate(
     episodes: u64,
     seed: u64,
 ) -> anyhow::Result<EvalReport> {
-    let range = pong_agents::seeds::range_of(seed);
-    anyhow::ensure!(
-        range == "validation",
-        "a choice made on seed {seed}, a {range} seed: choices use validation seeds"
-    );
+    seeds_in(seed, "validation")?;
     play(io, game, agent, models, episodes, seed)
 }
 
@@ -90,10 +86,17 @@ fn play(
 /// Refuses to evaluate on `seed` unless it is an evaluation seed: no experiment reports a
 /// number measured on an episode a network was trained or chosen on.
 pub fn evaluation_seeds(seed: u64) -> anyhow::Result<()> {
-    let range = pong_agents::seeds::range_of(seed);
+    seeds_in(seed, "evaluation")
+}
+
+/// Refuses to play from `seed` unless it lies in `range` ([`pong_agents::seeds::range_of`]):
+/// numbers reported come from evaluation seeds, choices from validation seeds.
+fn seeds_in(seed: u64, range: &str) -> anyhow::Result<()> {
+    let got = pong_agents::seeds::range_of(seed);
     anyhow::ensure!(
-        range == "evaluation",
-        "an experiment evaluated on seed {seed}, a {range} seed: evaluation seeds start at {EVAL_SEED}"
+        got == range,
+        "an experiment played episode seed {seed}, a {got} seed, where it needs a {range} seed (validation seeds start at {}, evaluation seeds at {EVAL_SEED})",
+        pong_agents::seeds::VALIDATION
     );
     Ok(())
 }

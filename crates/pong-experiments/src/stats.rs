@@ -305,9 +305,11 @@ mod tests {
         assert!(bootstrap_diff_ci(&[], &[1.0], 100, 1).0.is_nan());
     }
 
-    /// The numbers for fig. 4.5 against fig. 4.1 (episodes to MA50 ≥ 10, seed for
-    /// seed): −2, −8, −60, −15, −5. scipy.stats.t.interval(0.95, 4, loc=-18, scale=10.7191)
-    /// = (−47.76, 11.76); scipy.stats.binomtest(0, 5).pvalue = 0.0625.
+    /// The review's numbers for fig. 4.5 against fig. 4.1 (episodes to MA50 ≥ 10, seed for
+    /// seed): −2, −8, −60, −15, −5, whose Student-t interval it quoted as [−47.8, 11.8] and
+    /// sign-test p as 0.0625. By hand (Python's `statistics`): mean −18, se 10.7191;
+    /// −18 ± 2.776 · 10.7191 = (−47.76, 11.76) with t(0.975, 4) = 2.776 as in the quantile test
+    /// below; two-sided sign test with 0 of 5 positive: 2 · (1/2)^5 = 0.0625.
     #[test]
     fn small_sample_interval_and_sign_test_by_hand() {
         let d = [-2.0, -8.0, -60.0, -15.0, -5.0];
@@ -317,7 +319,7 @@ mod tests {
             "{lo} {hi}"
         );
         assert!((sign_test_p(&d) - 0.0625).abs() < 1e-12);
-        // binomtest(2, 10).pvalue = 0.109375; zeros do not count.
+        // 2 of 10 positive: 2 · (1 + 10 + 45) / 1024 = 0.109375; zeros do not count.
         let mixed = [
             1.0, 1.0, -1.0, -1.0, -1.0, -1.0, -1.0, -1.0, -1.0, -1.0, 0.0,
         ];

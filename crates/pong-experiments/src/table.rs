@@ -145,6 +145,25 @@ pub fn episodes_by(t: &Table, keys: &[&str]) -> anyhow::Result<Vec<(Vec<String>,
     Ok(groups)
 }
 
+/// The hits of the group of [`episodes_by`] whose key values are `key`.
+pub fn group<'a>(groups: &'a [(Vec<String>, Vec<f64>)], key: &[&str]) -> Option<&'a [f64]> {
+    groups
+        .iter()
+        .find(|(k, _)| k.iter().map(String::as_str).eq(key.iter().copied()))
+        .map(|(_, v)| v.as_slice())
+}
+
+/// The distinct values of key column `col` of [`episodes_by`]'s groups, in order of first
+/// appearance.
+pub fn keys(groups: &[(Vec<String>, Vec<f64>)], col: usize) -> Vec<&str> {
+    distinct(
+        &groups
+            .iter()
+            .map(|(k, _)| k[col].as_str())
+            .collect::<Vec<_>>(),
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -167,6 +186,9 @@ mod tests {
         assert_eq!(g[0].0, vec!["DVN + search, D = 20".to_string()]);
         assert_eq!(g[0].1, a);
         assert_eq!(g[1].1, b);
+        assert_eq!(group(&g, &["greedy"]), Some(&b[..]));
+        assert_eq!(group(&g, &["none"]), None);
+        assert_eq!(keys(&g, 0), ["DVN + search, D = 20", "greedy"]);
         assert!(t.floats("line").unwrap_err().to_string().contains("row 2"));
         assert!(t.strings("nope").is_err());
         assert_eq!(distinct(&["a", "b", "a", "c"]), ["a", "b", "c"]);

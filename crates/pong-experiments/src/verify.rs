@@ -5,7 +5,7 @@
 
 use crate::record::Record;
 use crate::rules::{self, HorizonPoint, Judged};
-use crate::table::{distinct, episodes_by, Table};
+use crate::table::{distinct, episodes_by, group, keys, Table};
 use anyhow::Context as _;
 use serde::Serialize;
 use std::path::Path;
@@ -150,20 +150,11 @@ fn rejudge(id: &str, dir: &Path, rec: &Record) -> anyhow::Result<Option<Judged>>
         "fig4.7" => {
             let groups = episodes_by(&table("fig4.7-episodes.csv")?, &["horizon", "agent"])?;
             let of = |h: &str, agent: &str| {
-                groups
-                    .iter()
-                    .find(|(k, _)| k[0] == h && k[1] == agent)
-                    .map(|(_, v)| v.as_slice())
+                group(&groups, &[h, agent])
                     .with_context(|| format!("no episodes of {agent} at D = {h}"))
             };
-            let horizons: Vec<&str> = distinct(
-                &groups
-                    .iter()
-                    .map(|(k, _)| k[0].as_str())
-                    .collect::<Vec<_>>(),
-            );
-            let points = horizons
-                .iter()
+            let points = keys(&groups, 0)
+                .into_iter()
                 .map(|h| {
                     Ok(HorizonPoint {
                         horizon: h.parse().context("a horizon is not a number")?,
@@ -176,56 +167,37 @@ fn rejudge(id: &str, dir: &Path, rec: &Record) -> anyhow::Result<Option<Judged>>
         }
         "fig4.8" => {
             let t = table("fig4.8-episodes.csv")?;
-            let groups = episodes_by(&t, &["budget", "line", "role"])?;
-            let budgets: Vec<String> = distinct(&t.strings("budget")?)
-                .into_iter()
-                .map(String::from)
-                .collect();
-            let at = |line: &str, b: &str| -> Vec<f64> {
-                groups
+            let groups = episodes_by(&t, &["role", "line", "budget"])?;
+            let budgets = distinct(&t.strings("budget")?);
+            // Each line of `role` with its hits at every budget.
+            let lines = |role: &str| -> Vec<(String, Vec<Vec<f64>>)> {
+                let mine: Vec<_> = groups
                     .iter()
-                    .find(|(k, _)| k[0] == b && k[1] == line)
-                    .map_or_else(Vec::new, |(_, v)| v.clone())
+                    .filter(|(k, _)| k[0] == role)
+                    .cloned()
+                    .collect();
+                keys(&mine, 1)
+                    .into_iter()
+                    .map(|l| {
+                        let at = |b: &&str| group(&mine, &[role, l, b]).unwrap_or(&[]).to_vec();
+                        (l.to_string(), budgets.iter().map(at).collect())
+                    })
+                    .collect()
             };
-            let with_role = |role: &str| -> Vec<&str> {
-                distinct(
-                    &groups
-                        .iter()
-                        .filter(|(k, _)| k[2] == role)
-                        .map(|(k, _)| k[1].as_str())
-                        .collect::<Vec<_>>(),
-                )
-            };
-            let target_line = with_role("target");
-            anyhow::ensure!(
-                target_line.len() == 1,
-                "one target line, not {}",
-                target_line.len()
-            );
-            let target: Vec<Vec<f64>> = budgets.iter().map(|b| at(target_line[0], b)).collect();
-            let others: Vec<(String, Vec<Vec<f64>>)> = with_role("other")
-                .into_iter()
-                .map(|l| (l.to_string(), budgets.iter().map(|b| at(l, b)).collect()))
-                .collect();
-            rules::best_at_every_budget(&budgets, &target, &others, seed_of(rec)?)
+            let target = lines("target");
+            anyhow::ensure!(target.len() == 1, "one target line, not {}", target.len());
+            let labels: Vec<String> = budgets.iter().map(|b| b.to_string()).collect();
+            rules::best_at_every_budget(&labels, &target[0].1, &lines("other"), seed_of(rec)?)
         }
         "fnet" => {
             let groups = episodes_by(&table("fnet-episodes.csv")?, &["agent", "arm"])?;
             let arm = |agent: &str, which: &str| {
-                groups
-                    .iter()
-                    .find(|(k, _)| k[0] == agent && k[1] == which)
-                    .map(|(_, v)| v.clone())
+                group(&groups, &[agent, which])
+                    .map(<[f64]>::to_vec)
                     .with_context(|| format!("no {which} episodes of {agent}"))
             };
-            let agents: Vec<&str> = distinct(
-                &groups
-                    .iter()
-                    .map(|(k, _)| k[0].as_str())
-                    .collect::<Vec<_>>(),
-            );
-            let paired = agents
-                .iter()
+            let paired = keys(&groups, 0)
+                .into_iter()
                 .map(|a| Ok((a.to_string(), arm(a, "pruned")?, arm(a, "unpruned")?)))
                 .collect::<anyhow::Result<Vec<_>>>()?;
             rules::no_impact(&paired)

@@ -24,4 +24,4 @@ pub mod train;
 pub use error::Error;
 pub use machine::{command_line, machine, shell_quote, Machine};
 pub use models::Models;
-pub use revision::revision;
+pub use revision::{git, revision};

@@ -91,14 +91,7 @@ pub const JUDGED: [&str; 5] = [
 /// Where the targets come from, for a run at `revision` (as `pong_run::revision()` gives it):
 /// the file's last commit, and whether the run's revision comes after it, as git knows.
 pub fn provenance(revision: &str) -> String {
-    let git = |args: &[&str]| {
-        std::process::Command::new("git")
-            .args(args)
-            .output()
-            .ok()
-            .filter(|o| o.status.success())
-            .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
-    };
+    use pong_run::git;
     let Some(commit) = git(&["log", "-1", "--format=%h", "--", PATH]).filter(|c| !c.is_empty())
     else {
         return format!("`{PATH}` (its commit is unknown here: no git history)");
@@ -107,11 +100,7 @@ pub fn provenance(revision: &str) -> String {
     let after = match (git(&["rev-parse", &commit]), git(&["rev-parse", run])) {
         (Some(t), Some(r)) if t == r => "no: the run's revision is that commit itself".to_string(),
         (Some(_), Some(_)) => {
-            let ancestor = std::process::Command::new("git")
-                .args(["merge-base", "--is-ancestor", &commit, run])
-                .status()
-                .is_ok_and(|s| s.success());
-            if ancestor {
+            if git(&["merge-base", "--is-ancestor", &commit, run]).is_some() {
                 format!("yes, `{commit}` precedes `{run}`")
             } else {
                 format!("no: `{commit}` is not an ancestor of `{run}`")
