@@ -5,7 +5,7 @@
 //! agent, so the results are the same at any number of threads.
 
 use crate::policy::Agent;
-use pong_env::Game;
+use pong_env::{Game, Noise};
 use rayon::prelude::*;
 use std::time::Instant;
 
@@ -129,7 +129,9 @@ impl EvalReport {
 pub fn play_episode(game: &Game, agent: &mut dyn Agent, seed: u64) -> EpisodeResult {
     let start = Instant::now();
     let mut s = game.reset(seed);
+    let noise = Noise::of_episode(seed);
     agent.reset(game, seed);
+    agent.foresee(&noise);
     let mut reward = 0.0;
     let (mut max_frames, mut max_net_evals, mut max_work) = (0, 0, 0);
     loop {
@@ -139,7 +141,7 @@ pub fn play_episode(game: &Game, agent: &mut dyn Agent, seed: u64) -> EpisodeRes
         max_frames = max_frames.max(spent.frames);
         max_net_evals = max_net_evals.max(spent.net_evals);
         max_work = max_work.max(spent.cost);
-        let st = game.step(&mut s, a);
+        let st = game.step_noisy(&mut s, a, &noise);
         reward += st.reward;
         if st.done() {
             return EpisodeResult {
@@ -225,6 +227,16 @@ mod tests {
         assert_eq!(without_time(&one), without_time(&two));
         assert_eq!(without_time(&one), without_time(&four));
         assert_eq!(one.episodes[7].seed, 1007);
+        // With wind the episodes are random beyond their start, and still do not depend on
+        // the number of threads.
+        let windy = EnvConfig::preset("small-windy").unwrap();
+        let one = run(windy.clone(), oracle, 40, 1);
+        let two = run(windy, oracle, 40, 2);
+        assert_eq!(without_time(&one), without_time(&two));
+        assert!(
+            one.mean_hits < 15.0,
+            "the fair oracle misses some windy balls"
+        );
     }
 
     #[test]

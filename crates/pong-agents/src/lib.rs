@@ -56,7 +56,8 @@ pub use learn::{
 };
 pub use nn::{Mlp, MlpShape, Output};
 pub use policy::{
-    agent_seed, Agent, DqnAgent, GreedyAgent, OracleAgent, RandomAgent, SlackAgent, Ties, Work,
+    agent_seed, Agent, ClairvoyantAgent, DqnAgent, GreedyAgent, OracleAgent, RandomAgent,
+    SlackAgent, Ties, Work,
 };
 pub use search::{
     Budget, BudgetError, FinalMove, GumbelAgent, GumbelConfig, GumbelFinal, Leaf, MctsAgent,

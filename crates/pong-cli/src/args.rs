@@ -39,7 +39,7 @@ pub struct RenderArgs {
     /// Fail-state network checkpoint (prune=true).
     #[arg(long)]
     pub fnet: Option<String>,
-    /// Env: a preset (small, large, double, double-2ball) or a .toml/.json config file.
+    /// Env: a preset (small, large, double, double-2ball, small-windy, double-windy, double-2ball-windy) or a .toml/.json config file.
     #[arg(long, default_value = "small")]
     pub env: String,
     /// Seed of the first episode (the next ones use seed + 1, …).
@@ -107,7 +107,7 @@ pub struct TrainArgs {
     /// What to train.
     #[arg(value_enum)]
     pub kind: NetKind,
-    /// Env: a preset (small, large, double, double-2ball) or a .toml/.json config file
+    /// Env: a preset (small, large, double, double-2ball, small-windy, double-windy, double-2ball-windy) or a .toml/.json config file
     /// [default: small].
     #[arg(long)]
     pub env: Option<String>,
@@ -205,7 +205,7 @@ pub struct EvalArgs {
     /// rollout-dvn, mcts, mcts-dvn. Repeat to compare several agents on the same episodes.
     #[arg(long, default_value = "oracle", num_args = 1)]
     pub agent: Vec<String>,
-    /// Env: a preset (small, large, double, double-2ball) or a .toml/.json config file.
+    /// Env: a preset (small, large, double, double-2ball, small-windy, double-windy, double-2ball-windy) or a .toml/.json config file.
     #[arg(long, default_value = "small")]
     pub env: String,
     /// Value-network checkpoint (greedy, dqn, rollout-dvn, mcts-dvn).

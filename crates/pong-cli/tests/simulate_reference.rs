@@ -1,11 +1,12 @@
 //! `pongsearch simulate` agrees step for step, to the bit, with the independent Python
-//! implementation of docs/game.md §1.4 in `tests/reference/pong_ref.py`, on the presets and on random
-//! valid configs (several rackets and balls, other sizes and speeds, non-integer values).
+//! implementation of docs/game.md §1.4 and §1.8 in `tests/reference/pong_ref.py`, on the presets
+//! and on random valid configs (several rackets and balls, other sizes and speeds, non-integer
+//! values), without and with friction, air resistance and wind.
 
 mod common;
 
 use common::{pongsearch, repo_root, run};
-use pong_env::{oracle, Ball, EnvConfig, Game, State};
+use pong_env::{oracle, Ball, EnvConfig, Game, Noise, State, WindProcess};
 use rand::{Rng, RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 use serde_json::{json, Value};
@@ -35,8 +36,35 @@ fn random_config(rng: &mut Pcg64Mcg) -> Option<EnvConfig> {
         vy_range: [1, rng.random_range(1..8i64)],
         hit_cap: rng.random_range(1..30u64),
         max_steps: rng.random_range(50..400u64),
+        ..EnvConfig::small()
     };
     cfg.validate().ok().map(|_| cfg)
+}
+
+/// `cfg` with random physics options of docs/game.md §1.8, each on or off.
+fn with_physics(cfg: EnvConfig, rng: &mut Pcg64Mcg) -> EnvConfig {
+    let on = |rng: &mut Pcg64Mcg, lo: f64, hi: f64| {
+        if rng.random_bool(0.7) {
+            rng.random_range(lo..hi)
+        } else {
+            0.0
+        }
+    };
+    let cfg = EnvConfig {
+        friction: on(rng, 0.0, 1.0),
+        air_resistance: on(rng, 0.0, 0.05),
+        wind: on(rng, 0.0, 0.5),
+        wind_vertical: on(rng, 0.0, 0.3),
+        wind_process: if rng.random_bool(0.5) {
+            WindProcess::Gusts
+        } else {
+            WindProcess::MeanReverting
+        },
+        wind_change: rng.random_range(0.001..1.0),
+        ..cfg
+    };
+    cfg.validate().expect("physics options in range");
+    cfg
 }
 
 /// A state from `reset`, with every value nudged off the integers when the config is not
@@ -69,11 +97,16 @@ fn state_json(game: &Game, s: &State) -> Value {
         .iter()
         .map(|b| json!({"x": b.x, "y": b.y, "vx": b.vx, "vy": b.vy}))
         .collect();
-    json!({"balls": balls, "rackets": s.rackets[..game.n_rackets()].to_vec(), "hits": s.hits, "steps": s.steps})
+    let mut doc = json!({"balls": balls, "rackets": s.rackets[..game.n_rackets()].to_vec(), "hits": s.hits, "steps": s.steps});
+    if game.is_windy() {
+        doc["wind"] = json!(s.wind);
+    }
+    doc
 }
 
-/// Actions from the oracle (long episodes with hits) or uniformly random (misses, collisions).
-fn actions(game: &Game, start: &State, rng: &mut Pcg64Mcg, n: usize) -> Vec<usize> {
+/// Actions from the oracle (long episodes with hits) or uniformly random (misses, collisions),
+/// played under the wind of `noise`.
+fn actions(game: &Game, start: &State, noise: &Noise, rng: &mut Pcg64Mcg, n: usize) -> Vec<usize> {
     let use_oracle = rng.random_bool(0.5);
     let mut s = *start;
     let mut out = Vec::with_capacity(n);
@@ -84,7 +117,7 @@ fn actions(game: &Game, start: &State, rng: &mut Pcg64Mcg, n: usize) -> Vec<usiz
             rng.random_range(0..game.n_actions())
         };
         out.push(a);
-        if game.step(&mut s, a).done() {
+        if game.step_noisy(&mut s, a, noise).done() {
             break;
         }
     }
@@ -97,29 +130,22 @@ fn lines(text: &str) -> Vec<Value> {
         .collect()
 }
 
-#[test]
-fn simulate_matches_the_python_reference() {
+/// Plays each case in `simulate` and in the reference, step for step; returns the counts of
+/// steps, hits, misses and truncations.
+fn agree_on(cases: Vec<(Value, EnvConfig)>, rng: &mut Pcg64Mcg) -> [usize; 4] {
     let reference = repo_root().join("tests/reference/pong_ref.py");
-    let mut rng = Pcg64Mcg::seed_from_u64(2026);
-    let mut cases = Vec::new();
-    for name in pong_env::PRESETS {
-        for _ in 0..4 {
-            cases.push((json!(name), EnvConfig::preset(name).unwrap()));
-        }
-    }
-    while cases.len() < 120 {
-        if let Some(cfg) = random_config(&mut rng) {
-            cases.push((serde_json::to_value(&cfg).unwrap(), cfg));
-        }
-    }
     let (mut steps, mut hits, mut misses, mut truncations) = (0, 0, 0, 0);
     for (config_doc, cfg) in cases {
         let game = Game::new(cfg).unwrap();
-        let start = random_state(&game, &mut rng);
-        let acts = actions(&game, &start, &mut rng, 2000);
-        let input =
-            json!({"config": config_doc, "state": state_json(&game, &start), "actions": acts})
-                .to_string();
+        let mut start = random_state(&game, rng);
+        let key = rng.next_u64();
+        if game.is_windy() && rng.random_bool(0.5) {
+            start.wind = [rng.random_range(-0.3..0.3), rng.random_range(-0.3..0.3)];
+        }
+        let acts = actions(&game, &start, &Noise::with_key(key), rng, 2000);
+        let input = json!({"config": config_doc, "state": state_json(&game, &start),
+            "noise": key, "actions": acts})
+        .to_string();
         let ours = pongsearch(&["simulate"], &input);
         assert_eq!(ours.code, 0, "{}", ours.stderr);
         let theirs = run(Command::new("python3").arg(&reference), &input);
@@ -142,9 +168,49 @@ fn simulate_matches_the_python_reference() {
         misses += last["terminated"].as_bool().unwrap() as usize;
         truncations += last["truncated"].as_bool().unwrap() as usize;
     }
+    [steps, hits, misses, truncations]
+}
+
+#[test]
+fn simulate_matches_the_python_reference() {
+    let mut rng = Pcg64Mcg::seed_from_u64(2026);
+    let mut cases = Vec::new();
+    for name in pong_env::PRESETS {
+        for _ in 0..4 {
+            cases.push((json!(name), EnvConfig::preset(name).unwrap()));
+        }
+    }
+    while cases.len() < 120 {
+        if let Some(cfg) = random_config(&mut rng) {
+            cases.push((serde_json::to_value(&cfg).unwrap(), cfg));
+        }
+    }
+    let [steps, hits, misses, truncations] = agree_on(cases, &mut rng);
     // The cases must exercise every kind of step.
     assert!(
         steps > 10_000 && hits > 100 && misses > 20 && truncations > 10,
+        "steps {steps}, hits {hits}, misses {misses}, truncations {truncations}"
+    );
+}
+
+#[test]
+fn simulate_matches_the_python_reference_with_friction_air_and_wind() {
+    let mut rng = Pcg64Mcg::seed_from_u64(2027);
+    let mut cases = Vec::new();
+    while cases.len() < 110 {
+        if let Some(cfg) = random_config(&mut rng) {
+            let cfg = with_physics(cfg, &mut rng);
+            if !cfg.is_plain() {
+                cases.push((serde_json::to_value(&cfg).unwrap(), cfg));
+            }
+        }
+    }
+    let windy = cases.iter().filter(|(_, c)| c.is_windy()).count();
+    let [steps, hits, misses, truncations] = agree_on(cases, &mut rng);
+    assert!(windy > 60, "{windy} windy configs");
+    // Strong random winds shorten episodes: fewer steps, but every kind of step still.
+    assert!(
+        steps > 5_000 && hits > 50 && misses > 20 && truncations > 10,
         "steps {steps}, hits {hits}, misses {misses}, truncations {truncations}"
     );
 }

@@ -23,8 +23,51 @@ pub const MAX_BALLS: usize = 4;
 /// The most rackets a game may have (`3^4 = 81` joint actions).
 pub const MAX_RACKETS: usize = 4;
 
-/// The names of the built-in presets, in the order `--help` lists them.
-pub const PRESETS: [&str; 4] = ["small", "large", "double", "double-2ball"];
+/// The names of the built-in presets, in the order `--help` lists them. The `-windy` ones turn
+/// on friction, air resistance and wind (docs/game.md §1.8).
+pub const PRESETS: [&str; 7] = [
+    "small",
+    "large",
+    "double",
+    "double-2ball",
+    "small-windy",
+    "double-windy",
+    "double-2ball-windy",
+];
+
+/// How the wind changes from frame to frame (docs/game.md §1.8).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum WindProcess {
+    /// Gusts: in each frame, with probability `wind_change`, a new wind is drawn uniformly
+    /// (its standard deviation `wind`); otherwise the wind keeps its value.
+    #[default]
+    Gusts,
+    /// A mean-reverting walk: each frame the wind decays by `1 − wind_change` and gets a
+    /// uniform kick, so that its stationary standard deviation is `wind`.
+    MeanReverting,
+}
+
+impl WindProcess {
+    fn is_default(&self) -> bool {
+        *self == WindProcess::default()
+    }
+}
+
+/// `wind_change` when a document does not give it.
+pub const DEFAULT_WIND_CHANGE: f64 = 0.02;
+
+fn default_wind_change() -> f64 {
+    DEFAULT_WIND_CHANGE
+}
+
+fn is_default_wind_change(v: &f64) -> bool {
+    *v == DEFAULT_WIND_CHANGE
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
+}
 
 /// The parameters of one game (docs/game.md §1.1). Coordinates are pixels, x grows right, y grows
 /// down, origin top-left; velocities are pixels per frame.
@@ -53,6 +96,28 @@ pub struct EnvConfig {
     pub hit_cap: u64,
     /// The episode is truncated after this many frames.
     pub max_steps: u64,
+    /// Racket friction (docs/game.md §1.8): the share of the hitting racket's move in the frame
+    /// added to a hit ball's x-velocity; 0 = off.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub friction: f64,
+    /// Air resistance: the share of its velocity a ball loses each frame, in [0, 1); 0 = off.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub air_resistance: f64,
+    /// Horizontal wind: the standard deviation of its acceleration, px per frame²; 0 = off.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub wind: f64,
+    /// Vertical wind, as `wind`; 0 = off.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub wind_vertical: f64,
+    /// How the wind changes.
+    #[serde(default, skip_serializing_if = "WindProcess::is_default")]
+    pub wind_process: WindProcess,
+    /// Per frame: the probability of a new gust, or the mean-reverting walk's decay rate.
+    #[serde(
+        default = "default_wind_change",
+        skip_serializing_if = "is_default_wind_change"
+    )]
+    pub wind_change: f64,
 }
 
 /// A config document: an optional preset and any fields that override it.
@@ -71,6 +136,12 @@ struct ConfigDoc {
     vy_range: Option<[i64; 2]>,
     hit_cap: Option<u64>,
     max_steps: Option<u64>,
+    friction: Option<f64>,
+    air_resistance: Option<f64>,
+    wind: Option<f64>,
+    wind_vertical: Option<f64>,
+    wind_process: Option<WindProcess>,
+    wind_change: Option<f64>,
 }
 
 /// Why a config was rejected. Every variant names the field (or the preset) at fault.
@@ -85,7 +156,10 @@ pub enum ConfigError {
         reason: String,
     },
     /// No preset of that name.
-    #[error("unknown preset `{0}` (expected one of: small, large, double, double-2ball)")]
+    #[error(
+        "unknown preset `{0}` (expected one of: small, large, double, double-2ball, \
+         small-windy, double-windy, double-2ball-windy)"
+    )]
     UnknownPreset(String),
     /// A complete config (no `preset`) lacks a field.
     #[error("invalid config: missing field `{0}` (give every field, or a `preset` to start from)")]
@@ -117,6 +191,12 @@ impl EnvConfig {
             vy_range: [1, 5],
             hit_cap: 15,
             max_steps: 100_000,
+            friction: 0.0,
+            air_resistance: 0.0,
+            wind: 0.0,
+            wind_vertical: 0.0,
+            wind_process: WindProcess::Gusts,
+            wind_change: DEFAULT_WIND_CHANGE,
         }
     }
 
@@ -147,6 +227,31 @@ impl EnvConfig {
         }
     }
 
+    /// `self` with the `-windy` presets' physics (docs/game.md §1.8): racket friction 0.5, air
+    /// resistance 0.0005 a frame, gusts of horizontal and vertical wind with standard deviation
+    /// 0.2 px/frame², a new gust every 20 frames on average.
+    pub fn windy(self) -> Self {
+        EnvConfig {
+            friction: 0.5,
+            air_resistance: 0.0005,
+            wind: 0.2,
+            wind_vertical: 0.2,
+            wind_process: WindProcess::Gusts,
+            wind_change: 0.05,
+            ..self
+        }
+    }
+
+    /// Whether every physics option of docs/game.md §1.8 is off: the game of §1.4 exactly.
+    pub fn is_plain(&self) -> bool {
+        self.friction == 0.0 && self.air_resistance == 0.0 && !self.is_windy()
+    }
+
+    /// Whether the game has wind, so that its episodes are random beyond their start.
+    pub fn is_windy(&self) -> bool {
+        self.wind > 0.0 || self.wind_vertical > 0.0
+    }
+
     /// The preset of that name (see [`PRESETS`]).
     pub fn preset(name: &str) -> Result<Self, ConfigError> {
         match name {
@@ -154,6 +259,9 @@ impl EnvConfig {
             "large" => Ok(Self::large()),
             "double" => Ok(Self::double()),
             "double-2ball" => Ok(Self::double_2ball()),
+            "small-windy" => Ok(Self::small().windy()),
+            "double-windy" => Ok(Self::double().windy()),
+            "double-2ball-windy" => Ok(Self::double_2ball().windy()),
             other => Err(ConfigError::UnknownPreset(fold_line(other))),
         }
     }
@@ -220,6 +328,16 @@ impl EnvConfig {
                 }
             };
         }
+        // The physics options may be left out of a complete document (they are off).
+        macro_rules! optional {
+            ($name:ident, $off:expr) => {
+                match (doc.$name, &base) {
+                    (Some(v), _) => v,
+                    (None, Some(b)) => b.$name,
+                    (None, None) => $off,
+                }
+            };
+        }
         let cfg = EnvConfig {
             width: field!(width),
             height: field!(height),
@@ -232,6 +350,12 @@ impl EnvConfig {
             vy_range: field!(vy_range),
             hit_cap: field!(hit_cap),
             max_steps: field!(max_steps),
+            friction: optional!(friction, 0.0),
+            air_resistance: optional!(air_resistance, 0.0),
+            wind: optional!(wind, 0.0),
+            wind_vertical: optional!(wind_vertical, 0.0),
+            wind_process: optional!(wind_process, WindProcess::Gusts),
+            wind_change: optional!(wind_change, DEFAULT_WIND_CHANGE),
         };
         cfg.validate()?;
         Ok(cfg)
@@ -240,6 +364,12 @@ impl EnvConfig {
     /// Initial centre of racket `i` (docs/game.md §1.2): rackets evenly spaced, `c_i = W·(i+1)/(m+1)`.
     pub fn initial_racket(&self, i: usize) -> f64 {
         self.width * (i + 1) as f64 / (self.rackets + 1) as f64
+    }
+
+    /// Largest |vx| a ball can have, px per frame: the largest it can start with, plus what
+    /// friction can add at a hit (docs/game.md §1.8). Velocities are clamped to it.
+    pub fn vx_limit(&self) -> f64 {
+        self.max_abs_vx() + self.friction * self.racket_speed
     }
 
     /// Largest |vx| a ball can start with, px per frame.
@@ -356,10 +486,11 @@ impl EnvConfig {
                 "leaves no integer y in [ball_radius, height/2] to start a ball at",
             ));
         }
+        self.validate_physics()?;
         let inner_w = self.width - 2.0 * r;
         let inner_h = self.height - 2.0 * r;
         for (field, bound) in [
-            ("vx_range", self.max_abs_vx()),
+            ("vx_range", self.vx_limit()),
             ("vy_range", self.max_abs_vy()),
         ] {
             if bound >= inner_w || bound >= inner_h {
@@ -371,6 +502,33 @@ impl EnvConfig {
                     ),
                 ));
             }
+        }
+        Ok(())
+    }
+
+    /// The rules of docs/game.md §1.8 for the physics options.
+    fn validate_physics(&self) -> Result<(), ConfigError> {
+        let share = |field: &'static str, v: f64, top_open: bool| -> Result<(), ConfigError> {
+            let ok = v.is_finite() && v >= 0.0 && if top_open { v < 1.0 } else { v <= 1.0 };
+            if ok {
+                Ok(())
+            } else {
+                let range = if top_open { "[0, 1)" } else { "[0, 1]" };
+                Err(invalid(field, format!("must be in {range}, got {v}")))
+            }
+        };
+        share("friction", self.friction, false)?;
+        share("air_resistance", self.air_resistance, true)?;
+        for (field, v) in [("wind", self.wind), ("wind_vertical", self.wind_vertical)] {
+            if !v.is_finite() || v < 0.0 {
+                return Err(invalid(field, format!("must be finite and ≥ 0, got {v}")));
+            }
+        }
+        if !(self.wind_change.is_finite() && self.wind_change > 0.0 && self.wind_change <= 1.0) {
+            return Err(invalid(
+                "wind_change",
+                format!("must be in (0, 1], got {}", self.wind_change),
+            ));
         }
         Ok(())
     }

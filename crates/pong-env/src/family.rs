@@ -153,6 +153,7 @@ impl EnvFamily {
                 vy_range: [self.vy_min, pick(self.vy_max)],
                 hit_cap: self.hit_cap,
                 max_steps: self.max_steps,
+                ..EnvConfig::small()
             };
             if cfg.validate().is_ok() {
                 return cfg;
@@ -178,6 +179,7 @@ impl EnvFamily {
             vy_range: [self.vy_min, self.vy_max[0]],
             hit_cap: self.hit_cap,
             max_steps: self.max_steps,
+            ..EnvConfig::small()
         }
     }
 

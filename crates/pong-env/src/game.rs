@@ -36,7 +36,8 @@
 //! implementation in double precision agrees bit for bit on every config, integer or not.
 
 use crate::config::{EnvConfig, MAX_BALLS, MAX_RACKETS};
-use rand::{RngExt, SeedableRng};
+use crate::wind::{Noise, WindLaw};
+use rand::{Rng, RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 use serde::{Deserialize, Serialize};
 
@@ -76,6 +77,9 @@ pub struct State {
     pub hits: u64,
     /// Frames so far.
     pub steps: u64,
+    /// The wind now, horizontal and vertical, px per frame² (docs/game.md §1.8; zero in a game
+    /// without wind). The wind to come is not in the state: only the env's [`Noise`] knows it.
+    pub wind: [f64; 2],
 }
 
 impl Default for State {
@@ -85,6 +89,7 @@ impl Default for State {
             rackets: [0.0; MAX_RACKETS],
             hits: 0,
             steps: 0,
+            wind: [0.0; 2],
         }
     }
 }
@@ -136,6 +141,19 @@ pub(crate) struct Physics {
     pub speed: f64,
     pub hit_cap: u64,
     pub max_steps: u64,
+    /// Whether velocities change in flight (air resistance or wind, docs/game.md §1.8).
+    pub in_flight: bool,
+    /// `1 − air_resistance`: what a ball keeps of its velocity each frame.
+    pub keep: f64,
+    /// Racket friction: the share of the hitting racket's move added to a hit ball's vx.
+    pub friction: f64,
+    /// `|vx|` is clamped to this, px per frame.
+    pub vx_lim: f64,
+    /// `|vy|` is clamped to `[vy_min, vy_max]` in flight, px per frame.
+    pub vy_min: f64,
+    pub vy_max: f64,
+    /// The wind's process, if the game has wind.
+    pub wind: Option<WindLaw>,
 }
 
 impl Physics {
@@ -152,6 +170,43 @@ impl Physics {
             speed: cfg.racket_speed,
             hit_cap: cfg.hit_cap,
             max_steps: cfg.max_steps,
+            in_flight: cfg.air_resistance > 0.0 || cfg.is_windy(),
+            keep: 1.0 - cfg.air_resistance,
+            friction: cfg.friction,
+            vx_lim: cfg.vx_limit(),
+            vy_min: cfg.vy_range[0] as f64,
+            vy_max: cfg.max_abs_vy(),
+            wind: WindLaw::of(cfg),
+        }
+    }
+
+    /// §1.8: a ball's velocity after a frame of air resistance and wind `w`, clamped: `|vx| ≤
+    /// vx_lim`, `vy_min ≤ |vy| ≤ vy_max` with its sign kept (0 counts as falling), so that a
+    /// ball always comes down.
+    #[inline(always)]
+    pub fn accelerate(&self, vx: &mut f64, vy: &mut f64, w: [f64; 2]) {
+        *vx = self.clamp_vx(self.keep * *vx + w[0]);
+        let v = self.keep * *vy + w[1];
+        let (mag, down) = if v >= 0.0 { (v, true) } else { (-v, false) };
+        let mag = if mag < self.vy_min {
+            self.vy_min
+        } else if mag > self.vy_max {
+            self.vy_max
+        } else {
+            mag
+        };
+        *vy = if down { mag } else { -mag };
+    }
+
+    /// §1.8: `vx` clamped to `[−vx_lim, vx_lim]`.
+    #[inline(always)]
+    pub fn clamp_vx(&self, vx: f64) -> f64 {
+        if vx > self.vx_lim {
+            self.vx_lim
+        } else if vx < -self.vx_lim {
+            -self.vx_lim
+        } else {
+            vx
         }
     }
 
@@ -276,7 +331,7 @@ impl Game {
             }
         }
         let (mut obs_lo, mut obs_hi) = (Vec::new(), Vec::new());
-        let (vx, vy) = (cfg.max_abs_vx(), cfg.max_abs_vy());
+        let (vx, vy) = (cfg.vx_limit(), cfg.max_abs_vy());
         for _ in 0..cfg.balls {
             obs_lo.extend([0.0, 0.0, -vx, -vy]);
             obs_hi.extend([cfg.width, cfg.height, vx, vy]);
@@ -393,12 +448,89 @@ impl Game {
         p.on_floor(b.y, b.vy)
     }
 
-    /// One frame (docs/game.md §1.4) with joint action `a` (`a < n_actions`, checked in debug builds).
+    /// Whether the game is §1.4's exactly (every option of §1.8 off).
+    pub fn is_plain(&self) -> bool {
+        self.cfg.is_plain()
+    }
+
+    /// Whether the game has wind, so that [`Game::step`] is a model of it, not the game.
+    pub fn is_windy(&self) -> bool {
+        self.phys.wind.is_some()
+    }
+
+    /// Moves one ball one frame under wind `w` (docs/game.md §1.8, then §1.4.3): the flight of
+    /// [`Game::step`] for games whose velocities change in flight. Returns whether the ball now
+    /// touches the floor.
+    #[inline(always)]
+    pub fn fly_in(&self, b: &mut Ball, w: [f64; 2]) -> bool {
+        if self.phys.in_flight {
+            self.phys.accelerate(&mut b.vx, &mut b.vy, w);
+        }
+        self.fly(b)
+    }
+
+    /// The wind of the frame after one with wind `w`, as [`Game::step`] models it: its
+    /// expectation (the wind of a game without wind stays zero).
+    #[inline]
+    pub fn expected_wind(&self, w: [f64; 2]) -> [f64; 2] {
+        match &self.phys.wind {
+            Some(law) => law.expected(w),
+            None => w,
+        }
+    }
+
+    /// The wind of frame `t` after a frame with wind `w`, drawn from an episode's noise.
+    #[inline]
+    pub fn wind_of(&self, w: [f64; 2], noise: &Noise, t: u64) -> [f64; 2] {
+        match &self.phys.wind {
+            Some(law) => law.next(w, noise.frame(t)),
+            None => w,
+        }
+    }
+
+    /// One frame (docs/game.md §1.4, §1.8) with joint action `a` (`a < n_actions`, checked in
+    /// debug builds), the wind moved by its expectation: the game itself when it has no wind,
+    /// and otherwise the model a planner may use (it cannot see the episode's noise).
     #[inline]
     pub fn step(&self, s: &mut State, a: usize) -> Step {
+        if let Some(law) = &self.phys.wind {
+            s.wind = law.expected(s.wind);
+        }
+        self.frame(s, a)
+    }
+
+    /// One frame of the episode whose noise is `noise`: the env's step. Equal to
+    /// [`Game::step`] in a game without wind.
+    #[inline]
+    pub fn step_noisy(&self, s: &mut State, a: usize, noise: &Noise) -> Step {
+        if let Some(law) = &self.phys.wind {
+            s.wind = law.next(s.wind, noise.frame(s.steps));
+        }
+        self.frame(s, a)
+    }
+
+    /// One frame with the wind drawn from the caller's generator `rng` (three draws a frame,
+    /// as the env takes them): a planner's sample of what the episode may do.
+    #[inline]
+    pub fn step_sampled(&self, s: &mut State, a: usize, rng: &mut impl Rng) -> Step {
+        if let Some(law) = &self.phys.wind {
+            let d = [
+                crate::wind::unit(rng.next_u64()),
+                crate::wind::signed(rng.next_u64()),
+                crate::wind::signed(rng.next_u64()),
+            ];
+            s.wind = law.next(s.wind, d);
+        }
+        self.frame(s, a)
+    }
+
+    /// §1.4 and §1.8 after the wind has been moved.
+    #[inline(always)]
+    fn frame(&self, s: &mut State, a: usize) -> Step {
         debug_assert!(a < self.n_actions, "action {a} out of range");
         let (m, p) = (self.n_rackets, &self.phys);
         let mv = &self.moves[a];
+        let before = s.rackets;
         for (c, d) in s.rackets[..m].iter_mut().zip(&mv[..m]) {
             *c = p.move_racket(*c, *d);
         }
@@ -413,13 +545,21 @@ impl Game {
         let mut reward = 0.0;
         let mut terminated = false;
         for b in s.balls[..self.n_balls].iter_mut() {
-            if self.fly(b) {
+            if self.fly_in(b, s.wind) {
                 let mut nearest = (b.x - s.rackets[0]).abs();
-                for &c in &s.rackets[1..m] {
-                    nearest = nearer(nearest, (b.x - c).abs());
+                let mut hitter = 0;
+                for (i, &c) in s.rackets[..m].iter().enumerate().skip(1) {
+                    let d = (b.x - c).abs();
+                    if d < nearest {
+                        (nearest, hitter) = (d, i);
+                    }
                 }
                 if p.is_hit(nearest) {
                     (b.y, b.vy) = p.floor_bounce(b.y, b.vy);
+                    if p.friction > 0.0 {
+                        let push = s.rackets[hitter] - before[hitter];
+                        b.vx = p.clamp_vx(b.vx + p.friction * push);
+                    }
                     reward += HIT_REWARD;
                     s.hits += 1;
                 } else {
@@ -477,13 +617,16 @@ impl Game {
     }
 }
 
-/// A game with its current state: the Gymnasium-shaped interface (`reset`, then `step`).
+/// A game with its current state and its episode's noise: the Gymnasium-shaped interface
+/// (`reset`, then `step`).
 #[derive(Clone, Debug)]
 pub struct Env {
     /// The game being played.
     pub game: Game,
     /// The current state.
     pub state: State,
+    /// The episode's wind to come (docs/game.md §1.8): the env's alone.
+    noise: Noise,
 }
 
 impl Env {
@@ -491,17 +634,30 @@ impl Env {
     pub fn new(cfg: EnvConfig) -> Result<Self, crate::ConfigError> {
         let game = Game::new(cfg)?;
         let state = game.reset(0);
-        Ok(Env { game, state })
+        Ok(Env {
+            game,
+            state,
+            noise: Noise::of_episode(0),
+        })
     }
-    /// Starts episode `seed`; seeding happens here and only here.
+    /// Starts episode `seed` (its start and its wind); seeding happens here and only here.
     pub fn reset(&mut self, seed: u64) -> &State {
+        self.reset_with_noise(seed, Noise::of_episode(seed))
+    }
+    /// Starts episode `seed` with the wind of `noise` instead of the episode's own.
+    pub fn reset_with_noise(&mut self, seed: u64, noise: Noise) -> &State {
         self.state = self.game.reset(seed);
+        self.noise = noise;
         &self.state
+    }
+    /// The episode's noise (for a clairvoyant bound; no fair agent is given it).
+    pub fn noise(&self) -> &Noise {
+        &self.noise
     }
     /// One frame with joint action `a`.
     #[inline]
     pub fn step(&mut self, a: usize) -> Step {
-        self.game.step(&mut self.state, a)
+        self.game.step_noisy(&mut self.state, a, &self.noise)
     }
 }
 

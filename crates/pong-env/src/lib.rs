@@ -8,6 +8,7 @@
 //! - [`oracle`]: exact landing points, savability and the oracle player (§1.6).
 //! - [`render`]: a state drawn as a small picture (GIFs, Gymnasium's `rgb_array`).
 //! - [`simulate`]: the JSON machine interface (`pongsearch simulate`, §1.7).
+//! - [`wind`]: the episode's noise and the wind processes (§1.8).
 //!
 //! ```
 //! use pong_env::{EnvConfig, Env};
@@ -32,9 +33,14 @@ pub mod oracle;
 pub mod render;
 pub mod simulate;
 mod vec_env;
+pub mod wind;
 
-pub use config::{fold_line, ConfigError, EnvConfig, MAX_BALLS, MAX_RACKETS, PRESETS};
+pub use config::{
+    fold_line, ConfigError, EnvConfig, WindProcess, DEFAULT_WIND_CHANGE, MAX_BALLS, MAX_RACKETS,
+    PRESETS,
+};
 pub use game::{Ball, Env, Game, State, Step, MAX_ACTIONS};
 pub use vec_env::VecEnv;
 #[doc(hidden)]
 pub use vec_env::{Isa, Kernel};
+pub use wind::Noise;

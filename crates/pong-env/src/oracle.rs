@@ -7,8 +7,70 @@
 //! speed·T)]` to within `speed/2`, and both ends exactly; so when `w/2 + r ≥ speed/2` (every
 //! preset) the ball is savable iff `dist(x_T, I_T) ≤ w/2 + r` ([`savable`]).
 
+//!
+//! With air resistance or wind (§1.8) the landing is found by flying the balls frame by frame
+//! under the wind a [`Foresight`] gives: its expectation (what any player may know: the oracle
+//! is then the fair model-based baseline) or the episode's realised wind (the clairvoyant bound).
+
 use crate::game::{Ball, Game, State};
-use crate::MAX_RACKETS;
+use crate::wind::Noise;
+use crate::{MAX_BALLS, MAX_RACKETS};
+
+/// What a player knows of the wind to come (docs/game.md §1.8).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Foresight {
+    /// The wind's expectation, as [`Game::step`] models it: all a fair player can know.
+    #[default]
+    Expected,
+    /// The episode's realised wind: a clairvoyant's.
+    Realised(Noise),
+}
+
+impl Foresight {
+    /// One frame of `s` as this foresight sees it.
+    pub fn step(&self, game: &Game, s: &mut State, a: usize) -> crate::Step {
+        match self {
+            Foresight::Expected => game.step(s, a),
+            Foresight::Realised(noise) => game.step_noisy(s, a, noise),
+        }
+    }
+}
+
+/// The next floor contact of each ball of `s` (index = ball): [`landing`] for a game whose
+/// velocities do not change in flight, and otherwise found by flying the balls frame by frame
+/// under the wind `foresight` gives, so that it agrees with [`Game::step`] (or, realised, with
+/// the env) to the bit.
+pub fn landings(game: &Game, s: &State, foresight: &Foresight) -> [Option<Landing>; MAX_BALLS] {
+    let nb = game.n_balls();
+    let mut out = [None; MAX_BALLS];
+    let cfg = game.config();
+    if cfg.air_resistance == 0.0 && !cfg.is_windy() {
+        for (l, b) in out.iter_mut().zip(&s.balls[..nb]) {
+            *l = landing(game, b);
+        }
+        return out;
+    }
+    // |vy| ≥ vy_range[0] in flight: up to the ceiling and back down within 2H/U_min frames.
+    let cap = (2.0 * cfg.height / cfg.vy_range[0] as f64).ceil() as u64 + 3;
+    let (mut balls, mut w) = (s.balls, s.wind);
+    let mut left = nb;
+    for t in 1..=cap {
+        w = match foresight {
+            Foresight::Expected => game.expected_wind(w),
+            Foresight::Realised(noise) => game.wind_of(w, noise, s.steps + t - 1),
+        };
+        for (l, b) in out.iter_mut().zip(balls[..nb].iter_mut()) {
+            if l.is_none() && game.fly_in(b, w) {
+                *l = Some(Landing { steps: t, x: b.x });
+                left -= 1;
+            }
+        }
+        if left == 0 {
+            break;
+        }
+    }
+    out
+}
 
 /// When and where a ball next touches the floor.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -128,7 +190,7 @@ pub fn savable(game: &Game, s: &State) -> Option<bool> {
 /// `w/2 + r` of it in that step) without two rackets ever overlapping; `None` when the search
 /// is not affordable ([`plan_exhaustive`], whose search this is).
 pub fn savable_exhaustive(game: &Game, s: &State, max_states: usize) -> Option<bool> {
-    match plan_exhaustive(game, s, max_states) {
+    match plan_exhaustive_with(game, s, max_states, &Foresight::Expected) {
         Plan::Found(_) => Some(true),
         Plan::Unsavable => Some(false),
         Plan::TooLarge => None,
@@ -201,11 +263,18 @@ struct Layer {
 /// (slow balls with two rackets can need 10⁵ joint positions). One function: the forward sweep
 /// and the backward pass share their per-step sets, which a split would have to hand around.
 pub fn plan_exhaustive(game: &Game, s: &State, max_states: usize) -> Plan {
+    plan_exhaustive_with(game, s, max_states, &Foresight::Expected)
+}
+
+/// [`plan_exhaustive`] with the balls' landings as `foresight` sees them ([`landings`]).
+pub fn plan_exhaustive_with(
+    game: &Game,
+    s: &State,
+    max_states: usize,
+    foresight: &Foresight,
+) -> Plan {
     let (m, nb) = (game.n_rackets(), game.n_balls());
-    let mut lands = [None; crate::MAX_BALLS];
-    for (l, b) in lands.iter_mut().zip(&s.balls[..nb]) {
-        *l = landing(game, b);
-    }
+    let lands = landings(game, s, foresight);
     let steps = lands[..nb].iter().flatten().map(|l| l.steps);
     let (Some(first), Some(horizon)) = (steps.clone().min(), steps.max()) else {
         return Plan::Found(Vec::new());
@@ -346,6 +415,8 @@ pub fn plan_exhaustive(game: &Game, s: &State, max_states: usize) -> Plan {
 /// zone rules almost always suffice, and a search costs milliseconds).
 #[derive(Clone, Debug, Default)]
 pub struct Planner {
+    /// What the planner knows of the wind to come.
+    foresight: Foresight,
     plan: Vec<usize>,
     next: usize,
     /// The state the plan expects next; `None` forces a replan.
@@ -360,11 +431,21 @@ pub const PLAN_MAX_STATES: usize = 50_000;
 /// Plays [`oracle_action`] from `s` on a copy until a hit or the end of the episode, pushing
 /// its moves onto `moves`; true if it hit (then `s`'s first contact was savable).
 pub fn zone_rules_hit(game: &Game, s: &State, moves: &mut Vec<usize>) -> bool {
+    zone_rules_hit_with(game, s, moves, &Foresight::Expected)
+}
+
+/// [`zone_rules_hit`] played as `foresight` sees the game.
+pub fn zone_rules_hit_with(
+    game: &Game,
+    s: &State,
+    moves: &mut Vec<usize>,
+    foresight: &Foresight,
+) -> bool {
     let mut t = *s;
     loop {
-        let a = oracle_action(game, &t);
+        let a = oracle_action_with(game, &t, foresight);
         moves.push(a);
-        let st = game.step(&mut t, a);
+        let st = foresight.step(game, &mut t, a);
         if t.hits != s.hits && !st.terminated {
             return true;
         }
@@ -378,12 +459,12 @@ impl Planner {
     /// [`zone_rules_hit`] into the plan.
     fn zone_rules_hit(&mut self, game: &Game, s: &State) -> bool {
         self.plan.clear();
-        zone_rules_hit(game, s, &mut self.plan)
+        zone_rules_hit_with(game, s, &mut self.plan, &self.foresight)
     }
 
     /// A plan by [`plan_exhaustive`], or the fallback.
     fn plan_by_search(&mut self, game: &Game, s: &State) {
-        match plan_exhaustive(game, s, PLAN_MAX_STATES) {
+        match plan_exhaustive_with(game, s, PLAN_MAX_STATES, &self.foresight) {
             Plan::Found(p) => self.plan = p,
             Plan::Unsavable | Plan::TooLarge => {
                 self.plan.clear();
@@ -397,10 +478,18 @@ impl Planner {
         *self = Planner::default();
     }
 
+    /// Forgets any plan and plans from now on with `foresight` (a new episode).
+    pub fn reset_with(&mut self, foresight: Foresight) {
+        *self = Planner {
+            foresight,
+            ..Planner::default()
+        };
+    }
+
     /// The joint action to play in `s`.
     pub fn action(&mut self, game: &Game, s: &State) -> usize {
         if game.n_rackets() == 1 && game.n_balls() == 1 {
-            return oracle_action(game, s);
+            return oracle_action_with(game, s, &self.foresight);
         }
         if self.expect.as_ref() != Some(s) {
             self.fallback = false;
@@ -416,10 +505,10 @@ impl Planner {
                 self.next += 1;
                 a
             }
-            _ => oracle_action(game, s),
+            _ => oracle_action_with(game, s, &self.foresight),
         };
         let mut t = *s;
-        let st = game.step(&mut t, a);
+        let st = self.foresight.step(game, &mut t, a);
         // A hit gives its ball a new path: replan then. Without a plan, keep the fallback.
         self.expect =
             if st.done() || t.hits != s.hits || (!self.fallback && self.next >= self.plan.len()) {
@@ -449,14 +538,16 @@ impl Planner {
 ///   under the first ball to land anywhere, clamped to its zone;
 /// - a move that would make two rackets overlap is replaced by staying.
 pub fn oracle_action(game: &Game, s: &State) -> usize {
+    oracle_action_with(game, s, &Foresight::Expected)
+}
+
+/// [`oracle_action`] with the balls' landings as `foresight` sees them ([`landings`]).
+pub fn oracle_action_with(game: &Game, s: &State, foresight: &Foresight) -> usize {
     let m = game.n_rackets();
     let cfg = game.config();
     let (w, width, speed) = (cfg.racket_width, cfg.width, cfg.racket_speed);
     let zone = width / m as f64;
-    let mut landings = [None; crate::MAX_BALLS];
-    for (l, b) in landings.iter_mut().zip(&s.balls[..game.n_balls()]) {
-        *l = landing(game, b);
-    }
+    let landings = landings(game, s, foresight);
     let landings = &landings[..game.n_balls()];
     let first_anywhere = landings.iter().flatten().min_by_key(|l| l.steps);
 

@@ -6,12 +6,14 @@
 //! (`"config"` may also be a preset name, and `"seed": S` may stand for `"state"`: the state of
 //! `reset(S)`). Output: one JSON line per step,
 //! `{"state": {…}, "reward": r, "terminated": b, "truncated": b}`, stopping after the first
-//! terminated or truncated step. Everything is validated before the first line is written, so
+//! terminated or truncated step. A windy game (§1.8) also takes `"noise": K`, its noise key
+//! (default: the episode's own with `"seed"`, 0 with a `"state"`), and its states carry
+//! `"wind": [w_x, w_y]`. Everything is validated before the first line is written, so
 //! bad input prints nothing on stdout, one line on stderr, and exits with 2.
 
 #![deny(clippy::unwrap_used, clippy::expect_used)]
 
-use crate::{Ball, EnvConfig, Game, State};
+use crate::{Ball, EnvConfig, Game, Noise, State};
 use serde::{Deserialize, Serialize};
 
 /// Why a `simulate` input was rejected: one line saying what is wrong and where.
@@ -29,6 +31,7 @@ struct Input {
     config: serde_json::Value,
     state: Option<StateDoc>,
     seed: Option<u64>,
+    noise: Option<u64>,
     actions: Vec<i64>,
 }
 
@@ -41,6 +44,9 @@ struct StateDoc {
     hits: u64,
     #[serde(default)]
     steps: u64,
+    /// The wind now (docs/game.md §1.8); written only for windy games.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    wind: Option<[f64; 2]>,
 }
 
 #[derive(Deserialize, Serialize)]
@@ -74,6 +80,7 @@ fn to_doc(game: &Game, s: &State) -> StateDoc {
         rackets: s.rackets[..game.n_rackets()].to_vec(),
         hits: s.hits,
         steps: s.steps,
+        wind: game.is_windy().then_some(s.wind),
     }
 }
 
@@ -86,6 +93,11 @@ fn check_state(_game: &Game, d: &StateDoc) -> Result<(), SimulateError> {
     for (field, v) in [("state.hits", d.hits), ("state.steps", d.steps)] {
         if v > MAX_COUNT {
             return Err(bad(format!("{field} = {v}: at most {MAX_COUNT}")));
+        }
+    }
+    if let Some(w) = d.wind {
+        if w.iter().any(|v| !v.is_finite()) {
+            return Err(bad(format!("state.wind = {w:?}: must be finite")));
         }
     }
     Ok(())
@@ -113,6 +125,7 @@ fn from_doc(game: &Game, d: &StateDoc) -> Result<State, SimulateError> {
     s.rackets[..d.rackets.len()].copy_from_slice(&d.rackets);
     s.hits = d.hits;
     s.steps = d.steps;
+    s.wind = d.wind.unwrap_or_default();
     Ok(s)
 }
 
@@ -171,9 +184,14 @@ pub fn simulate_str(text: &str) -> Result<String, SimulateError> {
             n - 1
         )));
     }
+    let noise = Noise::with_key(match (input.noise, input.seed) {
+        (Some(k), _) => k,
+        (None, Some(seed)) => Noise::of_episode(seed).key(),
+        (None, None) => 0,
+    });
     let mut out = String::new();
     for &a in &input.actions {
-        let st = game.step(&mut state, a as usize);
+        let st = game.step_noisy(&mut state, a as usize, &noise);
         let line = OutLine {
             state: &to_doc(&game, &state),
             reward: st.reward,

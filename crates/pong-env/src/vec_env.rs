@@ -7,6 +7,9 @@
 //! need it. On x86-64 the step is also compiled for AVX2 and AVX-512 and picked at run time;
 //! the default build stays portable (the README's speed table gives the frame rates of each).
 //!
+//! Games with any physics option of docs/game.md §1.8 on (friction, air resistance, wind) are
+//! stepped env by env with [`Game::step_noisy`], each env holding its episode's [`Noise`].
+//!
 //! The physics is exactly [`Game::step`]'s: the kernels are built from the same rules for one
 //! racket and one ball (`game::Physics`), and differ only in how they lay the frame's phases
 //! over the envs, which a test checks state by state for every kernel and instruction set.
@@ -18,6 +21,7 @@
 //! both flags are false), so the final state of every episode is observable.
 
 use crate::game::{nearer, Game, State, Step, COLLISION_REWARD, HIT_REWARD};
+use crate::wind::Noise;
 use crate::{EnvConfig, MAX_RACKETS};
 
 /// An array placed so that its start sits `slot · 320` bytes into a 4 KiB page.
@@ -125,6 +129,8 @@ pub enum Kernel {
     },
     /// Several balls: one loop per phase of the step.
     Phases,
+    /// Physics options on (docs/game.md §1.8): env by env with the scalar game.
+    Scalar,
 }
 
 /// N games in struct-of-arrays layout. See the module doc for seeding and auto-reset.
@@ -169,6 +175,10 @@ pub struct VecEnv {
     saved: Vec<State>,
     /// Scratch: whether the env's episode ended on the previous step (0 or 1), `[env]`.
     pending: Lanes<u8>,
+    /// The wind now, `[component · n + env]` (zero without wind).
+    wind: Vec<f64>,
+    /// Each env's episode noise, `[env]`.
+    noise: Vec<Noise>,
 }
 
 impl VecEnv {
@@ -224,6 +234,8 @@ impl VecEnv {
             frozen: Vec::with_capacity(n * MAX_RACKETS * MAX_RACKETS),
             saved: Vec::with_capacity(n),
             pending: Lanes::new(n, 11),
+            wind: vec![0.0; 2 * n],
+            noise: vec![Noise::of_episode(0); n],
             game,
         };
         for e in 0..n {
@@ -299,6 +311,14 @@ impl VecEnv {
         }
         self.hits[e] = 0;
         self.steps[e] = 0;
+        self.wind[e] = 0.0;
+        self.wind[n + e] = 0.0;
+        self.noise[e] = Noise::of_episode(seed);
+    }
+
+    /// Env `e`'s episode noise (for a clairvoyant bound; no fair agent is given it).
+    pub fn noise(&self, e: usize) -> &Noise {
+        &self.noise[e]
     }
 
     /// Overwrites env `e` with state `s` (its episode seed is unchanged).
@@ -315,6 +335,8 @@ impl VecEnv {
         }
         self.hits[e] = s.hits;
         self.steps[e] = s.steps;
+        self.wind[e] = s.wind[0];
+        self.wind[n + e] = s.wind[1];
     }
 
     /// Env `e`'s current state as a scalar [`State`].
@@ -332,6 +354,7 @@ impl VecEnv {
         }
         s.hits = self.hits[e];
         s.steps = self.steps[e];
+        s.wind = [self.wind[e], self.wind[n + e]];
         s
     }
 
@@ -420,6 +443,9 @@ impl VecEnv {
     /// The step kernel this vector env's game shape runs.
     #[doc(hidden)]
     pub fn kernel(&self) -> Kernel {
+        if !self.game.is_plain() {
+            return Kernel::Scalar;
+        }
         match (self.game.n_balls(), self.game.n_rackets()) {
             (1, m) => Kernel::OneBall { rackets: m },
             _ => Kernel::Phases,
@@ -434,6 +460,7 @@ impl VecEnv {
         // One instance per game shape and instruction set, so that each loop gets the
         // registers to itself rather than sharing one function's.
         match self.kernel() {
+            Kernel::Scalar => self.step_scalar(actions),
             Kernel::OneBall { rackets: 1 } => self.step_for::<1>(actions, isa),
             Kernel::OneBall { rackets: 2 } => self.step_for::<2>(actions, isa),
             Kernel::OneBall { rackets: 3 } => self.step_for::<3>(actions, isa),
@@ -507,6 +534,27 @@ impl VecEnv {
         }
         for e in full..self.n {
             self.settle(e, one_ball);
+        }
+    }
+
+    /// [`VecEnv::step`] env by env with the scalar game and each env's noise.
+    fn step_scalar(&mut self, actions: &[u32]) {
+        let n_actions = self.game.n_actions() as u32;
+        assert!(
+            actions.iter().all(|&a| a < n_actions),
+            "action out of range"
+        );
+        for (e, &a) in actions.iter().enumerate() {
+            if self.terminated[e] | self.truncated[e] != 0 {
+                self.restart(e);
+                continue;
+            }
+            let mut s = self.state(e);
+            let st = self.game.step_noisy(&mut s, a as usize, &self.noise[e]);
+            self.set_state(e, &s);
+            self.reward[e] = st.reward;
+            self.terminated[e] = st.terminated as u8;
+            self.truncated[e] = st.truncated as u8;
         }
     }
 
@@ -724,7 +772,7 @@ fn fly_all(pos: &mut [f64], vel: &mut [f64], fly: impl Fn(&mut f64, &mut f64)) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rand::{Rng, SeedableRng};
+    use rand::{Rng, RngExt, SeedableRng};
 
     /// No envs, or one: nothing to step, or a lone env that still auto-resets.
     #[test]
@@ -746,6 +794,51 @@ mod tests {
             }
         }
         panic!("standing still, an episode on small ends by a miss or at the hit cap");
+    }
+
+    /// With friction, air resistance and wind, each env of a vector env plays the episode a
+    /// scalar [`crate::Env`] plays with the same seed, wind included, through auto-resets.
+    #[test]
+    fn windy_envs_play_the_scalar_envs_episodes() {
+        for name in ["small-windy", "double-2ball-windy"] {
+            let cfg = EnvConfig::preset(name).unwrap();
+            let n = 5;
+            let mut v = VecEnv::new(cfg.clone(), n, 40).unwrap();
+            assert_eq!(v.kernel(), Kernel::Scalar);
+            let mut envs: Vec<crate::Env> = (0..n)
+                .map(|e| {
+                    let mut env = crate::Env::new(cfg.clone()).unwrap();
+                    env.reset(40 + e as u64);
+                    env
+                })
+                .collect();
+            let mut episodes = vec![0u64; n];
+            let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(3);
+            let (mut windy_frames, mut ends) = (0, 0);
+            for _ in 0..3000 {
+                let acts: Vec<u32> = (0..n)
+                    .map(|_| rng.random_range(0..v.game().n_actions() as u32))
+                    .collect();
+                let pending: Vec<bool> = (0..n).map(|e| v.last_step(e).done()).collect();
+                v.step(&acts);
+                for (e, env) in envs.iter_mut().enumerate() {
+                    if pending[e] {
+                        episodes[e] += 1;
+                        env.reset(40 + e as u64 + episodes[e] * n as u64);
+                    } else {
+                        let st = env.step(acts[e] as usize);
+                        assert_eq!(v.last_step(e), st, "{name} env {e}");
+                        ends += st.done() as u32;
+                    }
+                    assert_eq!(v.state(e), env.state, "{name} env {e}");
+                    windy_frames += (env.state.wind[0] != 0.0) as u32;
+                }
+            }
+            assert!(
+                ends > 10 && windy_frames > 1000,
+                "{ends} ends, {windy_frames}"
+            );
+        }
     }
 
     /// The vector env agrees with the scalar game state by state, including auto-reset.
@@ -787,6 +880,7 @@ mod tests {
                 vy_range: [1, 7],
                 hit_cap: 1 + (unit() * 20.0) as u64,
                 max_steps: 20 + (unit() * 400.0) as u64,
+                ..EnvConfig::small()
             };
             if cfg.validate().is_ok() {
                 configs.push(cfg);

@@ -61,6 +61,7 @@ fn configs(m: usize, k: usize, rng: &mut Pcg64Mcg) -> Vec<EnvConfig> {
             vy_range: [1, 1 + (unit() * 8.0) as i64],
             hit_cap: 1 + (unit() * 6.0) as u64,
             max_steps: 10 + (unit() * 300.0) as u64,
+            ..EnvConfig::small()
         };
         if cfg.validate().is_ok() {
             out.push(cfg);

@@ -31,6 +31,7 @@ fn config() -> impl Strategy<Value = EnvConfig> {
                     vy_range: [1, vy],
                     hit_cap: cap,
                     max_steps: max,
+                    ..EnvConfig::small()
                 };
                 cfg.validate().ok().map(|_| cfg)
             },

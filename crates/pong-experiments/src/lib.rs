@@ -39,7 +39,7 @@ pub use runner::{reproduce, selection, Options, Summary};
 use experiment::Exp;
 
 /// Every experiment, in the order they run (later ones read earlier checkpoints).
-pub fn all() -> [&'static dyn Experiment; 23] {
+pub fn all() -> [&'static dyn Experiment; 24] {
     [
         &FIG41,
         &FIG42,
@@ -63,6 +63,7 @@ pub fn all() -> [&'static dyn Experiment; 23] {
         &B_DOUBLE2,
         &B_FAMILY,
         &B_ABLATION,
+        &B_STOCHASTIC,
         &PLANNERS,
     ]
 }
@@ -290,6 +291,16 @@ static B_FAMILY: Exp<beyond::family::Config> = Exp {
     config: beyond::family::config,
     pretrain: Some(beyond::family::pretrain),
     run: beyond::family::run,
+};
+static B_STOCHASTIC: Exp<beyond::stochastic::Config> = Exp {
+    id: "beyond.stochastic",
+    title: "Windy games (friction, air resistance, stochastic wind): planners and the learned DVN against the clairvoyant bound",
+    thesis: "(ours) the thesis's further research (§5.1): friction, air resistance, stochastic winds",
+    needs: &[],
+    timed: true,
+    config: beyond::stochastic::config,
+    pretrain: Some(beyond::stochastic::pretrain),
+    run: beyond::stochastic::run,
 };
 static B_ABLATION: Exp<beyond::ablation::Config> = Exp {
     id: "beyond.ablation",

@@ -3,7 +3,7 @@
 use crate::{env_config, value_error};
 use numpy::{PyArray1, PyArray3, PyArrayMethods};
 use pong_env::render::Canvas;
-use pong_env::{Game, State, PRESETS};
+use pong_env::{Game, Noise, State, PRESETS};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
@@ -18,6 +18,8 @@ pub fn presets() -> Vec<&'static str> {
 pub struct NativeEnv {
     pub(crate) game: Game,
     pub(crate) state: State,
+    /// The episode's wind to come (docs/game.md §1.8).
+    noise: Noise,
     canvas: Option<Canvas>,
     obs: Vec<f32>,
 }
@@ -39,6 +41,7 @@ impl NativeEnv {
         Ok(NativeEnv {
             game,
             state,
+            noise: Noise::of_episode(0),
             canvas: None,
             obs,
         })
@@ -88,6 +91,7 @@ impl NativeEnv {
     /// Starts episode `seed` (the Rust `Game::reset(seed)`); returns its observation.
     fn reset<'py>(&mut self, py: Python<'py>, seed: u64) -> Bound<'py, PyArray1<f32>> {
         self.state = self.game.reset(seed);
+        self.noise = Noise::of_episode(seed);
         self.obs_array(py)
     }
 
@@ -104,7 +108,9 @@ impl NativeEnv {
                 n - 1
             )));
         }
-        let st = self.game.step(&mut self.state, action as usize);
+        let st = self
+            .game
+            .step_noisy(&mut self.state, action as usize, &self.noise);
         Ok((self.obs_array(py), st.reward, st.terminated, st.truncated))
     }
 

@@ -17,6 +17,9 @@ PRESET_IDS = [
     "pongsearch/Large-v0",
     "pongsearch/Double-v0",
     "pongsearch/Double2Ball-v0",
+    "pongsearch/SmallWindy-v0",
+    "pongsearch/DoubleWindy-v0",
+    "pongsearch/Double2BallWindy-v0",
 ]
 
 # Non-preset configs: non-integer sizes and speeds, three rackets, three balls.

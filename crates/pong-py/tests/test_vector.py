@@ -164,3 +164,26 @@ def test_buffers_are_written_in_place_unless_copy():
     a, _ = copied.reset(seed=0)
     b, *_ = copied.step(np.array([0, 2]))
     assert a is not b
+
+
+def test_windy_vector_envs_play_the_episodes_of_single_envs():
+    # The wind to come is each env's own (its episode seed's): the native vector env and
+    # single envs with the same seeds play the same windy episodes.
+    envs = pongsearch.PongVecEnv(3, "small-windy")
+    envs.reset(seed=[10, 11, 12])
+    singles = [pongsearch.PongEnv("small-windy") for _ in range(3)]
+    for i, env in enumerate(singles):
+        env.reset(seed=10 + i)
+    live, rng, steps = [True] * 3, np.random.default_rng(0), 0
+    while any(live):
+        actions = rng.integers(0, 3, size=3)
+        obs, reward, terminated, truncated, _ = envs.step(actions)
+        for i, env in enumerate(singles):
+            if not live[i]:
+                continue
+            o, r, te, tr, _ = env.step(int(actions[i]))
+            np.testing.assert_array_equal(obs[i], o)
+            assert (reward[i], terminated[i], truncated[i]) == (r, te, tr)
+            live[i] = not (te or tr)
+            steps += 1
+    assert steps > 30

@@ -4,7 +4,7 @@ use crate::files::write_atomic;
 use crate::Error;
 use pong_agents::Agent;
 use pong_env::render::{Canvas, PALETTE};
-use pong_env::Game;
+use pong_env::{Game, Noise};
 use std::path::Path;
 
 /// Hundredths of a second a frame is shown: about 33 frames a second.
@@ -27,7 +27,9 @@ pub fn play_gif(
         enc.set_repeat(gif::Repeat::Infinite).map_err(draw)?;
         let mut episode = 0u64;
         let mut s = game.reset(seed);
+        let mut noise = Noise::of_episode(seed);
         agent.reset(game, seed);
+        agent.foresee(&noise);
         for _ in 0..frames {
             canvas.draw(game, &s, episode + 1);
             let frame = gif::Frame {
@@ -39,10 +41,12 @@ pub fn play_gif(
             };
             enc.write_frame(&frame).map_err(draw)?;
             let a = agent.act(game, &s);
-            if game.step(&mut s, a).done() {
+            if game.step_noisy(&mut s, a, &noise).done() {
                 episode += 1;
                 s = game.reset(seed + episode);
+                noise = Noise::of_episode(seed + episode);
                 agent.reset(game, seed + episode);
+                agent.foresee(&noise);
             }
         }
     }

@@ -198,6 +198,7 @@ impl DqnTrainer {
         let (k, n) = (self.run.game.n_actions(), cfg.batch);
         let mut q = [0.0f32; MAX_ACTIONS];
         let mut s = self.run.reset();
+        let noise = self.run.noise();
         loop {
             let run = &mut self.run;
             let game = &run.game;
@@ -209,7 +210,7 @@ impl DqnTrainer {
             };
             run.nets.online.scale(game, &s, &mut self.obs);
             let before = s;
-            let st = game.step(&mut s, a);
+            let st = game.step_noisy(&mut s, a, &noise);
             run.nets.online.scale(game, &s, &mut self.next_obs);
             self.replay.push(
                 &self.obs,

@@ -302,6 +302,7 @@ impl DvnTrainer {
         let eps = cfg.schedule().epsilon(self.run.episode, cfg.episodes);
         let n_actions = self.run.game.n_actions();
         let mut s = self.run.reset();
+        let noise = self.run.noise();
         loop {
             let run = &mut self.run;
             let a = if run.rng.random::<f64>() < eps {
@@ -322,7 +323,7 @@ impl DvnTrainer {
             let (game, sc) = (&run.game, &mut self.scratch);
             run.nets.online.scale(game, &s, &mut sc.obs);
             let before = s;
-            let st = game.step(&mut s, a);
+            let st = game.step_noisy(&mut s, a, &noise);
             run.nets.online.scale(game, &s, &mut sc.next_obs);
             self.replay.push(
                 &sc.obs,

@@ -4,7 +4,7 @@
 //! than five arrays' worth (the README's speed table compares the two). Optionally
 //! keeps the full game state of `s` (for model-based targets).
 
-use super::state::{states_from_f64, states_to_f64, Array, StateError, TrainState, STATE_WIDTH};
+use super::state::{get_states, put_states, Array, StateError, TrainState};
 use pong_env::State;
 use rand::Rng;
 
@@ -72,10 +72,7 @@ impl ReplayBuffer {
             Array::F32(self.rows[..self.len * w].to_vec()),
         );
         if let Some(states) = &self.states {
-            st.put_array(
-                &format!("{name}.states"),
-                Array::F64(states_to_f64(&states[..self.len])),
-            );
+            put_states(st, &format!("{name}.states"), &states[..self.len]);
         }
         Ok(())
     }
@@ -97,7 +94,7 @@ impl ReplayBuffer {
         let rows = st.f32s(&format!("{name}.rows"), len * w)?;
         self.rows[..len * w].copy_from_slice(rows);
         if let Some(states) = &mut self.states {
-            let saved = states_from_f64(st.f64s(&format!("{name}.states"), len * STATE_WIDTH)?)?;
+            let saved = get_states(st, &format!("{name}.states"), len)?;
             states[..len].copy_from_slice(&saved);
         }
         (self.len, self.next) = (len, next);

@@ -149,6 +149,30 @@ pub fn states_from_f64(values: &[f64]) -> Result<Vec<State>, StateError> {
         .collect())
 }
 
+/// Puts `states` under `key` ([`states_to_f64`]) and, if any of them has wind (docs/game.md
+/// §1.8), their winds under `key.wind` (`[n, 2]`): a windless game's train state is as it
+/// always was.
+pub fn put_states(st: &mut TrainState, key: &str, states: &[State]) {
+    st.put_array(key, Array::F64(states_to_f64(states)));
+    if states.iter().any(|s| s.wind != [0.0; 2]) {
+        let winds = states.iter().flat_map(|s| s.wind).collect();
+        st.put_array(&format!("{key}.wind"), Array::F64(winds));
+    }
+}
+
+/// The `n` states [`put_states`] put under `key`.
+pub fn get_states(st: &TrainState, key: &str, n: usize) -> Result<Vec<State>, StateError> {
+    let mut states = states_from_f64(st.f64s(key, n * STATE_WIDTH)?)?;
+    let wind_key = format!("{key}.wind");
+    if st.arrays.contains_key(&wind_key) {
+        let winds = st.f64s(&wind_key, 2 * n)?;
+        for (s, w) in states.iter_mut().zip(winds.chunks_exact(2)) {
+            s.wind = [w[0], w[1]];
+        }
+    }
+    Ok(states)
+}
+
 /// A trainer's state: small values as JSON, big ones as arrays.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct TrainState {

@@ -10,7 +10,7 @@ use super::{EpisodeMetrics, EvalPoint, HyperparameterError, StateError, TrainErr
 use super::{TrainOutcome, TrainState};
 use crate::nn::{Mlp, Output};
 use crate::value::{CheckpointKind, Features};
-use pong_env::{EnvConfig, Game, State};
+use pong_env::{EnvConfig, Game, Noise, State};
 use rand::SeedableRng;
 use rand_pcg::Pcg64Mcg;
 use serde::de::DeserializeOwned;
@@ -231,6 +231,12 @@ impl<C: EpisodeConfig> EpisodeRun<C> {
     pub fn reset(&self) -> State {
         self.game
             .reset(self.cfg.nets().seed.wrapping_add(self.episode))
+    }
+
+    /// The wind to come of the episode [`EpisodeRun::reset`] starts (docs/game.md §1.8): the
+    /// env's, which the learner's own steps never read.
+    pub fn noise(&self) -> Noise {
+        Noise::of_episode(self.cfg.nets().seed.wrapping_add(self.episode))
     }
 
     /// Closes the episode that ended in `s` (exploration `eps`): counts it, and records its

@@ -11,7 +11,7 @@ mod ties;
 
 pub use dqn::DqnAgent;
 pub use greedy::{Greedy, GreedyAgent};
-pub use oracle::OracleAgent;
+pub use oracle::{ClairvoyantAgent, OracleAgent};
 pub use random::RandomAgent;
 pub use slack::SlackAgent;
 pub use ties::{argmax, Ties};
@@ -24,6 +24,10 @@ pub trait Agent: Send {
     fn reset(&mut self, game: &Game, seed: u64);
     /// The joint action to play in `state` (`< game.n_actions()`).
     fn act(&mut self, game: &Game, state: &State) -> usize;
+    /// The episode's wind to come (docs/game.md §1.8), handed over after [`Agent::reset`] by
+    /// whoever plays the episode. Only the clairvoyant bound listens: every fair agent ignores
+    /// it (a test checks that their decisions do not depend on it).
+    fn foresee(&mut self, _noise: &pong_env::Noise) {}
     /// The work the agent's decisions have done since the last reset (nothing for agents that
     /// neither simulate nor evaluate a network).
     fn work(&self) -> Work {

@@ -6,7 +6,9 @@ use super::{resolved_gamma, AgentConfig, Explore, MctsAgentConfig, PlainLeaf, Pr
 use crate::learn::ThesisRolloutActor;
 use crate::learn::{Actor, DvnConfig, GreedyActor, SearchActor, ThesisMctsActor};
 use crate::nn::{Mlp, MlpShape, Output};
-use crate::policy::{Agent, DqnAgent, GreedyAgent, OracleAgent, RandomAgent, SlackAgent};
+use crate::policy::{
+    Agent, ClairvoyantAgent, DqnAgent, GreedyAgent, OracleAgent, RandomAgent, SlackAgent,
+};
 use crate::search::{Budget, GumbelAgent, GumbelConfig, Leaf, MctsAgent, MctsConfig, Pruner};
 use crate::search::{RolloutAgent, RolloutConfig, DEFAULT_HORIZON};
 use crate::value::{Checkpoint, CheckpointKind, Features, ValueNet};
@@ -150,6 +152,7 @@ impl AgentConfig {
         Ok(match self {
             AgentConfig::Random => boxed(RandomAgent::default()),
             AgentConfig::Oracle => boxed(OracleAgent::default()),
+            AgentConfig::Clairvoyant => boxed(ClairvoyantAgent::default()),
             AgentConfig::Slack(d) => boxed(SlackAgent::new(d.ties)),
             AgentConfig::Greedy(g) => {
                 let v = self.net(game, inputs, CheckpointKind::Dvn, 1)?;

@@ -20,9 +20,10 @@ use serde::{Deserialize, Serialize};
 pub type AgentSpec = AgentConfig;
 
 /// Every agent name of docs/algorithms.md §5.
-pub const AGENT_NAMES: [&str; 11] = [
+pub const AGENT_NAMES: [&str; 12] = [
     "random",
     "oracle",
+    "clairvoyant",
     "slack",
     "greedy",
     "dqn",
@@ -78,8 +79,11 @@ pub const AGENT_KEYS: [&str; 21] = [
 pub enum AgentConfig {
     /// Uniformly random joint actions.
     Random,
-    /// The exhaustive planner on the true model.
+    /// The exhaustive planner on the true model (on a windy game: on the expected wind).
     Oracle,
+    /// The exhaustive planner on the episode's realised wind: an upper bound no fair agent
+    /// can reach (docs/game.md §1.8).
+    Clairvoyant,
     /// The greedy one-step rule on the plan inputs' slack formula, no network.
     Slack(DqnPlayConfig),
     /// One-step lookahead on a DVN (thesis algorithm 7).
@@ -232,7 +236,7 @@ pub enum SpecError {
     #[error("agent: {0}")]
     Malformed(String),
     /// Not a name of docs/algorithms.md §5.
-    #[error("unknown agent `{0}` (expected one of: random, oracle, greedy, dqn, rollout, rollout-dvn, mcts, mcts-dvn, gumbel, gumbel-dvn)")]
+    #[error("unknown agent `{0}` (expected one of: random, oracle, clairvoyant, slack, greedy, dqn, rollout, rollout-dvn, mcts, mcts-dvn, gumbel, gumbel-dvn)")]
     UnknownAgent(String),
     /// Not a key of docs/algorithms.md §5, or malformed.
     #[error("agent `{agent}`: {reason}")]
@@ -280,6 +284,7 @@ impl AgentConfig {
         match self {
             AgentConfig::Random => "random",
             AgentConfig::Oracle => "oracle",
+            AgentConfig::Clairvoyant => "clairvoyant",
             AgentConfig::Slack(_) => "slack",
             AgentConfig::Greedy(_) => "greedy",
             AgentConfig::Dqn(_) => "dqn",

@@ -309,6 +309,7 @@ impl AgentConfig {
         Ok(match o.agent {
             "random" => AgentConfig::Random,
             "oracle" => AgentConfig::Oracle,
+            "clairvoyant" => AgentConfig::Clairvoyant,
             "slack" => AgentConfig::Slack(DqnPlayConfig { ties: o.ties()? }),
             "greedy" => AgentConfig::Greedy(GreedyConfig {
                 gamma: o.get("gamma")?,
@@ -334,7 +335,7 @@ impl AgentConfig {
             }
         };
         match self {
-            AgentConfig::Random | AgentConfig::Oracle => {}
+            AgentConfig::Random | AgentConfig::Oracle | AgentConfig::Clairvoyant => {}
             AgentConfig::Greedy(g) => {
                 put("gamma", g.gamma.map(fmt_f32));
                 put("ties", chosen(&TIES, &g.ties, &Ties::default()));
@@ -426,7 +427,7 @@ impl fmt::Display for AgentConfig {
 /// The keys each agent takes, by name (`None`: not an agent).
 pub(super) fn keys_of(name: &str) -> Option<&'static [&'static str]> {
     Some(match name {
-        "random" | "oracle" => &[],
+        "random" | "oracle" | "clairvoyant" => &[],
         "greedy" => &["gamma", "ties"],
         "dqn" | "slack" => &["ties"],
         "rollout" | "rollout-dvn" => &ROLLOUT_KEYS,
@@ -461,6 +462,7 @@ impl TryFrom<serde_json::Value> for AgentConfig {
         Ok(match name.as_str() {
             "random" => AgentConfig::Random,
             "oracle" => AgentConfig::Oracle,
+            "clairvoyant" => AgentConfig::Clairvoyant,
             "slack" => AgentConfig::Slack(serde_json::from_value(fields).map_err(read)?),
             "greedy" => AgentConfig::Greedy(serde_json::from_value(fields).map_err(read)?),
             "dqn" => AgentConfig::Dqn(serde_json::from_value(fields).map_err(read)?),

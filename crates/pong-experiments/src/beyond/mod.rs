@@ -10,6 +10,7 @@
 pub mod ablation;
 pub mod family;
 pub mod mastery;
+pub mod stochastic;
 pub mod targets;
 
 use crate::experiment::Io;

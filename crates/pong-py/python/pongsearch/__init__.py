@@ -6,8 +6,10 @@ Three lines to start::
     env = gym.make("pongsearch/Small-v0")
     obs, info = env.reset(seed=0)
 
-- Gymnasium ids ``pongsearch/Small-v0``, ``Large-v0``, ``Double-v0``, ``Double2Ball-v0``, and
-  ``pongsearch/Pong-v0`` with ``config={…any EnvConfig field…}``; ``gymnasium.make_vec`` gives
+- Gymnasium ids ``pongsearch/Small-v0``, ``Large-v0``, ``Double-v0``, ``Double2Ball-v0``, the
+  windy ones ``SmallWindy-v0``, ``DoubleWindy-v0``, ``Double2BallWindy-v0`` (friction, air
+  resistance and stochastic wind), and ``pongsearch/Pong-v0`` with
+  ``config={…any EnvConfig field…}``; ``gymnasium.make_vec`` gives
   the native vector env (:class:`PongVecEnv`).
 - :class:`Agent`: any AGENT string (``"mcts-dvn:budget=60iters"``), searching in Rust.
 - :func:`train_dvn`: a Deep Value Network training run, as ``pongsearch train dvn`` makes it.
@@ -40,6 +42,9 @@ _IDS = {
     "pongsearch/Large-v0": "large",
     "pongsearch/Double-v0": "double",
     "pongsearch/Double2Ball-v0": "double-2ball",
+    "pongsearch/SmallWindy-v0": "small-windy",
+    "pongsearch/DoubleWindy-v0": "double-windy",
+    "pongsearch/Double2BallWindy-v0": "double-2ball-windy",
 }
 
 for _id, _preset in _IDS.items():

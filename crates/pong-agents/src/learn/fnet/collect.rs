@@ -54,13 +54,14 @@ pub fn collect_states(
     let mut rng = Pcg64Mcg::seed_from_u64(agent_seed(base));
     for j in 0..episodes {
         let mut s = game.reset(base + j);
+        let noise = pong_env::Noise::of_episode(base + j);
         loop {
             out.push(s);
             if out.len() >= max_states {
                 return out;
             }
             let a = policy.act(game, &s, &mut rng);
-            if game.step(&mut s, a).done() {
+            if game.step_noisy(&mut s, a, &noise).done() {
                 break;
             }
         }

@@ -4,7 +4,7 @@ use super::collect::{Collector, RANDOM_FRACTION};
 use super::labels::eq33_label;
 use super::measure::Measured;
 use crate::learn::error::check;
-use crate::learn::state::{states_from_f64, states_to_f64, Array, STATE_WIDTH};
+use crate::learn::state::{get_states, put_states, Array};
 use crate::learn::trainer::{episode_config, episodic_trainer, train_to_end};
 use crate::learn::trainer::{EpisodeConfig, EpisodeRun};
 use crate::learn::Trainer;
@@ -225,13 +225,14 @@ impl FnetTrainer {
     pub fn train_episode(&mut self) -> &EpisodeMetrics {
         let all_balls = (1u32 << self.run.game.n_balls()) - 1;
         let mut s = self.run.reset();
+        let noise = self.run.noise();
         loop {
             let run = &mut self.run;
             let game = &run.game;
             let slot = self.memory.push(s, run.log.frames);
             let a = self.collector.act(game, &s, &mut run.rng);
             let before = s;
-            let st = game.step(&mut s, a);
+            let st = game.step_noisy(&mut s, a, &noise);
             if run.cfg.hindsight {
                 self.waiting.push((slot, run.log.frames, all_balls));
                 // A ball moving down before the step and up after it was hit at the floor.
@@ -340,7 +341,7 @@ impl Trainer for FnetTrainer {
             );
         }
         let m = &mut t.memory;
-        m.states = states_from_f64(st.f64s("memory.states", len * STATE_WIDTH)?)?;
+        m.states = get_states(st, "memory.states", len)?;
         m.proven = st
             .u8s("memory.proven", len)?
             .iter()
@@ -358,7 +359,7 @@ impl Trainer for FnetTrainer {
         let m = &self.memory;
         st.put("memory.next", m.next)?;
         st.put("memory.len", m.states.len())?;
-        st.put_array("memory.states", Array::F64(states_to_f64(&m.states)));
+        put_states(&mut st, "memory.states", &m.states);
         st.put_array(
             "memory.proven",
             Array::U8(m.proven.iter().map(|&p| p as u8).collect()),

@@ -41,7 +41,7 @@ use super::run_log::RunLog;
 use super::EvalPoint;
 use crate::nn::{Mlp, Pair, SplitWorkspace, Workspace};
 use crate::value::Features;
-use pong_env::{Game, State};
+use pong_env::{Game, Noise, State};
 use rand_pcg::Pcg64Mcg;
 
 /// The recipe's name in checkpoints and run configs.
@@ -68,6 +68,8 @@ struct Slot {
     /// Index into the run's games.
     game: u32,
     state: State,
+    /// Its episode's wind to come (the env's, docs/game.md §1.8).
+    noise: Noise,
 }
 
 /// Buffers of one gradient step and one collection step, allocated once.

@@ -10,7 +10,7 @@ use crate::learn::{TrainError, Trainer};
 use crate::nn::{Mlp, Output, Pair, SplitWorkspace};
 use crate::policy::{argmax, Ties};
 use crate::value::Features;
-use pong_env::MAX_ACTIONS;
+use pong_env::{Noise, MAX_ACTIONS};
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 
@@ -152,6 +152,7 @@ impl GeneralTrainer {
             episode: j,
             game: g,
             state,
+            noise: Noise::of_episode(self.cfg.seed.wrapping_add(j)),
         })
     }
 
@@ -234,9 +235,11 @@ impl GeneralTrainer {
             }
             self.replay_next = (self.replay_next + 1) % self.cfg.replay;
             let mut s = slot.state;
-            let st = self.games[slot.game as usize]
-                .game
-                .step(&mut s, self.scratch.actions[i]);
+            let st = self.games[slot.game as usize].game.step_noisy(
+                &mut s,
+                self.scratch.actions[i],
+                &slot.noise,
+            );
             self.frames += 1;
             self.log.frames += 1;
             if st.done() {

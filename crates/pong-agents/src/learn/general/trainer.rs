@@ -2,12 +2,12 @@
 //! it is, its metrics and validations, its outcome.
 
 use super::{GeneralConfig, GeneralTrainer, Slot, Source, RECIPE};
-use crate::learn::state::{states_from_f64, states_to_f64, Array, STATE_WIDTH};
+use crate::learn::state::{get_states, put_states, Array};
 use crate::learn::trainer::state_header;
 use crate::learn::{rng_from_text, EpisodeMetrics, EvalPoint, RunLength, StateError};
 use crate::learn::{TrainError, TrainOutcome, TrainProgress, TrainState, Trainer};
 use crate::value::CheckpointKind;
-use pong_env::State;
+use pong_env::{Noise, State};
 
 impl Trainer for GeneralTrainer {
     type Inputs<'a> = ();
@@ -41,7 +41,7 @@ impl Trainer for GeneralTrainer {
         t.replay_next = st.get("replay_next")?;
         t.rng = rng_from_text(&st.get::<String>("rng")?)?;
         let slots: Vec<(u64, u32)> = st.get("slots")?;
-        let states = states_from_f64(st.f64s("slot_states", slots.len() * STATE_WIDTH)?)?;
+        let states = get_states(st, "slot_states", slots.len())?;
         let bad_game = |g: u32| g as usize >= t.games.len();
         if slots.len() != cfg.envs || slots.iter().any(|&(_, g)| bad_game(g)) {
             return Err(StateError("episodes in play do not fit the run".into()).into());
@@ -53,6 +53,7 @@ impl Trainer for GeneralTrainer {
                 episode,
                 game,
                 state,
+                noise: Noise::of_episode(cfg.seed.wrapping_add(episode)),
             })
             .collect();
         let len: usize = st.get("replay.len")?;
@@ -64,7 +65,7 @@ impl Trainer for GeneralTrainer {
             return Err(StateError("replay games do not fit the run".into()).into());
         }
         t.replay_games = games.iter().map(|&g| g as u32).collect();
-        t.replay_states = states_from_f64(st.f64s("replay.states", games.len() * STATE_WIDTH)?)?;
+        t.replay_states = get_states(st, "replay.states", games.len())?;
         if t.replay_next >= cfg.replay {
             return Err(StateError("replay position out of range".into()).into());
         }
@@ -96,11 +97,8 @@ impl Trainer for GeneralTrainer {
                 .collect::<Vec<_>>(),
         )?;
         let states: Vec<State> = self.slots.iter().map(|s| s.state).collect();
-        st.put_array("slot_states", Array::F64(states_to_f64(&states)));
-        st.put_array(
-            "replay.states",
-            Array::F64(states_to_f64(&self.replay_states)),
-        );
+        put_states(&mut st, "slot_states", &states);
+        put_states(&mut st, "replay.states", &self.replay_states);
         st.put_array(
             "replay.games",
             Array::U64(self.replay_games.iter().map(|&g| g as u64).collect()),
