@@ -1,6 +1,6 @@
 //! Agents as typed configs: an AGENT string and a JSON config read back to the same agent.
 
-use pong_agents::search::{Backup, FinalMove, GumbelFinal, GumbelPrior, Selection};
+use pong_agents::search::{Backup, Chance, FinalMove, GumbelFinal, GumbelPrior, Selection};
 use pong_agents::spec::{
     DqnPlayConfig, Explore, GreedyConfig, MctsAgentConfig, PlainLeaf, Prune, PruneConfig,
     RolloutAgentConfig,
@@ -38,6 +38,10 @@ fn prune() -> impl Strategy<Value = PruneConfig> {
         .prop_map(|(prune, fthreshold)| PruneConfig { prune, fthreshold })
 }
 
+fn chance() -> impl Strategy<Value = Chance> {
+    prop_oneof![Just(Chance::Sampled), Just(Chance::Expected)]
+}
+
 fn rollout() -> impl Strategy<Value = RolloutAgentConfig> {
     let search = (
         1u32..500,
@@ -47,8 +51,8 @@ fn rollout() -> impl Strategy<Value = RolloutAgentConfig> {
         ties(),
         any::<bool>(),
     );
-    (search, prune()).prop_map(|((horizon, budget, gamma, cost, ties, crn), prune)| {
-        RolloutAgentConfig {
+    (search, prune(), chance()).prop_map(
+        |((horizon, budget, gamma, cost, ties, crn), prune, chance)| RolloutAgentConfig {
             search: RolloutConfig {
                 horizon,
                 budget,
@@ -57,11 +61,12 @@ fn rollout() -> impl Strategy<Value = RolloutAgentConfig> {
                 ties,
                 crn,
                 netcost: None,
+                chance,
             },
             prune,
             explore: None,
-        }
-    })
+        },
+    )
 }
 
 fn mcts() -> impl Strategy<Value = MctsAgentConfig> {
@@ -91,11 +96,12 @@ fn mcts() -> impl Strategy<Value = MctsAgentConfig> {
             (proptest::option::of(Just(PlainLeaf::Playout)), 1u32..200)
                 .prop_map(|(leaf, h)| (leaf, Some(h))),
         ],
+        chance(),
     );
     (search, pieces, prune(), explore).prop_map(
         |(
             (budget, c, gamma, reuse, norm, final_move, cost, ties),
-            (hold, select, backup, (leaf, horizon)),
+            (hold, select, backup, (leaf, horizon), chance),
             prune,
             explore,
         )| {
@@ -113,6 +119,7 @@ fn mcts() -> impl Strategy<Value = MctsAgentConfig> {
                     backup,
                     hold,
                     netcost: None,
+                    chance,
                 },
                 prune,
                 explore,
@@ -134,18 +141,22 @@ fn gumbel() -> impl Strategy<Value = GumbelConfig> {
         cost(),
         finals,
         prop_oneof![Just(GumbelPrior::Uniform), Just(GumbelPrior::Greedy)],
+        chance(),
     )
         .prop_map(
-            |(budget, k, gumbel_scale, horizon, gamma, cost, final_move, prior)| GumbelConfig {
-                budget,
-                k,
-                gumbel_scale,
-                horizon,
-                gamma,
-                cost,
-                final_move,
-                netcost: None,
-                prior,
+            |(budget, k, gumbel_scale, horizon, gamma, cost, final_move, prior, chance)| {
+                GumbelConfig {
+                    budget,
+                    k,
+                    gumbel_scale,
+                    horizon,
+                    gamma,
+                    cost,
+                    final_move,
+                    netcost: None,
+                    prior,
+                    chance,
+                }
             },
         )
 }

@@ -33,7 +33,7 @@
 //! the budget (what the considered actions still without a simulation need kept aside), and is
 //! valued there by the leaf.
 
-use super::rollout::{allowance, random_playout, LEAF_BATCH};
+use super::rollout::{allowance, random_playout, Chance, LEAF_BATCH};
 use super::{Budget, Carry, Leaf, Meter, SimCost, DEFAULT_BUDGET, DEFAULT_GAMMA, DEFAULT_HORIZON};
 use crate::policy::Greedy;
 use pong_env::{Game, State, MAX_ACTIONS};
@@ -78,6 +78,9 @@ pub struct GumbelConfig {
     pub netcost: Option<u64>,
     /// The prior over root actions (`prior`).
     pub prior: GumbelPrior,
+    /// How simulations meet a windy game's chance (`chance`): sampled wind by default.
+    #[serde(skip_serializing_if = "Chance::is_sampled")]
+    pub chance: Chance,
 }
 
 /// The Gumbel root's prior over root actions (there is no policy network).
@@ -113,6 +116,7 @@ impl GumbelConfig {
             final_move: GumbelFinal::Q,
             netcost: None,
             prior: GumbelPrior::Uniform,
+            chance: Chance::Sampled,
         }
     }
 }
@@ -415,6 +419,7 @@ impl Simulations for Playouts<'_> {
             horizon,
             self.gamma,
             &self.cfg.cost,
+            self.cfg.chance,
             self.rng,
             &mut self.meter,
         );

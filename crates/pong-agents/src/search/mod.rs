@@ -29,7 +29,7 @@ pub use gumbel::{GumbelAgent, GumbelConfig, GumbelFinal, GumbelPrior};
 pub use leaf::{FnLeaf, Leaf, LeafValue};
 pub use mcts::{Backup, FinalMove, MctsAgent, MctsConfig, Selection};
 pub use prune::Pruner;
-pub use rollout::{RolloutAgent, RolloutConfig};
+pub use rollout::{Chance, RolloutAgent, RolloutConfig};
 
 /// [`crate::policy::Agent`] for a search agent: an episode starts from the carry its seed gives
 /// (its `set_carry` drops anything else it kept), a move is a search, and its work is what its

@@ -45,6 +45,44 @@ pub struct RolloutConfig {
     /// own cost ([`crate::value::ValueNet::cost`]).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub netcost: Option<u64>,
+    /// How playouts meet a windy game's chance (docs/game.md §1.8): each frame's wind drawn
+    /// from the agent's generator (the default) or the expected wind.
+    #[serde(skip_serializing_if = "Chance::is_sampled")]
+    pub chance: Chance,
+}
+
+/// How a search's model meets the wind of a windy game (docs/game.md §1.8; on any other game
+/// both are the one deterministic model, and no draw is made).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Chance {
+    /// Each simulated frame's wind drawn from the searcher's own generator
+    /// ([`pong_env::Game::step_sampled`]): playouts average over the winds to come.
+    #[default]
+    Sampled,
+    /// The expected wind ([`pong_env::Game::step`]): one determinised model.
+    Expected,
+}
+
+impl Chance {
+    /// Whether it is [`Chance::Sampled`] (serde's test for leaving the default out).
+    pub fn is_sampled(&self) -> bool {
+        *self == Chance::Sampled
+    }
+
+    /// Whether it is [`Chance::Expected`].
+    pub fn is_expected(&self) -> bool {
+        *self == Chance::Expected
+    }
+
+    /// One frame of `game` from `s` under joint action `a`, the wind as `self` says.
+    #[inline(always)]
+    pub fn step(self, game: &Game, s: &mut State, a: usize, rng: &mut Pcg64Mcg) -> pong_env::Step {
+        match self {
+            Chance::Sampled => game.step_sampled(s, a, rng),
+            Chance::Expected => game.step(s, a),
+        }
+    }
 }
 
 impl Default for RolloutConfig {
@@ -65,6 +103,7 @@ impl RolloutConfig {
             ties: Ties::Random,
             crn: false,
             netcost: None,
+            chance: Chance::Sampled,
         }
     }
 }
@@ -123,7 +162,8 @@ fn walk(
 }
 
 /// One playout from `root`: first action `a0`, then uniformly random joint actions from `rng`
-/// until `horizon` frames or termination, each frame paying `cost` and counted in `meter`.
+/// until `horizon` frames or termination, each frame paying `cost` and counted in `meter`, the
+/// wind as `chance` says (drawn from `rng` too when sampled).
 #[allow(clippy::too_many_arguments)]
 #[inline]
 pub(crate) fn random_playout(
@@ -133,6 +173,7 @@ pub(crate) fn random_playout(
     horizon: u32,
     gamma: f32,
     cost: &SimCost,
+    chance: Chance,
     rng: &mut Pcg64Mcg,
     meter: &mut Meter,
 ) -> Playout {
@@ -143,7 +184,7 @@ pub(crate) fn random_playout(
         } else {
             ((rng.next_u32() as u64 * n) >> 32) as usize
         };
-        let st = game.step(s, a);
+        let st = chance.step(game, s, a, rng);
         cost.pay();
         meter.frames(1);
         Some(st)
@@ -258,6 +299,7 @@ impl RolloutAgent {
                 horizon,
                 g,
                 &cost,
+                self.cfg.chance,
                 &mut self.carry.rng,
                 meter,
             );
@@ -269,7 +311,7 @@ impl RolloutAgent {
                 let room = allowance.saturating_sub(meter.work.cost - start);
                 return self.pruned_step(game, s, room, meter);
             }
-            let st = game.step(s, a0);
+            let st = self.cfg.chance.step(game, s, a0, &mut self.carry.rng);
             self.cfg.cost.pay();
             meter.frames(1);
             Some(st)
@@ -291,6 +333,8 @@ impl RolloutAgent {
         let n = game.n_actions();
         let try_cost = 1 + self.pruner.as_ref().map_or(0, Pruner::cost);
         let start = meter.work.cost;
+        let sample = self.cfg.chance.is_sampled() && game.is_windy();
+        let wind = sample.then(|| self.carry.rng.next_u64());
         let mut order = [0usize; MAX_ACTIONS];
         for (i, o) in order[..n].iter_mut().enumerate() {
             *o = i;
@@ -303,7 +347,11 @@ impl RolloutAgent {
             let j = i + ((self.carry.rng.next_u32() as u64 * (n - i) as u64) >> 32) as usize;
             order.swap(i, j);
             let mut t = *s;
-            let st = game.step(&mut t, order[i]);
+            let st = match wind {
+                // Every try of this frame meets the same wind: one draw, replayed.
+                Some(w) => game.step_sampled(&mut t, order[i], &mut Pcg64Mcg::seed_from_u64(w)),
+                None => game.step(&mut t, order[i]),
+            };
             self.cfg.cost.pay();
             meter.frames(1);
             let flagged = match &mut self.pruner {
@@ -489,6 +537,7 @@ mod tests {
                 ties: Ties::First,
                 crn: false,
                 netcost: None,
+                chance: Chance::Sampled,
             },
             leaf,
         );
@@ -537,6 +586,40 @@ mod tests {
             let got = a.q[a0 as usize] as f64;
             assert!((got - mean).abs() < 0.3, "a0 {a0}: {got} vs {mean}");
         }
+    }
+
+    /// On a windy game sampled playouts draw their winds, so their values differ from the
+    /// expected-wind model's; on a game without wind the two are one model, bit for bit.
+    #[test]
+    fn sampled_wind_moves_playouts_only_on_windy_games() {
+        let q = |cfg: EnvConfig, chance: Chance| {
+            let game = Game::new(cfg).unwrap();
+            // A ball that lands within the horizon, out of the racket's reach: every playout
+            // ends in a miss whose reward is its distance, which the wind moves.
+            let mut s = game.reset(3);
+            s.balls[0] = pong_env::Ball {
+                x: 330.0,
+                y: 120.0,
+                vx: 0.0,
+                vy: 4.0,
+            };
+            s.rackets[0] = 100.0;
+            s.wind = [0.0, 0.0];
+            let mut a = agent(20, Budget::Count(300), Leaf::Zero);
+            a.cfg.chance = chance;
+            a.reset(&game, 7);
+            a.search(&game, &s);
+            a.q
+        };
+        assert_eq!(
+            q(EnvConfig::small(), Chance::Sampled),
+            q(EnvConfig::small(), Chance::Expected)
+        );
+        let windy = EnvConfig::preset("small-windy").unwrap();
+        assert_ne!(
+            q(windy.clone(), Chance::Sampled),
+            q(windy, Chance::Expected)
+        );
     }
 
     /// Pruned playouts: the ball lands in 2 frames at x = 240 with the racket at 190; only

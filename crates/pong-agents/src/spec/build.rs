@@ -299,6 +299,43 @@ mod tests {
         assert_eq!(AgentConfig::parse("oracle").unwrap(), AgentConfig::Oracle);
     }
 
+    /// RR and Gumbel sample the wind by default, MCTS takes the expected wind: only the other
+    /// choice is written, and it reads back.
+    #[test]
+    fn chance_defaults_per_search_and_round_trips() {
+        use crate::search::Chance;
+        for (text, default) in [
+            ("rollout", Chance::Sampled),
+            ("mcts", Chance::Expected),
+            ("gumbel", Chance::Sampled),
+        ] {
+            let chance = |c: &AgentConfig| match c {
+                AgentConfig::Rollout(r) => r.search.chance,
+                AgentConfig::Mcts(m) => m.search.chance,
+                AgentConfig::Gumbel(g) => g.chance,
+                other => panic!("{other:?}"),
+            };
+            assert_eq!(chance(&AgentConfig::parse(text).unwrap()), default);
+            let other = match default {
+                Chance::Sampled => "expected",
+                Chance::Expected => "sampled",
+            };
+            let written = format!("{text}:chance={other}");
+            let c = AgentConfig::parse(&written).unwrap();
+            assert_ne!(chance(&c), default);
+            assert_eq!(c.to_string(), written);
+            let named = format!(
+                "{text}:chance={}",
+                if other == "sampled" {
+                    "expected"
+                } else {
+                    "sampled"
+                }
+            );
+            assert_eq!(AgentConfig::parse(&named).unwrap().to_string(), text);
+        }
+    }
+
     /// Why `text` is refused, parsed and built for `small` without networks ("" if it is not).
     fn err(text: &str) -> String {
         let game = pong_env::Game::new(pong_env::EnvConfig::small()).unwrap();
@@ -337,6 +374,8 @@ mod tests {
             "mcts:c=-1",
             "greedy:gamma=1.5",
             "oracle:ties=first",
+            "rollout:chance=random",
+            "greedy:chance=sampled",
         ] {
             assert!(
                 matches!(AgentConfig::parse(bad), Err(SpecError::BadOption { .. })),

@@ -42,8 +42,9 @@ pub const AGENT_NAMES: [&str; 12] = [
 /// `leaf` (`playout`, the default, or `zero`) with the playout's `horizon`; `netcost`, the frames
 /// one evaluation of the leaf network is charged (instead of the network's own cost). An AGENT
 /// string is written with its keys in this order; MCTS's `hold`, the frames a tree edge holds
-/// its joint action; the Gumbel root's `prior` (`uniform` or `greedy`).
-pub const AGENT_KEYS: [&str; 21] = [
+/// its joint action; the Gumbel root's `prior` (`uniform` or `greedy`); `chance`, how a search's
+/// playouts meet a windy game's wind (`sampled` or `expected`).
+pub const AGENT_KEYS: [&str; 22] = [
     "horizon",
     "budget",
     "cost",
@@ -65,6 +66,7 @@ pub const AGENT_KEYS: [&str; 21] = [
     "netcost",
     "hold",
     "prior",
+    "chance",
 ];
 
 /// An agent of docs/algorithms.md §5 with all its settings. In JSON and TOML it is an object

@@ -9,7 +9,7 @@ use super::{
 use crate::policy::Ties;
 use crate::search::MctsConfig;
 use crate::search::{Backup, Budget, FinalMove, GumbelConfig, GumbelFinal, GumbelPrior};
-use crate::search::{RolloutConfig, Selection};
+use crate::search::{Chance, RolloutConfig, Selection};
 use crate::search::{SimCost, DEFAULT_BUDGET};
 use std::collections::BTreeMap;
 use std::fmt;
@@ -93,6 +93,10 @@ impl Options {
         }
     }
 
+    fn chance(&self) -> Result<Option<Chance>, SpecError> {
+        self.choice("chance", &CHANCE, "sampled or expected")
+    }
+
     fn explore(&self) -> Result<Option<Explore>, SpecError> {
         self.choice(
             "explore",
@@ -145,6 +149,7 @@ const BACKUP: [(&str, Backup); 3] = [
 ];
 const PLAIN_LEAF: [(&str, PlainLeaf); 2] =
     [("playout", PlainLeaf::Playout), ("zero", PlainLeaf::Zero)];
+const CHANCE: [(&str, Chance); 2] = [("sampled", Chance::Sampled), ("expected", Chance::Expected)];
 const EXPLORE: [(&str, Explore); 2] = [("epsilon", Explore::Epsilon), ("thesis", Explore::Thesis)];
 
 /// The text of `value` among `choices`.
@@ -155,7 +160,7 @@ pub(super) fn text_of<T: PartialEq>(choices: &[(&'static str, T)], value: &T) ->
         .map_or("", |(text, _)| text)
 }
 
-pub(super) const ROLLOUT_KEYS: [&str; 10] = [
+pub(super) const ROLLOUT_KEYS: [&str; 11] = [
     "horizon",
     "budget",
     "cost",
@@ -166,8 +171,9 @@ pub(super) const ROLLOUT_KEYS: [&str; 10] = [
     "crn",
     "netcost",
     "explore",
+    "chance",
 ];
-pub(super) const MCTS_KEYS: [&str; 17] = [
+pub(super) const MCTS_KEYS: [&str; 18] = [
     "budget",
     "cost",
     "c",
@@ -183,11 +189,12 @@ pub(super) const MCTS_KEYS: [&str; 17] = [
     "backup",
     "hold",
     "netcost",
+    "chance",
     // `mcts` only: the last two.
     "leaf",
     "horizon",
 ];
-pub(super) const GUMBEL_KEYS: [&str; 9] = [
+pub(super) const GUMBEL_KEYS: [&str; 10] = [
     "budget",
     "k",
     "gumbel_scale",
@@ -197,6 +204,7 @@ pub(super) const GUMBEL_KEYS: [&str; 9] = [
     "final",
     "netcost",
     "prior",
+    "chance",
 ];
 
 impl AgentConfig {
@@ -254,6 +262,7 @@ impl AgentConfig {
                     ties: o.ties()?,
                     crn: o.get("crn")?.unwrap_or(d.crn),
                     netcost: o.get("netcost")?,
+                    chance: o.chance()?.unwrap_or(d.chance),
                 },
                 prune: o.prune()?,
                 explore: o.explore()?,
@@ -281,6 +290,7 @@ impl AgentConfig {
                         .unwrap_or(d.backup),
                     hold: o.get("hold")?.unwrap_or(d.hold),
                     netcost: o.get("netcost")?,
+                    chance: o.chance()?.unwrap_or(d.chance),
                 },
                 prune: o.prune()?,
                 explore: o.explore()?,
@@ -304,6 +314,7 @@ impl AgentConfig {
                 prior: o
                     .choice("prior", &GUMBEL_PRIOR, "uniform or greedy")?
                     .unwrap_or(d.prior),
+                chance: o.chance()?.unwrap_or(d.chance),
             })
         };
         Ok(match o.agent {
@@ -354,6 +365,7 @@ impl AgentConfig {
                 put("crn", changed(&s.crn, &d.crn));
                 put("netcost", s.netcost.map(|k| k.to_string()));
                 put("explore", r.explore.map(|e| text_of(&EXPLORE, &e).into()));
+                put("chance", chosen(&CHANCE, &s.chance, &d.chance));
             }
             AgentConfig::Mcts(m) | AgentConfig::MctsDvn(m) => {
                 let (s, d) = (&m.search, MctsConfig::default());
@@ -373,6 +385,7 @@ impl AgentConfig {
                 put("explore", m.explore.map(|e| text_of(&EXPLORE, &e).into()));
                 put("leaf", m.leaf.map(|l| text_of(&PLAIN_LEAF, &l).into()));
                 put("horizon", m.horizon.map(|h| h.to_string()));
+                put("chance", chosen(&CHANCE, &s.chance, &d.chance));
             }
             AgentConfig::Gumbel(g) | AgentConfig::GumbelDvn(g) => {
                 let d = GumbelConfig::default();
@@ -386,6 +399,7 @@ impl AgentConfig {
                 put("gumbel_scale", scale.then(|| fmt_f32(g.gumbel_scale)));
                 put("prior", chosen(&GUMBEL_PRIOR, &g.prior, &d.prior));
                 put("netcost", g.netcost.map(|k| k.to_string()));
+                put("chance", chosen(&CHANCE, &g.chance, &d.chance));
             }
         }
         out.sort_by_key(|(k, _)| AGENT_KEYS.iter().position(|x| x == k));

@@ -11,7 +11,7 @@ use super::{eval_cells, pct, per_seed, train_all, validation_chart, EvalCell, Jo
 use crate::common::{quoted, Named};
 use crate::experiment::{Io, Outcome, Scale};
 use crate::stats::ci95;
-use pong_agents::learn::general::{GeneralConfig, Source};
+use pong_agents::learn::general::{GeneralConfig, Source, WINDY_TARGET_SAMPLES};
 use pong_agents::{Budget, EvalReport};
 use pong_env::{EnvConfig, Game};
 use pong_run::plot::{Chart, Series};
@@ -59,8 +59,10 @@ pub const SWEEP: [f64; 4] = [0.0, 0.1, 0.2, 0.3];
 
 /// The config at `scale`, training seeds `seed, seed + 1, …`.
 pub fn config(scale: Scale, seed: u64) -> Config {
+    // The recipe's defaults for a windy game (ignored on the calm end of the sweep).
     let mut recipe = GeneralConfig {
         frames: scale.pick(3_000, 50_000, 150_000),
+        target_samples: WINDY_TARGET_SAMPLES,
         ..GeneralConfig::default()
     };
     if scale == Scale::Smoke {
@@ -120,12 +122,14 @@ pub fn config(scale: Scale, seed: u64) -> Config {
             "clairvoyant",
             "oracle",
             "slack",
-            "rollout:horizon=20,budget=1ms",
+            // Common random numbers: chosen on validation episodes (docs/algorithms.md §4,
+            // chance), where RR sampling the wind played best with them.
+            "rollout:budget=1ms,crn=true",
             "mcts:budget=1ms,norm=true",
         ]),
         learned: named(&[
             "greedy",
-            "rollout-dvn:horizon=20,budget=1ms",
+            "rollout-dvn:budget=1ms,crn=true",
             "mcts-dvn:budget=1ms,norm=true",
         ]),
         episodes: scale.pick(2, 10, 50),

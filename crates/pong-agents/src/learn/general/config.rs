@@ -54,6 +54,12 @@ pub struct GeneralConfig {
     /// its value must keep telling apart.
     #[serde(skip_serializing_if = "is_zero_f64")]
     pub racket_resample: f64,
+    /// On a windy game (docs/game.md §1.8): each action's target is the mean over this many
+    /// successors whose winds are drawn from the trainer's generator,
+    /// `max_a mean_k [r_k + γ^k·V′(s_k)]`; 0 (the default) takes the one successor of the
+    /// expected wind. Ignored on a game without wind, whose successor is certain.
+    #[serde(skip_serializing_if = "is_zero_u32")]
+    pub target_samples: u32,
     /// Replay memory capacity, states.
     pub replay: usize,
     /// Env frames per gradient step.
@@ -86,7 +92,19 @@ pub struct GeneralConfig {
     pub seed: u64,
 }
 
+/// `target_samples` on a windy game by default (docs/algorithms.md §3.5): chosen on
+/// validation episodes of `small-windy`, where the expected wind's single successor left the
+/// greedy net far behind.
+pub const WINDY_TARGET_SAMPLES: u32 = 4;
+
+/// The most successors a target averages over (`target_samples`).
+pub const MAX_TARGET_SAMPLES: u32 = 64;
+
 fn is_zero(v: &u64) -> bool {
+    *v == 0
+}
+
+fn is_zero_u32(v: &u32) -> bool {
     *v == 0
 }
 
@@ -111,6 +129,7 @@ impl Default for GeneralConfig {
             double_q: false,
             target_eps: 0.0,
             racket_resample: 0.0,
+            target_samples: 0,
             replay: 200_000,
             frames_per_step: 4,
             warmup: 2_000,
@@ -133,9 +152,14 @@ impl GeneralConfig {
     /// family, three more settings (docs/algorithms.md §3.5): the plan inputs (which racket
     /// takes which ball), ε-greedy targets and rackets redrawn in half the replayed states.
     /// Without them one net does not learn the two-racket, several-ball games across sizes
-    /// (docs/experiments.md); single games keep [`GeneralConfig::default`].
+    /// (docs/experiments.md). A windy game's targets average over [`WINDY_TARGET_SAMPLES`]
+    /// sampled successors; every other single game keeps [`GeneralConfig::default`].
     pub fn for_source(source: &Source) -> Self {
         match source {
+            Source::Env(env) if env.is_windy() => GeneralConfig {
+                target_samples: WINDY_TARGET_SAMPLES,
+                ..GeneralConfig::default()
+            },
             Source::Env(_) => GeneralConfig::default(),
             Source::Family(_) => GeneralConfig {
                 inputs: Inputs::Plan,
@@ -164,6 +188,12 @@ impl GeneralConfig {
         }
         check::count("target_sync", self.target_sync, u64::MAX)?;
         check::count("target_frames", self.target_frames, 1000)?;
+        check::at_most(
+            "target_samples",
+            self.target_samples as u64,
+            MAX_TARGET_SAMPLES as u64,
+            "each replayed state's targets step every joint action that many times",
+        )?;
         check::count("replay", self.replay as u64, MAX_REPLAY as u64)?;
         check::count("frames_per_step", self.frames_per_step, u64::MAX)?;
         check::finite("warmup", self.warmup as f64)?;

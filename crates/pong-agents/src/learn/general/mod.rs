@@ -32,7 +32,7 @@ mod tests;
 mod trainer;
 mod validation;
 
-pub use config::{GeneralConfig, Inputs};
+pub use config::{GeneralConfig, Inputs, MAX_TARGET_SAMPLES, WINDY_TARGET_SAMPLES};
 pub use source::{family_seed, Source};
 pub use validation::validation_hits;
 

@@ -47,7 +47,7 @@ impl GeneralTrainer {
             features,
         );
         let d = features.len(&first);
-        let succ_rows = cfg.batch * MAX_ACTIONS;
+        let succ_rows = cfg.batch * MAX_ACTIONS * cfg.target_samples.max(1) as usize;
         let collect_rows = cfg.envs * MAX_ACTIONS;
         let scratch = Scratch {
             rows: vec![0; cfg.batch],

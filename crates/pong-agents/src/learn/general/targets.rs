@@ -1,5 +1,7 @@
 //! The general recipe's learning step: replayed states (their rackets redrawn for a family)
-//! get the model-based target `max_a [r(s,a) + γ·V′(T(s,a))]` over every joint action.
+//! get the model-based target `max_a [r(s,a) + γ·V′(T(s,a))]` over every joint action; on a
+//! windy game with `target_samples = K`, each action's term is the mean over K successors of
+//! sampled winds.
 
 use super::{GeneralTrainer, REWARD_SCALE};
 use crate::nn::loss;
@@ -29,11 +31,18 @@ impl GeneralTrainer {
                 .online
                 .scale(&g.game, &s, &mut sc.x[b * d..(b + 1) * d]);
             sc.succ_start[b] = k;
-            for a in 0..g.game.n_actions() {
+            let samples = samples_on(&g.game, self.cfg.target_samples);
+            let sampled = self.cfg.target_samples > 0 && g.game.is_windy();
+            for a in 0..g.game.n_actions() * samples {
+                let a = a / samples;
                 let mut s2 = s;
                 let (mut ret, mut disc) = (0.0f32, 1.0f32);
                 for _ in 0..self.cfg.target_frames {
-                    let st = g.game.step(&mut s2, a);
+                    let st = if sampled {
+                        g.game.step_sampled(&mut s2, a, &mut self.rng)
+                    } else {
+                        g.game.step(&mut s2, a)
+                    };
                     ret += disc * st.reward as f32 * REWARD_SCALE;
                     if st.terminated {
                         disc = 0.0;
@@ -50,6 +59,13 @@ impl GeneralTrainer {
             }
         }
         sc.succ_start[n] = k;
+        let (games, replay_games) = (&self.games, &self.replay_games);
+        let samples_of = |row: usize| {
+            samples_on(
+                &games[replay_games[row] as usize].game,
+                self.cfg.target_samples,
+            )
+        };
         self.target_ws.forward(
             self.pair.as_mut(),
             &self.nets.target,
@@ -66,20 +82,22 @@ impl GeneralTrainer {
                 &mut sc.vo[..k],
             );
             for b in 0..n {
+                let k = samples_of(sc.rows[b]);
                 let (mut best, mut at) = (f32::NEG_INFINITY, sc.succ_start[b]);
-                for j in sc.succ_start[b]..sc.succ_start[b + 1] {
-                    let v = sc.succ_r[j] + sc.succ_alive[j] * sc.vo[j];
+                for j in (sc.succ_start[b]..sc.succ_start[b + 1]).step_by(k) {
+                    let v = action_value(&sc.succ_r, &sc.succ_alive, &sc.vo, j, k);
                     if v > best {
                         (best, at) = (v, j);
                     }
                 }
-                sc.t[b] = sc.succ_r[at] + sc.succ_alive[at] * sc.vt[at];
+                sc.t[b] = action_value(&sc.succ_r, &sc.succ_alive, &sc.vt, at, k);
             }
         } else {
             for b in 0..n {
+                let k = samples_of(sc.rows[b]);
                 let mut best = f32::NEG_INFINITY;
-                for j in sc.succ_start[b]..sc.succ_start[b + 1] {
-                    best = best.max(sc.succ_r[j] + sc.succ_alive[j] * sc.vt[j]);
+                for j in (sc.succ_start[b]..sc.succ_start[b + 1]).step_by(k) {
+                    best = best.max(action_value(&sc.succ_r, &sc.succ_alive, &sc.vt, j, k));
                 }
                 sc.t[b] = best;
             }
@@ -87,10 +105,11 @@ impl GeneralTrainer {
         if self.cfg.target_eps > 0.0 {
             let eps = self.cfg.target_eps as f32;
             for b in 0..n {
-                let succ = sc.succ_start[b]..sc.succ_start[b + 1];
+                let k = samples_of(sc.rows[b]);
+                let succ = (sc.succ_start[b]..sc.succ_start[b + 1]).step_by(k);
                 let count = succ.len() as f32;
                 let sum: f32 = succ
-                    .map(|j| sc.succ_r[j] + sc.succ_alive[j] * sc.vt[j])
+                    .map(|j| action_value(&sc.succ_r, &sc.succ_alive, &sc.vt, j, k))
                     .sum();
                 sc.t[b] = (1.0 - eps) * sc.t[b] + eps * sum / count;
             }
@@ -109,6 +128,26 @@ impl GeneralTrainer {
         );
         self.nets.step(&self.ws.grads, l, &mut self.log);
     }
+}
+
+/// Successors per action on `game` with `target_samples` asked: one on a game without wind or
+/// with the expected wind (0), else that many.
+fn samples_on(game: &Game, target_samples: u32) -> usize {
+    if game.is_windy() {
+        target_samples.max(1) as usize
+    } else {
+        1
+    }
+}
+
+/// The target term of the action whose `k` successors start at `j`: `r + γ^k·v` of the one
+/// successor, or their mean.
+#[inline]
+fn action_value(r: &[f32], alive: &[f32], v: &[f32], j: usize, k: usize) -> f32 {
+    if k == 1 {
+        return r[j] + alive[j] * v[j];
+    }
+    (j..j + k).map(|i| r[i] + alive[i] * v[i]).sum::<f32>() / k as f32
 }
 
 /// Moves the rackets of `s` to places drawn uniformly over the floor, in their order and apart

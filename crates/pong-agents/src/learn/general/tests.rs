@@ -148,6 +148,39 @@ fn the_family_settings_change_family_runs_only() {
     assert_ne!(run(fam.clone(), &on).last, run(fam, &off).last);
 }
 
+/// Sampled-wind targets change what a windy run learns and nothing on a calm game (whose
+/// successor is certain, so no wind is drawn); a windy game gets them by default, and a run
+/// that draws them still resumes bit for bit.
+#[test]
+fn sampled_targets_act_on_windy_games_only() {
+    let cfg = |k: u32| GeneralConfig {
+        target_samples: k,
+        frames: 1_500,
+        ..tiny()
+    };
+    let calm = Source::Env(EnvConfig::small());
+    assert_eq!(
+        run(calm.clone(), &cfg(0)).last,
+        run(calm.clone(), &cfg(4)).last
+    );
+    let windy = Source::Env(EnvConfig::preset("small-windy").unwrap());
+    let sampled = run(windy.clone(), &cfg(4));
+    assert_ne!(run(windy.clone(), &cfg(0)).last, sampled.last);
+    assert_eq!(
+        GeneralConfig::for_source(&windy).target_samples,
+        WINDY_TARGET_SAMPLES
+    );
+    assert_eq!(GeneralConfig::for_source(&calm).target_samples, 0);
+    let mut t = GeneralTrainer::new(windy, &cfg(4)).unwrap();
+    t.train_until_episode();
+    let bytes = t.save().unwrap().to_bytes().unwrap();
+    let mut t = GeneralTrainer::restore(&TrainState::from_bytes(&bytes).unwrap(), ()).unwrap();
+    while !t.is_done() {
+        t.train_until_episode();
+    }
+    assert_eq!(t.finish().last, sampled.last);
+}
+
 #[test]
 fn resumes_bit_for_bit() {
     let cfg = tiny();
@@ -198,6 +231,7 @@ fn bad_settings_name_their_field() {
     for (cfg, field) in [
         (default_with(|c| c.frames = 0), "frames"),
         (default_with(|c| c.gamma_unit = 1.5), "gamma_unit"),
+        (default_with(|c| c.target_samples = 65), "target_samples"),
         (default_with(|c| c.batch = 300_000), "batch"),
         (default_with(|c| c.envs = 0), "envs"),
         // Its training episodes would reach the validation seeds.

@@ -19,7 +19,7 @@
 //! that `c` need not match the reward scale (±100). Nothing allocates per iteration once the
 //! arrays have grown to the budget.
 
-use super::rollout::random_playout;
+use super::rollout::{random_playout, Chance};
 use super::{Budget, Carry, Leaf, Meter, Pruner, SimCost, DEFAULT_BUDGET, DEFAULT_GAMMA};
 use crate::policy::{argmax, Ties};
 use pong_env::{Game, State, MAX_ACTIONS};
@@ -111,6 +111,12 @@ pub struct MctsConfig {
     /// own cost ([`crate::value::ValueNet::cost`]).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub netcost: Option<u64>,
+    /// How plain MCTS's playouts meet a windy game's chance; the tree's edges always step the
+    /// expected wind (a determinised tree). Expected by default: with sampled playouts every
+    /// new node's one playout carries the wind's variance too, and on validation episodes of
+    /// the windy presets MCTS played worse with them (docs/algorithms.md §4).
+    #[serde(skip_serializing_if = "Chance::is_expected")]
+    pub chance: Chance,
 }
 
 impl Default for MctsConfig {
@@ -136,6 +142,7 @@ impl MctsConfig {
             backup: Backup::Mean,
             hold: 1,
             netcost: None,
+            chance: Chance::Expected,
         }
     }
 }
@@ -382,9 +389,10 @@ impl MctsAgent {
             for a in (0..n).filter(|&a| !term[a]) {
                 let first = self.carry.rng.random_range(0..n);
                 let s = self.tree.state[f + a];
-                let (g, cost) = (self.gamma, &self.cfg.cost);
+                let (g, cost, chance) = (self.gamma, &self.cfg.cost, self.cfg.chance);
                 let rng = &mut self.carry.rng;
-                values[a] = random_playout(game, &s, first, horizon, g, cost, rng, meter).ret;
+                values[a] =
+                    random_playout(game, &s, first, horizon, g, cost, chance, rng, meter).ret;
             }
         }
         for a in 0..n {
