@@ -8,7 +8,8 @@
 //!   safetensors [`Checkpoint`].
 //! - [`policy`]: the [`Agent`] trait, seeding, tie-breaking argmax, and the players without
 //!   search (`random`, `oracle`, `greedy`, `dqn`).
-//! - [`eval`]: many episodes in parallel, episode *i* seeded `S + i`, independent of threads.
+//! - [`eval`]: many episodes in parallel, episode *i* seeded `S + i`, independent of threads;
+//!   how several rackets share the work ([`Coordination`]).
 //! - [`search`]: budgets, random rollout (± DVN) and Monte Carlo tree search (± DVN).
 //! - [`learn`]: replay, ε schedule, the DVN, DQN and fail-state trainers, the tabular warm-up.
 //! - [`spec`]: AGENT strings (`mcts-dvn:budget=60iters`) turned into agents and actors.
@@ -49,7 +50,8 @@ pub mod seeds;
 pub mod spec;
 pub mod value;
 
-pub use eval::{evaluate, play_episode, EpisodeResult, EvalReport};
+pub use eval::coordination::{evaluate_coordination, Coordination};
+pub use eval::{evaluate, play_episode, play_episode_observed, EpisodeResult, EvalReport};
 pub use learn::{
     Actor, DqnConfig, DvnConfig, DvnTrainer, FnetConfig, GreedyActor, SearchActor, TrainError,
     TrainOutcome,

@@ -131,16 +131,21 @@ pub fn config(scale: Scale, seed: u64) -> Config {
 }
 
 /// One F network trained and measured against exact labels.
-struct Variant {
-    name: String,
-    env: &'static str,
-    m: Measured,
-    path: PathBuf,
-    wall_s: f64,
+pub(crate) struct Variant {
+    /// Its variant's name.
+    pub name: String,
+    /// The env it was trained on.
+    pub env: &'static str,
+    /// Its measurement against exact labels.
+    pub m: Measured,
+    /// Its checkpoint.
+    pub path: PathBuf,
+    /// Training wall time, s.
+    pub wall_s: f64,
 }
 
 /// ROC points thinned for tables and charts: a point wherever FPR or TPR moved by ≥ 0.001.
-fn thin(roc: &[RocPoint]) -> Vec<RocPoint> {
+pub(crate) fn thin(roc: &[RocPoint]) -> Vec<RocPoint> {
     let mut out: Vec<RocPoint> = Vec::new();
     for (i, p) in roc.iter().enumerate() {
         let keep = match out.last() {
@@ -165,25 +170,58 @@ fn train_variants(c: &Config, io: &Io, dvn: &ValueNet) -> anyhow::Result<Vec<Var
     };
     let mut variants = Vec::new();
     for (env_name, env_cfg) in [("small", env("small")?), ("slow", slow)] {
-        for v in &c.variants {
+        let on = Training {
+            base: &c.training,
+            variants: &c.variants,
+            states: c.states,
+            dvn: Some(dvn),
+        };
+        variants.extend(on.train(io, env_name, &env_cfg)?);
+    }
+    Ok(variants)
+}
+
+/// What the F networks of one experiment are trained from.
+pub(crate) struct Training<'a> {
+    /// The settings every variant starts from.
+    pub base: &'a FnetConfig,
+    /// The variants.
+    pub variants: &'a [VariantConfig],
+    /// Validation and test states of the measurement.
+    pub states: [usize; 2],
+    /// The DVN of the collection policy's greedy moves.
+    pub dvn: Option<&'a ValueNet>,
+}
+
+impl Training<'_> {
+    /// Trains and measures every variant on `env_cfg` (called `env_name`), saving each under
+    /// `models/fnet-<variant>-<env_name>.safetensors`.
+    pub fn train(
+        &self,
+        io: &Io,
+        env_name: &'static str,
+        env_cfg: &EnvConfig,
+    ) -> anyhow::Result<Vec<Variant>> {
+        let mut out = Vec::new();
+        for v in self.variants {
             io.bar.set_message(format!("{} F on {env_name}", v.name));
             let cfg = FnetConfig {
                 features: v.features,
                 hindsight: v.hindsight,
                 balance: v.balance,
-                ..c.training.clone()
+                ..self.base.clone()
             };
             let trained = pong_run::train::fnet_measured(
-                &env_cfg,
+                env_cfg,
                 &cfg,
-                Some(dvn),
+                self.dvn,
                 v.rule(),
-                c.states,
+                self.states,
                 &mut |_| io.bar.inc(1),
             )?;
             let path = io.model_out(&format!("fnet-{}-{env_name}.safetensors", v.name));
             trained.checkpoint.save(&path)?;
-            variants.push(Variant {
+            out.push(Variant {
                 name: v.name.clone(),
                 env: env_name,
                 m: trained.measured,
@@ -191,13 +229,13 @@ fn train_variants(c: &Config, io: &Io, dvn: &ValueNet) -> anyhow::Result<Vec<Var
                 wall_s: trained.outcome.wall_s,
             });
         }
+        Ok(out)
     }
-    Ok(variants)
 }
 
 /// " — degenerate: failed" for a net whose threshold flags no fail state among the test
 /// states (recall 0, or precision 0): whatever its AUC, it prunes nothing that is a fail state.
-fn degenerate(m: &Measured) -> &'static str {
+pub(crate) fn degenerate(m: &Measured) -> &'static str {
     if m.recall <= 0.0 || m.precision <= 0.0 {
         " (degenerate: its threshold finds no fail state, failed)"
     } else {
@@ -330,7 +368,7 @@ fn pr_chart(variants: &[Variant]) -> Chart {
 }
 
 /// The ROC chart of every variant.
-fn roc_chart(variants: &[Variant]) -> Chart {
+pub(crate) fn roc_chart(variants: &[Variant]) -> Chart {
     let mut series: Vec<Series> = variants
         .iter()
         .enumerate()
@@ -447,6 +485,8 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
             modes: &c.prune_modes,
             episodes: c.prune_episodes,
             seed: c.eval_seed,
+            stem: "fnet-pruning",
+            title: "Pruning pays? RR + DVN (D = 20) on the slow racket (speed 6), improved F",
         },
         io,
     )?;

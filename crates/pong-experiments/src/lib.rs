@@ -39,7 +39,7 @@ pub use runner::{reproduce, selection, Options, Summary};
 use experiment::Exp;
 
 /// Every experiment, in the order they run (later ones read earlier checkpoints).
-pub fn all() -> [&'static dyn Experiment; 24] {
+pub fn all() -> [&'static dyn Experiment; 26] {
     [
         &FIG41,
         &FIG42,
@@ -64,6 +64,8 @@ pub fn all() -> [&'static dyn Experiment; 24] {
         &B_FAMILY,
         &B_ABLATION,
         &B_STOCHASTIC,
+        &B_COORDINATION,
+        &B_FNET_DOUBLE,
         &PLANNERS,
     ]
 }
@@ -301,6 +303,28 @@ static B_STOCHASTIC: Exp<beyond::stochastic::Config> = Exp {
     config: beyond::stochastic::config,
     pretrain: Some(beyond::stochastic::pretrain),
     run: beyond::stochastic::run,
+};
+static B_COORDINATION: Exp<beyond::coordination::Config> = Exp {
+    id: "beyond.coordination",
+    title: "Coordination of the two rackets in double pong: who takes the ball, collisions, distance kept",
+    thesis: "(ours) the thesis's further research (§5.1): the coordination and cooperation of the rackets",
+    needs: &["beyond.double", "beyond.double-2ball"],
+    // Frame budgets: nothing here plays against the clock.
+    timed: false,
+    config: beyond::coordination::config,
+    pretrain: None,
+    run: beyond::coordination::run,
+};
+static B_FNET_DOUBLE: Exp<beyond::fnet_double::Config> = Exp {
+    id: "beyond.fnet-double",
+    title: "Fail-state networks on double pong: ROC against exact labels, pruning at matched frame budgets",
+    thesis: "(ours) the thesis's further research (§5.1): an alternative F-Network in the double pong environment",
+    needs: &["beyond.double"],
+    // Frame budgets: nothing here plays against the clock.
+    timed: false,
+    config: beyond::fnet_double::config,
+    pretrain: None,
+    run: beyond::fnet_double::run,
 };
 static B_ABLATION: Exp<beyond::ablation::Config> = Exp {
     id: "beyond.ablation",

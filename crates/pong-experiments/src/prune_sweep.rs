@@ -1,4 +1,4 @@
-//! Does fail-state pruning pay? RR + DVN on the slow racket over a sweep of frame budgets, with
+//! Does fail-state pruning pay? RR + DVN on a game (the slow racket, double pong) over a sweep of frame budgets, with
 //! no pruning and with each pruning mode, paired over the same episode seeds.
 
 use crate::common::{eval, quoted, spent, SPENT_COLUMNS};
@@ -58,9 +58,9 @@ pub fn frames_saved(base: &[(f64, f64)], pruned: &[(f64, f64)]) -> Option<(f64, 
 
 /// The sweep's settings.
 pub struct Sweep<'a> {
-    /// The slow-racket game.
+    /// The game.
     pub game: &'a Game,
-    /// The DVN and the improved F of the slow racket.
+    /// The DVN and the F of that game.
     pub models: &'a Models,
     /// Frame budgets a decision.
     pub budgets: &'a [u64],
@@ -70,6 +70,10 @@ pub struct Sweep<'a> {
     pub episodes: u64,
     /// Episode i uses seed `seed + i`.
     pub seed: u64,
+    /// The files' stem: `<stem>.csv`, `.svg`, `.png`.
+    pub stem: &'a str,
+    /// The chart's title.
+    pub title: &'a str,
 }
 
 /// A pruning mode of the sweep, with the label its CSV rows and plot give it.
@@ -106,7 +110,7 @@ fn pruning(prune: PruneConfig) -> AgentConfig {
     })
 }
 
-/// Runs the sweep, writes `fnet-pruning.csv` / `.svg` / `.png`, and returns a fact line per
+/// Runs the sweep, writes `<stem>.csv` / `.svg` / `.png`, and returns a fact line per
 /// pruning mode and whether any mode pays (significantly more hits somewhere, significantly
 /// fewer nowhere).
 pub fn run(s: &Sweep, io: &Io) -> anyhow::Result<(Vec<(String, String)>, bool)> {
@@ -150,12 +154,11 @@ pub fn run(s: &Sweep, io: &Io) -> anyhow::Result<(Vec<(String, String)>, bool)> 
             }
         }
     }
-    write_text(&io.path("fnet-pruning.csv"), &sweep)?;
+    write_text(&io.path(&format!("{}.csv", s.stem)), &sweep)?;
     write_chart(
-        &io.path("fnet-pruning"),
+        &io.path(s.stem),
         &Chart {
-            title: "Pruning pays? RR + DVN (D = 20) on the slow racket (speed 6), improved F"
-                .into(),
+            title: s.title.into(),
             x_label: "simulated frames per decision".into(),
             y_label: "mean hits (cap 15; bars: ±1 standard error)".into(),
             series: s

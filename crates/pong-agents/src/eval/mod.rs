@@ -4,8 +4,10 @@
 //! randomness ([`crate::policy::agent_seed`]), and every episode starts from a freshly reset
 //! agent, so the results are the same at any number of threads.
 
+pub mod coordination;
+
 use crate::policy::Agent;
-use pong_env::{Game, Noise};
+use pong_env::{Game, Noise, State};
 use rayon::prelude::*;
 use std::time::Instant;
 
@@ -127,6 +129,17 @@ impl EvalReport {
 
 /// Plays one episode with seed `seed`.
 pub fn play_episode(game: &Game, agent: &mut dyn Agent, seed: u64) -> EpisodeResult {
+    play_episode_observed(game, agent, seed, &mut |_, _| {})
+}
+
+/// Plays one episode with seed `seed`, showing `observe` every frame's state before and after
+/// it (the watcher's time counts in the episode's wall time).
+pub fn play_episode_observed(
+    game: &Game,
+    agent: &mut dyn Agent,
+    seed: u64,
+    observe: &mut dyn FnMut(&State, &State),
+) -> EpisodeResult {
     let start = Instant::now();
     let mut s = game.reset(seed);
     let noise = Noise::of_episode(seed);
@@ -141,7 +154,9 @@ pub fn play_episode(game: &Game, agent: &mut dyn Agent, seed: u64) -> EpisodeRes
         max_frames = max_frames.max(spent.frames);
         max_net_evals = max_net_evals.max(spent.net_evals);
         max_work = max_work.max(spent.cost);
+        let prev = s;
         let st = game.step_noisy(&mut s, a, &noise);
+        observe(&prev, &s);
         reward += st.reward;
         if st.done() {
             return EpisodeResult {

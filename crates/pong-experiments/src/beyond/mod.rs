@@ -8,7 +8,9 @@
 //! the kept network.
 
 pub mod ablation;
+pub mod coordination;
 pub mod family;
+pub mod fnet_double;
 pub mod mastery;
 pub mod stochastic;
 pub mod targets;
@@ -168,7 +170,10 @@ pub fn eval_with(
 }
 
 /// The net at `model` loaded for `agent`, or none for agents that take no net.
-fn models_for(agent: &AgentConfig, model: Option<&std::path::Path>) -> anyhow::Result<Models> {
+pub(crate) fn models_for(
+    agent: &AgentConfig,
+    model: Option<&std::path::Path>,
+) -> anyhow::Result<Models> {
     Ok(Models::load(model.filter(|_| agent.uses_net()), None)?)
 }
 
