@@ -189,7 +189,7 @@ mod tests {
                 }
                 assert_eq!(w[1], 0.0);
             }
-            let sd = (sum2 / count as f64).sqrt();
+            let sd = (sum2 / count).sqrt();
             assert!((sd - 0.5).abs() < 0.03, "{process:?}: sd {sd}");
         }
     }
