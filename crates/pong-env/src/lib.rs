@@ -30,6 +30,7 @@ mod config;
 pub mod family;
 mod game;
 pub mod oracle;
+pub mod pixels;
 pub mod render;
 pub mod simulate;
 mod vec_env;
@@ -40,6 +41,7 @@ pub use config::{
     PRESETS,
 };
 pub use game::{Ball, Env, Game, State, Step, MAX_ACTIONS};
+pub use pixels::{PixelConfig, PixelError, PixelRenderer};
 pub use vec_env::VecEnv;
 #[doc(hidden)]
 pub use vec_env::{Isa, Kernel};

@@ -58,6 +58,19 @@ fn glyph(c: char) -> [u8; 5] {
     }
 }
 
+/// The pixels `[x0, x1) × [y0, y1)` of a picture.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct PixelBox {
+    /// First column.
+    pub x0: usize,
+    /// First row.
+    pub y0: usize,
+    /// One past the last column.
+    pub x1: usize,
+    /// One past the last row.
+    pub y1: usize,
+}
+
 /// One picture of the game, in palette indices, reused frame after frame.
 #[derive(Clone, Debug)]
 pub struct Canvas {
@@ -83,13 +96,25 @@ impl Canvas {
         }
     }
 
-    fn rect(&mut self, x0: f64, y0: f64, x1: f64, y1: f64, color: u8) {
+    /// The pixels `[x0, x1) × [y0, y1)` a rectangle covers, clipped to the picture.
+    fn rect_box(&self, x0: f64, y0: f64, x1: f64, y1: f64) -> PixelBox {
         let clamp = |v: f64, hi: usize| (v.max(0.0) as usize).min(hi);
         let (x0, x1) = (clamp(x0, self.width), clamp(x1.ceil(), self.width));
         let (y0, y1) = (clamp(y0, self.height), clamp(y1.ceil(), self.height));
-        for y in y0..y1 {
-            self.pixels[y * self.width + x0..y * self.width + x1].fill(color);
+        PixelBox { x0, y0, x1, y1 }
+    }
+
+    fn rect(&mut self, x0: f64, y0: f64, x1: f64, y1: f64, color: u8) {
+        let b = self.rect_box(x0, y0, x1, y1);
+        for y in b.y0..b.y1 {
+            self.pixels[y * self.width + b.x0..y * self.width + b.x1].fill(color);
         }
+    }
+
+    /// A box holding every pixel [`Canvas::disc`] may cover.
+    fn disc_box(&self, cx: f64, cy: f64, r: f64) -> PixelBox {
+        let r = r.max(1.5);
+        self.rect_box(cx - r, (cy - r).floor(), cx + r, cy + r)
     }
 
     fn disc(&mut self, cx: f64, cy: f64, r: f64, color: u8) {
@@ -144,33 +169,58 @@ impl Canvas {
     /// Draws state `s` of `game`: the box, the floor zone, the rackets, the balls, the hits and
     /// the episode number.
     pub fn draw(&mut self, game: &Game, s: &State, episode: u64) {
-        let cfg = game.config();
-        let k = self.scale;
-        let floor = cfg.height * k;
+        self.draw_scene(game, s);
+        let size = if self.width >= 300 { 2 } else { 1 };
+        self.text(4, 4, &format!("HITS:{}", s.hits), size);
+        let ep = format!("EP:{episode}");
+        let x = self.width.saturating_sub(4 + ep.len() * 4 * size);
+        self.text(x, 4, &ep, size);
+    }
+
+    /// Draws state `s` of `game` without the counters: the box, the floor zone, the rackets and
+    /// the balls (what a pixel observation sees, [`crate::pixels`]). Allocates nothing.
+    pub fn draw_scene(&mut self, game: &Game, s: &State) {
+        self.draw_still(game);
+        self.draw_moving(game, s, &mut |_| {});
+    }
+
+    /// Draws what never moves: the background, the walls and the floor zone.
+    pub fn draw_still(&mut self, game: &Game) {
+        let floor = game.config().height * self.scale;
         self.pixels.fill(BACKGROUND);
         let (w, h) = (self.width as f64, self.height as f64);
         self.rect(0.0, 0.0, w, 1.0, WALL);
         self.rect(0.0, 0.0, 1.0, h, WALL);
         self.rect(w - 1.0, 0.0, w, h, WALL);
         self.rect(0.0, floor, w, h, FLOOR);
+    }
+
+    /// Draws the rackets, then the balls, of `s` over what is there, telling `covered` a box
+    /// around each (every pixel drawn lies in one).
+    pub fn draw_moving(&mut self, game: &Game, s: &State, covered: &mut dyn FnMut(PixelBox)) {
+        let cfg = game.config();
+        let k = self.scale;
+        let floor = cfg.height * k;
         for &c in &s.rackets[..game.n_rackets()] {
             let half = cfg.racket_width / 2.0 * k;
-            self.rect(
-                c * k - half,
-                floor - RACKET_PX as f64,
-                c * k + half,
-                floor,
-                RACKET,
-            );
+            let (x0, y0, x1) = (c * k - half, floor - RACKET_PX as f64, c * k + half);
+            covered(self.rect_box(x0, y0, x1, floor));
+            self.rect(x0, y0, x1, floor, RACKET);
         }
         for b in &s.balls[..game.n_balls()] {
-            self.disc(b.x * k, b.y * k, cfg.ball_radius * k, BALL);
+            let (x, y, r) = (b.x * k, b.y * k, cfg.ball_radius * k);
+            covered(self.disc_box(x, y, r));
+            self.disc(x, y, r, BALL);
         }
-        let size = if self.width >= 300 { 2 } else { 1 };
-        self.text(4, 4, &format!("HITS:{}", s.hits), size);
-        let ep = format!("EP:{episode}");
-        let x = self.width.saturating_sub(4 + ep.len() * 4 * size);
-        self.text(x, 4, &ep, size);
+    }
+
+    /// Copies the pixels of `b` from `from` (a canvas of the same game).
+    pub fn restore(&mut self, from: &Canvas, b: PixelBox) {
+        for y in b.y0..b.y1 {
+            let row = y * self.width;
+            self.pixels[row + b.x0..row + b.x1]
+                .copy_from_slice(&from.pixels[row + b.x0..row + b.x1]);
+        }
     }
 }
 

@@ -3,7 +3,7 @@
 use crate::{env_config, value_error};
 use numpy::{PyArray1, PyArray3, PyArrayMethods};
 use pong_env::render::Canvas;
-use pong_env::{Game, Noise, State, PRESETS};
+use pong_env::{Game, Noise, PixelConfig, PixelRenderer, State, PRESETS};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
@@ -22,12 +22,25 @@ pub struct NativeEnv {
     noise: Noise,
     canvas: Option<Canvas>,
     obs: Vec<f32>,
+    /// Pixel observations (docs/game.md §1.9), when asked for: the renderer and the stack.
+    pixels: Option<(PixelRenderer, Vec<u8>)>,
 }
 
 impl NativeEnv {
     fn obs_array<'py>(&mut self, py: Python<'py>) -> Bound<'py, PyArray1<f32>> {
         self.game.observe(&self.state, &mut self.obs);
         PyArray1::from_slice(py, &self.obs)
+    }
+
+    /// Starts the pixel stack afresh from the current state (`fresh`) or pushes its frame.
+    fn render_pixels(&mut self, fresh: bool) {
+        if let Some((r, buf)) = &mut self.pixels {
+            if fresh {
+                r.reset(&self.game, &self.state, buf);
+            } else {
+                r.push(&self.game, &self.state, buf);
+            }
+        }
     }
 }
 
@@ -44,7 +57,33 @@ impl NativeEnv {
             noise: Noise::of_episode(0),
             canvas: None,
             obs,
+            pixels: None,
         })
+    }
+
+    /// Turns on pixel observations made as `spec` says (`pixels[:scale=S,stack=K]`), stacked
+    /// from the current state; returns their shape `(stack, height, width)`.
+    fn use_pixels(&mut self, spec: &str) -> PyResult<(usize, usize, usize)> {
+        let cfg = PixelConfig::parse(spec).map_err(value_error)?;
+        let r = PixelRenderer::new(&self.game, cfg).map_err(value_error)?;
+        let [k, h, w] = r.shape();
+        let buf = vec![0u8; r.len()];
+        self.pixels = Some((r, buf));
+        self.render_pixels(true);
+        Ok((k, h, w))
+    }
+
+    /// The pixel observation of the current state and the frames before it, `(stack, height,
+    /// width)` grey levels.
+    fn pixel_obs<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<u8>>> {
+        let Some((r, buf)) = &self.pixels else {
+            return Err(PyValueError::new_err(
+                "this env makes no pixel observations (obs_type=\"pixels\" turns them on)",
+            ));
+        };
+        PyArray1::from_slice(py, buf)
+            .reshape(r.shape())
+            .map_err(value_error)
     }
 
     /// Joint actions, `3^rackets`.
@@ -92,6 +131,7 @@ impl NativeEnv {
     fn reset<'py>(&mut self, py: Python<'py>, seed: u64) -> Bound<'py, PyArray1<f32>> {
         self.state = self.game.reset(seed);
         self.noise = Noise::of_episode(seed);
+        self.render_pixels(true);
         self.obs_array(py)
     }
 
@@ -111,6 +151,7 @@ impl NativeEnv {
         let st = self
             .game
             .step_noisy(&mut self.state, action as usize, &self.noise);
+        self.render_pixels(false);
         Ok((self.obs_array(py), st.reward, st.terminated, st.truncated))
     }
 
@@ -127,6 +168,7 @@ impl NativeEnv {
     /// Sets the current state from JSON (as [`NativeEnv::state_json`] gives it).
     fn set_state_json(&mut self, text: &str) -> PyResult<()> {
         self.state = pong_env::simulate::state_from_json(&self.game, text).map_err(value_error)?;
+        self.render_pixels(true);
         Ok(())
     }
 

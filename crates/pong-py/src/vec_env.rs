@@ -2,8 +2,8 @@
 //! allocated once: what `pongsearch.PongVecEnv` steps.
 
 use crate::{env_config, value_error};
-use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1};
-use pong_env::VecEnv;
+use numpy::{PyArray1, PyArray2, PyArray4, PyArrayMethods, PyReadonlyArray1};
+use pong_env::{PixelConfig, PixelRenderer, VecEnv};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 
@@ -25,15 +25,30 @@ pub struct NativeVecEnv {
     terminated: Py<PyArray1<bool>>,
     /// Truncated flags, `[num_envs]` bool.
     truncated: Py<PyArray1<bool>>,
+    /// Pixel observations (docs/game.md §1.9), when asked for.
+    pixels: Option<Pixels>,
 }
+
+/// The vector env's pixel observations: `[num_envs, stack, height, width]` bytes, and what
+/// each env's stack needs at the next publish.
+struct Pixels {
+    renderer: PixelRenderer,
+    obs: Py<PyArray4<u8>>,
+    /// Per env: 0 up to date, 1 stepped (push its frame), 2 started afresh (restack).
+    pending: Vec<u8>,
+}
+
+/// Per-env marks of [`Pixels::pending`].
+const STEPPED: u8 = 1;
+const FRESH: u8 = 2;
 
 fn contiguous<T>(r: Result<T, numpy::AsSliceError>, what: &str) -> PyResult<T> {
     r.map_err(|_| PyValueError::new_err(format!("{what} must be a contiguous numpy array")))
 }
 
-/// The output arrays as Python sees them.
+/// The output arrays as Python sees them (observations: float32 states or uint8 pixels).
 type Buffers<'py> = (
-    Bound<'py, PyArray2<f32>>,
+    Bound<'py, PyAny>,
     Bound<'py, PyArray1<f64>>,
     Bound<'py, PyArray1<bool>>,
     Bound<'py, PyArray1<bool>>,
@@ -67,8 +82,36 @@ impl NativeVecEnv {
         }
     }
 
+    /// Brings every env's pixel stack up to date (nothing without pixels).
+    fn publish_pixels(&mut self, py: Python<'_>) -> PyResult<()> {
+        let Some(p) = &mut self.pixels else {
+            return Ok(());
+        };
+        // SAFETY: `py` holds the GIL for this whole call, which runs no Python code, and the
+        // array is private to this object and was created contiguous.
+        let all = contiguous(unsafe { p.obs.bind(py).as_slice_mut() }, "observations")?;
+        let len = p.renderer.len();
+        let game = self.envs.game();
+        for (e, (obs, mark)) in all.chunks_exact_mut(len).zip(&mut p.pending).enumerate() {
+            match std::mem::take(mark) {
+                FRESH => p.renderer.reset(game, &self.envs.state(e), obs),
+                STEPPED => p.renderer.push(game, &self.envs.state(e), obs),
+                _ => {}
+            }
+        }
+        Ok(())
+    }
+
+    /// Marks env `e`'s pixel stack to start afresh.
+    fn restack(&mut self, e: usize) {
+        if let Some(p) = &mut self.pixels {
+            p.pending[e] = FRESH;
+        }
+    }
+
     /// Writes the observations, rewards and flags of every env.
-    fn publish(&self, py: Python<'_>) -> PyResult<()> {
+    fn publish(&mut self, py: Python<'_>) -> PyResult<()> {
+        self.publish_pixels(py)?;
         // SAFETY: `py` holds the GIL for this whole call, which runs no Python code.
         let out = unsafe { self.out(py)? };
         self.envs.observe(out.obs);
@@ -85,27 +128,48 @@ impl NativeVecEnv {
 
 #[pymethods]
 impl NativeVecEnv {
-    /// `num_envs` envs of `config`, env `e` on base seed `seeds[e]`.
+    /// `num_envs` envs of `config`, env `e` on base seed `seeds[e]`; with `pixels`
+    /// (`pixels[:scale=S,stack=K]`) their observations are pixel stacks.
     #[new]
-    fn new(py: Python<'_>, config: &str, seeds: Vec<u64>) -> PyResult<Self> {
+    #[pyo3(signature = (config, seeds, pixels=None))]
+    fn new(py: Python<'_>, config: &str, seeds: Vec<u64>, pixels: Option<&str>) -> PyResult<Self> {
         let envs = VecEnv::with_seeds(env_config(config)?, &seeds, STRIDE).map_err(value_error)?;
         let (n, d) = (envs.len(), envs.game().obs_len());
-        let v = NativeVecEnv {
+        let pixels = match pixels {
+            None => None,
+            Some(spec) => {
+                let cfg = PixelConfig::parse(spec).map_err(value_error)?;
+                let renderer = PixelRenderer::new(envs.game(), cfg).map_err(value_error)?;
+                let [k, h, w] = renderer.shape();
+                Some(Pixels {
+                    renderer,
+                    obs: PyArray4::zeros(py, [n, k, h, w], false).unbind(),
+                    pending: vec![FRESH; n],
+                })
+            }
+        };
+        let mut v = NativeVecEnv {
             actions: vec![0; n],
             obs: PyArray2::zeros(py, [n, d], false).unbind(),
             rewards: PyArray1::zeros(py, n, false).unbind(),
             terminated: PyArray1::zeros(py, n, false).unbind(),
             truncated: PyArray1::zeros(py, n, false).unbind(),
+            pixels,
             envs,
         };
         v.publish(py)?;
         Ok(v)
     }
 
-    /// The arrays every call writes into: `(observations, rewards, terminated, truncated)`.
+    /// The arrays every call writes into: `(observations, rewards, terminated, truncated)`;
+    /// the observations are the pixel stacks when the envs make them.
     fn buffers<'py>(&self, py: Python<'py>) -> Buffers<'py> {
+        let obs = match &self.pixels {
+            Some(p) => p.obs.bind(py).clone().into_any(),
+            None => self.obs.bind(py).clone().into_any(),
+        };
         (
-            self.obs.bind(py).clone(),
+            obs,
             self.rewards.bind(py).clone(),
             self.terminated.bind(py).clone(),
             self.truncated.bind(py).clone(),
@@ -134,6 +198,7 @@ impl NativeVecEnv {
     fn reseed(&mut self, e: usize, seed: u64) -> PyResult<()> {
         self.check_env(e)?;
         self.envs.reseed(e, seed);
+        self.restack(e);
         Ok(())
     }
 
@@ -141,18 +206,20 @@ impl NativeVecEnv {
     fn restart(&mut self, e: usize) -> PyResult<()> {
         self.check_env(e)?;
         self.envs.restart(e);
+        self.restack(e);
         Ok(())
     }
 
     /// Writes every env's observation, reward and flags into the buffers (after resets).
-    fn publish_all(&self, py: Python<'_>) -> PyResult<()> {
+    fn publish_all(&mut self, py: Python<'_>) -> PyResult<()> {
         self.publish(py)
     }
 
     /// Writes every env's observation into the buffer, leaving rewards and flags as they are
     /// (SAME_STEP: the ended envs' flags stay true while their observations are the next
     /// episodes' first).
-    fn publish_obs(&self, py: Python<'_>) -> PyResult<()> {
+    fn publish_obs(&mut self, py: Python<'_>) -> PyResult<()> {
+        self.publish_pixels(py)?;
         // SAFETY: `py` holds the GIL for this whole call, which runs no Python code.
         let out = unsafe { self.out(py)? };
         self.envs.observe(out.obs);
@@ -202,6 +269,13 @@ impl NativeVecEnv {
         }
         for (a, &x) in self.actions.iter_mut().zip(acts) {
             *a = x as u32;
+        }
+        if let Some(p) = &mut self.pixels {
+            // An env that ended on the previous step is reset by this one.
+            let ended = self.envs.terminated().iter().zip(self.envs.truncated());
+            for (mark, (t, u)) in p.pending.iter_mut().zip(ended) {
+                *mark = if t | u != 0 { FRESH } else { STEPPED };
+            }
         }
         self.envs.step(&self.actions);
         self.publish(py)

@@ -8,7 +8,8 @@ Three lines to start::
 
 - Gymnasium ids ``pongsearch/Small-v0``, ``Large-v0``, ``Double-v0``, ``Double2Ball-v0``, the
   windy ones ``SmallWindy-v0``, ``DoubleWindy-v0``, ``Double2BallWindy-v0`` (friction, air
-  resistance and stochastic wind), and ``pongsearch/Pong-v0`` with
+  resistance and stochastic wind), the pixel ones ``SmallPixels-v0``, ``LargePixels-v0``,
+  ``DoublePixels-v0`` (``obs_type="pixels"`` on any id), and ``pongsearch/Pong-v0`` with
   ``config={…any EnvConfig field…}``; ``gymnasium.make_vec`` gives
   the native vector env (:class:`PongVecEnv`).
 - :class:`Agent`: any AGENT string (``"mcts-dvn:budget=60iters"``), searching in Rust.
@@ -46,14 +47,22 @@ _IDS = {
     "pongsearch/DoubleWindy-v0": "double-windy",
     "pongsearch/Double2BallWindy-v0": "double-2ball-windy",
 }
+# Pixel observations (docs/game.md §1.9): the picture, shrunk by 4, the last 4 frames.
+_PIXEL_IDS = {
+    "pongsearch/SmallPixels-v0": "small",
+    "pongsearch/LargePixels-v0": "large",
+    "pongsearch/DoublePixels-v0": "double",
+}
 
-for _id, _preset in _IDS.items():
+for _id, _kwargs in [(i, {"config": p}) for i, p in _IDS.items()] + [
+    (i, {"config": p, "obs_type": "pixels"}) for i, p in _PIXEL_IDS.items()
+]:
     if _id not in registry:
         register(
             id=_id,
             entry_point="pongsearch.envs:PongEnv",
             vector_entry_point="pongsearch.vector:PongVecEnv",
-            kwargs={"config": _preset},
+            kwargs=_kwargs,
         )
 if "pongsearch/Pong-v0" not in registry:
     register(

@@ -20,6 +20,13 @@ positions (px) and velocities (px a frame) as the Rust game computes them:
 | ``vx_b`` | ``-max |vx_range|`` | ``max |vx_range|`` |
 | ``vy_b`` | ``-max vy_range`` | ``max vy_range`` |
 
+With ``obs_type="pixels"`` (or ``"pixels:scale=S,stack=K"``) an observation is instead the
+picture of the game without its counters, in grey levels (background 0, walls 64, floor zone
+96, rackets 160, balls 255), shrunk by ``S`` (each pixel the rounded mean of an ``S×S`` block;
+default 4) and stacked over the last ``K`` frames (default 4; oldest first, the stack filled
+with the first frame at reset): ``Box(0, 255, (K, H, W), uint8)``, channels first as PyTorch and
+Stable-Baselines3 expect (``docs/game.md`` §1.9).
+
 ## Rewards
 +100 a hit; a miss gives ``-min_i |c_i - x| * 100 / width``; rackets colliding give -100.
 
@@ -34,7 +41,8 @@ Terminated by a miss or a racket collision; truncated (not terminated) at ``hit_
 ## Arguments
 ``config``: a preset name (``small``, ``large``, ``double``, ``double-2ball``), a dict of
 ``EnvConfig`` fields (or ``{"preset": …, …overrides}``), or a TOML/JSON file; keyword arguments
-override fields. ``render_mode``: ``"rgb_array"`` (the picture ``pongsearch render`` draws), or
+override fields. ``obs_type``: ``"state"`` (the default) or ``"pixels[:scale=S,stack=K]"``.
+``render_mode``: ``"rgb_array"`` (the picture ``pongsearch render`` draws), or
 ``"human"`` where pygame is installed (a window; off screen without a display).
 
 ## Version History
@@ -65,14 +73,26 @@ class PongEnv(gym.Env):
 
     metadata = {"render_modes": _RENDER_MODES, "render_fps": 30}
 
-    def __init__(self, config: ConfigLike = "small", render_mode: Optional[str] = None, **overrides: Any):
+    def __init__(
+        self,
+        config: ConfigLike = "small",
+        render_mode: Optional[str] = None,
+        obs_type: str = "state",
+        **overrides: Any,
+    ):
         self._core = _native.NativeEnv(config_text(config, overrides))
         self.config: dict = json.loads(self._core.config_json)
         self.action_space = spaces.Discrete(self._core.n_actions)
-        lo, hi = self._core.observation_bounds()
-        self.observation_space = spaces.Box(
-            np.asarray(lo, dtype=np.float32), np.asarray(hi, dtype=np.float32), dtype=np.float32
-        )
+        self.obs_type = obs_type
+        self._pixels = _pixel_spec(obs_type)
+        if self._pixels is None:
+            lo, hi = self._core.observation_bounds()
+            self.observation_space = spaces.Box(
+                np.asarray(lo, dtype=np.float32), np.asarray(hi, dtype=np.float32), dtype=np.float32
+            )
+        else:
+            shape = tuple(self._core.use_pixels(self._pixels))
+            self.observation_space = spaces.Box(0, 255, shape, dtype=np.uint8)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(
                 f"render_mode {render_mode!r}: expected one of {self.metadata['render_modes']} or None"
@@ -90,12 +110,16 @@ class PongEnv(gym.Env):
             episode = _seed(seed)
         self.episode_seed = episode
         obs = self._core.reset(episode)
+        if self._pixels is not None:
+            obs = self._core.pixel_obs()
         if self.render_mode == "human":
             self.render()
         return obs, {}
 
     def step(self, action: SupportsInt):
         obs, reward, terminated, truncated = self._core.step(action)
+        if self._pixels is not None:
+            obs = self._core.pixel_obs()
         if self.render_mode == "human":
             self.render()
         return obs, reward, terminated, truncated, {}
@@ -152,6 +176,17 @@ class PongEnv(gym.Env):
             pygame.display.quit()
             pygame.quit()
             self._window = None
+
+
+def _pixel_spec(obs_type: Any) -> Optional[str]:
+    """``None`` for state observations, else the pixel spec the Rust core reads."""
+    if not isinstance(obs_type, str):
+        raise TypeError(f"obs_type must be a string, not {type(obs_type).__name__}")
+    if obs_type == "state":
+        return None
+    if obs_type == "pixels" or obs_type.startswith("pixels:"):
+        return obs_type
+    raise ValueError(f"obs_type {obs_type!r}: expected 'state' or 'pixels[:scale=S,stack=K]'")
 
 
 def _seed(seed: Any) -> int:

@@ -11,6 +11,10 @@ own. Env ``i``'s ``j``-th episode after that is the Rust episode ``seed_i + j * 
 env's episodes depend on its own seed only, however the envs are split among vector envs, and
 a single ``PongEnv`` replays any of them with ``reset(seed=seed_i + j * 2**32)``.
 
+With ``obs_type="pixels[:scale=S,stack=K]"`` the observations are the single env's pixel
+stacks, ``(num_envs, K, H, W)`` uint8, rendered in Rust into one array; an env's stack starts
+afresh with each of its episodes.
+
 Autoreset (``autoreset_mode``):
 
 * ``NEXT_STEP`` (default): the step after an env's episode ended resets it — its action is
@@ -35,7 +39,7 @@ from gymnasium.vector.utils import batch_space
 
 from . import _native
 from ._config import ConfigLike, config_text
-from .envs import PongEnv, _seed
+from .envs import PongEnv, _pixel_spec, _seed
 
 
 class PongVecEnv(VectorEnv):
@@ -50,13 +54,15 @@ class PongVecEnv(VectorEnv):
         autoreset_mode: Union[str, AutoresetMode] = AutoresetMode.NEXT_STEP,
         copy: bool = False,
         render_mode: Optional[str] = None,
+        obs_type: str = "state",
         **overrides: Any,
     ):
         if not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
             raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
         self.num_envs = int(num_envs)
         self._config = config_text(config, overrides)
-        self._core = _native.NativeVecEnv(self._config, list(range(self.num_envs)))
+        self.obs_type = obs_type
+        self._core = _native.NativeVecEnv(self._config, list(range(self.num_envs)), _pixel_spec(obs_type))
         self.autoreset_mode = (
             autoreset_mode if isinstance(autoreset_mode, AutoresetMode) else AutoresetMode(autoreset_mode)
         )
@@ -67,7 +73,7 @@ class PongVecEnv(VectorEnv):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode {render_mode!r}: expected 'rgb_array' or None")
         self.render_mode = render_mode
-        probe = PongEnv(self._config)
+        probe = PongEnv(self._config, obs_type=obs_type)
         self.config = probe.config
         self.single_observation_space = probe.observation_space
         self.single_action_space = probe.action_space
