@@ -138,7 +138,7 @@ pub struct Workspace {
 /// `Σ a_i b_i` with eight independent partial sums, so that the loop vectorises (a single
 /// running sum is a serial chain of dependent adds).
 #[inline(always)]
-fn dot(a: &[f32], b: &[f32]) -> f32 {
+pub(super) fn dot(a: &[f32], b: &[f32]) -> f32 {
     let n = a.len().min(b.len());
     let (a, b) = (&a[..n], &b[..n]);
     let mut acc = [0.0f32; 8];

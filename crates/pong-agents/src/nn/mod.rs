@@ -1,4 +1,5 @@
-//! The tiny-MLP core: dense layers, losses, Adam.
+//! The tiny-MLP core: dense layers, losses, Adam; and a small convolutional net for pixel
+//! observations ([`Cnn`], PyTorch's `Conv2d`/`Linear` layout).
 //!
 //! Hand-written on purpose: for nets this small (the thesis's 5→64→1) the per-op dispatch of
 //! PyTorch, candle or burn dominates, so the core is ours — small, exact, allocation-free after
@@ -6,12 +7,14 @@
 //! tests). The README's speed table gives the measurements behind that choice.
 
 mod adam;
+mod cnn;
 pub mod loss;
 mod mlp;
 mod pair;
 mod split;
 
 pub use adam::{Adam, AdamConfig};
+pub use cnn::{Cnn, CnnShape, CnnShapeError, CnnWorkspace, ConvLayer};
 pub use mlp::{Mlp, MlpShape, Output, Workspace};
 pub(crate) use pair::Pair;
 pub(crate) use split::SplitWorkspace;
