@@ -33,6 +33,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<vec_env::NativeVecEnv>()?;
     m.add_class::<agent::NativeAgent>()?;
     m.add_function(wrap_pyfunction!(nets::values, m)?)?;
+    m.add_function(wrap_pyfunction!(nets::cnn_values, m)?)?;
+    m.add_function(wrap_pyfunction!(nets::cnn_info, m)?)?;
     m.add_function(wrap_pyfunction!(nets::features, m)?)?;
     m.add_function(wrap_pyfunction!(nets::feature_bounds, m)?)?;
     m.add_function(wrap_pyfunction!(nets::checkpoint_info, m)?)?;

@@ -123,3 +123,40 @@ pub fn checkpoint_info(path: &str) -> PyResult<String> {
     }
     Ok(serde_json::Value::Object(m).to_string())
 }
+
+/// The outputs of the convolutional net at `path` (a `pongsearch-cnn/1` file) on `x`
+/// (`[n, channels, height, width]`, float32, as it reads them), `[n, outputs]`.
+#[pyfunction]
+pub fn cnn_values<'py>(
+    py: Python<'py>,
+    path: &str,
+    x: numpy::PyReadonlyArray4<'py, f32>,
+) -> PyResult<Bound<'py, PyArray2<f32>>> {
+    let (net, _) = pong_agents::value::load_cnn(Path::new(path)).map_err(value_error)?;
+    let shape = x.shape();
+    let want = net.shape().input;
+    if shape[1..] != want[..] {
+        return Err(PyValueError::new_err(format!(
+            "inputs of shape {:?}, this net reads [n, {}, {}, {}]",
+            shape, want[0], want[1], want[2]
+        )));
+    }
+    let n = shape[0];
+    let data = x
+        .as_slice()
+        .map_err(|_| PyValueError::new_err("the inputs must be a contiguous array"))?;
+    let k = net.shape().output;
+    let mut ws = net.workspace(n);
+    let mut out = vec![0.0f32; n * k];
+    net.forward(data, n, &mut ws, &mut out);
+    PyArray1::from_vec(py, out)
+        .reshape([n, k])
+        .map_err(value_error)
+}
+
+/// The metadata of the convolutional net at `path` (its `shape` as JSON, its `format`, …).
+#[pyfunction]
+pub fn cnn_info(path: &str) -> PyResult<std::collections::BTreeMap<String, String>> {
+    let (_, meta) = pong_agents::value::load_cnn(Path::new(path)).map_err(value_error)?;
+    Ok(meta)
+}

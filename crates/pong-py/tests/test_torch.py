@@ -56,3 +56,33 @@ def test_a_torch_sequential_loads_back_into_rust(tmp_path):
     # The Rust agents search with it.
     agent = pongsearch.Agent("mcts-dvn:budget=30iters", model=path, env="double")
     assert 0 <= agent.act(obs[0]) < 9
+
+
+def test_a_pixel_cnn_is_the_same_net_in_rust_and_pytorch(tmp_path):
+    """A PyTorch CNN written for Rust gives the same values there, and reads back as it was."""
+    from pongsearch import torch_io
+
+    torch.manual_seed(0)
+    model = torch.nn.Sequential(
+        torch.nn.Conv2d(4, 16, 8, stride=4), torch.nn.ReLU(),
+        torch.nn.Conv2d(16, 32, 4, stride=2), torch.nn.ReLU(),
+        torch.nn.Flatten(), torch.nn.Linear(32 * 4 * 10, 64), torch.nn.ReLU(), torch.nn.Linear(64, 1),
+    )
+    path = tmp_path / "cnn.safetensors"
+    torch_io.cnn_from_torch(model, path, (4, 46, 95))
+    env = pongsearch.PongEnv("small", obs_type="pixels")
+    frames = []
+    obs, _ = env.reset(seed=3)
+    for _ in range(6):
+        frames.append(obs.astype(np.float32) / 255.0)
+        obs, *_ = env.step(2)
+    x = np.stack(frames)
+    with torch.no_grad():
+        want = model(torch.from_numpy(x)).numpy()
+        back = torch_io.cnn_to_torch(path)(torch.from_numpy(x)).numpy()
+    got = pongsearch._native.cnn_values(str(path), x)
+    assert got.shape == (6, 1)
+    assert np.abs(got - want).max() < 1e-5 * max(1.0, np.abs(want).max())
+    assert np.array_equal(back, want)
+    with pytest.raises(ValueError, match="padded|unpadded"):
+        torch_io.cnn_from_torch(torch.nn.Sequential(torch.nn.Conv2d(4, 2, 3, padding=1)), path, (4, 46, 95))

@@ -3,10 +3,12 @@
 //! carries both.
 
 mod checkpoint;
+mod cnn_file;
 mod features;
 pub mod general;
 
 pub use checkpoint::{Checkpoint, CheckpointError, CheckpointKind, FORMAT};
+pub use cnn_file::{cnn_bytes, cnn_from_bytes, load_cnn, save_cnn, CNN_FORMAT, MAX_CNN_PARAMS};
 pub use features::Features;
 
 use crate::nn::{Mlp, Workspace};

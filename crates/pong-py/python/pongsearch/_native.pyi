@@ -22,6 +22,9 @@ def train_dvn(
     env_name: str = "custom",
 ) -> str: ...
 
+def cnn_values(path: str, x: npt.NDArray[np.float32]) -> npt.NDArray[np.float32]: ...
+def cnn_info(path: str) -> dict: ...
+
 class NativeEnv:
     n_actions: int
     obs_len: int

@@ -8,6 +8,11 @@ observation (or the features named by ``features``) min-max scaled with ``obs_lo
 :class:`MinMax` layer first) and matches the Rust outputs; :func:`from_torch` writes a
 Sequential of that layout back as a checkpoint the Rust agents load.
 
+A convolutional net for pixel observations (``pongsearch-cnn/1``) is stored under the names
+of ``torch.nn.Sequential(Conv2d, ReLU, …, Flatten, Linear, …)``'s ``state_dict``:
+:func:`cnn_to_torch` builds that Sequential from the file's ``shape`` and loads it,
+:func:`cnn_from_torch` writes one.
+
 The same by hand, in five lines::
 
     from safetensors import safe_open
@@ -118,3 +123,78 @@ def from_torch(
     }
     meta.update({k: str(v) for k, v in (extra or {}).items()})
     save_file(tensors, os.fspath(path), metadata=meta)
+
+
+# ------------------------------------------------------------------ convolutional nets
+
+
+def cnn_to_torch(path: Union[str, os.PathLike]) -> torch.nn.Sequential:
+    """The convolutional net at ``path`` (a ``pongsearch-cnn/1`` file, as ``nn::Cnn`` writes
+    it) as ``Sequential(Conv2d, ReLU, …, Flatten, Linear, ReLU, …, Linear[, Sigmoid])``
+    (float32): its tensors are that Sequential's ``state_dict``, loaded as they are."""
+    from safetensors.torch import load_file
+
+    path = os.fspath(path)
+    shape = json.loads(_native.cnn_info(path)["shape"])
+    channels, height, width = shape["input"]
+    modules: list = []
+    for conv in shape["convs"]:
+        k, s = conv["kernel"], conv["stride"]
+        modules += [torch.nn.Conv2d(channels, conv["out"], k, stride=s), torch.nn.ReLU()]
+        channels, height, width = conv["out"], (height - k) // s + 1, (width - k) // s + 1
+    modules.append(torch.nn.Flatten())
+    n = channels * height * width
+    for h in shape["hidden"]:
+        modules += [torch.nn.Linear(n, h), torch.nn.ReLU()]
+        n = h
+    modules.append(torch.nn.Linear(n, shape["output"]))
+    if shape["out"] == "sigmoid":
+        modules.append(torch.nn.Sigmoid())
+    model = torch.nn.Sequential(*modules)
+    model.load_state_dict(load_file(path))
+    return model
+
+
+def cnn_from_torch(
+    model: torch.nn.Sequential,
+    path: Union[str, os.PathLike],
+    input_shape: tuple,
+    extra: Optional[dict] = None,
+) -> None:
+    """Writes ``model`` — ``Conv2d, ReLU, …, Flatten, Linear, ReLU, …, Linear[, Sigmoid]``,
+    convolutions unpadded with square kernels and strides — as a ``pongsearch-cnn/1`` file
+    for inputs of ``input_shape`` ``(channels, height, width)``."""
+    convs = [m for m in model if isinstance(m, torch.nn.Conv2d)]
+    linears = [m for m in model if isinstance(m, torch.nn.Linear)]
+    allowed = (torch.nn.Conv2d, torch.nn.ReLU, torch.nn.Flatten, torch.nn.Linear, torch.nn.Sigmoid)
+    for m in model:
+        if not isinstance(m, allowed):
+            raise ValueError(f"cannot write a {type(m).__name__} layer: Conv2d, ReLU, Flatten, Linear, Sigmoid only")
+    for c in convs:
+        k, s = c.kernel_size, c.stride
+        if k[0] != k[1] or s[0] != s[1] or any(c.padding) or c.dilation != (1, 1) or c.groups != 1 or c.bias is None:
+            raise ValueError(f"{c}: only unpadded square convolutions with a bias are written")
+    if not linears:
+        raise ValueError("the model has no Linear layer")
+    shape = {
+        "input": [int(v) for v in input_shape],
+        "convs": [{"out": c.out_channels, "kernel": c.kernel_size[0], "stride": c.stride[0]} for c in convs],
+        "hidden": [lin.out_features for lin in linears[:-1]],
+        "output": linears[-1].out_features,
+        "out": "sigmoid" if any(isinstance(m, torch.nn.Sigmoid) for m in model) else "linear",
+    }
+    tensors = {}
+    for i, c in enumerate(convs):
+        tensors[f"{2 * i}.weight"] = c.weight.detach().to(torch.float32).contiguous().cpu()
+        tensors[f"{2 * i}.bias"] = c.bias.detach().to(torch.float32).contiguous().cpu()
+    for j, lin in enumerate(linears):
+        at = 2 * len(convs) + 1 + 2 * j
+        tensors[f"{at}.weight"] = lin.weight.detach().to(torch.float32).contiguous().cpu()
+        tensors[f"{at}.bias"] = lin.bias.detach().to(torch.float32).contiguous().cpu()
+    meta = {str(k): str(v) for k, v in (extra or {}).items()}
+    meta.update({"format": "pongsearch-cnn/1", "shape": json.dumps(shape)})
+    tmp = os.fspath(path) + ".tmp"
+    save_file(tensors, tmp, metadata=meta)
+    os.replace(tmp, os.fspath(path))
+    # Read back by the Rust loader: a model it would refuse is refused here, not later.
+    _native.cnn_info(os.fspath(path))
