@@ -268,6 +268,14 @@ impl VecEnv {
     pub fn truncated(&self) -> &[u8] {
         &self.truncated
     }
+    /// Hits so far in each env's episode.
+    pub fn hits(&self) -> &[u64] {
+        &self.hits
+    }
+    /// Frames so far in each env's episode.
+    pub fn steps(&self) -> &[u64] {
+        &self.steps
+    }
 
     /// The seed of env `e`'s current episode.
     pub fn episode_seed(&self, e: usize) -> u64 {

@@ -25,6 +25,9 @@ pub struct NativeVecEnv {
     terminated: Py<PyArray1<bool>>,
     /// Truncated flags, `[num_envs]` bool.
     truncated: Py<PyArray1<bool>>,
+    /// Hits and frames so far of each env's episode, `[num_envs]` int64 each (`info`).
+    hits: Py<PyArray1<i64>>,
+    steps: Py<PyArray1<i64>>,
     /// Pixel observations (docs/game.md §1.9), when asked for.
     pixels: Option<Pixels>,
 }
@@ -102,6 +105,24 @@ impl NativeVecEnv {
         Ok(())
     }
 
+    /// Writes each env's hits and frames so far.
+    fn publish_counters(&self, py: Python<'_>) -> PyResult<()> {
+        // SAFETY: as for `out`: the GIL is held and no Python code runs; private arrays.
+        let (hits, steps) = unsafe {
+            (
+                contiguous(self.hits.bind(py).as_slice_mut(), "hits")?,
+                contiguous(self.steps.bind(py).as_slice_mut(), "steps")?,
+            )
+        };
+        for (h, &v) in hits.iter_mut().zip(self.envs.hits()) {
+            *h = v as i64;
+        }
+        for (s, &v) in steps.iter_mut().zip(self.envs.steps()) {
+            *s = v as i64;
+        }
+        Ok(())
+    }
+
     /// Marks env `e`'s pixel stack to start afresh.
     fn restack(&mut self, e: usize) {
         if let Some(p) = &mut self.pixels {
@@ -115,6 +136,7 @@ impl NativeVecEnv {
         // SAFETY: `py` holds the GIL for this whole call, which runs no Python code.
         let out = unsafe { self.out(py)? };
         self.envs.observe(out.obs);
+        self.publish_counters(py)?;
         out.rewards.copy_from_slice(self.envs.rewards());
         for (f, &t) in out.terminated.iter_mut().zip(self.envs.terminated()) {
             *f = t != 0;
@@ -154,6 +176,8 @@ impl NativeVecEnv {
             rewards: PyArray1::zeros(py, n, false).unbind(),
             terminated: PyArray1::zeros(py, n, false).unbind(),
             truncated: PyArray1::zeros(py, n, false).unbind(),
+            hits: PyArray1::zeros(py, n, false).unbind(),
+            steps: PyArray1::zeros(py, n, false).unbind(),
             pixels,
             envs,
         };
@@ -174,6 +198,15 @@ impl NativeVecEnv {
             self.terminated.bind(py).clone(),
             self.truncated.bind(py).clone(),
         )
+    }
+
+    /// The arrays of each env's hits and frames so far, `(hits, steps)` int64, written by
+    /// every call as the other buffers are.
+    fn counters<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> (Bound<'py, PyArray1<i64>>, Bound<'py, PyArray1<i64>>) {
+        (self.hits.bind(py).clone(), self.steps.bind(py).clone())
     }
 
     /// Number of envs.
@@ -220,6 +253,7 @@ impl NativeVecEnv {
     /// episodes' first).
     fn publish_obs(&mut self, py: Python<'_>) -> PyResult<()> {
         self.publish_pixels(py)?;
+        self.publish_counters(py)?;
         // SAFETY: `py` holds the GIL for this whole call, which runs no Python code.
         let out = unsafe { self.out(py)? };
         self.envs.observe(out.obs);

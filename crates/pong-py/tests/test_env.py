@@ -102,3 +102,18 @@ def test_reset_with_a_seed_is_that_rust_episode_and_np_random_seeds_the_rest():
     again = [env.reset()[0] for _ in range(3)]
     for x, y in zip(first, again):
         np.testing.assert_array_equal(x, y)
+
+
+def test_info_has_the_hits_and_steps_so_far():
+    env = pongsearch.PongEnv("small")
+    _, info = env.reset(seed=4)
+    assert info == {"hits": 0, "steps": 0}
+    oracle = pongsearch.Agent("oracle", env="small")
+    hits = 0
+    for t in range(1, 400):
+        _, r, term, trunc, info = env.step(oracle.act(env))
+        hits += int(r >= 100)
+        assert info == {"hits": hits, "steps": t}
+        if term or trunc:
+            break
+    assert hits > 0

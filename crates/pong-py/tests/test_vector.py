@@ -38,12 +38,16 @@ def test_next_step_resets_on_the_step_after_the_end():
     n = 4
     envs = pongsearch.PongVecEnv(n, FAST)
     obs, info = envs.reset(seed=10)
-    assert info == {}
+    assert set(info) == {"hits", "_hits", "steps", "_steps"}
+    assert (info["hits"] == 0).all() and (info["steps"] == 0).all() and info["_hits"].all()
     rng = np.random.default_rng(0)
     ended = set()
     for _ in range(600):
         obs, rew, term, trunc, info = envs.step(rng.integers(0, 3, size=n))
-        assert info == {}
+        # Every env's counts so far; at the step that ends an episode, its final ones.
+        for e in range(n):
+            state = envs.state(e)
+            assert (info["hits"][e], info["steps"][e]) == (state["hits"], state["steps"])
         done = term | trunc
         if not done.any():
             continue
@@ -76,6 +80,14 @@ def test_same_step_resets_at_once_and_keeps_the_final_observation():
             assert set(np.flatnonzero(info["_final_obs"])) == set(np.flatnonzero(done))
             assert info["_final_info"].tolist() == done.tolist()
             for e in np.flatnonzero(done):
+                single = pongsearch.PongEnv(FAST)
+                single.reset(seed=seeds[e])
+                for a in history[e]:
+                    *_, single_info = single.step(a)
+                assert info["final_info"]["_hits"][e]
+                assert info["final_info"]["hits"][e] == single_info["hits"]
+                assert info["final_info"]["steps"][e] == single_info["steps"] == len(history[e])
+                assert info["hits"][e] == 0, "the next episode has begun"
                 played = _single_episode(seeds[e], history[e])
                 assert len(played) == len(history[e]) + 1
                 final_obs, final_r, final_term, final_trunc = played[-1]

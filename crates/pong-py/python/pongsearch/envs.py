@@ -34,6 +34,10 @@ Stable-Baselines3 expect (``docs/game.md`` §1.9).
 ``reset(seed=s)`` is the Rust episode ``s`` (``Game::reset(s)``), bit for bit. Without a seed,
 the episode seed is drawn from the env's ``np_random``.
 
+## Info
+``{"hits": …, "steps": …}``: the episode's hits and frames so far (after its last step, its
+final counts).
+
 ## Episode End
 Terminated by a miss or a racket collision; truncated (not terminated) at ``hit_cap`` hits or
 ``max_steps`` frames.
@@ -114,7 +118,7 @@ class PongEnv(gym.Env):
             obs = self._core.pixel_obs()
         if self.render_mode == "human":
             self.render()
-        return obs, {}
+        return obs, self._info()
 
     def step(self, action: SupportsInt):
         obs, reward, terminated, truncated = self._core.step(action)
@@ -122,7 +126,11 @@ class PongEnv(gym.Env):
             obs = self._core.pixel_obs()
         if self.render_mode == "human":
             self.render()
-        return obs, reward, terminated, truncated, {}
+        return obs, reward, terminated, truncated, self._info()
+
+    def _info(self) -> dict:
+        """Hits and frames so far in this episode (at its last step, its final counts)."""
+        return {"hits": self._core.hits, "steps": self._core.steps}
 
     @property
     def hits(self) -> int:

@@ -15,6 +15,9 @@ With ``obs_type="pixels[:scale=S,stack=K]"`` the observations are the single env
 stacks, ``(num_envs, K, H, W)`` uint8, rendered in Rust into one array; an env's stack starts
 afresh with each of its episodes.
 
+``info`` holds ``hits`` and ``steps``, every env's counts so far in its episode (with the
+masks ``_hits``, ``_steps``): at the step that ends an episode, its final counts.
+
 Autoreset (``autoreset_mode``):
 
 * ``NEXT_STEP`` (default): the step after an env's episode ended resets it — its action is
@@ -23,7 +26,8 @@ Autoreset (``autoreset_mode``):
 * ``SAME_STEP``: an env whose episode ends is reset in that same step; the returned
   observation is the new episode's first, and ``info["final_obs"]`` (an object array, ``None``
   where no episode ended) and ``info["final_info"]`` hold the ended episode's last, with the
-  masks ``info["_final_obs"]`` and ``info["_final_info"]``.
+  masks ``info["_final_obs"]`` and ``info["_final_info"]``; ``info["final_info"]["hits"]`` and
+  ``["steps"]`` are the ended episodes' counts.
 * ``DISABLED``: nothing is reset by ``step``; reset ended envs with
   ``reset(options={"reset_mask": mask})`` (stepping an ended env raises ``RuntimeError``).
 """
@@ -81,6 +85,8 @@ class PongVecEnv(VectorEnv):
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         # The arrays Rust writes every step into (allocated once, by the core).
         self._observations, self._rewards, self._terminations, self._truncations = self._core.buffers()
+        self._hits, self._steps = self._core.counters()
+        self._all = np.ones(self.num_envs, dtype=np.bool_)
         self._actions = np.zeros((self.num_envs,), dtype=np.int64)
 
     # ---------------------------------------------------------------- reset
@@ -123,7 +129,7 @@ class PongVecEnv(VectorEnv):
                 self._core.reseed(e, s)
         self._core.publish_all()
         obs = self._observations.copy() if self.copy else self._observations
-        return obs, {}
+        return obs, self._info()
 
     # ---------------------------------------------------------------- step
 
@@ -137,6 +143,7 @@ class PongVecEnv(VectorEnv):
             ended = np.flatnonzero(self._terminations | self._truncations)
             if ended.size:
                 infos = self._reset_ended(ended)
+        infos.update(self._info())
         if self.copy:
             return (
                 self._observations.copy(),
@@ -161,17 +168,28 @@ class PongVecEnv(VectorEnv):
         """SAME_STEP: keeps the ended envs' last observations, then starts their next episodes."""
         final_obs = np.full(self.num_envs, None, dtype=object)
         mask = np.zeros(self.num_envs, dtype=np.bool_)
+        mask[ended] = True
+        # The ended episodes' counters, before their next episodes start.
+        final_info = {
+            "hits": np.where(mask, self._hits, 0),
+            "_hits": mask.copy(),
+            "steps": np.where(mask, self._steps, 0),
+            "_steps": mask.copy(),
+        }
         for e in ended:
             final_obs[e] = self._observations[e].copy()
             self._core.restart(int(e))
-        mask[ended] = True
         self._core.publish_obs()
         return {
             "final_obs": final_obs,
             "_final_obs": mask,
-            "final_info": {},
+            "final_info": final_info,
             "_final_info": mask.copy(),
         }
+
+    def _info(self) -> dict:
+        """Every env's hits and frames so far in its episode (copies: they outlive the step)."""
+        return {"hits": self._hits.copy(), "_hits": self._all, "steps": self._steps.copy(), "_steps": self._all}
 
     # ---------------------------------------------------------------- the rest
 
