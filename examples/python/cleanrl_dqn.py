@@ -87,7 +87,7 @@ def main(argv=None):
         real_next = next_obs.copy()
         for e in np.flatnonzero(terminations | truncations):
             real_next[e] = infos["final_obs"][e]  # SAME_STEP: the ended episode's last state
-            returns.append(envs.state(int(e))["hits"])
+            returns.append(int(infos["final_info"]["hits"][e]))  # the ended episode's hits
         idx = (pos + np.arange(args.num_envs)) % args.buffer_size
         obs_buf[idx], next_buf[idx], act_buf[idx] = obs, real_next, actions
         rew_buf[idx], done_buf[idx] = rewards / 100.0, terminations
@@ -107,7 +107,11 @@ def main(argv=None):
             grad_steps += 1
             if grad_steps % args.target_network_frequency == 0:
                 target_network.load_state_dict(q_network.state_dict())
-    print(f"{args.total_timesteps} steps in {time.time() - start:.0f} s")
+    last = returns[-100:]
+    print(
+        f"{args.total_timesteps} steps in {time.time() - start:.0f} s; "
+        f"{len(returns)} training episodes, the last {len(last)} with {np.mean(last) if last else 0:.2f} mean hits"
+    )
     return q_network
 
 
