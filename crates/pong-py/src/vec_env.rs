@@ -41,6 +41,9 @@ struct Pixels {
     pending: Vec<u8>,
 }
 
+/// Envs a worker renders at least at a time (a renderer is cloned per task).
+const PIXEL_ENVS_PER_TASK: usize = 64;
+
 /// Per-env marks of [`Pixels::pending`].
 const STEPPED: u8 = 1;
 const FRESH: u8 = 2;
@@ -93,15 +96,27 @@ impl NativeVecEnv {
         // SAFETY: `py` holds the GIL for this whole call, which runs no Python code, and the
         // array is private to this object and was created contiguous.
         let all = contiguous(unsafe { p.obs.bind(py).as_slice_mut() }, "observations")?;
+        use rayon::prelude::*;
         let len = p.renderer.len();
-        let game = self.envs.game();
-        for (e, (obs, mark)) in all.chunks_exact_mut(len).zip(&mut p.pending).enumerate() {
-            match std::mem::take(mark) {
-                FRESH => p.renderer.reset(game, &self.envs.state(e), obs),
-                STEPPED => p.renderer.push(game, &self.envs.state(e), obs),
+        let (envs, renderer) = (&self.envs, &p.renderer);
+        let draw =
+            |r: &mut PixelRenderer, e: usize, obs: &mut [u8], mark: &mut u8| match std::mem::take(
+                mark,
+            ) {
+                FRESH => r.reset(envs.game(), &envs.state(e), obs),
+                STEPPED => r.push(envs.game(), &envs.state(e), obs),
                 _ => {}
-            }
-        }
+            };
+        // Envs side by side, a renderer per worker (each env's stack is its own: the result
+        // does not depend on the threads).
+        all.par_chunks_exact_mut(len)
+            .zip(p.pending.par_iter_mut())
+            .enumerate()
+            .with_min_len(PIXEL_ENVS_PER_TASK)
+            .for_each_init(
+                || renderer.clone(),
+                |r, (e, (obs, mark))| draw(r, e, obs, mark),
+            );
         Ok(())
     }
 
