@@ -103,11 +103,14 @@ impl<'g> Watcher<'g> {
         let (m, cfg) = (self.game.n_rackets(), self.game.config());
         let c = &mut self.counts;
         c.frames += 1;
-        // The ball's vertical speed turns from down to up only at the floor (wind and drag
-        // never reverse it, docs/game.md §1.8), and only when a racket hit it.
+        // A hit turns a falling ball up at the floor: it is then within one frame's fall of
+        // it (docs/game.md §1.4). Vertical wind may turn a slow ball up in the air too (§1.8),
+        // which neither adds a hit nor happens that low.
+        let hit = after.hits > before.hits;
+        let low = cfg.height - cfg.ball_radius - cfg.max_abs_vy();
         for b in 0..self.game.n_balls() {
             let (was, is) = (&before.balls[b], &after.balls[b]);
-            if !(was.vy > 0.0 && is.vy < 0.0) {
+            if !(hit && was.vy > 0.0 && is.vy < 0.0 && is.y >= low) {
                 continue;
             }
             let hitter = nearest(&after.rackets[..m], is.x);
@@ -194,10 +197,20 @@ mod tests {
         before.rackets[0] = 150.0;
         before.rackets[1] = 250.0;
         before.balls[0].x = 240.0;
+        before.balls[0].y = 172.0;
         before.balls[0].vy = 3.0;
         let mut w = Watcher::new(&game, &before);
         let mut after = before;
         after.balls[0].vy = -3.0;
+        // Turned up in the air (vertical wind), no hit: not counted.
+        w.frame(&before, &after);
+        assert_eq!(w.counts.hits(), 0);
+        w.counts = Coordination {
+            episodes: 1,
+            ..Coordination::default()
+        };
+        after.hits = 1;
+        after.balls[0].y = 173.0;
         w.frame(&before, &after);
         assert_eq!(w.counts.hits_by_racket[..2], [0, 1]);
         assert_eq!(w.counts.nearer_took, 1);
