@@ -35,13 +35,15 @@ pub struct NativeVecEnv {
 /// The vector env's pixel observations: `[num_envs, stack, height, width]` bytes, and what
 /// each env's stack needs at the next publish.
 struct Pixels {
-    renderer: PixelRenderer,
+    /// One renderer per block of [`PIXEL_ENVS_PER_TASK`] envs, made once: the blocks render
+    /// side by side without cloning a renderer every step.
+    renderers: Vec<PixelRenderer>,
     obs: Py<PyArray4<u8>>,
     /// Per env: 0 up to date, 1 stepped (push its frame), 2 started afresh (restack).
     pending: Vec<u8>,
 }
 
-/// Envs a worker renders at least at a time (a renderer is cloned per task).
+/// Envs one renderer draws, one after the other (blocks of them render side by side).
 const PIXEL_ENVS_PER_TASK: usize = 64;
 
 /// Per-env marks of [`Pixels::pending`].
@@ -97,26 +99,25 @@ impl NativeVecEnv {
         // array is private to this object and was created contiguous.
         let all = contiguous(unsafe { p.obs.bind(py).as_slice_mut() }, "observations")?;
         use rayon::prelude::*;
-        let len = p.renderer.len();
-        let (envs, renderer) = (&self.envs, &p.renderer);
-        let draw =
-            |r: &mut PixelRenderer, e: usize, obs: &mut [u8], mark: &mut u8| match std::mem::take(
-                mark,
-            ) {
-                FRESH => r.reset(envs.game(), &envs.state(e), obs),
-                STEPPED => r.push(envs.game(), &envs.state(e), obs),
-                _ => {}
-            };
-        // Envs side by side, a renderer per worker (each env's stack is its own: the result
-        // does not depend on the threads).
-        all.par_chunks_exact_mut(len)
-            .zip(p.pending.par_iter_mut())
+        let len = p.renderers[0].len();
+        let envs = &self.envs;
+        // Blocks of envs side by side, each with its own renderer (each env's stack is its
+        // own: the result does not depend on the threads).
+        let block = PIXEL_ENVS_PER_TASK;
+        all.par_chunks_mut(block * len)
+            .zip(p.pending.par_chunks_mut(block))
+            .zip(p.renderers.par_iter_mut())
             .enumerate()
-            .with_min_len(PIXEL_ENVS_PER_TASK)
-            .for_each_init(
-                || renderer.clone(),
-                |r, (e, (obs, mark))| draw(r, e, obs, mark),
-            );
+            .for_each(|(k, ((obs, marks), r))| {
+                for (i, (obs, mark)) in obs.chunks_exact_mut(len).zip(marks).enumerate() {
+                    let e = k * block + i;
+                    match std::mem::take(mark) {
+                        FRESH => r.reset(envs.game(), &envs.state(e), obs),
+                        STEPPED => r.push(envs.game(), &envs.state(e), obs),
+                        _ => {}
+                    }
+                }
+            });
         Ok(())
     }
 
@@ -150,7 +151,10 @@ impl NativeVecEnv {
         self.publish_pixels(py)?;
         // SAFETY: `py` holds the GIL for this whole call, which runs no Python code.
         let out = unsafe { self.out(py)? };
-        self.envs.observe(out.obs);
+        if self.pixels.is_none() {
+            // With pixels the state observations are not handed out: not made.
+            self.envs.observe(out.obs);
+        }
         self.publish_counters(py)?;
         out.rewards.copy_from_slice(self.envs.rewards());
         for (f, &t) in out.terminated.iter_mut().zip(self.envs.terminated()) {
@@ -179,7 +183,7 @@ impl NativeVecEnv {
                 let renderer = PixelRenderer::new(envs.game(), cfg).map_err(value_error)?;
                 let [k, h, w] = renderer.shape();
                 Some(Pixels {
-                    renderer,
+                    renderers: vec![renderer; n.div_ceil(PIXEL_ENVS_PER_TASK).max(1)],
                     obs: PyArray4::zeros(py, [n, k, h, w], false).unbind(),
                     pending: vec![FRESH; n],
                 })
@@ -269,9 +273,11 @@ impl NativeVecEnv {
     fn publish_obs(&mut self, py: Python<'_>) -> PyResult<()> {
         self.publish_pixels(py)?;
         self.publish_counters(py)?;
-        // SAFETY: `py` holds the GIL for this whole call, which runs no Python code.
-        let out = unsafe { self.out(py)? };
-        self.envs.observe(out.obs);
+        if self.pixels.is_none() {
+            // SAFETY: `py` holds the GIL for this whole call, which runs no Python code.
+            let out = unsafe { self.out(py)? };
+            self.envs.observe(out.obs);
+        }
         Ok(())
     }
 
