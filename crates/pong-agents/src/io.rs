@@ -91,6 +91,24 @@ pub(crate) fn safetensors_bytes(
     out
 }
 
+/// The bytes of a safetensors file of f32 tensors `(name, shape, little-endian bytes)` and
+/// `metadata` ([`safetensors_bytes`]).
+pub(crate) fn f32_safetensors_bytes(
+    data: &[(String, Vec<usize>, Vec<u8>)],
+    metadata: &std::collections::BTreeMap<String, String>,
+) -> Vec<u8> {
+    let mut tensors: Vec<Tensor<'_>> = data
+        .iter()
+        .map(|(name, shape, bytes)| Tensor {
+            name,
+            dtype: "F32",
+            shape: shape.clone(),
+            bytes,
+        })
+        .collect();
+    safetensors_bytes(&mut tensors, metadata)
+}
+
 /// The little-endian bytes of `values`, as safetensors stores f32 tensors.
 pub(crate) fn f32_bytes(values: &[f32]) -> Vec<u8> {
     values.iter().flat_map(|v| v.to_le_bytes()).collect()

@@ -233,6 +233,35 @@ impl Training<'_> {
     }
 }
 
+impl Variant {
+    /// Its fact line: `<name> F on <env>`, then AUC, threshold, precision, recall.
+    pub(crate) fn fact(&self) -> (String, String) {
+        let m = &self.m;
+        (
+            format!("{} F on {}", self.name, self.env),
+            format!(
+                "AUC {:.4}, threshold {:.4}, precision {:.3}, recall {:.3} ({} fail states; {:.0} s training)",
+                m.auc, m.threshold, m.precision, m.recall, m.test_positives, self.wall_s
+            ),
+        )
+    }
+}
+
+/// The test ROC curves of `variants`, thinned: `variant,env,threshold,fpr,tpr`.
+pub(crate) fn roc_csv(variants: &[Variant]) -> String {
+    let mut csv = String::from("variant,env,threshold,fpr,tpr\n");
+    for v in variants {
+        for p in thin(&v.m.test_roc) {
+            let _ = writeln!(
+                csv,
+                "{},{},{},{},{}",
+                v.name, v.env, p.threshold, p.fpr, p.tpr
+            );
+        }
+    }
+    csv
+}
+
 /// " — degenerate: failed" for a net whose threshold flags no fail state among the test
 /// states (recall 0, or precision 0): whatever its AUC, it prunes nothing that is a fail state.
 pub(crate) fn degenerate(m: &Measured) -> &'static str {
@@ -429,16 +458,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
             + (c.prune_modes.len() as u64) * c.prune_episodes * c.prune_budgets.len() as u64,
     );
     let variants = train_variants(c, io, &dvn_net)?;
-    let mut csv = String::from("variant,env,threshold,fpr,tpr\n");
-    for v in &variants {
-        for p in thin(&v.m.test_roc) {
-            writeln!(
-                csv,
-                "{},{},{},{},{}",
-                v.name, v.env, p.threshold, p.fpr, p.tpr
-            )?;
-        }
-    }
+    let csv = roc_csv(&variants);
     let mut facts = vec![(
         "states".into(),
         format!(
@@ -446,15 +466,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
             c.training.episodes, variants[0].m.validation_states, variants[0].m.test_states
         ),
     )];
-    for v in &variants {
-        facts.push((
-            format!("{} F on {}", v.name, v.env),
-            format!(
-                "AUC {:.4}, threshold {:.4}, precision {:.3}, recall {:.3} ({} fail states; {:.0} s training)",
-                v.m.auc, v.m.threshold, v.m.precision, v.m.recall, v.m.test_positives, v.wall_s
-            ),
-        ));
-    }
+    facts.extend(variants.iter().map(Variant::fact));
     let (search_facts, faithful) = search_with_pruning(c, io, &dvn_path, &variants)?;
     facts.extend(search_facts);
     let probed: Vec<(&str, &std::path::Path, f64)> = variants

@@ -11,7 +11,7 @@
 #![deny(clippy::unwrap_used, clippy::expect_used)]
 
 use super::Features;
-use crate::io::{safetensors_bytes, write_atomic, Tensor};
+use crate::io::{f32_safetensors_bytes, write_atomic};
 use crate::nn::{Mlp, MlpShape};
 use pong_env::{EnvConfig, Game};
 use safetensors::tensor::{Dtype, SafeTensors};
@@ -218,16 +218,7 @@ impl Checkpoint {
         meta.insert("obs_lo".into(), json(&self.obs_lo));
         meta.insert("obs_hi".into(), json(&self.obs_hi));
         meta.insert("hyperparameters".into(), self.hyperparameters.clone());
-        let mut tensors: Vec<Tensor<'_>> = data
-            .iter()
-            .map(|(name, shape, bytes)| Tensor {
-                name,
-                dtype: "F32",
-                shape: shape.clone(),
-                bytes,
-            })
-            .collect();
-        safetensors_bytes(&mut tensors, &meta)
+        f32_safetensors_bytes(&data, &meta)
     }
 
     /// Writes the checkpoint atomically (a temporary file, then a rename).

@@ -8,7 +8,7 @@
 #![deny(clippy::unwrap_used, clippy::expect_used)]
 
 use super::CheckpointError;
-use crate::io::{f32_bytes, safetensors_bytes, write_atomic, Tensor};
+use crate::io::{f32_bytes, f32_safetensors_bytes, write_atomic};
 use crate::nn::{Cnn, CnnShape};
 use safetensors::tensor::{Dtype, SafeTensors};
 use std::collections::BTreeMap;
@@ -48,16 +48,7 @@ pub fn cnn_bytes(net: &Cnn, extra: &BTreeMap<String, String>) -> Vec<u8> {
         "shape".into(),
         serde_json::to_string(net.shape()).unwrap_or_default(),
     );
-    let mut tensors: Vec<Tensor<'_>> = data
-        .iter()
-        .map(|(name, shape, bytes)| Tensor {
-            name,
-            dtype: "F32",
-            shape: shape.clone(),
-            bytes,
-        })
-        .collect();
-    safetensors_bytes(&mut tensors, &meta)
+    f32_safetensors_bytes(&data, &meta)
 }
 
 /// Writes the net atomically.

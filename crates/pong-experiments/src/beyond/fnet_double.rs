@@ -7,13 +7,12 @@
 use super::mastery::DOUBLE;
 use super::EVAL_SEED;
 use crate::experiment::{Io, ModelRef, Outcome, Scale};
-use crate::fnet::{degenerate, roc_chart, thin, Training, VariantConfig};
+use crate::fnet::{degenerate, roc_chart, roc_csv, Training, VariantConfig};
 use crate::prune_sweep::{self, PruneMode, Sweep};
 use pong_agents::{FnetConfig, ValueNet};
 use pong_env::Game;
 use pong_run::Models;
 use serde::{Deserialize, Serialize};
-use std::fmt::Write as _;
 
 /// Everything the experiment reads.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -80,16 +79,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         dvn: Some(&dvn),
     };
     let variants = training.train(io, "double", &env_cfg)?;
-    let mut csv = String::from("variant,env,threshold,fpr,tpr\n");
-    for v in &variants {
-        for p in thin(&v.m.test_roc) {
-            writeln!(
-                csv,
-                "{},{},{},{},{}",
-                v.name, v.env, p.threshold, p.fpr, p.tpr
-            )?;
-        }
-    }
+    let csv = roc_csv(&variants);
     let mut facts = vec![(
         "states".to_string(),
         format!(
@@ -102,24 +92,15 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         ),
     )];
     for v in &variants {
-        facts.push((
-            format!("{} F on double", v.name),
-            format!(
-                "AUC {:.4}, threshold {:.4}, precision {:.3}, recall {:.3} ({} fail states; {:.0} s training){}",
-                v.m.auc,
-                v.m.threshold,
-                v.m.precision,
-                v.m.recall,
-                v.m.test_positives,
-                v.wall_s,
-                degenerate(&v.m)
-            ),
-        ));
+        let (key, value) = v.fact();
+        facts.push((key, value + degenerate(&v.m)));
     }
     let improved = variants
         .iter()
         .find(|v| v.name == "improved")
-        .unwrap_or(&variants[0]);
+        .ok_or_else(|| {
+            anyhow::anyhow!("the sweep prunes with the `improved` F, and there is none")
+        })?;
     let game = Game::new(env_cfg)?;
     let models = Models::load(Some(&dvn_path), Some(&improved.path))?;
     let stem = "beyond.fnet-double-pruning";
