@@ -253,53 +253,39 @@ impl Cnn {
         self.maps[l][0] * k * k
     }
 
-    /// im2col: row `(ch, ky, kx)` of `cols` holds, for every output position, the input value
-    /// its window sees there.
-    fn im2col(&self, l: usize, inp: &[f32], cols: &mut [f32]) {
+    /// Visits every entry of convolution `l`'s column matrix with the input value it holds:
+    /// `f(column index, input index)`, row `(ch, ky, kx)`, column `(y, x)` (im2col's layout).
+    #[inline(always)]
+    fn windows(&self, l: usize, mut f: impl FnMut(usize, usize)) {
         let c = self.shape.convs[l];
         let [ci, hi, wi] = self.maps[l];
         let [_, ho, wo] = self.maps[l + 1];
         let (kk, s) = (c.kernel, c.stride);
-        let mut r = 0;
+        let mut j = 0;
         for ch in 0..ci {
-            let plane = &inp[ch * hi * wi..(ch + 1) * hi * wi];
             for ky in 0..kk {
                 for kx in 0..kk {
-                    let out = &mut cols[r * ho * wo..(r + 1) * ho * wo];
                     for y in 0..ho {
-                        let row = &plane[(y * s + ky) * wi + kx..];
-                        for (x, o) in out[y * wo..(y + 1) * wo].iter_mut().enumerate() {
-                            *o = row[x * s];
+                        let row = ch * hi * wi + (y * s + ky) * wi + kx;
+                        for x in 0..wo {
+                            f(j, row + x * s);
+                            j += 1;
                         }
                     }
-                    r += 1;
                 }
             }
         }
     }
 
+    /// im2col: row `(ch, ky, kx)` of `cols` holds, for every output position, the input value
+    /// its window sees there.
+    fn im2col(&self, l: usize, inp: &[f32], cols: &mut [f32]) {
+        self.windows(l, |j, i| cols[j] = inp[i]);
+    }
+
     /// col2im: adds the gradient of every column entry back onto the input value it came from.
     fn col2im(&self, l: usize, dcols: &[f32], dinp: &mut [f32]) {
-        let c = self.shape.convs[l];
-        let [ci, hi, wi] = self.maps[l];
-        let [_, ho, wo] = self.maps[l + 1];
-        let (kk, s) = (c.kernel, c.stride);
-        let mut r = 0;
-        for ch in 0..ci {
-            let plane = &mut dinp[ch * hi * wi..(ch + 1) * hi * wi];
-            for ky in 0..kk {
-                for kx in 0..kk {
-                    let col = &dcols[r * ho * wo..(r + 1) * ho * wo];
-                    for y in 0..ho {
-                        let base = (y * s + ky) * wi + kx;
-                        for (x, g) in col[y * wo..(y + 1) * wo].iter().enumerate() {
-                            plane[base + x * s] += g;
-                        }
-                    }
-                    r += 1;
-                }
-            }
-        }
+        self.windows(l, |j, i| dinp[i] += dcols[j]);
     }
 
     /// The outputs of `n` inputs `x` (`[n, channels, height, width]`) into `out`
