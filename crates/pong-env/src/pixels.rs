@@ -246,6 +246,27 @@ impl PixelRenderer {
         let last = obs.len() - f;
         self.frame(game, s, &mut obs[last..]);
     }
+
+    /// The stack of a lone state `s` into `obs`, for a value net that values states (a search's
+    /// leaves have no screen history): frame `K − 1 − j` shows the balls `j` frames back along
+    /// their present velocities (held inside the box), the rackets where they are. Over frames
+    /// without a bounce, hit or gust this is the stack the screen showed (docs/game.md §1.9).
+    pub fn state_stack(&mut self, game: &Game, s: &State, obs: &mut [u8]) {
+        let (f, k) = (self.frame_len(), self.cfg.stack);
+        let cfg = game.config();
+        let mut back = *s;
+        for j in 0..k {
+            for (b, now) in back.balls[..game.n_balls()]
+                .iter_mut()
+                .zip(&s.balls[..game.n_balls()])
+            {
+                b.x = (now.x - j as f64 * now.vx).clamp(0.0, cfg.width);
+                b.y = (now.y - j as f64 * now.vy).clamp(0.0, cfg.height);
+            }
+            let at = (k - 1 - j) * f;
+            self.frame(game, &back, &mut obs[at..at + f]);
+        }
+    }
 }
 
 #[cfg(test)]
@@ -352,6 +373,41 @@ mod tests {
             );
         }
         assert_ne!(frames[n - 1], frames[n - 2], "the ball moved");
+    }
+
+    #[test]
+    fn a_lone_states_stack_is_the_screens_while_the_ball_flies_straight() {
+        let game = Game::new(EnvConfig::small()).unwrap();
+        let mut r = PixelRenderer::new(&game, PixelConfig { scale: 4, stack: 4 }).unwrap();
+        let mut env = crate::Env::new(EnvConfig::small()).unwrap();
+        let mut seen = vec![0u8; r.len()];
+        let mut lone = vec![0u8; r.len()];
+        let s = *env.reset(11);
+        r.reset(&game, &s, &mut seen);
+        let (mut straight, mut checked) = (0, 0);
+        for _ in 0..60 {
+            let before = env.state.balls[0];
+            env.step(1);
+            r.push(&game, &env.state, &mut seen);
+            let b = env.state.balls[0];
+            // Equal only while the last frames were a straight flight at one velocity.
+            if (b.vx, b.vy) == (before.vx, before.vy) {
+                straight += 1;
+            } else {
+                straight = 0;
+            }
+            r.state_stack(&game, &env.state, &mut lone);
+            if straight >= 3 {
+                assert_eq!(lone, seen, "step {}", env.state.steps);
+                checked += 1;
+            }
+        }
+        assert!(checked > 30, "only {checked} straight stretches");
+        r.state_stack(&game, &env.state, &mut lone);
+        let f = r.frame_len();
+        let mut one = vec![0u8; f];
+        r.frame(&game, &env.state, &mut one);
+        assert_eq!(&lone[3 * f..], &one[..], "the newest frame is the state's");
     }
 
     #[test]
