@@ -2,7 +2,7 @@
 //! weights of the best evaluation kept beside the last.
 
 use super::state::{Array, StateError, TrainState};
-use crate::nn::Mlp;
+use crate::nn::{Mlp, Weights};
 use pong_env::State;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
@@ -38,15 +38,15 @@ pub struct EvalPoint {
 
 /// What a training run produced.
 #[derive(Clone, Debug)]
-pub struct TrainOutcome {
+pub struct TrainOutcome<N = Mlp> {
     /// One row per episode.
     pub metrics: Vec<EpisodeMetrics>,
     /// The periodic greedy evaluations.
     pub evals: Vec<EvalPoint>,
     /// Final weights.
-    pub last: Mlp,
+    pub last: N,
     /// Weights of the best greedy evaluation (ties: the later one).
-    pub best: Mlp,
+    pub best: N,
     /// Episodes trained when the best weights were taken.
     pub best_episode: u64,
     /// Mean hits of the best greedy evaluation.
@@ -64,11 +64,11 @@ pub struct TrainOutcome {
 /// The bookkeeping every trainer shares: per-episode metrics, periodic greedy evaluations, and
 /// the weights of the best evaluation (ties: the later one).
 #[derive(Clone, Debug)]
-pub(crate) struct RunLog {
+pub(crate) struct RunLog<N: Weights = Mlp> {
     start: Instant,
     pub(crate) metrics: Vec<EpisodeMetrics>,
     pub(crate) evals: Vec<EvalPoint>,
-    pub(crate) best: Mlp,
+    pub(crate) best: N,
     pub(crate) best_hits: f64,
     pub(crate) best_episode: u64,
     loss_sum: f64,
@@ -85,9 +85,9 @@ pub(crate) struct RunLog {
     episodes: u64,
 }
 
-impl RunLog {
+impl<N: Weights> RunLog<N> {
     /// A log for a run of `episodes` episodes of `net`, evaluated every `eval_every`.
-    pub(crate) fn new(net: &Mlp, episodes: u64, eval_every: u64) -> Self {
+    pub(crate) fn new(net: &N, episodes: u64, eval_every: u64) -> Self {
         RunLog {
             eval_every,
             episodes,
@@ -164,8 +164,8 @@ impl RunLog {
         ep: u64,
         s: &State,
         eps: f64,
-        net: &Mlp,
-        eval: impl Fn(&Mlp) -> f64,
+        net: &N,
+        eval: impl Fn(&N) -> f64,
     ) -> &EpisodeMetrics {
         self.push_episode(ep, s, eps);
         if (self.eval_every > 0 && (ep + 1).is_multiple_of(self.eval_every))
@@ -201,7 +201,7 @@ impl RunLog {
     }
 
     /// Records an evaluation of `net`, keeping it as the best if it is (ties: the later one).
-    pub(crate) fn push_eval(&mut self, point: EvalPoint, net: &Mlp) {
+    pub(crate) fn push_eval(&mut self, point: EvalPoint, net: &N) {
         if point.mean_hits >= self.best_hits {
             (self.best, self.best_hits, self.best_episode) =
                 (net.clone(), point.mean_hits, point.episode);
@@ -210,7 +210,7 @@ impl RunLog {
     }
 
     /// The outcome, with `last` as the final weights.
-    pub(crate) fn finish(self, last: Mlp) -> TrainOutcome {
+    pub(crate) fn finish(self, last: N) -> TrainOutcome<N> {
         TrainOutcome {
             wall_s: self.start.elapsed().as_secs_f64(),
             metrics: self.metrics,

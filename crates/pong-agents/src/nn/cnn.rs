@@ -199,6 +199,27 @@ impl Cnn {
         true
     }
 
+    /// Multiply-adds of one input's forward pass.
+    pub fn macs(&self) -> u64 {
+        let convs = self.shape.convs.iter().enumerate().map(|(l, c)| {
+            let [_, ho, wo] = self.maps[l + 1];
+            (c.out * ho * wo * self.col_rows(l)) as u64
+        });
+        let dense = self.dense.windows(2).map(|w| (w[0] * w[1]) as u64);
+        convs.chain(dense).sum()
+    }
+
+    /// Multiplies every output by `f` (the last layer's weights and biases; a linear output
+    /// only: a trainer's scaled rewards back in the game's units).
+    pub fn scale_output(&mut self, f: f32) {
+        let w = &self.dense[self.dense.len() - 2..];
+        let last = w[0] * w[1] + w[1];
+        let n = self.params.len();
+        for p in &mut self.params[n - last..] {
+            *p *= f;
+        }
+    }
+
     /// Inputs per sample, `channels · height · width`.
     pub fn input_len(&self) -> usize {
         let [c, h, w] = self.shape.input;
@@ -543,6 +564,64 @@ mod tests {
         (0..n * len)
             .map(|_| rng.random_range(0.0..1.0f32))
             .collect()
+    }
+
+    /// The first convolution of `net` on `x`, the plain way: every output position summed
+    /// from its bias over the window in `(channel, ky, kx)` order, then the ReLU.
+    fn plain_first_conv(net: &Cnn, x: &[f32]) -> Vec<f32> {
+        let c = net.shape.convs[0];
+        let [ci, hi, wi] = net.maps[0];
+        let [co, ho, wo] = net.maps[1];
+        let rows = ci * c.kernel * c.kernel;
+        let (wts, bias) = net.params.split_at(co * rows);
+        let mut out = vec![0.0f32; co * ho * wo];
+        for f in 0..co {
+            for y in 0..ho {
+                for xo in 0..wo {
+                    let mut a = bias[f];
+                    let mut j = 0;
+                    for ch in 0..ci {
+                        for ky in 0..c.kernel {
+                            for kx in 0..c.kernel {
+                                let at =
+                                    ch * hi * wi + (y * c.stride + ky) * wi + xo * c.stride + kx;
+                                a += wts[f * rows + j] * x[at];
+                                j += 1;
+                            }
+                        }
+                    }
+                    out[f * ho * wo + y * wo + xo] = a.max(0.0);
+                }
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn the_convolution_sums_bit_for_bit_as_the_plain_loop() {
+        // im2col and the row-by-row product keep each sum's order: window `(ch, ky, kx)`.
+        let shape = CnnShape {
+            input: [3, 15, 19],
+            convs: vec![ConvLayer {
+                out: 6,
+                kernel: 3,
+                stride: 2,
+            }],
+            hidden: vec![4],
+            output: 1,
+            out: Output::Linear,
+        };
+        let net = Cnn::new(shape, 5).unwrap();
+        let x = inputs(2, net.input_len(), 9);
+        let mut ws = net.workspace(2);
+        let mut y = [0.0; 2];
+        net.forward(&x, 2, &mut ws, &mut y);
+        let len = net.input_len();
+        let per = 6 * 7 * 9;
+        for b in 0..2 {
+            let want = plain_first_conv(&net, &x[b * len..(b + 1) * len]);
+            assert_eq!(&ws.acts[0][b * per..(b + 1) * per], &want[..], "input {b}");
+        }
     }
 
     #[test]

@@ -2,7 +2,7 @@
 //! `argmax_a r(s,a) + γ·V(T(s,a))`, with `V = 0` for a terminated `T(s,a)`.
 
 use super::{agent_seed, argmax, Agent, Ties, Work};
-use crate::value::ValueNet;
+use crate::value::{StateValues, ValueNet};
 use pong_env::{Game, State, MAX_ACTIONS};
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;
@@ -35,7 +35,7 @@ impl Greedy {
         &mut self,
         game: &Game,
         s: &State,
-        v: &mut ValueNet,
+        v: &mut impl StateValues,
         rng: &mut impl Rng,
     ) -> usize {
         let n = game.n_actions();
@@ -76,18 +76,18 @@ impl Greedy {
     }
 }
 
-/// The greedy one-step DVN player (thesis algorithm 7).
+/// The greedy one-step DVN player (thesis algorithm 7), on a net of features or of pixels.
 #[derive(Clone, Debug)]
-pub struct GreedyAgent {
-    v: ValueNet,
+pub struct GreedyAgent<V = ValueNet> {
+    v: V,
     rule: Greedy,
     rng: Pcg64Mcg,
     work: Work,
 }
 
-impl GreedyAgent {
+impl<V: StateValues> GreedyAgent<V> {
     /// A greedy player on value net `v`.
-    pub fn new(v: ValueNet, gamma: f32, ties: Ties) -> Self {
+    pub fn new(v: V, gamma: f32, ties: Ties) -> Self {
         GreedyAgent {
             v,
             rule: Greedy::new(gamma, ties),
@@ -97,7 +97,7 @@ impl GreedyAgent {
     }
 }
 
-impl Agent for GreedyAgent {
+impl<V: StateValues> Agent for GreedyAgent<V> {
     fn reset(&mut self, _game: &Game, seed: u64) {
         self.rng = Pcg64Mcg::seed_from_u64(agent_seed(seed));
         self.work = Work::default();

@@ -1,7 +1,7 @@
 //! The value of a search leaf: nothing, a value network, a cheap stand-in, or any value
 //! function of the user's ([`LeafValue`]: a network, a closure, a heuristic), batched.
 
-use crate::value::ValueNet;
+use crate::value::{PixelNet, ValueNet};
 use pong_env::{Game, State};
 use std::fmt;
 
@@ -46,6 +46,20 @@ where
     }
     fn box_clone(&self) -> Box<dyn LeafValue> {
         Box::new(self.clone())
+    }
+}
+
+/// A net over the state's picture as a leaf ([`Leaf::Custom`]): its forward pass dwarfs a
+/// dynamic call, and it is charged its cost like any net.
+impl LeafValue for PixelNet {
+    fn values(&mut self, game: &Game, states: &[State], out: &mut [f32]) {
+        PixelNet::values(self, game, states, out)
+    }
+    fn box_clone(&self) -> Box<dyn LeafValue> {
+        Box::new(self.clone())
+    }
+    fn cost(&self) -> u64 {
+        PixelNet::cost(self)
     }
 }
 

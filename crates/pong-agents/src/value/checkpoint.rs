@@ -408,7 +408,7 @@ impl Checkpoint {
 
 /// The discount in the metadata entry `key` (`gamma_unit`, `gamma_frame`), if there is one:
 /// a number in (0, 1], else an error naming the entry.
-fn discount(extra: &BTreeMap<String, String>, key: &str) -> Result<Option<f64>, String> {
+pub(super) fn discount(extra: &BTreeMap<String, String>, key: &str) -> Result<Option<f64>, String> {
     let Some(text) = extra.get(key) else {
         return Ok(None);
     };

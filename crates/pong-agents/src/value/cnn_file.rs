@@ -226,3 +226,45 @@ mod tests {
             .contains("format"));
     }
 }
+
+/// A CNN file's net and metadata, as loaded.
+#[derive(Clone, Debug)]
+pub struct CnnFile {
+    /// The net.
+    pub net: Cnn,
+    /// Its metadata (`format` and `shape` included).
+    pub meta: BTreeMap<String, String>,
+}
+
+impl CnnFile {
+    /// Reads `path` ([`load_cnn`]).
+    pub fn load(path: &Path) -> Result<Self, CheckpointError> {
+        let (net, meta) = load_cnn(path)?;
+        Ok(CnnFile { net, meta })
+    }
+
+    /// Whether the file at `path` says it is a CNN file (its header's `format`), without
+    /// reading its tensors; false for anything unreadable.
+    pub fn is_one(path: &Path) -> bool {
+        let Ok(mut f) = std::fs::File::open(path) else {
+            return false;
+        };
+        use std::io::Read;
+        let mut len = [0u8; 8];
+        if f.read_exact(&mut len).is_err() {
+            return false;
+        }
+        let n = u64::from_le_bytes(len);
+        if n > 1 << 24 {
+            return false;
+        }
+        let mut header = vec![0u8; n as usize];
+        if f.read_exact(&mut header).is_err() {
+            return false;
+        }
+        let Ok(v) = serde_json::from_slice::<serde_json::Value>(&header) else {
+            return false;
+        };
+        v.pointer("/__metadata__/format").and_then(|f| f.as_str()) == Some(CNN_FORMAT)
+    }
+}

@@ -1,15 +1,19 @@
 //! The value layer: a network bound to what it reads from a game state and how those inputs
 //! are scaled ([`ValueNet`]), the input [`Features`], and the safetensors [`Checkpoint`] that
-//! carries both.
+//! carries both; a convolutional net that reads a state's picture ([`PixelNet`]) and its file.
 
 mod checkpoint;
 mod cnn_file;
 mod features;
 pub mod general;
+mod pixel_net;
 
 pub use checkpoint::{Checkpoint, CheckpointError, CheckpointKind, FORMAT};
-pub use cnn_file::{cnn_bytes, cnn_from_bytes, load_cnn, save_cnn, CNN_FORMAT, MAX_CNN_PARAMS};
+pub use cnn_file::{
+    cnn_bytes, cnn_from_bytes, load_cnn, save_cnn, CnnFile, CNN_FORMAT, MAX_CNN_PARAMS,
+};
 pub use features::Features;
+pub use pixel_net::PixelNet;
 
 use crate::nn::{Mlp, Workspace};
 use pong_env::{Game, State, MAX_ACTIONS};
@@ -23,6 +27,33 @@ pub const FRAME_MACS: u64 = 200;
 /// Frames an evaluation costs besides its multiply-adds: reading and scaling the state's
 /// inputs and the call itself.
 pub const EVAL_FRAMES: u64 = 4;
+
+/// Values of game states, batched, and what valuing one costs a budget in frames: a value net
+/// of either kind ([`ValueNet`], [`PixelNet`]), for the players that value successors.
+pub trait StateValues: Clone + Send + Sync + std::fmt::Debug {
+    /// `V` of each state in `states` into `out`.
+    fn values(&mut self, game: &Game, states: &[State], out: &mut [f32]);
+    /// Frames one evaluation is charged.
+    fn cost(&self) -> u64;
+}
+
+impl StateValues for ValueNet {
+    fn values(&mut self, game: &Game, states: &[State], out: &mut [f32]) {
+        ValueNet::values(self, game, states, out)
+    }
+    fn cost(&self) -> u64 {
+        ValueNet::cost(self)
+    }
+}
+
+impl StateValues for PixelNet {
+    fn values(&mut self, game: &Game, states: &[State], out: &mut [f32]) {
+        PixelNet::values(self, game, states, out)
+    }
+    fn cost(&self) -> u64 {
+        PixelNet::cost(self)
+    }
+}
 
 /// A net with its input features and their min-max scaling; evaluates game states.
 #[derive(Clone, Debug)]
