@@ -22,6 +22,9 @@ pub enum TrainError {
     /// A saved training state is damaged or does not fit.
     #[error("training state: {0}")]
     State(#[from] super::StateError),
+    /// Pixel observations that do not fit the game, or a net that does not fit them.
+    #[error("{0}")]
+    Pixels(String),
 }
 
 /// Checks of hyperparameter values, each naming its field.

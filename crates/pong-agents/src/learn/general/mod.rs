@@ -34,6 +34,7 @@ mod validation;
 
 pub use config::{GeneralConfig, Inputs, MAX_TARGET_SAMPLES, WINDY_TARGET_SAMPLES};
 pub use source::{family_seed, Source};
+pub(crate) use targets::{action_value, samples_on};
 pub use validation::validation_hits;
 
 use super::nets::Nets;
@@ -48,7 +49,7 @@ use rand_pcg::Pcg64Mcg;
 pub const RECIPE: &str = "general";
 
 /// Rewards are multiplied by this inside the trainer; the saved net's output by its inverse.
-const REWARD_SCALE: f32 = 0.01;
+pub(crate) const REWARD_SCALE: f32 = 0.01;
 
 /// Most env frames a run may ask for.
 pub const MAX_FRAMES: u64 = 1 << 40;

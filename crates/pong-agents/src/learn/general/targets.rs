@@ -132,7 +132,7 @@ impl GeneralTrainer {
 
 /// Successors per action on `game` with `target_samples` asked: one on a game without wind or
 /// with the expected wind (0), else that many.
-fn samples_on(game: &Game, target_samples: u32) -> usize {
+pub(crate) fn samples_on(game: &Game, target_samples: u32) -> usize {
     if game.is_windy() {
         target_samples.max(1) as usize
     } else {
@@ -143,7 +143,7 @@ fn samples_on(game: &Game, target_samples: u32) -> usize {
 /// The target term of the action whose `k` successors start at `j`: `r + γ^k·v` of the one
 /// successor, or their mean.
 #[inline]
-fn action_value(r: &[f32], alive: &[f32], v: &[f32], j: usize, k: usize) -> f32 {
+pub(crate) fn action_value(r: &[f32], alive: &[f32], v: &[f32], j: usize, k: usize) -> f32 {
     if k == 1 {
         return r[j] + alive[j] * v[j];
     }
