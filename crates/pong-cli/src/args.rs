@@ -48,7 +48,14 @@ pub struct RenderArgs {
     /// Frames to draw.
     #[arg(long, default_value_t = 300)]
     pub frames: usize,
-    /// The GIF to write.
+    /// Override the env's hit cap.
+    #[arg(long)]
+    pub hit_cap: Option<u64>,
+    /// `pixels[:scale=S,stack=K]`: write the pixel observations the env hands out, a NumPy
+    /// `.npy` array of `(frames, K, H, W)` bytes, instead of a GIF (docs/game.md §1.9).
+    #[arg(long, value_name = "OBS")]
+    pub obs: Option<String>,
+    /// The GIF (or, with --obs pixels, the .npy file) to write.
     #[arg(long)]
     pub out: String,
 }
@@ -140,6 +147,11 @@ pub struct TrainArgs {
     /// Hyperparameters from a TOML file (fields of the run's config.toml), over the preset.
     #[arg(long)]
     pub config: Option<String>,
+    /// What the net sees: `vector` (the observation or features, the default) or
+    /// `pixels[:scale=S,stack=K]` (train dvn: a convolutional value net on the picture, with
+    /// the general recipe; docs/game.md §1.9, docs/algorithms.md §3.6).
+    #[arg(long, value_name = "OBS")]
+    pub obs: Option<String>,
     /// Use the model-based target max_a [r + γ V′(T(s,a))] instead of TD(0) (DVN).
     #[arg(long)]
     pub model_based: bool,
@@ -208,12 +220,17 @@ pub struct EvalArgs {
     /// Env: a preset (small, large, double, double-2ball, small-windy, double-windy, double-2ball-windy) or a .toml/.json config file.
     #[arg(long, default_value = "small")]
     pub env: String,
-    /// Value-network checkpoint (greedy, dqn, rollout-dvn, mcts-dvn).
+    /// Value-network checkpoint (greedy, dqn, rollout-dvn, mcts-dvn), or the CNN file of a
+    /// value net on pixels (`train dvn --obs pixels`).
     #[arg(long)]
     pub model: Option<String>,
     /// Fail-state network checkpoint (prune=true).
     #[arg(long)]
     pub fnet: Option<String>,
+    /// What the agents' value net sees, checked against `--model`: `vector` (a checkpoint) or
+    /// `pixels[:scale=S,stack=K]` (a CNN file trained on those pixels).
+    #[arg(long, value_name = "OBS")]
+    pub obs: Option<String>,
     /// Number of episodes.
     #[arg(long, default_value_t = 100)]
     pub episodes: u64,

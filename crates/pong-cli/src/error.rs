@@ -81,3 +81,16 @@ pub fn from_run(e: pong_run::Error) -> anyhow::Error {
 pub fn load_env(arg: &str) -> anyhow::Result<pong_env::EnvConfig> {
     pong_env::EnvConfig::from_arg(arg).map_err(|e| bad(format!("--env {arg}: {e}")))
 }
+
+/// Reads `--obs`: `vector` (or nothing) is `None`, `pixels[:scale=S,stack=K]` its settings.
+pub fn parse_obs(arg: Option<&str>) -> anyhow::Result<Option<pong_env::pixels::PixelConfig>> {
+    match arg {
+        None | Some("vector") => Ok(None),
+        Some(a) if a.starts_with("pixels") => pong_env::pixels::PixelConfig::parse(a)
+            .map(Some)
+            .map_err(|e| bad(format!("--obs {a}: {}", e.0))),
+        Some(a) => Err(bad(format!(
+            "--obs {a}: expected vector or pixels[:scale=S,stack=K]"
+        ))),
+    }
+}

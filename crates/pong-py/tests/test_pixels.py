@@ -113,3 +113,29 @@ def test_sb3_dqn_with_a_cnn_policy_steps_on_pixels():
     obs, _ = env.reset(seed=1)
     action, _ = model.predict(obs, deterministic=True)
     assert env.action_space.contains(int(action))
+
+
+@pytest.mark.parametrize("config", ["small", "double-windy"])
+def test_the_cli_renders_the_pixels_the_env_hands_out(tmp_path, pongsearch_bin, config):
+    import subprocess
+
+    obs_type, seed, frames = "pixels:scale=4,stack=3", 9, 400
+    out = tmp_path / "obs.npy"
+    subprocess.run(
+        [pongsearch_bin, "render", "--agent", "oracle", "--env", config, "--seed", str(seed),
+         "--frames", str(frames), "--hit-cap", "2", "--obs", obs_type, "--out", str(out)],
+        check=True, capture_output=True,
+    )
+    seen = np.load(out)
+    env = pongsearch.PongEnv(config, obs_type=obs_type, hit_cap=2)
+    agent = pongsearch.Agent("oracle", env=config)
+    assert seen.shape == (frames, *env.observation_space.shape) and seen.dtype == np.uint8
+    obs, _ = env.reset(seed=seed)
+    episode = 0
+    for k in range(frames):
+        assert (seen[k] == obs).all(), f"frame {k}"
+        obs, _, terminated, truncated, _ = env.step(agent.act(env))
+        if terminated or truncated:
+            episode += 1
+            obs, _ = env.reset(seed=seed + episode)
+    assert episode >= 1, "the frames cross an episode's end"

@@ -159,7 +159,7 @@ pub fn train(
 }
 
 /// Hits per episode in the order the episodes ended, with a moving average of 50.
-fn curve(title: &str, metrics: &[EpisodeMetrics]) -> Chart {
+pub(crate) fn curve(title: &str, metrics: &[EpisodeMetrics]) -> Chart {
     let xs: Vec<f64> = (1..=metrics.len()).map(|i| i as f64).collect();
     let hits: Vec<f64> = metrics.iter().map(|m| m.hits as f64).collect();
     let ma = moving_average(&hits, 50);

@@ -4,7 +4,7 @@ use crate::files::write_atomic;
 use crate::Error;
 use pong_agents::Agent;
 use pong_env::render::{Canvas, PALETTE};
-use pong_env::{Game, Noise};
+use pong_env::Game;
 use std::path::Path;
 
 /// Hundredths of a second a frame is shown: about 33 frames a second.
@@ -25,13 +25,8 @@ pub fn play_gif(
         let (w, h) = (canvas.width() as u16, canvas.height() as u16);
         let mut enc = gif::Encoder::new(&mut bytes, w, h, &PALETTE).map_err(draw)?;
         enc.set_repeat(gif::Repeat::Infinite).map_err(draw)?;
-        let mut episode = 0u64;
-        let mut s = game.reset(seed);
-        let mut noise = Noise::of_episode(seed);
-        agent.reset(game, seed);
-        agent.foresee(&noise);
-        for _ in 0..frames {
-            canvas.draw(game, &s, episode + 1);
+        crate::observe::play_frames(game, agent, seed, frames, &mut |s, episode| {
+            canvas.draw(game, s, episode + 1);
             let frame = gif::Frame {
                 width: w,
                 height: h,
@@ -39,16 +34,8 @@ pub fn play_gif(
                 delay: DELAY,
                 ..gif::Frame::default()
             };
-            enc.write_frame(&frame).map_err(draw)?;
-            let a = agent.act(game, &s);
-            if game.step_noisy(&mut s, a, &noise).done() {
-                episode += 1;
-                s = game.reset(seed + episode);
-                noise = Noise::of_episode(seed + episode);
-                agent.reset(game, seed + episode);
-                agent.foresee(&noise);
-            }
-        }
+            enc.write_frame(&frame).map_err(draw)
+        })?;
     }
     Ok(bytes)
 }

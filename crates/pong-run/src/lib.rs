@@ -16,6 +16,8 @@ pub mod interrupt;
 mod machine;
 mod metrics;
 mod models;
+pub mod observe;
+pub mod pixels;
 pub mod plot;
 pub mod resume;
 mod revision;

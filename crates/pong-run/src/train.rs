@@ -120,10 +120,10 @@ fn write_config<H: Serialize>(dir: &Path, cfg: &RunConfig<'_, H>) -> Result<(), 
     write_text(&dir.join("config.toml"), &text)
 }
 
-/// A DVN or DQN run on disk.
-pub struct TrainedRun {
+/// A DVN or DQN run on disk (its nets MLPs, or CNNs for a pixel run).
+pub struct TrainedRun<N = pong_agents::Mlp> {
     /// What the trainer produced.
-    pub outcome: TrainOutcome,
+    pub outcome: TrainOutcome<N>,
     /// `model.safetensors`: the best weights.
     pub model: PathBuf,
 }

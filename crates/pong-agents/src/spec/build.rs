@@ -11,7 +11,7 @@ use crate::policy::{
 };
 use crate::search::{Budget, GumbelAgent, GumbelConfig, Leaf, MctsAgent, MctsConfig, Pruner};
 use crate::search::{RolloutAgent, RolloutConfig, DEFAULT_HORIZON};
-use crate::value::{Checkpoint, CheckpointKind, Features, ValueNet};
+use crate::value::{Checkpoint, CheckpointKind, CnnFile, Features, PixelNet, ValueNet};
 use pong_env::{EnvConfig, Game};
 
 /// Makes fresh agents of one config (one per worker thread).
@@ -22,6 +22,8 @@ pub type AgentFactory = Box<dyn Fn() -> Box<dyn Agent> + Sync>;
 pub struct AgentInputs<'a> {
     /// The value or Q network (`--model`), with the path it came from.
     pub model: Option<(&'a str, &'a Checkpoint)>,
+    /// A value network that reads pixels (`--model` naming a CNN file), with its path.
+    pub pixels: Option<(&'a str, &'a CnnFile)>,
     /// The fail-state network (`--fnet`), with the path it came from.
     pub fnet: Option<(&'a str, &'a Checkpoint)>,
 }
@@ -83,18 +85,31 @@ impl AgentConfig {
         Ok(ValueNet::from_checkpoint(c))
     }
 
-    /// The leaf of a search agent: zero without a network, else the DVN of `--model`.
+    /// The pixel value net of `--model`, if it names one, checked against the game.
+    fn pixel_net(
+        &self,
+        game: &Game,
+        inputs: &AgentInputs<'_>,
+    ) -> Result<Option<PixelNet>, SpecError> {
+        let Some((path, f)) = inputs.pixels else {
+            return Ok(None);
+        };
+        PixelNet::from_file(path, f.net.clone(), f.meta.clone(), game)
+            .map(Some)
+            .map_err(|e| SpecError::Checkpoint(e.to_string()))
+    }
+
+    /// The leaf of a search agent: zero without a network, else the DVN of `--model` (a net
+    /// of features or of pixels).
     fn leaf(&self, game: &Game, inputs: &AgentInputs<'_>) -> Result<Leaf, SpecError> {
-        if self.uses_net() {
-            Ok(Leaf::Dvn(Box::new(self.net(
-                game,
-                inputs,
-                CheckpointKind::Dvn,
-                1,
-            )?)))
-        } else {
-            Ok(Leaf::Zero)
+        if !self.uses_net() {
+            return Ok(Leaf::Zero);
         }
+        if let Some(v) = self.pixel_net(game, inputs)? {
+            return Ok(Leaf::Custom(Box::new(v)));
+        }
+        let v = self.net(game, inputs, CheckpointKind::Dvn, 1)?;
+        Ok(Leaf::Dvn(Box::new(v)))
     }
 
     /// The pruner of `prune=true` or `prune=root` (which need `--fnet`) and whether it prunes
@@ -143,8 +158,16 @@ impl AgentConfig {
         inputs: &AgentInputs<'_>,
     ) -> Result<AgentFactory, SpecError> {
         self.validate()?;
+        let pixels = match self {
+            AgentConfig::Dqn(_) if inputs.pixels.is_some() => {
+                return Err(self.bad("reads a Q network; --model names a pixel value net"))
+            }
+            _ if self.uses_net() => self.pixel_net(game, inputs)?,
+            _ => None,
+        };
         let model_gamma = match self {
             AgentConfig::Dqn(_) => None,
+            _ if pixels.is_some() => pixels.as_ref().and_then(|p| p.gamma_for(game)),
             _ if self.uses_net() => inputs.model.and_then(|(_, c)| c.gamma_for(game)),
             _ => None,
         };
@@ -155,12 +178,14 @@ impl AgentConfig {
             AgentConfig::Clairvoyant => boxed(ClairvoyantAgent::default()),
             AgentConfig::Slack(d) => boxed(SlackAgent::new(d.ties)),
             AgentConfig::Greedy(g) => {
-                let v = self.net(game, inputs, CheckpointKind::Dvn, 1)?;
-                boxed(GreedyAgent::new(
-                    v,
-                    resolved_gamma(g.gamma, model_gamma),
-                    g.ties,
-                ))
+                let gamma = resolved_gamma(g.gamma, model_gamma);
+                match pixels {
+                    Some(v) => boxed(GreedyAgent::new(v, gamma, g.ties)),
+                    None => {
+                        let v = self.net(game, inputs, CheckpointKind::Dvn, 1)?;
+                        boxed(GreedyAgent::new(v, gamma, g.ties))
+                    }
+                }
             }
             AgentConfig::Dqn(d) => {
                 let q = self.net(game, inputs, CheckpointKind::Dqn, game.n_actions())?;

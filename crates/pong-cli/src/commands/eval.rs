@@ -1,7 +1,7 @@
 //! `pongsearch eval`: an agent over many episodes, in parallel, episode i seeded `S + i`.
 
 use crate::args::EvalArgs;
-use crate::error::{bad, from_run, load_env};
+use crate::error::{bad, from_run, load_env, parse_obs};
 use pong_agents::eval::{EpisodeResult, PerDecision};
 use pong_agents::{evaluate, AgentSpec};
 use pong_env::Game;
@@ -86,6 +86,7 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
         args.fnet.as_deref().map(Path::new),
     )
     .map_err(from_run)?;
+    check_obs(args.obs.as_deref(), args.model.as_deref(), &models)?;
     let inputs = models.inputs();
     let factories = specs
         .iter()
@@ -180,4 +181,29 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
         }
     }
     Ok(())
+}
+
+/// Refuses an `--obs` that is not what `--model` sees.
+fn check_obs(obs: Option<&str>, model: Option<&str>, models: &Models) -> anyhow::Result<()> {
+    let Some(text) = obs else { return Ok(()) };
+    let want = parse_obs(Some(text))?;
+    let path = model.unwrap_or("");
+    let seen = models
+        .pixels()
+        .map(|f| f.meta.get("pixels").cloned().unwrap_or_default());
+    match (want, seen) {
+        (Some(_), None) if model.is_none() => Err(bad(format!(
+            "--obs {text}: give --model, a value net on pixels (train dvn --obs pixels)"
+        ))),
+        (Some(_), None) => Err(bad(format!(
+            "--obs {text}: --model {path} is a net of vector inputs, not of pixels"
+        ))),
+        (Some(p), Some(theirs)) if theirs != p.to_string() => Err(bad(format!(
+            "--obs {text}: --model {path} was trained on {theirs}"
+        ))),
+        (None, Some(theirs)) => Err(bad(format!(
+            "--obs {text}: --model {path} is a value net on {theirs}"
+        ))),
+        _ => Ok(()),
+    }
 }

@@ -3,9 +3,10 @@
 //! (`--resume`, or the same command again).
 
 use crate::args::{NetKind, ProgressMode, Recipe, TrainArgs};
-use crate::error::{bad, from_run, load_env};
+use crate::error::{bad, from_run, load_env, parse_obs};
 use pong_agents::learn::fnet::ThresholdRule;
 use pong_agents::learn::general::{GeneralConfig, Source};
+use pong_agents::learn::pixels::{pixel_defaults, RECIPE as PIXEL_RECIPE};
 use pong_agents::learn::DqnConfig;
 use pong_agents::{
     AgentSpec, Checkpoint, CheckpointKind, DvnConfig, Features, FnetConfig, TrainOutcome, ValueNet,
@@ -34,7 +35,7 @@ struct TrainJson {
 
 impl TrainJson {
     /// The summary of a finished DVN or DQN run of `episodes` episodes.
-    fn of(run: &TrainedRun, episodes: u64) -> Self {
+    fn of<N>(run: &TrainedRun<N>, episodes: u64) -> Self {
         let o = &run.outcome;
         let tail = &o.metrics[o.metrics.len().saturating_sub(50)..];
         TrainJson {
@@ -186,7 +187,9 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
         (args.model_based, "--model-based"),
         (args.recipe.is_some(), "--recipe"),
     ];
-    let general = args.recipe == Some(Recipe::General);
+    // A pixel run is a general-recipe run: the same flags apply.
+    let pixels = parse_obs(args.obs.as_deref())?;
+    let general = args.recipe == Some(Recipe::General) || pixels.is_some();
     let general_only = [
         (args.frames.is_some(), "--frames"),
         (args.env_family.is_some(), "--env-family"),
@@ -276,7 +279,22 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
     };
     pong_run::interrupt::install()
         .map_err(|e| anyhow::anyhow!("installing signal handlers: {e}"))?;
+    if pixels.is_some() {
+        if args.kind != NetKind::Dvn {
+            return Err(bad(
+                "--obs pixels: only train dvn learns from pixels (with the general recipe)",
+            ));
+        }
+        if args.recipe == Some(Recipe::Thesis) || args.env_family.is_some() {
+            return Err(bad(
+                "--obs pixels trains one game with the general recipe (no --recipe thesis, no --env-family)",
+            ));
+        }
+    }
     match args.kind {
+        NetKind::Dvn if pixels.is_some() || base_recipe(&base) == Some(PIXEL_RECIPE) => {
+            train_pixels(&args, &base, pixels, &opts, &out)
+        }
         NetKind::Dvn if general || base_is_general(&base) => {
             train_general(&args, &base, &opts, &out)
         }
@@ -333,6 +351,11 @@ fn train_dvn(args: &TrainArgs, base: &Base, opts: &Options, out: &Path) -> anyho
     report_value_run(args, &summary, &run, out)
 }
 
+/// The recipe of the run being resumed, if it names one.
+fn base_recipe<'b>(base: &Base<'b>) -> Option<&'b str> {
+    base.saved?.settings.get("recipe")?.as_str()
+}
+
 /// Whether the run being resumed is a general-recipe run.
 fn base_is_general(base: &Base) -> bool {
     base.saved.is_some_and(|s| {
@@ -379,19 +402,7 @@ fn train_general(args: &TrainArgs, base: &Base, opts: &Options, out: &Path) -> a
             Source::Family(_) => "family".to_string(),
         },
     };
-    let quiet = args.json || args.progress != ProgressMode::Auto;
-    let bar = crate::progress::bar(cfg.frames, quiet, "dvn");
-    let shown = bar.clone();
-    let jsonl = args.progress == ProgressMode::Jsonl;
-    let mut on_progress = move |p: &Progress| {
-        if jsonl {
-            if let Ok(line) = serde_json::to_string(p) {
-                println!("{line}");
-            }
-        }
-        shown.set_message(format!("dvn episode {}, {} hits", p.episode, p.hits));
-        shown.set_position(p.env_frames);
-    };
+    let (bar, mut on_progress) = frames_progress(cfg.frames, args);
     let run = general::train(&name, &source, &cfg, out, opts, &mut on_progress);
     bar.finish_and_clear();
     let run = run.map_err(|e| interrupted(e, "dvn", out))?;
@@ -413,9 +424,81 @@ fn train_general(args: &TrainArgs, base: &Base, opts: &Options, out: &Path) -> a
     print_value_run(o, &j, last50, &best, out, args.json)
 }
 
+/// A progress reporter for a run counted in frames: a bar, or one JSON line an episode.
+fn frames_progress(
+    frames: u64,
+    args: &TrainArgs,
+) -> (indicatif::ProgressBar, impl FnMut(&Progress)) {
+    let quiet = args.json || args.progress != ProgressMode::Auto;
+    let bar = crate::progress::bar(frames, quiet, "dvn");
+    let shown = bar.clone();
+    let jsonl = args.progress == ProgressMode::Jsonl;
+    let on_progress = move |p: &Progress| {
+        if jsonl {
+            if let Ok(line) = serde_json::to_string(p) {
+                println!("{line}");
+            }
+        }
+        shown.set_message(format!("dvn episode {}, {} hits", p.episode, p.hits));
+        shown.set_position(p.env_frames);
+    };
+    (bar, on_progress)
+}
+
+/// `train dvn --obs pixels[:…]`: a value CNN on one game's pixels, general recipe.
+fn train_pixels(
+    args: &TrainArgs,
+    base: &Base,
+    pixels: Option<pong_env::pixels::PixelConfig>,
+    opts: &Options,
+    out: &Path,
+) -> anyhow::Result<()> {
+    let env = base.env(args.env.as_deref())?;
+    let pixels = match (pixels, base.get::<String>("pixels")?) {
+        (Some(p), _) => p,
+        (None, Some(saved)) => pong_env::pixels::PixelConfig::parse(&saved)
+            .map_err(|e| bad(format!("the checkpoint's pixels: {}", e.0)))?,
+        (None, None) => Default::default(),
+    };
+    let start = base
+        .get::<GeneralConfig>("config")?
+        .unwrap_or_else(|| pixel_defaults(&env));
+    let mut cfg = with_config_file(start, args.config.as_deref())?;
+    if let Some(f) = args.frames {
+        cfg.frames = f;
+    }
+    if let Some(s) = args.seed {
+        cfg.seed = s;
+    }
+    cfg.validate().map_err(bad)?;
+    // Checks the pixels on this game (and every setting) before anything is written.
+    pong_agents::learn::PixelTrainer::check(&env, &cfg, pixels).map_err(bad)?;
+    announce_resume(out, args.json)?;
+    let name = env_name(args.env.as_deref(), &env);
+    let (bar, mut on_progress) = frames_progress(cfg.frames, args);
+    let run = pong_run::pixels::train(&name, &env, &cfg, pixels, out, opts, &mut on_progress);
+    bar.finish_and_clear();
+    let run = run.map_err(|e| interrupted(e, "dvn", out))?;
+    let o = &run.outcome;
+    let j = TrainJson::of(&run, o.metrics.len() as u64);
+    let last50 = j.mean_hits_last50;
+    println!(
+        "trained dvn on pixels ({pixels}, general recipe) on {name} for {} frames, {} episodes (seed {}) in {:.1} s",
+        o.frames,
+        o.metrics.len(),
+        cfg.seed,
+        o.wall_s
+    );
+    let best = format!(
+        "best greedy validation   {:.2} hits (cap {}, {} episodes on validation seeds) after {} episodes",
+        o.best_hits, cfg.eval_hit_cap, cfg.eval_episodes, o.best_episode
+    );
+    print_value_run(o, &j, last50, &best, out, args.json)
+}
+
 /// The lines every DVN or DQN run ends with, and its JSON with `--json`.
-fn print_value_run(
-    o: &TrainOutcome,
+fn print_value_run<N>(
+    o: &TrainOutcome<N>,
     j: &TrainJson,
     last50: f64,
     best: &str,
