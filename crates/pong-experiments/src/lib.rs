@@ -39,7 +39,7 @@ pub use runner::{reproduce, selection, Options, Summary};
 use experiment::Exp;
 
 /// Every experiment, in the order they run (later ones read earlier checkpoints).
-pub fn all() -> [&'static dyn Experiment; 26] {
+pub fn all() -> [&'static dyn Experiment; 27] {
     [
         &FIG41,
         &FIG42,
@@ -66,6 +66,7 @@ pub fn all() -> [&'static dyn Experiment; 26] {
         &B_STOCHASTIC,
         &B_COORDINATION,
         &B_FNET_DOUBLE,
+        &B_PIXELS,
         &PLANNERS,
     ]
 }
@@ -303,6 +304,16 @@ static B_STOCHASTIC: Exp<beyond::stochastic::Config> = Exp {
     config: beyond::stochastic::config,
     pretrain: Some(beyond::stochastic::pretrain),
     run: beyond::stochastic::run,
+};
+static B_PIXELS: Exp<beyond::pixels::Config> = Exp {
+    id: "beyond.pixels",
+    title: "A value net on pixels (a CNN) against MLPs on the observation and on the general features",
+    thesis: "(ours) the thesis's further research (§5.1): a convolutional network on an image of the game",
+    needs: &[],
+    timed: true,
+    config: beyond::pixels::config,
+    pretrain: Some(beyond::pixels::pretrain),
+    run: beyond::pixels::run,
 };
 static B_COORDINATION: Exp<beyond::coordination::Config> = Exp {
     id: "beyond.coordination",

@@ -357,6 +357,7 @@ pub fn pretrain(c: &Config, io: &Io) -> anyhow::Result<()> {
                 source,
                 recipe: &g.recipe,
                 seed,
+                pixels: None,
             })
         })
         .collect();

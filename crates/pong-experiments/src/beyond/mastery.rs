@@ -178,6 +178,7 @@ fn train(c: &Config, io: &Io, files: &mut Vec<String>) -> anyhow::Result<[Vec<Tr
                 source,
                 recipe,
                 seed,
+                pixels: None,
             })
         })
         .collect();

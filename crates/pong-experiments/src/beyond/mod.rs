@@ -12,6 +12,7 @@ pub mod coordination;
 pub mod family;
 pub mod fnet_double;
 pub mod mastery;
+pub mod pixels;
 pub mod stochastic;
 pub mod targets;
 
@@ -19,6 +20,7 @@ use crate::experiment::Io;
 use pong_agents::learn::general::{GeneralConfig, Source};
 use pong_agents::learn::EvalPoint;
 use pong_agents::{evaluate, AgentConfig, EvalReport};
+use pong_env::pixels::PixelConfig;
 use pong_env::Game;
 use pong_run::plot::{Chart, Series};
 use pong_run::Models;
@@ -80,6 +82,9 @@ pub struct Job<'a> {
     pub recipe: &'a GeneralConfig,
     /// The training seed.
     pub seed: u64,
+    /// A value net on these pixels (docs/algorithms.md §3.6; one game) instead of the
+    /// recipe's MLP.
+    pub pixels: Option<PixelConfig>,
 }
 
 /// Trains every job, side by side (each run is seeded and independent, so its result does
@@ -111,15 +116,31 @@ pub fn train_all(io: &Io, jobs: &[Job], files: &mut Vec<String>) -> anyhow::Resu
                 bar.inc(now.saturating_sub(ticks));
                 ticks = ticks.max(now);
             };
-            let run = pong_run::general::train(j.name, j.source, &cfg, dir, &opts, on_progress)?;
+            let (kept, evals, wall_s, episodes) = match (j.pixels, j.source) {
+                (None, source) => {
+                    let r =
+                        pong_run::general::train(j.name, source, &cfg, dir, &opts, on_progress)?;
+                    let o = r.outcome;
+                    (r.model, o.evals, o.wall_s, o.metrics.len())
+                }
+                (Some(px), Source::Env(env)) => {
+                    let r =
+                        pong_run::pixels::train(j.name, env, &cfg, px, dir, &opts, on_progress)?;
+                    let o = r.outcome;
+                    (r.model, o.evals, o.wall_s, o.metrics.len())
+                }
+                (Some(_), Source::Family(_)) => {
+                    anyhow::bail!("{}: a net on pixels trains on one game", j.prefix)
+                }
+            };
             bar.inc((cfg.frames / 1000).saturating_sub(ticks));
             Ok(Trained {
                 seed: j.seed,
-                kept: run.model,
+                kept,
                 last: dir.join("last.safetensors"),
-                evals: run.outcome.evals,
-                wall_s: run.outcome.wall_s,
-                episodes: run.outcome.metrics.len(),
+                evals,
+                wall_s,
+                episodes,
             })
         })
         .collect::<anyhow::Result<Vec<_>>>()?;
@@ -150,6 +171,7 @@ pub fn train_seeds(
             source,
             recipe,
             seed,
+            pixels: None,
         })
         .collect();
     train_all(io, &jobs, files)

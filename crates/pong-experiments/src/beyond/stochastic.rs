@@ -160,6 +160,7 @@ fn train(c: &Config, io: &Io, files: &mut Vec<String>) -> anyhow::Result<Vec<Vec
                 source: &sources[g],
                 recipe: &c.recipe,
                 seed,
+                pixels: None,
             });
         }
     }
