@@ -18,7 +18,7 @@ use crate::resume::{self, Options, Progress};
 use crate::train::TrainedRun;
 use crate::Error;
 use pong_agents::learn::general::{self, GeneralConfig, GeneralTrainer, Source};
-use pong_agents::learn::{EpisodeMetrics, Trainer};
+use pong_agents::learn::{EpisodeMetrics, TrainOutcome, Trainer};
 use pong_agents::{Checkpoint, CheckpointKind, Features, Mlp};
 use pong_env::Game;
 use serde::Serialize;
@@ -129,17 +129,10 @@ pub fn train(
     }
     let outcome = trainer.finish();
     let model = dir.join("model.safetensors");
-    let best_frames = outcome
-        .evals
-        .iter()
-        .rev()
-        .find(|e| e.mean_hits == outcome.best_hits)
-        .map_or(outcome.frames, |e| e.frames);
+    let best_frames = best_frames(&outcome);
     checkpoint(&outcome.best, source, cfg, features, "best", best_frames)?.save(&model)?;
     checkpoint(&outcome.last, source, cfg, features, "last", outcome.frames)?
         .save(&dir.join("last.safetensors"))?;
-    write_text(&dir.join("metrics.csv"), &metrics_csv(&outcome.metrics))?;
-    write_text(&dir.join("evals.csv"), &evals_csv(&outcome.evals, true))?;
     let run_cfg = RunConfig {
         kind: "dvn",
         recipe: general::RECIPE,
@@ -148,14 +141,36 @@ pub fn train(
         source,
         hyperparameters: cfg,
     };
-    let text = toml::to_string(&run_cfg).map_err(|e| Error::Input(e.to_string()))?;
-    write_text(&dir.join("config.toml"), &text)?;
     let title = format!(
         "DVN, general recipe, on {name}: seed {}, {} frames, {:.0} s",
         cfg.seed, outcome.frames, outcome.wall_s
     );
-    write_chart(&dir.join("curve"), &curve(&title, &outcome.metrics))?;
+    write_run_files(dir, &outcome, &run_cfg, &title)?;
     Ok(TrainedRun { outcome, model })
+}
+
+/// The frames trained when the kept (best) validation ran: the last of the best score's.
+pub(crate) fn best_frames<N>(o: &TrainOutcome<N>) -> u64 {
+    o.evals
+        .iter()
+        .rev()
+        .find(|e| e.mean_hits == o.best_hits)
+        .map_or(o.frames, |e| e.frames)
+}
+
+/// The files of a finished run counted in frames besides its nets: `metrics.csv`,
+/// `evals.csv`, `config.toml` (`run_cfg`) and the curve titled `title`.
+pub(crate) fn write_run_files<N>(
+    dir: &Path,
+    outcome: &TrainOutcome<N>,
+    run_cfg: &impl Serialize,
+    title: &str,
+) -> Result<(), Error> {
+    write_text(&dir.join("metrics.csv"), &metrics_csv(&outcome.metrics))?;
+    write_text(&dir.join("evals.csv"), &evals_csv(&outcome.evals, true))?;
+    let text = toml::to_string(run_cfg).map_err(|e| Error::Input(e.to_string()))?;
+    write_text(&dir.join("config.toml"), &text)?;
+    write_chart(&dir.join("curve"), &curve(title, &outcome.metrics))
 }
 
 /// Hits per episode in the order the episodes ended, with a moving average of 50.

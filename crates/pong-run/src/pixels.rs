@@ -6,10 +6,7 @@
 //!   trained with (`gamma_unit` or `gamma_frame`), the env, the recipe and the frames;
 //! - `metrics.csv`, `evals.csv`, `curve.svg` / `curve.png`, `config.toml`, as a general run.
 
-use crate::files::write_text;
-use crate::general::curve;
-use crate::metrics::{evals_csv, metrics_csv};
-use crate::plot::write_chart;
+use crate::general::{best_frames, write_run_files};
 use crate::resume::{self, Options, Progress};
 use crate::train::TrainedRun;
 use crate::Error;
@@ -89,18 +86,10 @@ pub fn train(
     resume::drive(&mut trainer, &[], dir, opts, &mut |_| {}, on_progress)?;
     let outcome = trainer.finish();
     let model = dir.join("model.safetensors");
-    let best_frames = outcome
-        .evals
-        .iter()
-        .rev()
-        .find(|e| e.mean_hits == outcome.best_hits)
-        .map_or(outcome.frames, |e| e.frames);
-    let best = meta(env, cfg, pixels, "best", best_frames)?;
+    let best = meta(env, cfg, pixels, "best", best_frames(&outcome))?;
     save_cnn(&outcome.best, &best, &model)?;
     let last = meta(env, cfg, pixels, "last", outcome.frames)?;
     save_cnn(&outcome.last, &last, &dir.join("last.safetensors"))?;
-    write_text(&dir.join("metrics.csv"), &metrics_csv(&outcome.metrics))?;
-    write_text(&dir.join("evals.csv"), &evals_csv(&outcome.evals, true))?;
     let run_cfg = RunConfig {
         kind: "dvn",
         recipe: RECIPE,
@@ -109,12 +98,10 @@ pub fn train(
         env,
         hyperparameters: cfg,
     };
-    let text = toml::to_string(&run_cfg).map_err(|e| Error::Input(e.to_string()))?;
-    write_text(&dir.join("config.toml"), &text)?;
     let title = format!(
         "DVN on pixels ({pixels}), general recipe, on {name}: seed {}, {} frames, {:.0} s",
         cfg.seed, outcome.frames, outcome.wall_s
     );
-    write_chart(&dir.join("curve"), &curve(&title, &outcome.metrics))?;
+    write_run_files(dir, &outcome, &run_cfg, &title)?;
     Ok(TrainedRun { outcome, model })
 }

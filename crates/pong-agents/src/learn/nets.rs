@@ -3,7 +3,7 @@
 
 use super::run_log::RunLog;
 use super::state::{Array, StateError, TrainState};
-use crate::nn::{Adam, AdamConfig, Mlp, MlpShape, Output};
+use crate::nn::{Adam, AdamConfig, Mlp, MlpShape, Output, Weights};
 use crate::value::{Features, ValueNet};
 use pong_env::Game;
 
@@ -58,30 +58,12 @@ impl Nets {
 
     /// Saves the weights and the optimiser into `st`.
     pub fn save(&self, st: &mut TrainState) -> Result<(), StateError> {
-        let (m, v, t) = self.adam.moments();
-        st.put("adam.t", t)?;
-        st.put_array("online", Array::F32(self.online.net.params().to_vec()));
-        st.put_array("target", Array::F32(self.target.params().to_vec()));
-        st.put_array("adam.m", Array::F32(m.to_vec()));
-        st.put_array("adam.v", Array::F32(v.to_vec()));
-        Ok(())
+        save_weights(st, &self.online.net, &self.target, &self.adam)
     }
 
     /// Restores what [`Nets::save`] saved into nets of the same shape.
     pub fn restore(&mut self, st: &TrainState) -> Result<(), StateError> {
-        let n = self.online.net.params().len();
-        let ok = self.online.net.set_params(st.f32s("online", n)?)
-            && self.target.set_params(st.f32s("target", n)?)
-            && self.adam.restore(
-                st.f32s("adam.m", n)?,
-                st.f32s("adam.v", n)?,
-                st.get("adam.t")?,
-            );
-        if ok {
-            Ok(())
-        } else {
-            Err(StateError("weights of the wrong shape".into()))
-        }
+        restore_weights(st, &mut self.online.net, &mut self.target, &mut self.adam)
     }
 
     /// One gradient step with `grads` (of loss `loss`), recorded in `log`; every
@@ -93,5 +75,43 @@ impl Nets {
         if log.grad_steps.is_multiple_of(self.target_sync) {
             self.target.copy_params_from(&self.online.net);
         }
+    }
+}
+
+/// Saves an online net, its target copy and their optimiser into `st` (any kind of net).
+pub(crate) fn save_weights(
+    st: &mut TrainState,
+    online: &impl Weights,
+    target: &impl Weights,
+    adam: &Adam,
+) -> Result<(), StateError> {
+    let (m, v, t) = adam.moments();
+    st.put("adam.t", t)?;
+    st.put_array("online", Array::F32(online.params().to_vec()));
+    st.put_array("target", Array::F32(target.params().to_vec()));
+    st.put_array("adam.m", Array::F32(m.to_vec()));
+    st.put_array("adam.v", Array::F32(v.to_vec()));
+    Ok(())
+}
+
+/// Restores what [`save_weights`] saved into nets of the same shape.
+pub(crate) fn restore_weights(
+    st: &TrainState,
+    online: &mut impl Weights,
+    target: &mut impl Weights,
+    adam: &mut Adam,
+) -> Result<(), StateError> {
+    let n = online.params().len();
+    let ok = online.set_params(st.f32s("online", n)?)
+        && target.set_params(st.f32s("target", n)?)
+        && adam.restore(
+            st.f32s("adam.m", n)?,
+            st.f32s("adam.v", n)?,
+            st.get("adam.t")?,
+        );
+    if ok {
+        Ok(())
+    } else {
+        Err(StateError("weights of the wrong shape".into()))
     }
 }

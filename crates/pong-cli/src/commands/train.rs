@@ -406,12 +406,26 @@ fn train_general(args: &TrainArgs, base: &Base, opts: &Options, out: &Path) -> a
     let run = general::train(&name, &source, &cfg, out, opts, &mut on_progress);
     bar.finish_and_clear();
     let run = run.map_err(|e| interrupted(e, "dvn", out))?;
+    let what = format!(
+        "(general recipe) on {name} ({})",
+        general::describe(&source)
+    );
+    report_frames_run(&what, &run, &cfg, out, args.json)
+}
+
+/// The summary of a run counted in frames (general recipe, pixels): `what` it trained on.
+fn report_frames_run<N>(
+    what: &str,
+    run: &TrainedRun<N>,
+    cfg: &GeneralConfig,
+    out: &Path,
+    json: bool,
+) -> anyhow::Result<()> {
     let o = &run.outcome;
-    let j = TrainJson::of(&run, o.metrics.len() as u64);
+    let j = TrainJson::of(run, o.metrics.len() as u64);
     let last50 = j.mean_hits_last50;
     println!(
-        "trained dvn (general recipe) on {name} ({}) for {} frames, {} episodes (seed {}) in {:.1} s",
-        general::describe(&source),
+        "trained dvn {what} for {} frames, {} episodes (seed {}) in {:.1} s",
         o.frames,
         o.metrics.len(),
         cfg.seed,
@@ -421,7 +435,7 @@ fn train_general(args: &TrainArgs, base: &Base, opts: &Options, out: &Path) -> a
         "best greedy validation   {:.2} hits (cap {}, {} episodes on validation seeds) after {} episodes",
         o.best_hits, cfg.eval_hit_cap, cfg.eval_episodes, o.best_episode
     );
-    print_value_run(o, &j, last50, &best, out, args.json)
+    print_value_run(o, &j, last50, &best, out, json)
 }
 
 /// A progress reporter for a run counted in frames: a bar, or one JSON line an episode.
@@ -479,21 +493,8 @@ fn train_pixels(
     let run = pong_run::pixels::train(&name, &env, &cfg, pixels, out, opts, &mut on_progress);
     bar.finish_and_clear();
     let run = run.map_err(|e| interrupted(e, "dvn", out))?;
-    let o = &run.outcome;
-    let j = TrainJson::of(&run, o.metrics.len() as u64);
-    let last50 = j.mean_hits_last50;
-    println!(
-        "trained dvn on pixels ({pixels}, general recipe) on {name} for {} frames, {} episodes (seed {}) in {:.1} s",
-        o.frames,
-        o.metrics.len(),
-        cfg.seed,
-        o.wall_s
-    );
-    let best = format!(
-        "best greedy validation   {:.2} hits (cap {}, {} episodes on validation seeds) after {} episodes",
-        o.best_hits, cfg.eval_hit_cap, cfg.eval_episodes, o.best_episode
-    );
-    print_value_run(o, &j, last50, &best, out, args.json)
+    let what = format!("on pixels ({pixels}, general recipe) on {name}");
+    report_frames_run(&what, &run, &cfg, out, args.json)
 }
 
 /// The lines every DVN or DQN run ends with, and its JSON with `--json`.

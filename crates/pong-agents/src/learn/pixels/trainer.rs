@@ -3,7 +3,8 @@
 
 use super::{PixelTrainer, Slot, RECIPE};
 use crate::learn::general::GeneralConfig;
-use crate::learn::state::{get_states, put_states, Array};
+use crate::learn::nets::{restore_weights, save_weights};
+use crate::learn::state::{get_states, put_states};
 use crate::learn::trainer::state_header;
 use crate::learn::{rng_from_text, EpisodeMetrics, EvalPoint, RunLength, StateError};
 use crate::learn::{TrainError, TrainOutcome, TrainProgress, TrainState, Trainer};
@@ -52,17 +53,7 @@ impl Trainer for PixelTrainer {
             return Err(StateError("replay does not fit its capacity".into()).into());
         }
         t.replay = get_states(st, "replay.states", len)?;
-        let n = t.online.net.params().len();
-        let ok = t.online.net.set_params(st.f32s("online", n)?)
-            && t.target.set_params(st.f32s("target", n)?)
-            && t.adam.restore(
-                st.f32s("adam.m", n)?,
-                st.f32s("adam.v", n)?,
-                st.get("adam.t")?,
-            );
-        if !ok {
-            return Err(StateError("weights of the wrong shape".into()).into());
-        }
+        restore_weights(st, &mut t.online.net, &mut t.target, &mut t.adam)?;
         t.log.restore(st)?;
         Ok(t)
     }
@@ -90,12 +81,7 @@ impl Trainer for PixelTrainer {
         put_states(&mut st, "slot_states", &states);
         put_states(&mut st, "replay.states", &self.replay);
         st.put("replay.len", self.replay.len())?;
-        let (m, v, t) = self.adam.moments();
-        st.put("adam.t", t)?;
-        st.put_array("online", Array::F32(self.online.net.params().to_vec()));
-        st.put_array("target", Array::F32(self.target.params().to_vec()));
-        st.put_array("adam.m", Array::F32(m.to_vec()));
-        st.put_array("adam.v", Array::F32(v.to_vec()));
+        save_weights(&mut st, &self.online.net, &self.target, &self.adam)?;
         self.log.save(&mut st)?;
         Ok(st)
     }
