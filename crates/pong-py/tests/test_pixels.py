@@ -139,3 +139,30 @@ def test_the_cli_renders_the_pixels_the_env_hands_out(tmp_path, pongsearch_bin, 
             episode += 1
             obs, _ = env.reset(seed=seed + episode)
     assert episode >= 1, "the frames cross an episode's end"
+
+
+def test_a_pixel_net_from_the_cli_plays_in_python_and_loads_into_torch(tmp_path, pongsearch_bin):
+    import subprocess
+
+    cfg = tmp_path / "tiny.toml"
+    cfg.write_text("frames = 400\nenvs = 2\nbatch = 4\nreplay = 300\nwarmup = 100\n"
+                   "eval_every = 400\neval_episodes = 1\neval_hit_cap = 1\n")
+    out = tmp_path / "run"
+    subprocess.run(
+        [pongsearch_bin, "train", "dvn", "--obs", "pixels:scale=8,stack=2", "--config", str(cfg),
+         "--out", str(out), "--json"],
+        check=True, capture_output=True,
+    )
+    model = out / "model.safetensors"
+    env = pongsearch.PongEnv("small")
+    env.reset(seed=4)
+    for spec in ["greedy", "rollout-dvn:horizon=5,budget=4000frames"]:
+        agent = pongsearch.Agent(spec, model=model, env="small")
+        assert agent.act(env) in range(3)
+    with pytest.raises(ValueError, match="does not fit"):
+        pongsearch.Agent("greedy", model=model, env="large")
+    torch = pytest.importorskip("torch")
+    from pongsearch import torch_io
+
+    seq = torch_io.cnn_to_torch(model)
+    assert seq(torch.zeros(1, 2, 23, 47)).shape == (1, 1)
