@@ -1,5 +1,5 @@
 //! `cargo bench -p pong-agents`: the tiny MLP's hot paths on the thesis's 5→64→1 value net
-//! (the README's speed table): single-state forward, batched forward, backward, a whole training step.
+//! (docs/speed.md): single-state forward, batched forward, backward, a whole training step.
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use pong_agents::nn::{loss, Adam, AdamConfig, Mlp, MlpShape};
 use std::hint::black_box;

@@ -1,5 +1,5 @@
 //! `cargo bench -p pong-agents --bench search`: RR frames and MCTS iterations per second on
-//! one core from a mid-game `small` state (the README's speed table).
+//! one core from a mid-game `small` state (docs/speed.md).
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use pong_agents::ValueNet;
 use pong_agents::{Agent, Budget, MctsConfig, RolloutConfig};

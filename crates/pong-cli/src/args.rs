@@ -259,3 +259,32 @@ pub struct BenchArgs {
     #[arg(long)]
     pub json: bool,
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+
+    /// docs/commands.md names every command and every flag the parser takes, so that the
+    /// reference cannot fall behind the code.
+    #[test]
+    fn the_commands_reference_names_every_command_and_flag() {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/commands.md");
+        let doc = std::fs::read_to_string(path).unwrap();
+        let mut missing = Vec::new();
+        for sub in Cli::command().get_subcommands() {
+            let name = sub.get_name();
+            if !doc.contains(&format!("pongsearch {name}")) {
+                missing.push(name.to_string());
+            }
+            for arg in sub.get_arguments() {
+                if let Some(long) = arg.get_long() {
+                    if !doc.contains(&format!("--{long}")) {
+                        missing.push(format!("{name} --{long}"));
+                    }
+                }
+            }
+        }
+        assert!(missing.is_empty(), "not in docs/commands.md: {missing:?}");
+    }
+}

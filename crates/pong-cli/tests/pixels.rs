@@ -48,6 +48,14 @@ fn a_pixel_net_trains_and_plays_greedily_and_as_every_searchs_leaf() {
     ] {
         assert!(std::path::Path::new(&format!("{out}/{f}")).exists(), "{f}");
     }
+    // `--resume` alone finds the run's pixels in its checkpoint.
+    let again = pongsearch_json(&["train", "dvn", "--resume", "--out", &out]);
+    assert_eq!(again["frames"], 600);
+    let other = pongsearch(
+        &["train", "dvn", "--obs", "pixels:scale=8,stack=3", "--config", &cfg, "--out", &out],
+        "",
+    );
+    one_line_error(&other, "other settings");
     let toml = std::fs::read_to_string(format!("{out}/config.toml")).unwrap();
     assert!(toml.contains(&format!("pixels = \"{OBS}\"")), "{toml}");
     for agent in [

@@ -1,5 +1,5 @@
 //! `cargo bench -p pong-env`: env frames per second on `small` with random actions, for one
-//! env through the public step API and for the vector env (the README's speed table), and for
+//! env through the public step API and for the vector env (docs/speed.md), and for
 //! each other vector-env kernel's game shape (rackets × balls) with 1024 envs.
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use pong_env::bench::{random_actions, vec_steps, RandomPlay};

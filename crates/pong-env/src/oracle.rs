@@ -220,7 +220,7 @@ struct Node {
 
 /// A multiply-rotate hasher for the search's joint positions (bit patterns of f64s): the keys
 /// come from the game, not from an adversary, so SipHash's (the std default's) cost buys
-/// nothing here (the README's table of hand-written hot paths has the difference).
+/// nothing here (docs/speed.md's table of hand-written hot paths has the difference).
 #[derive(Default)]
 struct MixHasher(u64);
 

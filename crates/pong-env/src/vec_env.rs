@@ -5,7 +5,7 @@
 //! one fused loop (compiled for each number of rackets), other games one loop per phase. Rare
 //! work (resets, the miss penalty's division) is left to a scalar pass over the few envs that
 //! need it. On x86-64 the step is also compiled for AVX2 and AVX-512 and picked at run time;
-//! the default build stays portable (the README's speed table gives the frame rates of each).
+//! the default build stays portable (docs/speed.md gives the frame rates of each).
 //!
 //! Games with any physics option of docs/game.md §1.8 on (friction, air resistance, wind) are
 //! stepped env by env with [`Game::step_noisy`], each env holding its episode's [`Noise`].
@@ -28,8 +28,8 @@ use crate::{EnvConfig, MAX_RACKETS};
 ///
 /// The step loop stores to one array and then loads from the next. When arrays start at the
 /// same offset in their pages (as big allocations do), the CPU takes such a load for one that
-/// may depend on the store ("4K aliasing") and waits; staggering the arrays avoids that (the
-/// README's speed table gives what it is worth).
+/// may depend on the store ("4K aliasing") and waits; staggering the arrays avoids that (docs/speed.md
+/// gives what it is worth).
 #[derive(Debug)]
 struct Lanes<T> {
     buf: Vec<T>,

@@ -102,6 +102,7 @@ pub fn settings_of(st: &TrainState) -> Value {
         "env",
         "source",
         "recipe",
+        "pixels",
         "config",
         "search",
         "threshold",

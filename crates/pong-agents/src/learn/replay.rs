@@ -1,7 +1,7 @@
 //! A fixed-capacity ring buffer of transitions `(s, a, r, s', terminated)`, observations
 //! stored min-max scaled. One transition is one contiguous row `[obs(s), obs(s'), r,
 //! terminated, a]` of f32, so that sampling a transition touches one or two cache lines rather
-//! than five arrays' worth (the README's speed table compares the two). Optionally
+//! than five arrays' worth (docs/speed.md compares the two). Optionally
 //! keeps the full game state of `s` (for model-based targets).
 
 use super::state::{get_states, put_states, Array, StateError, TrainState};

@@ -14,7 +14,7 @@
 //! Forward passes of layers whose width is a multiple of 16 read a tiled mirror of the weights,
 //! `[n_out/T, n_in, T]` (T = 64, 32 or 16), so that a tile of T outputs stays in registers
 //! while every input is added in; the backward pass stays on the wide layout, which is faster
-//! there (the README's table of hand-written hot paths, `cargo bench -p pong-agents`). The
+//! there (docs/speed.md's table of hand-written hot paths, `cargo bench -p pong-agents`). The
 //! mirror is refreshed by every method that changes the parameters ([`Mlp::update`],
 //! [`Mlp::copy_params_from`], [`Mlp::set_layer`]).
 //!

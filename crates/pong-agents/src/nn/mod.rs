@@ -4,7 +4,7 @@
 //! Hand-written on purpose: for nets this small (the thesis's 5→64→1) the per-op dispatch of
 //! PyTorch, candle or burn dominates, so the core is ours — small, exact, allocation-free after
 //! construction, and checked against finite differences and an independent reference (see the
-//! tests). The README's speed table gives the measurements behind that choice.
+//! tests). docs/speed.md gives the measurements behind that choice.
 
 mod adam;
 mod cnn;

@@ -2,8 +2,8 @@
 //!
 //! Why not `rayon::join`: a DVN training step takes tens of microseconds, and between two steps
 //! rayon's idle worker goes to sleep on a futex, so every join pays a wake-up (on the
-//! 400-episode `small` DVN run that doubled the wall time, most of it system time; the README's
-//! speed table has the figures). The helper spins for a while (`SPIN`) and then parks, so it
+//! 400-episode `small` DVN run that doubled the wall time, most of it system time; docs/speed.md
+//! has the figures). The helper spins for a while (`SPIN`) and then parks, so it
 //! burns no CPU once training is over or paused.
 //!
 //! Soundness: the job is a pointer to a closure on the owner's stack. [`Pair::join`] takes
@@ -54,7 +54,7 @@ impl Pair {
     /// A pair, or `None` (then the caller runs both halves itself) when the machine offers a
     /// single core, or when called on a rayon worker thread: there the pool's other workers are
     /// meant to fill the cores (several seeds trained at once), and a spinning helper would
-    /// only steal their time slices (the README's speed table has the figures).
+    /// only steal their time slices (docs/speed.md has the figures).
     pub fn new() -> Option<Self> {
         let cores = std::thread::available_parallelism()
             .map(|n| n.get())

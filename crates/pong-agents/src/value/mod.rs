@@ -21,8 +21,8 @@ use pong_env::{Game, State, MAX_ACTIONS};
 /// Multiply-adds of a forward pass that cost as much as one simulated frame of the game, for
 /// charging a network evaluation to a search's budget ([`ValueNet::cost`]). Fixed, with
 /// [`EVAL_FRAMES`], so that frame budgets stay reproducible on any machine; `pongsearch bench`
-/// measures what an evaluation costs in frames on the machine at hand, and the README's speed
-/// table has the figures the two were fitted to.
+/// measures what an evaluation costs in frames on the machine at hand, and docs/speed.md
+/// has the figures the two were fitted to.
 pub const FRAME_MACS: u64 = 200;
 /// Frames an evaluation costs besides its multiply-adds: reading and scaling the state's
 /// inputs and the call itself.
