@@ -52,7 +52,16 @@ fn a_pixel_net_trains_and_plays_greedily_and_as_every_searchs_leaf() {
     let again = pongsearch_json(&["train", "dvn", "--resume", "--out", &out]);
     assert_eq!(again["frames"], 600);
     let other = pongsearch(
-        &["train", "dvn", "--obs", "pixels:scale=8,stack=3", "--config", &cfg, "--out", &out],
+        &[
+            "train",
+            "dvn",
+            "--obs",
+            "pixels:scale=8,stack=3",
+            "--config",
+            &cfg,
+            "--out",
+            &out,
+        ],
         "",
     );
     one_line_error(&other, "other settings");

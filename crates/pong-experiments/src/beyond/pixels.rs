@@ -65,7 +65,7 @@ pub struct Config {
 
 /// The config at `scale`, training seeds `seed, seed + 1, …`.
 pub fn config(scale: Scale, seed: u64) -> Config {
-    let frames = scale.pick(600, 15_000, 100_000);
+    let frames = scale.pick(600, 15_000, 150_000);
     let small = EnvConfig::small();
     let mut pixel = GeneralConfig {
         frames,
@@ -93,10 +93,12 @@ pub fn config(scale: Scale, seed: u64) -> Config {
             r.eval_hit_cap = 2;
         }
     }
-    // The smoke test's picture is small enough for its tiny budgets.
+    // Two frames a stack: a leaf then costs 4 306 frames instead of 6 566 with four, and the
+    // two scored alike on validation episodes (docs/algorithms.md §3.6). The smoke test's
+    // picture is small enough for its tiny budgets.
     let pixels = match scale {
         Scale::Smoke => PixelConfig { scale: 8, stack: 2 },
-        _ => PixelConfig::default(),
+        _ => PixelConfig { scale: 4, stack: 2 },
     };
     let mut games = vec![
         PixelGame {
@@ -134,7 +136,7 @@ pub fn config(scale: Scale, seed: u64) -> Config {
         },
     ];
     // A matched frame budget: above the pixel net's cheapest decision on double pong (nine
-    // root actions, each valued once at 6 566 frames an evaluation).
+    // root actions, each valued once at about 5 600 frames an evaluation).
     // The smoke test plays frame budgets only, so that two smoke runs give the same tables.
     let (clock, matched) = match scale {
         Scale::Smoke => (Some(20_000), 30_000),
@@ -329,7 +331,7 @@ pub fn run(c: &Config, io: &Io) -> anyhow::Result<Outcome> {
         extra_files: files,
         facts,
         notes: vec![format!(
-            "Ours. `cnn-pixels`: the convolutional value net of docs/algorithms.md §3.6 on {}; `mlp-observation`: the general recipe's MLP on the raw observation (min-max scaled); `mlp-general`: the general recipe as it is (its features read closed-form pieces of the exact model). Every learner trains {} env frames, seeds {:?}. Search budgets: 1 ms of real time (the network's cost included) and a frame budget in which every network evaluation is charged its cost in frames (the pixel net 6 566 frames on small's default pixels, an MLP a few dozen). Evaluation episodes {}+i, {} per cell. The targets were fixed in code before the runs (≥ {GREEDY_TARGET} greedy and ≥ {SEARCH_TARGET} with RR at 1 ms on small, ≤ {TRAIN_MINUTES} min of training).",
+            "Ours. `cnn-pixels`: the convolutional value net of docs/algorithms.md §3.6 on {}; `mlp-observation`: the general recipe's MLP on the raw observation (min-max scaled); `mlp-general`: the general recipe as it is (its features read closed-form pieces of the exact model). Every learner trains {} env frames, seeds {:?}. Search budgets: 1 ms of real time (the network's cost included) and a frame budget in which every network evaluation is charged its cost in frames, 4 + ⌈multiply-adds / 200⌉ (the pixel net 4 306 frames on small, an MLP a few dozen). Evaluation episodes {}+i, {} per cell. The targets were fixed in code before the runs (≥ {GREEDY_TARGET} greedy and ≥ {SEARCH_TARGET} with RR at 1 ms on small, ≤ {TRAIN_MINUTES} min of training).",
             c.learners[0].pixels.as_deref().unwrap_or("pixels"),
             c.learners[0].recipe.frames,
             c.seeds,

@@ -26,14 +26,14 @@ use rand_pcg::Pcg64Mcg;
 pub const RECIPE: &str = "general-pixels";
 
 /// The recipe's defaults on pixels: [`GeneralConfig::for_source`]'s, with a smaller budget
-/// and batch (a CNN forward pass costs about as much as a thousand MLP ones), validations
-/// every 10 000 frames of 10 episodes.
+/// and batch (a CNN forward pass costs about as much as a thousand MLP ones) and validations
+/// of 10 episodes every 20 000 frames: on `small` about 13 minutes on 2 cores.
 pub fn pixel_defaults(env: &EnvConfig) -> GeneralConfig {
     GeneralConfig {
-        frames: 100_000,
+        frames: 150_000,
         batch: 32,
         replay: 50_000,
-        eval_every: 10_000,
+        eval_every: 20_000,
         eval_episodes: 10,
         ..GeneralConfig::for_source(&super::general::Source::Env(env.clone()))
     }
