@@ -11,6 +11,9 @@ use pyo3::prelude::*;
 /// `j`-th episode is the Rust episode `s + e + j·STRIDE`.
 pub const STRIDE: u64 = 1 << 32;
 
+/// The most envs one vector env holds (`pongsearch.vector.MAX_NUM_ENVS`).
+const MAX_ENVS: usize = 1 << 20;
+
 /// The vector env core (`num_envs` games of one config) and the arrays it writes into.
 #[pyclass(module = "pongsearch._native")]
 pub struct NativeVecEnv {
@@ -174,6 +177,12 @@ impl NativeVecEnv {
     #[new]
     #[pyo3(signature = (config, seeds, pixels=None))]
     fn new(py: Python<'_>, config: &str, seeds: Vec<u64>, pixels: Option<&str>) -> PyResult<Self> {
+        if seeds.len() > MAX_ENVS {
+            return Err(PyValueError::new_err(format!(
+                "at most {MAX_ENVS} envs, got {}",
+                seeds.len()
+            )));
+        }
         let envs = VecEnv::with_seeds(env_config(config)?, &seeds, STRIDE).map_err(value_error)?;
         let (n, d) = (envs.len(), envs.game().obs_len());
         let pixels = match pixels {

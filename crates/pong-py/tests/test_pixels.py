@@ -161,6 +161,8 @@ def test_a_pixel_net_from_the_cli_plays_in_python_and_loads_into_torch(tmp_path,
         assert agent.act(env) in range(3)
     with pytest.raises(ValueError, match="does not fit"):
         pongsearch.Agent("greedy", model=model, env="large")
+    # Without an env the agent plays the one the net was trained on.
+    assert pongsearch.Agent("greedy", model=model).act(env) in range(3)
     torch = pytest.importorskip("torch")
     from pongsearch import torch_io
 

@@ -12,6 +12,33 @@ import numpy as np
 
 from . import _native
 from ._config import ConfigLike, config_text
+from ._nocopy import NoCopy
+
+# Search agents without a budget of their own think this many simulated frames a move: about
+# what the thesis's 10 ms of Python bought, and the same on every machine (a time budget is
+# not reproducible).
+DEFAULT_FRAMES = 5600
+_SEARCHES = ("rollout", "rollout-dvn", "mcts", "mcts-dvn", "gumbel", "gumbel-dvn")
+
+
+def _with_default_budget(spec: str) -> str:
+    """``spec`` with ``budget=5600frames`` if it names a search and gives no budget."""
+    name, _, opts = spec.strip().partition(":")
+    keys = [kv.split("=", 1)[0].strip() for kv in opts.split(",") if kv.strip()]
+    if name.strip() not in _SEARCHES or "budget" in keys:
+        return spec
+    return f"{name}:{opts + ',' if opts.strip() else ''}budget={DEFAULT_FRAMES}frames"
+
+
+def _model_env(model: str) -> str:
+    """The env a checkpoint or a pixel net's CNN file was trained on, as JSON."""
+    try:
+        meta = _native.cnn_info(model)
+    except ValueError:
+        return json.dumps(json.loads(_native.checkpoint_info(model))["env"])
+    if "env" not in meta:
+        raise ValueError(f"{model}: the CNN file names no env; pass env=…")
+    return meta["env"]
 
 
 def _env_config(env: Any, model: Optional[str]) -> str:
@@ -19,21 +46,25 @@ def _env_config(env: Any, model: Optional[str]) -> str:
     if env is None:
         if model is None:
             return "small"
-        info = json.loads(_native.checkpoint_info(model))
-        return json.dumps(info["env"])
+        return _model_env(model)
     inner = getattr(env, "unwrapped", env)
     if hasattr(inner, "_core") and hasattr(inner, "config"):
         return json.dumps(inner.config)
     return config_text(env)
 
 
-class Agent:
+class Agent(NoCopy):
     """An agent of an AGENT string, e.g. ``Agent("mcts-dvn:budget=60iters", model="model.safetensors")``.
 
     ``env`` is the game it plays: a preset name, a config dict, a ``PongEnv`` (or a wrapper of
     one), or ``None`` for the model's own env (``small`` without a model). ``model`` is a value
-    or Q network checkpoint, ``fnet`` a fail-state network (for ``prune=…``).
+    or Q network checkpoint (or the CNN file of a pixel value net), ``fnet`` a fail-state
+    network (for ``prune=…``). A search without ``budget=…`` thinks ``DEFAULT_FRAMES``
+    simulated frames a move (network evaluations charged), so that its play is reproducible;
+    give ``budget=10ms`` for the command line's real-time default.
     """
+
+    _remake = "make another with Agent(spec, model=…, env=…)"
 
     def __init__(
         self,
@@ -46,7 +77,7 @@ class Agent:
         model = None if model is None else os.fspath(model)
         fnet = None if fnet is None else os.fspath(fnet)
         self._config = _env_config(env, model)
-        self._core = _native.NativeAgent(spec, self._config, model, fnet)
+        self._core = _native.NativeAgent(_with_default_budget(spec), self._config, model, fnet)
         self._core.reset(int(seed))
 
     @property
@@ -78,6 +109,11 @@ class Agent:
         """The joint action for an observation (a numpy array), an exact state (a dict, as
         ``PongEnv.state`` gives it) or a ``PongEnv`` (its exact state)."""
         x = obs_or_state
+        if hasattr(x, "num_envs"):
+            raise TypeError(
+                "Agent.act takes one env's observation, state or PongEnv, not a vector env: "
+                "call it on each row of the vector env's observations"
+            )
         inner = getattr(x, "unwrapped", None)
         if inner is not None and hasattr(inner, "_core") and hasattr(inner, "state"):
             return self._core.act_state_json(json.dumps(inner.state))
@@ -86,4 +122,6 @@ class Agent:
         obs = np.ascontiguousarray(x, dtype=np.float32)
         if obs.ndim != 1:
             raise ValueError(f"an observation is one row of values, got shape {obs.shape}")
+        if not np.isfinite(obs).all():
+            raise ValueError("the observation has NaN or infinite values")
         return self._core.act_obs(obs)

@@ -66,14 +66,17 @@ from gymnasium import spaces
 
 from . import _native
 from ._config import ConfigLike, config_text
+from ._nocopy import NoCopy
 
 
 # "human" is offered where pygame is installed (it draws the window).
 _RENDER_MODES = ["rgb_array"] + (["human"] if importlib.util.find_spec("pygame") else [])
 
 
-class PongEnv(gym.Env):
+class PongEnv(NoCopy, gym.Env):
     """One game of the pongsearch family (see the module docs)."""
+
+    _remake = "make another with PongEnv(config, …) or gymnasium.make, and reset it with the same seed"
 
     metadata = {"render_modes": _RENDER_MODES, "render_fps": 30}
 

@@ -43,11 +43,33 @@ from gymnasium.vector.utils import batch_space
 
 from . import _native
 from ._config import ConfigLike, config_text
+from ._nocopy import NoCopy
 from .envs import PongEnv, _pixel_spec, _seed
 
 
-class PongVecEnv(VectorEnv):
+# The most envs one vector env holds.
+MAX_NUM_ENVS = 1 << 20
+# Bytes an env's game, flags and counters take in Rust beside its observation (generously).
+_ENV_BYTES = 512
+
+
+def _check_memory(num_envs: int, space: Any) -> None:
+    """Raises ``MemoryError`` if the vector env's arrays cannot be allocated, before Rust tries
+    (a failed allocation there would abort the interpreter)."""
+    need = num_envs * (_ENV_BYTES + 2 * int(np.prod(space.shape)) * space.dtype.itemsize)
+    try:
+        probe = np.empty(need, dtype=np.uint8)
+    except MemoryError:
+        raise MemoryError(
+            f"{num_envs} envs need about {need / 1e9:.1f} GB, which cannot be allocated"
+        ) from None
+    del probe
+
+
+class PongVecEnv(NoCopy, VectorEnv):
     """``num_envs`` games of one config (see the module docs)."""
+
+    _remake = "make another with PongVecEnv(num_envs, config, …) or gymnasium.make_vec"
 
     metadata = {"render_modes": ["rgb_array"], "autoreset_mode": AutoresetMode.NEXT_STEP}
 
@@ -61,11 +83,13 @@ class PongVecEnv(VectorEnv):
         obs_type: str = "state",
         **overrides: Any,
     ):
-        if not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
-            raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
+        if not isinstance(num_envs, (int, np.integer)) or not 1 <= num_envs <= MAX_NUM_ENVS:
+            raise ValueError(f"num_envs must be an integer from 1 to {MAX_NUM_ENVS}, got {num_envs!r}")
         self.num_envs = int(num_envs)
         self._config = config_text(config, overrides)
         self.obs_type = obs_type
+        probe = PongEnv(self._config, obs_type=obs_type)
+        _check_memory(self.num_envs, probe.observation_space)
         self._core = _native.NativeVecEnv(self._config, list(range(self.num_envs)), _pixel_spec(obs_type))
         self.autoreset_mode = (
             autoreset_mode if isinstance(autoreset_mode, AutoresetMode) else AutoresetMode(autoreset_mode)
@@ -77,7 +101,6 @@ class PongVecEnv(VectorEnv):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode {render_mode!r}: expected 'rgb_array' or None")
         self.render_mode = render_mode
-        probe = PongEnv(self._config, obs_type=obs_type)
         self.config = probe.config
         self.single_observation_space = probe.observation_space
         self.single_action_space = probe.action_space
