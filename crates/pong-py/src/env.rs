@@ -24,6 +24,8 @@ pub struct NativeEnv {
     obs: Vec<f32>,
     /// Pixel observations (docs/game.md §1.9), when asked for: the renderer and the stack.
     pixels: Option<(PixelRenderer, Vec<u8>)>,
+    /// Episodes started by `reset`: the render's episode counter.
+    episodes: u64,
 }
 
 impl NativeEnv {
@@ -58,6 +60,7 @@ impl NativeEnv {
             canvas: None,
             obs,
             pixels: None,
+            episodes: 0,
         })
     }
 
@@ -131,6 +134,7 @@ impl NativeEnv {
     fn reset<'py>(&mut self, py: Python<'py>, seed: u64) -> Bound<'py, PyArray1<f32>> {
         self.state = self.game.reset(seed);
         self.noise = Noise::of_episode(seed);
+        self.episodes += 1;
         self.render_pixels(true);
         self.obs_array(py)
     }
@@ -175,7 +179,7 @@ impl NativeEnv {
     /// The current state drawn as `pongsearch render` draws it, `(height, width, 3)` RGB.
     fn render<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<u8>>> {
         let canvas = self.canvas.get_or_insert_with(|| Canvas::new(&self.game));
-        canvas.draw(&self.game, &self.state, 1);
+        canvas.draw(&self.game, &self.state, self.episodes.max(1));
         let (h, w) = (canvas.height(), canvas.width());
         let mut rgb = vec![0u8; h * w * 3];
         canvas.rgb(&mut rgb);

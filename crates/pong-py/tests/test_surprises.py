@@ -96,3 +96,15 @@ def test_num_envs_is_bounded_and_a_failed_allocation_is_a_memory_error():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr
     assert out.stdout.startswith("MemoryError"), out.stdout + out.stderr
+
+
+def test_the_renders_episode_counter_counts_episodes():
+    env = pongsearch.PongEnv("small", render_mode="rgb_array")
+    env.reset(seed=5)
+    first = env.render()
+    env.reset(seed=5)
+    second = env.render()
+    # The same state, drawn with episode 2 instead of 1: only the counters differ.
+    assert first.shape == second.shape and (first != second).any()
+    differs = np.argwhere((first != second).any(axis=2))
+    assert differs[:, 0].max() < 20, "only the counters' rows change"
