@@ -1,6 +1,8 @@
 """Checkpoints between Rust and PyTorch: a Rust checkpoint in a torch Sequential gives the
 Rust values on 1 000 states, and a Sequential written from torch loads back into Rust."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -8,6 +10,8 @@ torch = pytest.importorskip("torch")
 
 import pongsearch  # noqa: E402
 from pongsearch import torch_io  # noqa: E402
+
+REPO = Path(__file__).resolve().parents[3]
 
 
 def _states(env_name, n, seed=0):
@@ -38,6 +42,19 @@ def test_a_rust_checkpoint_in_torch_gives_the_rust_values(rust_dvn):
     want = pongsearch.values(rust_dvn, obs)
     assert got.shape == want.shape == (1000, 1)
     np.testing.assert_allclose(got, want, rtol=0, atol=1e-6)
+
+
+def test_a_trained_checkpoint_in_torch_agrees_to_float32_rounding():
+    # A net trained to values near 100 (the full run's thesis DVN): torch sums in another order,
+    # so the two agree to a few float32 ulps of the largest value, not to 1e-6 absolute.
+    path = str(REPO / "docs/full/models/dvn-best.safetensors")
+    obs = _states("small", 1000)
+    with torch.no_grad():
+        got = torch_io.to_torch(path)(torch.from_numpy(obs)).numpy()
+    want = pongsearch.values(path, obs)
+    scale = np.abs(want).max()
+    assert scale > 50
+    np.testing.assert_allclose(got, want, rtol=0, atol=2e-6 * scale)
 
 
 def test_a_torch_sequential_loads_back_into_rust(tmp_path):
