@@ -10,25 +10,25 @@ use pyo3::prelude::*;
 use std::path::Path;
 use std::sync::Mutex;
 
-/// An agent (`spec`: an AGENT string) on `config`, with the checkpoints it needs.
-#[pyclass(module = "pongsearch._native")]
+/// An agent (`spec`: an AGENT string) on `config`, with the checkpoints it needs. Frozen: a
+/// Python agent used from several threads takes turns at the lock (one decision at a time)
+/// instead of failing to borrow.
+#[pyclass(module = "pongsearch._native", frozen)]
 pub struct NativeAgent {
     game: Game,
-    /// Behind a lock because Python objects may be shared between threads.
     agent: Mutex<Box<dyn Agent>>,
     spec: String,
 }
 
 impl NativeAgent {
-    fn agent_mut(&mut self) -> &mut Box<dyn Agent> {
-        self.agent.get_mut().unwrap_or_else(|p| p.into_inner())
+    /// The agent, for one call (a panic in another thread's search leaves it usable).
+    fn agent(&self) -> std::sync::MutexGuard<'_, Box<dyn Agent>> {
+        self.agent.lock().unwrap_or_else(|p| p.into_inner())
     }
 
-    /// The agent's action in `s`, the GIL released while it searches.
-    fn act(&mut self, py: Python<'_>, s: &State) -> usize {
-        let game = &self.game;
-        let agent = self.agent.get_mut().unwrap_or_else(|p| p.into_inner());
-        py.detach(|| agent.act(game, s))
+    /// The agent's action in `s`, the GIL released while it waits for the agent and searches.
+    fn act(&self, py: Python<'_>, s: &State) -> usize {
+        py.detach(|| self.agent().act(&self.game, s))
     }
 
     /// The state an observation describes (counters 0: search ignores them).
@@ -86,14 +86,12 @@ impl NativeAgent {
     }
 
     /// Starts an episode: the agent's own randomness reseeded from `seed`.
-    fn reset(&mut self, seed: u64) {
-        let game = &self.game;
-        let agent = self.agent.get_mut().unwrap_or_else(|p| p.into_inner());
-        agent.reset(game, seed);
+    fn reset(&self, py: Python<'_>, seed: u64) {
+        py.detach(|| self.agent().reset(&self.game, seed));
     }
 
     /// The joint action in the state an observation describes.
-    fn act_obs(&mut self, py: Python<'_>, obs: PyReadonlyArray1<'_, f32>) -> PyResult<usize> {
+    fn act_obs(&self, py: Python<'_>, obs: PyReadonlyArray1<'_, f32>) -> PyResult<usize> {
         let s = match obs.as_slice() {
             Ok(v) => self.state_of(v)?,
             Err(_) => self.state_of(&obs.as_array().to_vec())?,
@@ -102,28 +100,28 @@ impl NativeAgent {
     }
 
     /// The joint action in a state given as JSON (as `PongEnv.state` gives it).
-    fn act_state_json(&mut self, py: Python<'_>, text: &str) -> PyResult<usize> {
+    fn act_state_json(&self, py: Python<'_>, text: &str) -> PyResult<usize> {
         let s = pong_env::simulate::state_from_json(&self.game, text).map_err(value_error)?;
         Ok(self.act(py, &s))
     }
 
     /// Frames its search simulated since the last reset.
     #[getter]
-    fn sim_frames(&mut self) -> u64 {
-        self.agent_mut().sim_frames()
+    fn sim_frames(&self, py: Python<'_>) -> u64 {
+        py.detach(|| self.agent().sim_frames())
     }
 
     /// States its networks evaluated since the last reset.
     #[getter]
-    fn net_evals(&mut self) -> u64 {
-        self.agent_mut().work().net_evals
+    fn net_evals(&self, py: Python<'_>) -> u64 {
+        py.detach(|| self.agent().work().net_evals)
     }
 
     /// Its decisions' work since the last reset, in frames: simulated frames plus every network
     /// evaluation at its cost in frames (what frame budgets are spent by).
     #[getter]
-    fn work(&mut self) -> u64 {
-        self.agent_mut().work().cost
+    fn work(&self, py: Python<'_>) -> u64 {
+        py.detach(|| self.agent().work().cost)
     }
 
     /// Observation length it expects.

@@ -108,3 +108,26 @@ def test_the_renders_episode_counter_counts_episodes():
     assert first.shape == second.shape and (first != second).any()
     differs = np.argwhere((first != second).any(axis=2))
     assert differs[:, 0].max() < 20, "only the counters' rows change"
+
+
+def test_one_agent_used_from_two_threads_takes_turns():
+    import threading
+
+    agent = pongsearch.Agent("rollout:budget=3000frames")
+    obs, _ = pongsearch.PongEnv("small").reset(seed=0)
+    errors, moves = [], []
+
+    def play():
+        try:
+            for _ in range(60):
+                moves.append(agent.act(obs))
+        except Exception as e:  # noqa: BLE001 - the test reports any
+            errors.append(e)
+
+    threads = [threading.Thread(target=play) for _ in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert not errors, errors
+    assert len(moves) == 120 and set(moves) <= {0, 1, 2}
