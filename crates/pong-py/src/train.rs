@@ -3,6 +3,7 @@
 use crate::{env_config, value_error};
 use pong_agents::{AgentSpec, DvnConfig};
 use pong_run::resume::Options;
+use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use std::path::Path;
 
@@ -36,7 +37,37 @@ pub fn train_dvn(
         ..Options::default()
     };
     let dir = Path::new(out).to_path_buf();
-    py.detach(|| pong_run::train::dvn(env_name, &env, &cfg, &spec, &dir, &opts, &mut |_| {}))
-        .map_err(value_error)?;
+    let mut raised = None;
+    let run = py.detach(|| {
+        std::thread::scope(|scope| {
+            let run = scope.spawn(|| {
+                pong_run::train::dvn(env_name, &env, &cfg, &spec, &dir, &opts, &mut |_| {})
+            });
+            // Python's signal handlers run on this thread: look every POLL whether one raised
+            // (Ctrl-C's KeyboardInterrupt), and if so ask the run to stop after its episode,
+            // which writes the checkpoint.
+            while !run.is_finished() {
+                std::thread::sleep(POLL);
+                if raised.is_none() {
+                    if let Err(e) = Python::attach(|py| py.check_signals()) {
+                        raised = Some(e);
+                        pong_run::interrupt::request(2);
+                    }
+                }
+            }
+            run.join()
+        })
+    });
+    if let Some(e) = raised {
+        pong_run::interrupt::clear();
+        return Err(e);
+    }
+    match run {
+        Ok(r) => r.map_err(value_error)?,
+        Err(_) => return Err(PyRuntimeError::new_err("the training thread panicked")),
+    };
     Ok(dir.display().to_string())
 }
+
+/// How often a training run from Python looks for Ctrl-C.
+const POLL: std::time::Duration = std::time::Duration::from_millis(50);

@@ -131,3 +131,26 @@ def test_one_agent_used_from_two_threads_takes_turns():
         t.join()
     assert not errors, errors
     assert len(moves) == 120 and set(moves) <= {0, 1, 2}
+
+
+def test_ctrl_c_stops_train_dvn_after_its_episode_with_the_checkpoint_written(tmp_path):
+    import signal
+    import time
+
+    out = tmp_path / "run"
+    code = (
+        "import pongsearch\n"
+        f"pongsearch.train_dvn('small', {str(out)!r}, episodes=100000, checkpoint_every=1000)\n"
+    )
+    proc = subprocess.Popen([sys.executable, "-c", code], stderr=subprocess.PIPE, text=True)
+    # Wait until it trains (its directory is made before the first episode), then Ctrl-C.
+    for _ in range(600):
+        if out.exists():
+            break
+        time.sleep(0.1)
+    time.sleep(2.0)
+    proc.send_signal(signal.SIGINT)
+    # 100 000 episodes take an hour: stopping at all shows the signal was seen.
+    _, err = proc.communicate(timeout=60)
+    assert "KeyboardInterrupt" in err, err
+    assert (out / "train-state.safetensors").exists()

@@ -46,8 +46,14 @@ pub fn check() -> Result<(), crate::Error> {
     }
 }
 
-/// A stop request for tests: as if `signal` had arrived.
-#[doc(hidden)]
+/// A stop request from the embedding program (the Python package, when Python saw Ctrl-C;
+/// tests): as if `signal` had arrived.
 pub fn request(signal: i32) {
     received().store(signal as usize, Ordering::SeqCst);
+}
+
+/// Forgets a stop request once it has been handled, so that the next run goes on (for an
+/// embedding program that lives on after a stopped run).
+pub fn clear() {
+    received().store(0, Ordering::SeqCst);
 }
