@@ -393,7 +393,7 @@ fn judge(c: &Config, rows: &[Row]) -> String {
 
 fn table(c: &Config, rows: &[Row]) -> String {
     let mut csv = String::from(
-        "game,learner,seed,agent,episodes,mean_hits,ci95,at_cap,frames_used_mean,net_evals_mean,work_mean,work_max,train_frames,train_wall_s,train_us_per_frame\n",
+        "game,learner,seed,agent,episodes,mean_hits,ci95,at_cap,frames_used_mean,net_evals_mean,work_mean,work_max,train_frames,wall_train_s,wall_train_us_per_frame\n",
     );
     for row in rows {
         let hits = row.report.hits();
