@@ -31,9 +31,10 @@ impl PixelTrainer {
         let online = PixelNet::new(net.clone(), &game, pixels, BTreeMap::new())
             .map_err(TrainError::Pixels)?;
         let len = net.input_len();
-        let samples = cfg.target_samples.max(1) as usize;
-        let succ_rows = cfg.batch * MAX_ACTIONS * samples;
-        let collect_rows = cfg.envs * MAX_ACTIONS;
+        // One game: its own joint actions size the buffers (a picture is ~17 500 inputs).
+        let (na, samples) = (game.n_actions(), cfg.target_samples.max(1) as usize);
+        let succ_rows = cfg.batch * na * samples;
+        let collect_rows = cfg.envs * na;
         let rows = succ_rows.max(collect_rows);
         let scratch = Scratch {
             rows: vec![0; cfg.batch],
