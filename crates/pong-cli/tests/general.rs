@@ -4,17 +4,10 @@
 
 mod common;
 
-use common::{last_json, pongsearch, pongsearch_json, TempDir};
+use common::{last_json, metadata, pongsearch, pongsearch_json, TempDir};
 use serde_json::Value;
 
 const TINY: &str = "envs = 4\nbatch = 32\nwarmup = 200\neval_every = 1000\neval_episodes = 2\n";
-
-fn metadata(path: &str) -> serde_json::Map<String, Value> {
-    let bytes = std::fs::read(path).unwrap();
-    let n = u64::from_le_bytes(bytes[..8].try_into().unwrap()) as usize;
-    let header: Value = serde_json::from_slice(&bytes[8..8 + n]).unwrap();
-    header["__metadata__"].as_object().unwrap().clone()
-}
 
 /// Trains a tiny general-recipe run with `flags` into `dir/name`; returns its JSON summary and
 /// its directory.

@@ -4,19 +4,11 @@
 
 mod common;
 
-use common::{last_json, pongsearch, pongsearch_json, TempDir};
-use serde_json::Value;
+use common::{last_json, metadata, pongsearch, pongsearch_json, TempDir};
 
 const TINY: &str = "frames = 600\nenvs = 3\nbatch = 5\nreplay = 400\nwarmup = 100\n\
                     eval_every = 300\neval_episodes = 2\neval_hit_cap = 2\n";
 const OBS: &str = "pixels:scale=8,stack=2";
-
-fn metadata(path: &str) -> serde_json::Map<String, Value> {
-    let bytes = std::fs::read(path).unwrap();
-    let n = u64::from_le_bytes(bytes[..8].try_into().unwrap()) as usize;
-    let header: Value = serde_json::from_slice(&bytes[8..8 + n]).unwrap();
-    header["__metadata__"].as_object().unwrap().clone()
-}
 
 fn one_line_error(o: &common::Output, says: &str) {
     assert_eq!(o.code, 2, "{}", o.stderr);

@@ -34,7 +34,7 @@ mod validation;
 
 pub use config::{GeneralConfig, Inputs, MAX_TARGET_SAMPLES, WINDY_TARGET_SAMPLES};
 pub use source::{family_seed, Source};
-pub(crate) use targets::{action_value, samples_on};
+pub(crate) use targets::{action_value, samples_on, Held};
 pub use validation::validation_hits;
 
 use super::nets::Nets;

@@ -33,23 +33,14 @@ impl GeneralTrainer {
             sc.succ_start[b] = k;
             let samples = samples_on(&g.game, self.cfg.target_samples);
             let sampled = self.cfg.target_samples > 0 && g.game.is_windy();
+            let held = Held {
+                game: &g.game,
+                gamma: g.gamma,
+                frames: self.cfg.target_frames,
+                sampled,
+            };
             for a in 0..g.game.n_actions() * samples {
-                let a = a / samples;
-                let mut s2 = s;
-                let (mut ret, mut disc) = (0.0f32, 1.0f32);
-                for _ in 0..self.cfg.target_frames {
-                    let st = if sampled {
-                        g.game.step_sampled(&mut s2, a, &mut self.rng)
-                    } else {
-                        g.game.step(&mut s2, a)
-                    };
-                    ret += disc * st.reward as f32 * REWARD_SCALE;
-                    if st.terminated {
-                        disc = 0.0;
-                        break;
-                    }
-                    disc *= g.gamma;
-                }
+                let (s2, ret, disc) = held.successor(&s, a / samples, &mut self.rng);
                 self.nets
                     .online
                     .scale(&g.game, &s2, &mut sc.succ_x[k * d..(k + 1) * d]);
@@ -127,6 +118,39 @@ impl GeneralTrainer {
             |y, rows, dz| loss::mse_part(y, &t[rows], n, dz),
         );
         self.nets.step(&self.ws.grads, l, &mut self.log);
+    }
+}
+
+/// An action held for a target's frames on a game with its discount per frame, the wind of
+/// each frame sampled from the trainer's generator or expected.
+pub(crate) struct Held<'a> {
+    pub game: &'a Game,
+    pub gamma: f32,
+    pub frames: u64,
+    pub sampled: bool,
+}
+
+impl Held<'_> {
+    /// The state after holding `a` from `s`, the discounted scaled reward on the way and the
+    /// discount left for the successor's value (0 if the episode ended).
+    #[inline]
+    pub fn successor(&self, s: &State, a: usize, rng: &mut Pcg64Mcg) -> (State, f32, f32) {
+        let mut s2 = *s;
+        let (mut ret, mut disc) = (0.0f32, 1.0f32);
+        for _ in 0..self.frames {
+            let st = if self.sampled {
+                self.game.step_sampled(&mut s2, a, rng)
+            } else {
+                self.game.step(&mut s2, a)
+            };
+            ret += disc * st.reward as f32 * REWARD_SCALE;
+            if st.terminated {
+                disc = 0.0;
+                break;
+            }
+            disc *= self.gamma;
+        }
+        (s2, ret, disc)
     }
 }
 

@@ -4,7 +4,7 @@
 //! of sampled winds (as in the general recipe).
 
 use super::PixelTrainer;
-use crate::learn::general::{action_value, samples_on, REWARD_SCALE};
+use crate::learn::general::{action_value, samples_on, Held};
 use crate::nn::loss;
 use rand::RngExt;
 
@@ -26,23 +26,14 @@ impl PixelTrainer {
             self.online
                 .input(game, &s, &mut sc.x[b * len..(b + 1) * len]);
             sc.succ_start[b] = k;
+            let held = Held {
+                game,
+                gamma: self.gamma,
+                frames: self.cfg.target_frames,
+                sampled,
+            };
             for a in 0..game.n_actions() * samples {
-                let a = a / samples;
-                let mut s2 = s;
-                let (mut ret, mut disc) = (0.0f32, 1.0f32);
-                for _ in 0..self.cfg.target_frames {
-                    let st = if sampled {
-                        game.step_sampled(&mut s2, a, &mut self.rng)
-                    } else {
-                        game.step(&mut s2, a)
-                    };
-                    ret += disc * st.reward as f32 * REWARD_SCALE;
-                    if st.terminated {
-                        disc = 0.0;
-                        break;
-                    }
-                    disc *= self.gamma;
-                }
+                let (s2, ret, disc) = held.successor(&s, a / samples, &mut self.rng);
                 self.online
                     .input(game, &s2, &mut sc.succ_x[k * len..(k + 1) * len]);
                 sc.succ_r[k] = ret;
