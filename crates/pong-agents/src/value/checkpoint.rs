@@ -639,7 +639,12 @@ mod tests {
             if std::fs::metadata(&p).unwrap().len() < 200 {
                 continue;
             }
-            Checkpoint::load(&p).unwrap_or_else(|e| panic!("{e}"));
+            // A pixel value net's CNN file is read as one.
+            if crate::value::CnnFile::is_one(&p) {
+                crate::value::CnnFile::load(&p).unwrap_or_else(|e| panic!("{e}"));
+            } else {
+                Checkpoint::load(&p).unwrap_or_else(|e| panic!("{e}"));
+            }
         }
     }
 }
