@@ -168,3 +168,40 @@ impl ValueNet {
         self.raw = raw;
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::{Checkpoint, CnnFile};
+    use std::path::Path;
+
+    /// Every checkpoint under docs/ still loads.
+    #[test]
+    fn the_checkpoints_in_docs_load() {
+        fn walk(dir: &Path, found: &mut Vec<std::path::PathBuf>) {
+            for e in std::fs::read_dir(dir).into_iter().flatten().flatten() {
+                let p = e.path();
+                if p.is_dir() {
+                    walk(&p, found);
+                } else if p.extension().is_some_and(|x| x == "safetensors") {
+                    found.push(p);
+                }
+            }
+        }
+        let docs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs");
+        let mut found = Vec::new();
+        walk(&docs, &mut found);
+        assert!(!found.is_empty(), "no checkpoints under {}", docs.display());
+        for p in found {
+            // Git LFS pointers and the like are not checkpoints.
+            if std::fs::metadata(&p).unwrap().len() < 200 {
+                continue;
+            }
+            // A pixel value net's CNN file is read as one.
+            if CnnFile::is_one(&p) {
+                CnnFile::load(&p).unwrap_or_else(|e| panic!("{e}"));
+            } else {
+                Checkpoint::load(&p).unwrap_or_else(|e| panic!("{e}"));
+            }
+        }
+    }
+}
