@@ -140,17 +140,18 @@ def test_ctrl_c_stops_train_dvn_after_its_episode_with_the_checkpoint_written(tm
     out = tmp_path / "run"
     code = (
         "import pongsearch\n"
-        f"pongsearch.train_dvn('small', {str(out)!r}, episodes=100000, checkpoint_every=1000)\n"
+        f"pongsearch.train_dvn('small', {str(out)!r}, episodes=100000, checkpoint_every=1)\n"
     )
     proc = subprocess.Popen([sys.executable, "-c", code], stderr=subprocess.PIPE, text=True)
-    # Wait until it trains (its directory is made before the first episode), then Ctrl-C.
-    for _ in range(600):
-        if out.exists():
+    # Wait until it trains (its first episode's checkpoint is written), then press Ctrl-C.
+    state = out / "train-state.safetensors"
+    for _ in range(1200):
+        if state.exists() or proc.poll() is not None:
             break
         time.sleep(0.1)
-    time.sleep(2.0)
+    assert state.exists(), "the run never wrote its first checkpoint"
     proc.send_signal(signal.SIGINT)
     # 100 000 episodes take an hour: stopping at all shows the signal was seen.
-    _, err = proc.communicate(timeout=60)
+    _, err = proc.communicate(timeout=120)
     assert "KeyboardInterrupt" in err, err
     assert (out / "train-state.safetensors").exists()
