@@ -138,7 +138,11 @@ def test_ctrl_c_stops_train_dvn_after_its_episode_with_the_checkpoint_written(tm
     import time
 
     out = tmp_path / "run"
+    # Python's own Ctrl-C handler, as in a terminal: a child inherits an ignored SIGINT from
+    # its parent (some test runners and libraries ignore it), and then Python installs none.
     code = (
+        "import signal\n"
+        "signal.signal(signal.SIGINT, signal.default_int_handler)\n"
         "import pongsearch\n"
         f"pongsearch.train_dvn('small', {str(out)!r}, episodes=100000, checkpoint_every=1)\n"
     )
