@@ -99,14 +99,19 @@ impl AgentConfig {
             .map_err(|e| SpecError::Checkpoint(e.to_string()))
     }
 
-    /// The leaf of a search agent: zero without a network, else the DVN of `--model` (a net
-    /// of features or of pixels).
-    fn leaf(&self, game: &Game, inputs: &AgentInputs<'_>) -> Result<Leaf, SpecError> {
+    /// The leaf of a search agent: zero without a network, else the DVN of `--model`: the
+    /// pixel net the factory already read from it (`pixels`), or a net of features.
+    fn leaf(
+        &self,
+        game: &Game,
+        inputs: &AgentInputs<'_>,
+        pixels: Option<&PixelNet>,
+    ) -> Result<Leaf, SpecError> {
         if !self.uses_net() {
             return Ok(Leaf::Zero);
         }
-        if let Some(v) = self.pixel_net(game, inputs)? {
-            return Ok(Leaf::Custom(Box::new(v)));
+        if let Some(v) = pixels {
+            return Ok(Leaf::Custom(Box::new(v.clone())));
         }
         let v = self.net(game, inputs, CheckpointKind::Dvn, 1)?;
         Ok(Leaf::Dvn(Box::new(v)))
@@ -201,7 +206,7 @@ impl AgentConfig {
                     gamma: gamma(r.search.gamma),
                     ..r.search.clone()
                 };
-                let leaf = self.leaf(game, inputs)?;
+                let leaf = self.leaf(game, inputs, pixels.as_ref())?;
                 let leaf_cost = leaf.cost();
                 let agent = RolloutAgent::new(search, leaf);
                 let pruner = self.pruner(&r.prune, game, inputs)?;
@@ -217,7 +222,7 @@ impl AgentConfig {
                     gamma: gamma(m.search.gamma),
                     ..m.search.clone()
                 };
-                let leaf = self.leaf(game, inputs)?;
+                let leaf = self.leaf(game, inputs, pixels.as_ref())?;
                 let leaf_cost = leaf.cost();
                 let mut agent = MctsAgent::new(search, leaf);
                 if let AgentConfig::Mcts(m) = self {
@@ -235,7 +240,7 @@ impl AgentConfig {
                     gamma: gamma(g.gamma),
                     ..g.clone()
                 };
-                let leaf = self.leaf(game, inputs)?;
+                let leaf = self.leaf(game, inputs, pixels.as_ref())?;
                 let leaf_cost = leaf.cost();
                 let agent = GumbelAgent::new(search, leaf);
                 self.affords(g.budget, game, leaf_cost, agent.cheapest(game))?;

@@ -383,17 +383,7 @@ fn train_general(args: &TrainArgs, base: &Base, opts: &Options, out: &Path) -> a
         (None, None, Some(saved)) => saved,
         (None, None, None) => Source::Env(EnvConfig::small()),
     };
-    let start = base
-        .get::<GeneralConfig>("config")?
-        .unwrap_or_else(|| GeneralConfig::for_source(&source));
-    let mut cfg = with_config_file(start, args.config.as_deref())?;
-    if let Some(f) = args.frames {
-        cfg.frames = f;
-    }
-    if let Some(s) = args.seed {
-        cfg.seed = s;
-    }
-    cfg.validate().map_err(bad)?;
+    let cfg = frames_config(args, base, || GeneralConfig::for_source(&source))?;
     announce_resume(out, args.json)?;
     let name = match &args.env_family {
         Some(f) => format!("family {f}"),
@@ -438,6 +428,27 @@ fn report_frames_run<N>(
     print_value_run(o, &j, last50, &best, out, json)
 }
 
+/// The settings of a run counted in frames: the resumed run's, else `defaults`, with
+/// `--config`, `--frames` and `--seed` over them, checked.
+fn frames_config(
+    args: &TrainArgs,
+    base: &Base,
+    defaults: impl FnOnce() -> GeneralConfig,
+) -> anyhow::Result<GeneralConfig> {
+    let start = base
+        .get::<GeneralConfig>("config")?
+        .unwrap_or_else(defaults);
+    let mut cfg = with_config_file(start, args.config.as_deref())?;
+    if let Some(f) = args.frames {
+        cfg.frames = f;
+    }
+    if let Some(s) = args.seed {
+        cfg.seed = s;
+    }
+    cfg.validate().map_err(bad)?;
+    Ok(cfg)
+}
+
 /// A progress reporter for a run counted in frames: a bar, or one JSON line an episode.
 fn frames_progress(
     frames: u64,
@@ -474,17 +485,7 @@ fn train_pixels(
             .map_err(|e| bad(format!("the checkpoint's pixels: {}", e.0)))?,
         (None, None) => Default::default(),
     };
-    let start = base
-        .get::<GeneralConfig>("config")?
-        .unwrap_or_else(|| pixel_defaults(&env));
-    let mut cfg = with_config_file(start, args.config.as_deref())?;
-    if let Some(f) = args.frames {
-        cfg.frames = f;
-    }
-    if let Some(s) = args.seed {
-        cfg.seed = s;
-    }
-    cfg.validate().map_err(bad)?;
+    let cfg = frames_config(args, base, || pixel_defaults(&env))?;
     // Checks the pixels on this game (and every setting) before anything is written.
     pong_agents::learn::PixelTrainer::check(&env, &cfg, pixels).map_err(bad)?;
     announce_resume(out, args.json)?;
