@@ -260,3 +260,66 @@ fn other_settings_are_refused_and_nothing_is_lost() {
     assert!(stderr.contains("train-state.safetensors"), "{stderr}");
     assert_eq!(std::fs::read(&path).unwrap().len(), before.len() / 2);
 }
+
+/// Two processes given one run directory never both write it: while a run holds it, a second
+/// is refused (exit 2, naming the holder) and leaves the files as they were; once the first is
+/// killed, the lock is gone with it and the run resumes. A finished run leaves its summary in
+/// `result.json`, the object `--json` prints.
+#[test]
+fn one_run_directory_has_one_writer() {
+    let dir = TempDir::new("resume-lock");
+    let cfg = dir.write("hp.toml", TINY_DVN);
+    let out = dir.path("run");
+    let mut long = args("dvn", &cfg, &out, &[]);
+    long[3] = "100000".into(); // --episodes
+    let mut first = pongsearch()
+        .args(&long)
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut lines = BufReader::new(first.stdout.take().unwrap()).lines();
+    // Wait for its first checkpoint.
+    for line in lines.by_ref() {
+        if line.unwrap().contains("\"checkpoint\"") {
+            break;
+        }
+    }
+    let state = Path::new(&out).join("train-state.safetensors");
+    let second = pongsearch().args(&long).output().unwrap();
+    assert_eq!(second.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&second.stderr);
+    assert!(
+        stderr.contains("being written by process") && stderr.contains(&first.id().to_string()),
+        "{stderr}"
+    );
+    assert_eq!(stderr.trim().lines().count(), 1, "{stderr}");
+    let _ = first.kill();
+    let _ = first.wait();
+    let before = std::fs::read(&state).unwrap();
+    // The killed run's lock went with it: a run of other settings in its directory is now
+    // refused for its settings, not for the lock, and the checkpoint is kept.
+    let mut short = long.clone();
+    short[3] = "14".into();
+    let o = pongsearch().args(&short).output().unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert!(
+        !stderr.contains("being written") && stderr.contains("episodes 100000 there, 14 here"),
+        "{stderr}"
+    );
+    assert_eq!(std::fs::read(&state).unwrap(), before);
+    std::fs::remove_dir_all(&out).unwrap();
+    let mut json = short.clone();
+    json.push("--json".into());
+    let o = pongsearch().args(&json).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let printed = String::from_utf8_lossy(&o.stdout)
+        .lines()
+        .last()
+        .unwrap()
+        .to_string();
+    let written = std::fs::read_to_string(Path::new(&out).join("result.json")).unwrap();
+    assert_eq!(written.trim(), printed);
+    let v: serde_json::Value = serde_json::from_str(&printed).unwrap();
+    assert_eq!(v["episodes"], 14);
+}

@@ -116,7 +116,7 @@ pub fn train(
     // The replay memory holds game states (f64) and their game's index.
     let state_bytes = (pong_agents::learn::state::STATE_WIDTH * 8 + 8) as u64;
     let params: u64 = 1 << 20;
-    resume::preflight(dir, cfg.replay as u64 * state_bytes + params)?;
+    let _lock = resume::claim(dir, cfg.replay as u64 * state_bytes + params)?;
     let mut trainer = resume::start(dir, &settings, opts, (), |()| {
         GeneralTrainer::new(source.clone(), cfg)
     })?;

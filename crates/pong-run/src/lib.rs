@@ -1,7 +1,7 @@
 //! pongsearch runs on disk, shared by the command line and the Python package: training run
 //! directories ([`train`]) that survive being stopped ([`resume`], [`interrupt`]), the
 //! checkpoints named by `--model` / `--fnet` ([`Models`]), the revision and machine a run ran
-//! at ([`revision`], [`machine`]), charts
+//! at ([`revision`], [`machine`]), one writer per run directory ([`RunLock`]), charts
 //! as SVG and PNG ([`plot`]), GIFs of play ([`gif`]), and files written atomically
 //! ([`files`]).
 #![deny(missing_docs)]
@@ -13,6 +13,7 @@ pub mod files;
 pub mod general;
 pub mod gif;
 pub mod interrupt;
+mod lock;
 mod machine;
 mod metrics;
 mod models;
@@ -24,6 +25,7 @@ mod revision;
 pub mod train;
 
 pub use error::Error;
+pub use lock::{RunLock, RUN_LOCK};
 pub use machine::{command_line, machine, shell_quote, Machine};
 pub use models::Models;
 pub use revision::{git, revision};

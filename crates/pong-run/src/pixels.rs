@@ -79,7 +79,7 @@ pub fn train(
         "pixels": pixels.to_string(),
     }));
     let state_bytes = (pong_agents::learn::state::STATE_WIDTH * 8) as u64;
-    resume::preflight(dir, cfg.replay as u64 * state_bytes + (1 << 22))?;
+    let _lock = resume::claim(dir, cfg.replay as u64 * state_bytes + (1 << 22))?;
     let mut trainer = resume::start(dir, &settings, opts, (), |()| {
         PixelTrainer::new(env.clone(), cfg, pixels)
     })?;

@@ -8,7 +8,7 @@
 
 use crate::files::write_atomic;
 use crate::interrupt;
-use crate::Error;
+use crate::{Error, RunLock};
 use pong_agents::learn::{StateError, TrainState, Trainer};
 use pong_agents::TrainError;
 use serde::Serialize;
@@ -244,6 +244,14 @@ pub fn preflight(dir: &Path, bytes: u64) -> Result<(), Error> {
         }
     }
     Ok(())
+}
+
+/// [`preflight`], then the run directory's lock ([`RunLock::run_dir`]): the run that holds it
+/// is the only writer of `dir` until it drops it (a second process is refused with who holds
+/// it).
+pub fn claim(dir: &Path, bytes: u64) -> Result<RunLock, Error> {
+    preflight(dir, bytes)?;
+    RunLock::run_dir(dir)
 }
 
 /// Bytes free for an unprivileged writer on the file system of `dir` (None where unknown).

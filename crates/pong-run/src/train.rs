@@ -216,7 +216,7 @@ pub fn dvn(
         opts.tagged(serde_json::json!({"env": env, "config": cfg, "search": search.to_string()}));
     let row = (2 * game.obs_len() + 3) * 4 + if cfg.model_based { 176 } else { 0 };
     let params = n_params(&[&[game.obs_len()][..], &cfg.hidden, &[1]].concat());
-    resume::preflight(dir, checkpoint_bytes(cfg.replay, row, params, cfg.episodes))?;
+    let _lock = resume::claim(dir, checkpoint_bytes(cfg.replay, row, params, cfg.episodes))?;
     let mut trainer = resume::start(dir, &settings, opts, actor, |actor| {
         DvnTrainer::new(env, cfg, actor)
     })?;
@@ -249,7 +249,7 @@ pub fn dqn(
     let settings = opts.tagged(serde_json::json!({"env": env, "config": cfg}));
     let row = (2 * game.obs_len() + 3) * 4;
     let params = n_params(&[&[game.obs_len()][..], &cfg.hidden, &[game.n_actions()]].concat());
-    resume::preflight(dir, checkpoint_bytes(cfg.replay, row, params, cfg.episodes))?;
+    let _lock = resume::claim(dir, checkpoint_bytes(cfg.replay, row, params, cfg.episodes))?;
     let mut trainer = resume::start(dir, &settings, opts, (), |()| DqnTrainer::new(env, cfg))?;
     resume::drive(&mut trainer, &[], dir, opts, &mut |_| {}, on_progress)?;
     let run = ValueRun {
@@ -353,7 +353,7 @@ pub fn fnet(
     let settings =
         opts.tagged(serde_json::json!({"env": env, "config": cfg, "threshold": rule_name(rule)}));
     let params = n_params(&[&[cfg.features.len(&game)][..], &cfg.hidden, &[1]].concat());
-    resume::preflight(dir, checkpoint_bytes(cfg.replay, 186, params, cfg.episodes))?;
+    let _lock = resume::claim(dir, checkpoint_bytes(cfg.replay, 186, params, cfg.episodes))?;
     let mut trainer = resume::start(dir, &settings, opts, dvn, |dvn| {
         FnetTrainer::new(env, cfg, dvn)
     })?;

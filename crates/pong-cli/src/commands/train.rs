@@ -304,8 +304,11 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
     }
 }
 
-/// Says so when the run goes on from a checkpoint already in `out`.
-fn announce_resume(out: &Path, json: bool) -> anyhow::Result<()> {
+/// Takes the lock of the run directory `out` (once every setting is checked, so that bad input
+/// creates nothing) for the whole command, its summary file included; says so when the run goes
+/// on from a checkpoint already there.
+fn claim(out: &Path, json: bool) -> anyhow::Result<pong_run::RunLock> {
+    let lock = pong_run::RunLock::run_dir(out).map_err(from_run)?;
     if let Some(s) = resume::saved(out).map_err(from_run)? {
         if !json {
             println!(
@@ -315,7 +318,7 @@ fn announce_resume(out: &Path, json: bool) -> anyhow::Result<()> {
             );
         }
     }
-    Ok(())
+    Ok(lock)
 }
 
 fn train_dvn(args: &TrainArgs, base: &Base, opts: &Options, out: &Path) -> anyhow::Result<()> {
@@ -334,7 +337,7 @@ fn train_dvn(args: &TrainArgs, base: &Base, opts: &Options, out: &Path) -> anyho
     search
         .actor(&env, &cfg)
         .map_err(|e| bad(format!("--search: {e}")))?;
-    announce_resume(out, args.json)?;
+    let _lock = claim(out, args.json)?;
     let name = env_name(args.env.as_deref(), &env);
     let run = run_shown(cfg.episodes, args, "dvn", out, |on_progress| {
         runs::dvn(&name, &env, &cfg, &search, out, opts, on_progress)
@@ -384,7 +387,7 @@ fn train_general(args: &TrainArgs, base: &Base, opts: &Options, out: &Path) -> a
         (None, None, None) => Source::Env(EnvConfig::small()),
     };
     let cfg = frames_config(args, base, || GeneralConfig::for_source(&source))?;
-    announce_resume(out, args.json)?;
+    let _lock = claim(out, args.json)?;
     let name = match &args.env_family {
         Some(f) => format!("family {f}"),
         None => match &source {
@@ -488,7 +491,7 @@ fn train_pixels(
     let cfg = frames_config(args, base, || pixel_defaults(&env))?;
     // Checks the pixels on this game (and every setting) before anything is written.
     pong_agents::learn::PixelTrainer::check(&env, &cfg, pixels).map_err(bad)?;
-    announce_resume(out, args.json)?;
+    let _lock = claim(out, args.json)?;
     let name = env_name(args.env.as_deref(), &env);
     let (bar, mut on_progress) = frames_progress(cfg.frames, args);
     let run = pong_run::pixels::train(&name, &env, &cfg, pixels, out, opts, &mut on_progress);
@@ -496,6 +499,14 @@ fn train_pixels(
     let run = run.map_err(|e| interrupted(e, "dvn", out))?;
     let what = format!("on pixels ({pixels}, general recipe) on {name}");
     report_frames_run(&what, &run, &cfg, out, args.json)
+}
+
+/// A finished run's summary in its directory: the JSON object `--json` prints, so that a
+/// driver that only sees the directory (a sweep, a cluster job) reads the same numbers.
+const RESULT: &str = "result.json";
+
+fn write_result(out: &Path, line: &str) -> anyhow::Result<()> {
+    pong_run::files::write_text(&out.join(RESULT), &format!("{line}\n")).map_err(from_run)
 }
 
 /// The lines every DVN or DQN run ends with, and its JSON with `--json`.
@@ -513,13 +524,15 @@ fn print_value_run<N>(
     );
     println!("hits, last 50 episodes   {last50:.2}");
     println!("{best}");
+    let line = serde_json::to_string(j)?;
+    write_result(out, &line)?;
     println!(
-        "wrote {}/{{model,last}}.safetensors, metrics.csv, evals.csv, curve.svg, curve.png, config.toml, {}",
+        "wrote {}/{{model,last}}.safetensors, metrics.csv, evals.csv, curve.svg, curve.png, config.toml, {RESULT}, {}",
         out.display(),
         resume::CHECKPOINT
     );
     if json {
-        println!("{}", serde_json::to_string(j)?);
+        println!("{line}");
     }
     Ok(())
 }
@@ -530,7 +543,7 @@ fn train_dqn(args: &TrainArgs, base: &Base, opts: &Options, out: &Path) -> anyho
         (&mut c.episodes, &mut c.seed)
     })?;
     cfg.validate().map_err(bad)?;
-    announce_resume(out, args.json)?;
+    let _lock = claim(out, args.json)?;
     let name = env_name(args.env.as_deref(), &env);
     let run = run_shown(cfg.episodes, args, "dqn", out, |on_progress| {
         runs::dqn(&name, &env, &cfg, out, opts, on_progress)
@@ -627,7 +640,7 @@ fn train_fnet(args: &TrainArgs, base: &Base, opts: &Options, out: &Path) -> anyh
         },
         (None, None) => ThresholdRule::Youden,
     };
-    announce_resume(out, args.json)?;
+    let _lock = claim(out, args.json)?;
     let run = run_shown(cfg.episodes, args, "fnet", out, |on_progress| {
         runs::fnet(&env, &cfg, dvn.as_ref(), rule, out, opts, on_progress)
     })?;
@@ -651,20 +664,22 @@ fn train_fnet(args: &TrainArgs, base: &Base, opts: &Options, out: &Path) -> anyh
             pong_agents::learn::fnet::EXHAUSTIVE_CAP
         );
     }
+    let j = FnetJson {
+        auc: m.auc,
+        precision: m.precision,
+        recall: m.recall,
+        threshold: m.threshold,
+        states: m.test_states,
+    };
+    let line = serde_json::to_string(&j)?;
+    write_result(out, &line)?;
     println!(
-        "wrote {}/{{model.safetensors,metrics.csv,roc.csv,roc.svg,roc.png,config.toml,{}}}",
+        "wrote {}/{{model.safetensors,metrics.csv,roc.csv,roc.svg,roc.png,config.toml,{RESULT},{}}}",
         out.display(),
         resume::CHECKPOINT
     );
     if args.json {
-        let j = FnetJson {
-            auc: m.auc,
-            precision: m.precision,
-            recall: m.recall,
-            threshold: m.threshold,
-            states: m.test_states,
-        };
-        println!("{}", serde_json::to_string(&j)?);
+        println!("{line}");
     }
     Ok(())
 }
