@@ -86,6 +86,22 @@ pub struct ReproduceArgs {
     /// its record prints, and exit 1 if any differs from the record.
     #[arg(long, conflicts_with_all = ["quick", "smoke", "only", "force"])]
     pub verify: bool,
+    /// Run nothing: print the units of work the selected experiments need, one JSON object a
+    /// line (`unit`, `needs`, `args`, `timed`), for a driver (Slurm, Ray) to run each once its
+    /// needs are done; their runs write under --units-dir.
+    #[arg(long, requires = "units_dir", conflicts_with_all = ["verify", "unit", "from_units", "force"])]
+    pub list_units: bool,
+    /// The directory units run in (with --list-units and --unit); a local reproduce's --out is one.
+    #[arg(long, value_name = "ROOT")]
+    pub units_dir: Option<String>,
+    /// Run one unit (an id --list-units printed) into --units-dir, once its needs are done there;
+    /// nothing when it is up to date.
+    #[arg(long, value_name = "UNIT", requires = "units_dir", conflicts_with_all = ["verify", "from_units", "only"])]
+    pub unit: Option<String>,
+    /// Run nothing: write into --out the CSVs, plots and report of the selected experiments from
+    /// the finished units in ROOT, wherever they ran.
+    #[arg(long, value_name = "ROOT", conflicts_with_all = ["verify", "force", "units_dir"])]
+    pub from_units: Option<String>,
     /// Make the last line of stdout one JSON object.
     #[arg(long)]
     pub json: bool,

@@ -230,3 +230,133 @@ fn unknown_experiment_is_bad_input() {
     assert!(out.stderr.contains("fig9.9") && out.stderr.contains("fig4.1"));
     assert_eq!(out.stderr.trim_end().lines().count(), 1);
 }
+
+/// The units of an experiment, each run by the Slurm array script with its task id set by
+/// hand, in a random order that respects their needs, then merged by `--from-units`: the same
+/// CSVs as the local `reproduce` of that experiment. A unit whose needs are not done, and one
+/// another process holds, are refused (exit 2) and write nothing.
+#[test]
+fn units_run_in_any_order_by_the_slurm_script_give_the_local_run() {
+    use rand::{RngExt, SeedableRng};
+    let d = TempDir::new("units");
+    let (root, merged, local) = (d.0.join("root"), d.0.join("merged"), d.0.join("local"));
+    let s = |p: &Path| p.to_str().unwrap().to_string();
+    let listed = pongsearch(
+        &[
+            "reproduce",
+            "--smoke",
+            "--only",
+            "fig4.7",
+            "--list-units",
+            "--units-dir",
+            &s(&root),
+        ],
+        "",
+    );
+    assert_eq!(listed.code, 0, "{}", listed.stderr);
+    let units_file = d.write("units.jsonl", &listed.stdout);
+    let units: Vec<Value> = listed
+        .stdout
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let ids: Vec<&str> = units.iter().map(|u| u["unit"].as_str().unwrap()).collect();
+    assert_eq!(ids, ["fig4.1", "fig4.7"]);
+    let task = |k: usize| {
+        let o = std::process::Command::new("bash")
+            .arg(common::repo_root().join("examples/slurm/unit.sbatch"))
+            .arg(&units_file)
+            .env("SLURM_ARRAY_TASK_ID", k.to_string())
+            .env("PONGSEARCH", env!("CARGO_BIN_EXE_pongsearch"))
+            .env("CI", "true")
+            .output()
+            .unwrap();
+        (
+            o.status.code(),
+            String::from_utf8_lossy(&o.stderr).into_owned(),
+        )
+    };
+    // fig4.7 before fig4.1 is refused.
+    let (code, stderr) = task(1);
+    assert_eq!(code, Some(2), "{stderr}");
+    assert!(stderr.contains("needs fig4.1"), "{stderr}");
+    assert!(!root.join("fig4.7.json").exists());
+    // A unit another process runs is refused.
+    let lock_path = root.join("units").join("fig4.1.lock");
+    std::fs::create_dir_all(lock_path.parent().unwrap()).unwrap();
+    let held = std::fs::File::create(&lock_path).unwrap();
+    held.try_lock().unwrap();
+    let (code, stderr) = task(0);
+    assert_eq!(code, Some(2), "{stderr}");
+    assert!(stderr.contains("being written by"), "{stderr}");
+    drop(held);
+    // Any order in which every unit's needs come first.
+    let mut rng = rand::rngs::StdRng::seed_from_u64(5);
+    let mut done: Vec<String> = Vec::new();
+    while done.len() < units.len() {
+        let ready: Vec<usize> = (0..units.len())
+            .filter(|&k| !done.iter().any(|x| x == ids[k]))
+            .filter(|&k| {
+                units[k]["needs"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .all(|n| done.iter().any(|x| x == n.as_str().unwrap()))
+            })
+            .collect();
+        let k = ready[rng.random_range(0..ready.len())];
+        let (code, stderr) = task(k);
+        assert_eq!(code, Some(0), "{}: {stderr}", ids[k]);
+        done.push(ids[k].to_string());
+    }
+    let from = pongsearch(
+        &[
+            "reproduce",
+            "--smoke",
+            "--only",
+            "fig4.7",
+            "--from-units",
+            &s(&root),
+            "--out",
+            &s(&merged),
+        ],
+        "",
+    );
+    assert_eq!(from.code, 0, "{}", from.stderr);
+    smoke(&local, &["--only", "fig4.7"]);
+    let (m, l) = (tables(&merged), tables(&local));
+    assert!(
+        m.contains_key("fig4.7.csv") && m.contains_key("fig4.1.csv"),
+        "{:?}",
+        m.keys()
+    );
+    assert_eq!(m.keys().collect::<Vec<_>>(), l.keys().collect::<Vec<_>>());
+    for (name, t) in &m {
+        assert_eq!(t, &l[name], "{name}: units and the local run differ");
+    }
+    let report = std::fs::read_to_string(merged.join("report.md")).unwrap();
+    for link in report.split("](").skip(1) {
+        let target = &link[..link.find(')').unwrap()];
+        if !target.starts_with('#') && !target.starts_with("http") {
+            assert!(merged.join(target).exists(), "report links {target}");
+        }
+    }
+    let ok = pongsearch(&["reproduce", "--verify", "--out", &s(&merged)], "");
+    assert_eq!(ok.code, 0, "{}{}", ok.stdout, ok.stderr);
+    // Units not done are named.
+    let missing = pongsearch(
+        &[
+            "reproduce",
+            "--smoke",
+            "--only",
+            "fig4.3",
+            "--from-units",
+            &s(&root),
+            "--out",
+            &s(&merged),
+        ],
+        "",
+    );
+    assert_eq!(missing.code, 2, "{}", missing.stderr);
+    assert!(missing.stderr.contains("fig4.3"), "{}", missing.stderr);
+}

@@ -30,11 +30,12 @@ pub mod stats;
 mod stress;
 mod stress_frames;
 mod table;
+pub mod units;
 pub mod verify;
 
 pub use experiment::{Agreement, Experiment, Scale};
 pub use record::Record;
-pub use runner::{reproduce, selection, Options, Summary};
+pub use runner::{reproduce, selection, ExperimentSummary, Options, Summary};
 
 use experiment::Exp;
 

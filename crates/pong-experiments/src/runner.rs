@@ -74,7 +74,7 @@ fn style(template: &str) -> ProgressStyle {
 }
 
 /// Whether `DIR/<id>.json` says the experiment is done with this config and its files exist.
-fn finished(dir: &Path, id: &str, hash: &str) -> Option<Record> {
+pub(crate) fn finished(dir: &Path, id: &str, hash: &str) -> Option<Record> {
     let rec = Record::read(dir, id)?;
     (rec.config_hash == hash && rec.files.iter().all(|f| dir.join(f).is_file())).then_some(rec)
 }
@@ -112,20 +112,25 @@ pub fn selection(only: &[String]) -> Result<Vec<&'static dyn Experiment>, String
 }
 
 /// An experiment ready to run: its config, and what its hash covers.
-struct Prepared {
+pub(crate) struct Prepared {
     /// What the hash is taken of: format, scale, seed, the config, the named files' hashes.
-    hashed: serde_json::Value,
+    pub(crate) hashed: serde_json::Value,
     /// The config alone, as the run gets it.
-    config: serde_json::Value,
+    pub(crate) config: serde_json::Value,
     /// The network files the config names.
-    models: Vec<String>,
+    pub(crate) models: Vec<String>,
     /// The hash of `hashed`.
-    hash: String,
+    pub(crate) hash: String,
 }
 
 /// Builds an experiment's config at `scale` and `seed` and hashes it with the network files it
 /// names (they exist once its `needs` have run).
-fn prepare(dir: &Path, exp: &dyn Experiment, scale: Scale, seed: u64) -> anyhow::Result<Prepared> {
+pub(crate) fn prepare(
+    dir: &Path,
+    exp: &dyn Experiment,
+    scale: Scale,
+    seed: u64,
+) -> anyhow::Result<Prepared> {
     let config = exp.config(scale, seed)?;
     let models = models_named(&config);
     let mut inputs = serde_json::Map::new();
@@ -153,7 +158,7 @@ fn prepare(dir: &Path, exp: &dyn Experiment, scale: Scale, seed: u64) -> anyhow:
 
 /// Runs one experiment on its config and writes its outputs and its record; `pretrain_s` is
 /// the wall-clock time of its pretrain step, if it had one (counted in the record's).
-fn run_one(
+pub(crate) fn run_one(
     exp: &dyn Experiment,
     opts: &Options,
     revision: &str,
@@ -162,6 +167,7 @@ fn run_one(
     pretrain_s: Option<f64>,
 ) -> anyhow::Result<Record> {
     let dir = &opts.out;
+    let _lock = crate::units::claim(dir, exp.id())?;
     let t0 = Instant::now();
     // After a pretrain step (which honoured `--force`), the run reads its training back.
     let force = opts.force && pretrain_s.is_none();
@@ -431,17 +437,19 @@ fn run_selection(
             let (tx, opts, revision) = (tx.clone(), opts.clone(), revision.to_string());
             let trained = pretrain_s[i];
             if step == Step::Pretrain {
+                if let Some(wall_s) =
+                    crate::units::trained(dir, exp.id(), &prepared.hash).filter(|_| !opts.force)
+                {
+                    pretrain_s[i] = Some(wall_s);
+                    stage[i] = Stage::Trained;
+                    continue;
+                }
                 let bar = screen.bar(exp.id());
                 bar.set_message("training");
                 stage[i] = Stage::Training;
                 rayon::spawn(move || {
                     let ended = Ended::Pretrained(guarded(exp.id(), "training", || {
-                        let t0 = Instant::now();
-                        let io = Io::new(&opts.out, prepared.models, &bar)
-                            .for_run(&prepared.hash, opts.force);
-                        exp.pretrain(prepared.config, &io)
-                            .map_err(|e| e.context(exp.id()))?;
-                        Ok(t0.elapsed().as_secs_f64())
+                        crate::units::pretrain(exp, &opts, &revision, &bar, prepared)
                     }));
                     bar.finish_and_clear();
                     let _ = tx.send((i, ended));
