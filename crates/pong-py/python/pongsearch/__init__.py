@@ -15,6 +15,8 @@ Three lines to start::
 - :class:`Agent`: any AGENT string (``"mcts-dvn:budget=60iters"``), searching in Rust.
 - :func:`train_dvn`: a Deep Value Network training run, as ``pongsearch train dvn`` makes it.
 - :mod:`pongsearch.torch_io`: checkpoints to and from ``torch.nn.Sequential``.
+- :mod:`pongsearch.tune`: command-line runs as Ray Tune trials and Ray tasks (the ``tune``
+  extra; not imported here).
 """
 
 from gymnasium.envs.registration import register, registry
