@@ -52,14 +52,17 @@ pub struct Pair {
 
 impl Pair {
     /// A pair, or `None` (then the caller runs both halves itself) when the machine offers a
-    /// single core, or when called on a rayon worker thread: there the pool's other workers are
-    /// meant to fill the cores (several seeds trained at once), and a spinning helper would
-    /// only steal their time slices (docs/speed.md has the figures).
+    /// single core, when the process was given one thread (`RAYON_NUM_THREADS=1`: a driver
+    /// runs one run a core, and a spinning helper would take another run's core), or when
+    /// called on a rayon worker thread: there the pool's other workers are meant to fill the
+    /// cores (several seeds trained at once), and a spinning helper would only steal their
+    /// time slices (docs/speed.md has the figures).
     pub fn new() -> Option<Self> {
         let cores = std::thread::available_parallelism()
             .map(|n| n.get())
             .unwrap_or(1);
-        if cores < 2 || rayon::current_thread_index().is_some() {
+        if cores < 2 || rayon::current_num_threads() < 2 || rayon::current_thread_index().is_some()
+        {
             return None;
         }
         let shared = Arc::new(Shared {
