@@ -1,7 +1,7 @@
 """Appendix A's grid through Ray Tune on any game: learning rate × batch × hidden neurons, one
 `pongsearch train dvn` run a trial, ASHA stopping the weak ones on their greedy evaluations.
 
-    pip install "pongsearch[tune]"          # or: pip install "ray[tune]==2.61.0"
+    pip install "ray[tune]==2.61.0"         # or the wheel with its extra: "pongsearch-….whl[tune]"
     python examples/ray/appendix_a.py --env small --workers 2 --out runs/appA
 
 Each trial is a command-line run in OUT/runs/run-<trial id> (config.toml, metrics.csv, evals.csv,

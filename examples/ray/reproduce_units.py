@@ -1,7 +1,7 @@
 """Every unit of `pongsearch reproduce` as a Ray task, each once its needs are done, then the
 report built from their run directories by `--from-units`.
 
-    pip install "pongsearch[tune]"          # or: pip install "ray[tune]==2.61.0"
+    pip install "ray[tune]==2.61.0"         # or the wheel with its extra: "pongsearch-….whl[tune]"
     python examples/ray/reproduce_units.py --units runs/units --out runs/report -- --quick
 
 The flags after `--` are `reproduce`'s (`--quick`, `--only fig4.1,fig4.7`, `--seed 3`). Units

@@ -360,3 +360,97 @@ fn units_run_in_any_order_by_the_slurm_script_give_the_local_run() {
     assert_eq!(missing.code, 2, "{}", missing.stderr);
     assert!(missing.stderr.contains("fig4.3"), "{}", missing.stderr);
 }
+
+/// `examples/slurm/submit.sh` against a stand-in `sbatch` that records its calls: one job array
+/// a wave (its size the wave's units, timed waves `--exclusive`), each after the one before it
+/// (`afterok` on the id `--parsable` printed, cluster name cut off), then the report's job.
+#[test]
+fn the_slurm_submission_runs_each_wave_after_the_one_before() {
+    let d = TempDir::new("sbatch");
+    let (root, out, fake) = (d.0.join("root"), d.0.join("out"), d.0.join("bin"));
+    std::fs::create_dir_all(&fake).unwrap();
+    let log = d.0.join("sbatch.log");
+    let sbatch = fake.join("sbatch");
+    std::fs::write(
+        &sbatch,
+        "#!/usr/bin/env bash\n\
+         n=$(( $(cat \"$SBATCH_LOG\" 2>/dev/null | wc -l) + 1 ))\n\
+         printf '%s\\t' \"$@\" >>\"$SBATCH_LOG\"; echo >>\"$SBATCH_LOG\"\n\
+         echo \"$((100 + n));testcluster\"\n",
+    )
+    .unwrap();
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::set_permissions(&sbatch, std::fs::Permissions::from_mode(0o755)).unwrap();
+    let path = format!("{}:{}", fake.display(), std::env::var("PATH").unwrap());
+    let o = std::process::Command::new("bash")
+        .arg(common::repo_root().join("examples/slurm/submit.sh"))
+        .args([&root, &out])
+        .args(["--smoke", "--only", "fig4.1,fig4.7,planners"])
+        .env("PATH", path)
+        .env("SBATCH_LOG", &log)
+        .env("PONGSEARCH", env!("CARGO_BIN_EXE_pongsearch"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let calls: Vec<Vec<String>> = std::fs::read_to_string(&log)
+        .unwrap()
+        .lines()
+        .map(|l| {
+            l.split('\t')
+                .filter(|a| !a.is_empty())
+                .map(String::from)
+                .collect()
+        })
+        .collect();
+    let has = |c: &[String], a: &str| c.iter().any(|x| x == a);
+    // Waves: 00 untimed (fig4.1, planners:train), 01 timed (planners), 01 untimed (fig4.7).
+    assert_eq!(calls.len(), 4, "{calls:?}");
+    let wave = |c: &[String]| {
+        let file = Path::new(c.last().unwrap());
+        let units = std::fs::read_to_string(file).unwrap();
+        let ids: Vec<String> = units
+            .lines()
+            .map(|l| {
+                serde_json::from_str::<Value>(l).unwrap()["unit"]
+                    .as_str()
+                    .unwrap()
+                    .into()
+            })
+            .collect();
+        (file.file_name().unwrap().to_str().unwrap().to_string(), ids)
+    };
+    assert_eq!(
+        wave(&calls[0]),
+        (
+            "00-untimed.jsonl".into(),
+            vec!["fig4.1".into(), "planners:train".into()]
+        )
+    );
+    assert_eq!(
+        wave(&calls[1]),
+        ("01-timed.jsonl".into(), vec!["planners".into()])
+    );
+    assert_eq!(
+        wave(&calls[2]),
+        ("01-untimed.jsonl".into(), vec!["fig4.7".into()])
+    );
+    assert!(
+        has(&calls[0], "--array=0-1%16") && !calls[0].iter().any(|a| a.starts_with("--dependency"))
+    );
+    assert!(has(&calls[1], "--array=0-0%16") && has(&calls[1], "--dependency=afterok:101"));
+    assert!(has(&calls[1], "--exclusive") && !has(&calls[2], "--exclusive"));
+    assert!(has(&calls[2], "--dependency=afterok:102"));
+    let report = &calls[3];
+    assert!(has(report, "--dependency=afterok:103"), "{report:?}");
+    assert!(
+        report.iter().any(|a| a.ends_with("report.sbatch")),
+        "{report:?}"
+    );
+    assert!(
+        has(report, "--smoke") && has(report, "fig4.1,fig4.7,planners"),
+        "{report:?}"
+    );
+    for c in &calls[..3] {
+        assert!(c.iter().any(|a| a.ends_with("unit.sbatch")), "{c:?}");
+    }
+}

@@ -1,6 +1,6 @@
 """Ray Tune and Ray drive ``pongsearch`` runs: each trial or unit is a command-line run.
 
-Ray is an optional extra (``pip install "pongsearch[tune]"``; tested with ``ray[tune]==2.61.0``).
+Ray is the optional extra ``tune`` (``pip install "pongsearch-….whl[tune]"``; tested with ``ray[tune]==2.61.0``).
 Nothing here imports Ray until it is called.
 
 - :func:`trainable`: a Tune function trainable. Its config names one ``pongsearch train`` run
@@ -65,15 +65,19 @@ _CHECKPOINT_INFO = "tune-checkpoint.json"
 
 def find_binary(binary: Optional[str] = None) -> str:
     """The ``pongsearch`` command-line binary: ``binary``, else ``$PONGSEARCH_BIN``, else the one
-    on ``PATH``; raises ``FileNotFoundError`` saying how to get one."""
-    for candidate in (binary, os.environ.get("PONGSEARCH_BIN"), shutil.which("pongsearch")):
+    an installed wheel carries, else the one on ``PATH``; raises ``FileNotFoundError`` saying
+    how to get one."""
+    from ._cli import bundled_binary
+
+    env = os.environ.get("PONGSEARCH_BIN")
+    for candidate in (binary, env, bundled_binary(), shutil.which("pongsearch")):
         if candidate:
             if not os.access(candidate, os.X_OK):
                 raise FileNotFoundError(f"pongsearch binary {candidate!r} is not an executable file")
             return candidate
     raise FileNotFoundError(
-        "no pongsearch binary: install it (cargo install --path crates/pong-cli) or set "
-        "PONGSEARCH_BIN to its path"
+        "no pongsearch binary: install a wheel made by scripts/build-wheel, or build it "
+        "(cargo install --path crates/pong-cli) or set PONGSEARCH_BIN to its path"
     )
 
 
