@@ -1,6 +1,7 @@
 //! Any agent of the AGENT strings, built from Python: what `pongsearch.Agent` acts with.
 
-use crate::{env_config, value_error};
+use crate::errors::{config_error, run_error, spec_error, state_error};
+use crate::env_config;
 use numpy::PyReadonlyArray1;
 use pong_agents::{Agent, AgentSpec};
 use pong_env::{Ball, Game, State};
@@ -63,13 +64,13 @@ impl NativeAgent {
     #[new]
     #[pyo3(signature = (spec, config, model=None, fnet=None))]
     fn new(spec: &str, config: &str, model: Option<&str>, fnet: Option<&str>) -> PyResult<Self> {
-        let game = Game::new(env_config(config)?).map_err(value_error)?;
-        let parsed = AgentSpec::parse(spec).map_err(value_error)?;
+        let game = Game::new(env_config(config)?).map_err(config_error)?;
+        let parsed = AgentSpec::parse(spec).map_err(|e| spec_error(&e))?;
         let models =
-            Models::load(model.map(Path::new), fnet.map(Path::new)).map_err(value_error)?;
+            Models::load(model.map(Path::new), fnet.map(Path::new)).map_err(|e| run_error(&e))?;
         let factory = parsed
             .factory(&game, &models.inputs())
-            .map_err(value_error)?;
+            .map_err(|e| spec_error(&e))?;
         let mut agent = factory();
         agent.reset(&game, 0);
         Ok(NativeAgent {
@@ -101,7 +102,7 @@ impl NativeAgent {
 
     /// The joint action in a state given as JSON (as `PongEnv.state` gives it).
     fn act_state_json(&self, py: Python<'_>, text: &str) -> PyResult<usize> {
-        let s = pong_env::simulate::state_from_json(&self.game, text).map_err(value_error)?;
+        let s = pong_env::simulate::state_from_json(&self.game, text).map_err(state_error)?;
         Ok(self.act(py, &s))
     }
 

@@ -1,5 +1,6 @@
 //! One game and its state: what `pongsearch.PongEnv` steps.
 
+use crate::errors::{config_error, state_error};
 use crate::{env_config, value_error};
 use numpy::{PyArray1, PyArray3, PyArrayMethods};
 use pong_env::render::Canvas;
@@ -50,7 +51,7 @@ impl NativeEnv {
 impl NativeEnv {
     #[new]
     fn new(config: &str) -> PyResult<Self> {
-        let game = Game::new(env_config(config)?).map_err(value_error)?;
+        let game = Game::new(env_config(config)?).map_err(config_error)?;
         let state = game.reset(0);
         let obs = vec![0.0; game.obs_len()];
         Ok(NativeEnv {
@@ -67,8 +68,8 @@ impl NativeEnv {
     /// Turns on pixel observations made as `spec` says (`pixels[:scale=S,stack=K]`), stacked
     /// from the current state; returns their shape `(stack, height, width)`.
     fn use_pixels(&mut self, spec: &str) -> PyResult<(usize, usize, usize)> {
-        let cfg = PixelConfig::parse(spec).map_err(value_error)?;
-        let r = PixelRenderer::new(&self.game, cfg).map_err(value_error)?;
+        let cfg = PixelConfig::parse(spec).map_err(config_error)?;
+        let r = PixelRenderer::new(&self.game, cfg).map_err(config_error)?;
         let [k, h, w] = r.shape();
         let buf = vec![0u8; r.len()];
         self.pixels = Some((r, buf));
@@ -171,7 +172,7 @@ impl NativeEnv {
 
     /// Sets the current state from JSON (as [`NativeEnv::state_json`] gives it).
     fn set_state_json(&mut self, text: &str) -> PyResult<()> {
-        self.state = pong_env::simulate::state_from_json(&self.game, text).map_err(value_error)?;
+        self.state = pong_env::simulate::state_from_json(&self.game, text).map_err(state_error)?;
         self.render_pixels(true);
         Ok(())
     }

@@ -5,15 +5,17 @@
 
 mod agent;
 mod env;
+mod errors;
 mod nets;
 mod train;
 mod vec_env;
 
 use pyo3::prelude::*;
 
-/// Errors of the Rust crates as Python `ValueError`s (one line each).
+/// Other errors of the Rust crates as Python `ValueError`s (one line each); invalid input has
+/// the exceptions of [`errors`].
 pub(crate) fn value_error(e: impl std::fmt::Display) -> PyErr {
-    pyo3::exceptions::PyValueError::new_err(pong_env::fold_line(&e.to_string()))
+    pyo3::exceptions::PyValueError::new_err(errors::python_terms(&e.to_string()))
 }
 
 /// A config from a preset name or a JSON document (any `EnvConfig` field, or a preset with
@@ -21,9 +23,9 @@ pub(crate) fn value_error(e: impl std::fmt::Display) -> PyErr {
 pub(crate) fn env_config(config: &str) -> PyResult<pong_env::EnvConfig> {
     let trimmed = config.trim_start();
     if trimmed.starts_with('{') {
-        pong_env::EnvConfig::from_json_str(config).map_err(value_error)
+        pong_env::EnvConfig::from_json_str(config).map_err(errors::config_error)
     } else {
-        pong_env::EnvConfig::preset(config).map_err(value_error)
+        pong_env::EnvConfig::preset(config).map_err(errors::config_error)
     }
 }
 
@@ -40,6 +42,11 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(nets::checkpoint_info, m)?)?;
     m.add_function(wrap_pyfunction!(train::train_dvn, m)?)?;
     m.add_function(wrap_pyfunction!(env::presets, m)?)?;
+    let py = m.py();
+    m.add("ConfigError", py.get_type::<errors::ConfigError>())?;
+    m.add("AgentError", py.get_type::<errors::AgentError>())?;
+    m.add("CheckpointError", py.get_type::<errors::CheckpointError>())?;
+    m.add("StateError", py.get_type::<errors::StateError>())?;
     m.add("EPISODE_STRIDE", vec_env::STRIDE)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

@@ -1,6 +1,7 @@
 //! Value networks from Python: a checkpoint's outputs on observations (to check a PyTorch copy
 //! against), the input features it reads, its metadata.
 
+use crate::errors::{checkpoint_error, config_error};
 use crate::{env_config, value_error};
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
 use pong_agents::{Checkpoint, Features, ValueNet};
@@ -49,10 +50,10 @@ pub fn values<'py>(
     config: &str,
     obs: PyReadonlyArray2<'py, f32>,
 ) -> PyResult<Bound<'py, PyArray2<f32>>> {
-    let game = Game::new(env_config(config)?).map_err(value_error)?;
-    let c = Checkpoint::load(Path::new(path)).map_err(value_error)?;
+    let game = Game::new(env_config(config)?).map_err(config_error)?;
+    let c = Checkpoint::load(Path::new(path)).map_err(|e| checkpoint_error(&e))?;
     c.check_fits(path, &game, c.kind, c.net.shape().output)
-        .map_err(value_error)?;
+        .map_err(|e| checkpoint_error(&e))?;
     let mut v = ValueNet::from_checkpoint(&c);
     let k = c.net.shape().output;
     per_state(py, &game, &obs, k, |s, o| v.outputs(&game, s, o))
@@ -84,7 +85,7 @@ pub fn features<'py>(
     obs: PyReadonlyArray2<'py, f32>,
     name: &str,
 ) -> PyResult<Bound<'py, PyArray2<f32>>> {
-    let game = Game::new(env_config(config)?).map_err(value_error)?;
+    let game = Game::new(env_config(config)?).map_err(config_error)?;
     let f = Features::parse(name)
         .ok_or_else(|| PyValueError::new_err(format!("features `{name}`: obs or landing")))?;
     per_state(py, &game, &obs, f.len(&game), |s, o| f.write(&game, s, o))
@@ -93,7 +94,7 @@ pub fn features<'py>(
 /// The bounds networks scale features `name` of `config` with (min-max to [0, 1]).
 #[pyfunction]
 pub fn feature_bounds(config: &str, name: &str) -> PyResult<(Vec<f32>, Vec<f32>)> {
-    let game = Game::new(env_config(config)?).map_err(value_error)?;
+    let game = Game::new(env_config(config)?).map_err(config_error)?;
     let f = Features::parse(name)
         .ok_or_else(|| PyValueError::new_err(format!("features `{name}`: obs or landing")))?;
     Ok(f.bounds(&game))
@@ -103,7 +104,7 @@ pub fn feature_bounds(config: &str, name: &str) -> PyResult<(Vec<f32>, Vec<f32>)
 /// after the same checks the Rust loader makes.
 #[pyfunction]
 pub fn checkpoint_info(path: &str) -> PyResult<String> {
-    let c = Checkpoint::load(Path::new(path)).map_err(value_error)?;
+    let c = Checkpoint::load(Path::new(path)).map_err(|e| checkpoint_error(&e))?;
     let mut m = serde_json::Map::new();
     m.insert("kind".into(), c.kind.as_str().into());
     m.insert(
@@ -132,7 +133,7 @@ pub fn cnn_values<'py>(
     path: &str,
     x: numpy::PyReadonlyArray4<'py, f32>,
 ) -> PyResult<Bound<'py, PyArray2<f32>>> {
-    let (net, _) = pong_agents::value::load_cnn(Path::new(path)).map_err(value_error)?;
+    let (net, _) = pong_agents::value::load_cnn(Path::new(path)).map_err(|e| checkpoint_error(&e))?;
     let shape = x.shape();
     let want = net.shape().input;
     if shape[1..] != want[..] {
@@ -157,6 +158,6 @@ pub fn cnn_values<'py>(
 /// The metadata of the convolutional net at `path` (its `shape` as JSON, its `format`, …).
 #[pyfunction]
 pub fn cnn_info(path: &str) -> PyResult<std::collections::BTreeMap<String, String>> {
-    let (_, meta) = pong_agents::value::load_cnn(Path::new(path)).map_err(value_error)?;
+    let (_, meta) = pong_agents::value::load_cnn(Path::new(path)).map_err(|e| checkpoint_error(&e))?;
     Ok(meta)
 }

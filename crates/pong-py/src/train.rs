@@ -1,5 +1,6 @@
 //! DVN training from Python: the same run directory as `pongsearch train dvn`.
 
+use crate::errors::{config_error, run_error, spec_error};
 use crate::{env_config, value_error};
 use pong_agents::{AgentSpec, DvnConfig};
 use pong_run::resume::Options;
@@ -24,14 +25,14 @@ pub fn train_dvn(
     let env = env_config(config)?;
     let base = DvnConfig::for_env(&env);
     let mut merged = serde_json::to_value(&base).map_err(value_error)?;
-    let over: serde_json::Value = serde_json::from_str(hyperparameters).map_err(value_error)?;
+    let over: serde_json::Value = serde_json::from_str(hyperparameters).map_err(config_error)?;
     match (&mut merged, over) {
         (serde_json::Value::Object(m), serde_json::Value::Object(o)) => m.extend(o),
-        _ => return Err(value_error("hyperparameters must be a JSON object")),
+        _ => return Err(config_error("hyperparameters must be a JSON object")),
     }
-    let cfg: DvnConfig = serde_json::from_value(merged).map_err(value_error)?;
-    cfg.validate().map_err(value_error)?;
-    let spec = AgentSpec::parse(search).map_err(value_error)?;
+    let cfg: DvnConfig = serde_json::from_value(merged).map_err(config_error)?;
+    cfg.validate().map_err(config_error)?;
+    let spec = AgentSpec::parse(search).map_err(|e| spec_error(&e))?;
     let opts = Options {
         checkpoint_every: checkpoint_every.max(1),
         ..Options::default()
@@ -63,7 +64,7 @@ pub fn train_dvn(
         return Err(e);
     }
     match run {
-        Ok(r) => r.map_err(value_error)?,
+        Ok(r) => r.map_err(|e| run_error(&e))?,
         Err(_) => return Err(PyRuntimeError::new_err("the training thread panicked")),
     };
     Ok(dir.display().to_string())

@@ -1,7 +1,8 @@
 //! N games stepped at once, writing observations, rewards and flags into numpy arrays it
 //! allocated once: what `pongsearch.PongVecEnv` steps.
 
-use crate::{env_config, value_error};
+use crate::errors::config_error;
+use crate::env_config;
 use numpy::{PyArray1, PyArray2, PyArray4, PyArrayMethods, PyReadonlyArray1};
 use pong_env::{PixelConfig, PixelRenderer, VecEnv};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
@@ -183,13 +184,13 @@ impl NativeVecEnv {
                 seeds.len()
             )));
         }
-        let envs = VecEnv::with_seeds(env_config(config)?, &seeds, STRIDE).map_err(value_error)?;
+        let envs = VecEnv::with_seeds(env_config(config)?, &seeds, STRIDE).map_err(config_error)?;
         let (n, d) = (envs.len(), envs.game().obs_len());
         let pixels = match pixels {
             None => None,
             Some(spec) => {
-                let cfg = PixelConfig::parse(spec).map_err(value_error)?;
-                let renderer = PixelRenderer::new(envs.game(), cfg).map_err(value_error)?;
+                let cfg = PixelConfig::parse(spec).map_err(config_error)?;
+                let renderer = PixelRenderer::new(envs.game(), cfg).map_err(config_error)?;
                 let [k, h, w] = renderer.shape();
                 Some(Pixels {
                     renderers: vec![renderer; n.div_ceil(PIXEL_ENVS_PER_TASK).max(1)],

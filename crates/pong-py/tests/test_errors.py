@@ -61,3 +61,41 @@ def test_a_checkpoint_that_does_not_fit(tmp_path):
         pongsearch.Agent("greedy", model=model, env="double")
     with pytest.raises(ValueError, match="dqn"):
         pongsearch.Agent("dqn", model=model)
+
+
+def test_each_kind_of_bad_input_has_its_exception_in_python_terms(tmp_path):
+    with pytest.raises(pongsearch.ConfigError, match="tiny"):
+        pongsearch.PongEnv("tiny")
+    with pytest.raises(pongsearch.ConfigError, match="wdth") as e:
+        pongsearch.PongEnv({"preset": "small", "wdth": 3})
+    assert "line 1 column" not in str(e.value)  # the JSON the dict went through is not the caller's
+    with pytest.raises(pongsearch.ConfigError, match="scale"):
+        pongsearch.PongEnv("small", obs_type="pixels:scale=0")
+    with pytest.raises(pongsearch.AgentError, match="alphazero"):
+        pongsearch.Agent("alphazero")
+    with pytest.raises(pongsearch.AgentError, match="pass model=PATH") as e:
+        pongsearch.Agent("greedy")
+    assert "--model" not in str(e.value)
+    bad = tmp_path / "bad.safetensors"
+    bad.write_bytes(b"not a checkpoint at all")
+    with pytest.raises(pongsearch.CheckpointError, match="bad.safetensors"):
+        pongsearch.Agent("greedy", model=bad)
+    env = pongsearch.PongEnv("small")
+    env.reset(seed=0)
+    state = env.state
+    state["rackets"] = state["rackets"] * 3  # small has one racket
+    with pytest.raises(pongsearch.StateError):
+        env.state = state
+    for err in (pongsearch.ConfigError, pongsearch.AgentError, pongsearch.CheckpointError, pongsearch.StateError):
+        assert issubclass(err, ValueError)
+
+
+def test_a_missing_file_is_the_os_error_open_raises(tmp_path):
+    missing = tmp_path / "missing.safetensors"
+    with pytest.raises(FileNotFoundError) as e:
+        pongsearch.Agent("greedy", model=missing)
+    assert e.value.filename == str(missing) and e.value.errno == 2
+    with pytest.raises(FileNotFoundError):
+        pongsearch.PongEnv(str(tmp_path / "missing.toml"))
+    with pytest.raises(FileNotFoundError):
+        pongsearch.values(missing, np.zeros((1, 7), dtype=np.float32), env="small")

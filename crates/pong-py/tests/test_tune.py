@@ -154,7 +154,8 @@ def test_a_grid_with_asha_resumes_a_killed_trial_into_the_same_run(cluster, tmp_
         direct = direct_run(result.config, tmp_path / f"direct-{trial_id}")
         run = runs_dir / f"run-{trial_id}"
         got, want = rows(run / "metrics.csv"), rows(direct / "metrics.csv")
-        assert len(got) == result.metrics["episode"]
+        # A stopped run may have gone on a little before the stop reached it, never back.
+        assert len(got) >= result.metrics["episode"]
         assert got == want[: len(got)], f"trial {trial_id} differs from its direct run"
 
     best = grid.get_best_result(metric="eval_mean_hits", mode="max", scope="last")

@@ -15,6 +15,10 @@ Three lines to start::
 - :class:`Agent`: any AGENT string (``"mcts-dvn:budget=60iters"``), searching in Rust.
 - :func:`train_dvn`: a Deep Value Network training run, as ``pongsearch train dvn`` makes it.
 - :mod:`pongsearch.torch_io`: checkpoints to and from ``torch.nn.Sequential``.
+- Exceptions: :class:`ConfigError` (an env config, pixel spec or training setting),
+  :class:`AgentError` (an AGENT string), :class:`CheckpointError` (a network file that is
+  damaged or does not fit), :class:`StateError` (a game state), each a ``ValueError``; a file
+  that cannot be read raises the ``OSError`` ``open`` would (``FileNotFoundError``, …).
 - :mod:`pongsearch.tune`: command-line runs as Ray Tune trials and Ray tasks (the ``tune``
   extra; not imported here).
 """
@@ -22,7 +26,14 @@ Three lines to start::
 from gymnasium.envs.registration import register, registry
 
 from . import _native
-from ._native import EPISODE_STRIDE, __version__
+from ._native import (
+    EPISODE_STRIDE,
+    AgentError,
+    CheckpointError,
+    ConfigError,
+    StateError,
+    __version__,
+)
 from .agents import Agent
 from .envs import PongEnv
 from .training import train_dvn
@@ -30,9 +41,13 @@ from .vector import PongVecEnv
 
 __all__ = [
     "Agent",
+    "AgentError",
+    "CheckpointError",
+    "ConfigError",
     "EPISODE_STRIDE",
     "PongEnv",
     "PongVecEnv",
+    "StateError",
     "__version__",
     "features",
     "presets",

@@ -9,6 +9,7 @@ import os
 from typing import Any, Mapping, Optional, Union
 
 from . import _native
+from ._native import ConfigError
 
 ConfigLike = Union[str, Mapping[str, Any], None]
 
@@ -24,7 +25,7 @@ def config_text(config: ConfigLike = None, overrides: Optional[Mapping[str, Any]
         try:
             config = json.loads(config)
         except ValueError as e:
-            raise ValueError(f"config: {e}") from None
+            raise ConfigError(f"config: {e}") from None
     if isinstance(config, str):
         if config in _native.presets():
             if not overrides:
@@ -32,7 +33,7 @@ def config_text(config: ConfigLike = None, overrides: Optional[Mapping[str, Any]
             return json.dumps({"preset": config, **overrides})
         if config.endswith((".toml", ".json")) or os.path.exists(config):
             return _file_config(config, overrides)
-        raise ValueError(
+        raise ConfigError(
             f"unknown preset {config!r} (expected one of: {', '.join(_native.presets())}, "
             "a dict of config fields, or a .toml/.json file)"
         )
@@ -41,21 +42,18 @@ def config_text(config: ConfigLike = None, overrides: Optional[Mapping[str, Any]
         try:
             return json.dumps(doc)
         except (TypeError, ValueError) as e:
-            raise ValueError(f"config: {e}") from None
+            raise ConfigError(f"config: {e}") from None
     raise TypeError(f"config must be a preset name, a dict or a path, not {type(config).__name__}")
 
 
 def _file_config(path: str, overrides: Mapping[str, Any]) -> str:
-    try:
-        with open(path, "rb") as f:
-            data = f.read()
-    except OSError as e:
-        raise ValueError(f"{path}: cannot read: {e}") from None
+    with open(path, "rb") as f:  # a file that cannot be read raises its OSError
+        data = f.read()
     if path.endswith(".json"):
         try:
             doc = json.loads(data)
         except ValueError as e:
-            raise ValueError(f"{path}: {e}") from None
+            raise ConfigError(f"{path}: {e}") from None
     else:
         try:
             import tomllib  # Python 3.11+
@@ -64,7 +62,7 @@ def _file_config(path: str, overrides: Mapping[str, Any]) -> str:
         try:
             doc = tomllib.loads(data.decode())
         except (ValueError, UnicodeDecodeError) as e:
-            raise ValueError(f"{path}: {e}") from None
+            raise ConfigError(f"{path}: {e}") from None
     if not isinstance(doc, dict):
-        raise ValueError(f"{path}: not a table of config fields")
+        raise ConfigError(f"{path}: not a table of config fields")
     return json.dumps({**doc, **overrides})

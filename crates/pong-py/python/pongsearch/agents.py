@@ -37,7 +37,7 @@ def _model_env(model: str) -> str:
     except ValueError:
         return json.dumps(json.loads(_native.checkpoint_info(model))["env"])
     if "env" not in meta:
-        raise ValueError(f"{model}: the CNN file names no env; pass env=…")
+        raise _native.CheckpointError(f"{model}: the CNN file names no env; pass env=…")
     return meta["env"]
 
 

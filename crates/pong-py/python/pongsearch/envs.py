@@ -101,7 +101,7 @@ class PongEnv(NoCopy, gym.Env):
             shape = tuple(self._core.use_pixels(self._pixels))
             self.observation_space = spaces.Box(0, 255, shape, dtype=np.uint8)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(
+            raise _native.ConfigError(
                 f"render_mode {render_mode!r}: expected one of {self.metadata['render_modes']} or None"
             )
         self.render_mode = render_mode
@@ -197,7 +197,7 @@ def _pixel_spec(obs_type: Any) -> Optional[str]:
         return None
     if obs_type == "pixels" or obs_type.startswith("pixels:"):
         return obs_type
-    raise ValueError(f"obs_type {obs_type!r}: expected 'state' or 'pixels[:scale=S,stack=K]'")
+    raise _native.ConfigError(f"obs_type {obs_type!r}: expected 'state' or 'pixels[:scale=S,stack=K]'")
 
 
 def _seed(seed: Any) -> int:
