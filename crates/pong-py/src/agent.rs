@@ -1,7 +1,7 @@
 //! Any agent of the AGENT strings, built from Python: what `pongsearch.Agent` acts with.
 
-use crate::errors::{config_error, run_error, spec_error, state_error};
 use crate::env_config;
+use crate::errors::{config_error, run_error, spec_error, state_error};
 use numpy::PyReadonlyArray1;
 use pong_agents::{Agent, AgentSpec};
 use pong_env::{Ball, Game, State};

@@ -133,7 +133,8 @@ pub fn cnn_values<'py>(
     path: &str,
     x: numpy::PyReadonlyArray4<'py, f32>,
 ) -> PyResult<Bound<'py, PyArray2<f32>>> {
-    let (net, _) = pong_agents::value::load_cnn(Path::new(path)).map_err(|e| checkpoint_error(&e))?;
+    let (net, _) =
+        pong_agents::value::load_cnn(Path::new(path)).map_err(|e| checkpoint_error(&e))?;
     let shape = x.shape();
     let want = net.shape().input;
     if shape[1..] != want[..] {
@@ -158,6 +159,7 @@ pub fn cnn_values<'py>(
 /// The metadata of the convolutional net at `path` (its `shape` as JSON, its `format`, …).
 #[pyfunction]
 pub fn cnn_info(path: &str) -> PyResult<std::collections::BTreeMap<String, String>> {
-    let (_, meta) = pong_agents::value::load_cnn(Path::new(path)).map_err(|e| checkpoint_error(&e))?;
+    let (_, meta) =
+        pong_agents::value::load_cnn(Path::new(path)).map_err(|e| checkpoint_error(&e))?;
     Ok(meta)
 }

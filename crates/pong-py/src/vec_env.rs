@@ -1,8 +1,8 @@
 //! N games stepped at once, writing observations, rewards and flags into numpy arrays it
 //! allocated once: what `pongsearch.PongVecEnv` steps.
 
-use crate::errors::config_error;
 use crate::env_config;
+use crate::errors::config_error;
 use numpy::{PyArray1, PyArray2, PyArray4, PyArrayMethods, PyReadonlyArray1};
 use pong_env::{PixelConfig, PixelRenderer, VecEnv};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
