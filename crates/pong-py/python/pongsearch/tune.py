@@ -141,19 +141,28 @@ def _copy_run(src: Path, dst: Path) -> None:
             shutil.copy2(item, dst / item.name)
 
 
+def _signal_group(proc: subprocess.Popen, sig: int) -> bool:
+    """Sends ``sig`` to the run's process group; False when the run has already ended."""
+    if proc.poll() is not None:
+        return False
+    try:
+        os.killpg(proc.pid, sig)
+    except ProcessLookupError:
+        return False
+    return True
+
+
 def _snapshot(proc: subprocess.Popen, run_dir: Path, stage: Path, episode: int) -> Any:
     """A Tune checkpoint of the run directory as its checkpoint at ``episode`` left it: the run
     is paused (SIGSTOP) while its files are copied, so that none changes under the copy."""
     from ray import tune
 
-    paused = proc.poll() is None
-    if paused:
-        os.killpg(proc.pid, signal.SIGSTOP)
+    paused = _signal_group(proc, signal.SIGSTOP)
     try:
         _copy_run(run_dir, stage)
     finally:
         if paused:
-            os.killpg(proc.pid, signal.SIGCONT)
+            _signal_group(proc, signal.SIGCONT)
     (stage / _CHECKPOINT_INFO).write_text(json.dumps({"episode": episode}), encoding="utf-8")
     return tune.Checkpoint.from_directory(str(stage))
 
