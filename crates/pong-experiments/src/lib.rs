@@ -30,6 +30,7 @@ pub mod stats;
 mod stress;
 mod stress_frames;
 mod table;
+mod unit_store;
 pub mod units;
 pub mod verify;
 

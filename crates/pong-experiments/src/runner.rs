@@ -9,6 +9,7 @@
 use crate::experiment::{models_named, Agreement, Experiment, Io, Scale};
 use crate::record::Record;
 use crate::stats::fnv1a;
+use crate::unit_store;
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
 use pong_run::files::write_text;
 use pong_run::plot::write_chart;
@@ -167,7 +168,7 @@ pub(crate) fn run_one(
     pretrain_s: Option<f64>,
 ) -> anyhow::Result<Record> {
     let dir = &opts.out;
-    let _lock = crate::units::claim(dir, exp.id())?;
+    let _lock = crate::unit_store::claim(dir, exp.id())?;
     let t0 = Instant::now();
     // After a pretrain step (which honoured `--force`), the run reads its training back.
     let force = opts.force && pretrain_s.is_none();
@@ -437,8 +438,8 @@ fn run_selection(
             let (tx, opts, revision) = (tx.clone(), opts.clone(), revision.to_string());
             let trained = pretrain_s[i];
             if step == Step::Pretrain {
-                if let Some(wall_s) =
-                    crate::units::trained(dir, exp.id(), &prepared.hash).filter(|_| !opts.force)
+                if let Some(wall_s) = crate::unit_store::trained(dir, exp.id(), &prepared.hash)
+                    .filter(|_| !opts.force)
                 {
                     pretrain_s[i] = Some(wall_s);
                     stage[i] = Stage::Trained;
@@ -449,7 +450,7 @@ fn run_selection(
                 stage[i] = Stage::Training;
                 rayon::spawn(move || {
                     let ended = Ended::Pretrained(guarded(exp.id(), "training", || {
-                        crate::units::pretrain(exp, &opts, &revision, &bar, prepared)
+                        pretrain(exp, &opts, &revision, &bar, prepared)
                     }));
                     bar.finish_and_clear();
                     let _ = tx.send((i, ended));
@@ -516,6 +517,26 @@ fn run_selection(
         .into_iter()
         .collect::<Option<_>>()
         .ok_or_else(|| anyhow::anyhow!("an experiment's needs are not in the selection"))
+}
+
+/// Runs the pretrain step of `exp` (under its unit's lock) and leaves its marker; returns its
+/// wall-clock seconds.
+pub(crate) fn pretrain(
+    exp: &dyn Experiment,
+    opts: &Options,
+    revision: &str,
+    bar: &ProgressBar,
+    p: Prepared,
+) -> anyhow::Result<f64> {
+    let root = &opts.out;
+    let _lock = unit_store::claim(root, &format!("{}{}", exp.id(), unit_store::TRAIN))?;
+    let t0 = Instant::now();
+    let io = Io::new(root, p.models, bar).for_run(&p.hash, opts.force);
+    exp.pretrain(p.config, &io)
+        .map_err(|e| e.context(exp.id()))?;
+    let wall_s = t0.elapsed().as_secs_f64();
+    unit_store::mark_trained(root, exp.id(), p.hash, wall_s, revision)?;
+    Ok(wall_s)
 }
 
 #[cfg(test)]

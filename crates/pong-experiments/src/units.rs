@@ -11,34 +11,14 @@
 //! runs the same units into its `--out` directory, so a units directory is a `reproduce`
 //! output directory, and [`from_units`] writes the report of one wherever its units ran.
 
-use crate::experiment::{Experiment, Io, Scale};
-use crate::runner::{self, Options, Prepared};
+use crate::experiment::{Experiment, Scale};
+use crate::runner::{self, Options};
+pub use crate::unit_store::Refused;
+use crate::unit_store::{refused, trained, TRAIN};
 use indicatif::ProgressBar;
-use pong_run::files::write_text;
-use pong_run::RunLock;
 use serde::{Deserialize, Serialize};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::time::Instant;
-
-/// A unit that cannot run as asked: no such unit, its needs not done, or another process runs
-/// it (bad input to a driver, not a failure of the run).
-#[derive(Debug)]
-pub struct Refused(pub String);
-
-impl std::fmt::Display for Refused {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-
-impl std::error::Error for Refused {}
-
-fn refused(text: String) -> anyhow::Error {
-    anyhow::Error::new(Refused(text))
-}
-
-/// The suffix of a timed experiment's training unit.
-const TRAIN: &str = ":train";
 
 /// One unit, as `reproduce --list-units` prints it (one JSON object a line).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -100,71 +80,6 @@ pub fn list(selected: &[&dyn Experiment], scale: Scale, seed: u64, root: &Path) 
         });
     }
     units
-}
-
-/// The lock file of `unit` under `root`.
-fn lock_path(root: &Path, unit: &str) -> PathBuf {
-    root.join("units").join(format!("{unit}.lock"))
-}
-
-/// Takes the lock of `unit` under `root`, or says which process runs it.
-pub(crate) fn claim(root: &Path, unit: &str) -> anyhow::Result<RunLock> {
-    RunLock::acquire(
-        &lock_path(root, unit),
-        &format!("unit {unit} of {}", root.display()),
-    )
-    .map_err(|e| match e {
-        pong_run::Error::Input(text) => refused(text),
-        other => other.into(),
-    })
-}
-
-/// The marker a finished training unit leaves: the config it trained for and how long it took.
-#[derive(Debug, Serialize, Deserialize)]
-struct Trained {
-    config_hash: String,
-    wall_s: f64,
-    revision: String,
-}
-
-fn marker_path(root: &Path, id: &str) -> PathBuf {
-    root.join("units").join(format!("{id}{TRAIN}.json"))
-}
-
-/// The wall-clock seconds of `id`'s finished training for the config hashed `hash`, if it is
-/// done under `root`.
-pub(crate) fn trained(root: &Path, id: &str, hash: &str) -> Option<f64> {
-    let text = std::fs::read_to_string(marker_path(root, id)).ok()?;
-    let t: Trained = serde_json::from_str(&text).ok()?;
-    (t.config_hash == hash).then_some(t.wall_s)
-}
-
-/// Runs the pretrain step of `exp` (under its unit's lock) and leaves its marker; returns its
-/// wall-clock seconds.
-pub(crate) fn pretrain(
-    exp: &dyn Experiment,
-    opts: &Options,
-    revision: &str,
-    bar: &ProgressBar,
-    p: Prepared,
-) -> anyhow::Result<f64> {
-    let root = &opts.out;
-    let _lock = claim(root, &format!("{}{TRAIN}", exp.id()))?;
-    let t0 = Instant::now();
-    let io = Io::new(root, p.models, bar).for_run(&p.hash, opts.force);
-    exp.pretrain(p.config, &io)
-        .map_err(|e| e.context(exp.id()))?;
-    let wall_s = t0.elapsed().as_secs_f64();
-    let marker = Trained {
-        config_hash: p.hash,
-        wall_s,
-        revision: revision.to_string(),
-    };
-    write_text(
-        &marker_path(root, exp.id()),
-        &serde_json::to_string_pretty(&marker)?,
-    )?;
-    Ok(wall_s)
 }
 
 /// What running one unit came to.
@@ -246,7 +161,7 @@ pub fn run_unit(opts: &Options, unit: &str, bar: &ProgressBar) -> anyhow::Result
                 verdict: None,
             });
         }
-        let wall_s = pretrain(exp, opts, &revision, bar, p)?;
+        let wall_s = runner::pretrain(exp, opts, &revision, bar, p)?;
         return Ok(UnitOutcome {
             unit: unit.into(),
             skipped: false,
