@@ -16,10 +16,18 @@ use std::io::{Read, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
-/// The lock files this process holds, with how many guards of each are alive.
-static HELD: Mutex<Option<HashMap<PathBuf, usize>>> = Mutex::new(None);
+/// A lock file this process holds: the open file that holds the lock, and how many guards of
+/// it are alive. The file closes (and the lock goes) with the last guard, whichever it is.
+#[derive(Debug)]
+struct Held {
+    guards: usize,
+    _file: File,
+}
 
-fn held<T>(f: impl FnOnce(&mut HashMap<PathBuf, usize>) -> T) -> T {
+/// The lock files this process holds, by canonical path.
+static HELD: Mutex<Option<HashMap<PathBuf, Held>>> = Mutex::new(None);
+
+fn held<T>(f: impl FnOnce(&mut HashMap<PathBuf, Held>) -> T) -> T {
     let mut guard = HELD.lock().unwrap_or_else(|p| p.into_inner());
     f(guard.get_or_insert_with(HashMap::new))
 }
@@ -30,24 +38,21 @@ pub const RUN_LOCK: &str = ".lock";
 /// A held lock; dropping it (or ending the process) releases it.
 #[derive(Debug)]
 pub struct RunLock {
-    /// The locked file, in the first guard of this process only.
-    file: Option<File>,
     path: PathBuf,
 }
 
 impl Drop for RunLock {
     fn drop(&mut self) {
+        // The entry leaves the registry (its file closing) under the registry's mutex, so no
+        // guard of this process is ever handed out for a lock already let go.
         held(|m| {
-            if let Some(n) = m.get_mut(&self.path) {
-                *n -= 1;
-                if *n == 0 {
+            if let Some(h) = m.get_mut(&self.path) {
+                h.guards -= 1;
+                if h.guards == 0 {
                     m.remove(&self.path);
                 }
             }
         });
-        // The file closes after the count is gone, so that no guard of this process ever
-        // counts on a lock already let go.
-        drop(self.file.take());
     }
 }
 
@@ -62,12 +67,9 @@ impl RunLock {
             .join(path.file_name().unwrap_or_default());
         let mut registry = HELD.lock().unwrap_or_else(|p| p.into_inner());
         let registry = registry.get_or_insert_with(HashMap::new);
-        if let Some(n) = registry.get_mut(&canonical) {
-            *n += 1;
-            return Ok(RunLock {
-                file: None,
-                path: canonical,
-            });
+        if let Some(h) = registry.get_mut(&canonical) {
+            h.guards += 1;
+            return Ok(RunLock { path: canonical });
         }
         let mut file = OpenOptions::new()
             .read(true)
@@ -99,11 +101,14 @@ impl RunLock {
         let _ = file.seek(SeekFrom::Start(0));
         let _ = write!(file, "{}", std::process::id());
         let _ = file.flush();
-        registry.insert(canonical.clone(), 1);
-        Ok(RunLock {
-            file: Some(file),
-            path: canonical,
-        })
+        registry.insert(
+            canonical.clone(),
+            Held {
+                guards: 1,
+                _file: file,
+            },
+        );
+        Ok(RunLock { path: canonical })
     }
 
     /// The lock of the training run directory `dir` (`DIR/.lock`).
