@@ -12,6 +12,7 @@
 //! output directory, and [`from_units`] writes the report of one wherever its units ran.
 
 use crate::experiment::{Experiment, Scale};
+use crate::record::Record;
 use crate::runner::{self, Options};
 pub use crate::unit_store::Refused;
 use crate::unit_store::{refused, trained, TRAIN};
@@ -102,14 +103,11 @@ fn parse_unit(unit: &str) -> anyhow::Result<(&'static dyn Experiment, bool)> {
         Some(id) => (id, true),
         None => (unit, false),
     };
-    let exp = crate::all()
-        .into_iter()
-        .find(|e| e.id() == id)
-        .ok_or_else(|| {
-            refused(format!(
-                "--unit {unit}: no such unit (reproduce --list-units names them all)"
-            ))
-        })?;
+    let exp = experiment(id).ok_or_else(|| {
+        refused(format!(
+            "--unit {unit}: no such unit (reproduce --list-units names them all)"
+        ))
+    })?;
     if train && !exp.pretrains() {
         return Err(refused(format!(
             "--unit {unit}: {id} has no training unit (it is one unit, `{id}`)"
@@ -118,12 +116,16 @@ fn parse_unit(unit: &str) -> anyhow::Result<(&'static dyn Experiment, bool)> {
     Ok((exp, train))
 }
 
-/// Whether experiment `need` is done under `root` with its config at `scale` and `seed`.
-fn prepared_done(root: &Path, need: &dyn Experiment, scale: Scale, seed: u64) -> bool {
-    runner::prepare(root, need, scale, seed)
-        .ok()
-        .and_then(|p| runner::finished(root, need.id(), &p.hash))
-        .is_some()
+/// The experiment of id `id`.
+fn experiment(id: &str) -> Option<&'static dyn Experiment> {
+    crate::all().into_iter().find(|e| e.id() == id)
+}
+
+/// The record of experiment `exp` if it is done under `root` with its config at `scale` and
+/// `seed`.
+fn done_record(root: &Path, exp: &dyn Experiment, scale: Scale, seed: u64) -> Option<Record> {
+    let p = runner::prepare(root, exp, scale, seed).ok()?;
+    runner::finished(root, exp.id(), &p.hash)
 }
 
 /// Runs `unit` into `opts.out` (the units directory) once its needs are done there: nothing
@@ -136,10 +138,9 @@ pub fn run_unit(opts: &Options, unit: &str, bar: &ProgressBar) -> anyhow::Result
         .needs()
         .iter()
         .filter(|n| {
-            crate::all()
-                .into_iter()
-                .find(|e| e.id() == **n)
-                .is_none_or(|need| !prepared_done(root, need, opts.scale, opts.seed))
+            experiment(n)
+                .and_then(|need| done_record(root, need, opts.scale, opts.seed))
+                .is_none()
         })
         .copied()
         .collect();
@@ -201,7 +202,8 @@ pub fn run_unit(opts: &Options, unit: &str, bar: &ProgressBar) -> anyhow::Result
 /// report names networks, not the state to go on training them) and locks.
 fn left_behind(path: &Path) -> bool {
     let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("");
-    name == pong_run::resume::CHECKPOINT || name.ends_with(".lock") || name == pong_run::RUN_LOCK
+    // Unit locks are `<unit>.lock`, a run directory's `.lock` (pong_run::RUN_LOCK).
+    name == pong_run::resume::CHECKPOINT || name.ends_with(".lock")
 }
 
 /// Copies the tree `from` into `to`, leaving out what [`left_behind`] names.
@@ -236,10 +238,7 @@ pub fn from_units(root: &Path, opts: &Options) -> anyhow::Result<crate::Summary>
     let mut records = Vec::new();
     let mut missing = Vec::new();
     for exp in &selected {
-        let done = runner::prepare(root, *exp, opts.scale, opts.seed)
-            .ok()
-            .and_then(|p| runner::finished(root, exp.id(), &p.hash));
-        match done {
+        match done_record(root, *exp, opts.scale, opts.seed) {
             Some(rec) => records.push(rec),
             None => missing.push(exp.id()),
         }
